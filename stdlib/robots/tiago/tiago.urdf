@@ -11,9 +11,9 @@
   Velocity limits (`<limit velocity>`) and efforts (`<limit effort>`) are PAL Robotics' published
   joint data for TIAGo (tiago_description, tiago_arm / tiago_torso URDF): torso 0.07 m/s,
   arm joints 1-2 1.95 rad/s, 3-4 2.35 rad/s, 5 1.95 rad/s, 6-7 1.76 rad/s.
-  Acceleration limits: PAL publishes none for TIAGo. The `taskc:acceleration` attribute is
-  taskc's choice: the velocity limit reached in 0.5 s (a_max = 2 v_max). Read them as a
-  conservative default, not as a datasheet value.
+  Acceleration limits (`<limit acceleration>`, defined by URDF 1.2, hence version="1.2"):
+  PAL publishes none for TIAGo. These are taskc's choice: the velocity limit is
+  reached in 0.5 s (a_max = 2 v_max). Read them as a conservative default, not a datasheet value.
 
   Head and gripper are present as fixed parts (head at 0 rad, fingers at 0.04 m, open).
   Collision shapes are primitives (cylinders, boxes, capsules, spheres) sized to the
@@ -33,7 +33,7 @@
   both at the same centre of mass with the inertia scaled by the mass fraction, so the compound
   inertia is exactly Menagerie's.
 -->
-<robot name="tiago" xmlns:taskc="urn:taskc:urdf">
+<robot name="tiago" version="1.2">
 
   <mujoco>
     <compiler fusestatic="false" discardvisual="true" strippath="false" angle="radian"/>
@@ -62,7 +62,7 @@
     <child link="torso_lift_link"/>
     <origin xyz="-0.062 0 0.8885" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0" upper="0.35" effort="2000" velocity="0.07" taskc:acceleration="0.14"/>
+    <limit lower="0" upper="0.35" effort="2000" velocity="0.07" acceleration="0.14"/>
     <dynamics damping="2000" friction="0"/>
   </joint>
   <link name="torso_lift_link">
@@ -121,7 +121,7 @@
     <child link="arm_1_link"/>
     <origin xyz="0.15505 0.014 -0.151" rpy="0 0 -1.5707963267948966"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0" upper="2.74889" effort="43" velocity="1.95" taskc:acceleration="3.9"/>
+    <limit lower="0" upper="2.74889" effort="43" velocity="1.95" acceleration="3.9"/>
     <dynamics damping="10" friction="1"/>
   </joint>
   <link name="arm_1_link">
@@ -141,7 +141,7 @@
     <child link="arm_2_link"/>
     <origin xyz="0.125 0.0195 -0.031" rpy="1.5707963267948966 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.5708" upper="1.09083" effort="43" velocity="1.95" taskc:acceleration="3.9"/>
+    <limit lower="-1.5708" upper="1.09083" effort="43" velocity="1.95" acceleration="3.9"/>
     <dynamics damping="10" friction="1"/>
   </joint>
   <link name="arm_2_link">
@@ -161,7 +161,7 @@
     <child link="arm_3_link"/>
     <origin xyz="0.0895 0 -0.0015" rpy="-1.5707963267948966 0 1.5707963267948966"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.53429" upper="1.5708" effort="26" velocity="2.35" taskc:acceleration="4.7"/>
+    <limit lower="-3.53429" upper="1.5708" effort="26" velocity="2.35" acceleration="4.7"/>
     <dynamics damping="10" friction="1"/>
   </joint>
   <link name="arm_3_link">
@@ -181,7 +181,7 @@
     <child link="arm_4_link"/>
     <origin xyz="-0.02 -0.027 -0.222" rpy="0 -1.5707963267948966 -1.5707963267948966"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.392699" upper="2.35619" effort="26" velocity="2.35" taskc:acceleration="4.7"/>
+    <limit lower="-0.392699" upper="2.35619" effort="26" velocity="2.35" acceleration="4.7"/>
     <dynamics damping="10" friction="1"/>
   </joint>
   <link name="arm_4_link">
@@ -201,7 +201,7 @@
     <child link="arm_5_link"/>
     <origin xyz="-0.162 0.02 0.027" rpy="0 -1.5707963267948966 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.0944" upper="2.0944" effort="3" velocity="1.95" taskc:acceleration="3.9"/>
+    <limit lower="-2.0944" upper="2.0944" effort="3" velocity="1.95" acceleration="3.9"/>
     <dynamics damping="1" friction="1"/>
   </joint>
   <link name="arm_5_link">
@@ -221,7 +221,7 @@
     <child link="arm_6_link"/>
     <origin xyz="0 0 0.15" rpy="0 -1.5707963267948966 -1.5707963267948966"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.41372" upper="1.41372" effort="6.6" velocity="1.76" taskc:acceleration="3.52"/>
+    <limit lower="-1.41372" upper="1.41372" effort="6.6" velocity="1.76" acceleration="3.52"/>
     <dynamics damping="1" friction="1"/>
   </joint>
   <link name="arm_6_link">
@@ -241,7 +241,7 @@
     <child link="arm_7_link"/>
     <origin xyz="0 0 0" rpy="1.5707963267948966 0 1.5707963267948966"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.0944" upper="2.0944" effort="6.6" velocity="1.76" taskc:acceleration="3.52"/>
+    <limit lower="-2.0944" upper="2.0944" effort="6.6" velocity="1.76" acceleration="3.52"/>
     <dynamics damping="1" friction="1"/>
   </joint>
   <link name="arm_7_link">
