@@ -1,10 +1,22 @@
-//! placeholder
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn loads_urdf() {
-        let mut spec = mujoco_rs::prelude::MjSpec::from_xml(taskc_stdlib::tiago::URDF_PATH).unwrap();
-        let model = spec.compile().unwrap();
-        println!("nq={} nbody={}", model.ffi().nq, model.ffi().nbody);
-    }
-}
+//! taskc's MuJoCo bridge: the simulated TIAGo behind `taskc_runtime::PhysicalRobot`.
+//!
+//! | module | job |
+//! |---|---|
+//! | [`source`] | which model: bundled URDF, Menagerie's `pal_tiago`, or a file (`--model`) |
+//! | [`tiago`] | fix-ups every source gets: fixed base, F/T and end-effector sites, sensors, servos |
+//! | [`scene`] | floor, table and the cubes of the thesis's experiments (`--scene`) |
+//! | [`robot`] | [`Simulation`]: MuJoCo model + data, stepping, joint state, wrist wrench, site poses |
+//! | [`error`] | what can go wrong setting a simulation up |
+//!
+//! MuJoCo 3.17.0 comes from the official `mujoco` wheel on PyPI, fetched by `build.rs`.
+
+pub mod error;
+pub mod robot;
+pub mod scene;
+pub mod source;
+pub mod tiago;
+
+pub use error::SimError;
+pub use robot::{Pose, Simulation, load_model};
+pub use scene::Scene;
+pub use source::{MENAGERIE_VAR, ModelSource};

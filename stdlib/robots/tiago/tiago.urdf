@@ -36,7 +36,7 @@
 <robot name="tiago" version="1.2">
 
   <mujoco>
-    <compiler fusestatic="false" discardvisual="true" strippath="false" angle="radian"/>
+    <compiler fusestatic="false" discardvisual="true" strippath="false" angle="radian" inertiafromgeom="false"/>
   </mujoco>
 
   <!-- ============================ base ============================ -->

@@ -1,0 +1,275 @@
+//! The simulated TIAGo: a MuJoCo model and its data behind [`PhysicalRobot`].
+
+use mujoco_rs::prelude::*;
+use mujoco_rs::wrappers::mj_model::{MjtObjBase, MjtTrn};
+use taskc_runtime::{PhysicalRobot, RobotError, RobotState, Wrench, robot::check_command};
+use taskc_stdlib::tiago;
+
+use crate::error::SimError;
+use crate::scene::Scene;
+use crate::source::ModelSource;
+use crate::tiago::{EE_SITE, FORCE_SENSOR, FT_SITE, TORQUE_SENSOR, prepare};
+
+/// A pose read from MuJoCo: position (m) and rotation matrix (row-major), world frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Position, m.
+    pub pos: [f64; 3],
+    /// Rotation matrix, row-major.
+    pub rot: [f64; 9],
+}
+
+/// TIAGo simulated in MuJoCo, driven through its position actuators.
+pub struct Simulation {
+    data: MjData<Box<MjModel>>,
+    source: ModelSource,
+    scene: Scene,
+    joints: Vec<String>,
+    qpos_adr: Vec<usize>,
+    dof_adr: Vec<usize>,
+    actuators: Vec<usize>,
+    force_adr: usize,
+    torque_adr: usize,
+    ee_site: usize,
+    ft_site: usize,
+    state: RobotState,
+}
+
+impl std::fmt::Debug for Simulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("source", &self.source)
+            .field("scene", &self.scene)
+            .field("state", &self.state)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Simulation {
+    /// Loads a TIAGo, fixes it up for taskc (see [`crate::tiago`]), adds the scene and puts the
+    /// arm at the home posture with the servos holding it there.
+    pub fn load(source: &ModelSource, scene: Scene) -> Result<Self, SimError> {
+        let model = load_model(source, scene)?;
+        Simulation::from_model(model, source.clone(), scene)
+    }
+
+    fn from_model(model: MjModel, source: ModelSource, scene: Scene) -> Result<Self, SimError> {
+        let name = source.to_string();
+        let missing = |what: String| SimError::NotTiago {
+            model: name.clone(),
+            what,
+        };
+        let mut qpos_adr = Vec::new();
+        let mut dof_adr = Vec::new();
+        let mut actuators = Vec::new();
+        for joint in tiago::JOINTS {
+            let id = model
+                .name_to_id(MjtObjBase::mjOBJ_JOINT, joint)
+                .ok_or_else(|| missing(format!("no joint `{joint}`")))?;
+            qpos_adr.push(model.jnt_qposadr()[id] as usize);
+            dof_adr.push(model.jnt_dofadr()[id] as usize);
+            let act = (0..model.ffi().nu as usize)
+                .find(|&a| {
+                    model.actuator_trntype()[a] == MjtTrn::mjTRN_JOINT && model.actuator_trnid()[a][0] as usize == id
+                })
+                .ok_or_else(|| missing(format!("no actuator drives `{joint}`")))?;
+            actuators.push(act);
+        }
+        let sensor = |name: &str| {
+            model
+                .name_to_id(MjtObjBase::mjOBJ_SENSOR, name)
+                .map(|id| model.sensor_adr()[id] as usize)
+                .ok_or_else(|| missing(format!("no sensor `{name}`")))
+        };
+        let force_adr = sensor(FORCE_SENSOR)?;
+        let torque_adr = sensor(TORQUE_SENSOR)?;
+        let site = |name: &str| {
+            model
+                .name_to_id(MjtObjBase::mjOBJ_SITE, name)
+                .ok_or_else(|| missing(format!("no site `{name}`")))
+        };
+        let ee_site = site(EE_SITE)?;
+        let ft_site = site(FT_SITE)?;
+
+        let data = MjData::new(Box::new(model));
+        let mut sim = Simulation {
+            data,
+            source,
+            scene,
+            joints: tiago::JOINTS.map(String::from).to_vec(),
+            qpos_adr,
+            dof_adr,
+            actuators,
+            force_adr,
+            torque_adr,
+            ee_site,
+            ft_site,
+            state: RobotState::at_rest(&tiago::HOME),
+        };
+        sim.hold_other_joints_where_they_are();
+        sim.set_joint_positions(&tiago::HOME);
+        sim.command_positions(&tiago::HOME).map_err(|e| missing(e.to_string()))?;
+        Ok(sim)
+    }
+
+    /// Servos that taskc does not command (head, fingers, ...) hold their joint's start position.
+    fn hold_other_joints_where_they_are(&mut self) {
+        let model = self.data.model();
+        let nu = model.ffi().nu as usize;
+        let mut targets = Vec::new();
+        for a in 0..nu {
+            if self.actuators.contains(&a) || model.actuator_trntype()[a] != MjtTrn::mjTRN_JOINT {
+                continue;
+            }
+            let gain = model.actuator_gainprm()[a][0];
+            let bias = model.actuator_biasprm()[a][1];
+            // A position servo has force = kp·(ctrl − q): bias[1] = −kp.
+            if gain > 0.0 && (gain + bias).abs() < 1e-9 * gain {
+                let joint = model.actuator_trnid()[a][0] as usize;
+                targets.push((a, self.data.qpos()[model.jnt_qposadr()[joint] as usize]));
+            }
+        }
+        for (a, q) in targets {
+            self.data.ctrl_mut()[a] = q;
+        }
+    }
+
+    /// Where the model came from.
+    pub fn source(&self) -> &ModelSource {
+        &self.source
+    }
+
+    /// The scene around the robot.
+    pub fn scene(&self) -> Scene {
+        self.scene
+    }
+
+    /// The compiled MuJoCo model.
+    pub fn model(&self) -> &MjModel {
+        self.data.model()
+    }
+
+    /// Places the controlled joints at `q` (at rest) and recomputes the kinematics, without
+    /// stepping the physics. For setting up a run and for kinematic comparisons.
+    pub fn set_joint_positions(&mut self, q: &[f64]) {
+        for (&adr, &value) in self.qpos_adr.iter().zip(q) {
+            self.data.qpos_mut()[adr] = value;
+        }
+        for &adr in &self.dof_adr {
+            self.data.qvel_mut()[adr] = 0.0;
+        }
+        self.data.forward();
+        self.read_state();
+    }
+
+    /// Pose of a site, from MuJoCo's kinematics of the current state.
+    pub fn site_pose(&self, site: usize) -> Pose {
+        Pose {
+            pos: self.data.site_xpos()[site],
+            rot: self.data.site_xmat()[site],
+        }
+    }
+
+    /// Pose of a body frame, from MuJoCo's kinematics of the current state.
+    pub fn body_pose(&self, body: usize) -> Pose {
+        Pose {
+            pos: self.data.xpos()[body],
+            rot: self.data.xmat()[body],
+        }
+    }
+
+    /// Pose of the end-effector site.
+    pub fn ee_pose(&self) -> Pose {
+        self.site_pose(self.ee_site)
+    }
+
+    /// Pose of the wrist F/T sensor site.
+    pub fn ft_pose(&self) -> Pose {
+        self.site_pose(self.ft_site)
+    }
+
+    fn read_state(&mut self) {
+        let qpos = self.data.qpos();
+        let qvel = self.data.qvel();
+        for (i, (&qa, &va)) in self.qpos_adr.iter().zip(&self.dof_adr).enumerate() {
+            self.state.q[i] = qpos[qa];
+            self.state.qd[i] = qvel[va];
+        }
+        let s = self.data.sensordata();
+        let f = self.force_adr;
+        let t = self.torque_adr;
+        self.state.wrench = Some(Wrench {
+            force: [s[f], s[f + 1], s[f + 2]],
+            torque: [s[t], s[t + 1], s[t + 2]],
+        });
+        self.state.time = self.data.time();
+    }
+
+    fn check_stable(&self) -> Result<(), RobotError> {
+        let time = self.data.time();
+        let warnings = self.data.warning();
+        let bad = [
+            (MjtWarning::mjWARN_BADQACC, "MuJoCo reported a bad acceleration (mjWARN_BADQACC)"),
+            (MjtWarning::mjWARN_BADQVEL, "MuJoCo reported a bad velocity (mjWARN_BADQVEL)"),
+            (MjtWarning::mjWARN_BADQPOS, "MuJoCo reported a bad position (mjWARN_BADQPOS)"),
+        ];
+        for (warning, what) in bad {
+            if warnings[warning as usize].number > 0 {
+                return Err(RobotError::Unstable {
+                    time,
+                    what: what.to_owned(),
+                });
+            }
+        }
+        if self.data.qpos().iter().chain(self.data.qvel()).any(|v| !v.is_finite()) {
+            return Err(RobotError::Unstable {
+                time,
+                what: "the state holds NaN or infinity".to_owned(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Loads and fixes up the model of `source`, with `scene` around it.
+pub fn load_model(source: &ModelSource, scene: Scene) -> Result<MjModel, SimError> {
+    let path = source.resolve()?;
+    let name = source.to_string();
+    let mujoco_error = |e: MjEditError| SimError::Mujoco {
+        model: name.clone(),
+        message: e.to_string(),
+    };
+    let mut spec = MjSpec::from_xml(&path).map_err(mujoco_error)?;
+    prepare(&mut spec, &name, *source == ModelSource::Bundled)?;
+    scene.add_to(&mut spec);
+    spec.compile().map_err(mujoco_error)
+}
+
+impl PhysicalRobot for Simulation {
+    fn joint_names(&self) -> &[String] {
+        &self.joints
+    }
+
+    fn timestep(&self) -> f64 {
+        self.data.model().opt().timestep
+    }
+
+    fn command_positions(&mut self, q: &[f64]) -> Result<(), RobotError> {
+        check_command(&self.joints, q)?;
+        for (&a, &value) in self.actuators.iter().zip(q) {
+            self.data.ctrl_mut()[a] = value;
+        }
+        Ok(())
+    }
+
+    fn step(&mut self) -> Result<(), RobotError> {
+        self.data.step();
+        self.check_stable()?;
+        self.read_state();
+        Ok(())
+    }
+
+    fn state(&self) -> &RobotState {
+        &self.state
+    }
+}
