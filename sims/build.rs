@@ -73,7 +73,14 @@ fn fetch_from_pypi(lib_dir: &Path, target: &Path) {
 
     let spec = format!("mujoco=={MUJOCO_VERSION}");
     let download = Command::new(&python)
-        .args(["-m", "pip", "download", "--no-deps", "--only-binary=:all:", "--quiet"])
+        .args([
+            "-m",
+            "pip",
+            "download",
+            "--no-deps",
+            "--only-binary=:all:",
+            "--quiet",
+        ])
         .arg("--dest")
         .arg(&wheel_dir)
         .arg(&spec)
@@ -99,11 +106,19 @@ fn fetch_from_pypi(lib_dir: &Path, target: &Path) {
                 .map(|e| e.path())
                 .find(|p| p.extension().is_some_and(|x| x == "whl"))
         })
-        .unwrap_or_else(|| fail(&format!("pip reported success but left no wheel in {}", wheel_dir.display())));
+        .unwrap_or_else(|| {
+            fail(&format!(
+                "pip reported success but left no wheel in {}",
+                wheel_dir.display()
+            ))
+        });
 
     // Extract one member with Python's zipfile (pip guarantees a Python is there).
     let member = format!("mujoco/libmujoco.so.{MUJOCO_VERSION}");
-    let tmp = lib_dir.join(format!("libmujoco.so.{MUJOCO_VERSION}.{}.tmp", std::process::id()));
+    let tmp = lib_dir.join(format!(
+        "libmujoco.so.{MUJOCO_VERSION}.{}.tmp",
+        std::process::id()
+    ));
     let script = "import sys, zipfile, shutil\n\
                   with zipfile.ZipFile(sys.argv[1]) as z, z.open(sys.argv[2]) as src, open(sys.argv[3], 'wb') as dst:\n\
                   \x20   shutil.copyfileobj(src, dst)\n";
@@ -129,7 +144,10 @@ fn fetch_from_pypi(lib_dir: &Path, target: &Path) {
     // Atomic: a concurrent build sees either no library or the whole one.
     if let Err(err) = std::fs::rename(&tmp, target) {
         let _ = std::fs::remove_file(&tmp);
-        fail(&format!("cannot move the library to {}: {err}", target.display()));
+        fail(&format!(
+            "cannot move the library to {}: {err}",
+            target.display()
+        ));
     }
     let _ = std::fs::remove_dir_all(&wheel_dir);
 }

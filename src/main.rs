@@ -1,1 +1,47 @@
-fn main() {}
+//! The `taskc` command: argument parsing, file IO and rendering over the taskc crates.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+mod sim;
+
+/// taskc: program a robot by priorities. A declarative language for task hierarchies, its
+/// compiler, and an interpreter that runs it on the PAL TIAGo simulated in MuJoCo.
+#[derive(Debug, Parser)]
+#[command(name = "taskc", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Load a TIAGo in MuJoCo and hold the home posture for a while: checks that the simulator,
+    /// the model and the servos work.
+    Sim(sim::SimArgs),
+}
+
+/// How a command reports its result.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+enum SummaryFormat {
+    /// One line of text.
+    #[default]
+    Text,
+    /// One JSON object.
+    Json,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Sim(args) => sim::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}

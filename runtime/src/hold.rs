@@ -28,7 +28,11 @@ pub struct HoldReport {
 impl HoldReport {
     /// Simulated time over wall time (how much faster than real time the robot ran).
     pub fn real_time_factor(&self) -> f64 {
-        if self.wall_time > 0.0 { self.sim_time / self.wall_time } else { f64::INFINITY }
+        if self.wall_time > 0.0 {
+            self.sim_time / self.wall_time
+        } else {
+            f64::INFINITY
+        }
     }
 }
 
@@ -40,7 +44,11 @@ pub fn hold_posture(
 ) -> Result<HoldReport, RobotError> {
     robot.command_positions(q_hold)?;
     let dt = robot.timestep();
-    let steps = if duration > 0.0 && dt > 0.0 { (duration / dt).round() as u64 } else { 0 };
+    let steps = if duration > 0.0 && dt > 0.0 {
+        (duration / dt).round() as u64
+    } else {
+        0
+    };
     let names = robot.joint_names().to_vec();
     let mut max_drift = 0.0_f64;
     let mut max_joint = 0;
@@ -64,7 +72,12 @@ pub fn hold_posture(
         wall_time,
         max_drift,
         max_drift_joint: names.get(max_joint).cloned().unwrap_or_default(),
-        final_drift: state.q.iter().zip(q_hold).map(|(q, t)| (q - t).abs()).collect(),
+        final_drift: state
+            .q
+            .iter()
+            .zip(q_hold)
+            .map(|(q, t)| (q - t).abs())
+            .collect(),
     })
 }
 

@@ -136,7 +136,9 @@ pub enum ModelError {
         robot: String,
     },
     /// The tip is not below the base in the kinematic tree.
-    #[error("link `{tip}` is not a descendant of `{base}`: there is no chain from one to the other")]
+    #[error(
+        "link `{tip}` is not a descendant of `{base}`: there is no chain from one to the other"
+    )]
     NotAChain {
         /// Base link.
         base: String,
@@ -171,7 +173,11 @@ impl RobotModel {
                     what: "its axis is zero".into(),
                 });
             }
-            let axis = if norm > 0.0 { axis / norm } else { Vector3::z() };
+            let axis = if norm > 0.0 {
+                axis / norm
+            } else {
+                Vector3::z()
+            };
             let acceleration = match j.limit.acceleration {
                 a if a == f64::INFINITY => None,
                 a if a > 0.0 && a.is_finite() => Some(a),
@@ -198,7 +204,10 @@ impl RobotModel {
                     effort: positive_or_inf(j.limit.effort),
                 },
                 JointKind::Revolute | JointKind::Prismatic => {
-                    if !(j.limit.lower <= j.limit.upper) {
+                    if j.limit.lower.is_nan()
+                        || j.limit.upper.is_nan()
+                        || j.limit.lower > j.limit.upper
+                    {
                         return Err(ModelError::BadLimits {
                             joint: j.name.clone(),
                             what: format!(
@@ -308,7 +317,10 @@ mod tests {
     fn bundled_tiago_chain_has_the_profile_joints_in_order() {
         let chain = tiago().chain(tiago::BASE_LINK, tiago::EE_LINK).unwrap();
         assert_eq!(chain.dof(), tiago::DOF);
-        assert_eq!(chain.joint_names(), tiago::JOINTS.map(String::from).to_vec());
+        assert_eq!(
+            chain.joint_names(),
+            tiago::JOINTS.map(String::from).to_vec()
+        );
         assert_eq!(chain.joints.first().unwrap().kind, JointKind::Prismatic);
         assert_eq!(chain.joints.last().unwrap().name, "ee_joint");
     }
@@ -316,8 +328,15 @@ mod tests {
     #[test]
     fn home_posture_is_within_limits() {
         let chain = tiago().chain(tiago::BASE_LINK, tiago::EE_LINK).unwrap();
-        for (limits, (q, name)) in chain.limits().iter().zip(tiago::HOME.iter().zip(tiago::JOINTS)) {
-            assert!(limits.lower <= *q && *q <= limits.upper, "{name}: {q} outside {limits:?}");
+        for (limits, (q, name)) in chain
+            .limits()
+            .iter()
+            .zip(tiago::HOME.iter().zip(tiago::JOINTS))
+        {
+            assert!(
+                limits.lower <= *q && *q <= limits.upper,
+                "{name}: {q} outside {limits:?}"
+            );
         }
     }
 
@@ -325,19 +344,31 @@ mod tests {
     fn every_controlled_joint_has_finite_velocity_and_acceleration_limits() {
         let chain = tiago().chain(tiago::BASE_LINK, tiago::EE_LINK).unwrap();
         for j in chain.actuated() {
-            assert!(j.limits.velocity.is_finite() && j.limits.velocity > 0.0, "{}", j.name);
+            assert!(
+                j.limits.velocity.is_finite() && j.limits.velocity > 0.0,
+                "{}",
+                j.name
+            );
             let a = j.limits.acceleration.unwrap();
             // taskc's documented choice: the velocity limit is reached in 0.5 s.
-            assert!((a - 2.0 * j.limits.velocity).abs() < 1e-12, "{}: {a}", j.name);
+            assert!(
+                (a - 2.0 * j.limits.velocity).abs() < 1e-12,
+                "{}: {a}",
+                j.name
+            );
         }
-        assert_eq!(tiago().joint("torso_lift_joint").unwrap().limits.velocity, 0.07);
+        assert_eq!(
+            tiago().joint("torso_lift_joint").unwrap().limits.velocity,
+            0.07
+        );
     }
 
     #[test]
     fn rpy_origin_matches_menagerie_quaternion() {
         // Menagerie gives arm_3_link quat="0.5 -0.5 -0.5 0.5" (w x y z) in arm_2_link.
         let j = tiago().joint("arm_3_joint").unwrap().clone();
-        let expected = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(0.5, -0.5, -0.5, 0.5));
+        let expected =
+            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(0.5, -0.5, -0.5, 0.5));
         assert!(j.origin.rotation.angle_to(&expected) < 1e-12);
     }
 
@@ -361,7 +392,11 @@ mod tests {
 
     #[test]
     fn malformed_urdf_is_an_error_not_a_panic() {
-        for text in ["", "<robot", "<robot name=\"x\"><joint name=\"j\" type=\"spherical\"/></robot>"] {
+        for text in [
+            "",
+            "<robot",
+            "<robot name=\"x\"><joint name=\"j\" type=\"spherical\"/></robot>",
+        ] {
             assert!(RobotModel::from_urdf_str(text).is_err(), "{text:?}");
         }
     }

@@ -147,7 +147,13 @@ impl PhysicalRobot for KinematicRobot {
     }
 
     fn step(&mut self) -> Result<(), RobotError> {
-        for ((q, qd), &target) in self.state.q.iter_mut().zip(&mut self.state.qd).zip(&self.target) {
+        for ((q, qd), &target) in self
+            .state
+            .q
+            .iter_mut()
+            .zip(&mut self.state.qd)
+            .zip(&self.target)
+        {
             *qd = (target - *q) / self.dt;
             *q = target;
         }
@@ -186,10 +192,16 @@ mod tests {
         let mut r = robot();
         assert_eq!(
             r.command_positions(&[1.0]).unwrap_err(),
-            RobotError::WrongLength { expected: 2, got: 1 }
+            RobotError::WrongLength {
+                expected: 2,
+                got: 1
+            }
         );
         let err = r.command_positions(&[0.0, f64::NAN]).unwrap_err();
-        assert_eq!(err.to_string(), "command for joint `b` is NaN, not a finite number");
+        assert_eq!(
+            err.to_string(),
+            "command for joint `b` is NaN, not a finite number"
+        );
         r.step().unwrap();
         assert_eq!(r.state().q, vec![0.0, 1.0]);
     }

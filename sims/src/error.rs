@@ -46,6 +46,16 @@ pub enum SimError {
         /// What is missing.
         what: String,
     },
+    /// The model already has something the scene would add.
+    #[error(
+        "the model already has a {what}, which scene `{scene}` adds too; rename it, or run with --scene empty"
+    )]
+    SceneClash {
+        /// The scene.
+        scene: &'static str,
+        /// The element that clashes.
+        what: String,
+    },
     /// An unknown scene name.
     #[error("unknown scene `{name}`; the scenes are: {known}")]
     UnknownScene {

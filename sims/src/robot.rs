@@ -68,11 +68,25 @@ impl Simulation {
                 .ok_or_else(|| missing(format!("no joint `{joint}`")))?;
             qpos_adr.push(model.jnt_qposadr()[id] as usize);
             dof_adr.push(model.jnt_dofadr()[id] as usize);
-            let act = (0..model.ffi().nu as usize)
-                .find(|&a| {
-                    model.actuator_trntype()[a] == MjtTrn::mjTRN_JOINT && model.actuator_trnid()[a][0] as usize == id
+            let driving: Vec<usize> = (0..model.ffi().nu as usize)
+                .filter(|&a| {
+                    model.actuator_trntype()[a] == MjtTrn::mjTRN_JOINT
+                        && model.actuator_trnid()[a][0] as usize == id
                 })
-                .ok_or_else(|| missing(format!("no actuator drives `{joint}`")))?;
+                .collect();
+            let act = driving
+                .iter()
+                .copied()
+                .find(|&a| is_position_servo(&model, a))
+                .ok_or_else(|| match driving.first() {
+                    Some(&a) => missing(format!(
+                        "`{joint}` is driven by actuator `{}`, which is not a position servo; taskc \
+                         commands joint positions: use a model with position actuators (Menagerie's \
+                         tiago_position.xml) or one without actuators (taskc adds them)",
+                        model.id_to_name(MjtObjBase::mjOBJ_ACTUATOR, a).unwrap_or("(unnamed)")
+                    )),
+                    None => missing(format!("no actuator drives `{joint}`")),
+                })?;
             actuators.push(act);
         }
         let sensor = |name: &str| {
@@ -108,7 +122,8 @@ impl Simulation {
         };
         sim.hold_other_joints_where_they_are();
         sim.set_joint_positions(&tiago::HOME);
-        sim.command_positions(&tiago::HOME).map_err(|e| missing(e.to_string()))?;
+        sim.command_positions(&tiago::HOME)
+            .map_err(|e| missing(e.to_string()))?;
         Ok(sim)
     }
 
@@ -121,10 +136,7 @@ impl Simulation {
             if self.actuators.contains(&a) || model.actuator_trntype()[a] != MjtTrn::mjTRN_JOINT {
                 continue;
             }
-            let gain = model.actuator_gainprm()[a][0];
-            let bias = model.actuator_biasprm()[a][1];
-            // A position servo has force = kp·(ctrl − q): bias[1] = −kp.
-            if gain > 0.0 && (gain + bias).abs() < 1e-9 * gain {
+            if is_position_servo(model, a) {
                 let joint = model.actuator_trnid()[a][0] as usize;
                 targets.push((a, self.data.qpos()[model.jnt_qposadr()[joint] as usize]));
             }
@@ -206,12 +218,22 @@ impl Simulation {
     }
 
     fn check_stable(&self) -> Result<(), RobotError> {
-        let time = self.data.time();
+        // MuJoCo resets the data when it detects a bad state, so take the time from before.
+        let time = self.state.time + self.data.model().opt().timestep;
         let warnings = self.data.warning();
         let bad = [
-            (MjtWarning::mjWARN_BADQACC, "MuJoCo reported a bad acceleration (mjWARN_BADQACC)"),
-            (MjtWarning::mjWARN_BADQVEL, "MuJoCo reported a bad velocity (mjWARN_BADQVEL)"),
-            (MjtWarning::mjWARN_BADQPOS, "MuJoCo reported a bad position (mjWARN_BADQPOS)"),
+            (
+                MjtWarning::mjWARN_BADQACC,
+                "MuJoCo reported a bad acceleration (mjWARN_BADQACC)",
+            ),
+            (
+                MjtWarning::mjWARN_BADQVEL,
+                "MuJoCo reported a bad velocity (mjWARN_BADQVEL)",
+            ),
+            (
+                MjtWarning::mjWARN_BADQPOS,
+                "MuJoCo reported a bad position (mjWARN_BADQPOS)",
+            ),
         ];
         for (warning, what) in bad {
             if warnings[warning as usize].number > 0 {
@@ -221,7 +243,13 @@ impl Simulation {
                 });
             }
         }
-        if self.data.qpos().iter().chain(self.data.qvel()).any(|v| !v.is_finite()) {
+        if self
+            .data
+            .qpos()
+            .iter()
+            .chain(self.data.qvel())
+            .any(|v| !v.is_finite())
+        {
             return Err(RobotError::Unstable {
                 time,
                 what: "the state holds NaN or infinity".to_owned(),
@@ -229,6 +257,14 @@ impl Simulation {
         }
         Ok(())
     }
+}
+
+/// Whether actuator `a` is a position servo: force = kp·(ctrl − q) − kv·q̇, i.e. gain kp > 0 and
+/// bias[1] = −kp.
+fn is_position_servo(model: &MjModel, a: usize) -> bool {
+    let gain = model.actuator_gainprm()[a][0];
+    let bias = model.actuator_biasprm()[a][1];
+    gain > 0.0 && (gain + bias).abs() <= 1e-9 * gain
 }
 
 /// Loads and fixes up the model of `source`, with `scene` around it.
@@ -240,8 +276,9 @@ pub fn load_model(source: &ModelSource, scene: Scene) -> Result<MjModel, SimErro
         message: e.to_string(),
     };
     let mut spec = MjSpec::from_xml(&path).map_err(mujoco_error)?;
-    prepare(&mut spec, &name, *source == ModelSource::Bundled)?;
-    scene.add_to(&mut spec);
+    let from_urdf = path.extension().is_some_and(|e| e == "urdf");
+    prepare(&mut spec, &name, from_urdf)?;
+    scene.add_to(&mut spec)?;
     spec.compile().map_err(mujoco_error)
 }
 

@@ -79,26 +79,51 @@ impl Scene {
         }
     }
 
-    /// Adds floor, table and cubes to a spec.
-    pub fn add_to(self, spec: &mut MjSpec) {
+    /// Adds floor, table and cubes to a spec. A model that has a geom named `floor` keeps its
+    /// own floor; one that already has a body or geom of the scene's names is refused.
+    pub fn add_to(self, spec: &mut MjSpec) -> Result<(), SimError> {
+        let clash = |what: &str, name: &str| SimError::SceneClash {
+            scene: self.name(),
+            what: format!("{what} `{name}`"),
+        };
+        if self != Scene::Empty {
+            if spec.geom("table").is_some() {
+                return Err(clash("geom", "table"));
+            }
+            for (name, _) in self.cubes() {
+                if spec.body(name).is_some() {
+                    return Err(clash("body", name));
+                }
+                if spec.geom(&format!("{name}_geom")).is_some() {
+                    return Err(clash("geom", &format!("{name}_geom")));
+                }
+            }
+        }
+        let has_floor = spec.geom("floor").is_some();
         let world = spec.world_body_mut();
-        let floor = world
-            .add_geom()
-            .with_name("floor")
-            .with_type(MjtGeomBase::mjGEOM_PLANE)
-            .with_size([5.0, 5.0, 0.1])
-            .with_rgba([0.55, 0.6, 0.65, 1.0]);
-        floor.set_contype(SCENE_COLLISION.0);
-        floor.set_conaffinity(SCENE_COLLISION.1);
+        if !has_floor {
+            let floor = world
+                .add_geom()
+                .with_name("floor")
+                .with_type(MjtGeomBase::mjGEOM_PLANE)
+                .with_size([5.0, 5.0, 0.1])
+                .with_rgba([0.55, 0.6, 0.65, 1.0]);
+            floor.set_contype(SCENE_COLLISION.0);
+            floor.set_conaffinity(SCENE_COLLISION.1);
+        }
         if self == Scene::Empty {
-            return;
+            return Ok(());
         }
         let table = world
             .add_geom()
             .with_name("table")
             .with_type(MjtGeomBase::mjGEOM_BOX)
             .with_size([TABLE_HALF[0], TABLE_HALF[1], TABLE_TOP / 2.0])
-            .with_pos([TABLE_CENTRE[0], TABLE_CENTRE[1], TABLE_HEIGHT - TABLE_TOP / 2.0])
+            .with_pos([
+                TABLE_CENTRE[0],
+                TABLE_CENTRE[1],
+                TABLE_HEIGHT - TABLE_TOP / 2.0,
+            ])
             .with_rgba([0.6, 0.45, 0.3, 1.0]);
         table.set_contype(SCENE_COLLISION.0);
         table.set_conaffinity(SCENE_COLLISION.1);
@@ -142,6 +167,7 @@ impl Scene {
             geom.set_contype(SCENE_COLLISION.0);
             geom.set_conaffinity(SCENE_COLLISION.1);
         }
+        Ok(())
     }
 }
 
@@ -149,10 +175,13 @@ impl FromStr for Scene {
     type Err = SimError;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Scene::ALL.into_iter().find(|scene| scene.name() == s).ok_or_else(|| SimError::UnknownScene {
-            name: s.to_owned(),
-            known: Scene::ALL.map(Scene::name).join(", "),
-        })
+        Scene::ALL
+            .into_iter()
+            .find(|scene| scene.name() == s)
+            .ok_or_else(|| SimError::UnknownScene {
+                name: s.to_owned(),
+                known: Scene::ALL.map(Scene::name).join(", "),
+            })
     }
 }
 
@@ -166,7 +195,10 @@ mod tests {
             assert_eq!(scene.name().parse::<Scene>().unwrap(), scene);
         }
         let err = "kitchen".parse::<Scene>().unwrap_err().to_string();
-        assert_eq!(err, "unknown scene `kitchen`; the scenes are: grasp, stack, rectangle, empty");
+        assert_eq!(
+            err,
+            "unknown scene `kitchen`; the scenes are: grasp, stack, rectangle, empty"
+        );
     }
 
     #[test]

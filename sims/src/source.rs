@@ -86,7 +86,10 @@ mod tests {
     fn parses_the_three_forms() {
         assert_eq!(ModelSource::parse("bundled"), ModelSource::Bundled);
         assert_eq!(ModelSource::parse("menagerie"), ModelSource::Menagerie);
-        assert_eq!(ModelSource::parse("a/b.xml"), ModelSource::File("a/b.xml".into()));
+        assert_eq!(
+            ModelSource::parse("a/b.xml"),
+            ModelSource::File("a/b.xml".into())
+        );
     }
 
     #[test]
@@ -98,14 +101,21 @@ mod tests {
     fn wrong_menagerie_root_names_the_folder_and_the_fix() {
         let err = menagerie_file(Path::new("/nonexistent/menagerie")).unwrap_err();
         let text = err.to_string();
-        assert!(text.contains("/nonexistent/menagerie") && text.contains("pal_tiago"), "{text}");
+        assert!(
+            text.contains("/nonexistent/menagerie") && text.contains("pal_tiago"),
+            "{text}"
+        );
     }
 
     #[test]
     fn missing_or_foreign_model_files_are_errors() {
-        let err = ModelSource::File("/nonexistent.xml".into()).resolve().unwrap_err();
+        let err = ModelSource::File("/nonexistent.xml".into())
+            .resolve()
+            .unwrap_err();
         assert!(err.to_string().contains("no such file"));
-        let err = ModelSource::File(env!("CARGO_MANIFEST_DIR").into()).resolve().unwrap_err();
+        let err = ModelSource::File(env!("CARGO_MANIFEST_DIR").into())
+            .resolve()
+            .unwrap_err();
         assert!(err.to_string().contains("no such file"), "{err}");
         let cargo = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml"));
         let err = ModelSource::File(cargo).resolve().unwrap_err();

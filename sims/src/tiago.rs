@@ -13,8 +13,8 @@
 //! 5. timestep 2 ms, `implicitfast` integrator, gravity on.
 
 use mujoco_rs::prelude::*;
-use mujoco_rs::wrappers::mj_editing::PositionConfig;
 use mujoco_rs::wrappers::mj_editing::MjtLimited;
+use mujoco_rs::wrappers::mj_editing::PositionConfig;
 use mujoco_rs::wrappers::mj_model::{MjtJoint, MjtObjBase, MjtSensor, MjtTrn};
 use taskc_stdlib::tiago;
 
@@ -47,14 +47,54 @@ pub struct ServoGains {
 
 /// Menagerie's `pal_tiago/tiago_position.xml` servo gains for the 8 controlled joints.
 pub const SERVOS: [ServoGains; tiago::DOF] = [
-    ServoGains { joint: "torso_lift_joint", kp: 30000.0, dampratio: None, force_limit: 500.0 },
-    ServoGains { joint: "arm_1_joint", kp: 3000.0, dampratio: Some(1.0), force_limit: 53.0 },
-    ServoGains { joint: "arm_2_joint", kp: 3000.0, dampratio: Some(1.0), force_limit: 53.0 },
-    ServoGains { joint: "arm_3_joint", kp: 3000.0, dampratio: Some(1.0), force_limit: 30.0 },
-    ServoGains { joint: "arm_4_joint", kp: 3000.0, dampratio: Some(1.0), force_limit: 30.0 },
-    ServoGains { joint: "arm_5_joint", kp: 500.0, dampratio: Some(1.0), force_limit: 3.0 },
-    ServoGains { joint: "arm_6_joint", kp: 500.0, dampratio: Some(1.0), force_limit: 6.6 },
-    ServoGains { joint: "arm_7_joint", kp: 500.0, dampratio: Some(1.0), force_limit: 6.6 },
+    ServoGains {
+        joint: "torso_lift_joint",
+        kp: 30000.0,
+        dampratio: None,
+        force_limit: 500.0,
+    },
+    ServoGains {
+        joint: "arm_1_joint",
+        kp: 3000.0,
+        dampratio: Some(1.0),
+        force_limit: 53.0,
+    },
+    ServoGains {
+        joint: "arm_2_joint",
+        kp: 3000.0,
+        dampratio: Some(1.0),
+        force_limit: 53.0,
+    },
+    ServoGains {
+        joint: "arm_3_joint",
+        kp: 3000.0,
+        dampratio: Some(1.0),
+        force_limit: 30.0,
+    },
+    ServoGains {
+        joint: "arm_4_joint",
+        kp: 3000.0,
+        dampratio: Some(1.0),
+        force_limit: 30.0,
+    },
+    ServoGains {
+        joint: "arm_5_joint",
+        kp: 500.0,
+        dampratio: Some(1.0),
+        force_limit: 3.0,
+    },
+    ServoGains {
+        joint: "arm_6_joint",
+        kp: 500.0,
+        dampratio: Some(1.0),
+        force_limit: 6.6,
+    },
+    ServoGains {
+        joint: "arm_7_joint",
+        kp: 500.0,
+        dampratio: Some(1.0),
+        force_limit: 6.6,
+    },
 ];
 
 /// Gain of the servos that hold the joints taskc does not control (head, fingers, wheels).
@@ -65,23 +105,27 @@ pub const ROBOT_COLLISION: (i32, i32) = (2, 1);
 /// Collision bits of scene geoms: they touch the robot and each other.
 pub const SCENE_COLLISION: (i32, i32) = (1, 3);
 
-/// Applies the fix-ups listed in the module docs. `bundled` also sets the bundled model's
-/// collision filtering (no self-collision).
-pub fn prepare(spec: &mut MjSpec, model_name: &str, bundled: bool) -> Result<(), SimError> {
+/// Applies the fix-ups listed in the module docs. `from_urdf` also turns off self-collision
+/// (MuJoCo's URDF import makes every geom collide with every other, and URDF collision shapes of
+/// neighbouring links overlap): robot geoms then touch only the scene.
+pub fn prepare(spec: &mut MjSpec, model_name: &str, from_urdf: bool) -> Result<(), SimError> {
     fix_base(spec);
     drop_keyframes(spec);
     for joint in tiago::JOINTS {
         if spec.joint(joint).is_none() {
             return Err(SimError::NotTiago {
                 model: model_name.to_owned(),
-                what: format!("it has no joint `{joint}` (taskc drives {})", tiago::JOINTS.join(", ")),
+                what: format!(
+                    "it has no joint `{joint}` (taskc drives {})",
+                    tiago::JOINTS.join(", ")
+                ),
             });
         }
     }
     add_sites(spec, model_name)?;
     add_sensors(spec);
     add_servos(spec)?;
-    if bundled {
+    if from_urdf {
         for geom in spec.geom_iter_mut() {
             geom.set_contype(ROBOT_COLLISION.0);
             geom.set_conaffinity(ROBOT_COLLISION.1);
@@ -97,10 +141,10 @@ pub fn prepare(spec: &mut MjSpec, model_name: &str, bundled: bool) -> Result<(),
 /// Deletes every free joint: the body it moved is then welded to its parent (the world).
 #[allow(unsafe_code)]
 fn fix_base(spec: &mut MjSpec) {
-    loop {
-        let Some(joint) = spec.joint_iter_mut().find(|j| j.type_() == MjtJoint::mjJNT_FREE) else {
-            break;
-        };
+    while let Some(joint) = spec
+        .joint_iter_mut()
+        .find(|j| j.type_() == MjtJoint::mjJNT_FREE)
+    {
         // SAFETY: the handle was found just now in a fresh walk, is deleted once, and no other
         // handle into the spec is alive across the call (the iterator is dropped with `joint`).
         if unsafe { joint.delete() }.is_err() {
@@ -140,7 +184,10 @@ fn add_sites(spec: &mut MjSpec, model_name: &str) -> Result<(), SimError> {
                 what: format!("it has neither `{frame_link}` nor `{}`", tiago::WRIST_LINK),
             });
         };
-        body.add_site().with_name(site).with_pos(pos).with_size([0.01, 0.01, 0.01]);
+        body.add_site()
+            .with_name(site)
+            .with_pos(pos)
+            .with_size([0.01, 0.01, 0.01]);
     }
     Ok(())
 }
@@ -177,19 +224,32 @@ fn add_servos(spec: &mut MjSpec) -> Result<(), SimError> {
     for joint in spec.joint_iter() {
         let name = joint.name().to_owned();
         let movable = matches!(joint.type_(), MjtJoint::mjJNT_HINGE | MjtJoint::mjJNT_SLIDE);
-        if movable && !name.is_empty() && !tiago::JOINTS.contains(&name.as_str()) && !driven.contains(&name) {
+        if movable
+            && !name.is_empty()
+            && !tiago::JOINTS.contains(&name.as_str())
+            && !driven.contains(&name)
+        {
             to_add.push((
                 name,
-                ServoGains { joint: "", kp: HOLD_KP, dampratio: Some(1.0), force_limit: f64::INFINITY },
+                ServoGains {
+                    joint: "",
+                    kp: HOLD_KP,
+                    dampratio: Some(1.0),
+                    force_limit: f64::INFINITY,
+                },
             ));
         }
     }
     for (joint, gains) in to_add {
         let actuator = spec
             .add_actuator()
-            .with_name(&format!("{joint}_position"))
             .with_trntype(MjtTrn::mjTRN_JOINT)
             .with_target(&joint);
+        let name = format!("taskc_{joint}_position");
+        actuator.set_name(&name).map_err(|e| SimError::Mujoco {
+            model: format!("actuator `{name}`"),
+            message: e.to_string(),
+        })?;
         actuator
             .set_to_position(PositionConfig {
                 kp: gains.kp,

@@ -26,12 +26,18 @@ fn menagerie_available() -> bool {
 }
 
 fn position_error(a: &Pose, b: &Pose) -> f64 {
-    (0..3).map(|k| (a.pos[k] - b.pos[k]).powi(2)).sum::<f64>().sqrt()
+    (0..3)
+        .map(|k| (a.pos[k] - b.pos[k]).powi(2))
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// Rotation angle of Raᵀ·Rb, computed stably for small angles: ‖Ra − Rb‖_F / √2 = 2·sin(θ/2).
 fn rotation_error(a: &Pose, b: &Pose) -> f64 {
-    let frob = (0..9).map(|k| (a.rot[k] - b.rot[k]).powi(2)).sum::<f64>().sqrt();
+    let frob = (0..9)
+        .map(|k| (a.rot[k] - b.rot[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
     2.0 * (frob / (2.0 * 2.0_f64.sqrt())).asin()
 }
 
@@ -56,10 +62,22 @@ fn bundled_and_menagerie_tiago_agree_on_every_frame() {
         .unwrap();
     let limits = chain.limits();
     let mut rng = ChaCha8Rng::seed_from_u64(20261213);
-    let bodies = ["torso_lift_link", "arm_1_link", "arm_2_link", "arm_3_link", "arm_4_link", "arm_5_link", "arm_6_link", "arm_7_link"];
+    let bodies = [
+        "torso_lift_link",
+        "arm_1_link",
+        "arm_2_link",
+        "arm_3_link",
+        "arm_4_link",
+        "arm_5_link",
+        "arm_6_link",
+        "arm_7_link",
+    ];
     let (mut worst_pos, mut worst_rot) = (0.0_f64, 0.0_f64);
     for _ in 0..CONFIGURATIONS {
-        let q: Vec<f64> = limits.iter().map(|l| rng.random_range(l.lower..=l.upper)).collect();
+        let q: Vec<f64> = limits
+            .iter()
+            .map(|l| rng.random_range(l.lower..=l.upper))
+            .collect();
         bundled.set_joint_positions(&q);
         menagerie.set_joint_positions(&q);
         let mut pairs = vec![
@@ -71,13 +89,21 @@ fn bundled_and_menagerie_tiago_agree_on_every_frame() {
         }
         for (frame, a, b) in pairs {
             let (dp, dr) = (position_error(&a, &b), rotation_error(&a, &b));
-            assert!(dp <= TOLERANCE, "{frame} at q = {q:?}: positions differ by {dp:e} m");
-            assert!(dr <= TOLERANCE, "{frame} at q = {q:?}: orientations differ by {dr:e} rad");
+            assert!(
+                dp <= TOLERANCE,
+                "{frame} at q = {q:?}: positions differ by {dp:e} m"
+            );
+            assert!(
+                dr <= TOLERANCE,
+                "{frame} at q = {q:?}: orientations differ by {dr:e} rad"
+            );
             worst_pos = worst_pos.max(dp);
             worst_rot = worst_rot.max(dr);
         }
     }
-    eprintln!("{CONFIGURATIONS} configurations: worst position error {worst_pos:e} m, worst rotation error {worst_rot:e} rad");
+    eprintln!(
+        "{CONFIGURATIONS} configurations: worst position error {worst_pos:e} m, worst rotation error {worst_rot:e} rad"
+    );
 }
 
 #[test]
@@ -93,6 +119,10 @@ fn menagerie_tiago_holds_home_like_the_bundled_one() {
     }
     // Same masses and servo gains: both sag under gravity by nearly the same amount.
     for (j, (a, b)) in drifts[0].iter().zip(&drifts[1]).enumerate() {
-        assert!((a - b).abs() < 1e-3, "{}: bundled drifts {a}, Menagerie {b}", tiago::JOINTS[j]);
+        assert!(
+            (a - b).abs() < 1e-3,
+            "{}: bundled drifts {a}, Menagerie {b}",
+            tiago::JOINTS[j]
+        );
     }
 }

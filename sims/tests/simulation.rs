@@ -16,8 +16,13 @@ fn every_scene_loads_with_its_cubes_resting_where_placed() {
                 .name_to_id(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY, name)
                 .unwrap_or_else(|| panic!("{scene:?}: no body {name}"));
             let now = sim.body_pose(id).pos;
-            let moved = (0..3).map(|k| (now[k] - start[k]).abs()).fold(0.0, f64::max);
-            assert!(moved < 2e-3, "{scene:?}: {name} moved {moved} m (from {start:?} to {now:?})");
+            let moved = (0..3)
+                .map(|k| (now[k] - start[k]).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                moved < 2e-3,
+                "{scene:?}: {name} moved {moved} m (from {start:?} to {now:?})"
+            );
         }
     }
 }
@@ -30,12 +35,19 @@ fn home_posture_is_held_within_the_servos_gravity_sag() {
     assert!((report.sim_time - 5.0).abs() < 1e-9);
     // The lift carries ~15 kg on a 30 kN/m servo: about 5 mm of sag; the arm joints a few mrad.
     assert!(report.max_drift < 0.01, "{report:?}");
-    assert!(report.final_drift[0] > 1e-3, "gravity should make the lift sag a little: {report:?}");
+    assert!(
+        report.final_drift[0] > 1e-3,
+        "gravity should make the lift sag a little: {report:?}"
+    );
     for (j, drift) in report.final_drift.iter().enumerate().skip(1) {
         assert!(*drift < 5e-3, "{} drifts {drift} rad", tiago::JOINTS[j]);
     }
     // At rest at the end.
-    assert!(sim.state().qd.iter().all(|v| v.abs() < 1e-3), "{:?}", sim.state().qd);
+    assert!(
+        sim.state().qd.iter().all(|v| v.abs() < 1e-3),
+        "{:?}",
+        sim.state().qd
+    );
 }
 
 #[test]
@@ -46,14 +58,23 @@ fn wrist_sensor_weighs_what_hangs_beyond_it() {
     let force = (w.force[0].powi(2) + w.force[1].powi(2) + w.force[2].powi(2)).sqrt();
     // wrist_ft_link (0.99276 kg) + two fingers (0.107001 kg each), at rest under 9.81 m/s².
     let expected = (0.99276 + 2.0 * 0.107001) * 9.81;
-    assert!((force - expected).abs() < 0.05 * expected, "|F| = {force} N, expected {expected} N");
+    assert!(
+        (force - expected).abs() < 0.05 * expected,
+        "|F| = {force} N, expected {expected} N"
+    );
 }
 
 #[test]
 fn commands_are_checked_before_they_reach_mujoco() {
     let mut sim = Simulation::load(&ModelSource::Bundled, Scene::Empty).unwrap();
     let err = sim.command_positions(&[0.0; 3]).unwrap_err();
-    assert_eq!(err, RobotError::WrongLength { expected: 8, got: 3 });
+    assert_eq!(
+        err,
+        RobotError::WrongLength {
+            expected: 8,
+            got: 3
+        }
+    );
     let mut q = tiago::HOME;
     q[4] = f64::NAN;
     let err = sim.command_positions(&q).unwrap_err();

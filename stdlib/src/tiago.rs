@@ -50,10 +50,16 @@ mod tests {
     #[test]
     fn urdf_names_every_profile_frame_and_joint() {
         for name in [BASE_LINK, EE_LINK, FT_LINK, WRIST_LINK] {
-            assert!(URDF.contains(&format!("<link name=\"{name}\"")), "missing link {name}");
+            assert!(
+                URDF.contains(&format!("<link name=\"{name}\"")),
+                "missing link {name}"
+            );
         }
         for joint in JOINTS {
-            assert!(URDF.contains(&format!("<joint name=\"{joint}\"")), "missing joint {joint}");
+            assert!(
+                URDF.contains(&format!("<joint name=\"{joint}\"")),
+                "missing joint {joint}"
+            );
         }
     }
 

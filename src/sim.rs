@@ -1,0 +1,142 @@
+//! `taskc sim`: load the model, hold the home posture, print a summary.
+
+use clap::Args;
+use serde::Serialize;
+use taskc_runtime::hold_posture;
+use taskc_sims::{ModelSource, Scene, Simulation};
+use taskc_stdlib::tiago;
+
+use crate::SummaryFormat;
+
+/// Arguments of `taskc sim`.
+#[derive(Debug, Args)]
+pub struct SimArgs {
+    /// Robot model: `bundled` (taskc's own TIAGo), `menagerie` (MuJoCo Menagerie's pal_tiago,
+    /// found through TASKC_MENAGERIE), or the path of an MJCF (.xml) or URDF (.urdf) file.
+    #[arg(long, default_value = "bundled", value_name = "bundled|menagerie|PATH")]
+    model: String,
+
+    /// Objects around the robot: grasp (cube A), stack (A on B), rectangle (A-D), empty.
+    #[arg(long, default_value = "grasp", value_parser = parse_scene)]
+    scene: Scene,
+
+    /// Simulated time, e.g. `10s`, `500ms`, or a number of seconds.
+    #[arg(long, default_value = "10s", value_parser = parse_duration)]
+    duration: f64,
+
+    /// Print the summary as one line of text or as one JSON object.
+    #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
+    summary: SummaryFormat,
+}
+
+/// What `taskc sim` reports.
+#[derive(Debug, Serialize)]
+struct SimSummary {
+    model: String,
+    scene: &'static str,
+    steps: u64,
+    timestep_s: f64,
+    sim_time_s: f64,
+    wall_time_s: f64,
+    real_time_factor: f64,
+    max_joint_drift: f64,
+    max_drift_joint: String,
+    final_joint_drift: Vec<f64>,
+    joints: Vec<&'static str>,
+}
+
+/// Runs `taskc sim`.
+pub fn run(args: &SimArgs) -> Result<(), String> {
+    let source = ModelSource::parse(&args.model);
+    let mut sim = Simulation::load(&source, args.scene).map_err(|e| e.to_string())?;
+    let dt = taskc_runtime::PhysicalRobot::timestep(&sim);
+    let report = hold_posture(&mut sim, &tiago::HOME, args.duration).map_err(|e| e.to_string())?;
+    let summary = SimSummary {
+        model: source.to_string(),
+        scene: args.scene.name(),
+        steps: report.steps,
+        timestep_s: dt,
+        sim_time_s: report.sim_time,
+        wall_time_s: report.wall_time,
+        real_time_factor: report.real_time_factor(),
+        max_joint_drift: report.max_drift,
+        max_drift_joint: report.max_drift_joint.clone(),
+        final_joint_drift: report.final_drift.clone(),
+        joints: tiago::JOINTS.to_vec(),
+    };
+    match args.summary {
+        SummaryFormat::Json => {
+            let text = serde_json::to_string(&summary).map_err(|e| e.to_string())?;
+            println!("{text}");
+        }
+        SummaryFormat::Text => println!(
+            "taskc sim: model {}, scene {}, {} steps of {} ms, {:.3} s simulated in {:.3} s wall \
+             ({:.1}x real time), max joint drift {:.2e} ({})",
+            summary.model,
+            summary.scene,
+            summary.steps,
+            summary.timestep_s * 1e3,
+            summary.sim_time_s,
+            summary.wall_time_s,
+            summary.real_time_factor,
+            summary.max_joint_drift,
+            summary.max_drift_joint,
+        ),
+    }
+    Ok(())
+}
+
+fn parse_scene(text: &str) -> Result<Scene, String> {
+    text.parse::<Scene>().map_err(|e| e.to_string())
+}
+
+/// `10s`, `2.5 s`, `500ms`, `1min` or a bare number of seconds.
+fn parse_duration(text: &str) -> Result<f64, String> {
+    let text = text.trim();
+    let split = text
+        .find(|c: char| c.is_ascii_alphabetic())
+        .unwrap_or(text.len());
+    let (number, unit) = text.split_at(split);
+    let value: f64 = number
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a duration; write e.g. 10s or 500ms"))?;
+    let scale = match unit.trim() {
+        "" | "s" => 1.0,
+        "ms" => 1e-3,
+        "min" => 60.0,
+        other => return Err(format!("unknown time unit `{other}`; use s, ms or min")),
+    };
+    let seconds = value * scale;
+    if !(seconds.is_finite() && seconds >= 0.0) {
+        return Err(format!(
+            "duration `{text}` must be a non-negative, finite time"
+        ));
+    }
+    Ok(seconds)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_duration;
+
+    #[test]
+    fn durations_with_and_without_units() {
+        assert_eq!(parse_duration("10s").unwrap(), 10.0);
+        assert_eq!(parse_duration("2.5 s").unwrap(), 2.5);
+        assert_eq!(parse_duration("500ms").unwrap(), 0.5);
+        assert_eq!(parse_duration("3").unwrap(), 3.0);
+        assert_eq!(parse_duration("1min").unwrap(), 60.0);
+        assert!(
+            parse_duration("ten")
+                .unwrap_err()
+                .contains("not a duration")
+        );
+        assert!(
+            parse_duration("3h")
+                .unwrap_err()
+                .contains("unknown time unit `h`")
+        );
+        assert!(parse_duration("-1s").is_err());
+    }
+}
