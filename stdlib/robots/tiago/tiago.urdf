@@ -8,9 +8,13 @@
   orientations given there as quaternions are written here as roll-pitch-yaw; the conversion is
   exact to 1e-16.
 
-  Velocity limits (`<limit velocity>`) and efforts (`<limit effort>`) are PAL Robotics' published
-  joint data for TIAGo (tiago_description, tiago_arm / tiago_torso URDF): torso 0.07 m/s,
-  arm joints 1-2 1.95 rad/s, 3-4 2.35 rad/s, 5 1.95 rad/s, 6-7 1.76 rad/s.
+  Velocity limits (`<limit velocity>`) and efforts (`<limit effort>`) are PAL Robotics' joint data
+  for TIAGo (tiago_description, tiago_arm / tiago_torso URDF): torso 0.07 m/s, 2000 N;
+  arm joints 1-2 1.95 rad/s, 43 N·m; 3-4 2.35 rad/s, 26 N·m; 5 1.95 rad/s, 3 N·m;
+  6-7 1.76 rad/s, 6.6 N·m. The torso value was checked against a public copy of PAL's URDF; the
+  wrist efforts (3, 6.6, 6.6) agree with Menagerie's force ranges; the arm velocities are PAL's
+  values as recorded here and have not been re-checked against a copy of tiago_description.
+  Newer TIAGo variants publish other (higher) arm velocities.
   Acceleration limits (`<limit acceleration>`, defined by URDF 1.2, hence version="1.2"):
   PAL publishes none for TIAGo. These are taskc's choice: the velocity limit is
   reached in 0.5 s (a_max = 2 v_max). Read them as a conservative default, not a datasheet value.
