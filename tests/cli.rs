@@ -12,6 +12,17 @@ fn taskc(args: &[&str]) -> std::process::Output {
         .expect("taskc runs")
 }
 
+/// Runs `taskc` expecting success and one JSON object on stdout.
+fn taskc_json(args: &[&str]) -> serde_json::Value {
+    let out = taskc(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 #[test]
 fn sim_prints_a_one_line_summary() {
     let out = taskc(&["sim", "--duration", "1s"]);
@@ -36,7 +47,7 @@ fn sim_prints_a_one_line_summary() {
 
 #[test]
 fn sim_json_summary_is_one_object_with_the_measurements() {
-    let out = taskc(&[
+    let v = taskc_json(&[
         "sim",
         "--duration",
         "500ms",
@@ -45,12 +56,6 @@ fn sim_json_summary_is_one_object_with_the_measurements() {
         "--summary",
         "json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["model"], "bundled");
     assert_eq!(v["scene"], "stack");
     assert_eq!(v["steps"], 250);
@@ -95,7 +100,7 @@ fn the_bundled_urdf_can_be_given_as_a_file() {
         env!("CARGO_MANIFEST_DIR"),
         "/stdlib/robots/tiago/tiago.urdf"
     );
-    let out = taskc(&[
+    let v = taskc_json(&[
         "sim",
         "--model",
         urdf,
@@ -104,11 +109,5 @@ fn the_bundled_urdf_can_be_given_as_a_file() {
         "--summary",
         "json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["max_joint_drift"].as_f64().unwrap() < 0.01, "{v}");
 }

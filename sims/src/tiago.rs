@@ -3,7 +3,8 @@
 //! Whatever the source (bundled URDF, Menagerie's MJCF, a user's file), the same fix-ups run on
 //! the MuJoCo spec before it is compiled:
 //!
-//! 1. the floating base, if any, is removed: the base is welded to the world;
+//! 1. the robot's floating base, if any, is removed: its base is welded to the world (free
+//!    objects of the model's own scene stay free);
 //! 2. keyframes are dropped (their sizes no longer fit once the base is fixed);
 //! 3. the wrist F/T site and the end-effector site are added where missing, with a MuJoCo
 //!    `force` and `torque` sensor on the F/T site;
@@ -138,11 +139,25 @@ pub fn prepare(spec: &mut MjSpec, model_name: &str, from_urdf: bool) -> Result<(
     Ok(())
 }
 
-/// Deletes every free joint: the body it moved is then welded to its parent (the world).
+/// Deletes the free joint of the robot's root body (the child of the world that holds
+/// `torso_lift_joint`), welding the base to the world. Free joints of other bodies (objects in a
+/// user's scene) are kept.
 #[allow(unsafe_code)]
 fn fix_base(spec: &mut MjSpec) {
-    while let Some(joint) = spec
-        .joint_iter_mut()
+    let lift = tiago::JOINTS[0];
+    let Some(root) = spec
+        .world_body()
+        .body_iter(false)
+        .find(|b| b.joint_iter(true).any(|j| j.name() == lift))
+        .map(|b| b.name().to_owned())
+    else {
+        return;
+    };
+    let Some(body) = spec.body_mut(&root) else {
+        return;
+    };
+    while let Some(joint) = body
+        .joint_iter_mut(false)
         .find(|j| j.type_() == MjtJoint::mjJNT_FREE)
     {
         // SAFETY: the handle was found just now in a fresh walk, is deleted once, and no other

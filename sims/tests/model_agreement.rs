@@ -126,3 +126,56 @@ fn menagerie_tiago_holds_home_like_the_bundled_one() {
         );
     }
 }
+
+#[test]
+fn only_the_robots_free_joint_is_removed_from_a_users_scene() {
+    if !menagerie_available() {
+        return;
+    }
+    let root = std::path::PathBuf::from(std::env::var_os(MENAGERIE_VAR).unwrap());
+    let robot = taskc_sims::source::menagerie_file(&root).unwrap();
+    let dir = std::env::temp_dir().join(format!("taskc-user-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("scene.xml");
+    std::fs::write(
+        &file,
+        format!(
+            r#"<mujoco><include file="{}"/><compiler meshdir="{}"/>
+               <worldbody><body name="ball" pos="1.5 0 1"><freejoint/><geom type="sphere" size="0.05" mass="0.1"/></body></worldbody>
+               </mujoco>"#,
+            robot.display(),
+            root.join("pal_tiago/assets").display()
+        ),
+    )
+    .unwrap();
+    let mut sim = Simulation::load(&ModelSource::File(file), Scene::Empty).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let model = sim.model();
+    let free = mujoco_rs::wrappers::mj_model::MjtJoint::mjJNT_FREE;
+    assert_eq!(
+        model.jnt_type().iter().filter(|t| **t == free).count(),
+        1,
+        "the ball keeps its free joint"
+    );
+    let ball = model
+        .name_to_id(
+            mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY,
+            "ball",
+        )
+        .unwrap();
+    // Menagerie compiles with fusestatic, so the welded base_link merges into the world: look at
+    // the lift instead, which sits at (-0.062, 0) above a fixed base.
+    let lift = model
+        .name_to_id(
+            mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY,
+            "torso_lift_link",
+        )
+        .unwrap();
+    taskc_runtime::hold_posture(&mut sim, &tiago::HOME, 0.2).unwrap();
+    assert!(sim.body_pose(ball).pos[2] < 0.9, "the ball falls");
+    let p = sim.body_pose(lift).pos;
+    assert!(
+        (p[0] + 0.062).abs() < 1e-12 && p[1].abs() < 1e-12,
+        "the robot's base is welded: lift at {p:?}"
+    );
+}
