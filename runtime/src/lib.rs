@@ -11,6 +11,8 @@
 
 pub mod hold;
 pub mod model;
+pub mod projector;
+pub mod quat;
 pub mod robot;
 
 pub use hold::{HoldReport, hold_posture};
