@@ -10,6 +10,7 @@
 //! (see ARCHITECTURE.md at the repository root).
 
 pub mod hold;
+pub mod kinematics;
 pub mod model;
 pub mod projector;
 pub mod quat;

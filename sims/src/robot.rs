@@ -190,6 +190,31 @@ impl Simulation {
         }
     }
 
+    /// MuJoCo's Jacobian of a site (`mj_jacSite`) restricted to the 8 controlled joints: rows 0–2
+    /// linear, 3–5 angular, world frame; column j is joint j of [`tiago::JOINTS`].
+    pub fn site_jacobian(&self, site: usize) -> [[f64; tiago::DOF]; 6] {
+        let (jacp, jacr) = self.data.jac_site(true, true, site);
+        let nv = self.data.model().ffi().nv as usize;
+        let mut out = [[0.0; tiago::DOF]; 6];
+        for (j, &dof) in self.dof_adr.iter().enumerate() {
+            for r in 0..3 {
+                out[r][j] = jacp[r * nv + dof];
+                out[r + 3][j] = jacr[r * nv + dof];
+            }
+        }
+        out
+    }
+
+    /// Index of the end-effector site.
+    pub fn ee_site(&self) -> usize {
+        self.ee_site
+    }
+
+    /// Index of the wrist F/T site.
+    pub fn ft_site(&self) -> usize {
+        self.ft_site
+    }
+
     /// Pose of the end-effector site.
     pub fn ee_pose(&self) -> Pose {
         self.site_pose(self.ee_site)
