@@ -13,8 +13,10 @@ pub mod hold;
 pub mod kinematics;
 pub mod model;
 pub mod projector;
+pub mod qp;
 pub mod quat;
 pub mod robot;
+pub mod task;
 
 pub use hold::{HoldReport, hold_posture};
 pub use model::{Chain, Joint, JointKind, JointLimits, ModelError, RobotModel};

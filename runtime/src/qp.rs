@@ -1,0 +1,456 @@
+//! The QP of one control tick (thesis 2.4.2, Eq. 2.48–2.57), solved with clarabel.
+//!
+//! Variables x = q̇' = [q̇'₁; …; q̇'ₙₜ] ∈ R^{n_t·n}. Cost ½xᵀHx + fᵀx with
+//! H = 2·blockdiag(J̃ᵢᵀJ̃ᵢ) + ρI and f = −2·[J̃ᵢᵀ·vᵢ], where J̃ᵢ = FᵢᵀJᵢ and vᵢ the desired task
+//! velocity. Constraints are two-sided rows lo ≤ C·x ≤ hi (joint limits on P·x, Cartesian bounds
+//! on J_p·P·x).
+//!
+//! The exact shortcut: H is block diagonal, so the unconstrained minimizer is one small Cholesky
+//! solve per task. When it satisfies every constraint it is the optimum of the QP (the constraints
+//! are inactive at an unconstrained minimum of a convex problem) and clarabel is not called.
+//! Otherwise the clarabel solver — built on the first constrained tick with a fixed sparsity
+//! pattern (dense blocks of H, dense C) and then updated by value — solves it. Nothing is
+//! allocated per tick by this module except inside clarabel's own solve.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
+    SolverStatus,
+};
+use nalgebra::DMatrix;
+
+/// How a tick's QP was solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum QpStatus {
+    /// The unconstrained minimizer satisfied every constraint: no solver call.
+    Unconstrained,
+    /// clarabel solved it, in this many interior-point iterations.
+    Solved {
+        /// Iterations.
+        iterations: u32,
+    },
+    /// clarabel failed or found the problem infeasible: the command is the safe one (hold).
+    Failed {
+        /// What clarabel said.
+        status: FailureKind,
+    },
+}
+
+/// Why a QP solve failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FailureKind {
+    /// Primal infeasible: the constraints cannot all hold.
+    Infeasible,
+    /// Iteration or time limit.
+    NotConverged,
+    /// Numerical trouble, or a non-finite value in the data or the result.
+    Numerical,
+}
+
+/// The QP's data and solver, sized once.
+pub struct Qp {
+    n: usize,
+    n_tasks: usize,
+    n_rows: usize,
+    rho: f64,
+    /// Diagonal blocks of H (n × n each), written by the caller.
+    pub h_blocks: Vec<DMatrix<f64>>,
+    /// f, written by the caller.
+    pub f: Vec<f64>,
+    /// C (n_rows × n_t·n), written by the caller.
+    pub c: DMatrix<f64>,
+    /// Lower bounds of C·x.
+    pub lo: Vec<f64>,
+    /// Upper bounds of C·x.
+    pub hi: Vec<f64>,
+    /// The solution.
+    pub x: Vec<f64>,
+    /// C·x of the solution.
+    pub cx: Vec<f64>,
+    chol: DMatrix<f64>,
+    p_values: Vec<f64>,
+    a_values: Vec<f64>,
+    b: Vec<f64>,
+    solver: Option<DefaultSolver<f64>>,
+    solver_calls: u64,
+}
+
+impl std::fmt::Debug for Qp {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Qp")
+            .field("n", &self.n)
+            .field("n_tasks", &self.n_tasks)
+            .field("n_rows", &self.n_rows)
+            .field("solver_built", &self.solver.is_some())
+            .field("solver_calls", &self.solver_calls)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Feasibility tolerance on C·x, absolute.
+pub const FEASIBILITY_TOL: f64 = 1e-9;
+
+impl Qp {
+    /// A QP for `n_tasks` tasks of `n` joints with `n_rows` constraint rows and regularization ρ.
+    pub fn new(n: usize, n_tasks: usize, n_rows: usize, rho: f64) -> Self {
+        let nx = n * n_tasks;
+        Qp {
+            n,
+            n_tasks,
+            n_rows,
+            rho,
+            h_blocks: vec![DMatrix::zeros(n, n); n_tasks],
+            f: vec![0.0; nx],
+            c: DMatrix::zeros(n_rows, nx),
+            lo: vec![f64::NEG_INFINITY; n_rows],
+            hi: vec![f64::INFINITY; n_rows],
+            x: vec![0.0; nx],
+            cx: vec![0.0; n_rows],
+            chol: DMatrix::zeros(n, n),
+            p_values: Vec::with_capacity(n_tasks * n * (n + 1) / 2),
+            a_values: Vec::with_capacity(2 * n_rows * nx),
+            b: Vec::with_capacity(2 * n_rows),
+            solver: None,
+            solver_calls: 0,
+        }
+    }
+
+    /// Number of constraint rows.
+    pub fn n_rows(&self) -> usize {
+        self.n_rows
+    }
+
+    /// How many times clarabel has been called.
+    pub fn solver_calls(&self) -> u64 {
+        self.solver_calls
+    }
+
+    /// Solves with the data written into `h_blocks` (without ρ), `f`, `c`, `lo`, `hi`.
+    pub fn solve(&mut self) -> QpStatus {
+        if self.lo.iter().chain(&self.hi).any(|v| v.is_nan()) {
+            self.x.fill(0.0);
+            return QpStatus::Failed {
+                status: FailureKind::Numerical,
+            };
+        }
+        if self.unconstrained_minimizer() && self.feasible() {
+            return QpStatus::Unconstrained;
+        }
+        if self.n_rows == 0 {
+            // No constraint to blame: the unconstrained solve itself failed.
+            self.x.fill(0.0);
+            return QpStatus::Failed {
+                status: FailureKind::Numerical,
+            };
+        }
+        self.solver_calls += 1;
+        let status = self.solve_with_clarabel();
+        if !matches!(status, QpStatus::Solved { .. }) {
+            self.x.fill(0.0);
+        }
+        status
+    }
+
+    /// x = −H⁻¹f block by block; false if a block is not positive definite or the result is not finite.
+    fn unconstrained_minimizer(&mut self) -> bool {
+        let n = self.n;
+        for t in 0..self.n_tasks {
+            self.chol.copy_from(&self.h_blocks[t]);
+            for d in 0..n {
+                self.chol[(d, d)] += self.rho;
+            }
+            if !cholesky_in_place(&mut self.chol) {
+                return false;
+            }
+            let x = &mut self.x[t * n..(t + 1) * n];
+            for (xi, fi) in x.iter_mut().zip(&self.f[t * n..(t + 1) * n]) {
+                *xi = -fi;
+            }
+            cholesky_solve_in_place(&self.chol, x);
+        }
+        self.x.iter().all(|v| v.is_finite())
+    }
+
+    fn feasible(&mut self) -> bool {
+        let nx = self.x.len();
+        for r in 0..self.n_rows {
+            let mut s = 0.0;
+            for c in 0..nx {
+                s += self.c[(r, c)] * self.x[c];
+            }
+            self.cx[r] = s;
+        }
+        self.cx
+            .iter()
+            .zip(self.lo.iter().zip(&self.hi))
+            .all(|(v, (lo, hi))| *v >= lo - FEASIBILITY_TOL && *v <= hi + FEASIBILITY_TOL)
+    }
+
+    fn fill_solver_data(&mut self) {
+        let n = self.n;
+        let nx = n * self.n_tasks;
+        self.p_values.clear();
+        for t in 0..self.n_tasks {
+            for col in 0..n {
+                for row in 0..=col {
+                    let rho = if row == col { self.rho } else { 0.0 };
+                    self.p_values.push(self.h_blocks[t][(row, col)] + rho);
+                }
+            }
+        }
+        // An infinite side becomes the row 0·x ≤ 1: always true, and the sparsity pattern stays.
+        self.a_values.clear();
+        for col in 0..nx {
+            for r in 0..self.n_rows {
+                let keep = self.hi[r].is_finite();
+                self.a_values
+                    .push(if keep { self.c[(r, col)] } else { 0.0 });
+            }
+            for r in 0..self.n_rows {
+                let keep = self.lo[r].is_finite();
+                self.a_values
+                    .push(if keep { -self.c[(r, col)] } else { 0.0 });
+            }
+        }
+        self.b.clear();
+        self.b
+            .extend(self.hi.iter().map(|v| if v.is_finite() { *v } else { 1.0 }));
+        self.b
+            .extend(self.lo.iter().map(|v| if v.is_finite() { -v } else { 1.0 }));
+    }
+
+    fn solve_with_clarabel(&mut self) -> QpStatus {
+        self.fill_solver_data();
+        if self
+            .p_values
+            .iter()
+            .chain(&self.a_values)
+            .chain(&self.b)
+            .chain(&self.f)
+            .any(|v| !v.is_finite())
+        {
+            return QpStatus::Failed {
+                status: FailureKind::Numerical,
+            };
+        }
+        let updated = match self.solver.as_mut() {
+            Some(solver) => {
+                solver.update_P(&self.p_values).is_ok()
+                    && solver.update_A(&self.a_values).is_ok()
+                    && solver.update_q(&self.f).is_ok()
+                    && solver.update_b(&self.b).is_ok()
+            }
+            None => false,
+        };
+        if !updated {
+            self.solver = self.build_solver();
+        }
+        let Some(solver) = self.solver.as_mut() else {
+            return QpStatus::Failed {
+                status: FailureKind::Numerical,
+            };
+        };
+        solver.solve();
+        let status = match solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                let iterations = solver.solution.iterations;
+                self.x.copy_from_slice(&solver.solution.x);
+                if self.x.iter().all(|v| v.is_finite()) {
+                    QpStatus::Solved { iterations }
+                } else {
+                    QpStatus::Failed {
+                        status: FailureKind::Numerical,
+                    }
+                }
+            }
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                QpStatus::Failed {
+                    status: FailureKind::Infeasible,
+                }
+            }
+            SolverStatus::MaxIterations | SolverStatus::MaxTime => QpStatus::Failed {
+                status: FailureKind::NotConverged,
+            },
+            _ => QpStatus::Failed {
+                status: FailureKind::Numerical,
+            },
+        };
+        if matches!(status, QpStatus::Solved { .. }) {
+            self.feasible();
+        }
+        status
+    }
+
+    fn build_solver(&self) -> Option<DefaultSolver<f64>> {
+        let n = self.n;
+        let nx = n * self.n_tasks;
+        // Upper triangle of each dense diagonal block, column by column.
+        let mut colptr = Vec::with_capacity(nx + 1);
+        let mut rowval = Vec::with_capacity(self.p_values.len());
+        colptr.push(0);
+        for t in 0..self.n_tasks {
+            for col in 0..n {
+                for row in 0..=col {
+                    rowval.push(t * n + row);
+                }
+                colptr.push(rowval.len());
+            }
+        }
+        let p = CscMatrix::new(nx, nx, colptr, rowval, self.p_values.clone());
+        let m = 2 * self.n_rows;
+        let mut colptr = Vec::with_capacity(nx + 1);
+        let mut rowval = Vec::with_capacity(m * nx);
+        colptr.push(0);
+        for _ in 0..nx {
+            rowval.extend(0..m);
+            colptr.push(rowval.len());
+        }
+        let a = CscMatrix::new(m, nx, colptr, rowval, self.a_values.clone());
+        let settings: DefaultSettings<f64> = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .presolve_enable(false)
+            .input_sparse_dropzeros(false)
+            .max_iter(100)
+            .build()
+            .ok()?;
+        let cones = [NonnegativeConeT(m)];
+        DefaultSolver::new(&p, &self.f, &a, &self.b, &cones, settings).ok()
+    }
+}
+
+/// In-place Cholesky (lower triangle): false when not positive definite.
+fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
+    let n = a.nrows();
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / d;
+        }
+    }
+    true
+}
+
+/// Solves L·Lᵀ·x = b in place, with L the lower triangle of `l`.
+fn cholesky_solve_in_place(l: &DMatrix<f64>, x: &mut [f64]) {
+    let n = x.len();
+    for i in 0..n {
+        let mut s = x[i];
+        for k in 0..i {
+            s -= l[(i, k)] * x[k];
+        }
+        x[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = x[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * x[k];
+        }
+        x[i] = s / l[(i, i)];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One task, two variables: minimize ½·2|x − t|² → x = t when unconstrained.
+    fn qp(target: [f64; 2]) -> Qp {
+        let mut qp = Qp::new(2, 1, 2, 0.0);
+        qp.h_blocks[0] = DMatrix::identity(2, 2) * 2.0;
+        qp.f = vec![-2.0 * target[0], -2.0 * target[1]];
+        qp.c = DMatrix::identity(2, 2);
+        qp.lo = vec![-1.0, -1.0];
+        qp.hi = vec![1.0, 1.0];
+        qp
+    }
+
+    #[test]
+    fn inactive_constraints_take_the_exact_shortcut() {
+        let mut q = qp([0.3, -0.4]);
+        assert_eq!(q.solve(), QpStatus::Unconstrained);
+        assert!((q.x[0] - 0.3).abs() < 1e-15 && (q.x[1] + 0.4).abs() < 1e-15);
+        assert_eq!(q.solver_calls(), 0);
+    }
+
+    #[test]
+    fn active_constraints_are_solved_by_clarabel_and_hold() {
+        let mut q = qp([2.0, 0.5]);
+        assert!(matches!(q.solve(), QpStatus::Solved { .. }));
+        assert!((q.x[0] - 1.0).abs() < 1e-6, "{:?}", q.x);
+        assert!((q.x[1] - 0.5).abs() < 1e-6, "{:?}", q.x);
+        // The solver is reused: a second, different problem updates the same structure.
+        q.f = vec![-2.0 * 0.2, -2.0 * -3.0];
+        assert!(matches!(q.solve(), QpStatus::Solved { .. }));
+        assert!(
+            (q.x[0] - 0.2).abs() < 1e-6 && (q.x[1] + 1.0).abs() < 1e-6,
+            "{:?}",
+            q.x
+        );
+        assert_eq!(q.solver_calls(), 2);
+    }
+
+    #[test]
+    fn coupled_constraint_matches_the_analytic_optimum() {
+        // min |x − (1, 1)|² s.t. x₀ + x₁ ≤ 1 → x = (0.5, 0.5).
+        let mut q = Qp::new(2, 1, 1, 0.0);
+        q.h_blocks[0] = DMatrix::identity(2, 2) * 2.0;
+        q.f = vec![-2.0, -2.0];
+        q.c = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+        q.lo = vec![f64::NEG_INFINITY];
+        q.hi = vec![1.0];
+        assert!(matches!(q.solve(), QpStatus::Solved { .. }));
+        assert!(
+            (q.x[0] - 0.5).abs() < 1e-6 && (q.x[1] - 0.5).abs() < 1e-6,
+            "{:?}",
+            q.x
+        );
+    }
+
+    #[test]
+    fn infeasible_problem_fails_safely_with_zero_command() {
+        let mut q = qp([0.0, 0.0]);
+        q.lo = vec![2.0, -1.0];
+        q.hi = vec![1.0, 1.0];
+        let status = q.solve();
+        assert!(matches!(status, QpStatus::Failed { .. }), "{status:?}");
+        assert_eq!(q.x, vec![0.0, 0.0]);
+    }
+
+    #[test]
+    fn nan_data_never_leaves_the_qp() {
+        let mut q = qp([f64::NAN, 0.0]);
+        let status = q.solve();
+        assert_eq!(
+            status,
+            QpStatus::Failed {
+                status: FailureKind::Numerical
+            }
+        );
+        assert!(q.x.iter().all(|v| *v == 0.0));
+    }
+
+    #[test]
+    fn cholesky_solves_a_spd_system() {
+        let a = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
+        let mut l = a.clone();
+        assert!(cholesky_in_place(&mut l));
+        let mut x = [1.0, 2.0, 3.0];
+        cholesky_solve_in_place(&l, &mut x);
+        let r = &a * nalgebra::DVector::from_column_slice(&x);
+        assert!((r - nalgebra::DVector::from_column_slice(&[1.0, 2.0, 3.0])).norm() < 1e-12);
+        let mut bad = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        assert!(!cholesky_in_place(&mut bad));
+    }
+}
