@@ -9,6 +9,7 @@
 //! Kinematics, tasks, the generalized projector, the QP controller and the DMPs come next
 //! (see ARCHITECTURE.md at the repository root).
 
+pub mod controller;
 pub mod hold;
 pub mod kinematics;
 pub mod model;
@@ -16,6 +17,7 @@ pub mod projector;
 pub mod qp;
 pub mod quat;
 pub mod robot;
+pub mod specs;
 pub mod task;
 
 pub use hold::{HoldReport, hold_posture};

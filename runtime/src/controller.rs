@@ -1,0 +1,692 @@
+//! One control tick (thesis Alg. 3, DESIGN.md "One control tick") as an API.
+//!
+//! [`Controller::tick`] takes the physical robot's state and returns the next position command
+//! of the virtual robot:
+//!
+//! 1. virtual and physical frames: forward kinematics, Jacobians, η = log(Q·Q₀⁻¹), η̇;
+//! 2. per task: state, reference, desired velocity (Eq. 2.36), compensation, frame matrix F,
+//!    J̃ = FᵀJ (Eq. 2.40), stacked into the augmented Jacobian;
+//! 3. the generalized projector P = [P₁ … Pₙₜ] (Alg. 1, 2) from the priority matrix;
+//! 4. the QP (Eq. 2.48–2.57): H, f per task, joint-limit shaping (Eq. 2.52–2.53) on P·x and
+//!    Cartesian bounds on J_p·P·x; the exact unconstrained shortcut, else clarabel;
+//! 5. q_v ← q_v + P·x·Δt, clamped to the position limits as a last safety net.
+//!
+//! Everything is sized in [`Controller::new`]; a tick allocates nothing (clarabel's solve, when
+//! the constraints are active, aside). A failed or infeasible QP, or a non-finite value anywhere,
+//! gives the safe command — hold: zero velocity — and a reported event; NaN never leaves.
+
+use nalgebra::{DMatrix, UnitQuaternion};
+use thiserror::Error;
+
+use crate::kinematics::Kinematics;
+use crate::model::JointLimits;
+use crate::projector::{DEFAULT_EPSILON, ProjectorWorkspace, Weighting};
+use crate::qp::{FailureKind, Qp, QpStatus};
+use crate::robot::RobotState;
+use crate::task::{FrameState, RefSample, Snapshot, Task, TaskSpace};
+
+/// Settings of a controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerConfig {
+    /// Control period Δt, s.
+    pub dt: f64,
+    /// Regularization ρ added to H (Eq. 2.48 ff.).
+    pub rho: f64,
+    /// Gram–Schmidt tolerance ε of the projector.
+    pub epsilon: f64,
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        ControllerConfig {
+            dt: 0.002,
+            rho: 1e-6,
+            epsilon: DEFAULT_EPSILON,
+        }
+    }
+}
+
+/// A named frame of the robot that tasks refer to by index.
+#[derive(Debug, Clone)]
+pub struct Frame {
+    /// Name (`ee`, `wrist_ft`, …).
+    pub name: String,
+    /// Its kinematics.
+    pub kinematics: Kinematics,
+}
+
+/// Why a controller could not be built or ticked.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ControllerError {
+    /// The setup is inconsistent.
+    #[error("{0}")]
+    Setup(String),
+    /// The robot state does not fit the controller.
+    #[error("robot state has {got} joints, the controller drives {expected}")]
+    StateSize {
+        /// Joints of the controller.
+        expected: usize,
+        /// Joints in the state.
+        got: usize,
+    },
+}
+
+/// What happened at a tick that the user should know about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Event {
+    /// The QP failed; the command is hold (zero velocity).
+    QpFailed(FailureKind),
+    /// The projector rejected its input (non-finite Jacobian); the command is hold.
+    ProjectorFailed,
+    /// A task state or reference was not finite; the command is hold.
+    NonFinite,
+    /// The integrated position had to be clamped into its limits (by more than 1e-9).
+    PositionClamped,
+}
+
+/// Per-task diagnostics of the last tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskDiagnostics {
+    /// Task name.
+    pub name: String,
+    /// Fᵀ·(ξ_r − ξ): the error on the task's axes.
+    pub error: Vec<f64>,
+    /// Desired task velocity Fᵀ·(ξ̇* + ξ̇_comp).
+    pub desired_velocity: Vec<f64>,
+    /// Achieved task velocity J̃·q̇_cmd.
+    pub achieved_velocity: Vec<f64>,
+    /// Directions of this task the projector kept as independent (≤ its dimension).
+    pub rank: usize,
+    /// Whether one of this task's Cartesian bounds is active.
+    pub bound_active: bool,
+}
+
+impl TaskDiagnostics {
+    /// Euclidean norm of [`error`](TaskDiagnostics::error).
+    pub fn error_norm(&self) -> f64 {
+        self.error.iter().map(|e| e * e).sum::<f64>().sqrt()
+    }
+}
+
+/// The result of a tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TickOutput {
+    /// Controller time after the tick, s.
+    pub time: f64,
+    /// The virtual joint positions: the position command.
+    pub q: Vec<f64>,
+    /// The commanded joint velocity P·x.
+    pub qd: Vec<f64>,
+    /// How the QP was solved.
+    pub qp: QpStatus,
+    /// Joints whose limit row (Eq. 2.54) is active.
+    pub joint_limit_active: Vec<bool>,
+    /// Events of this tick (empty when all went well).
+    pub events: Vec<Event>,
+    /// Per task, in hierarchy order.
+    pub tasks: Vec<TaskDiagnostics>,
+}
+
+#[derive(Debug)]
+struct TaskBuffers {
+    full: usize,
+    m: usize,
+    row: usize,
+    xi: Vec<f64>,
+    xi_dot: Vec<f64>,
+    comp: Vec<f64>,
+    desired: Vec<f64>,
+    reference: RefSample,
+    jacobian: DMatrix<f64>,
+    frame_matrix: DMatrix<f64>,
+    bound_row: Option<usize>,
+}
+
+/// The hierarchical velocity controller of one robot.
+#[derive(Debug)]
+pub struct Controller {
+    config: ControllerConfig,
+    n: usize,
+    limits: Vec<JointLimits>,
+    frames: Vec<Frame>,
+    virtual_frames: Vec<FrameState>,
+    physical_frames: Vec<FrameState>,
+    tasks: Vec<Task>,
+    buffers: Vec<TaskBuffers>,
+    priority: DMatrix<f64>,
+    joint_limit_rows: bool,
+    j_aug: DMatrix<f64>,
+    v_aug: Vec<f64>,
+    projector: ProjectorWorkspace,
+    p: DMatrix<f64>,
+    ranks: Vec<usize>,
+    qp: Qp,
+    qd_prev: Vec<f64>,
+    output: TickOutput,
+}
+
+impl Controller {
+    /// A controller over `tasks` (in hierarchy order, matching the rows of `priority`), for a robot
+    /// with these joint `limits`, starting with the virtual robot at `q0` (the physical robot's
+    /// positions, Alg. 3). Task references are started here.
+    pub fn new(
+        frames: Vec<Frame>,
+        limits: Vec<JointLimits>,
+        mut tasks: Vec<Task>,
+        priority: DMatrix<f64>,
+        config: ControllerConfig,
+        q0: &[f64],
+    ) -> Result<Self, ControllerError> {
+        let n = limits.len();
+        let setup = |s: String| Err(ControllerError::Setup(s));
+        if q0.len() != n {
+            return setup(format!(
+                "initial posture has {} joints, the limits {n}",
+                q0.len()
+            ));
+        }
+        if !(config.dt > 0.0 && config.dt.is_finite()) {
+            return setup(format!(
+                "control period must be positive, got {}",
+                config.dt
+            ));
+        }
+        if tasks.is_empty() {
+            return setup("a controller needs at least one task".into());
+        }
+        let nt = tasks.len();
+        if priority.nrows() != nt || priority.ncols() != nt {
+            return setup(format!(
+                "priority matrix is {}×{}, expected {nt}×{nt} for {nt} tasks",
+                priority.nrows(),
+                priority.ncols()
+            ));
+        }
+        for f in &frames {
+            if f.kinematics.dof() != n {
+                return setup(format!(
+                    "frame `{}` has {} joints, the robot {n}",
+                    f.name,
+                    f.kinematics.dof()
+                ));
+            }
+        }
+        for (i, (l, q)) in limits.iter().zip(q0).enumerate() {
+            if !(l.lower <= *q && *q <= l.upper) {
+                return setup(format!(
+                    "joint {i} starts at {q}, outside its limits [{}, {}]",
+                    l.lower, l.upper
+                ));
+            }
+        }
+        let mut buffers = Vec::with_capacity(nt);
+        let mut row = 0;
+        let mut bound_rows = 0;
+        let joint_limit_rows = tasks.iter().any(|t| t.joint_limits);
+        let base_rows = if joint_limit_rows { n } else { 0 };
+        for task in &tasks {
+            let full = task.full_dim(n);
+            let m = task.axes.dim();
+            if let crate::task::Axes::Joints(j) = &task.axes {
+                if task.kind.space() != TaskSpace::Joint || j.iter().any(|&j| j >= n) {
+                    return setup(format!(
+                        "task `{}`: joint axes do not fit its type or the robot",
+                        task.name
+                    ));
+                }
+            } else if task.kind.space() != TaskSpace::Cartesian {
+                return setup(format!(
+                    "task `{}`: Cartesian axes on a joint-space type",
+                    task.name
+                ));
+            }
+            if let Some(f) = task.kind.frame() {
+                if f >= frames.len() {
+                    return setup(format!(
+                        "task `{}` refers to frame {f}, there are {}",
+                        task.name,
+                        frames.len()
+                    ));
+                }
+            }
+            let bounded = task.bounds.position.is_some() || task.bounds.velocity.is_some();
+            if bounded && task.kind.frame().is_none() {
+                return setup(format!(
+                    "task `{}` has Cartesian bounds but no frame",
+                    task.name
+                ));
+            }
+            let bound_row = bounded.then(|| {
+                let r = base_rows + 3 * bound_rows;
+                bound_rows += 1;
+                r
+            });
+            buffers.push(TaskBuffers {
+                full,
+                m,
+                row,
+                xi: vec![0.0; full],
+                xi_dot: vec![0.0; full],
+                comp: vec![0.0; full],
+                desired: vec![0.0; full],
+                reference: RefSample::zeros(full),
+                jacobian: DMatrix::zeros(full, n),
+                frame_matrix: DMatrix::zeros(full, m),
+                bound_row,
+            });
+            row += m;
+        }
+        let n_rows = base_rows + 3 * bound_rows;
+        let sizes: Vec<usize> = buffers.iter().map(|b| b.m).collect();
+        let mut virtual_frames = vec![FrameState::new(n); frames.len()];
+        let mut physical_frames = vec![FrameState::new(n); frames.len()];
+        let zeros = vec![0.0; n];
+        for (k, f) in frames.iter().enumerate() {
+            for states in [&mut virtual_frames, &mut physical_frames] {
+                let s = &mut states[k];
+                s.pose = f
+                    .kinematics
+                    .pose_and_jacobian(q0, &mut s.jacobian)
+                    .map_err(|e| ControllerError::Setup(e.to_string()))?;
+                s.orientation0 = s.pose.rotation;
+                s.update_derived(&zeros);
+            }
+        }
+        let physical = RobotState::at_rest(q0);
+        // Start every reference from the task's initial state.
+        for (task, buf) in tasks.iter_mut().zip(&mut buffers) {
+            let snapshot = Snapshot {
+                dt: config.dt,
+                time: 0.0,
+                q: q0,
+                qd: &zeros,
+                frames: &virtual_frames,
+                physical: &physical,
+                physical_frames: &physical_frames,
+            };
+            task.kind.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
+            let q0_frame: Option<UnitQuaternion<f64>> =
+                task.kind.frame().map(|f| virtual_frames[f].orientation0);
+            task.reference.start(&buf.xi, q0_frame.as_ref());
+        }
+        let output = TickOutput {
+            time: 0.0,
+            q: q0.to_vec(),
+            qd: vec![0.0; n],
+            qp: QpStatus::Unconstrained,
+            joint_limit_active: vec![false; n],
+            events: Vec::with_capacity(4),
+            tasks: tasks
+                .iter()
+                .zip(&buffers)
+                .map(|(t, b)| TaskDiagnostics {
+                    name: t.name.clone(),
+                    error: vec![0.0; b.m],
+                    desired_velocity: vec![0.0; b.m],
+                    achieved_velocity: vec![0.0; b.m],
+                    rank: 0,
+                    bound_active: false,
+                })
+                .collect(),
+        };
+        Ok(Controller {
+            config,
+            n,
+            limits,
+            frames,
+            virtual_frames,
+            physical_frames,
+            tasks,
+            buffers,
+            priority,
+            joint_limit_rows,
+            j_aug: DMatrix::zeros(row, n),
+            v_aug: vec![0.0; row],
+            projector: ProjectorWorkspace::new(n, &sizes),
+            p: DMatrix::zeros(n, nt * n),
+            ranks: vec![0; nt],
+            qp: Qp::new(n, nt, n_rows, config.rho),
+            qd_prev: vec![0.0; n],
+            output,
+        })
+    }
+
+    /// The tasks, in hierarchy order.
+    pub fn tasks(&self) -> &[Task] {
+        &self.tasks
+    }
+
+    /// The frames tasks refer to.
+    pub fn frames(&self) -> &[Frame] {
+        &self.frames
+    }
+
+    /// The virtual frames after the last tick's kinematics (at the positions before its command).
+    pub fn virtual_frames(&self) -> &[FrameState] {
+        &self.virtual_frames
+    }
+
+    /// The priority matrix.
+    pub fn priority(&self) -> &DMatrix<f64> {
+        &self.priority
+    }
+
+    /// Replaces the priority matrix (same size, entries in [0, 1]); takes effect next tick.
+    pub fn set_priority(&mut self, priority: DMatrix<f64>) -> Result<(), ControllerError> {
+        if priority.shape() != self.priority.shape() {
+            return Err(ControllerError::Setup(format!(
+                "priority matrix is {}×{}, expected {}×{}",
+                priority.nrows(),
+                priority.ncols(),
+                self.priority.nrows(),
+                self.priority.ncols()
+            )));
+        }
+        if priority.iter().any(|a| !(0.0..=1.0).contains(a)) {
+            return Err(ControllerError::Setup(
+                "priority entries must lie in [0, 1]".into(),
+            ));
+        }
+        self.priority = priority;
+        Ok(())
+    }
+
+    /// The last tick's result.
+    pub fn output(&self) -> &TickOutput {
+        &self.output
+    }
+
+    /// How many times clarabel has been called.
+    pub fn solver_calls(&self) -> u64 {
+        self.qp.solver_calls()
+    }
+
+    /// One control tick with the physical robot's state: returns the new virtual position command.
+    pub fn tick(&mut self, physical: &RobotState) -> Result<&TickOutput, ControllerError> {
+        let n = self.n;
+        if physical.q.len() != n || physical.qd.len() != n {
+            return Err(ControllerError::StateSize {
+                expected: n,
+                got: physical.q.len(),
+            });
+        }
+        let dt = self.config.dt;
+        self.output.events.clear();
+
+        // 1. Frames of the virtual robot (at q_v, moving at the last command) and the physical one.
+        let mut finite = true;
+        for (k, frame) in self.frames.iter().enumerate() {
+            for (state, q, qd) in [
+                (&mut self.virtual_frames[k], &self.output.q, &self.qd_prev),
+                (&mut self.physical_frames[k], &physical.q, &physical.qd),
+            ] {
+                match frame.kinematics.pose_and_jacobian(q, &mut state.jacobian) {
+                    Ok(pose) => state.pose = pose,
+                    Err(_) => finite = false,
+                }
+                state.update_derived(qd);
+            }
+        }
+
+        // 2. Tasks.
+        let snapshot = Snapshot {
+            dt,
+            time: self.output.time,
+            q: &self.output.q,
+            qd: &self.qd_prev,
+            frames: &self.virtual_frames,
+            physical,
+            physical_frames: &self.physical_frames,
+        };
+        for ((task, buf), diag) in self
+            .tasks
+            .iter_mut()
+            .zip(&mut self.buffers)
+            .zip(&mut self.output.tasks)
+        {
+            task.kind.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
+            task.reference.sample(snapshot.time, &mut buf.reference);
+            task.kind.compensation(&snapshot, &mut buf.comp);
+            task.kind.jacobian(&snapshot, &mut buf.jacobian);
+            let r = &buf.reference;
+            for row in 0..buf.full {
+                buf.desired[row] = task.gains.desired_velocity(
+                    dt,
+                    buf.xi[row],
+                    buf.xi_dot[row],
+                    r.value[row],
+                    r.rate[row],
+                    r.accel[row],
+                ) + buf.comp[row];
+            }
+            let rotation = task
+                .kind
+                .frame()
+                .map_or_else(UnitQuaternion::identity, |f| {
+                    snapshot.frames[f].pose.rotation
+                });
+            task.axes
+                .write_frame_matrix(&rotation, &mut buf.frame_matrix);
+            // J̃ = Fᵀ·J into the augmented Jacobian; v = Fᵀ·(ξ̇* + ξ̇_comp); error = Fᵀ·(ξ_r − ξ).
+            self.j_aug
+                .rows_mut(buf.row, buf.m)
+                .gemm_tr(1.0, &buf.frame_matrix, &buf.jacobian, 0.0);
+            for c in 0..buf.m {
+                let (mut v, mut e) = (0.0, 0.0);
+                for row in 0..buf.full {
+                    let f = buf.frame_matrix[(row, c)];
+                    v += f * buf.desired[row];
+                    e += f * (r.value[row] - buf.xi[row]);
+                }
+                self.v_aug[buf.row + c] = v;
+                diag.error[c] = e;
+                diag.desired_velocity[c] = v;
+            }
+        }
+        finite &=
+            self.v_aug.iter().all(|v| v.is_finite()) && self.j_aug.iter().all(|v| v.is_finite());
+
+        // 3. Projector.
+        let projected = finite
+            && self
+                .projector
+                .compute(
+                    &self.j_aug,
+                    &self.priority,
+                    Weighting::Identity,
+                    self.config.epsilon,
+                    &mut self.p,
+                    &mut self.ranks,
+                )
+                .is_ok();
+
+        // 4. QP.
+        let status = if !finite {
+            self.output.events.push(Event::NonFinite);
+            None
+        } else if !projected {
+            self.output.events.push(Event::ProjectorFailed);
+            None
+        } else {
+            self.fill_qp();
+            Some(self.qp.solve())
+        };
+        let qd = &mut self.output.qd;
+        match status {
+            Some(QpStatus::Unconstrained) | Some(QpStatus::Solved { .. }) => {
+                qd.fill(0.0);
+                for (c, x) in self.qp.x.iter().enumerate() {
+                    for r in 0..n {
+                        qd[r] += self.p[(r, c)] * x;
+                    }
+                }
+            }
+            Some(QpStatus::Failed { status }) => {
+                self.output.events.push(Event::QpFailed(status));
+                qd.fill(0.0);
+            }
+            None => qd.fill(0.0),
+        }
+        if qd.iter().any(|v| !v.is_finite()) {
+            qd.fill(0.0);
+            self.output.events.push(Event::NonFinite);
+        }
+        self.output.qp = status.unwrap_or(QpStatus::Failed {
+            status: FailureKind::Numerical,
+        });
+
+        // 5. Integrate, with the position limits as a last safety net.
+        let mut clamped = false;
+        for ((q, v), l) in self
+            .output
+            .q
+            .iter_mut()
+            .zip(qd.iter_mut())
+            .zip(&self.limits)
+        {
+            let next = *q + *v * dt;
+            let safe = next.clamp(l.lower, l.upper);
+            if (safe - next).abs() > 1e-9 {
+                clamped = true;
+            }
+            *v = (safe - *q) / dt;
+            *q = safe;
+        }
+        if clamped {
+            self.output.events.push(Event::PositionClamped);
+        }
+        self.qd_prev.copy_from_slice(&self.output.qd);
+        self.output.time += dt;
+
+        // Diagnostics: achieved velocity, ranks, active rows.
+        for ((buf, diag), rank) in self
+            .buffers
+            .iter()
+            .zip(&mut self.output.tasks)
+            .zip(&self.ranks)
+        {
+            for c in 0..buf.m {
+                let mut s = 0.0;
+                for j in 0..n {
+                    s += self.j_aug[(buf.row + c, j)] * self.output.qd[j];
+                }
+                diag.achieved_velocity[c] = s;
+            }
+            diag.rank = *rank;
+            diag.bound_active = buf.bound_row.is_some_and(|r| {
+                (r..r + 3).any(|k| row_active(self.qp.cx[k], self.qp.lo[k], self.qp.hi[k]))
+            });
+        }
+        for j in 0..n {
+            self.output.joint_limit_active[j] =
+                self.joint_limit_rows && row_active(self.qp.cx[j], self.qp.lo[j], self.qp.hi[j]);
+        }
+        Ok(&self.output)
+    }
+
+    /// Writes H, f, C, lo, hi for the current tick.
+    fn fill_qp(&mut self) {
+        let n = self.n;
+        let dt = self.config.dt;
+        for (t, buf) in self.buffers.iter().enumerate() {
+            let jt = self.j_aug.rows(buf.row, buf.m);
+            self.qp.h_blocks[t].gemm_tr(2.0, &jt, &jt, 0.0);
+            for j in 0..n {
+                let mut s = 0.0;
+                for r in 0..buf.m {
+                    s += jt[(r, j)] * self.v_aug[buf.row + r];
+                }
+                self.qp.f[t * n + j] = -2.0 * s;
+            }
+        }
+        if self.joint_limit_rows {
+            // Eq. 2.52–2.54 on P·x.
+            self.qp.c.rows_mut(0, n).copy_from(&self.p);
+            for (j, l) in self.limits.iter().enumerate() {
+                let q = self.output.q[j];
+                let (lo, hi) = joint_velocity_bounds(l, q, dt);
+                self.qp.lo[j] = lo;
+                self.qp.hi[j] = hi;
+            }
+        }
+        for (task, buf) in self.tasks.iter().zip(&self.buffers) {
+            let (Some(row), Some(frame)) = (buf.bound_row, task.kind.frame()) else {
+                continue;
+            };
+            let state = &self.virtual_frames[frame];
+            self.qp
+                .c
+                .rows_mut(row, 3)
+                .gemm(1.0, &state.jacobian.rows(0, 3), &self.p, 0.0);
+            let p = state.pose.translation.vector;
+            for k in 0..3 {
+                let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+                if let Some((pl, pu)) = task.bounds.position {
+                    lo = lo.max((pl[k] - p[k]) / dt);
+                    hi = hi.min((pu[k] - p[k]) / dt);
+                }
+                if let Some((vl, vu)) = task.bounds.velocity {
+                    lo = lo.max(vl[k]);
+                    hi = hi.min(vu[k]);
+                }
+                self.qp.lo[row + k] = lo;
+                self.qp.hi[row + k] = hi;
+            }
+        }
+    }
+}
+
+fn row_active(value: f64, lo: f64, hi: f64) -> bool {
+    const TOL: f64 = 1e-7;
+    (value - lo).abs() <= TOL * (1.0 + lo.abs()) || (value - hi).abs() <= TOL * (1.0 + hi.abs())
+}
+
+/// Eq. 2.52–2.53: the joint velocity interval that respects the position limit within one
+/// period, the velocity limit, and braking at the acceleration limit before the position limit.
+pub fn joint_velocity_bounds(l: &JointLimits, q: f64, dt: f64) -> (f64, f64) {
+    let mut lo = ((l.lower - q) / dt).max(-l.velocity);
+    let mut hi = ((l.upper - q) / dt).min(l.velocity);
+    if let Some(a) = l.acceleration {
+        lo = lo.max(-(2.0 * a * (q - l.lower).max(0.0)).sqrt());
+        hi = hi.min((2.0 * a * (l.upper - q).max(0.0)).sqrt());
+    }
+    // At (or numerically past) a limit the interval may invert: standing still is then the
+    // only safe motion toward the inside.
+    if lo > hi {
+        let mid = 0.0_f64.clamp(lo.min(hi), lo.max(hi));
+        return (mid, mid);
+    }
+    (lo, hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn limits() -> JointLimits {
+        JointLimits {
+            lower: -1.0,
+            upper: 1.0,
+            velocity: 2.0,
+            acceleration: Some(4.0),
+            effort: 10.0,
+        }
+    }
+
+    #[test]
+    fn joint_bounds_are_the_tightest_of_position_velocity_and_braking() {
+        let l = limits();
+        // Far from the limits: the velocity limit.
+        assert_eq!(joint_velocity_bounds(&l, 0.0, 0.002), (-2.0, 2.0));
+        // 0.1 from the upper limit: braking sqrt(2·4·0.1) ≈ 0.894 < 2.
+        let (_, hi) = joint_velocity_bounds(&l, 0.9, 0.002);
+        assert!((hi - (0.8_f64).sqrt()).abs() < 1e-12);
+        // 1 mm from the limit with a long period: the position term (0.001/0.1 = 0.01).
+        let (_, hi) = joint_velocity_bounds(&l, 0.999, 0.1);
+        assert!((hi - 0.01).abs() < 1e-9, "{hi}");
+        // At the limit: no motion outward.
+        let (lo, hi) = joint_velocity_bounds(&l, 1.0, 0.002);
+        assert_eq!(hi, 0.0);
+        assert!(lo < 0.0);
+    }
+}

@@ -1,0 +1,170 @@
+//! The thesis's Table 3.3 and 3.4 hierarchies, run kinematically on the bundled TIAGo from the
+//! home posture toward a fixed goal pose (the physical robot is the pure-Rust kinematic one).
+//!
+//! - 3.3 (pose > joint damping): the pose converges, ≤ 1 mm and ≤ 0.01 rad;
+//! - 3.4 (position > orientation > joint damping): position converges first, orientation later;
+//! - joint limits hold at every tick, and the Cartesian bounds of Eqs. 3.1–3.3 too.
+
+use nalgebra::{UnitQuaternion, Vector3};
+use taskc_runtime::controller::{Controller, ControllerConfig, Event};
+use taskc_runtime::specs::{Table, tiago_controller};
+use taskc_runtime::{KinematicRobot, PhysicalRobot, RobotModel};
+use taskc_stdlib::tiago;
+
+const DT: f64 = 0.002;
+
+struct Trace {
+    /// Time at which position error first stays ≤ 1 mm (None if never).
+    position_converged: Option<f64>,
+    orientation_converged: Option<f64>,
+    final_position_error: f64,
+    final_orientation_error: f64,
+}
+
+fn goal() -> (Vector3<f64>, UnitQuaternion<f64>) {
+    let controller = tiago_controller(
+        Table::T3_3,
+        &tiago::HOME,
+        Vector3::zeros(),
+        UnitQuaternion::identity(),
+        ControllerConfig::default(),
+    )
+    .unwrap();
+    let home = controller.virtual_frames()[0].pose;
+    // 20 cm forward, 10 cm to the right, 15 cm down; turned 0.5 rad about a tilted axis.
+    let p = home.translation.vector + Vector3::new(0.20, -0.10, -0.15);
+    let axis = nalgebra::Unit::new_normalize(Vector3::new(0.3, 1.0, -0.4));
+    (
+        p,
+        UnitQuaternion::from_axis_angle(&axis, 0.5) * home.rotation,
+    )
+}
+
+fn run(table: Table, seconds: f64) -> Trace {
+    let (gp, gq) = goal();
+    let mut controller: Controller =
+        tiago_controller(table, &tiago::HOME, gp, gq, ControllerConfig::default()).unwrap();
+    let names = tiago::JOINTS.map(String::from).to_vec();
+    let mut robot = KinematicRobot::new(names, &tiago::HOME, DT).unwrap();
+    let chain = RobotModel::from_urdf_str(tiago::URDF)
+        .unwrap()
+        .chain(tiago::BASE_LINK, tiago::EE_LINK)
+        .unwrap();
+    let kin = taskc_runtime::kinematics::Kinematics::from_chain(&chain);
+    let limits = chain.limits();
+    let (mut pos_conv, mut ori_conv) = (None, None);
+    let (mut pe, mut oe) = (f64::NAN, f64::NAN);
+    let steps = (seconds / DT).round() as usize;
+    for _ in 0..steps {
+        let out = controller.tick(robot.state()).unwrap();
+        assert!(
+            !out.events.iter().any(|e| matches!(
+                e,
+                Event::QpFailed(_) | Event::NonFinite | Event::ProjectorFailed
+            )),
+            "{table:?} at t = {}: {:?}",
+            out.time,
+            out.events
+        );
+        for (j, (q, l)) in out.q.iter().zip(&limits).enumerate() {
+            assert!(
+                l.lower <= *q && *q <= l.upper,
+                "{table:?}: joint {j} at {q} outside [{}, {}]",
+                l.lower,
+                l.upper
+            );
+            assert!(
+                out.qd[j].abs() <= l.velocity * (1.0 + 1e-6),
+                "{table:?}: joint {j} at {} rad/s",
+                out.qd[j]
+            );
+        }
+        let q = out.q.clone();
+        let t = out.time;
+        robot.command_positions(&q).unwrap();
+        robot.step().unwrap();
+        let pose = kin.pose(&q).unwrap();
+        let p = pose.translation.vector;
+        for k in 0..3 {
+            assert!(
+                p[k] >= [-0.15, -3.0, -1.5][k] - 1e-9 && p[k] <= 3.0 + 1e-9,
+                "{table:?}: Eq. 3.1/3.2 violated: {p:?}"
+            );
+        }
+        let v = controller.virtual_frames()[0].twist;
+        for k in 0..3 {
+            assert!(
+                v[k].abs() <= 0.5 + 1e-6,
+                "{table:?}: Eq. 3.3 violated: {v:?}"
+            );
+        }
+        pe = (p - gp).norm();
+        oe = pose.rotation.angle_to(&gq);
+        pos_conv = if pe <= 1e-3 {
+            pos_conv.or(Some(t))
+        } else {
+            None
+        };
+        ori_conv = if oe <= 0.01 {
+            ori_conv.or(Some(t))
+        } else {
+            None
+        };
+    }
+    Trace {
+        position_converged: pos_conv,
+        orientation_converged: ori_conv,
+        final_position_error: pe,
+        final_orientation_error: oe,
+    }
+}
+
+#[test]
+fn table_3_3_pose_task_converges() {
+    let trace = run(Table::T3_3, 6.0);
+    eprintln!(
+        "3.3: position within 1 mm from t = {:?} s, orientation within 0.01 rad from t = {:?} s; final {:.2e} m, {:.2e} rad",
+        trace.position_converged,
+        trace.orientation_converged,
+        trace.final_position_error,
+        trace.final_orientation_error
+    );
+    assert!(
+        trace.final_position_error <= 1e-3,
+        "{}",
+        trace.final_position_error
+    );
+    assert!(
+        trace.final_orientation_error <= 0.01,
+        "{}",
+        trace.final_orientation_error
+    );
+}
+
+#[test]
+fn table_3_4_position_converges_first_and_orientation_later() {
+    let pose = run(Table::T3_3, 6.0);
+    let split = run(Table::T3_4, 20.0);
+    eprintln!(
+        "3.4: position within 1 mm from t = {:?} s, orientation within 0.01 rad from t = {:?} s; final {:.2e} m, {:.2e} rad",
+        split.position_converged,
+        split.orientation_converged,
+        split.final_position_error,
+        split.final_orientation_error
+    );
+    let p = split.position_converged.expect("3.4: position converges");
+    let o = split
+        .orientation_converged
+        .expect("3.4: orientation converges eventually");
+    assert!(
+        p < o,
+        "position ({p} s) must converge before orientation ({o} s)"
+    );
+    let o33 = pose
+        .orientation_converged
+        .expect("3.3 orientation converges");
+    assert!(
+        o > o33,
+        "3.4 orientation ({o} s) must be slower than 3.3's ({o33} s)"
+    );
+}
