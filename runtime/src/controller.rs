@@ -513,7 +513,9 @@ impl Controller {
         };
         let qd = &mut self.output.qd;
         match status {
-            Some(QpStatus::Unconstrained) | Some(QpStatus::Solved { .. }) => {
+            Some(
+                QpStatus::Unconstrained | QpStatus::ActiveSet { .. } | QpStatus::Solved { .. },
+            ) => {
                 qd.fill(0.0);
                 for (c, x) in self.qp.x.iter().enumerate() {
                     for r in 0..n {

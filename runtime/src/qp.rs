@@ -8,6 +8,13 @@
 //! The exact shortcut: H is block diagonal, so the unconstrained minimizer is one small Cholesky
 //! solve per task. When it satisfies every constraint it is the optimum of the QP (the constraints
 //! are inactive at an unconstrained minimum of a convex problem) and clarabel is not called.
+//!
+//! Its extension to active constraints: starting from the rows active at the last tick, a few
+//! primal–dual active-set steps solve the equality-constrained problem on a working set (one
+//! k×k Cholesky, k ≤ rows) and accept it only when every KKT condition holds — primal
+//! feasibility of all rows and multipliers of the right sign — which for a convex QP proves it is
+//! the optimum. Active sets change rarely from one tick to the next, so this is usually one step.
+//!
 //! Otherwise the clarabel solver — built on the first constrained tick with a fixed sparsity
 //! pattern (dense blocks of H, dense C) and then updated by value — solves it. Nothing is
 //! allocated per tick by this module except inside clarabel's own solve.
@@ -24,6 +31,12 @@ use nalgebra::DMatrix;
 pub enum QpStatus {
     /// The unconstrained minimizer satisfied every constraint: no solver call.
     Unconstrained,
+    /// The equality-constrained minimizer on a working set of active rows (started from the last
+    /// tick's) satisfied every KKT condition: the exact optimum, no solver call.
+    ActiveSet {
+        /// Working-set changes needed (0: last tick's active set was right).
+        iterations: u32,
+    },
     /// clarabel solved it, in this many interior-point iterations.
     Solved {
         /// Iterations.
@@ -67,12 +80,22 @@ pub struct Qp {
     pub x: Vec<f64>,
     /// C·x of the solution.
     pub cx: Vec<f64>,
-    chol: DMatrix<f64>,
+    chol: Vec<DMatrix<f64>>,
+    x_free: Vec<f64>,
+    /// Per row: 0 inactive, +1 at its upper bound, −1 at its lower bound.
+    active: Vec<i8>,
+    working: Vec<usize>,
+    y: DMatrix<f64>,
+    s: DMatrix<f64>,
+    lambda: Vec<f64>,
+    col: Vec<f64>,
+    polish_backup: Vec<f64>,
     p_values: Vec<f64>,
     a_values: Vec<f64>,
     b: Vec<f64>,
     solver: Option<DefaultSolver<f64>>,
     solver_calls: u64,
+    warm_active_set: bool,
 }
 
 impl std::fmt::Debug for Qp {
@@ -106,18 +129,33 @@ impl Qp {
             hi: vec![f64::INFINITY; n_rows],
             x: vec![0.0; nx],
             cx: vec![0.0; n_rows],
-            chol: DMatrix::zeros(n, n),
+            chol: vec![DMatrix::zeros(n, n); n_tasks],
+            x_free: vec![0.0; nx],
+            active: vec![0; n_rows],
+            working: Vec::with_capacity(n_rows),
+            y: DMatrix::zeros(nx, n_rows),
+            s: DMatrix::zeros(n_rows, n_rows),
+            lambda: vec![0.0; n_rows],
+            col: vec![0.0; nx],
+            polish_backup: vec![0.0; nx],
             p_values: Vec::with_capacity(n_tasks * n * (n + 1) / 2),
             a_values: Vec::with_capacity(2 * n_rows * nx),
             b: Vec::with_capacity(2 * n_rows),
             solver: None,
             solver_calls: 0,
+            warm_active_set: true,
         }
     }
 
     /// Number of constraint rows.
     pub fn n_rows(&self) -> usize {
         self.n_rows
+    }
+
+    /// Turns the active-set step on (default) or off; off sends every constrained problem to
+    /// clarabel (for comparisons).
+    pub fn set_warm_active_set(&mut self, on: bool) {
+        self.warm_active_set = on;
     }
 
     /// How many times clarabel has been called.
@@ -133,8 +171,15 @@ impl Qp {
                 status: FailureKind::Numerical,
             };
         }
-        if self.unconstrained_minimizer() && self.feasible() {
+        let free_ok = self.unconstrained_minimizer();
+        if free_ok && self.feasible() {
+            self.active.fill(0);
             return QpStatus::Unconstrained;
+        }
+        if free_ok && self.warm_active_set {
+            if let Some(iterations) = self.active_set() {
+                return QpStatus::ActiveSet { iterations };
+            }
         }
         if self.n_rows == 0 {
             // No constraint to blame: the unconstrained solve itself failed.
@@ -147,27 +192,213 @@ impl Qp {
         let status = self.solve_with_clarabel();
         if !matches!(status, QpStatus::Solved { .. }) {
             self.x.fill(0.0);
+            self.active.fill(0);
+            return status;
+        }
+        // Polish: clarabel's duals name the active rows; the exact equality solve on them (with
+        // the KKT check) replaces clarabel's interior-point answer, feasible only to its
+        // tolerance. If the check fails, clarabel's answer stands.
+        if self.warm_active_set {
+            self.polish_backup.copy_from_slice(&self.x);
+            if self.active_set().is_none() {
+                self.x.copy_from_slice(&self.polish_backup);
+                self.feasible();
+            }
         }
         status
+    }
+
+    /// Primal–dual active-set iterations from the last tick's active rows. Returns the number
+    /// of working-set changes when the KKT conditions hold (within tolerance), None to hand the
+    /// problem to clarabel (iteration cap, dependent active rows).
+    fn active_set(&mut self) -> Option<u32> {
+        // Rows whose active side became infinite are dropped.
+        for r in 0..self.n_rows {
+            let bound = match self.active[r] {
+                1 => self.hi[r],
+                -1 => self.lo[r],
+                _ => continue,
+            };
+            if !bound.is_finite() {
+                self.active[r] = 0;
+            }
+        }
+        let max_changes = 4 * self.n_rows as u32 + 4;
+        for changes in 0..=max_changes {
+            if !self.equality_solve() {
+                return None;
+            }
+            // Dual feasibility: a multiplier of the wrong sign leaves the working set.
+            let mut worst = (0.0, None);
+            for (k, &r) in self.working.iter().enumerate() {
+                if self.lo[r] == self.hi[r] {
+                    continue;
+                }
+                let signed = f64::from(self.active[r]) * self.lambda[k];
+                if signed < worst.0 {
+                    worst = (signed, Some(r));
+                }
+            }
+            let scale = self.lambda[..self.working.len()]
+                .iter()
+                .fold(1.0_f64, |a, l| a.max(l.abs()));
+            if let (v, Some(r)) = worst {
+                if v < -1e-9 * scale {
+                    self.active[r] = 0;
+                    continue;
+                }
+            }
+            // Primal feasibility: the most violated row joins. A working row must sit on its
+            // bound (to rounding: H may be ill-conditioned); crossed bounds (lo > hi) go to
+            // clarabel, which reports the infeasibility.
+            self.feasible();
+            let mut worst = (FEASIBILITY_TOL, None);
+            for r in 0..self.n_rows {
+                if self.lo[r] > self.hi[r] {
+                    return None;
+                }
+                if self.active[r] != 0 {
+                    let bound = if self.active[r] > 0 {
+                        self.hi[r]
+                    } else {
+                        self.lo[r]
+                    };
+                    if (self.cx[r] - bound).abs() > 1e-7 * (1.0 + bound.abs()) {
+                        return None;
+                    }
+                    continue;
+                }
+                let (below, above) = (self.lo[r] - self.cx[r], self.cx[r] - self.hi[r]);
+                if above > worst.0 {
+                    worst = (above, Some((r, 1)));
+                }
+                if below > worst.0 {
+                    worst = (below, Some((r, -1)));
+                }
+            }
+            match worst.1 {
+                Some((r, side)) => self.active[r] = side,
+                None => return Some(changes),
+            }
+        }
+        None
+    }
+
+    /// Minimizes the cost with the working-set rows held at their bounds:
+    /// x = x_free − H⁻¹·C_Wᵀ·λ, (C_W·H⁻¹·C_Wᵀ)·λ = C_W·x_free − b_W.
+    fn equality_solve(&mut self) -> bool {
+        let n = self.n;
+        self.working.clear();
+        self.working
+            .extend((0..self.n_rows).filter(|&r| self.active[r] != 0));
+        let k = self.working.len();
+        self.x.copy_from_slice(&self.x_free);
+        if k == 0 {
+            return true;
+        }
+        let nx = self.x.len();
+        for (a, &r) in self.working.iter().enumerate() {
+            for c in 0..nx {
+                self.col[c] = self.c[(r, c)];
+            }
+            for t in 0..self.n_tasks {
+                cholesky_solve_in_place(&self.chol[t], &mut self.col[t * n..(t + 1) * n]);
+            }
+            for c in 0..nx {
+                self.y[(c, a)] = self.col[c];
+            }
+        }
+        for (a, &ra) in self.working.iter().enumerate() {
+            for b in 0..k {
+                let mut v = 0.0;
+                for c in 0..nx {
+                    v += self.c[(ra, c)] * self.y[(c, b)];
+                }
+                self.s[(a, b)] = v;
+            }
+            let mut cx = 0.0;
+            for c in 0..nx {
+                cx += self.c[(ra, c)] * self.x_free[c];
+            }
+            let bound = if self.active[ra] > 0 {
+                self.hi[ra]
+            } else {
+                self.lo[ra]
+            };
+            self.lambda[a] = cx - bound;
+        }
+        // A dependent working set fails the factorization and goes to clarabel.
+        if !cholesky_in_place(&mut self.s, k) {
+            return false;
+        }
+        cholesky_solve_in_place(&self.s, &mut self.lambda[..k]);
+        self.subtract_y_times(false, k);
+        // Iterative refinement: H can be ill-conditioned (ρ is small and a task block may be
+        // rank deficient), so the working rows are brought back onto their bounds. The
+        // correction δλ is solved in `col` (length nx ≥ k) and accumulated into λ.
+        for _ in 0..2 {
+            let mut worst = 0.0_f64;
+            for (a, &r) in self.working.iter().enumerate() {
+                let mut cx = 0.0;
+                for c in 0..nx {
+                    cx += self.c[(r, c)] * self.x[c];
+                }
+                let bound = if self.active[r] > 0 {
+                    self.hi[r]
+                } else {
+                    self.lo[r]
+                };
+                self.col[a] = cx - bound;
+                worst = worst.max((cx - bound).abs());
+            }
+            if worst <= 1e-12 {
+                break;
+            }
+            cholesky_solve_in_place(&self.s, &mut self.col[..k]);
+            for a in 0..k {
+                self.lambda[a] += self.col[a];
+            }
+            self.subtract_y_times(true, k);
+        }
+        self.x.iter().all(|v| v.is_finite())
+    }
+
+    /// x −= Y·v with v = λ, or v = the refinement correction in `col[..k]`.
+    fn subtract_y_times(&mut self, correction: bool, k: usize) {
+        let nx = self.x.len();
+        for c in 0..nx {
+            let mut v = 0.0;
+            for a in 0..k {
+                let m = if correction {
+                    self.col[a]
+                } else {
+                    self.lambda[a]
+                };
+                v += self.y[(c, a)] * m;
+            }
+            self.x[c] -= v;
+        }
     }
 
     /// x = −H⁻¹f block by block; false if a block is not positive definite or the result is not finite.
     fn unconstrained_minimizer(&mut self) -> bool {
         let n = self.n;
         for t in 0..self.n_tasks {
-            self.chol.copy_from(&self.h_blocks[t]);
+            let chol = &mut self.chol[t];
+            chol.copy_from(&self.h_blocks[t]);
             for d in 0..n {
-                self.chol[(d, d)] += self.rho;
+                chol[(d, d)] += self.rho;
             }
-            if !cholesky_in_place(&mut self.chol) {
+            if !cholesky_in_place(chol, n) {
                 return false;
             }
             let x = &mut self.x[t * n..(t + 1) * n];
             for (xi, fi) in x.iter_mut().zip(&self.f[t * n..(t + 1) * n]) {
                 *xi = -fi;
             }
-            cholesky_solve_in_place(&self.chol, x);
+            cholesky_solve_in_place(chol, x);
         }
+        self.x_free.copy_from_slice(&self.x);
         self.x.iter().all(|v| v.is_finite())
     }
 
@@ -276,6 +507,18 @@ impl Qp {
             },
         };
         if matches!(status, QpStatus::Solved { .. }) {
+            let m = self.n_rows;
+            let z = &solver.solution.z;
+            let scale = z.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+            for r in 0..m {
+                self.active[r] = if z[r] > 1e-7 * scale {
+                    1
+                } else if z[m + r] > 1e-7 * scale {
+                    -1
+                } else {
+                    0
+                };
+            }
             self.feasible();
         }
         status
@@ -318,9 +561,8 @@ impl Qp {
     }
 }
 
-/// In-place Cholesky (lower triangle): false when not positive definite.
-fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
-    let n = a.nrows();
+/// In-place Cholesky of the leading k×k block (lower triangle): false when not positive definite.
+fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> bool {
     for j in 0..n {
         let mut d = a[(j, j)];
         for k in 0..j {
@@ -387,6 +629,7 @@ mod tests {
     #[test]
     fn active_constraints_are_solved_by_clarabel_and_hold() {
         let mut q = qp([2.0, 0.5]);
+        q.set_warm_active_set(false);
         assert!(matches!(q.solve(), QpStatus::Solved { .. }));
         assert!((q.x[0] - 1.0).abs() < 1e-6, "{:?}", q.x);
         assert!((q.x[1] - 0.5).abs() < 1e-6, "{:?}", q.x);
@@ -410,9 +653,25 @@ mod tests {
         q.c = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
         q.lo = vec![f64::NEG_INFINITY];
         q.hi = vec![1.0];
+        assert_eq!(q.solve(), QpStatus::ActiveSet { iterations: 1 });
+        assert!(
+            (q.x[0] - 0.5).abs() < 1e-12 && (q.x[1] - 0.5).abs() < 1e-12,
+            "{:?}",
+            q.x
+        );
+        // Next tick, same active row: found at once.
+        q.f = vec![-2.0, -2.2];
+        assert_eq!(q.solve(), QpStatus::ActiveSet { iterations: 0 });
+        assert!(
+            (q.x[0] - 0.45).abs() < 1e-12 && (q.x[1] - 0.55).abs() < 1e-12,
+            "{:?}",
+            q.x
+        );
+        // clarabel agrees.
+        q.set_warm_active_set(false);
         assert!(matches!(q.solve(), QpStatus::Solved { .. }));
         assert!(
-            (q.x[0] - 0.5).abs() < 1e-6 && (q.x[1] - 0.5).abs() < 1e-6,
+            (q.x[0] - 0.45).abs() < 1e-6 && (q.x[1] - 0.55).abs() < 1e-6,
             "{:?}",
             q.x
         );
@@ -441,16 +700,90 @@ mod tests {
         assert!(q.x.iter().all(|v| *v == 0.0));
     }
 
+    /// The active-set answer is clarabel's answer, on random problems of the controller's shape
+    /// (3 tasks × 8 joints, 11 two-sided rows), over a sequence of drifting ticks.
+    #[test]
+    fn active_set_optimum_matches_clarabel_on_random_problems() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let (n, nt, rows) = (8, 3, 11);
+        let mut warm = Qp::new(n, nt, rows, 1e-6);
+        let mut cold = Qp::new(n, nt, rows, 1e-6);
+        cold.set_warm_active_set(false);
+        let mut by_active_set = 0;
+        for _ in 0..300 {
+            for t in 0..nt {
+                let j = DMatrix::from_fn(4, n, |_, _| rng.random_range(-1.0..1.0));
+                let h = j.transpose() * &j * 2.0;
+                warm.h_blocks[t].copy_from(&h);
+                cold.h_blocks[t].copy_from(&h);
+            }
+            for v in 0..n * nt {
+                let f = rng.random_range(-3.0..3.0);
+                warm.f[v] = f;
+                cold.f[v] = f;
+            }
+            let c = DMatrix::from_fn(rows, n * nt, |_, _| rng.random_range(-1.0..1.0));
+            warm.c.copy_from(&c);
+            cold.c.copy_from(&c);
+            for r in 0..rows {
+                let (lo, hi) = (-rng.random_range(0.1..2.0), rng.random_range(0.1..2.0));
+                warm.lo[r] = lo;
+                warm.hi[r] = hi;
+                cold.lo[r] = lo;
+                cold.hi[r] = hi;
+            }
+            let a = warm.solve();
+            let b = cold.solve();
+            if let QpStatus::ActiveSet { .. } = a {
+                by_active_set += 1;
+            }
+            assert!(
+                matches!(b, QpStatus::Solved { .. } | QpStatus::Unconstrained),
+                "{b:?}"
+            );
+            let cost = |q: &Qp| {
+                let mut s = 0.0;
+                for t in 0..nt {
+                    let x = nalgebra::DVector::from_column_slice(&q.x[t * n..(t + 1) * n]);
+                    s += 0.5 * (x.transpose() * &q.h_blocks[t] * &x)[0];
+                }
+                s + q.f.iter().zip(&q.x).map(|(f, x)| f * x).sum::<f64>()
+            };
+            for r in 0..rows {
+                assert!(
+                    // clarabel's own feasibility is ~1e-7; the active set's is FEASIBILITY_TOL.
+                    warm.cx[r] >= warm.lo[r] - 1e-6 && warm.cx[r] <= warm.hi[r] + 1e-6,
+                    "{a:?}: row {r}: {} outside [{}, {}]",
+                    warm.cx[r],
+                    warm.lo[r],
+                    warm.hi[r]
+                );
+            }
+            // Same optimum: the costs agree (the minimizer may not be unique when ρ is tiny and
+            // a block is rank deficient, the cost is).
+            let (ca, cb) = (cost(&warm), cost(&cold));
+            assert!(
+                (ca - cb).abs() <= 1e-5 * (1.0 + cb.abs()),
+                "{a:?} cost {ca} vs clarabel {cb}"
+            );
+        }
+        assert!(
+            by_active_set > 100,
+            "the active-set step should solve most: {by_active_set}/300"
+        );
+    }
+
     #[test]
     fn cholesky_solves_a_spd_system() {
         let a = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
         let mut l = a.clone();
-        assert!(cholesky_in_place(&mut l));
+        assert!(cholesky_in_place(&mut l, 3));
         let mut x = [1.0, 2.0, 3.0];
         cholesky_solve_in_place(&l, &mut x);
         let r = &a * nalgebra::DVector::from_column_slice(&x);
         assert!((r - nalgebra::DVector::from_column_slice(&[1.0, 2.0, 3.0])).norm() < 1e-12);
         let mut bad = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
-        assert!(!cholesky_in_place(&mut bad));
+        assert!(!cholesky_in_place(&mut bad, 2));
     }
 }

@@ -1,0 +1,126 @@
+#![allow(clippy::expect_used)]
+//! One full control tick for the thesis's Tables 3.2, 3.3 and 3.4 on the bundled TIAGo, with the
+//! joint limits far (home posture, reachable goal) and near (arm_6 1 mrad from its upper limit,
+//! goal pushing it outward, so the joint-limit rows are active and clarabel solves).
+//!
+//! Each measured iteration is an episode of 250 ticks (0.5 s at 500 Hz) of a freshly built
+//! controller driving a kinematic robot; criterion reports per-episode time (divide by 250).
+//! After criterion, a plain pass times every tick of 20 episodes and prints the per-tick median,
+//! p99 and max, and how many ticks needed clarabel.
+//!
+//! `cargo bench -p taskc-runtime --bench tick`
+
+use std::time::Instant;
+
+use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
+use nalgebra::{UnitQuaternion, Vector3};
+use taskc_runtime::controller::{Controller, ControllerConfig};
+use taskc_runtime::qp::QpStatus;
+use taskc_runtime::specs::{Table, tiago_controller};
+use taskc_runtime::{KinematicRobot, PhysicalRobot};
+use taskc_stdlib::tiago;
+
+const EPISODE: usize = 250;
+
+thread_local! {
+    static ACTIVE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+fn setup(table: Table, near: bool) -> (Controller, KinematicRobot) {
+    let mut q0 = tiago::HOME;
+    if near {
+        q0[6] = 1.41372 - 1e-3; // arm_6 next to its upper limit
+    }
+    let probe = tiago_controller(
+        table,
+        &q0,
+        Vector3::zeros(),
+        UnitQuaternion::identity(),
+        ControllerConfig::default(),
+    )
+    .expect("controller");
+    let home = probe.virtual_frames()[0].pose;
+    let goal_p = home.translation.vector + Vector3::new(0.2, -0.1, -0.15);
+    let goal_q = UnitQuaternion::from_euler_angles(0.0, 0.4, 0.3) * home.rotation;
+    let controller = tiago_controller(table, &q0, goal_p, goal_q, ControllerConfig::default())
+        .expect("controller");
+    let robot =
+        KinematicRobot::new(tiago::JOINTS.map(String::from).to_vec(), &q0, 0.002).expect("robot");
+    (controller, robot)
+}
+
+fn step(controller: &mut Controller, robot: &mut KinematicRobot) -> bool {
+    let out = controller.tick(robot.state()).expect("tick");
+    let solved = matches!(out.qp, QpStatus::Solved { .. });
+    if let QpStatus::ActiveSet { .. } = out.qp {
+        ACTIVE.with(|a| a.set(a.get() + 1));
+    }
+    robot.command_positions(&out.q).expect("command");
+    robot.step().expect("step");
+    solved
+}
+
+const CASES: [(&str, Table); 3] = [
+    ("3.2", Table::T3_2),
+    ("3.3", Table::T3_3),
+    ("3.4", Table::T3_4),
+];
+
+fn tick(c: &mut Criterion) {
+    let mut group = c.benchmark_group("episode_250_ticks");
+    group.sample_size(30);
+    for (name, table) in CASES {
+        for near in [false, true] {
+            let label = if near { "limits-near" } else { "limits-far" };
+            group.bench_function(BenchmarkId::new(name, label), |b| {
+                b.iter_batched_ref(
+                    || setup(table, near),
+                    |(controller, robot)| {
+                        for _ in 0..EPISODE {
+                            step(controller, robot);
+                        }
+                    },
+                    BatchSize::LargeInput,
+                )
+            });
+        }
+    }
+    group.finish();
+
+    println!("\nper tick (20 episodes × {EPISODE} ticks each):");
+    println!(
+        "{:<5} {:<7} {:>10} {:>10} {:>10} {:>16} {:>16}",
+        "table", "limits", "median µs", "p99 µs", "max µs", "active-set ticks", "clarabel ticks"
+    );
+    for (name, table) in CASES {
+        for near in [false, true] {
+            let mut times = Vec::with_capacity(20 * EPISODE);
+            let mut solved = 0;
+            ACTIVE.with(|a| a.set(0));
+            for _ in 0..20 {
+                let (mut controller, mut robot) = setup(table, near);
+                for _ in 0..EPISODE {
+                    let t0 = Instant::now();
+                    let s = step(&mut controller, &mut robot);
+                    times.push(t0.elapsed().as_secs_f64() * 1e6);
+                    solved += usize::from(s);
+                }
+            }
+            times.sort_by(f64::total_cmp);
+            let pct = |p: f64| times[((times.len() as f64 - 1.0) * p).round() as usize];
+            println!(
+                "{:<5} {:<7} {:>10.1} {:>10.1} {:>10.1} {:>16} {:>16}",
+                name,
+                if near { "near" } else { "far" },
+                pct(0.5),
+                pct(0.99),
+                times[times.len() - 1],
+                format!("{}/{}", ACTIVE.with(|a| a.get()), times.len()),
+                format!("{solved}/{}", times.len())
+            );
+        }
+    }
+}
+
+criterion_group!(benches, tick);
+criterion_main!(benches);
