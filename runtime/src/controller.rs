@@ -240,14 +240,14 @@ impl Controller {
                     task.name
                 ));
             }
-            if let Some(f) = task.kind.frame() {
-                if f >= frames.len() {
-                    return setup(format!(
-                        "task `{}` refers to frame {f}, there are {}",
-                        task.name,
-                        frames.len()
-                    ));
-                }
+            if let Some(f) = task.kind.frame()
+                && f >= frames.len()
+            {
+                return setup(format!(
+                    "task `{}` refers to frame {f}, there are {}",
+                    task.name,
+                    frames.len()
+                ));
             }
             let bounded = task.bounds.position.is_some() || task.bounds.velocity.is_some();
             if bounded && task.kind.frame().is_none() {
@@ -518,8 +518,8 @@ impl Controller {
             ) => {
                 qd.fill(0.0);
                 for (c, x) in self.qp.x.iter().enumerate() {
-                    for r in 0..n {
-                        qd[r] += self.p[(r, c)] * x;
+                    for (r, v) in qd.iter_mut().enumerate() {
+                        *v += self.p[(r, c)] * x;
                     }
                 }
             }
@@ -664,6 +664,233 @@ pub fn joint_velocity_bounds(l: &JointLimits, q: f64, dt: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::RobotModel;
+    use crate::projector::strict_chain;
+    use crate::specs::{JOINT_DAMPING, Table, tiago_controller, tiago_frames};
+    use crate::task::{Axes, Constant, IndirectForce, Init, JointPosition, TaskKind};
+    use nalgebra::Vector3;
+    use taskc_stdlib::tiago;
+
+    fn tiago_limits() -> Vec<JointLimits> {
+        RobotModel::from_urdf_str(tiago::URDF)
+            .unwrap()
+            .chain(tiago::BASE_LINK, tiago::EE_LINK)
+            .unwrap()
+            .limits()
+    }
+
+    fn indirect_force_controller() -> Controller {
+        let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
+        let spring = IndirectForce {
+            frame: 0,
+            stiffness: [500.0; 6],
+        };
+        let tasks = vec![
+            Task::new(
+                "spring",
+                spring,
+                Axes::pose(),
+                Constant(vec![0.0; 6]),
+                Gains::new(0.0, 10.0, 50.0),
+            ),
+            Task::new(
+                "rest",
+                JointPosition,
+                Axes::all_joints(8),
+                Init::default(),
+                JOINT_DAMPING,
+            )
+            .with_joint_limits(),
+        ];
+        Controller::new(
+            tiago_frames(&model).unwrap(),
+            tiago_limits(),
+            tasks,
+            strict_chain(2),
+            ControllerConfig::default(),
+            &tiago::HOME,
+        )
+        .unwrap()
+    }
+
+    use crate::task::Gains;
+
+    #[test]
+    fn non_finite_physical_state_gives_hold_and_an_event() {
+        let mut c = indirect_force_controller();
+        let mut state = RobotState::at_rest(&tiago::HOME);
+        state.q[3] = f64::NAN;
+        let out = c.tick(&state).unwrap();
+        assert!(out.events.contains(&Event::NonFinite), "{:?}", out.events);
+        assert!(out.qd.iter().all(|v| *v == 0.0));
+        assert_eq!(out.q, tiago::HOME.to_vec());
+        // And it recovers when the state is good again.
+        let out = c.tick(&RobotState::at_rest(&tiago::HOME)).unwrap();
+        assert!(out.events.is_empty(), "{:?}", out.events);
+        assert!(out.q.iter().all(|v| v.is_finite()));
+    }
+
+    #[test]
+    fn indirect_force_compensation_removes_the_physical_motion() {
+        let c = indirect_force_controller();
+        let kind = IndirectForce {
+            frame: 0,
+            stiffness: [500.0; 6],
+        };
+        // Virtual at home moving one way, physical elsewhere moving another way.
+        let n = 8;
+        let kin = &c.frames()[0].kinematics;
+        let mut frames_v = vec![FrameState::new(n)];
+        let mut frames_p = vec![FrameState::new(n)];
+        let qd_v = [0.01, 0.2, -0.1, 0.3, 0.1, -0.2, 0.1, 0.05];
+        let mut q_p = tiago::HOME;
+        q_p[2] += 0.05;
+        let qd_p = [0.0, -0.3, 0.2, 0.1, 0.0, 0.1, -0.1, 0.2];
+        frames_v[0].pose = kin
+            .pose_and_jacobian(&tiago::HOME, &mut frames_v[0].jacobian)
+            .unwrap();
+        frames_v[0].orientation0 = frames_v[0].pose.rotation;
+        frames_v[0].update_derived(&qd_v);
+        frames_p[0].pose = kin
+            .pose_and_jacobian(&q_p, &mut frames_p[0].jacobian)
+            .unwrap();
+        frames_p[0].orientation0 = frames_v[0].orientation0;
+        frames_p[0].update_derived(&qd_p);
+        let mut physical = RobotState::at_rest(&q_p);
+        physical.qd = qd_p.to_vec();
+        let snapshot = Snapshot {
+            dt: 0.002,
+            time: 0.0,
+            q: &tiago::HOME,
+            qd: &qd_v,
+            frames: &frames_v,
+            physical: &physical,
+            physical_frames: &frames_p,
+        };
+        let (mut xi, mut xi_dot, mut comp) = ([0.0; 6], [0.0; 6], [0.0; 6]);
+        kind.state(&snapshot, &mut xi, &mut xi_dot);
+        kind.compensation(&snapshot, &mut comp);
+        let mut j = DMatrix::zeros(6, n);
+        kind.jacobian(&snapshot, &mut j);
+        let jq = &j * nalgebra::DVector::from_column_slice(&qd_v);
+        for r in 0..6 {
+            assert!((xi_dot[r] + comp[r] - jq[r]).abs() < 1e-9, "row {r}");
+        }
+    }
+
+    #[test]
+    fn a_strictly_higher_task_moves_as_if_it_were_alone() {
+        let goal_p = |c: &Controller| {
+            c.virtual_frames()[0].pose.translation.vector + Vector3::new(0.05, 0.02, -0.03)
+        };
+        let probe = tiago_controller(
+            Table::T3_2,
+            &tiago::HOME,
+            Vector3::zeros(),
+            UnitQuaternion::identity(),
+            ControllerConfig::default(),
+        )
+        .unwrap();
+        let g = goal_p(&probe);
+        let mut with_rest = tiago_controller(
+            Table::T3_2,
+            &tiago::HOME,
+            g,
+            UnitQuaternion::identity(),
+            ControllerConfig::default(),
+        )
+        .unwrap();
+        let a = with_rest
+            .tick(&RobotState::at_rest(&tiago::HOME))
+            .unwrap()
+            .tasks[0]
+            .achieved_velocity
+            .clone();
+        // The same reach task, alone.
+        let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
+        let (mut tasks, _) = crate::specs::hierarchy(Table::T3_2, 8, g, UnitQuaternion::identity());
+        tasks.truncate(1);
+        let mut alone = Controller::new(
+            tiago_frames(&model).unwrap(),
+            tiago_limits(),
+            tasks,
+            strict_chain(1),
+            ControllerConfig::default(),
+            &tiago::HOME,
+        )
+        .unwrap();
+        let b = alone
+            .tick(&RobotState::at_rest(&tiago::HOME))
+            .unwrap()
+            .tasks[0]
+            .achieved_velocity
+            .clone();
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() < 1e-9, "{a:?} vs {b:?}");
+        }
+        assert!(
+            a.iter().any(|v| v.abs() > 1e-4),
+            "the task should move: {a:?}"
+        );
+    }
+
+    #[test]
+    fn bad_setups_are_errors() {
+        let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
+        let frames = || tiago_frames(&model).unwrap();
+        let rest = || {
+            Task::new(
+                "rest",
+                JointPosition,
+                Axes::all_joints(8),
+                Init::default(),
+                JOINT_DAMPING,
+            )
+        };
+        let err = Controller::new(
+            frames(),
+            tiago_limits(),
+            vec![rest()],
+            strict_chain(2),
+            ControllerConfig::default(),
+            &tiago::HOME,
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("priority matrix is 2×2"), "{err}");
+        let mut q = tiago::HOME;
+        q[6] = 3.0;
+        let err = Controller::new(
+            frames(),
+            tiago_limits(),
+            vec![rest()],
+            strict_chain(1),
+            ControllerConfig::default(),
+            &q,
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("outside its limits"), "{err}");
+        let wrong = Task::new(
+            "x",
+            JointPosition,
+            Axes::position(),
+            Init::default(),
+            JOINT_DAMPING,
+        );
+        let err = Controller::new(
+            frames(),
+            tiago_limits(),
+            vec![wrong],
+            strict_chain(1),
+            ControllerConfig::default(),
+            &tiago::HOME,
+        )
+        .unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("Cartesian axes on a joint-space type"),
+            "{err}"
+        );
+    }
 
     fn limits() -> JointLimits {
         JointLimits {

@@ -176,10 +176,11 @@ impl Qp {
             self.active.fill(0);
             return QpStatus::Unconstrained;
         }
-        if free_ok && self.warm_active_set {
-            if let Some(iterations) = self.active_set() {
-                return QpStatus::ActiveSet { iterations };
-            }
+        if free_ok
+            && self.warm_active_set
+            && let Some(iterations) = self.active_set()
+        {
+            return QpStatus::ActiveSet { iterations };
         }
         if self.n_rows == 0 {
             // No constraint to blame: the unconstrained solve itself failed.
@@ -242,11 +243,11 @@ impl Qp {
             let scale = self.lambda[..self.working.len()]
                 .iter()
                 .fold(1.0_f64, |a, l| a.max(l.abs()));
-            if let (v, Some(r)) = worst {
-                if v < -1e-9 * scale {
-                    self.active[r] = 0;
-                    continue;
-                }
+            if let (v, Some(r)) = worst
+                && v < -1e-9 * scale
+            {
+                self.active[r] = 0;
+                continue;
             }
             // Primal feasibility: the most violated row joins. A working row must sit on its
             // bound (to rounding: H may be ill-conditioned); crossed bounds (lo > hi) go to

@@ -536,9 +536,12 @@ impl Reference for PoseGoal {
     }
 }
 
+/// The function behind a [`FnReference`]: writes ξ_r, ξ̇_r, ξ̈_r at time t.
+pub type RefFn = Box<dyn FnMut(f64, &mut RefSample) + Send>;
+
 /// A reference computed by a function of time (the language's expressions of `t`, circles,
 /// lines): it writes ξ_r, ξ̇_r, ξ̈_r.
-pub struct FnReference(pub Box<dyn FnMut(f64, &mut RefSample) + Send>);
+pub struct FnReference(pub RefFn);
 
 impl Debug for FnReference {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

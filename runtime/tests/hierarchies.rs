@@ -5,6 +5,8 @@
 //! - 3.4 (position > orientation > joint damping): position converges first, orientation later;
 //! - joint limits hold at every tick, and the Cartesian bounds of Eqs. 3.1–3.3 too.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use nalgebra::{UnitQuaternion, Vector3};
 use taskc_runtime::controller::{Controller, ControllerConfig, Event};
 use taskc_runtime::specs::{Table, tiago_controller};

@@ -3,6 +3,7 @@
 //! (The clarabel fallback may allocate inside clarabel; these ticks do not reach it, which the
 //! test checks too.)
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};

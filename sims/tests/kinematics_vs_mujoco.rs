@@ -2,6 +2,8 @@
 //! geometric Jacobian of the end-effector and wrist F/T frames agree to 1e-9 at seeded random
 //! configurations, on the bundled model and (when TASKC_MENAGERIE is set) on Menagerie's.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use nalgebra::{DMatrix, Matrix3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -5,6 +5,8 @@
 //! Needs Menagerie: set TASKC_MENAGERIE to the root of a mujoco_menagerie checkout. Without it
 //! the test says so and passes, unless TASKC_REQUIRE_MENAGERIE=1, when it fails.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use taskc_runtime::RobotModel;

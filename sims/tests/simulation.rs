@@ -1,6 +1,8 @@
 //! The bundled TIAGo in MuJoCo: it loads in every scene, holds its home posture, its wrist
 //! sensor weighs the gripper, and bad commands or unstable physics are reported, not hidden.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use taskc_runtime::{PhysicalRobot, RobotError, hold_posture};
 use taskc_sims::{ModelSource, Scene, SimError, Simulation};
 use taskc_stdlib::tiago;
