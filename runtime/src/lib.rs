@@ -3,11 +3,18 @@
 //! | module | job |
 //! |---|---|
 //! | [`model`] | the robot model read from a URDF: joints, limits, serial chains |
+//! | [`kinematics`] | forward kinematics and the 6×n geometric Jacobian of any link or offset frame |
+//! | [`quat`] | unit quaternions: product, conjugate, log/exp (rotation vector), their Jacobians |
+//! | [`task`] | task types ([`task::TaskKind`]), frames and axes (Eq. 2.37–2.40), references, Eq. 2.36 |
+//! | [`projector`] | the generalized null-space projector with strict and soft priorities (Alg. 1, 2) |
+//! | [`qp`] | the tick's QP (Eq. 2.48–2.57): exact shortcut, warm active set, clarabel fallback |
+//! | [`controller`] | [`controller::Controller::tick`]: one control tick (Alg. 3) with diagnostics |
+//! | [`specs`] | the thesis's Tables 3.2–3.4 built in code (tests, benchmarks) |
 //! | [`robot`] | the robot boundary: [`PhysicalRobot`], its state, and the pure-Rust [`KinematicRobot`] |
 //! | [`hold`] | holding a posture for a time and measuring the drift (`taskc sim`) |
 //!
-//! Kinematics, tasks, the generalized projector, the QP controller and the DMPs come next
-//! (see ARCHITECTURE.md at the repository root).
+//! DMPs, phase systems, filters and admittance come next (see ARCHITECTURE.md at the repository
+//! root). Benchmarks and their numbers: `runtime/README.md`.
 
 pub mod controller;
 pub mod hold;
