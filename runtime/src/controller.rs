@@ -835,6 +835,101 @@ mod tests {
     }
 
     #[test]
+    fn cartesian_velocity_bound_binds_and_is_reported() {
+        let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
+        let frames = tiago_frames(&model).unwrap();
+        let home = frames[0].kinematics.pose(&tiago::HOME).unwrap();
+        let goal = crate::task::PoseGoal::new(
+            home.translation.vector + Vector3::new(0.2, 0.0, -0.1),
+            home.rotation,
+        );
+        let run = |bounded: bool| {
+            let mut reach = Task::new(
+                "reach",
+                crate::task::CartesianPose { frame: 0 },
+                Axes::position(),
+                goal.clone(),
+                crate::specs::CARTESIAN_GAINS,
+            );
+            if bounded {
+                reach = reach.with_bounds(crate::task::CartesianBounds {
+                    position: None,
+                    velocity: Some(([-0.05; 3], [0.05; 3])),
+                });
+            }
+            let mut c = Controller::new(
+                tiago_frames(&model).unwrap(),
+                tiago_limits(),
+                vec![reach],
+                strict_chain(1),
+                ControllerConfig::default(),
+                &tiago::HOME,
+            )
+            .unwrap();
+            let (mut fastest, mut reported) = (0.0_f64, false);
+            let mut state = RobotState::at_rest(&tiago::HOME);
+            for _ in 0..300 {
+                let out = c.tick(&state).unwrap();
+                reported |= out.tasks[0].bound_active;
+                // J(q_k)·q̇_k: the velocity the linearized bound constrains.
+                let v = &out.tasks[0].achieved_velocity;
+                fastest = fastest.max(v[0].abs()).max(v[1].abs()).max(v[2].abs());
+                state.q.copy_from_slice(&out.q);
+            }
+            (fastest, reported)
+        };
+        let (free, free_reported) = run(false);
+        let (bounded, reported) = run(true);
+        assert!(free > 0.1, "unbounded reach should be fast: {free}");
+        assert!(!free_reported);
+        assert!(bounded <= 0.05 + 1e-9, "bounded reach at {bounded} m/s");
+        assert!(reported, "the active bound must be reported");
+    }
+
+    #[test]
+    fn a_joint_driven_past_its_limit_stops_at_it() {
+        let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
+        let limits = tiago_limits();
+        let mut target = tiago::HOME.to_vec();
+        target[6] = 2.5; // arm_6's upper limit is 1.41372
+        let task = Task::new(
+            "pose",
+            JointPosition,
+            Axes::all_joints(8),
+            Constant(target),
+            Gains::new(0.0, 20.0, 100.0),
+        )
+        .with_joint_limits();
+        let mut c = Controller::new(
+            tiago_frames(&model).unwrap(),
+            limits.clone(),
+            vec![task],
+            strict_chain(1),
+            ControllerConfig::default(),
+            &tiago::HOME,
+        )
+        .unwrap();
+        let mut state = RobotState::at_rest(&tiago::HOME);
+        let mut active_seen = false;
+        for _ in 0..1500 {
+            let out = c.tick(&state).unwrap();
+            assert!(out.q[6] <= limits[6].upper, "{}", out.q[6]);
+            assert!(
+                !out.events.contains(&Event::PositionClamped),
+                "the QP itself must keep the limit"
+            );
+            active_seen |= out.joint_limit_active[6];
+            state.q.copy_from_slice(&out.q);
+        }
+        assert!(active_seen);
+        assert!(
+            (state.q[6] - limits[6].upper).abs() < 1e-6,
+            "arm_6 rests at its limit: {}",
+            state.q[6]
+        );
+    }
+
+    #[test]
     fn bad_setups_are_errors() {
         let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
         let frames = || tiago_frames(&model).unwrap();
