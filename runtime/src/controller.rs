@@ -800,12 +800,11 @@ mod tests {
             ControllerConfig::default(),
         )
         .unwrap();
-        let a = with_rest
-            .tick(&RobotState::at_rest(&tiago::HOME))
-            .unwrap()
-            .tasks[0]
-            .achieved_velocity
-            .clone();
+        let first_tick = |c: &mut Controller| {
+            let out = c.tick(&RobotState::at_rest(&tiago::HOME)).unwrap();
+            out.tasks[0].achieved_velocity.clone()
+        };
+        let a = first_tick(&mut with_rest);
         // The same reach task, alone.
         let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
         let (mut tasks, _) = crate::specs::hierarchy(Table::T3_2, 8, g, UnitQuaternion::identity());
@@ -819,12 +818,7 @@ mod tests {
             &tiago::HOME,
         )
         .unwrap();
-        let b = alone
-            .tick(&RobotState::at_rest(&tiago::HOME))
-            .unwrap()
-            .tasks[0]
-            .achieved_velocity
-            .clone();
+        let b = first_tick(&mut alone);
         for (x, y) in a.iter().zip(&b) {
             assert!((x - y).abs() < 1e-9, "{a:?} vs {b:?}");
         }
