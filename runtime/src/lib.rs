@@ -17,6 +17,7 @@
 //! root). Benchmarks and their numbers: `runtime/README.md`.
 
 pub mod controller;
+pub mod dmp;
 pub mod hold;
 pub mod kinematics;
 pub mod model;

@@ -1,0 +1,17 @@
+//! Dynamical Movement Primitives (thesis 2.2): the reference sources taught motions come from.
+//!
+//! | module | job |
+//! |---|---|
+//! | [`kernels`] | normalized Gaussian kernels of the phase, with analytic derivatives |
+//! | [`position`] | positional DMP for any number of DoF: fit, spatial scaling, reference |
+//! | [`quaternion`] | quaternion DMP in log space |
+//!
+//! The phase and duration systems that drive them are in [`crate::phase`].
+
+pub mod kernels;
+pub mod position;
+pub mod quaternion;
+
+pub use kernels::Kernels;
+pub use position::{Dmp, FitError, FitOptions, Sample, Scaling};
+pub use quaternion::{OrientationSample, QuatDmp};
