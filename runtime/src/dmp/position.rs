@@ -190,7 +190,7 @@ impl Dmp {
                     value,
                 });
             }
-            if k > 0 && !(times[k] > times[k - 1]) {
+            if k > 0 && (times[k].is_nan() || times[k] <= times[k - 1]) {
                 return Err(FitError::TimeNotIncreasing {
                     index: k,
                     previous: times[k - 1],
@@ -277,7 +277,8 @@ impl Dmp {
             || demo_start.len() != dof
             || demo_goal.len() != dof
             || ranges.len() != dof
-            || !(demo_tau > 0.0)
+            || demo_tau.is_nan()
+            || demo_tau <= 0.0
         {
             return None;
         }
@@ -316,7 +317,7 @@ impl Dmp {
         }
         self.kernels
             .eval(1.0, &mut self.phi, &mut self.dphi, &mut self.ddphi);
-        for d in 0..dof {
+        for (d, range) in ranges.iter().enumerate().take(dof) {
             self.f1[d] = self
                 .weights
                 .row(d)
@@ -325,7 +326,7 @@ impl Dmp {
                 .map(|(w, p)| w * p)
                 .sum();
             let span = (self.f1[d] - self.f0[d]).abs();
-            self.scaling[d] = if span < DEGENERATE_RATIO * ranges[d].max(1e-12) {
+            self.scaling[d] = if span < DEGENERATE_RATIO * range.max(1e-12) {
                 Scaling::Unscaled
             } else {
                 Scaling::Spatial
