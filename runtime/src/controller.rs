@@ -445,6 +445,7 @@ impl Controller {
             .zip(&mut self.output.tasks)
         {
             task.kind.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
+            task.reference.observe(&buf.xi);
             task.reference.sample(snapshot.time, &mut buf.reference);
             task.kind.compensation(&snapshot, &mut buf.comp);
             task.kind.jacobian(&snapshot, &mut buf.jacobian);

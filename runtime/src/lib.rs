@@ -21,10 +21,12 @@ pub mod dmp;
 pub mod hold;
 pub mod kinematics;
 pub mod model;
+pub mod phase;
 pub mod projector;
 pub mod qp;
 pub mod quat;
 pub mod robot;
+pub mod sources;
 pub mod specs;
 pub mod task;
 

@@ -469,6 +469,10 @@ pub trait Reference: Debug + Send {
     /// Cartesian task, its frame's initial orientation Q₀.
     fn start(&mut self, _xi0: &[f64], _orientation0: Option<&UnitQuaternion<f64>>) {}
 
+    /// Sees the task's current full state before [`sample`](Reference::sample), once per tick
+    /// (a DMP source reports its tracking error to the duration system). No-op by default.
+    fn observe(&mut self, _xi: &[f64]) {}
+
     /// Writes the reference at controller time `t` (full space). Must not allocate.
     fn sample(&mut self, t: f64, out: &mut RefSample);
 }

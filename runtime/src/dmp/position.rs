@@ -563,6 +563,55 @@ mod tests {
         assert!((s.y[2] - 0.05).abs() < 1e-12);
     }
 
+    /// Phases of the velocity's sign changes (the extrema) of DoF `d`.
+    fn extrema(dmp: &mut Dmp, d: usize) -> Vec<f64> {
+        let mut s = Sample::zeros(dmp.dof());
+        let mut out = Vec::new();
+        let mut last = 0.0;
+        for k in 1..1000 {
+            let x = k as f64 / 1000.0;
+            dmp.eval(x, 1.0, 0.0, &mut s);
+            if k > 1 && s.yd[d].signum() != last && s.yd[d].abs() > 1e-9 {
+                out.push(x);
+            }
+            if s.yd[d].abs() > 1e-9 {
+                last = s.yd[d].signum();
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn generalization_to_a_new_start_and_goal_keeps_the_shape() {
+        // A reach with an overshoot-and-return bump: two extrema inside the motion.
+        let times: Vec<f64> = (0..=2500).map(|k| k as f64 * 0.002).collect();
+        let values: Vec<Vec<f64>> = times
+            .iter()
+            .map(|t| {
+                let s = t / 5.0;
+                let mj = 10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5);
+                vec![0.5 * mj + 0.15 * (2.0 * std::f64::consts::PI * s).sin()]
+            })
+            .collect();
+        let mut dmp = Dmp::fit(&times, &values, FitOptions::default()).unwrap();
+        let demo = extrema(&mut dmp, 0);
+        assert_eq!(demo.len(), 2, "the demo has two extrema: {demo:?}");
+        // Topological equivalence: the same extrema, in the same order, at the same phases,
+        // for a farther goal and another start.
+        dmp.set_start(&[-0.2]);
+        dmp.set_goal(&[0.9]);
+        let moved = extrema(&mut dmp, 0);
+        assert_eq!(moved.len(), demo.len(), "{moved:?} vs {demo:?}");
+        for (a, b) in moved.iter().zip(&demo) {
+            assert!((a - b).abs() <= 2e-3, "extremum moved from {b} to {a}");
+        }
+        let mut s = Sample::zeros(1);
+        dmp.eval(0.0, 1.0, 0.0, &mut s);
+        assert!((s.y[0] + 0.2).abs() < 1e-12);
+        dmp.eval(1.0, 1.0, 0.0, &mut s);
+        assert!((s.y[0] - 0.9).abs() < 1e-12);
+    }
+
     #[test]
     fn bad_demonstrations_are_errors_that_say_where() {
         let (t, mut v) = demo();

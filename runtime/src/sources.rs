@@ -1,0 +1,333 @@
+//! DMP reference sources for tasks (`dmp(...)` in the language): a [`task::Reference`] that
+//! samples a DMP at the phase of a shared [`PhaseClock`].
+//!
+//! One clock drives every DMP of a hierarchy, as the single canonical system of the thesis
+//! (Alg. 3, lines 30–31): each source asks the clock to advance to the tick's time, and only the
+//! first request per tick steps it. The clock's duration system can stretch τ when a task falls
+//! behind: sources report their tracking error through [`task::Reference::observe`].
+//!
+//! [`task::Reference`]: crate::task::Reference
+//! [`task::Reference::observe`]: crate::task::Reference::observe
+
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use nalgebra::UnitQuaternion;
+
+use crate::dmp::{Dmp, QuatDmp, Sample};
+use crate::phase::{Canonical, Duration, DurationLaw, Phase};
+use crate::task::{RefSample, Reference};
+
+/// The phase and duration of a hierarchy's DMPs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseClock {
+    /// The phase x, ẋ, ẍ.
+    pub phase: Phase,
+    /// The duration τ, τ̇.
+    pub duration: Duration,
+    last_t: Option<f64>,
+    error: f64,
+}
+
+impl PhaseClock {
+    /// A clock at the start of `canonical`, with nominal duration `tau` under `law`.
+    pub fn new(canonical: Canonical, tau: f64, law: DurationLaw) -> Self {
+        PhaseClock {
+            phase: Phase::new(canonical),
+            duration: Duration::new(tau, law),
+            last_t: None,
+            error: 0.0,
+        }
+    }
+
+    /// Steps duration and phase up to time `t` (once per distinct `t`).
+    pub fn advance_to(&mut self, t: f64) {
+        match self.last_t {
+            None => self.last_t = Some(t),
+            Some(last) if t > last => {
+                let dt = t - last;
+                self.duration.step(dt, self.error);
+                self.phase
+                    .step(dt, self.duration.tau, self.duration.tau_dot);
+                self.error = 0.0;
+                self.last_t = Some(t);
+            }
+            Some(_) => {}
+        }
+    }
+
+    /// Reports a task's tracking error for the next step (the largest report wins).
+    pub fn report_error(&mut self, error: f64) {
+        if error.is_finite() {
+            self.error = self.error.max(error);
+        }
+    }
+}
+
+/// A clock shared by several sources.
+pub type SharedClock = Arc<Mutex<PhaseClock>>;
+
+/// A new shared clock.
+pub fn shared_clock(canonical: Canonical, tau: f64, law: DurationLaw) -> SharedClock {
+    Arc::new(Mutex::new(PhaseClock::new(canonical, tau, law)))
+}
+
+fn lock(clock: &SharedClock) -> MutexGuard<'_, PhaseClock> {
+    // A panic elsewhere cannot leave a phase half-written: use the value as it is.
+    clock
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// A positional DMP writing rows `offset..offset + dof` of a task's full space (a joint task's
+/// joints, or the position rows of a Cartesian task); other rows are zero.
+#[derive(Debug)]
+pub struct DmpSource {
+    dmp: Dmp,
+    clock: SharedClock,
+    offset: usize,
+    from_state: bool,
+    sample: Sample,
+}
+
+impl DmpSource {
+    /// A source for `dmp` at `offset`. With `from_state` the DMP starts where the task is when the
+    /// controller starts (generalizing to that start); otherwise at the demonstrated start.
+    pub fn new(dmp: Dmp, clock: SharedClock, offset: usize, from_state: bool) -> Self {
+        let dof = dmp.dof();
+        DmpSource {
+            dmp,
+            clock,
+            offset,
+            from_state,
+            sample: Sample::zeros(dof),
+        }
+    }
+
+    /// The DMP (for goal changes at run time).
+    pub fn dmp_mut(&mut self) -> &mut Dmp {
+        &mut self.dmp
+    }
+}
+
+impl Reference for DmpSource {
+    fn start(&mut self, xi0: &[f64], _orientation0: Option<&UnitQuaternion<f64>>) {
+        let dof = self.dmp.dof();
+        if self.from_state && xi0.len() >= self.offset + dof {
+            self.dmp.set_start(&xi0[self.offset..self.offset + dof]);
+        }
+    }
+
+    fn observe(&mut self, xi: &[f64]) {
+        let dof = self.dmp.dof();
+        if xi.len() < self.offset + dof {
+            return;
+        }
+        let e: f64 = (0..dof)
+            .map(|d| (xi[self.offset + d] - self.sample.y[d]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        lock(&self.clock).report_error(e);
+    }
+
+    fn sample(&mut self, t: f64, out: &mut RefSample) {
+        let (x, xd, xdd) = {
+            let mut clock = lock(&self.clock);
+            clock.advance_to(t);
+            (clock.phase.x, clock.phase.xd, clock.phase.xdd)
+        };
+        self.dmp.eval(x, xd, xdd, &mut self.sample);
+        out.value.fill(0.0);
+        out.rate.fill(0.0);
+        out.accel.fill(0.0);
+        for d in 0..self
+            .dmp
+            .dof()
+            .min(out.value.len().saturating_sub(self.offset))
+        {
+            out.value[self.offset + d] = self.sample.y[d];
+            out.rate[self.offset + d] = self.sample.yd[d];
+            out.accel[self.offset + d] = self.sample.ydd[d];
+        }
+    }
+}
+
+/// A pose source for a Cartesian task: a 3-DoF position DMP on rows 0–2 and a quaternion DMP on
+/// rows 3–5 (either may be absent). Both start where the frame is when the controller starts, so
+/// the orientation rows are η relative to the same Q₀ as the controller's.
+#[derive(Debug)]
+pub struct PoseDmpSource {
+    position: Option<DmpSource>,
+    orientation: Option<QuatDmp>,
+    clock: SharedClock,
+    eta: [f64; 3],
+}
+
+impl PoseDmpSource {
+    /// Position and/or orientation DMPs on one clock. The orientation goal stays the
+    /// demonstrated one (world frame) unless changed with [`PoseDmpSource::set_orientation_goal`].
+    pub fn new(position: Option<Dmp>, orientation: Option<QuatDmp>, clock: SharedClock) -> Self {
+        PoseDmpSource {
+            position: position.map(|dmp| DmpSource::new(dmp, Arc::clone(&clock), 0, true)),
+            orientation,
+            clock,
+            eta: [0.0; 3],
+        }
+    }
+
+    /// A new goal orientation (world frame), at run time too.
+    pub fn set_orientation_goal(&mut self, goal: UnitQuaternion<f64>) {
+        if let Some(q) = self.orientation.as_mut() {
+            let start = q.start();
+            q.set_start_goal(start, goal);
+        }
+    }
+
+    /// The position DMP (for goal changes at run time).
+    pub fn position_mut(&mut self) -> Option<&mut Dmp> {
+        self.position.as_mut().map(DmpSource::dmp_mut)
+    }
+}
+
+impl Reference for PoseDmpSource {
+    fn start(&mut self, xi0: &[f64], orientation0: Option<&UnitQuaternion<f64>>) {
+        if let Some(p) = self.position.as_mut() {
+            p.start(xi0, orientation0);
+        }
+        if let (Some(q), Some(q0)) = (self.orientation.as_mut(), orientation0) {
+            let goal = q.demo_ends().1;
+            q.set_start_goal(*q0, goal);
+        }
+    }
+
+    fn observe(&mut self, xi: &[f64]) {
+        if let Some(p) = self.position.as_mut() {
+            p.observe(xi);
+        }
+        if xi.len() >= 6 {
+            let e = (0..3)
+                .map(|k| (xi[3 + k] - self.eta[k]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            lock(&self.clock).report_error(e);
+        }
+    }
+
+    fn sample(&mut self, t: f64, out: &mut RefSample) {
+        match self.position.as_mut() {
+            Some(p) => p.sample(t, out),
+            None => {
+                lock(&self.clock).advance_to(t);
+                out.value.fill(0.0);
+                out.rate.fill(0.0);
+                out.accel.fill(0.0);
+            }
+        }
+        if let Some(q) = self.orientation.as_mut() {
+            let (x, xd, xdd) = {
+                let clock = lock(&self.clock);
+                (clock.phase.x, clock.phase.xd, clock.phase.xdd)
+            };
+            let s = q.eval(x, xd, xdd);
+            if out.value.len() >= 6 {
+                for k in 0..3 {
+                    out.value[3 + k] = s.eta[k];
+                    out.rate[3 + k] = s.eta_dot[k];
+                    out.accel[3 + k] = s.eta_ddot[k];
+                    self.eta[k] = s.eta[k];
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dmp::FitOptions;
+
+    fn line_dmp() -> Dmp {
+        let t: Vec<f64> = (0..=1000).map(|k| k as f64 * 0.002).collect();
+        let v: Vec<Vec<f64>> = t
+            .iter()
+            .map(|t| {
+                let s = t / 2.0;
+                let mj = 10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5);
+                vec![mj, 0.5 * (std::f64::consts::PI * s).sin()]
+            })
+            .collect();
+        Dmp::fit(&t, &v, FitOptions::default()).unwrap()
+    }
+
+    #[test]
+    fn one_clock_drives_several_sources_once_per_tick() {
+        let clock = shared_clock(Canonical::Forward, 2.0, DurationLaw::Constant);
+        let mut a = DmpSource::new(line_dmp(), Arc::clone(&clock), 0, false);
+        let mut b = DmpSource::new(line_dmp(), Arc::clone(&clock), 2, false);
+        let (mut ra, mut rb) = (RefSample::zeros(2), RefSample::zeros(4));
+        for k in 0..=500 {
+            let t = k as f64 * 0.002;
+            a.sample(t, &mut ra);
+            b.sample(t, &mut rb);
+        }
+        assert!((lock(&clock).phase.x - 0.5).abs() < 1e-9);
+        assert_eq!(&rb.value[2..], &ra.value[..]);
+        assert_eq!(&rb.value[..2], &[0.0, 0.0]);
+    }
+
+    #[test]
+    fn reverse_phase_returns_along_the_same_path() {
+        let clock = shared_clock(Canonical::Forward, 2.0, DurationLaw::Constant);
+        let mut s = DmpSource::new(line_dmp(), Arc::clone(&clock), 0, false);
+        let mut r = RefSample::zeros(2);
+        let mut forward = Vec::new();
+        for k in 0..=600 {
+            s.sample(k as f64 * 0.002, &mut r);
+            forward.push((r.value.clone(), r.rate.clone()));
+        }
+        lock(&clock).phase.switch(Canonical::Reverse);
+        let mut worst: f64 = 0.0;
+        for k in 1..=600 {
+            s.sample((600 + k) as f64 * 0.002, &mut r);
+            let (back, rate) = &forward[600 - k];
+            worst = worst
+                .max((r.value[0] - back[0]).abs())
+                .max((r.value[1] - back[1]).abs());
+            // Same point, opposite velocity (the first forward sample is before the phase moved).
+            if k < 600 {
+                assert!(
+                    (r.rate[0] + rate[0]).abs() < 1e-9,
+                    "ẏ {} vs forward {}",
+                    r.rate[0],
+                    rate[0]
+                );
+            }
+        }
+        assert!(worst < 1e-9, "reverse path differs by {worst}");
+        assert!(
+            r.value[0].abs() < 1e-12,
+            "back at the start: {}",
+            r.value[0]
+        );
+    }
+
+    #[test]
+    fn stretching_slows_the_phase_while_a_task_lags() {
+        let law = DurationLaw::Stretch {
+            gain: 5.0,
+            threshold: 0.01,
+            relax: 0.5,
+            max_factor: 4.0,
+        };
+        let clock = shared_clock(Canonical::Forward, 2.0, law);
+        let mut s = DmpSource::new(line_dmp(), Arc::clone(&clock), 0, false);
+        let mut r = RefSample::zeros(2);
+        for k in 0..=250 {
+            s.sample(k as f64 * 0.002, &mut r);
+            // The task is stuck at its start: the error grows, τ stretches.
+            s.observe(&[0.0, 0.0]);
+        }
+        let c = lock(&clock);
+        assert!(c.duration.tau > 2.0, "τ = {}", c.duration.tau);
+        assert!(c.phase.x < 0.25, "x = {} should lag 0.5 s / 2 s", c.phase.x);
+    }
+}
