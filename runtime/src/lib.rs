@@ -10,11 +10,13 @@
 //! | [`qp`] | the tick's QP (Eq. 2.48–2.57): exact shortcut, warm active set, clarabel fallback |
 //! | [`controller`] | [`controller::Controller::tick`]: one control tick (Alg. 3) with diagnostics |
 //! | [`specs`] | the thesis's Tables 3.2–3.4 built in code (tests, benchmarks) |
+//! | [`dmp`] | movement primitives: kernels, positional and quaternion DMPs, DMP-MPC, the library file |
+//! | [`phase`] | canonical (phase) and duration systems |
+//! | [`sources`] | DMP reference sources for tasks, on a shared phase clock |
 //! | [`robot`] | the robot boundary: [`PhysicalRobot`], its state, and the pure-Rust [`KinematicRobot`] |
 //! | [`hold`] | holding a posture for a time and measuring the drift (`taskc sim`) |
 //!
-//! DMPs, phase systems, filters and admittance come next (see ARCHITECTURE.md at the repository
-//! root). Benchmarks and their numbers: `runtime/README.md`.
+//! Filters and admittance come next (see ARCHITECTURE.md at the repository root). Benchmarks and their numbers: `runtime/README.md`.
 
 pub mod controller;
 pub mod dmp;
