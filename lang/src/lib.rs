@@ -2,8 +2,37 @@
 //! diagnostics (miette). Pure: it takes source text and returns data, with no file IO and no
 //! MuJoCo.
 //!
-//! Not built yet: this crate is the place the front end goes (see ARCHITECTURE.md). Today it
-//! holds only the span type every later stage shares.
+//! | module | job |
+//! |---|---|
+//! | `grammar.pest` | the grammar |
+//! | [`parse`] (`parser`) | text → [`ast::File`]; the only module that touches pest |
+//! | `scan` | comments side table, cutting a file into items for error recovery |
+//! | [`ast`] | the syntax tree, every node with its [`Span`] |
+//! | [`diagnostic`] | [`Diagnostic`]: code, message, labelled span, help |
+//! | [`render`] | diagnostics → stable plain text |
+//!
+//! Checking and lowering to the IR are not built yet.
+
+pub mod ast;
+pub mod diagnostic;
+mod parser;
+mod render;
+mod scan;
+
+pub use diagnostic::{Diagnostic, Severity};
+pub use render::{line_col, render};
+
+/// Parses the text of one `.task` file.
+///
+/// `file` is the index of the file in the caller's file table; it goes into every [`Span`].
+/// Returns the AST of every item that parsed, the file's comments, and the diagnostics: an item
+/// with a syntax error is left out and reported, and several broken items give one diagnostic
+/// each. Some checks on single tokens (unknown units and functions) report without dropping the
+/// item. The AST is `None` only when the source is too large for [`Span`]'s offsets (4 GiB).
+/// No input makes it panic.
+pub fn parse(file: u32, source: &str) -> (Option<ast::File>, Vec<Diagnostic>) {
+    parser::parse(file, source)
+}
 
 /// A byte range in one source file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]

@@ -1,0 +1,645 @@
+//! The abstract syntax tree: the text of a `.task` file as owned data.
+//!
+//! The AST mirrors the source: names are not resolved, units are kept as written, duplicate
+//! properties are all kept (checking reports them), and every node carries the [`Span`] of the
+//! text it came from. The IR, built from this by checking and lowering, is a different type.
+//!
+//! Block comments do not nest; comments are not part of the tree but of a side table,
+//! [`File::comments`], so a formatter can put them back.
+
+use crate::Span;
+
+/// A whole `.task` file: its items in source order and its comments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct File {
+    /// The top-level items that parsed. An item with a syntax error is left out (and reported).
+    pub items: Vec<Item>,
+    /// Every comment of the file, in source order.
+    pub comments: Vec<Comment>,
+}
+
+/// A comment: `// text` or `/* text */`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Comment {
+    /// Line or block comment.
+    pub kind: CommentKind,
+    /// The text between the delimiters (`//` and the line end, or `/*` and `*/`).
+    pub text: String,
+    /// The whole comment, delimiters included.
+    pub span: Span,
+}
+
+/// Which of the two comment forms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CommentKind {
+    /// `// …` up to the end of the line.
+    Line,
+    /// `/* … */`, possibly over several lines.
+    Block,
+}
+
+/// A name as written: a task, DMP, frame, joint, object or argument name (`reach`, `ee`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Ident {
+    /// The name.
+    pub name: String,
+    /// Where it is written.
+    pub span: Span,
+}
+
+/// A string literal, `"demos/grasp.dmp.json"`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StrLit {
+    /// The value, escapes (`\"`, `\\`) resolved.
+    pub value: String,
+    /// The literal, quotes included.
+    pub span: Span,
+}
+
+/// A number literal outside expressions: `80`, `-0.5`, `1e-3`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Number {
+    /// Its value.
+    pub value: f64,
+    /// The literal, sign included.
+    pub span: Span,
+}
+
+/// A unit as written after a number or vector: `m`, `m/s^2`, `1/s`, `Hz`.
+///
+/// The parser only checks that it is one of the known units; checking converts it to SI.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Unit {
+    /// The unit's text, e.g. `"rad/s^2"`.
+    pub text: String,
+    /// Where it is written.
+    pub span: Span,
+}
+
+/// A value with an optional unit: `50 ms`, `-1 N`, `300`, `[0.5, 0, 0.8] m`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Quantity {
+    /// The number or the vector.
+    pub value: QuantityValue,
+    /// The unit, if one is written.
+    pub unit: Option<Unit>,
+    /// The value and its unit.
+    pub span: Span,
+}
+
+/// The numeric part of a [`Quantity`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum QuantityValue {
+    /// A scalar: `0.5`.
+    Scalar(Number),
+    /// A vector of numbers: `[-0.15, -3.0, -1.5]`.
+    Vector(Vector),
+}
+
+/// A bracketed list of numbers: `[0, 1, 0.5]` (also the rows of `priority matrix`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vector {
+    /// The elements in order.
+    pub elements: Vec<Number>,
+    /// From `[` to `]`.
+    pub span: Span,
+}
+
+/// A `key: value` argument inside parentheses: `horizon: 10`, `tau: 6 s`,
+/// `offset: [0, 0, 0.1] m`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Arg {
+    /// The key.
+    pub key: Ident,
+    /// The value.
+    pub value: Quantity,
+    /// From the key to the end of the value.
+    pub span: Span,
+}
+
+/// A top-level item of a file.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Item {
+    /// `use std::tiago`
+    Use(Use),
+    /// `dmp grasp from "demos/grasp.dmp.json"`
+    Dmp(DmpDecl),
+    /// `task reach: cartesian.position { … }`
+    Task(TaskDecl),
+    /// `priority reach > align`, `priority reach ~ align : 0.5`, `priority matrix { … }`
+    Priority(PriorityStmt),
+    /// `run { … }`
+    Run(RunBlock),
+}
+
+impl Item {
+    /// The span of the whole item.
+    pub fn span(&self) -> Span {
+        match self {
+            Item::Use(u) => u.span,
+            Item::Dmp(d) => d.span,
+            Item::Task(t) => t.span,
+            Item::Priority(p) => p.span(),
+            Item::Run(r) => r.span,
+        }
+    }
+}
+
+/// An import from the standard library: `use std::tiago`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Use {
+    /// The path's segments: `std`, `tiago`.
+    pub path: Vec<Ident>,
+    /// The whole item.
+    pub span: Span,
+}
+
+/// A DMP declaration: `dmp grasp from "demos/grasp.dmp.json"`, a taught motion loaded from a
+/// DMP library file (the caller reads it; the language only names it).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DmpDecl {
+    /// The name tasks refer to: `grasp`.
+    pub name: Ident,
+    /// The file path, as written.
+    pub path: StrLit,
+    /// The whole item.
+    pub span: Span,
+}
+
+/// A task declaration: `task reach: cartesian.position { properties }`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskDecl {
+    /// The task's name.
+    pub name: Ident,
+    /// The task type after the colon.
+    pub kind: TaskKind,
+    /// Where the task type is written.
+    pub kind_span: Span,
+    /// The properties in source order, duplicates included (checking rejects those).
+    pub props: Vec<Prop>,
+    /// From `task` to `}`.
+    pub span: Span,
+}
+
+/// The type of a task, `joint.position` … `force.measured`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TaskKind {
+    /// `joint.position`: a posture or damping task over a joint subset.
+    JointPosition,
+    /// `cartesian.position`: a frame's position.
+    CartesianPosition,
+    /// `cartesian.orientation`: a frame's orientation.
+    CartesianOrientation,
+    /// `cartesian.pose`: position and orientation together.
+    CartesianPose,
+    /// `force.indirect`: the spring between virtual and physical end-effector (Eq. 3.4).
+    ForceIndirect,
+    /// `force.measured`: the wrench read by the F/T sensor.
+    ForceMeasured,
+}
+
+impl TaskKind {
+    /// The type as written in source.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TaskKind::JointPosition => "joint.position",
+            TaskKind::CartesianPosition => "cartesian.position",
+            TaskKind::CartesianOrientation => "cartesian.orientation",
+            TaskKind::CartesianPose => "cartesian.pose",
+            TaskKind::ForceIndirect => "force.indirect",
+            TaskKind::ForceMeasured => "force.measured",
+        }
+    }
+}
+
+/// One property line of a task body: `axes world.xyz`, `gains D 80`, ….
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prop {
+    /// Which property and its value.
+    pub kind: PropKind,
+    /// Where the property's keyword is written (for "duplicate property" messages).
+    pub keyword_span: Span,
+    /// The whole property.
+    pub span: Span,
+}
+
+/// The property kinds of a task body.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PropKind {
+    /// `frame ee`: the robot-profile frame the task acts on (default `ee`).
+    Frame(Ident),
+    /// `axes world.xyz, frame.rz`: the selected axis blocks, comma separated (Eq. 2.39).
+    Axes(Vec<AxesBlock>),
+    /// `source dmp(grasp.orientation)`: where the reference comes from.
+    Source(Source),
+    /// `gains M 1, D 80, K 300` or `gains.angular …`: controller parameters (Eq. 2.36).
+    Gains(Gains),
+    /// `bound velocity -0.5 m/s .. 0.5 m/s`: an inequality constraint; may repeat.
+    Bound(Bound),
+    /// `limits joints`: the joint-limit constraints of Eq. 2.54 on this task.
+    Limits(Limits),
+    /// `level 0.3`: the task's own priority level A_ii (smooth enable/disable; default 0).
+    Level(Number),
+}
+
+impl PropKind {
+    /// The property's keyword: `frame`, `axes`, `source`, `gains`, `bound`, `limits`, `level`.
+    pub fn keyword(&self) -> &'static str {
+        match self {
+            PropKind::Frame(_) => "frame",
+            PropKind::Axes(_) => "axes",
+            PropKind::Source(_) => "source",
+            PropKind::Gains(_) => "gains",
+            PropKind::Bound(_) => "bound",
+            PropKind::Limits(_) => "limits",
+            PropKind::Level(_) => "level",
+        }
+    }
+}
+
+/// One comma-separated block of an `axes` property.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxesBlock {
+    /// What the block selects.
+    pub kind: AxesKind,
+    /// The block as written, e.g. `world.xyz`.
+    pub span: Span,
+}
+
+/// The selections an axes block can make.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AxesKind {
+    /// `world.xz`, `frame.rxry`: Cartesian components in the world or the task's frame.
+    /// Components are kept in written order; repeats and mixes are left to checking.
+    Cartesian {
+        /// `world` or `frame`.
+        frame: AxisFrame,
+        /// The components, e.g. `[X, Z]` for `xz`.
+        components: Vec<Axis>,
+    },
+    /// `joints.all`: every joint of the robot profile.
+    AllJoints,
+    /// `joints[torso_lift_joint, arm_1_joint]`: the named joints.
+    Joints(Vec<Ident>),
+}
+
+/// The frame an axis block is expressed in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum AxisFrame {
+    /// `world.…`: the world (base) frame.
+    World,
+    /// `frame.…`: the task's own frame (its `frame` property).
+    Task,
+}
+
+/// A Cartesian component: linear `x y z` or angular `rx ry rz`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Axis {
+    /// `x`
+    X,
+    /// `y`
+    Y,
+    /// `z`
+    Z,
+    /// `rx`
+    Rx,
+    /// `ry`
+    Ry,
+    /// `rz`
+    Rz,
+}
+
+/// A reference source expression (the `source` property).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Source {
+    /// Which source.
+    pub kind: SourceKind,
+    /// The whole expression.
+    pub span: Span,
+}
+
+/// The kinds of reference source.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SourceKind {
+    /// `zero`: a zero reference (e.g. damp all joints).
+    Zero,
+    /// `init`: hold the value the task had at start.
+    Init,
+    /// `ft_sensor`: admittance from the wrist F/T sensor (Table 3.1, Alg. 4).
+    FtSensor,
+    /// A constant: `-1 N`, `[0.5, 0, 0.8] m`.
+    Constant(Quantity),
+    /// `dmp(grasp.orientation)`: a taught DMP rolled out on the run's phase.
+    Dmp(DmpRef),
+    /// `dmp_mpc(grasp.position, horizon: 10, step: 50 ms)`: a DMP under MPC with the task's
+    /// bounds as constraints (Sec. 2.2.4).
+    DmpMpc {
+        /// The DMP and part.
+        dmp: DmpRef,
+        /// The settings, in written order.
+        args: Vec<Arg>,
+    },
+    /// `object(cube_A, offset: [0, 0, 0.1] m)`: the pose of a scene object as the goal.
+    Object {
+        /// The object's name in the scene.
+        name: Ident,
+        /// The settings (`offset`), in written order.
+        args: Vec<Arg>,
+    },
+    /// `fn(t) [x, y, z] m`: a user-defined function of time.
+    Function(FnSource),
+    /// `position: fn(t) [...] m, orientation: init`: one source per block of a pose task
+    /// (Table 3.5).
+    Blocks(Vec<BlockSource>),
+}
+
+/// A reference to a declared DMP and optionally one of its parts: `grasp`, `grasp.position`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DmpRef {
+    /// The DMP's declared name.
+    pub name: Ident,
+    /// The part after the dot (`position`, `orientation`), if written.
+    pub part: Option<Ident>,
+    /// The reference as written.
+    pub span: Span,
+}
+
+/// `fn(t) BODY UNIT`: a reference given as a function of time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FnSource {
+    /// The parameter's name, `t`.
+    pub param: Ident,
+    /// A scalar expression or a vector of expressions.
+    pub body: FnBody,
+    /// The unit of the values, if written.
+    pub unit: Option<Unit>,
+    /// From `fn` to the unit.
+    pub span: Span,
+}
+
+/// The body of an [`FnSource`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum FnBody {
+    /// `0.8 + 0.1*t`: one value.
+    Scalar(Expr),
+    /// `[x_expr, y_expr, z_expr]`: one value per axis.
+    Vector(Vec<Expr>),
+}
+
+/// One `block: source` entry of a per-block source.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockSource {
+    /// `position` or `orientation`.
+    pub block: Block,
+    /// Where the block's name is written.
+    pub block_span: Span,
+    /// The block's source (never itself a per-block source).
+    pub source: Source,
+    /// The entry.
+    pub span: Span,
+}
+
+/// The two blocks of a pose task.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Block {
+    /// `position` (`gains.linear` applies to it).
+    Position,
+    /// `orientation` (`gains.angular` applies to it).
+    Orientation,
+}
+
+/// An expression of the time parameter in an [`FnSource`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Expr {
+    /// The node.
+    pub kind: ExprKind,
+    /// The expression as written (parentheses included when it was parenthesized).
+    pub span: Span,
+}
+
+/// Expression nodes. Precedence, loosest first: `+ -`, `* /`, unary `-`, `^` (right
+/// associative). So `-t^2` is `-(t^2)`, `2^-t` is `2^(-t)`, and `-2*t` is `(-2)*t`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExprKind {
+    /// An unsigned literal: `0.6`, `2`, `1e-3`.
+    Number(f64),
+    /// A name: the function's parameter (`t`) or a constant (`pi`); checking resolves it.
+    Name(String),
+    /// Unary minus.
+    Neg(Box<Expr>),
+    /// A binary operation.
+    Binary {
+        /// The operator.
+        op: BinOp,
+        /// The left operand.
+        lhs: Box<Expr>,
+        /// The right operand.
+        rhs: Box<Expr>,
+    },
+    /// A call of a built-in function of one argument: `sin(2*pi*t)`.
+    Call {
+        /// The function's name, one of `sin cos tan sqrt exp abs` (the parser reports others).
+        func: Ident,
+        /// The argument.
+        arg: Box<Expr>,
+    },
+}
+
+/// Binary operators of expressions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum BinOp {
+    /// `+`
+    Add,
+    /// `-`
+    Sub,
+    /// `*`
+    Mul,
+    /// `/`
+    Div,
+    /// `^`
+    Pow,
+}
+
+/// `gains M 1, D 80, K 300`, optionally for one block: `gains.angular …`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gains {
+    /// `gains.linear` / `gains.angular`; `None` for plain `gains` (every block).
+    pub block: Option<GainBlock>,
+    /// The gains in written order (any subset of M, D, K; repeats left to checking).
+    pub gains: Vec<Gain>,
+}
+
+/// The block a `gains.…` property applies to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum GainBlock {
+    /// `gains.linear`: the position block.
+    Linear,
+    /// `gains.angular`: the orientation block.
+    Angular,
+}
+
+/// One gain: `D 80`, `K 300 1/s^2`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gain {
+    /// `M`, `D` or `K`.
+    pub name: GainName,
+    /// Where the letter is written.
+    pub name_span: Span,
+    /// The value (a number or a per-axis vector, with an optional unit).
+    pub value: Quantity,
+    /// The gain.
+    pub span: Span,
+}
+
+/// The controller parameters of Eq. 2.36.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum GainName {
+    /// `M`: virtual inertia.
+    M,
+    /// `D`: damping.
+    D,
+    /// `K`: stiffness.
+    K,
+}
+
+/// `bound KIND LOW .. HIGH`: an inequality constraint on the task's state or its rates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bound {
+    /// What is bounded.
+    pub kind: BoundKind,
+    /// Where the kind is written.
+    pub kind_span: Span,
+    /// The lower bound; a scalar applies to every axis.
+    pub low: Quantity,
+    /// The upper bound; a scalar applies to every axis.
+    pub high: Quantity,
+}
+
+/// What a [`Bound`] constrains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum BoundKind {
+    /// `position` (Eqs. 3.1–3.2).
+    Position,
+    /// `velocity` (Eq. 3.3).
+    Velocity,
+    /// `acceleration`.
+    Acceleration,
+}
+
+/// `limits joints`: which limits constrain the task.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Limits {
+    /// The limits named.
+    pub kind: LimitKind,
+    /// Where the kind is written.
+    pub kind_span: Span,
+}
+
+/// The kinds of `limits`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum LimitKind {
+    /// `joints`: the joint position limits shaped as in Eq. 2.54.
+    Joints,
+}
+
+/// A `priority` statement. Several may appear; checking combines them into the priority
+/// matrix A (rows and columns in task declaration order).
+#[derive(Debug, Clone, PartialEq)]
+pub enum PriorityStmt {
+    /// `priority reach > align > rest`: a strict chain, highest first (two or more tasks).
+    /// Every later task is fully projected into the null space of every earlier one.
+    Chain {
+        /// The tasks, highest priority first.
+        tasks: Vec<Ident>,
+        /// The statement.
+        span: Span,
+    },
+    /// `priority reach ~ align : 0.5`: a soft level, `A[align, reach] = 0.5` — the lower task
+    /// (`align`) is projected only by that fraction, so it may disturb the higher task
+    /// (`reach`) by half. 1 is a strict priority, 0 no priority at all.
+    Soft {
+        /// The task written first (the one being protected).
+        high: Ident,
+        /// The task written second (the one that may disturb `high`).
+        low: Ident,
+        /// The level in [0, 1] (checking enforces the range).
+        level: Number,
+        /// The statement.
+        span: Span,
+    },
+    /// `priority matrix { reach: [0, 0, 0] … }`: explicit rows of A.
+    Matrix {
+        /// The rows as written (checking wants one per task, in declaration order).
+        rows: Vec<MatrixRow>,
+        /// The statement.
+        span: Span,
+    },
+}
+
+impl PriorityStmt {
+    /// The span of the whole statement.
+    pub fn span(&self) -> Span {
+        match self {
+            PriorityStmt::Chain { span, .. }
+            | PriorityStmt::Soft { span, .. }
+            | PriorityStmt::Matrix { span, .. } => *span,
+        }
+    }
+}
+
+/// `align: [1, 0, 0]`: the row of A for one task (entry j: how strictly this task is projected
+/// into the null space of task j).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MatrixRow {
+    /// The task whose row this is.
+    pub task: Ident,
+    /// The row's entries.
+    pub entries: Vector,
+    /// The row.
+    pub span: Span,
+}
+
+/// `run { rate 500 Hz  duration 10 s  phase linear(tau: 6 s) }`: the run settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunBlock {
+    /// The settings in source order, duplicates included.
+    pub settings: Vec<RunSetting>,
+    /// From `run` to `}`.
+    pub span: Span,
+}
+
+/// One setting of a run block.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSetting {
+    /// Which setting and its value.
+    pub kind: RunSettingKind,
+    /// Where the setting's keyword is written.
+    pub keyword_span: Span,
+    /// The whole setting.
+    pub span: Span,
+}
+
+/// The settings of a run block.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunSettingKind {
+    /// `rate 500 Hz`: the control rate.
+    Rate(Quantity),
+    /// `duration 10 s`: how long the run lasts.
+    Duration(Quantity),
+    /// `phase linear(tau: 6 s)`: the canonical system (Sec. 3.1.1.3).
+    Phase(Law),
+    /// `duration_law stretch(gain: 2, …)`: the duration system (default `constant`).
+    DurationLaw(Law),
+}
+
+/// A named law with optional arguments: `linear`, `hold(x: 0.5)`,
+/// `second_order(alpha: 25, tau: 6 s)`. Checking knows the names and their arguments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Law {
+    /// The law's name.
+    pub name: Ident,
+    /// The arguments in written order (empty without parentheses).
+    pub args: Vec<Arg>,
+    /// The law as written.
+    pub span: Span,
+}
