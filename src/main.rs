@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+mod dmp;
 mod sim;
 
 /// taskc: program a robot by priorities. A declarative language for task hierarchies, its
@@ -20,6 +21,9 @@ enum Command {
     /// Load a TIAGo in MuJoCo and hold the home posture for a while: checks that the simulator,
     /// the model and the servos work.
     Sim(sim::SimArgs),
+    /// Teach a Dynamical Movement Primitive from a demonstration in a CSV file (`dmp fit`), or
+    /// summarize and plot a DMP library file (`dmp show`).
+    Dmp(dmp::DmpArgs),
 }
 
 /// How a command reports its result.
@@ -36,6 +40,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sim(args) => sim::run(&args),
+        Command::Dmp(args) => dmp::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

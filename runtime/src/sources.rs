@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use nalgebra::UnitQuaternion;
 
-use crate::dmp::{Dmp, QuatDmp, Sample};
+use crate::dmp::{Dmp, DmpMpc, MpcStatus, QuatDmp, Sample};
 use crate::phase::{Canonical, Duration, DurationLaw, Phase};
 use crate::task::{RefSample, Reference};
 
@@ -147,6 +147,96 @@ impl Reference for DmpSource {
             out.value[self.offset + d] = self.sample.y[d];
             out.rate[self.offset + d] = self.sample.yd[d];
             out.accel[self.offset + d] = self.sample.ydd[d];
+        }
+    }
+}
+
+/// A DMP-MPC source (`dmp_mpc(...)`): the DMP's reference re-optimized every `step` seconds over
+/// the MPC's horizon so that the limits hold (thesis 2.2.4), written like [`DmpSource`].
+///
+/// Replanning starts from the plan's own state at the current phase, so the reference is
+/// continuous across replans. A failed plan keeps the previous one and is counted
+/// ([`DmpMpcSource::failures`]).
+#[derive(Debug)]
+pub struct DmpMpcSource {
+    mpc: DmpMpc,
+    clock: SharedClock,
+    offset: usize,
+    from_state: bool,
+    last_plan: Option<f64>,
+    current: Sample,
+    last_status: Option<MpcStatus>,
+}
+
+impl DmpMpcSource {
+    /// A source for `mpc` at `offset`; `from_state` as for [`DmpSource::new`].
+    pub fn new(mpc: DmpMpc, clock: SharedClock, offset: usize, from_state: bool) -> Self {
+        let dof = mpc.nominal().dof();
+        DmpMpcSource {
+            mpc,
+            clock,
+            offset,
+            from_state,
+            last_plan: None,
+            current: Sample::zeros(dof),
+            last_status: None,
+        }
+    }
+
+    /// Plans that failed and kept the previous plan.
+    pub fn failures(&self) -> u64 {
+        self.mpc.failures()
+    }
+
+    /// The status of the last plan.
+    pub fn last_status(&self) -> Option<MpcStatus> {
+        self.last_status
+    }
+
+    /// The MPC (goal changes go through its nominal DMP).
+    pub fn mpc_mut(&mut self) -> &mut DmpMpc {
+        &mut self.mpc
+    }
+}
+
+impl Reference for DmpMpcSource {
+    fn start(&mut self, xi0: &[f64], _orientation0: Option<&UnitQuaternion<f64>>) {
+        let dof = self.mpc.nominal().dof();
+        if self.from_state && xi0.len() >= self.offset + dof {
+            self.mpc
+                .nominal_mut()
+                .set_start(&xi0[self.offset..self.offset + dof]);
+        }
+    }
+
+    fn sample(&mut self, t: f64, out: &mut RefSample) {
+        let (x, xd, xdd, tau) = {
+            let mut clock = lock(&self.clock);
+            clock.advance_to(t);
+            (
+                clock.phase.x,
+                clock.phase.xd,
+                clock.phase.xdd,
+                clock.duration.tau,
+            )
+        };
+        let step = self.mpc.config().step;
+        let due = self.last_plan.is_none_or(|last| t - last >= step - 1e-9);
+        if due {
+            // The plan's own state at x (the nominal before the first plan).
+            self.mpc.eval(x, 1.0 / tau, 0.0, &mut self.current);
+            self.last_status = Some(self.mpc.plan(x, tau, &self.current));
+            self.last_plan = Some(t);
+        }
+        self.mpc.eval(x, xd, xdd, &mut self.current);
+        out.value.fill(0.0);
+        out.rate.fill(0.0);
+        out.accel.fill(0.0);
+        let dof = self.current.y.len();
+        for d in 0..dof.min(out.value.len().saturating_sub(self.offset)) {
+            out.value[self.offset + d] = self.current.y[d];
+            out.rate[self.offset + d] = self.current.yd[d];
+            out.accel[self.offset + d] = self.current.ydd[d];
         }
     }
 }
@@ -308,6 +398,45 @@ mod tests {
             "back at the start: {}",
             r.value[0]
         );
+    }
+
+    #[test]
+    fn dmp_mpc_source_keeps_its_hard_limit_where_the_dmp_would_not() {
+        use crate::dmp::{Limits, MpcConfig};
+        let dmp = line_dmp();
+        // The nominal DoF 0 goes 0 → 1 with a peak speed of 1.875/τ = 0.9375 m/s; cap it at 0.6.
+        let config = MpcConfig {
+            hard: Limits {
+                velocity: Some((vec![-0.6, -10.0], vec![0.6, 10.0])),
+                ..Limits::default()
+            },
+            final_tolerance: f64::INFINITY,
+            ..MpcConfig::default()
+        };
+        let clock = shared_clock(Canonical::Forward, 2.0, DurationLaw::Constant);
+        let mpc = crate::dmp::DmpMpc::new(dmp, config).unwrap();
+        let mut s = DmpMpcSource::new(mpc, Arc::clone(&clock), 0, false);
+        let mut nominal = DmpSource::new(
+            line_dmp(),
+            shared_clock(Canonical::Forward, 2.0, DurationLaw::Constant),
+            0,
+            false,
+        );
+        let (mut r, mut n) = (RefSample::zeros(2), RefSample::zeros(2));
+        let (mut fastest, mut nominal_fastest): (f64, f64) = (0.0, 0.0);
+        for k in 0..=1000 {
+            let t = k as f64 * 0.002;
+            s.sample(t, &mut r);
+            nominal.sample(t, &mut n);
+            fastest = fastest.max(r.rate[0].abs());
+            nominal_fastest = nominal_fastest.max(n.rate[0].abs());
+        }
+        assert!(
+            nominal_fastest > 0.9,
+            "the nominal would break the limit: {nominal_fastest}"
+        );
+        assert!(fastest <= 0.6 + 1e-6, "MPC reference at {fastest} m/s");
+        assert_eq!(s.failures(), 0);
     }
 
     #[test]

@@ -1,0 +1,2182 @@
+//! DMP with an MPC extension (thesis 2.2.4, Eq. 2.28–2.34): the nominal DMP gives the reference,
+//! a QP re-optimizes the kernel weights over a receding horizon so that the planned motion tracks
+//! it while respecting position, velocity and acceleration limits.
+//!
+//! **Model.** A DMP is affine in its weights, so the plan of DoF d is the nominal reference plus a
+//! correction in the same kernels (Eq. 2.28–2.29, Φ = I_n ⊗ φ̄ᵀ):
+//!
+//! ```text
+//!   y_d(x) = y_nom,d(x) + φ(x)ᵀΔw_d,   ẏ_d = ẏ_nom,d + (φ'(x)·ẋ)ᵀΔw_d,
+//!   ÿ_d = ÿ_nom,d + (φ''(x)·ẋ² + φ'(x)·ẍ)ᵀΔw_d
+//! ```
+//!
+//! i.e. the optimized weights are w₁ = w_nom + Δw (in the units of the reference, after the DMP's
+//! spatial scaling). Writing the plan as nominal + correction keeps both scaling forms of
+//! [`Dmp`] exact (the unscaled form has a term linear in x that no weight vector represents).
+//! The phase is linear during the horizon: ẋ = 1/τ, ẍ = 0, with τ given at each call.
+//!
+//! **One call of [`DmpMpc::plan`]** at phase x₀ with duration τ: horizon points
+//! x_k = min(x₀ + k·T_s/τ, 1), k = 1..N (points past the end repeat the goal). The variables are
+//!
+//! * Δw of the kernels in a *window*: a fixed number W of consecutive kernels containing the union
+//!   of the supports ([`super::Kernels::support`]) of x₀..x_N. Kernels outside the window are
+//!   exactly zero at every point of the problem (truncation), so their weights are constants that
+//!   do not enter it; they keep the last plan's values. Window kernels that are not in that union
+//!   (the window is wider than needed) also keep their values.
+//! * one slack s ≥ 0 per DoF and per derivative order that has soft limits (Eq. 2.31's s: the
+//!   largest soft-limit violation of that DoF and order over the horizon).
+//!
+//! The cost is Eq. 2.30 plus a ridge:
+//!
+//! ```text
+//!   Σ_k [(1−λ)‖y(x_k) − y_nom(x_k)‖² + λ‖ẏ(x_k) − ẏ_nom(x_k)‖²] + slack_weight·‖s‖² + ridge·‖Δw‖²
+//! ```
+//!
+//! The ridge (small, [`MpcConfig::ridge`]) keeps the QP strictly convex: N points constrain fewer
+//! directions than the W weights per DoF, and without it the weights the points do not see would be
+//! arbitrary. Among the weight vectors that fit the points it picks the one closest to the nominal.
+//!
+//! The constraints, for every DoF:
+//!
+//! * soft limits at x₁..x_N: l_soft − s ≤ (y, ẏ, ÿ) ≤ u_soft + s (Eq. 2.31), penalized through s;
+//! * hard limits l_hard ≤ (y, ẏ, ÿ) ≤ u_hard, never relaxed (the intent of Eq. 2.32, written as
+//!   direct bounds) at x₁..x_N and at the substeps (below). The acceleration limits (soft and
+//!   hard) also hold at x₀, where the plan's acceleration is free; position and velocity at x₀
+//!   are the current state;
+//! * the initial state (Eq. 2.33): y(x₀) = current y and ẏ(x₀) = current ẏ, so each plan continues
+//!   from where the robot is. The current acceleration is not constrained (the planned acceleration
+//!   may step at a replan; constraining it too makes the problem infeasible far more often);
+//! * the final state (Eq. 2.34, relaxed to a band): when the last point is x_N = 1,
+//!   |y(1) − g̃| ≤ final_tolerance with g̃ the goal clamped into the hard position limits (a goal
+//!   outside them can only be approached). Velocity and acceleration at the end are left to the
+//!   tracking cost. An infinite tolerance drops the constraint. If the limits make the band
+//!   unreachable in the time left, the solve fails and the last plan is kept: slow the phase
+//!   (a larger τ) instead.
+//!
+//! **Substeps.** Bounds at the horizon points alone do not bound the motion between them: with
+//! points 50 ms apart the plan bulges between them (measured on a far-goal reach with the
+//! velocity limit active: 3e-5 over the position limit, 7.5e-3 over a 0.25 velocity limit, 0.07
+//! over the acceleration limit at 2 ms ticks). The hard limits are therefore also imposed at
+//! [`MpcConfig::substeps`] − 1 points inside each of the first two steps: the first is the part
+//! of the plan the robot follows before the next replan, the second keeps the next plan's start
+//! inside the densely checked region (with the first step only, a plan may end it at a position
+//! limit with velocity still pointing out, and the next problem is infeasible). With substeps =
+//! T_s/Δt and replanning on control ticks, every tick the robot is sent satisfies the hard limits
+//! (between ticks the measured excess was 5e-8 in position, 1.3e-6 in velocity, 2e-5 in
+//! acceleration).
+//!
+//! **Solvers.** The QP separates into one small problem per DoF (W weights and that DoF's slacks;
+//! nothing couples two DoF), and its cost has no linear term. Each is solved by Goldfarb–Idnani's
+//! dual active-set method (exact, typically 5–60 steps and ~150 µs for a whole 3-DoF plan with
+//! limits active). If that fails (step limit, numerical trouble, a result the checks reject, or
+//! infeasibility, which clarabel then confirms) the whole QP goes to clarabel, built on its first
+//! use and afterwards updated by value: its sparsity pattern is fixed — dense W×W blocks of P per
+//! DoF, every window weight in every row of its DoF, rows that do not apply at a call (an infinite
+//! bound, position rows at x₀, the final band before the horizon reaches the end) written as
+//! 0·x ≤ 1. clarabel alone takes ~24 ms per plan (10–35 ms; ≈1 100 rows, ~15 iterations), the reason
+//! for the active-set path ([`DmpMpc::set_active_set`] turns it off for comparisons). W is sized
+//! on the first call for its τ over the whole phase range; a later call with a shorter τ (a
+//! longer horizon in phase) that needs a wider window resizes the buffers and rebuilds clarabel's
+//! pattern once.
+//!
+//! **Failures.** A failed solve (infeasible, not converged, a non-finite value) or a solution that
+//! breaks a hard limit, the final band or the initial state by more than [`CHECK_TOLERANCE`]
+//! keeps the last plan ([`MpcStatus::KeptLastPlan`]); [`DmpMpc::eval`] never returns NaN.
+//!
+//! **Run-time changes.** The plan is a snapshot: changing the nominal through
+//! [`DmpMpc::nominal_mut`] (a new goal) takes effect at the next successful [`DmpMpc::plan`],
+//! which starts from the current state, so the reference does not jump between replans and the
+//! checked limits stay valid. Corrections kept outside the window are relative to the nominal.
+//! τ is an argument of every call; the robot's current ẏ is what it is, whatever the new τ.
+//!
+//! Nothing is allocated per call on the active-set path; clarabel's solve allocates, and so do a
+//! changed nominal (one copy of it) and a window that grows.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
+    SolverStatus, ZeroConeT,
+};
+
+use super::position::{Dmp, Sample};
+
+/// A solution may break a hard limit, the final band or the initial state by at most
+/// this much, times (1 + |bound|), before it is rejected (clarabel's feasibility tolerance is 1e-8).
+pub const CHECK_TOLERANCE: f64 = 1e-7;
+
+/// A derivative order of the reference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Order {
+    /// y.
+    Position,
+    /// ẏ.
+    Velocity,
+    /// ÿ.
+    Acceleration,
+}
+
+impl Order {
+    /// The three orders, in order.
+    pub const ALL: [Order; 3] = [Order::Position, Order::Velocity, Order::Acceleration];
+
+    fn index(self) -> usize {
+        match self {
+            Order::Position => 0,
+            Order::Velocity => 1,
+            Order::Acceleration => 2,
+        }
+    }
+}
+
+impl std::fmt::Display for Order {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Order::Position => "position",
+            Order::Velocity => "velocity",
+            Order::Acceleration => "acceleration",
+        })
+    }
+}
+
+/// Lower and upper limits per DoF for each derivative order; `None` means no limit of that order.
+/// Single entries may be ±∞ (no limit on that side of that DoF).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Limits {
+    /// (lower, upper) of y.
+    pub position: Option<(Vec<f64>, Vec<f64>)>,
+    /// (lower, upper) of ẏ.
+    pub velocity: Option<(Vec<f64>, Vec<f64>)>,
+    /// (lower, upper) of ÿ.
+    pub acceleration: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+impl Limits {
+    /// The limits of one order.
+    pub fn get(&self, order: Order) -> Option<&(Vec<f64>, Vec<f64>)> {
+        match order {
+            Order::Position => self.position.as_ref(),
+            Order::Velocity => self.velocity.as_ref(),
+            Order::Acceleration => self.acceleration.as_ref(),
+        }
+    }
+}
+
+/// Parameters of the DMP-MPC.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MpcConfig {
+    /// Horizon points N ≥ 1.
+    pub horizon: usize,
+    /// Time between horizon points T_s, s (> 0); also the intended replanning period.
+    pub step: f64,
+    /// λ ∈ [0, 1]: weight of velocity tracking against position tracking (Eq. 2.30's H_i).
+    pub lambda: f64,
+    /// Weight of ‖s‖², the soft-limit violations (Eq. 2.30's H_s), > 0.
+    pub slack_weight: f64,
+    /// Weight of ‖Δw‖², the weights' change from the nominal, > 0 (strict convexity; keep it small
+    /// against the tracking terms, which are O(1) per point).
+    pub ridge: f64,
+    /// Soft limits: may be exceeded, at a cost.
+    pub soft: Limits,
+    /// Hard limits: never exceeded at the horizon points. Soft limits must lie inside them.
+    pub hard: Limits,
+    /// Allowed |y(1) − goal| when the horizon reaches the end of the motion (≥ 0; ∞ disables).
+    pub final_tolerance: f64,
+    /// M ≥ 1: the hard limits are also imposed at the M − 1 points that split each of the first
+    /// two steps into M equal parts ([x₀, x₁] is what the robot follows before the next replan).
+    /// With M = T_s/Δt (Δt the control period) and replanning on control ticks, every tick is
+    /// checked; between points the limits are not enforced (see the module documentation).
+    pub substeps: usize,
+}
+
+impl Default for MpcConfig {
+    /// N = 10, T_s = 50 ms, λ = 0.1, slack weight 10³, ridge 10⁻⁶, no limits, final tolerance
+    /// 1 mm, 25 substeps (every 2 ms tick of a 500 Hz loop inside the first step).
+    fn default() -> Self {
+        MpcConfig {
+            horizon: 10,
+            step: 0.05,
+            lambda: 0.1,
+            slack_weight: 1e3,
+            ridge: 1e-6,
+            soft: Limits::default(),
+            hard: Limits::default(),
+            final_tolerance: 1e-3,
+            substeps: 25,
+        }
+    }
+}
+
+/// Why a configuration was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MpcError {
+    /// The horizon has no point.
+    #[error("the horizon needs at least one point")]
+    ZeroHorizon,
+    /// A scalar parameter is out of its range.
+    #[error("{name} = {value} is out of range ({expected})")]
+    BadParameter {
+        /// The parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        expected: &'static str,
+    },
+    /// A limit vector does not have one entry per DoF.
+    #[error("{kind} {order} limits have {got} entries, the DMP has {expected} DoF")]
+    WrongDof {
+        /// "soft" or "hard".
+        kind: &'static str,
+        /// The order.
+        order: Order,
+        /// DoF of the DMP.
+        expected: usize,
+        /// Entries given.
+        got: usize,
+    },
+    /// lower > upper, or a bound is NaN.
+    #[error("{kind} {order} limits of DoF {dof}: [{lower}, {upper}] is not an interval")]
+    Inverted {
+        /// "soft" or "hard".
+        kind: &'static str,
+        /// The order.
+        order: Order,
+        /// The DoF.
+        dof: usize,
+        /// Lower bound.
+        lower: f64,
+        /// Upper bound.
+        upper: f64,
+    },
+    /// A soft limit lies outside the hard limit of the same DoF and order.
+    #[error(
+        "soft {order} limits of DoF {dof} [{soft_lower}, {soft_upper}] are not inside the hard ones [{hard_lower}, {hard_upper}]"
+    )]
+    SoftOutsideHard {
+        /// The order.
+        order: Order,
+        /// The DoF.
+        dof: usize,
+        /// Soft lower bound.
+        soft_lower: f64,
+        /// Soft upper bound.
+        soft_upper: f64,
+        /// Hard lower bound.
+        hard_lower: f64,
+        /// Hard upper bound.
+        hard_upper: f64,
+    },
+}
+
+/// Why a plan was not replaced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MpcFailure {
+    /// x, τ or the current state is not finite, τ ≤ 0, or the state has the wrong length.
+    InvalidInput,
+    /// The constraints cannot all hold (e.g. the current state is too far outside the hard limits).
+    Infeasible,
+    /// clarabel hit its iteration limit.
+    NotConverged,
+    /// Numerical trouble, or a non-finite value in the data or the solution.
+    Numerical,
+    /// clarabel's solution breaks a hard limit, the final band or the initial state by more than
+    /// [`CHECK_TOLERANCE`].
+    LimitCheck,
+}
+
+/// What a [`DmpMpc::plan`] call did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MpcStatus {
+    /// A new plan from the dual active-set solver, in this many steps (all DoF).
+    ActiveSet {
+        /// Active-set steps (constraint additions and removals).
+        steps: u32,
+    },
+    /// A new plan from clarabel, in this many interior-point iterations.
+    Solved {
+        /// clarabel's iterations.
+        iterations: u32,
+    },
+    /// The solve failed; the last plan (or the nominal, before any plan) stays in use.
+    KeptLastPlan {
+        /// Why.
+        reason: MpcFailure,
+    },
+}
+
+impl MpcStatus {
+    /// True when a new plan was made ([`MpcStatus::ActiveSet`] or [`MpcStatus::Solved`]).
+    pub fn is_solved(&self) -> bool {
+        !matches!(self, MpcStatus::KeptLastPlan { .. })
+    }
+}
+
+/// The DMP-MPC: a nominal DMP, its limits, the current plan and the solver.
+pub struct DmpMpc {
+    /// The reference, as the user sets it.
+    nominal: Dmp,
+    /// The nominal the current plan is relative to (a copy taken at the last successful plan).
+    base: Dmp,
+    nominal_changed: bool,
+    config: MpcConfig,
+    dof: usize,
+    n_kernels: usize,
+    /// Orders with soft limits (one slack per DoF each) and with hard limits.
+    soft_orders: Vec<Order>,
+    hard_orders: Vec<Order>,
+    /// Δw, DoF × kernels, row-major.
+    correction: Vec<f64>,
+    /// Window width W (0 before the first call).
+    window: usize,
+    /// Phases of the last call: x₀..x_N, then the substeps of the first two steps.
+    points: Vec<f64>,
+    /// Window rows of the basis: ((k·3 + order)·W + j).
+    basis: Vec<f64>,
+    /// Nominal reference at the points: ((k·dof + d)·3 + order).
+    reference: Vec<f64>,
+    /// Per constraint row: does it apply at this call.
+    active: Vec<bool>,
+    phi: Vec<f64>,
+    dphi: Vec<f64>,
+    ddphi: Vec<f64>,
+    sample: Sample,
+    gram: Vec<f64>,
+    p_values: Vec<f64>,
+    q: Vec<f64>,
+    a_values: Vec<f64>,
+    b: Vec<f64>,
+    /// The solution, copied out of clarabel.
+    x: Vec<f64>,
+    solver: Option<DefaultSolver<f64>>,
+    use_active_set: bool,
+    dual: DualActiveSet,
+    clarabel_calls: u64,
+    solves: u64,
+    failures: u64,
+    last_status: Option<MpcStatus>,
+}
+
+impl std::fmt::Debug for DmpMpc {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DmpMpc")
+            .field("dof", &self.dof)
+            .field("config", &self.config)
+            .field("window", &self.window)
+            .field("solver_built", &self.solver.is_some())
+            .field("solves", &self.solves)
+            .field("failures", &self.failures)
+            .field("last_status", &self.last_status)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Checks one set of limits; returns the orders that have them.
+fn check_limits(limits: &Limits, kind: &'static str, dof: usize) -> Result<Vec<Order>, MpcError> {
+    let mut orders = Vec::new();
+    for order in Order::ALL {
+        let Some((lo, hi)) = limits.get(order) else {
+            continue;
+        };
+        for v in [lo, hi] {
+            if v.len() != dof {
+                return Err(MpcError::WrongDof {
+                    kind,
+                    order,
+                    expected: dof,
+                    got: v.len(),
+                });
+            }
+        }
+        for d in 0..dof {
+            // NaN is not ordered; +∞ as a lower or −∞ as an upper bound is empty too.
+            let ordered = matches!(
+                lo[d].partial_cmp(&hi[d]),
+                Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+            );
+            if !ordered || lo[d] == f64::INFINITY || hi[d] == f64::NEG_INFINITY {
+                return Err(MpcError::Inverted {
+                    kind,
+                    order,
+                    dof: d,
+                    lower: lo[d],
+                    upper: hi[d],
+                });
+            }
+        }
+        orders.push(order);
+    }
+    Ok(orders)
+}
+
+impl DmpMpc {
+    /// An MPC around `nominal`. Checks the horizon, step and weights, that every limit has one
+    /// entry per DoF with lower ≤ upper, and that soft limits lie inside the hard ones.
+    pub fn new(nominal: Dmp, config: MpcConfig) -> Result<Self, MpcError> {
+        if config.horizon == 0 {
+            return Err(MpcError::ZeroHorizon);
+        }
+        let params = [
+            (
+                "step",
+                config.step,
+                config.step > 0.0 && config.step.is_finite(),
+                "> 0",
+            ),
+            (
+                "lambda",
+                config.lambda,
+                (0.0..=1.0).contains(&config.lambda),
+                "[0, 1]",
+            ),
+            (
+                "slack_weight",
+                config.slack_weight,
+                config.slack_weight > 0.0 && config.slack_weight.is_finite(),
+                "> 0",
+            ),
+            (
+                "ridge",
+                config.ridge,
+                config.ridge > 0.0 && config.ridge.is_finite(),
+                "> 0",
+            ),
+            (
+                "final_tolerance",
+                config.final_tolerance,
+                config.final_tolerance >= 0.0,
+                ">= 0",
+            ),
+            (
+                "substeps",
+                config.substeps as f64,
+                config.substeps >= 1,
+                ">= 1",
+            ),
+        ];
+        for (name, value, ok, expected) in params {
+            if !ok {
+                return Err(MpcError::BadParameter {
+                    name,
+                    value,
+                    expected,
+                });
+            }
+        }
+        let dof = nominal.dof();
+        let soft_orders = check_limits(&config.soft, "soft", dof)?;
+        let hard_orders = check_limits(&config.hard, "hard", dof)?;
+        for &order in &soft_orders {
+            let (Some((sl, su)), Some((hl, hu))) = (config.soft.get(order), config.hard.get(order))
+            else {
+                continue;
+            };
+            for d in 0..dof {
+                if sl[d] < hl[d] || su[d] > hu[d] {
+                    return Err(MpcError::SoftOutsideHard {
+                        order,
+                        dof: d,
+                        soft_lower: sl[d],
+                        soft_upper: su[d],
+                        hard_lower: hl[d],
+                        hard_upper: hu[d],
+                    });
+                }
+            }
+        }
+        let n_kernels = nominal.kernels().len();
+        let points = config.horizon + 1 + substep_count(config.horizon, config.substeps);
+        Ok(DmpMpc {
+            base: nominal.clone(),
+            nominal,
+            nominal_changed: false,
+            dof,
+            n_kernels,
+            soft_orders,
+            hard_orders,
+            correction: vec![0.0; dof * n_kernels],
+            window: 0,
+            points: vec![0.0; points],
+            basis: Vec::new(),
+            reference: vec![0.0; points * dof * 3],
+            active: Vec::new(),
+            phi: vec![0.0; n_kernels],
+            dphi: vec![0.0; n_kernels],
+            ddphi: vec![0.0; n_kernels],
+            sample: Sample::zeros(dof),
+            gram: Vec::new(),
+            p_values: Vec::new(),
+            q: Vec::new(),
+            a_values: Vec::new(),
+            b: Vec::new(),
+            x: Vec::new(),
+            solver: None,
+            use_active_set: true,
+            dual: DualActiveSet::default(),
+            clarabel_calls: 0,
+            solves: 0,
+            failures: 0,
+            last_status: None,
+            config,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &MpcConfig {
+        &self.config
+    }
+
+    /// The nominal DMP (the reference the next plan tracks).
+    pub fn nominal(&self) -> &Dmp {
+        &self.nominal
+    }
+
+    /// The nominal DMP, to change its goal or start at run time. The change takes effect at the
+    /// next successful [`DmpMpc::plan`]; until then [`DmpMpc::eval`] gives the current plan.
+    pub fn nominal_mut(&mut self) -> &mut Dmp {
+        self.nominal_changed = true;
+        &mut self.nominal
+    }
+
+    /// Successful plans so far.
+    pub fn solves(&self) -> u64 {
+        self.solves
+    }
+
+    /// Calls that kept the last plan.
+    pub fn failures(&self) -> u64 {
+        self.failures
+    }
+
+    /// How many times clarabel was called (every call with the active set off; otherwise only
+    /// when the active-set solver failed).
+    pub fn clarabel_calls(&self) -> u64 {
+        self.clarabel_calls
+    }
+
+    /// Turns the dual active-set solver on (default) or off; off sends every call to clarabel
+    /// (for comparisons).
+    pub fn set_active_set(&mut self, on: bool) {
+        self.use_active_set = on;
+    }
+
+    /// What the last [`DmpMpc::plan`] call did (None before the first).
+    pub fn last_status(&self) -> Option<MpcStatus> {
+        self.last_status
+    }
+
+    /// Window width W: kernels per DoF that are variables (0 before the first call).
+    pub fn window(&self) -> usize {
+        self.window
+    }
+
+    /// The phases x₀..x_N of the last [`DmpMpc::plan`] call (x₀ first; zeros before the first).
+    pub fn horizon_points(&self) -> &[f64] {
+        &self.points[..=self.config.horizon]
+    }
+
+    /// The plan's correction Δw of the weights, DoF × kernels, row-major.
+    pub fn correction(&self) -> &[f64] {
+        &self.correction
+    }
+
+    /// The plan's reference at phase x with phase rates ẋ, ẍ (the nominal before any successful
+    /// plan). Allocates nothing; always finite for finite input.
+    pub fn eval(&mut self, x: f64, xd: f64, xdd: f64, out: &mut Sample) {
+        let x = x.clamp(0.0, 1.0);
+        self.base.eval(x, xd, xdd, out);
+        let kernels = self.base.kernels();
+        kernels.eval(x, &mut self.phi, &mut self.dphi, &mut self.ddphi);
+        let range = kernels.support(x);
+        let n = self.n_kernels;
+        for d in 0..self.dof {
+            let (mut f, mut f1, mut f2) = (0.0, 0.0, 0.0);
+            for i in range.clone() {
+                let w = self.correction[d * n + i];
+                f += w * self.phi[i];
+                f1 += w * self.dphi[i];
+                f2 += w * self.ddphi[i];
+            }
+            out.y[d] += f;
+            out.yd[d] += f1 * xd;
+            out.ydd[d] += f2 * xd * xd + f1 * xdd;
+        }
+    }
+
+    /// Re-plans from phase `x` (the robot's current phase) with duration `tau` (s; ẋ = 1/τ) and the
+    /// robot's current state `current` (its `y` and `yd`; `ydd` is not used). On success the new
+    /// plan replaces the old one; otherwise the old one stays (see [`MpcStatus`]).
+    pub fn plan(&mut self, x: f64, tau: f64, current: &Sample) -> MpcStatus {
+        let status = self.try_plan(x, tau, current);
+        match status {
+            MpcStatus::ActiveSet { .. } | MpcStatus::Solved { .. } => self.solves += 1,
+            MpcStatus::KeptLastPlan { .. } => self.failures += 1,
+        }
+        self.last_status = Some(status);
+        status
+    }
+
+    fn try_plan(&mut self, x: f64, tau: f64, current: &Sample) -> MpcStatus {
+        let dof = self.dof;
+        let state_ok = current.y.len() == dof
+            && current.yd.len() == dof
+            && current.y.iter().chain(&current.yd).all(|v| v.is_finite());
+        if !(x.is_finite() && tau.is_finite() && tau > 0.0 && state_ok) {
+            return fail(MpcFailure::InvalidInput);
+        }
+        let x0 = x.clamp(0.0, 1.0);
+        let xd = 1.0 / tau;
+        let dx = self.config.step / tau;
+        let (horizon, substeps) = (self.config.horizon, self.config.substeps);
+        let n_points = self.points.len();
+        for (k, p) in self.points.iter_mut().enumerate() {
+            let t = if k <= horizon {
+                k as f64
+            } else {
+                substep_offset(k - horizon - 1, substeps)
+            };
+            *p = (x0 + t * dx).min(1.0);
+        }
+        // The substeps lie inside [x₀, x₂]: the supports of x₀ and x_N bound the union.
+        let kernels = self.nominal.kernels();
+        let lo = kernels.support(x0).start;
+        let hi = kernels.support(self.points[horizon]).end;
+        if hi - lo > self.window {
+            let width = self.window_for(dx).max(hi - lo);
+            self.resize(width);
+        }
+        let w = self.window;
+        let start = lo.min(self.n_kernels - w);
+
+        // Basis rows of the window and the nominal reference at every point.
+        for k in 0..n_points {
+            let xk = self.points[k];
+            self.nominal
+                .kernels()
+                .eval(xk, &mut self.phi, &mut self.dphi, &mut self.ddphi);
+            let row = &mut self.basis[k * 3 * w..(k + 1) * 3 * w];
+            for j in 0..w {
+                let i = start + j;
+                row[j] = self.phi[i];
+                row[w + j] = self.dphi[i] * xd;
+                row[2 * w + j] = self.ddphi[i] * xd * xd;
+            }
+            self.nominal.eval(xk, xd, 0.0, &mut self.sample);
+            for d in 0..dof {
+                let r = &mut self.reference[(k * dof + d) * 3..(k * dof + d + 1) * 3];
+                r[0] = self.sample.y[d];
+                r[1] = self.sample.yd[d];
+                r[2] = self.sample.ydd[d];
+            }
+        }
+        if self
+            .basis
+            .iter()
+            .chain(&self.reference)
+            .any(|v| !v.is_finite())
+        {
+            return fail(MpcFailure::Numerical);
+        }
+        self.fill_b(current);
+        self.fill_p();
+        let mut status = None;
+        if self.use_active_set
+            && let Ok(steps) = self.solve_active_set()
+            && self.check(&self.x, current)
+        {
+            status = Some(MpcStatus::ActiveSet { steps });
+        }
+        let status = match status {
+            Some(status) => status,
+            None => match self.solve_with_clarabel(current) {
+                Ok(iterations) => MpcStatus::Solved { iterations },
+                Err(reason) => return fail(reason),
+            },
+        };
+        // Commit: the window kernels the points see take the solution, the others keep theirs.
+        let n = self.n_kernels;
+        for d in 0..dof {
+            for i in lo..hi {
+                self.correction[d * n + i] = self.x[d * w + i - start];
+            }
+        }
+        if self.nominal_changed {
+            self.base.clone_from(&self.nominal);
+            self.nominal_changed = false;
+        }
+        status
+    }
+
+    /// The clarabel path: A and the data updates, the solve, the checks. The solution is in `x`.
+    fn solve_with_clarabel(&mut self, current: &Sample) -> Result<u32, MpcFailure> {
+        self.clarabel_calls += 1;
+        self.fill_a();
+        if self
+            .p_values
+            .iter()
+            .chain(&self.a_values)
+            .chain(&self.b)
+            .any(|v| !v.is_finite())
+        {
+            return Err(MpcFailure::Numerical);
+        }
+        let updated = match self.solver.as_mut() {
+            Some(solver) => {
+                solver.update_P(&self.p_values).is_ok()
+                    && solver.update_A(&self.a_values).is_ok()
+                    && solver.update_q(&self.q).is_ok()
+                    && solver.update_b(&self.b).is_ok()
+            }
+            None => false,
+        };
+        if !updated {
+            self.solver = self.build_solver();
+        }
+        let Some(solver) = self.solver.as_mut() else {
+            return Err(MpcFailure::Numerical);
+        };
+        solver.solve();
+        match solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return Err(MpcFailure::Infeasible);
+            }
+            SolverStatus::MaxIterations | SolverStatus::MaxTime => {
+                return Err(MpcFailure::NotConverged);
+            }
+            _ => return Err(MpcFailure::Numerical),
+        }
+        if solver.solution.x.len() != self.x.len()
+            || solver.solution.x.iter().any(|v| !v.is_finite())
+        {
+            return Err(MpcFailure::Numerical);
+        }
+        let iterations = solver.solution.iterations;
+        self.x.copy_from_slice(&solver.solution.x);
+        if !self.check(&self.x, current) {
+            return Err(MpcFailure::LimitCheck);
+        }
+        Ok(iterations)
+    }
+
+    /// The dual active-set path, DoF by DoF (the QP separates: no term couples two DoF). The
+    /// solution is written into `x` in clarabel's layout. Uses `b` and `active` from
+    /// [`Self::fill_b`] and the Gram block from [`Self::fill_p`].
+    fn solve_active_set(&mut self) -> Result<u32, MpcFailure> {
+        let (dof, w) = (self.dof, self.window);
+        let n_soft = self.soft_orders.len();
+        let n = w + n_soft;
+        let gi = &mut self.dual;
+        gi.resize(n, self.points.len());
+        // G = 2·(Gram + ridge·I) for the weights, 2·slack_weight for the slacks.
+        for i in 0..n {
+            for j in 0..=i {
+                gi.chol[i * n + j] = if i < w {
+                    2.0 * (self.gram[i * w + j] + if i == j { self.config.ridge } else { 0.0 })
+                } else if i == j {
+                    2.0 * self.config.slack_weight
+                } else {
+                    0.0
+                };
+            }
+        }
+        if !cholesky(&mut gi.chol, n) {
+            return Err(MpcFailure::Numerical);
+        }
+        for (kb, norm) in gi.basis_norms.iter_mut().enumerate() {
+            let row = &self.basis[kb * w..(kb + 1) * w];
+            *norm = row.iter().map(|a| a * a).sum::<f64>();
+        }
+        let mut steps = 0;
+        for d in 0..dof {
+            self.build_rows(d);
+            steps += self.dual.solve(&self.basis, w)?;
+            for j in 0..w {
+                self.x[d * w + j] = self.dual.x[j];
+            }
+            for s in 0..n_soft {
+                self.x[dof * w + d * n_soft + s] = self.dual.x[w + s];
+            }
+        }
+        Ok(steps)
+    }
+
+    /// DoF d's rows for the active-set solver, from the clarabel rows (A·z ≤ b, equalities
+    /// A·z = b) written as nᵀz ≥ −b with n = −A (equalities kept as they are).
+    fn build_rows(&mut self, d: usize) {
+        let n_soft = self.soft_orders.len();
+        let horizon = self.config.horizon;
+        let mut rows = std::mem::take(&mut self.dual.rows);
+        rows.clear();
+        for (r, order) in [(2 * d, Order::Position), (2 * d + 1, Order::Velocity)] {
+            rows.push(Row {
+                basis: Some(order.index()),
+                sign: 1.0,
+                slack: None,
+                b: self.b[r],
+                equality: true,
+            });
+        }
+        for s in 0..n_soft {
+            rows.push(Row {
+                basis: None,
+                sign: 0.0,
+                slack: Some(s),
+                b: 0.0,
+                equality: false,
+            });
+        }
+        for k in 0..self.points.len() {
+            let mut r = self.point_row(k) + d * self.rows_per_point(k);
+            let soft: &[Order] = if k <= horizon { &self.soft_orders } else { &[] };
+            for (i, &order) in soft.iter().chain(&self.hard_orders).enumerate() {
+                let slack = (i < soft.len()).then_some(i);
+                for (side, sign) in [(0, -1.0), (1, 1.0)] {
+                    if self.active[r + side] {
+                        rows.push(Row {
+                            basis: Some(k * 3 + order.index()),
+                            sign,
+                            slack,
+                            b: -self.b[r + side],
+                            equality: false,
+                        });
+                    }
+                }
+                r += 2;
+            }
+        }
+        let r = self.final_row() + 2 * d;
+        for (side, sign) in [(0, -1.0), (1, 1.0)] {
+            if self.active[r + side] {
+                rows.push(Row {
+                    basis: Some(horizon * 3),
+                    sign,
+                    slack: None,
+                    b: -self.b[r + side],
+                    equality: false,
+                });
+            }
+        }
+        self.dual.rows = rows;
+    }
+
+    /// The widest window a horizon of `dx` in phase needs anywhere on [0, 1].
+    fn window_for(&self, dx: f64) -> usize {
+        let kernels = self.nominal.kernels();
+        let steps = 16 * self.n_kernels;
+        (0..=steps)
+            .map(|i| {
+                let x = i as f64 / steps as f64;
+                kernels
+                    .support((x + self.config.horizon as f64 * dx).min(1.0))
+                    .end
+                    - kernels.support(x).start
+            })
+            .max()
+            .unwrap_or(self.n_kernels)
+            .min(self.n_kernels)
+    }
+
+    /// Sizes the buffers for window width `w`; the solver is rebuilt at the next solve.
+    fn resize(&mut self, w: usize) {
+        let (dof, n_points) = (self.dof, self.points.len());
+        self.window = w;
+        self.basis = vec![0.0; n_points * 3 * w];
+        self.gram = vec![0.0; w * w];
+        self.p_values = Vec::with_capacity(dof * (w * (w + 1) / 2 + self.soft_orders.len()));
+        self.q = vec![0.0; self.n_vars()];
+        self.x = vec![0.0; self.n_vars()];
+        let m = self.n_rows();
+        self.active = vec![false; m];
+        self.b = vec![0.0; m];
+        let per_weight = m - self.point_row(0) + 2;
+        let per_slack = 1 + 2 * (self.config.horizon + 1);
+        self.a_values =
+            Vec::with_capacity(dof * (w * per_weight + self.soft_orders.len() * per_slack));
+        self.solver = None;
+    }
+
+    fn n_vars(&self) -> usize {
+        self.dof * (self.window + self.soft_orders.len())
+    }
+
+    /// Constraint rows per DoF at point k: two per soft order (horizon points only), two per
+    /// hard order.
+    fn rows_per_point(&self, k: usize) -> usize {
+        let soft = if k <= self.config.horizon {
+            self.soft_orders.len()
+        } else {
+            0
+        };
+        2 * (soft + self.hard_orders.len())
+    }
+
+    /// First row of point k: after the initial-state equalities and the slack bounds, the
+    /// horizon points x₀..x_N, then the substeps.
+    fn point_row(&self, k: usize) -> usize {
+        let dof = self.dof;
+        let base = 2 * dof + dof * self.soft_orders.len();
+        let full = self.config.horizon + 1;
+        if k <= full {
+            base + k * dof * self.rows_per_point(0)
+        } else {
+            base + full * dof * self.rows_per_point(0)
+                + (k - full) * dof * self.rows_per_point(full)
+        }
+    }
+
+    fn final_row(&self) -> usize {
+        self.point_row(self.points.len())
+    }
+
+    fn n_rows(&self) -> usize {
+        self.final_row() + 2 * self.dof
+    }
+
+    fn final_active(&self) -> bool {
+        self.points[self.config.horizon] >= 1.0 && self.config.final_tolerance.is_finite()
+    }
+
+    /// The goal band's centre for DoF d: the nominal end clamped into the hard position limits.
+    fn final_target(&self, d: usize) -> f64 {
+        let end = self.reference[(self.config.horizon * self.dof + d) * 3];
+        match &self.config.hard.position {
+            Some((lo, hi)) => end.max(lo[d]).min(hi[d]),
+            None => end,
+        }
+    }
+
+    /// b and the row activity. Rows, in order: y(x₀), ẏ(x₀) per DoF (equalities); −s ≤ 0 per
+    /// slack; per point k (x₀..x_N, then the substeps) and DoF: (upper, lower) per soft order
+    /// (horizon points only), then per hard order; the final band (upper, lower) per DoF. An
+    /// inactive row is 0·x ≤ 1.
+    fn fill_b(&mut self, current: &Sample) {
+        let dof = self.dof;
+        for d in 0..dof {
+            self.b[2 * d] = current.y[d] - self.reference[d * 3];
+            self.b[2 * d + 1] = current.yd[d] - self.reference[d * 3 + 1];
+            self.active[2 * d] = true;
+            self.active[2 * d + 1] = true;
+        }
+        for r in 2 * dof..self.point_row(0) {
+            self.b[r] = 0.0;
+            self.active[r] = true;
+        }
+        for k in 0..self.points.len() {
+            let mut r = self.point_row(k);
+            let with_soft = k <= self.config.horizon;
+            for d in 0..dof {
+                for (limits, hard) in [(&self.config.soft, false), (&self.config.hard, true)] {
+                    let orders: &[Order] = match (hard, with_soft) {
+                        (true, _) => &self.hard_orders,
+                        (false, true) => &self.soft_orders,
+                        (false, false) => &[],
+                    };
+                    for &order in orders {
+                        let applies = k > 0 || order == Order::Acceleration;
+                        let nom = self.reference[(k * dof + d) * 3 + order.index()];
+                        let (lo, hi) = match limits.get(order) {
+                            Some((lo, hi)) => (lo[d], hi[d]),
+                            None => (f64::NEG_INFINITY, f64::INFINITY),
+                        };
+                        let upper = applies && hi.is_finite();
+                        let lower = applies && lo.is_finite();
+                        self.b[r] = if upper { hi - nom } else { 1.0 };
+                        self.b[r + 1] = if lower { nom - lo } else { 1.0 };
+                        self.active[r] = upper;
+                        self.active[r + 1] = lower;
+                        r += 2;
+                    }
+                }
+            }
+        }
+        let on = self.final_active();
+        let tol = self.config.final_tolerance;
+        let r = self.final_row();
+        for d in 0..dof {
+            let nom = self.reference[(self.config.horizon * dof + d) * 3];
+            let target = self.final_target(d);
+            self.b[r + 2 * d] = if on { target + tol - nom } else { 1.0 };
+            self.b[r + 2 * d + 1] = if on { nom - target + tol } else { 1.0 };
+            self.active[r + 2 * d] = on;
+            self.active[r + 2 * d + 1] = on;
+        }
+    }
+
+    /// P (upper triangle, column by column): per DoF the same dense W×W block
+    /// 2·Σ_{k≥1}[(1−λ)φφᵀ + λ·φ̇φ̇ᵀ] + 2·ridge·I, then 2·slack_weight per slack. q = 0: the cost
+    /// measures the plan against the nominal, which is the plan at Δw = 0.
+    fn fill_p(&mut self) {
+        let w = self.window;
+        let lambda = self.config.lambda;
+        self.gram.fill(0.0);
+        for k in 1..=self.config.horizon {
+            let row = &self.basis[k * 3 * w..(k + 1) * 3 * w];
+            let (pos, vel) = (&row[..w], &row[w..2 * w]);
+            for j in 0..w {
+                for i in 0..=j {
+                    self.gram[j * w + i] +=
+                        (1.0 - lambda) * pos[i] * pos[j] + lambda * vel[i] * vel[j];
+                }
+            }
+        }
+        self.p_values.clear();
+        for _ in 0..self.dof {
+            for j in 0..w {
+                for i in 0..=j {
+                    let ridge = if i == j { self.config.ridge } else { 0.0 };
+                    self.p_values.push(2.0 * (self.gram[j * w + i] + ridge));
+                }
+            }
+        }
+        for _ in 0..self.dof * self.soft_orders.len() {
+            self.p_values.push(2.0 * self.config.slack_weight);
+        }
+    }
+
+    /// A column by column, in the row order of [`Self::fill_b`]: the window weights of each DoF,
+    /// then the slacks.
+    fn fill_a(&mut self) {
+        let (dof, w) = (self.dof, self.window);
+        let n_soft = self.soft_orders.len();
+        let final_on = self.final_active();
+        let horizon = self.config.horizon;
+        self.a_values.clear();
+        for d in 0..dof {
+            for j in 0..w {
+                self.a_values.push(self.basis[j]);
+                self.a_values.push(self.basis[w + j]);
+                for k in 0..self.points.len() {
+                    let basis = &self.basis[k * 3 * w..(k + 1) * 3 * w];
+                    let mut r = self.point_row(k) + d * self.rows_per_point(k);
+                    let soft: &[Order] = if k <= horizon { &self.soft_orders } else { &[] };
+                    for &order in soft.iter().chain(&self.hard_orders) {
+                        let a = basis[order.index() * w + j];
+                        self.a_values.push(if self.active[r] { a } else { 0.0 });
+                        self.a_values
+                            .push(if self.active[r + 1] { -a } else { 0.0 });
+                        r += 2;
+                    }
+                }
+                let a = if final_on {
+                    self.basis[horizon * 3 * w + j]
+                } else {
+                    0.0
+                };
+                self.a_values.push(a);
+                self.a_values.push(-a);
+            }
+        }
+        for d in 0..dof {
+            for s in 0..n_soft {
+                self.a_values.push(-1.0);
+                for k in 0..=horizon {
+                    let r = self.point_row(k) + d * self.rows_per_point(k) + 2 * s;
+                    self.a_values.push(if self.active[r] { -1.0 } else { 0.0 });
+                    self.a_values
+                        .push(if self.active[r + 1] { -1.0 } else { 0.0 });
+                }
+            }
+        }
+    }
+
+    /// The sparsity pattern matching [`Self::fill_p`] and [`Self::fill_a`].
+    fn build_solver(&self) -> Option<DefaultSolver<f64>> {
+        let (dof, w) = (self.dof, self.window);
+        let n_soft = self.soft_orders.len();
+        let nv = self.n_vars();
+        let m = self.n_rows();
+        let horizon = self.config.horizon;
+        let mut colptr = Vec::with_capacity(nv + 1);
+        let mut rowval = Vec::with_capacity(self.p_values.len());
+        colptr.push(0);
+        for d in 0..dof {
+            for j in 0..w {
+                rowval.extend(d * w..=d * w + j);
+                colptr.push(rowval.len());
+            }
+        }
+        for s in 0..dof * n_soft {
+            rowval.push(dof * w + s);
+            colptr.push(rowval.len());
+        }
+        let p = CscMatrix::new(nv, nv, colptr, rowval, self.p_values.clone());
+
+        let mut colptr = Vec::with_capacity(nv + 1);
+        let mut rowval = Vec::with_capacity(self.a_values.len());
+        colptr.push(0);
+        for d in 0..dof {
+            for _ in 0..w {
+                rowval.push(2 * d);
+                rowval.push(2 * d + 1);
+                for k in 0..self.points.len() {
+                    let per_point = self.rows_per_point(k);
+                    let r = self.point_row(k) + d * per_point;
+                    rowval.extend(r..r + per_point);
+                }
+                rowval.push(self.final_row() + 2 * d);
+                rowval.push(self.final_row() + 2 * d + 1);
+                colptr.push(rowval.len());
+            }
+        }
+        for d in 0..dof {
+            for s in 0..n_soft {
+                rowval.push(2 * dof + d * n_soft + s);
+                for k in 0..=horizon {
+                    let r = self.point_row(k) + d * self.rows_per_point(k) + 2 * s;
+                    rowval.push(r);
+                    rowval.push(r + 1);
+                }
+                colptr.push(rowval.len());
+            }
+        }
+        if rowval.len() != self.a_values.len() {
+            return None;
+        }
+        let a = CscMatrix::new(m, nv, colptr, rowval, self.a_values.clone());
+        let settings: DefaultSettings<f64> = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .presolve_enable(false)
+            .input_sparse_dropzeros(false)
+            .max_iter(100)
+            .build()
+            .ok()?;
+        let cones = [ZeroConeT(2 * dof), NonnegativeConeT(m - 2 * dof)];
+        DefaultSolver::new(&p, &self.q, &a, &self.b, &cones, settings).ok()
+    }
+
+    /// Checks a solution against the hard limits, the final band and the initial state, by value.
+    fn check(&self, solution: &[f64], current: &Sample) -> bool {
+        let (dof, w) = (self.dof, self.window);
+        let horizon = self.config.horizon;
+        let value = |k: usize, d: usize, order: Order| -> f64 {
+            let basis = &self.basis[(k * 3 + order.index()) * w..(k * 3 + order.index() + 1) * w];
+            let delta: f64 = basis
+                .iter()
+                .zip(&solution[d * w..(d + 1) * w])
+                .map(|(a, x)| a * x)
+                .sum();
+            self.reference[(k * dof + d) * 3 + order.index()] + delta
+        };
+        let near = |v: f64, target: f64, tol: f64| {
+            (v - target).abs() <= tol + CHECK_TOLERANCE * (1.0 + target.abs())
+        };
+        for d in 0..dof {
+            if !near(value(0, d, Order::Position), current.y[d], 0.0)
+                || !near(value(0, d, Order::Velocity), current.yd[d], 0.0)
+            {
+                return false;
+            }
+            for &order in &self.hard_orders {
+                let Some((lo, hi)) = self.config.hard.get(order) else {
+                    continue;
+                };
+                let first = if order == Order::Acceleration { 0 } else { 1 };
+                for k in first..self.points.len() {
+                    let v = value(k, d, order);
+                    if v > hi[d] + CHECK_TOLERANCE * (1.0 + hi[d].abs())
+                        || v < lo[d] - CHECK_TOLERANCE * (1.0 + lo[d].abs())
+                    {
+                        return false;
+                    }
+                }
+            }
+            if self.final_active()
+                && !near(
+                    value(horizon, d, Order::Position),
+                    self.final_target(d),
+                    self.config.final_tolerance,
+                )
+            {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+/// Steps from x₀ covered by the substeps (the first is followed, the second keeps the next plan's
+/// start away from the edge of the checked region).
+const DENSE_STEPS: usize = 2;
+
+/// Number of substeps: M − 1 inside each of the first (up to) [`DENSE_STEPS`] steps.
+fn substep_count(horizon: usize, substeps: usize) -> usize {
+    horizon.min(DENSE_STEPS) * (substeps - 1)
+}
+
+/// Offset of substep i from x₀, in steps: 1/M, …, (M−1)/M, 1 + 1/M, …
+fn substep_offset(i: usize, substeps: usize) -> f64 {
+    let per_step = substeps - 1;
+    (i / per_step) as f64 + ((i % per_step) + 1) as f64 / substeps as f64
+}
+
+fn fail(reason: MpcFailure) -> MpcStatus {
+    MpcStatus::KeptLastPlan { reason }
+}
+
+/// One constraint of a DoF's QP for the active-set solver: nᵀz ≥ b (= b for an equality), with
+/// n = sign·(basis row) plus 1 on a slack.
+#[derive(Debug, Clone, Copy)]
+struct Row {
+    /// Index (k·3 + order) of the basis row, None for a bound on a slack alone.
+    basis: Option<usize>,
+    sign: f64,
+    /// Index of the slack among the DoF's slacks (coefficient +1).
+    slack: Option<usize>,
+    b: f64,
+    equality: bool,
+}
+
+/// Goldfarb–Idnani's dual active-set method for min ½zᵀGz s.t. nᵢᵀz ≥ bᵢ (and equalities), with
+/// G = LLᵀ positive definite and no linear term (the unconstrained minimizer is z = 0).
+///
+/// It starts at the unconstrained minimizer and adds the most violated constraint at a time,
+/// keeping the multipliers of the active set non-negative (dropping a constraint whose
+/// multiplier reaches zero), so each step stays dual feasible and the first primal feasible
+/// point is the optimum. The active normals in the L-scaled space, M = L⁻¹N, are kept as
+/// M = QR (Gram–Schmidt with reorthogonalization, recomputed after a drop).
+#[derive(Debug, Default)]
+struct DualActiveSet {
+    n: usize,
+    /// L, row-major n×n lower triangle (G before the factorization).
+    chol: Vec<f64>,
+    /// Q, R and M's columns, column c at c·n.
+    q: Vec<f64>,
+    r: Vec<f64>,
+    m: Vec<f64>,
+    active: Vec<usize>,
+    /// Multipliers of the active rows.
+    u: Vec<f64>,
+    in_active: Vec<bool>,
+    x: Vec<f64>,
+    np: Vec<f64>,
+    d: Vec<f64>,
+    c: Vec<f64>,
+    zt: Vec<f64>,
+    z: Vec<f64>,
+    dir: Vec<f64>,
+    /// basis row · Δw for every (point, order), and ‖basis row‖².
+    values: Vec<f64>,
+    basis_norms: Vec<f64>,
+    rows: Vec<Row>,
+}
+
+impl DualActiveSet {
+    fn resize(&mut self, n: usize, points: usize) {
+        if self.n == n && self.values.len() == 3 * points {
+            return;
+        }
+        self.n = n;
+        for v in [&mut self.q, &mut self.r, &mut self.m, &mut self.chol] {
+            *v = vec![0.0; n * n];
+        }
+        for v in [
+            &mut self.x,
+            &mut self.np,
+            &mut self.d,
+            &mut self.c,
+            &mut self.zt,
+            &mut self.z,
+            &mut self.dir,
+        ] {
+            *v = vec![0.0; n];
+        }
+        self.active = Vec::with_capacity(n);
+        self.u = Vec::with_capacity(n);
+        self.values = vec![0.0; 3 * points];
+        self.basis_norms = vec![0.0; 3 * points];
+    }
+
+    /// nᵀx of row i (with `values` current).
+    fn row_value(&self, i: usize, w: usize) -> f64 {
+        let row = &self.rows[i];
+        let mut v = match row.basis {
+            Some(kb) => row.sign * self.values[kb],
+            None => 0.0,
+        };
+        if let Some(s) = row.slack {
+            v += self.x[w + s];
+        }
+        v
+    }
+
+    /// The next constraint to add: an equality not yet active, else the most violated
+    /// inequality (by distance, violation / ‖n‖), None when all hold.
+    fn next_violated(&mut self, basis: &[f64], w: usize) -> Option<usize> {
+        for (kb, v) in self.values.iter_mut().enumerate() {
+            *v = basis[kb * w..(kb + 1) * w]
+                .iter()
+                .zip(&self.x[..w])
+                .map(|(a, x)| a * x)
+                .sum();
+        }
+        if let Some(i) = (0..self.rows.len()).find(|&i| self.rows[i].equality && !self.in_active[i])
+        {
+            return Some(i);
+        }
+        let mut best = (0.0, None);
+        for i in 0..self.rows.len() {
+            if self.in_active[i] {
+                continue;
+            }
+            let row = self.rows[i];
+            let slack = self.row_value(i, w) - row.b;
+            if slack >= -ACTIVE_SET_TOLERANCE * (1.0 + row.b.abs()) {
+                continue;
+            }
+            let norm2 = row.basis.map_or(0.0, |kb| self.basis_norms[kb])
+                + if row.slack.is_some() { 1.0 } else { 0.0 };
+            let score = -slack / norm2.sqrt().max(1e-300);
+            if score > best.0 {
+                best = (score, Some(i));
+            }
+        }
+        best.1
+    }
+
+    /// n of row i times `orient` into `np`.
+    fn fill_normal(&mut self, i: usize, orient: f64, basis: &[f64], w: usize) {
+        let row = self.rows[i];
+        self.np.fill(0.0);
+        if let Some(kb) = row.basis {
+            for j in 0..w {
+                self.np[j] = orient * row.sign * basis[kb * w + j];
+            }
+        }
+        if let Some(s) = row.slack {
+            self.np[w + s] = orient;
+        }
+    }
+
+    /// Q and R from the columns of M (after a drop).
+    fn refactor_qr(&mut self) {
+        let n = self.n;
+        for c in 0..self.active.len() {
+            self.zt.copy_from_slice(&self.m[c * n..(c + 1) * n]);
+            for i in 0..=c {
+                self.r[c * n + i] = 0.0;
+            }
+            for _ in 0..2 {
+                for i in 0..c {
+                    let qi = &self.q[i * n..(i + 1) * n];
+                    let dot: f64 = qi.iter().zip(&self.zt).map(|(a, b)| a * b).sum();
+                    self.r[c * n + i] += dot;
+                    for (z, q) in self.zt.iter_mut().zip(qi) {
+                        *z -= dot * q;
+                    }
+                }
+            }
+            let norm = self.zt.iter().map(|v| v * v).sum::<f64>().sqrt();
+            self.r[c * n + c] = norm;
+            for (q, z) in self.q[c * n..(c + 1) * n].iter_mut().zip(&self.zt) {
+                *q = z / norm;
+            }
+        }
+    }
+
+    /// Solves one DoF's QP; the solution is in `x`. Returns the number of steps.
+    fn solve(&mut self, basis: &[f64], w: usize) -> Result<u32, MpcFailure> {
+        let n = self.n;
+        self.x.fill(0.0);
+        self.active.clear();
+        self.u.clear();
+        self.in_active.clear();
+        self.in_active.resize(self.rows.len(), false);
+        let cap = 20 * n as u32 + 200;
+        let mut steps = 0;
+        loop {
+            let Some(p) = self.next_violated(basis, w) else {
+                return Ok(steps);
+            };
+            let s0 = self.row_value(p, w) - self.rows[p].b;
+            let orient = if self.rows[p].equality && s0 > 0.0 {
+                -1.0
+            } else {
+                1.0
+            };
+            // The constraint's slack, negative while it is violated.
+            let mut sp = orient * s0;
+            let mut up = 0.0;
+            self.fill_normal(p, orient, basis, w);
+            loop {
+                steps += 1;
+                if steps > cap {
+                    return Err(MpcFailure::NotConverged);
+                }
+                // d = L⁻¹n_p; c = Qᵀd; z̃ = d − Qc (twice); r = R⁻¹c.
+                self.d.copy_from_slice(&self.np);
+                forward_substitute(&self.chol, n, &mut self.d);
+                let q_len = self.active.len();
+                self.zt.copy_from_slice(&self.d);
+                self.c[..q_len].fill(0.0);
+                for _ in 0..2 {
+                    for i in 0..q_len {
+                        let qi = &self.q[i * n..(i + 1) * n];
+                        let dot: f64 = qi.iter().zip(&self.zt).map(|(a, b)| a * b).sum();
+                        self.c[i] += dot;
+                        for (z, q) in self.zt.iter_mut().zip(qi) {
+                            *z -= dot * q;
+                        }
+                    }
+                }
+                let nz2: f64 = self.zt.iter().map(|v| v * v).sum();
+                let nd2: f64 = self.d.iter().map(|v| v * v).sum();
+                // With n active normals the space is spanned: anything new is dependent.
+                let dependent = q_len >= n || nz2 <= DEPENDENCE * DEPENDENCE * nd2;
+                for i in (0..q_len).rev() {
+                    let mut v = self.c[i];
+                    for j in i + 1..q_len {
+                        v -= self.r[j * n + i] * self.dir[j];
+                    }
+                    self.dir[i] = v / self.r[i * n + i];
+                }
+                // Partial step: the first active inequality whose multiplier reaches zero.
+                let mut t1 = f64::INFINITY;
+                let mut drop = None;
+                for j in 0..q_len {
+                    if self.rows[self.active[j]].equality || self.dir[j] <= 0.0 {
+                        continue;
+                    }
+                    let t = self.u[j] / self.dir[j];
+                    if t < t1 {
+                        t1 = t;
+                        drop = Some(j);
+                    }
+                }
+                let t2 = if dependent { f64::INFINITY } else { -sp / nz2 };
+                let t = t1.min(t2);
+                if !t.is_finite() {
+                    return Err(MpcFailure::Infeasible);
+                }
+                if !dependent {
+                    // z = L⁻ᵀz̃, the primal direction.
+                    self.z.copy_from_slice(&self.zt);
+                    back_substitute(&self.chol, n, &mut self.z);
+                    for (x, z) in self.x.iter_mut().zip(&self.z) {
+                        *x += t * z;
+                    }
+                    sp += t * nz2;
+                }
+                for j in 0..q_len {
+                    self.u[j] -= t * self.dir[j];
+                }
+                up += t;
+                if t2 <= t1 {
+                    // Full step: p joins the active set.
+                    let norm = nz2.sqrt();
+                    for i in 0..n {
+                        self.q[q_len * n + i] = self.zt[i] / norm;
+                        self.m[q_len * n + i] = self.d[i];
+                    }
+                    for i in 0..q_len {
+                        self.r[q_len * n + i] = self.c[i];
+                    }
+                    self.r[q_len * n + q_len] = norm;
+                    self.active.push(p);
+                    self.u.push(up);
+                    self.in_active[p] = true;
+                    break;
+                }
+                // Partial step: drop the constraint whose multiplier reached zero, retry p.
+                let Some(k) = drop else {
+                    return Err(MpcFailure::Numerical);
+                };
+                self.in_active[self.active[k]] = false;
+                self.active.remove(k);
+                self.u.remove(k);
+                self.m.copy_within((k + 1) * n..q_len * n, k * n);
+                self.refactor_qr();
+            }
+            if self.x.iter().any(|v| !v.is_finite()) {
+                return Err(MpcFailure::Numerical);
+            }
+        }
+    }
+}
+
+/// Violation below this, times (1 + |b|), counts as satisfied in the active-set solver.
+const ACTIVE_SET_TOLERANCE: f64 = 1e-11;
+
+/// A new constraint whose normal is within this fraction of the active ones' span (in the
+/// G-metric) counts as linearly dependent.
+const DEPENDENCE: f64 = 1e-9;
+
+/// In-place Cholesky of a row-major n×n matrix (lower triangle): false if not positive definite.
+fn cholesky(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    true
+}
+
+/// x ← L⁻¹x.
+fn forward_substitute(l: &[f64], n: usize, x: &mut [f64]) {
+    for i in 0..n {
+        let mut s = x[i];
+        for k in 0..i {
+            s -= l[i * n + k] * x[k];
+        }
+        x[i] = s / l[i * n + i];
+    }
+}
+
+/// x ← L⁻ᵀx.
+fn back_substitute(l: &[f64], n: usize, x: &mut [f64]) {
+    for i in (0..n).rev() {
+        let mut s = x[i];
+        for k in i + 1..n {
+            s -= l[k * n + i] * x[k];
+        }
+        x[i] = s / l[i * n + i];
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::needless_range_loop)]
+mod tests {
+    use super::*;
+    use crate::dmp::position::FitOptions;
+
+    const TAU: f64 = 5.0;
+    const DT: f64 = 0.002;
+
+    /// 3 DoF, 5 s at 500 Hz: a minimum-jerk reach, a reach with a bump, and a there-and-back bump.
+    fn demo_dmp() -> Dmp {
+        let times: Vec<f64> = (0..=2500).map(|k| k as f64 * DT).collect();
+        let values: Vec<Vec<f64>> = times
+            .iter()
+            .map(|t| {
+                let s = t / TAU;
+                let mj = 10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5);
+                let pi = std::f64::consts::PI;
+                vec![
+                    0.3 + 0.4 * mj,
+                    -0.1 + 0.2 * mj + 0.05 * (pi * s).sin(),
+                    0.2 * (pi * s).sin().powi(2),
+                ]
+            })
+            .collect();
+        Dmp::fit(&times, &values, FitOptions::default()).unwrap()
+    }
+
+    fn limits(pos: [f64; 3], vel: [f64; 3], acc: [f64; 3]) -> Limits {
+        let sym = |v: [f64; 3]| Some((v.iter().map(|a| -a).collect(), v.to_vec()));
+        Limits {
+            position: sym(pos),
+            velocity: sym(vel),
+            acceleration: sym(acc),
+        }
+    }
+
+    /// Largest excess over the limits of each order, over the DoF.
+    fn excess(limits: &Limits, s: &Sample) -> [f64; 3] {
+        let mut out = [0.0_f64; 3];
+        for order in Order::ALL {
+            let Some((lo, hi)) = limits.get(order) else {
+                continue;
+            };
+            let v = match order {
+                Order::Position => &s.y,
+                Order::Velocity => &s.yd,
+                Order::Acceleration => &s.ydd,
+            };
+            for d in 0..v.len() {
+                out[order.index()] = out[order.index()].max(v[d] - hi[d]).max(lo[d] - v[d]);
+            }
+        }
+        out
+    }
+
+    /// The receding-horizon loop: 2 ms ticks over the whole motion, a replan every T_s, the robot
+    /// following the plan exactly. `tick` sees every executed sample; `planned` every plan's
+    /// samples at its horizon points x₁..x_N and the state it started from, right after the plan;
+    /// `between` the executed samples at 0.5 ms, between the ticks.
+    fn run_fine(
+        mpc: &mut DmpMpc,
+        mut tick: impl FnMut(f64, &Sample),
+        mut planned: impl FnMut(&Sample, &Sample, &[Sample]),
+        mut between: impl FnMut(&Sample),
+    ) {
+        let dof = mpc.nominal().dof();
+        let every = (mpc.config().step / DT).round() as usize;
+        let (mut current, mut out, mut start) =
+            (Sample::zeros(dof), Sample::zeros(dof), Sample::zeros(dof));
+        let mut horizon = vec![Sample::zeros(dof); mpc.config().horizon];
+        let ticks = (TAU / DT).round() as usize;
+        for i in 0..=ticks {
+            let x = (i as f64 * DT / TAU).min(1.0);
+            if i % every == 0 {
+                mpc.eval(x, 1.0 / TAU, 0.0, &mut current);
+                mpc.plan(x, TAU, &current);
+                mpc.eval(x, 1.0 / TAU, 0.0, &mut start);
+                let points = mpc.horizon_points().to_vec();
+                for (k, s) in horizon.iter_mut().enumerate() {
+                    mpc.eval(points[k + 1], 1.0 / TAU, 0.0, s);
+                }
+                planned(&current, &start, &horizon);
+            }
+            mpc.eval(x, 1.0 / TAU, 0.0, &mut out);
+            tick(x, &out);
+            for q in 1..4 {
+                if i < ticks {
+                    mpc.eval(x + q as f64 * DT / 4.0 / TAU, 1.0 / TAU, 0.0, &mut out);
+                    between(&out);
+                }
+            }
+        }
+    }
+
+    fn run(
+        mpc: &mut DmpMpc,
+        tick: impl FnMut(f64, &Sample),
+        planned: impl FnMut(&Sample, &Sample, &[Sample]),
+    ) {
+        run_fine(mpc, tick, planned, |_| {});
+    }
+
+    /// Largest excess of the nominal over the limits, per order, along the motion.
+    fn nominal_excess(dmp: &mut Dmp, limits: &Limits) -> [f64; 3] {
+        let mut s = Sample::zeros(dmp.dof());
+        let mut worst = [0.0_f64; 3];
+        for i in 0..=2500 {
+            dmp.eval(i as f64 / 2500.0, 1.0 / TAU, 0.0, &mut s);
+            let e = excess(limits, &s);
+            for o in 0..3 {
+                worst[o] = worst[o].max(e[o]);
+            }
+        }
+        worst
+    }
+
+    /// A far goal for DoF 0 (0.3 → 1.3) and the bump of DoF 2 (peak 0.2) against hard limits.
+    fn far_goal_config() -> (Dmp, MpcConfig) {
+        let mut dmp = demo_dmp();
+        dmp.set_goal(&[1.3, 0.1, 0.0]);
+        let mut hard = limits([1.0, 1.0, 0.15], [0.25, 0.5, 0.5], [1.0, 1.0, 1.0]);
+        if let Some((lo, _)) = hard.position.as_mut() {
+            lo.copy_from_slice(&[0.0, -1.0, -0.05]);
+        }
+        let config = MpcConfig {
+            hard,
+            ..MpcConfig::default()
+        };
+        (dmp, config)
+    }
+
+    #[test]
+    fn hard_limits_are_never_exceeded() {
+        let (mut dmp, config) = far_goal_config();
+        let hard = config.hard.clone();
+        let nominal = nominal_excess(&mut dmp, &hard);
+        // The nominal breaks position (DoF 0 by 0.3, DoF 2 by 0.05) and velocity (DoF 0: 0.375).
+        assert!(
+            nominal[0] > 0.04 && nominal[1] > 0.1,
+            "nominal excess {nominal:?}"
+        );
+        let (mut peak, mut s) = ([f64::NEG_INFINITY; 3], Sample::zeros(3));
+        for i in 0..=2500 {
+            dmp.eval(i as f64 / 2500.0, 1.0 / TAU, 0.0, &mut s);
+            peak = [
+                peak[0].max(s.y[0]),
+                peak[1].max(s.yd[0]),
+                peak[2].max(s.y[2]),
+            ];
+        }
+        // DoF 0 goes 0.3 past its position limit at 1.5× its velocity limit; DoF 2's bump 0.05
+        // past its position limit.
+        assert!(
+            peak[0] > 1.0 + 0.25 && peak[1] > 0.25 * 1.4 && peak[2] > 0.15 + 0.04,
+            "{peak:?}"
+        );
+        let mut mpc = DmpMpc::new(dmp, config).unwrap();
+        let mut worst = [0.0_f64; 3];
+        let mut worst_points = [0.0_f64; 3];
+        let mut worst_between = [0.0_f64; 3];
+        let mut end = Sample::zeros(3);
+        run_fine(
+            &mut mpc,
+            |x, s| {
+                let e = excess(&hard, s);
+                for o in 0..3 {
+                    worst[o] = worst[o].max(e[o]);
+                }
+                if x >= 1.0 {
+                    end = s.clone();
+                }
+            },
+            |_, _, horizon| {
+                for s in horizon {
+                    let e = excess(&hard, s);
+                    for o in 0..3 {
+                        worst_points[o] = worst_points[o].max(e[o]);
+                    }
+                }
+            },
+            |s| {
+                let e = excess(&hard, s);
+                for o in 0..3 {
+                    worst_between[o] = worst_between[o].max(e[o]);
+                }
+            },
+        );
+        eprintln!(
+            "nominal excess {nominal:?}; executed {worst:?}; horizon points {worst_points:?}; \
+             between ticks {worst_between:?}; \
+             solves {} failures {} clarabel {} window {}; end {:?}",
+            mpc.solves(),
+            mpc.failures(),
+            mpc.clarabel_calls(),
+            mpc.window(),
+            end.y
+        );
+        assert_eq!(mpc.failures(), 0);
+        // Between the 2 ms ticks nothing is imposed; the plans are smooth enough that it stays
+        // small (measured 5e-8, 1.3e-6, 2e-5).
+        for (o, bound) in [1e-6, 1e-5, 1e-3].into_iter().enumerate() {
+            assert!(worst_between[o] <= bound, "{worst_between:?}");
+        }
+        for o in 0..3 {
+            assert!(
+                worst[o] <= 1e-6,
+                "{}: executed excess {}",
+                Order::ALL[o],
+                worst[o]
+            );
+            assert!(
+                worst_points[o] <= 1e-6,
+                "{}: excess at horizon points {}",
+                Order::ALL[o],
+                worst_points[o]
+            );
+        }
+        // The plan still gets where the limits let it: DoF 0 at its limit, the others at the goal.
+        assert!((end.y[0] - 1.0).abs() < 2e-3, "{:?}", end.y);
+        assert!(
+            (end.y[1] - 0.1).abs() < 2e-3 && end.y[2].abs() < 2e-3,
+            "{:?}",
+            end.y
+        );
+    }
+
+    /// Limits far outside the motion, and soft ones inside them.
+    fn wide_config() -> MpcConfig {
+        MpcConfig {
+            soft: limits([5.0; 3], [5.0; 3], [50.0; 3]),
+            hard: limits([10.0; 3], [10.0; 3], [100.0; 3]),
+            ..MpcConfig::default()
+        }
+    }
+
+    #[test]
+    fn matches_the_nominal_dmp_where_limits_are_inactive() {
+        let mut dmp = demo_dmp();
+        dmp.set_goal(&[0.9, 0.2, 0.05]);
+        let mut nominal = dmp.clone();
+        let mut mpc = DmpMpc::new(dmp, wide_config()).unwrap();
+        let mut reference = Sample::zeros(3);
+        let mut ranges = [[f64::INFINITY, f64::NEG_INFINITY]; 6];
+        let mut worst = [0.0_f64; 6];
+        run(
+            &mut mpc,
+            |x, s| {
+                nominal.eval(x, 1.0 / TAU, 0.0, &mut reference);
+                for d in 0..3 {
+                    for (i, (a, b)) in [(s.y[d], reference.y[d]), (s.yd[d], reference.yd[d])]
+                        .into_iter()
+                        .enumerate()
+                    {
+                        let c = 2 * d + i;
+                        worst[c] = worst[c].max((a - b).abs());
+                        ranges[c] = [ranges[c][0].min(b), ranges[c][1].max(b)];
+                    }
+                }
+            },
+            |_, _, _| {},
+        );
+        eprintln!("|plan − nominal| (y, ẏ per DoF): {worst:?}");
+        assert_eq!(mpc.failures(), 0);
+        for c in 0..6 {
+            let range = ranges[c][1] - ranges[c][0];
+            assert!(
+                worst[c] <= 1e-3 * range,
+                "DoF {} {}: {} vs range {range}",
+                c / 2,
+                if c % 2 == 0 { "y" } else { "ẏ" },
+                worst[c]
+            );
+        }
+    }
+
+    /// Peak of DoF 2 (nominal 0.2) executed under a soft upper limit 0.15 and a hard one 0.18.
+    fn soft_peak(slack_weight: f64) -> (f64, DmpMpc) {
+        let mut config = wide_config();
+        if let (Some((_, soft)), Some((_, hard))) =
+            (config.soft.position.as_mut(), config.hard.position.as_mut())
+        {
+            soft[2] = 0.15;
+            hard[2] = 0.18;
+        }
+        config.slack_weight = slack_weight;
+        let mut mpc = DmpMpc::new(demo_dmp(), config).unwrap();
+        let mut peak = f64::NEG_INFINITY;
+        run(&mut mpc, |_, s| peak = peak.max(s.y[2]), |_, _, _| {});
+        (peak, mpc)
+    }
+
+    #[test]
+    fn soft_limits_are_penalized_not_hard() {
+        let mut dmp = demo_dmp();
+        let mut s = Sample::zeros(3);
+        dmp.eval(0.5, 1.0 / TAU, 0.0, &mut s);
+        let nominal_peak = s.y[2];
+        assert!((nominal_peak - 0.2).abs() < 2e-3, "{nominal_peak}");
+        let (weak, a) = soft_peak(10.0);
+        let (strong, b) = soft_peak(1e3);
+        let (weakest, c) = soft_peak(0.1);
+        eprintln!(
+            "nominal peak {nominal_peak}; executed peak with slack weight 10: {weak}, 1e3: {strong}, 0.1: {weakest}"
+        );
+        for m in [&a, &b, &c] {
+            assert_eq!(m.failures(), 0);
+        }
+        // Exceeded, by less than the nominal, more so the cheaper the slack.
+        assert!(weak > 0.15 + 5e-3 && weak < nominal_peak - 5e-3, "{weak}");
+        assert!(strong > 0.15 && strong < weak - 5e-3, "{strong} vs {weak}");
+        // A cheap slack would go past the hard limit: the hard limit holds it.
+        assert!(weakest <= 0.18 + 1e-6, "{weakest}");
+        assert!(
+            weakest > 0.18 - 1e-3,
+            "the hard limit should be active: {weakest}"
+        );
+    }
+
+    #[test]
+    fn the_plan_starts_at_the_current_state() {
+        // One plan from a state off the nominal.
+        let mut mpc = DmpMpc::new(demo_dmp(), wide_config()).unwrap();
+        let mut current = Sample::zeros(3);
+        mpc.nominal_mut().eval(0.3, 1.0 / TAU, 0.0, &mut current);
+        for d in 0..3 {
+            current.y[d] += [0.01, -0.02, 0.005][d];
+            current.yd[d] += [0.02, 0.03, -0.03][d];
+        }
+        assert!(mpc.plan(0.3, TAU, &current).is_solved());
+        let mut s = Sample::zeros(3);
+        mpc.eval(0.3, 1.0 / TAU, 0.0, &mut s);
+        let mut worst: f64 = 0.0;
+        for d in 0..3 {
+            worst = worst
+                .max((s.y[d] - current.y[d]).abs())
+                .max((s.yd[d] - current.yd[d]).abs());
+        }
+        // And every replan of a motion under active limits.
+        let (dmp, config) = far_goal_config();
+        let mut mpc = DmpMpc::new(dmp, config).unwrap();
+        let mut worst_loop: f64 = 0.0;
+        run(
+            &mut mpc,
+            |_, _| {},
+            |current, start, _| {
+                for d in 0..3 {
+                    worst_loop = worst_loop
+                        .max((start.y[d] - current.y[d]).abs())
+                        .max((start.yd[d] - current.yd[d]).abs());
+                }
+            },
+        );
+        eprintln!("|plan(x₀) − current|: single plan {worst:e}, receding loop {worst_loop:e}");
+        assert!(worst <= 1e-6 && worst_loop <= 1e-6, "{worst} {worst_loop}");
+        assert_eq!(mpc.failures(), 0);
+    }
+
+    #[test]
+    fn a_failed_solve_keeps_the_last_plan() {
+        let (dmp, config) = far_goal_config();
+        let mut mpc = DmpMpc::new(dmp, config).unwrap();
+        let mut current = Sample::zeros(3);
+        mpc.eval(0.2, 1.0 / TAU, 0.0, &mut current);
+        assert!(mpc.plan(0.2, TAU, &current).is_solved());
+        let phases = [0.2, 0.21, 0.25, 0.3, 0.5, 0.9];
+        let before: Vec<Sample> = phases
+            .iter()
+            .map(|&x| {
+                let mut s = Sample::zeros(3);
+                mpc.eval(x, 1.0 / TAU, 0.0, &mut s);
+                s
+            })
+            .collect();
+        // The robot was pushed 0.5 past the upper position limit: with |ẏ| ≤ 0.25 it cannot
+        // be back inside within the first 2 ms substep.
+        mpc.eval(0.21, 1.0 / TAU, 0.0, &mut current);
+        current.y[0] = 1.5;
+        let status = mpc.plan(0.21, TAU, &current);
+        assert_eq!(
+            status,
+            MpcStatus::KeptLastPlan {
+                reason: MpcFailure::Infeasible
+            }
+        );
+        // Bad input is refused the same way.
+        let mut nan = current.clone();
+        nan.yd[1] = f64::NAN;
+        let invalid = MpcStatus::KeptLastPlan {
+            reason: MpcFailure::InvalidInput,
+        };
+        assert_eq!(mpc.plan(0.21, TAU, &nan), invalid);
+        assert_eq!(mpc.plan(0.21, 0.0, &before[1]), invalid);
+        assert_eq!(mpc.plan(f64::NAN, TAU, &before[1]), invalid);
+        assert_eq!((mpc.solves(), mpc.failures()), (1, 4));
+        assert_eq!(mpc.last_status(), Some(invalid));
+        for (x, old) in phases.iter().zip(&before) {
+            let mut s = Sample::zeros(3);
+            mpc.eval(*x, 1.0 / TAU, 0.0, &mut s);
+            assert!(
+                s.y.iter().chain(&s.yd).chain(&s.ydd).all(|v| v.is_finite()),
+                "{s:?}"
+            );
+            assert_eq!(&s, old, "phase {x}");
+        }
+        // With clarabel alone the infeasibility is found the same way.
+        mpc.set_active_set(false);
+        assert_eq!(
+            mpc.plan(0.21, TAU, &current),
+            MpcStatus::KeptLastPlan {
+                reason: MpcFailure::Infeasible
+            }
+        );
+    }
+
+    #[test]
+    fn bad_configurations_are_errors() {
+        let make = |f: &dyn Fn(&mut MpcConfig)| {
+            let mut config = far_goal_config().1;
+            config.soft = limits([0.9, 0.9, 0.12], [0.2, 0.4, 0.4], [0.9, 0.9, 0.9]);
+            if let Some((lo, _)) = config.soft.position.as_mut() {
+                lo.copy_from_slice(&[0.0, -0.9, -0.04]);
+            }
+            f(&mut config);
+            DmpMpc::new(demo_dmp(), config)
+        };
+        assert!(make(&|_| {}).is_ok());
+        let err = make(&|c| {
+            if let Some((lo, _)) = c.hard.velocity.as_mut() {
+                lo[1] = 0.6;
+            }
+        })
+        .unwrap_err();
+        assert!(
+            matches!(
+                err,
+                MpcError::Inverted {
+                    kind: "hard",
+                    order: Order::Velocity,
+                    dof: 1,
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        assert_eq!(
+            err.to_string(),
+            "hard velocity limits of DoF 1: [0.6, 0.5] is not an interval"
+        );
+        let err = make(&|c| {
+            if let Some((lo, hi)) = c.soft.position.as_mut() {
+                lo.pop();
+                hi.pop();
+            }
+        })
+        .unwrap_err();
+        assert_eq!(
+            err,
+            MpcError::WrongDof {
+                kind: "soft",
+                order: Order::Position,
+                expected: 3,
+                got: 2
+            }
+        );
+        assert_eq!(make(&|c| c.horizon = 0).unwrap_err(), MpcError::ZeroHorizon);
+        // Soft acceleration 0.9 is inside the hard 1.0; 1.1 is not.
+        let err = make(&|c| {
+            if let Some((_, hi)) = c.soft.acceleration.as_mut() {
+                hi[2] = 1.1;
+            }
+        })
+        .unwrap_err();
+        assert!(
+            matches!(
+                err,
+                MpcError::SoftOutsideHard {
+                    order: Order::Acceleration,
+                    dof: 2,
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        for (name, f) in [
+            (
+                "step",
+                &(|c: &mut MpcConfig| c.step = 0.0) as &dyn Fn(&mut MpcConfig),
+            ),
+            ("lambda", &|c: &mut MpcConfig| c.lambda = 1.5),
+            ("slack_weight", &|c: &mut MpcConfig| c.slack_weight = 0.0),
+            ("ridge", &|c: &mut MpcConfig| c.ridge = f64::NAN),
+            ("final_tolerance", &|c: &mut MpcConfig| {
+                c.final_tolerance = -1.0
+            }),
+            ("substeps", &|c: &mut MpcConfig| c.substeps = 0),
+        ] {
+            let err = make(f).unwrap_err();
+            assert!(
+                matches!(err, MpcError::BadParameter { name: n, .. } if n == name),
+                "{name}: {err}"
+            );
+        }
+        let err = make(&|c| {
+            if let Some((lo, _)) = c.hard.position.as_mut() {
+                lo[0] = f64::NAN;
+            }
+        })
+        .unwrap_err();
+        assert!(matches!(err, MpcError::Inverted { dof: 0, .. }), "{err}");
+    }
+
+    /// ½zᵀPz of the last solution (the QP's objective).
+    fn objective(mpc: &DmpMpc) -> f64 {
+        let (w, dof) = (mpc.window, mpc.dof);
+        let mut cost = 0.0;
+        for d in 0..dof {
+            let z = &mpc.x[d * w..(d + 1) * w];
+            for i in 0..w {
+                for j in 0..w {
+                    let g = if i <= j {
+                        mpc.gram[j * w + i]
+                    } else {
+                        mpc.gram[i * w + j]
+                    };
+                    cost += z[i] * g * z[j];
+                }
+                cost += mpc.config.ridge * z[i] * z[i];
+            }
+        }
+        cost + mpc.config.slack_weight * mpc.x[dof * w..].iter().map(|s| s * s).sum::<f64>()
+    }
+
+    /// The active-set optimum is clarabel's, on every plan of a motion with active hard and
+    /// soft limits (both fed the same state).
+    #[test]
+    fn active_set_optimum_matches_clarabel() {
+        let (dmp, mut config) = far_goal_config();
+        config.soft = limits([0.95, 0.9, 0.12], [0.22, 0.4, 0.4], [0.9, 0.9, 0.9]);
+        if let Some((lo, _)) = config.soft.position.as_mut() {
+            lo.copy_from_slice(&[0.0, -0.9, -0.04]);
+        }
+        let mut warm = DmpMpc::new(dmp.clone(), config.clone()).unwrap();
+        let mut cold = DmpMpc::new(dmp, config).unwrap();
+        cold.set_active_set(false);
+        let (mut current, mut a, mut b) = (Sample::zeros(3), Sample::zeros(3), Sample::zeros(3));
+        let (mut worst_cost, mut worst_y, mut steps) = (0.0_f64, 0.0_f64, 0);
+        for i in 0..=100 {
+            let x = i as f64 / 100.0;
+            warm.eval(x, 1.0 / TAU, 0.0, &mut current);
+            let sa = warm.plan(x, TAU, &current);
+            let sb = cold.plan(x, TAU, &current);
+            assert!(matches!(sa, MpcStatus::ActiveSet { .. }), "{x}: {sa:?}");
+            assert!(matches!(sb, MpcStatus::Solved { .. }), "{x}: {sb:?}");
+            if let MpcStatus::ActiveSet { steps: s } = sa {
+                steps = steps.max(s);
+            }
+            let (ca, cb) = (objective(&warm), objective(&cold));
+            // clarabel's duality gap tolerance is 1e-8, absolute and relative.
+            worst_cost = worst_cost.max((ca - cb).abs() / (1e-2 + cb.abs()));
+            assert!(
+                ca <= cb * (1.0 + 1e-6) + 1e-12,
+                "{x}: {ca} vs clarabel {cb}"
+            );
+            for &xk in warm.horizon_points().to_vec().iter() {
+                warm.eval(xk, 1.0 / TAU, 0.0, &mut a);
+                cold.eval(xk, 1.0 / TAU, 0.0, &mut b);
+                for d in 0..3 {
+                    worst_y = worst_y.max((a.y[d] - b.y[d]).abs());
+                }
+            }
+        }
+        eprintln!(
+            "cost difference / (0.01 + cost) ≤ {worst_cost:e}; |y_active set − y_clarabel| ≤ {worst_y:e}; \
+             ≤ {steps} steps; clarabel calls of the active-set MPC: {}",
+            warm.clarabel_calls()
+        );
+        assert!(worst_cost <= 1e-6, "{worst_cost}");
+        assert!(worst_y <= 1e-4, "{worst_y}");
+        assert_eq!(warm.clarabel_calls(), 0);
+    }
+
+    /// A new goal mid-motion: nothing changes until the next plan, which starts where the robot
+    /// is and ends at the new goal; a shorter duration (a longer horizon in phase) widens the
+    /// window and the limits still hold.
+    #[test]
+    fn goal_and_duration_change_at_run_time() {
+        let (dmp, config) = far_goal_config();
+        let hard = config.hard.clone();
+        let mut mpc = DmpMpc::new(dmp, config).unwrap();
+        let (mut current, mut s) = (Sample::zeros(3), Sample::zeros(3));
+        let (mut x, mut t, mut tau) = (0.0_f64, 0.0_f64, TAU);
+        let (mut worst, mut window, mut jumps) = ([0.0_f64; 3], 0, 0.0_f64);
+        let mut next_plan = 0.0;
+        while x < 1.0 {
+            if t >= next_plan - 1e-9 {
+                // The robot's state, at the phase rate it has been moving with.
+                mpc.eval(x, 1.0 / tau, 0.0, &mut current);
+                if (t - 2.0).abs() < 1e-6 {
+                    // New goal for DoF 1 and a faster rest of the motion.
+                    mpc.nominal_mut().set_goal(&[1.3, -0.3, 0.0]);
+                    mpc.eval(x, 1.0 / tau, 0.0, &mut s);
+                    assert_eq!(s, current, "the plan must not change before replanning");
+                    window = mpc.window();
+                    tau = 3.5;
+                }
+                let status = mpc.plan(x, tau, &current);
+                assert!(status.is_solved(), "x {x}: {status:?}");
+                mpc.eval(x, 1.0 / tau, 0.0, &mut s);
+                for d in 0..3 {
+                    jumps = jumps.max((s.y[d] - current.y[d]).abs());
+                    jumps = jumps.max((s.yd[d] - current.yd[d]).abs());
+                }
+                next_plan += mpc.config().step;
+            }
+            mpc.eval(x, 1.0 / tau, 0.0, &mut s);
+            let e = excess(&hard, &s);
+            for o in 0..3 {
+                worst[o] = worst[o].max(e[o]);
+            }
+            t += DT;
+            x = (x + DT / tau).min(1.0);
+        }
+        mpc.eval(1.0, 1.0 / tau, 0.0, &mut s);
+        eprintln!(
+            "window {window} → {}; excess {worst:?}; jumps {jumps:e}; end {:?}",
+            mpc.window(),
+            s.y
+        );
+        assert!(mpc.window() > window, "{} vs {window}", mpc.window());
+        assert!(worst.iter().all(|e| *e <= 1e-6), "{worst:?}");
+        assert!(jumps <= 1e-6, "{jumps}");
+        assert!((s.y[1] + 0.3).abs() < 2e-3, "{:?}", s.y);
+    }
+}
