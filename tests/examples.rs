@@ -1,0 +1,30 @@
+//! Every example in `examples/` is valid `.task` syntax: it parses with no diagnostic.
+//! (Checking against the robot and the golden IR come with the language's checking stage.)
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::Path;
+
+#[test]
+fn every_example_parses_cleanly() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "task") {
+            continue;
+        }
+        let source = std::fs::read_to_string(&path).unwrap();
+        let (ast, diagnostics) = taskc_lang::parse(0, &source);
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        assert!(
+            diagnostics.is_empty(),
+            "{}",
+            taskc_lang::render(&diagnostics, &name, &source)
+        );
+        assert!(ast.is_some_and(|f| !f.items.is_empty()), "{name}: empty AST");
+        count += 1;
+    }
+    // Tables 2.1, 3.1–3.5 and B.1–B.6.
+    assert_eq!(count, 12, "expected one example per thesis table");
+}
