@@ -28,6 +28,7 @@ pub mod projector;
 pub mod qp;
 pub mod quat;
 pub mod robot;
+pub mod run;
 pub mod sources;
 pub mod specs;
 pub mod task;

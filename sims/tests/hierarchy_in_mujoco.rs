@@ -1,0 +1,103 @@
+//! The thesis hierarchies on the simulated TIAGo: the controller commands the virtual robot's
+//! positions to MuJoCo's position servos, physics at 2 ms, control at 500 Hz.
+//!
+//! Table 3.3 toward a goal pose 27 cm / 0.5 rad from home: the virtual end-effector converges,
+//! the physical one follows it closely, and the physical joints stay within 0.01 rad (0.005 m for
+//! the lift) of their limits.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use nalgebra::{Matrix3, Unit, UnitQuaternion, Vector3};
+use taskc_runtime::controller::ControllerConfig;
+use taskc_runtime::run::run;
+use taskc_runtime::specs::{Table, tiago_controller};
+use taskc_runtime::{PhysicalRobot, RobotModel};
+use taskc_sims::{ModelSource, Scene, Simulation};
+use taskc_stdlib::tiago;
+
+#[test]
+fn table_3_3_on_mujoco_converges_and_the_physical_robot_follows() {
+    let probe = tiago_controller(
+        Table::T3_3,
+        &tiago::HOME,
+        Vector3::zeros(),
+        UnitQuaternion::identity(),
+        ControllerConfig::default(),
+    )
+    .unwrap();
+    let home = probe.virtual_frames()[0].pose;
+    let goal_p = home.translation.vector + Vector3::new(0.20, -0.10, -0.15);
+    let axis = Unit::new_normalize(Vector3::new(0.3, 1.0, -0.4));
+    let goal_q = UnitQuaternion::from_axis_angle(&axis, 0.5) * home.rotation;
+    let mut controller = tiago_controller(
+        Table::T3_3,
+        &tiago::HOME,
+        goal_p,
+        goal_q,
+        ControllerConfig::default(),
+    )
+    .unwrap();
+    let mut sim = Simulation::load(&ModelSource::Bundled, Scene::Empty).unwrap();
+    let limits = RobotModel::from_urdf_str(tiago::URDF)
+        .unwrap()
+        .chain(tiago::BASE_LINK, tiago::EE_LINK)
+        .unwrap()
+        .limits();
+    let mut worst_limit = 0.0_f64;
+    let mut worst_gap = 0.0_f64;
+    let mut virtual_q = tiago::HOME.to_vec();
+    let stats = run(&mut controller, &mut sim, 0.002, 8.0, |out, physical| {
+        for (j, (q, l)) in physical.q.iter().zip(&limits).enumerate() {
+            let margin = if j == 0 { 0.005 } else { 0.01 };
+            let excess = (l.lower - q).max(q - l.upper).max(0.0);
+            assert!(
+                excess <= margin,
+                "physical joint {j} at {q}, limits [{}, {}]",
+                l.lower,
+                l.upper
+            );
+            worst_limit = worst_limit.max(excess);
+        }
+        for (v, p) in out.q.iter().zip(&physical.q).skip(1) {
+            worst_gap = worst_gap.max((v - p).abs());
+        }
+        virtual_q.copy_from_slice(&out.q);
+    })
+    .unwrap();
+    // Virtual converged.
+    let v = controller.virtual_frames()[0].pose;
+    assert!(
+        (v.translation.vector - goal_p).norm() < 1e-3,
+        "virtual position error {}",
+        (v.translation.vector - goal_p).norm()
+    );
+    assert!(v.rotation.angle_to(&goal_q) < 0.01);
+    // Physical end-effector, by MuJoCo's own kinematics, close to the goal at rest.
+    let ee = sim.ee_pose();
+    let p_err = (Vector3::from(ee.pos) - goal_p).norm();
+    let r = UnitQuaternion::from_matrix(&Matrix3::from_row_slice(&ee.rot));
+    let o_err = r.angle_to(&goal_q);
+    eprintln!(
+        "3.3 on MuJoCo: physical EE error {:.2} mm / {:.4} rad; worst virtual-physical arm joint gap {:.4} rad; worst limit excess {:.2e}; {} ticks, RTF {:.1}, tick median {:.1} µs, p99 {:.1} µs, fallbacks {}",
+        p_err * 1e3,
+        o_err,
+        worst_gap,
+        worst_limit,
+        stats.ticks,
+        stats.real_time_factor(),
+        stats.tick_quantile(0.5),
+        stats.tick_quantile(0.99),
+        stats.fallbacks
+    );
+    assert_eq!(stats.fallbacks, 0);
+    assert!(
+        p_err < 0.01,
+        "physical EE {p_err} m from the goal (gravity sag of the servos)"
+    );
+    assert!(o_err < 0.03, "physical EE {o_err} rad from the goal");
+    assert!(
+        sim.state().qd.iter().all(|v| v.abs() < 0.05),
+        "at rest: {:?}",
+        sim.state().qd
+    );
+}
