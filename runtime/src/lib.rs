@@ -13,6 +13,7 @@
 //! | [`dmp`] | movement primitives: kernels, positional and quaternion DMPs, DMP-MPC, the library file |
 //! | [`phase`] | canonical (phase) and duration systems |
 //! | [`sources`] | DMP reference sources for tasks, on a shared phase clock |
+//! | [`run`] | the control loop: controller + physical robot at the control rate |
 //! | [`robot`] | the robot boundary: [`PhysicalRobot`], its state, and the pure-Rust [`KinematicRobot`] |
 //! | [`hold`] | holding a posture for a time and measuring the drift (`taskc sim`) |
 //!
