@@ -10,17 +10,22 @@
 //! | [`ast`] | the syntax tree, every node with its [`Span`] |
 //! | [`diagnostic`] | [`Diagnostic`]: code, message, labelled span, help |
 //! | [`render`] | diagnostics → stable plain text |
-//!
-//! Checking and lowering to the IR are not built yet.
+//! | [`check`] (`check/`) | [`ast::File`] → [`ir::Program`], every name resolved, units in SI |
+//! | [`ir`] | the typed IR |
+//! | [`RobotProfile`] (`robot`) | the joints and frames names resolve against |
 
 pub mod ast;
+mod check;
 pub mod diagnostic;
+pub mod ir;
 mod parser;
 mod render;
+mod robot;
 mod scan;
 
 pub use diagnostic::{Diagnostic, Severity};
 pub use render::{line_col, render};
+pub use robot::RobotProfile;
 
 /// Parses the text of one `.task` file.
 ///
@@ -32,6 +37,36 @@ pub use render::{line_col, render};
 /// No input makes it panic.
 pub fn parse(file: u32, source: &str) -> (Option<ast::File>, Vec<Diagnostic>) {
     parser::parse(file, source)
+}
+
+/// Checks a parsed file against `robot` and lowers it to the IR.
+///
+/// Returns every diagnostic found (errors and warnings); the program is `None` when any of
+/// them is an error. No input makes it panic. DMP files are not read: [`ir::Program::dmps`]
+/// lists their paths for the caller to load.
+pub fn check(file: &ast::File, robot: &RobotProfile) -> (Option<ir::Program>, Vec<Diagnostic>) {
+    check::check(file, robot)
+}
+
+/// Parses and checks one source: [`parse`] then [`check`].
+///
+/// When the source has a syntax error only the parser's diagnostics are returned: checking a
+/// file with items left out would report names those items declare as unknown.
+pub fn compile(
+    file: u32,
+    source: &str,
+    robot: &RobotProfile,
+) -> (Option<ir::Program>, Vec<Diagnostic>) {
+    let (ast, mut diags) = parse(file, source);
+    let Some(ast) = ast else {
+        return (None, diags);
+    };
+    if diags.iter().any(Diagnostic::is_error) {
+        return (None, diags);
+    }
+    let (program, more) = check(&ast, robot);
+    diags.extend(more);
+    (program, diags)
 }
 
 /// A byte range in one source file.

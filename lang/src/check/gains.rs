@@ -1,0 +1,154 @@
+//! A task's gains: plain `gains` for every block, `gains.linear` / `gains.angular` overriding.
+
+use super::Checker;
+use super::tasks::{block_len, gain_index, kind_name};
+use super::units::{Dim, Slot, qspan};
+use crate::Diagnostic;
+use crate::ast::{self, GainName};
+use crate::ir::{self, TaskKind};
+
+/// Defaults of M, D, K.
+const DEFAULTS: [f64; 3] = [1.0, 0.0, 0.0];
+
+type Triple = [Option<Vec<f64>>; 3];
+
+impl Checker<'_> {
+    /// Evaluates one gains property: M, D, K each with `len` values, if given.
+    fn gain_prop(&mut self, g: &ast::Gains, len: usize) -> Triple {
+        let mut out: Triple = [None, None, None];
+        let mut seen = [false; 3];
+        for gain in &g.gains {
+            let i = gain_index(gain.name);
+            let letter = ["M", "D", "K"][i];
+            if std::mem::replace(&mut seen[i], true) {
+                self.duplicate(letter, gain.name_span);
+                continue;
+            }
+            let dims: &[Dim] = match gain.name {
+                GainName::M => &[],
+                GainName::D => &[Dim::PerTime],
+                GainName::K => &[Dim::PerTime2],
+            };
+            let what = format!("the gain `{letter}`");
+            let slot = Slot {
+                what: &what,
+                dims,
+                required: false,
+            };
+            let Some(v) = self.quantity(&gain.value, &slot) else {
+                continue;
+            };
+            let Some(v) = self.fit(v, len, qspan(&gain.value), &what) else {
+                continue;
+            };
+            let bad = v
+                .iter()
+                .any(|x| *x < 0.0 || (i == 0 && *x <= 0.0) || !x.is_finite());
+            if bad {
+                let need = if i == 0 {
+                    "positive"
+                } else {
+                    "zero or positive"
+                };
+                self.push(
+                    Diagnostic::error(
+                        "task::ir::negative_gain",
+                        format!("the gain `{letter}` must be {need}"),
+                        qspan(&gain.value),
+                    )
+                    .with_label(format!("not {need}"))
+                    .with_help(format!("give `{letter}` a {need} value")),
+                );
+                continue;
+            }
+            out[i] = Some(v);
+        }
+        out
+    }
+
+    /// The task's gains, one value per selected axis.
+    pub(crate) fn gains(
+        &mut self,
+        kind: TaskKind,
+        axes: &ir::Axes,
+        props: [Option<&ast::Gains>; 3],
+    ) -> ir::Gains {
+        let len = block_len(axes);
+        let [plain, lin, ang] = props;
+        let plain = plain.map(|g| self.gain_prop(g, len));
+        let mut blocks: Vec<Option<Triple>> = Vec::new();
+        for (b, g) in [
+            (ast::GainBlock::Linear, lin),
+            (ast::GainBlock::Angular, ang),
+        ] {
+            let Some(g) = g else {
+                blocks.push(None);
+                continue;
+            };
+            let fits = match kind {
+                TaskKind::JointPosition => false,
+                TaskKind::CartesianPosition => b == ast::GainBlock::Linear,
+                TaskKind::CartesianOrientation => b == ast::GainBlock::Angular,
+                _ => true,
+            };
+            if !fits {
+                let name = if b == ast::GainBlock::Linear {
+                    "gains.linear"
+                } else {
+                    "gains.angular"
+                };
+                let span = match (g.gains.first(), g.gains.last()) {
+                    (Some(a), Some(b)) => {
+                        crate::Span::new(a.span.file, a.name_span.start, qspan(&b.value).end)
+                    }
+                    _ => crate::Span::default(),
+                };
+                self.push(
+                    Diagnostic::error(
+                        "task::ir::gains_do_not_fit",
+                        format!(
+                            "a `{}` task has no block for `{name}`: these gains are ignored",
+                            kind_name(kind)
+                        ),
+                        span,
+                    )
+                    .with_label("ignored")
+                    .with_help("delete them, or use plain `gains`, which applies to every block")
+                    .with_severity(crate::Severity::Warning),
+                );
+                blocks.push(None);
+                continue;
+            }
+            blocks.push(Some(self.gain_prop(g, len)));
+        }
+        let pick = |block: Option<&Triple>, i: usize| -> Vec<f64> {
+            block
+                .and_then(|b| b[i].clone())
+                .or_else(|| plain.as_ref().and_then(|p| p[i].clone()))
+                .unwrap_or_else(|| vec![DEFAULTS[i]; len])
+        };
+        let mut out = ir::Gains {
+            m: Vec::new(),
+            d: Vec::new(),
+            k: Vec::new(),
+        };
+        let mut add = |block: Option<&Triple>, select: &[bool]| {
+            let v = [pick(block, 0), pick(block, 1), pick(block, 2)];
+            for (j, on) in select.iter().enumerate() {
+                if *on {
+                    out.m.push(v[0].get(j).copied().unwrap_or(DEFAULTS[0]));
+                    out.d.push(v[1].get(j).copied().unwrap_or(DEFAULTS[1]));
+                    out.k.push(v[2].get(j).copied().unwrap_or(DEFAULTS[2]));
+                }
+            }
+        };
+        match axes {
+            ir::Axes::Cartesian { linear, angular } => {
+                add(blocks.first().and_then(Option::as_ref), &linear.select);
+                add(blocks.get(1).and_then(Option::as_ref), &angular.select);
+            }
+            ir::Axes::Joints(j) => add(None, &vec![true; j.len()]),
+        }
+        out
+    }
+}

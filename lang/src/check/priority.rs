@@ -1,0 +1,244 @@
+//! The priority matrix A from the `priority` statements, with cycle, coverage and DoF checks.
+//!
+//! Rules: with no `priority` statement the tasks form a strict chain in declaration order.
+//! Otherwise every task must appear in some statement (`task::ir::unprioritized_task`), and the
+//! statements apply in source order, a later one overwriting the entries it sets: a chain
+//! `a > b > c` sets A[later][earlier] = 1 for every pair, `a ~ b : x` sets A[b][a] = x, a
+//! matrix row sets the whole row. A task's `level` then sets its diagonal entry A_ii.
+//! Any positive entry A[i][j] makes j "above" i; an order that puts a task above itself,
+//! directly or through other statements, is a `task::ir::priority_cycle`.
+
+use super::Checker;
+use super::names;
+use crate::ast::{self, PriorityStmt};
+use crate::{Diagnostic, Severity, Span};
+
+struct Graph {
+    above: Vec<Vec<bool>>,
+}
+
+impl Graph {
+    /// Whether `from` is above `to` through the edges so far.
+    fn reaches(&self, from: usize, to: usize) -> bool {
+        let mut stack = vec![from];
+        let mut seen = vec![false; self.above.len()];
+        while let Some(u) = stack.pop() {
+            if u == to {
+                return true;
+            }
+            if std::mem::replace(&mut seen[u], true) {
+                continue;
+            }
+            for (v, e) in self.above[u].iter().enumerate() {
+                if *e && !seen[v] {
+                    stack.push(v);
+                }
+            }
+        }
+        false
+    }
+}
+
+impl Checker<'_> {
+    fn task_index(&mut self, id: &ast::Ident, mentioned: &mut [bool]) -> Option<usize> {
+        let i = self.task_names.iter().position(|n| *n == id.name);
+        match i {
+            Some(i) => mentioned[i] = true,
+            None => {
+                let names: Vec<&str> = self.task_names.iter().map(String::as_str).collect();
+                let d = names::unknown("task", id, &names);
+                self.push(d);
+            }
+        }
+        i
+    }
+
+    /// Records "`hi` is above `lo`"; reports a cycle at `span` and returns false if `lo` is
+    /// already above `hi`.
+    fn above(&mut self, g: &mut Graph, hi: usize, lo: usize, span: Span) -> bool {
+        if hi == lo || g.reaches(lo, hi) {
+            let (h, l) = (&self.task_names[hi], &self.task_names[lo]);
+            let message = if hi == lo {
+                format!("the task `{h}` is put above itself")
+            } else {
+                format!("`{h}` is put above `{l}`, but `{l}` is already above `{h}`")
+            };
+            self.push(
+                Diagnostic::error("task::ir::priority_cycle", message, span)
+                    .with_label("this order closes a cycle")
+                    .with_help(
+                        "priorities must form an order: delete or reverse one of the statements",
+                    ),
+            );
+            return false;
+        }
+        g.above[hi][lo] = true;
+        true
+    }
+
+    /// The priority matrix, `None` when a statement has an error.
+    pub(crate) fn priority(
+        &mut self,
+        stmts: &[&PriorityStmt],
+        decls: &[&ast::TaskDecl],
+        dims: &[usize],
+        levels: &[Option<f64>],
+    ) -> Option<Vec<Vec<f64>>> {
+        let n = decls.len();
+        let mut a = vec![vec![0.0; n]; n];
+        let mut mentioned = vec![false; n];
+        let mut g = Graph {
+            above: vec![vec![false; n]; n],
+        };
+        let mut ok = true;
+        if stmts.is_empty() {
+            for (i, row) in a.iter_mut().enumerate() {
+                for x in row.iter_mut().take(i) {
+                    *x = 1.0;
+                }
+            }
+        }
+        for s in stmts {
+            match s {
+                PriorityStmt::Chain { tasks, .. } => {
+                    let idx: Vec<Option<usize>> = tasks
+                        .iter()
+                        .map(|t| self.task_index(t, &mut mentioned))
+                        .collect();
+                    ok &= idx.iter().all(Option::is_some);
+                    'pairs: for (p, hi) in idx.iter().enumerate() {
+                        for (q, lo) in idx.iter().enumerate().skip(p + 1) {
+                            let (Some(hi), Some(lo)) = (*hi, *lo) else {
+                                continue;
+                            };
+                            let span = Span::new(
+                                tasks[p].span.file,
+                                tasks[p].span.start,
+                                tasks[q].span.end,
+                            );
+                            if !self.above(&mut g, hi, lo, span) {
+                                ok = false;
+                                break 'pairs;
+                            }
+                            a[lo][hi] = 1.0;
+                        }
+                    }
+                }
+                PriorityStmt::Soft {
+                    high,
+                    low,
+                    level,
+                    span,
+                } => {
+                    let h = self.task_index(high, &mut mentioned);
+                    let l = self.task_index(low, &mut mentioned);
+                    let in_range = self.unit_interval(level, "the soft priority");
+                    match (h, l, in_range) {
+                        (Some(h), Some(l), true) => {
+                            if level.value > 0.0 && !self.above(&mut g, h, l, *span) {
+                                ok = false;
+                            }
+                            a[l][h] = level.value;
+                        }
+                        _ => ok = false,
+                    }
+                }
+                PriorityStmt::Matrix { rows, .. } => {
+                    for row in rows {
+                        let Some(i) = self.task_index(&row.task, &mut mentioned) else {
+                            ok = false;
+                            continue;
+                        };
+                        let entries = &row.entries.elements;
+                        if entries.len() != n {
+                            self.push(
+                                Diagnostic::error(
+                                    "task::ir::dimension_mismatch",
+                                    format!(
+                                        "the row of `{}` has {} entries, but there are {n} tasks",
+                                        row.task.name,
+                                        entries.len()
+                                    ),
+                                    row.entries.span,
+                                )
+                                .with_label(format!("{} entries", entries.len()))
+                                .with_help("give one entry per task, in declaration order"),
+                            );
+                            ok = false;
+                            continue;
+                        }
+                        for (j, e) in entries.iter().enumerate() {
+                            let fits = self.unit_interval(e, "the priority entry")
+                                && (j == i || e.value <= 0.0 || self.above(&mut g, j, i, e.span));
+                            ok &= fits;
+                            a[i][j] = e.value;
+                        }
+                    }
+                }
+            }
+        }
+        for (i, l) in levels.iter().enumerate() {
+            if let Some(l) = l {
+                a[i][i] = *l;
+            }
+        }
+        if !stmts.is_empty() {
+            for (i, d) in decls.iter().enumerate() {
+                if !mentioned[i] {
+                    ok = false;
+                    self.push(
+                        Diagnostic::error(
+                            "task::ir::unprioritized_task",
+                            format!("the task `{}` is in no `priority` statement", d.name.name),
+                            d.name.span,
+                        )
+                        .with_label("no priority")
+                        .with_help(format!("add `{}` to a `priority` line", d.name.name)),
+                    );
+                }
+            }
+        }
+        if ok {
+            self.too_many_dof(&a, decls, dims);
+        }
+        ok.then_some(a)
+    }
+
+    /// Warns when the tasks of one strict priority level need more than the robot's DoF.
+    fn too_many_dof(&mut self, a: &[Vec<f64>], decls: &[&ast::TaskDecl], dims: &[usize]) {
+        let n = a.len();
+        let mut rank = vec![0usize; n];
+        for _ in 0..n {
+            for i in 0..n {
+                for j in 0..n {
+                    if i != j && a[i][j] >= 1.0 {
+                        rank[i] = rank[i].max(rank[j] + 1);
+                    }
+                }
+            }
+        }
+        let dof = self.robot.dof();
+        for level in 0..n {
+            let group: Vec<usize> = (0..n).filter(|i| rank[*i] == level).collect();
+            let need: usize = group.iter().map(|i| dims[*i]).sum();
+            let Some(first) = group.first() else { continue };
+            if need <= dof {
+                continue;
+            }
+            let names: Vec<String> = group
+                .iter()
+                .map(|i| format!("`{}`", decls[*i].name.name))
+                .collect();
+            self.push(
+                Diagnostic::error(
+                    "task::ir::too_many_dof",
+                    format!("the tasks {} share a priority level and need {need} DoF, but the robot has {dof}", names.join(", ")),
+                    decls[*first].name.span,
+                )
+                .with_label(format!("{need} of {dof} DoF at this level"))
+                .with_help(format!("{} will not all be fully met; order them with a strict `priority a > b`, or select fewer axes", names.join(", ")))
+                .with_severity(Severity::Warning),
+            );
+        }
+    }
+}

@@ -1,0 +1,289 @@
+//! A task's reference source.
+
+use super::Checker;
+use super::names;
+use super::tasks::{kind_name, value_dims};
+use super::units::{Dim, Slot, qspan};
+use crate::ast::{self, Block, ExprKind, FnBody, SourceKind};
+use crate::ir::{self, DmpPart, TaskKind};
+use crate::{Diagnostic, Span};
+
+/// The constants a function body may use besides its parameter.
+const CONSTANTS: &[&str] = &["pi"];
+
+impl Checker<'_> {
+    /// The task's source; the default is `init` for motion tasks and `zero` for force tasks.
+    pub(crate) fn source(
+        &mut self,
+        kind: TaskKind,
+        axes: &ir::Axes,
+        src: Option<&ast::Source>,
+    ) -> ir::Source {
+        let Some(src) = src else {
+            return match kind {
+                TaskKind::IndirectForce | TaskKind::MeasuredForce => ir::Source::Zero,
+                _ => ir::Source::Init,
+            };
+        };
+        if let SourceKind::Blocks(blocks) = &src.kind {
+            let ir::Axes::Cartesian { linear, angular } = axes else {
+                return self.not_fit(kind, src.span);
+            };
+            if kind != TaskKind::CartesianPose {
+                return self.not_fit(kind, src.span);
+            }
+            let mut pos: Option<ir::Source> = None;
+            let mut ori: Option<ir::Source> = None;
+            for b in blocks {
+                let (slot, dims, len, name) = match b.block {
+                    Block::Position => (
+                        &mut pos,
+                        value_dims(TaskKind::CartesianPosition, 0),
+                        linear.count(),
+                        "position",
+                    ),
+                    Block::Orientation => (
+                        &mut ori,
+                        value_dims(TaskKind::CartesianOrientation, 0),
+                        angular.count(),
+                        "orientation",
+                    ),
+                };
+                let lowered = self.simple(&b.source, dims, len);
+                if slot.replace(lowered).is_some() {
+                    self.duplicate(name, b.block_span);
+                }
+            }
+            return ir::Source::Blocks {
+                position: Box::new(pos.unwrap_or(ir::Source::Init)),
+                orientation: Box::new(ori.unwrap_or(ir::Source::Init)),
+            };
+        }
+        let dims: &[Dim] = if kind == TaskKind::CartesianPose {
+            &[]
+        } else {
+            value_dims(kind, 0)
+        };
+        self.simple(src, dims, axes.dim())
+    }
+
+    fn not_fit(&mut self, kind: TaskKind, span: Span) -> ir::Source {
+        self.push(
+            Diagnostic::error(
+                "task::ir::source_does_not_fit",
+                format!(
+                    "a `{}` task has no position and orientation blocks",
+                    kind_name(kind)
+                ),
+                span,
+            )
+            .with_label("per-block source")
+            .with_help("per-block sources belong to `cartesian.pose` tasks; give one source"),
+        );
+        ir::Source::Init
+    }
+
+    /// A source other than per-block: values of `dims`, `len` of them.
+    fn simple(&mut self, src: &ast::Source, dims: &[Dim], len: usize) -> ir::Source {
+        match &src.kind {
+            SourceKind::Zero => ir::Source::Zero,
+            SourceKind::Init => ir::Source::Init,
+            SourceKind::FtSensor => ir::Source::FtSensor,
+            SourceKind::Constant(q) => {
+                let slot = Slot {
+                    what: "the constant source",
+                    dims,
+                    required: false,
+                };
+                let v = self
+                    .quantity(q, &slot)
+                    .and_then(|v| self.fit(v, len, qspan(q), "the constant source"));
+                ir::Source::Constant(v.unwrap_or_default())
+            }
+            SourceKind::Dmp(r) => {
+                let (dmp, part) = self.dmp_ref(r);
+                ir::Source::Dmp { dmp, part }
+            }
+            SourceKind::DmpMpc { dmp, args } => {
+                let (dmp, part) = self.dmp_ref(dmp);
+                let mut horizon = 10;
+                let mut step_s = 0.05;
+                let mut seen: Vec<&str> = Vec::new();
+                for a in args {
+                    if seen.contains(&a.key.name.as_str()) {
+                        self.duplicate(&a.key.name, a.key.span);
+                        continue;
+                    }
+                    seen.push(&a.key.name);
+                    match a.key.name.as_str() {
+                        "horizon" => {
+                            let slot = Slot {
+                                what: "`horizon`",
+                                dims: &[],
+                                required: false,
+                            };
+                            if let Some(h) = self.scalar(&a.value, &slot) {
+                                if h >= 1.0 && h.fract() == 0.0 && h < 1e6 {
+                                    horizon = h as usize;
+                                } else {
+                                    self.push(
+                                        Diagnostic::error(
+                                            "task::ir::out_of_range",
+                                            "`horizon` must be a whole number of steps, at least 1",
+                                            qspan(&a.value),
+                                        )
+                                        .with_label("not a step count")
+                                        .with_help("write a whole number such as `horizon: 10`"),
+                                    );
+                                }
+                            }
+                        }
+                        "step" => {
+                            let slot = Slot {
+                                what: "`step`",
+                                dims: &[Dim::Time],
+                                required: true,
+                            };
+                            if let Some(s) = self.scalar(&a.value, &slot)
+                                && self.positive(s, "`step`", qspan(&a.value))
+                            {
+                                step_s = s;
+                            }
+                        }
+                        _ => self.push(names::unknown("argument", &a.key, &["horizon", "step"])),
+                    }
+                }
+                ir::Source::DmpMpc {
+                    dmp,
+                    part,
+                    horizon,
+                    step_s,
+                }
+            }
+            SourceKind::Object { name, args } => {
+                let mut offset = [0.0; 3];
+                let mut seen = false;
+                for a in args {
+                    if a.key.name != "offset" {
+                        self.push(names::unknown("argument", &a.key, &["offset"]));
+                        continue;
+                    }
+                    if std::mem::replace(&mut seen, true) {
+                        self.duplicate("offset", a.key.span);
+                        continue;
+                    }
+                    let slot = Slot {
+                        what: "`offset`",
+                        dims: &[Dim::Length],
+                        required: false,
+                    };
+                    let v = self
+                        .quantity(&a.value, &slot)
+                        .and_then(|v| self.fit(v, 3, qspan(&a.value), "`offset`"));
+                    if let Some([x, y, z]) = v.as_deref() {
+                        offset = [*x, *y, *z];
+                    }
+                }
+                ir::Source::Object {
+                    name: name.name.clone(),
+                    offset,
+                }
+            }
+            SourceKind::Function(f) => self.function(f, dims, len),
+            SourceKind::Blocks(_) => {
+                self.push(
+                    Diagnostic::error(
+                        "task::ir::source_does_not_fit",
+                        "per-block sources do not nest",
+                        src.span,
+                    )
+                    .with_label("nested")
+                    .with_help("give this block a single source"),
+                );
+                ir::Source::Init
+            }
+        }
+    }
+
+    fn dmp_ref(&mut self, r: &ast::DmpRef) -> (usize, DmpPart) {
+        let names: Vec<&str> = self.dmps.iter().map(|d| d.name.as_str()).collect();
+        let dmp = match names.iter().position(|n| *n == r.name.name) {
+            Some(i) => i,
+            None => {
+                let d = names::unknown("DMP", &r.name, &names);
+                self.push(d);
+                0
+            }
+        };
+        let part = match r.part.as_ref().map(|p| (p, p.name.as_str())) {
+            None => DmpPart::All,
+            Some((_, "position")) => DmpPart::Position,
+            Some((_, "orientation")) => DmpPart::Orientation,
+            Some((p, _)) => {
+                self.push(names::unknown("DMP part", p, &["position", "orientation"]));
+                DmpPart::All
+            }
+        };
+        (dmp, part)
+    }
+
+    fn function(&mut self, f: &ast::FnSource, dims: &[Dim], len: usize) -> ir::Source {
+        let one = ast::Quantity {
+            value: ast::QuantityValue::Scalar(ast::Number {
+                value: 1.0,
+                span: f.span,
+            }),
+            unit: f.unit.clone(),
+            span: f.unit.as_ref().map_or(f.span, |u| u.span),
+        };
+        let slot = Slot {
+            what: "the function source",
+            dims,
+            required: false,
+        };
+        let si_scale = self
+            .quantity(&one, &slot)
+            .and_then(|v| v.first().copied())
+            .unwrap_or(1.0);
+        let exprs: Vec<&ast::Expr> = match &f.body {
+            FnBody::Scalar(e) => vec![e],
+            FnBody::Vector(v) => {
+                if v.len() != len && v.len() != 1 {
+                    self.fit(vec![0.0; v.len()], len, f.span, "the function source");
+                }
+                v.iter().collect()
+            }
+        };
+        for e in exprs {
+            self.expr_names(e, &f.param.name);
+        }
+        ir::Source::Function {
+            param: f.param.name.clone(),
+            body: f.body.clone(),
+            si_scale,
+        }
+    }
+
+    fn expr_names(&mut self, e: &ast::Expr, param: &str) {
+        match &e.kind {
+            ExprKind::Number(_) => {}
+            ExprKind::Name(n) => {
+                if n != param && !CONSTANTS.contains(&n.as_str()) {
+                    let mut known = vec![param];
+                    known.extend_from_slice(CONSTANTS);
+                    let id = ast::Ident {
+                        name: n.clone(),
+                        span: e.span,
+                    };
+                    self.push(names::unknown("name", &id, &known));
+                }
+            }
+            ExprKind::Neg(x) => self.expr_names(x, param),
+            ExprKind::Binary { lhs, rhs, .. } => {
+                self.expr_names(lhs, param);
+                self.expr_names(rhs, param);
+            }
+            ExprKind::Call { arg, .. } => self.expr_names(arg, param),
+        }
+    }
+}

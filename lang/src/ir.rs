@@ -1,0 +1,282 @@
+//! The typed IR: what the controller is synthesized from.
+//!
+//! Every name is resolved to an index (tasks, DMPs, robot frames and joints), every unit is
+//! converted to SI, every default is filled in and every dimension is known. Each item keeps
+//! the span of the source it came from.
+//!
+//! The DMP files are not read here (the language is pure): [`Program::dmps`] lists their paths
+//! so the caller can load them and report a missing or unreadable file at [`DmpRef::span`].
+
+use crate::Span;
+use crate::ast;
+
+/// A checked program.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Program {
+    /// The robot profile's name.
+    pub robot: String,
+    /// The robot's degrees of freedom n.
+    pub dof: usize,
+    /// The declared DMPs, in declaration order (sources refer to them by index).
+    pub dmps: Vec<DmpRef>,
+    /// The tasks, in declaration order.
+    pub tasks: Vec<Task>,
+    /// The n_t × n_t priority matrix A: row i is task i's A_i, entry (i, j) how strictly task i
+    /// is projected into the null space of task j; the diagonal holds each task's `level`.
+    pub priority: Vec<Vec<f64>>,
+    /// The run settings.
+    pub run: Run,
+}
+
+/// A declared DMP: its name and the file the caller must load.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DmpRef {
+    /// The declared name.
+    pub name: String,
+    /// The file path as written.
+    pub path: String,
+    /// The path literal (where a "cannot read" error belongs).
+    pub span: Span,
+}
+
+/// The task types.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TaskKind {
+    /// `joint.position`.
+    JointPosition,
+    /// `cartesian.position`.
+    CartesianPosition,
+    /// `cartesian.orientation`.
+    CartesianOrientation,
+    /// `cartesian.pose`.
+    CartesianPose,
+    /// `force.indirect`.
+    IndirectForce,
+    /// `force.measured`.
+    MeasuredForce,
+}
+
+/// One task.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Task {
+    /// The task's name.
+    pub name: String,
+    /// The whole declaration.
+    pub span: Span,
+    /// Its type.
+    pub kind: TaskKind,
+    /// Index into the robot's frames; `Some(ee)` by default for Cartesian and force tasks,
+    /// `None` for joint tasks.
+    pub frame: Option<usize>,
+    /// The selected axes.
+    pub axes: Axes,
+    /// The task dimension m_i: the number of selected axes.
+    pub dim: usize,
+    /// The reference source.
+    pub source: Source,
+    /// The gains, one value per selected axis (length `dim`).
+    pub gains: Gains,
+    /// The bounds.
+    pub bounds: Bounds,
+    /// Whether `limits joints` applies.
+    pub joint_limits: bool,
+    /// The task's own priority level A_ii (default 0).
+    pub level: f64,
+}
+
+/// Which frame an axis block is expressed in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Expressed {
+    /// The world (base) frame.
+    World,
+    /// The task's own frame.
+    Frame,
+}
+
+/// The selection of one Cartesian block (linear x y z or angular rx ry rz).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AxisBlock {
+    /// The frame the selected components are expressed in.
+    pub expressed: Expressed,
+    /// Which of the three components are selected.
+    pub select: [bool; 3],
+}
+
+impl AxisBlock {
+    /// No component selected.
+    pub const NONE: AxisBlock = AxisBlock {
+        expressed: Expressed::World,
+        select: [false; 3],
+    };
+    /// All three components in the world frame.
+    pub const WORLD_ALL: AxisBlock = AxisBlock {
+        expressed: Expressed::World,
+        select: [true; 3],
+    };
+
+    /// The number of selected components.
+    pub fn count(&self) -> usize {
+        self.select.iter().filter(|s| **s).count()
+    }
+}
+
+/// The selected axes of a task (Eq. 2.39).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Axes {
+    /// A Cartesian (or wrench) selection: a linear and an angular block.
+    Cartesian {
+        /// x y z.
+        linear: AxisBlock,
+        /// rx ry rz.
+        angular: AxisBlock,
+    },
+    /// Joint indices into the robot's joints, in written order.
+    Joints(Vec<usize>),
+}
+
+impl Axes {
+    /// The number of selected axes.
+    pub fn dim(&self) -> usize {
+        match self {
+            Axes::Cartesian { linear, angular } => linear.count() + angular.count(),
+            Axes::Joints(j) => j.len(),
+        }
+    }
+}
+
+/// The part of a DMP a source uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum DmpPart {
+    /// The whole DMP.
+    All,
+    /// `.position`.
+    Position,
+    /// `.orientation`.
+    Orientation,
+}
+
+/// A reference source, values in SI.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Source {
+    /// A zero reference.
+    Zero,
+    /// Hold the value at start.
+    Init,
+    /// Admittance from the F/T sensor.
+    FtSensor,
+    /// A constant, one SI value per selected axis (length `dim`).
+    Constant(Vec<f64>),
+    /// A DMP rolled out on the phase.
+    Dmp {
+        /// Index into [`Program::dmps`].
+        dmp: usize,
+        /// The part used.
+        part: DmpPart,
+    },
+    /// A DMP under MPC.
+    DmpMpc {
+        /// Index into [`Program::dmps`].
+        dmp: usize,
+        /// The part used.
+        part: DmpPart,
+        /// Prediction horizon in steps (default 10).
+        horizon: usize,
+        /// Step length in seconds (default 0.05).
+        step_s: f64,
+    },
+    /// The pose of a scene object (resolved by the runtime, which knows the scene).
+    Object {
+        /// The object's name.
+        name: String,
+        /// Offset from the object in metres (default zero).
+        offset: [f64; 3],
+    },
+    /// A function of time, kept as the AST expression.
+    Function {
+        /// The parameter's name (`t`).
+        param: String,
+        /// The body; one expression, or one per selected axis.
+        body: ast::FnBody,
+        /// The factor that turns the body's values into SI (π/180 for `deg`).
+        si_scale: f64,
+    },
+    /// One source per block of a pose task.
+    Blocks {
+        /// The position block's source.
+        position: Box<Source>,
+        /// The orientation block's source.
+        orientation: Box<Source>,
+    },
+}
+
+/// The controller parameters of Eq. 2.36, one value per selected axis.
+///
+/// Defaults: M 1, D 0, K 0. Plain `gains` set every block, `gains.linear` / `gains.angular`
+/// then override their block.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gains {
+    /// Virtual inertia.
+    pub m: Vec<f64>,
+    /// Damping, 1/s.
+    pub d: Vec<f64>,
+    /// Stiffness, 1/s².
+    pub k: Vec<f64>,
+}
+
+/// A lower and an upper bound in SI, one value per component of the bounded block (3 for
+/// Cartesian and force tasks — the position block of a pose task — or one per selected joint).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bound {
+    /// Lower bound per component.
+    pub lower: Vec<f64>,
+    /// Upper bound per component.
+    pub upper: Vec<f64>,
+    /// The property.
+    pub span: Span,
+}
+
+/// The bounds of a task.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Bounds {
+    /// `bound position`.
+    pub position: Option<Bound>,
+    /// `bound velocity`.
+    pub velocity: Option<Bound>,
+    /// `bound acceleration`.
+    pub acceleration: Option<Bound>,
+}
+
+/// A law with its arguments in SI, in written order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Law {
+    /// The law's name: `linear`, `stretch`, ….
+    pub kind: String,
+    /// The arguments, values in SI.
+    pub args: Vec<(String, f64)>,
+}
+
+/// The canonical system.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Phase {
+    /// The law's name (default `linear`).
+    pub kind: String,
+    /// Its time constant in seconds: the `tau` argument, else the run's duration.
+    pub tau_s: Option<f64>,
+    /// The other arguments, in SI.
+    pub args: Vec<(String, f64)>,
+}
+
+/// The run settings, defaults filled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// Control rate (default 500 Hz).
+    pub rate_hz: f64,
+    /// The control period 1 / rate.
+    pub dt_s: f64,
+    /// How long the run lasts, if given.
+    pub duration_s: Option<f64>,
+    /// The canonical system.
+    pub phase: Phase,
+    /// The duration system (default `constant`).
+    pub duration_law: Law,
+}
