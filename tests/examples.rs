@@ -1,5 +1,5 @@
-//! Every example in `examples/` is valid `.task` syntax: it parses with no diagnostic.
-//! (Checking against the robot and the golden IR come with the language's checking stage.)
+//! Every example in `examples/` is valid `.task` syntax (no diagnostic at all) and checks against
+//! TIAGo without an error. (Golden IR text comes with `taskc compile --emit ir`.)
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -23,6 +23,16 @@ fn every_example_parses_cleanly() {
             taskc_lang::render(&diagnostics, &name, &source)
         );
         assert!(ast.is_some_and(|f| !f.items.is_empty()), "{name}: empty AST");
+        // Checked against TIAGo: no error (warnings allowed, and shown on failure).
+        let (program, diagnostics) = taskc_lang::compile(0, &source, &taskc_lang::RobotProfile::tiago());
+        let errors: Vec<_> = diagnostics
+            .iter()
+            .filter(|d| d.severity == taskc_lang::Severity::Error)
+            .cloned()
+            .collect();
+        assert!(errors.is_empty(), "{}", taskc_lang::render(&errors, &name, &source));
+        let program = program.expect("a program when there is no error");
+        assert!(program.tasks.len() >= 2, "{name}");
         count += 1;
     }
     // Tables 2.1, 3.1–3.5 and B.1–B.6.

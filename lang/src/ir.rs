@@ -211,11 +211,11 @@ pub enum Source {
 
 /// The controller parameters of Eq. 2.36, one value per selected axis.
 ///
-/// Defaults: M 1, D 0, K 0. Plain `gains` set every block, `gains.linear` / `gains.angular`
+/// Defaults: M 0, D 0, K 0 (an omitted gain is zero). Plain `gains` set every block, `gains.linear` / `gains.angular`
 /// then override their block.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Gains {
-    /// Virtual inertia.
+    /// M: feed-forward of the reference acceleration (Eq. 2.36).
     pub m: Vec<f64>,
     /// Damping, 1/s.
     pub d: Vec<f64>,

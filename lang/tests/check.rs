@@ -161,7 +161,7 @@ fn the_example_lowers_to_the_ir() {
     assert_eq!(rest.dim, 8);
     assert_eq!(rest.source, Source::Zero);
     assert_eq!(rest.gains.d, [80.0; 8]);
-    assert_eq!(rest.gains.m, [1.0; 8], "default M");
+    assert_eq!(rest.gains.m, [0.0; 8], "default M: an omitted gain is 0");
     assert_eq!(rest.gains.k, [0.0; 8], "default K");
 
     // The matrix statement comes last and sets every row; `level 0.3` sets A_00.
@@ -507,9 +507,16 @@ fn negative_gain() {
     let src = "task a: cartesian.position { gains M 1, D -80 }";
     let d = diag(src, "task::ir::negative_gain");
     assert_eq!(text(src, &d), "-80");
-    let src = "task a: cartesian.position { gains M 0 }";
+    let src = "task a: cartesian.position { gains M -1 }";
     let d = diag(src, "task::ir::negative_gain");
-    assert_eq!(text(src, &d), "0");
+    assert_eq!(text(src, &d), "-1");
+    // M 0 is the thesis's velocity-controlled task (0, 80, 0): no diagnostic.
+    let (program, diags) = taskc_lang::compile(
+        0,
+        "task a: joint.position { gains M 0, D 80 }",
+        &RobotProfile::tiago(),
+    );
+    assert!(diags.is_empty() && program.is_some(), "{diags:?}");
 }
 
 #[test]

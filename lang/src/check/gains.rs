@@ -7,8 +7,9 @@ use crate::Diagnostic;
 use crate::ast::{self, GainName};
 use crate::ir::{self, TaskKind};
 
-/// Defaults of M, D, K.
-const DEFAULTS: [f64; 3] = [1.0, 0.0, 0.0];
+/// Defaults of M, D, K: an omitted gain is 0, as the thesis's tables read (`(0, 80, 0)` is
+/// written `gains D 80`).
+const DEFAULTS: [f64; 3] = [0.0, 0.0, 0.0];
 
 type Triple = [Option<Vec<f64>>; 3];
 
@@ -41,15 +42,10 @@ impl Checker<'_> {
             let Some(v) = self.fit(v, len, qspan(&gain.value), &what) else {
                 continue;
             };
-            let bad = v
-                .iter()
-                .any(|x| *x < 0.0 || (i == 0 && *x <= 0.0) || !x.is_finite());
+            let bad = v.iter().any(|x| *x < 0.0 || !x.is_finite());
             if bad {
-                let need = if i == 0 {
-                    "positive"
-                } else {
-                    "zero or positive"
-                };
+                // Eq. 2.36: M, D and K are non-negative.
+                let need = "zero or positive";
                 self.push(
                     Diagnostic::error(
                         "task::ir::negative_gain",
