@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+mod check;
 mod dmp;
 mod sim;
 
@@ -18,6 +19,9 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Check `.task` files: syntax, names, units, dimensions, priorities, DMP files. Prints every
+    /// diagnostic; exit status 1 if any file has an error.
+    Check(check::CheckArgs),
     /// Load a TIAGo in MuJoCo and hold the home posture for a while: checks that the simulator,
     /// the model and the servos work.
     Sim(sim::SimArgs),
@@ -39,6 +43,11 @@ enum SummaryFormat {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Check(args) => match check::run(&args) {
+            Ok(true) => Ok(()),
+            Ok(false) => return ExitCode::FAILURE,
+            Err(message) => Err(message),
+        },
         Command::Sim(args) => sim::run(&args),
         Command::Dmp(args) => dmp::run(&args),
     };

@@ -1,0 +1,130 @@
+//! `taskc check` as a user runs it: clean files exit 0, errors exit 1 with every diagnostic
+//! rendered, DMP files are looked for next to the `.task` file.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn taskc(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_taskc"))
+        .args(args)
+        .output()
+        .expect("taskc runs")
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("taskc-check-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(d: &Path, name: &str, text: &str) -> String {
+    let p = d.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+const GOOD: &str = "use std::tiago\n\ntask reach: cartesian.position {\n    axes world.xyz\n    source [0.5, 0.1, 0.8] m\n    gains M 1, D 80, K 300\n}\n\ntask rest: joint.position {\n    source zero\n    gains D 80\n    limits joints\n}\n\npriority reach > rest\n";
+
+#[test]
+fn a_clean_file_exits_zero() {
+    let d = dir("good");
+    let f = write(&d, "good.task", GOOD);
+    let out = taskc(&["check", &f]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("checked 1 file: 0 errors, 0 warnings"),
+        "{err}"
+    );
+}
+
+#[test]
+fn every_error_of_every_file_is_reported_and_the_exit_status_is_one() {
+    let d = dir("bad");
+    let a = write(
+        &d,
+        "a.task",
+        &GOOD.replace("priority reach > rest", "priority reach > rset"),
+    );
+    let b = write(
+        &d,
+        "b.task",
+        &GOOD
+            .replace("gains D 80", "gains D -80")
+            .replace("axes world.xyz", "axes world.rx"),
+    );
+    let out = taskc(&["check", &a, &b]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("task::ir::unknown_name") && err.contains("did you mean `rest`"),
+        "{err}"
+    );
+    assert!(err.contains("task::ir::negative_gain"), "{err}");
+    assert!(err.contains("task::ir::axes_do_not_fit"), "{err}");
+    assert!(err.contains("a.task") && err.contains("b.task"), "{err}");
+    assert!(err.contains("task::ir::unprioritized_task"), "{err}");
+    assert!(err.contains("checked 2 files: 5 errors"), "{err}");
+}
+
+#[test]
+fn a_missing_dmp_file_is_an_error_that_names_the_path() {
+    let d = dir("dmp");
+    let text = format!(
+        "dmp grasp from \"demos/grasp.dmp.json\"\n{}",
+        GOOD.replace("source [0.5, 0.1, 0.8] m", "source dmp(grasp)")
+    );
+    let f = write(&d, "t.task", &text);
+    let out = taskc(&["check", &f]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("task::ir::dmp_file")
+            && err.contains("grasp.dmp.json")
+            && err.contains("does not exist"),
+        "{err}"
+    );
+    // Fit one where the file says, and the same file checks.
+    std::fs::create_dir_all(d.join("demos")).unwrap();
+    let mut csv = String::from("time,x,y,z\n");
+    for k in 0..=500 {
+        let t = k as f64 * 0.01;
+        let s = t / 5.0;
+        csv += &format!(
+            "{t},{},{},{}\n",
+            0.4 + 0.2 * s * s * (3.0 - 2.0 * s),
+            0.1,
+            0.8 - 0.1 * s
+        );
+    }
+    let demo = write(&d, "demo.csv", &csv);
+    let dmp = d.join("demos/grasp.dmp.json");
+    let fit = taskc(&["dmp", "fit", &demo, "-o", &dmp.to_string_lossy()]);
+    assert!(
+        fit.status.success(),
+        "{}",
+        String::from_utf8_lossy(&fit.stderr)
+    );
+    let out = taskc(&["check", &f]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // A corrupt DMP file is an error too.
+    std::fs::write(&dmp, "{ \"format\": ").unwrap();
+    let out = taskc(&["check", &f]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("task::ir::dmp_file"), "{err}");
+}
+
+#[test]
+fn an_unreadable_file_is_an_error() {
+    let out = taskc(&["check", "/nonexistent/x.task"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/x.task: cannot read"));
+}
