@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand, ValueEnum};
 
 mod check;
+mod compile;
 mod dmp;
 mod sim;
 
@@ -22,6 +23,8 @@ enum Command {
     /// Check `.task` files: syntax, names, units, dimensions, priorities, DMP files. Prints every
     /// diagnostic; exit status 1 if any file has an error.
     Check(check::CheckArgs),
+    /// Check a `.task` file and print its IR (`--emit ir`, stable text with matrices) or JSON.
+    Compile(compile::CompileArgs),
     /// Load a TIAGo in MuJoCo and hold the home posture for a while: checks that the simulator,
     /// the model and the servos work.
     Sim(sim::SimArgs),
@@ -44,6 +47,11 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check(args) => match check::run(&args) {
+            Ok(true) => Ok(()),
+            Ok(false) => return ExitCode::FAILURE,
+            Err(message) => Err(message),
+        },
+        Command::Compile(args) => match compile::run(&args) {
             Ok(true) => Ok(()),
             Ok(false) => return ExitCode::FAILURE,
             Err(message) => Err(message),

@@ -7,11 +7,13 @@
 //! The DMP files are not read here (the language is pure): [`Program::dmps`] lists their paths
 //! so the caller can load them and report a missing or unreadable file at [`DmpRef::span`].
 
+use serde::ser::SerializeStruct as _;
+
 use crate::Span;
 use crate::ast;
 
 /// A checked program.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub struct Program {
     /// The robot profile's name.
     pub robot: String,
@@ -29,18 +31,19 @@ pub struct Program {
 }
 
 /// A declared DMP: its name and the file the caller must load.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, serde::Serialize, PartialEq, Eq)]
 pub struct DmpRef {
     /// The declared name.
     pub name: String,
     /// The file path as written.
     pub path: String,
     /// The path literal (where a "cannot read" error belongs).
+    #[serde(serialize_with = "span")]
     pub span: Span,
 }
 
 /// The task types.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, serde::Serialize, Copy, PartialEq, Eq, Hash)]
 pub enum TaskKind {
     /// `joint.position`.
     JointPosition,
@@ -57,11 +60,12 @@ pub enum TaskKind {
 }
 
 /// One task.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub struct Task {
     /// The task's name.
     pub name: String,
     /// The whole declaration.
+    #[serde(serialize_with = "span")]
     pub span: Span,
     /// Its type.
     pub kind: TaskKind,
@@ -85,7 +89,7 @@ pub struct Task {
 }
 
 /// Which frame an axis block is expressed in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, serde::Serialize, Copy, PartialEq, Eq, Hash)]
 pub enum Expressed {
     /// The world (base) frame.
     World,
@@ -94,7 +98,7 @@ pub enum Expressed {
 }
 
 /// The selection of one Cartesian block (linear x y z or angular rx ry rz).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, serde::Serialize, Copy, PartialEq, Eq)]
 pub struct AxisBlock {
     /// The frame the selected components are expressed in.
     pub expressed: Expressed,
@@ -121,7 +125,7 @@ impl AxisBlock {
 }
 
 /// The selected axes of a task (Eq. 2.39).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub enum Axes {
     /// A Cartesian (or wrench) selection: a linear and an angular block.
     Cartesian {
@@ -145,7 +149,7 @@ impl Axes {
 }
 
 /// The part of a DMP a source uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, serde::Serialize, Copy, PartialEq, Eq, Hash)]
 pub enum DmpPart {
     /// The whole DMP.
     All,
@@ -156,7 +160,7 @@ pub enum DmpPart {
 }
 
 /// A reference source, values in SI.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub enum Source {
     /// A zero reference.
     Zero,
@@ -196,6 +200,7 @@ pub enum Source {
         /// The parameter's name (`t`).
         param: String,
         /// The body; one expression, or one per selected axis.
+        #[serde(serialize_with = "fn_body")]
         body: ast::FnBody,
         /// The factor that turns the body's values into SI (π/180 for `deg`).
         si_scale: f64,
@@ -213,7 +218,7 @@ pub enum Source {
 ///
 /// Defaults: M 0, D 0, K 0 (an omitted gain is zero). Plain `gains` set every block, `gains.linear` / `gains.angular`
 /// then override their block.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub struct Gains {
     /// M: feed-forward of the reference acceleration (Eq. 2.36).
     pub m: Vec<f64>,
@@ -225,18 +230,19 @@ pub struct Gains {
 
 /// A lower and an upper bound in SI, one value per component of the bounded block (3 for
 /// Cartesian and force tasks — the position block of a pose task — or one per selected joint).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub struct Bound {
     /// Lower bound per component.
     pub lower: Vec<f64>,
     /// Upper bound per component.
     pub upper: Vec<f64>,
     /// The property.
+    #[serde(serialize_with = "span")]
     pub span: Span,
 }
 
 /// The bounds of a task.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, serde::Serialize, PartialEq, Default)]
 pub struct Bounds {
     /// `bound position`.
     pub position: Option<Bound>,
@@ -247,7 +253,7 @@ pub struct Bounds {
 }
 
 /// A law with its arguments in SI, in written order.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub struct Law {
     /// The law's name: `linear`, `stretch`, ….
     pub kind: String,
@@ -256,7 +262,7 @@ pub struct Law {
 }
 
 /// The canonical system.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub struct Phase {
     /// The law's name (default `linear`).
     pub kind: String,
@@ -267,7 +273,7 @@ pub struct Phase {
 }
 
 /// The run settings, defaults filled.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub struct Run {
     /// Control rate (default 500 Hz).
     pub rate_hz: f64,
@@ -279,4 +285,62 @@ pub struct Run {
     pub phase: Phase,
     /// The duration system (default `constant`).
     pub duration_law: Law,
+}
+
+/// Serializes a span as `{start, end}` (byte offsets).
+fn span<S: serde::Serializer>(span: &Span, serializer: S) -> Result<S::Ok, S::Error> {
+    let mut s = serializer.serialize_struct("Span", 2)?;
+    s.serialize_field("start", &span.start)?;
+    s.serialize_field("end", &span.end)?;
+    s.end()
+}
+
+/// Serializes a function body as its expressions in infix text: a string, or a list of
+/// strings for a vector body.
+fn fn_body<S: serde::Serializer>(body: &ast::FnBody, serializer: S) -> Result<S::Ok, S::Error> {
+    match body {
+        ast::FnBody::Scalar(e) => serializer.serialize_str(&expr_text(e)),
+        ast::FnBody::Vector(es) => serializer.collect_seq(es.iter().map(expr_text)),
+    }
+}
+
+/// An expression as infix text with only the parentheses its tree needs: `0.6 + 0.1 * t`,
+/// `sin(2 * pi * t / 5)`, `(1 - t) ^ 2`.
+pub fn expr_text(e: &ast::Expr) -> String {
+    expr_at(e, 0)
+}
+
+/// Binding strength: `+ -` 1, `* /` 2, unary `-` 3, `^` 4, atoms 5.
+fn precedence(e: &ast::Expr) -> u8 {
+    match &e.kind {
+        ast::ExprKind::Binary { op, .. } => match op {
+            ast::BinOp::Add | ast::BinOp::Sub => 1,
+            ast::BinOp::Mul | ast::BinOp::Div => 2,
+            ast::BinOp::Pow => 4,
+        },
+        ast::ExprKind::Neg(_) => 3,
+        _ => 5,
+    }
+}
+
+/// `e` as text, parenthesized when it binds less strongly than `min`.
+fn expr_at(e: &ast::Expr, min: u8) -> String {
+    let p = precedence(e);
+    let text = match &e.kind {
+        ast::ExprKind::Number(v) => crate::print::num(*v),
+        ast::ExprKind::Name(n) => n.clone(),
+        ast::ExprKind::Neg(a) => format!("-{}", expr_at(a, 3)),
+        ast::ExprKind::Binary { op, lhs, rhs } => {
+            let (sym, l, r) = match op {
+                ast::BinOp::Add => ("+", p, p + 1),
+                ast::BinOp::Sub => ("-", p, p + 1),
+                ast::BinOp::Mul => ("*", p, p + 1),
+                ast::BinOp::Div => ("/", p, p + 1),
+                ast::BinOp::Pow => ("^", p + 1, p),
+            };
+            format!("{} {sym} {}", expr_at(lhs, l), expr_at(rhs, r))
+        }
+        ast::ExprKind::Call { func, arg } => format!("{}({})", func.name, expr_at(arg, 0)),
+    };
+    if p < min { format!("({text})") } else { text }
 }

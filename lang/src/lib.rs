@@ -19,6 +19,7 @@ mod check;
 pub mod diagnostic;
 pub mod ir;
 mod parser;
+pub mod print;
 mod render;
 mod robot;
 mod scan;
