@@ -116,7 +116,9 @@ impl Checker<'_> {
                                 tasks[p].span.start,
                                 tasks[q].span.end,
                             );
-                            if !self.above(&mut g, hi, lo, span) {
+                            // Only neighbours need the cycle check: the chain's other pairs
+                            // follow by transitivity (keeps a long chain O(n²), not O(n³)).
+                            if q == p + 1 && !self.above(&mut g, hi, lo, span) {
                                 ok = false;
                                 break 'pairs;
                             }
@@ -207,16 +209,35 @@ impl Checker<'_> {
     /// Warns when the tasks of one strict priority level need more than the robot's DoF.
     fn too_many_dof(&mut self, a: &[Vec<f64>], decls: &[&ast::TaskDecl], dims: &[usize]) {
         let n = a.len();
-        let mut rank = vec![0usize; n];
-        for _ in 0..n {
-            for i in 0..n {
+        // rank(i) = 1 + max rank(j) over the tasks j strictly above i (0 at the top): a longest
+        // path in the strict-priority DAG (cycles were rejected before), by memoized depth-first
+        // search, O(n²).
+        let mut rank: Vec<Option<usize>> = vec![None; n];
+        for start in 0..n {
+            let mut stack = vec![(start, false)];
+            while let Some((i, expanded)) = stack.pop() {
+                if rank[i].is_some() {
+                    continue;
+                }
+                if expanded {
+                    let r = (0..n)
+                        .filter(|&j| j != i && a[i][j] >= 1.0)
+                        .filter_map(|j| rank[j])
+                        .map(|r| r + 1)
+                        .max()
+                        .unwrap_or(0);
+                    rank[i] = Some(r);
+                    continue;
+                }
+                stack.push((i, true));
                 for j in 0..n {
-                    if i != j && a[i][j] >= 1.0 {
-                        rank[i] = rank[i].max(rank[j] + 1);
+                    if j != i && a[i][j] >= 1.0 && rank[j].is_none() {
+                        stack.push((j, false));
                     }
                 }
             }
         }
+        let rank: Vec<usize> = rank.into_iter().map(|r| r.unwrap_or(0)).collect();
         let dof = self.robot.dof();
         for level in 0..n {
             let group: Vec<usize> = (0..n).filter(|i| rank[*i] == level).collect();
