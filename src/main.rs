@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 mod check;
 mod compile;
 mod dmp;
+mod fmt;
 mod sim;
 
 /// taskc: program a robot by priorities. A declarative language for task hierarchies, its
@@ -31,6 +32,9 @@ enum Command {
     /// Teach a Dynamical Movement Primitive from a demonstration in a CSV file (`dmp fit`), or
     /// summarize and plot a DMP library file (`dmp show`).
     Dmp(dmp::DmpArgs),
+    /// Format `.task` files in the canonical layout, comments kept: print one file, `--check`
+    /// (list the files that would change; exit status 1 if any) or `--write` (rewrite in place).
+    Fmt(fmt::FmtArgs),
 }
 
 /// How a command reports its result.
@@ -52,6 +56,11 @@ fn main() -> ExitCode {
             Err(message) => Err(message),
         },
         Command::Compile(args) => match compile::run(&args) {
+            Ok(true) => Ok(()),
+            Ok(false) => return ExitCode::FAILURE,
+            Err(message) => Err(message),
+        },
+        Command::Fmt(args) => match fmt::run(&args) {
             Ok(true) => Ok(()),
             Ok(false) => return ExitCode::FAILURE,
             Err(message) => Err(message),

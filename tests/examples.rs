@@ -22,15 +22,23 @@ fn every_example_parses_cleanly() {
             "{}",
             taskc_lang::render(&diagnostics, &name, &source)
         );
-        assert!(ast.is_some_and(|f| !f.items.is_empty()), "{name}: empty AST");
+        assert!(
+            ast.is_some_and(|f| !f.items.is_empty()),
+            "{name}: empty AST"
+        );
         // Checked against TIAGo: no error (warnings allowed, and shown on failure).
-        let (program, diagnostics) = taskc_lang::compile(0, &source, &taskc_lang::RobotProfile::tiago());
+        let (program, diagnostics) =
+            taskc_lang::compile(0, &source, &taskc_lang::RobotProfile::tiago());
         let errors: Vec<_> = diagnostics
             .iter()
             .filter(|d| d.severity == taskc_lang::Severity::Error)
             .cloned()
             .collect();
-        assert!(errors.is_empty(), "{}", taskc_lang::render(&errors, &name, &source));
+        assert!(
+            errors.is_empty(),
+            "{}",
+            taskc_lang::render(&errors, &name, &source)
+        );
         let program = program.expect("a program when there is no error");
         assert!(program.tasks.len() >= 2, "{name}");
         count += 1;

@@ -10,6 +10,7 @@
 //! | [`ast`] | the syntax tree, every node with its [`Span`] |
 //! | [`diagnostic`] | [`Diagnostic`]: code, message, labelled span, help |
 //! | [`render`] | diagnostics → stable plain text |
+//! | [`fmt`] | the canonical layout of a source (`taskc fmt`), comments kept |
 //! | [`check`] (`check/`) | [`ast::File`] → [`ir::Program`], every name resolved, units in SI |
 //! | [`ir`] | the typed IR |
 //! | [`RobotProfile`] (`robot`) | the joints and frames names resolve against |
@@ -17,6 +18,7 @@
 pub mod ast;
 mod check;
 pub mod diagnostic;
+pub mod fmt;
 pub mod ir;
 mod parser;
 pub mod print;
