@@ -1,6 +1,6 @@
 //! The canonical layout of a `.task` file (`taskc fmt`).
 //!
-//! [`format`] parses the source and, when it has no error, prints it back in the canonical
+//! [`format()`] parses the source and, when it has no error, prints it back in the canonical
 //! layout; a source with an error is not formatted (its diagnostics are returned). Formatting
 //! is idempotent (`format(format(x)) == format(x)`) and does not change the program: the IR of
 //! the formatted text is the IR of the source.
