@@ -135,7 +135,6 @@ struct TaskBuffers {
     xi: Vec<f64>,
     xi_dot: Vec<f64>,
     comp: Vec<f64>,
-    desired: Vec<f64>,
     reference: RefSample,
     jacobian: DMatrix<f64>,
     frame_matrix: DMatrix<f64>,
@@ -249,6 +248,13 @@ impl Controller {
                     frames.len()
                 ));
             }
+            if !task.axis_gains.is_empty() && task.axis_gains.len() != m {
+                return setup(format!(
+                    "task `{}` has gains for {} axes, but {m} axes are selected",
+                    task.name,
+                    task.axis_gains.len()
+                ));
+            }
             let bounded = task.bounds.position.is_some() || task.bounds.velocity.is_some();
             if bounded && task.kind.frame().is_none() {
                 return setup(format!(
@@ -268,7 +274,6 @@ impl Controller {
                 xi: vec![0.0; full],
                 xi_dot: vec![0.0; full],
                 comp: vec![0.0; full],
-                desired: vec![0.0; full],
                 reference: RefSample::zeros(full),
                 jacobian: DMatrix::zeros(full, n),
                 frame_matrix: DMatrix::zeros(full, m),
@@ -449,17 +454,6 @@ impl Controller {
             task.reference.sample(snapshot.time, &mut buf.reference);
             task.kind.compensation(&snapshot, &mut buf.comp);
             task.kind.jacobian(&snapshot, &mut buf.jacobian);
-            let r = &buf.reference;
-            for row in 0..buf.full {
-                buf.desired[row] = task.gains.desired_velocity(
-                    dt,
-                    buf.xi[row],
-                    buf.xi_dot[row],
-                    r.value[row],
-                    r.rate[row],
-                    r.accel[row],
-                ) + buf.comp[row];
-            }
             let rotation = task
                 .kind
                 .frame()
@@ -468,19 +462,29 @@ impl Controller {
                 });
             task.axes
                 .write_frame_matrix(&rotation, &mut buf.frame_matrix);
-            // J̃ = Fᵀ·J into the augmented Jacobian; v = Fᵀ·(ξ̇* + ξ̇_comp); error = Fᵀ·(ξ_r − ξ).
+            // J̃ = Fᵀ·J into the augmented Jacobian. Eq. 2.36 on each selected axis c, with the
+            // axis's gains (F is fixed within the tick, so for equal gains this is Fᵀ·ξ̇*):
+            // v_c = Fᵀξ̇ + (M·Fᵀξ̈_r + D·Fᵀ(ξ̇_r − ξ̇) + K·Fᵀ(ξ_r − ξ))·Δt + Fᵀξ̇_comp.
             self.j_aug
                 .rows_mut(buf.row, buf.m)
                 .gemm_tr(1.0, &buf.frame_matrix, &buf.jacobian, 0.0);
+            let r = &buf.reference;
             for c in 0..buf.m {
-                let (mut v, mut e) = (0.0, 0.0);
+                let (mut xi, mut xi_dot, mut rv, mut rd, mut rdd, mut comp) =
+                    (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
                 for row in 0..buf.full {
                     let f = buf.frame_matrix[(row, c)];
-                    v += f * buf.desired[row];
-                    e += f * (r.value[row] - buf.xi[row]);
+                    xi += f * buf.xi[row];
+                    xi_dot += f * buf.xi_dot[row];
+                    rv += f * r.value[row];
+                    rd += f * r.rate[row];
+                    rdd += f * r.accel[row];
+                    comp += f * buf.comp[row];
                 }
+                let gains = task.axis_gains.get(c).unwrap_or(&task.gains);
+                let v = gains.desired_velocity(dt, xi, xi_dot, rv, rd, rdd) + comp;
                 self.v_aug[buf.row + c] = v;
-                diag.error[c] = e;
+                diag.error[c] = rv - xi;
                 diag.desired_velocity[c] = v;
             }
         }
@@ -922,6 +926,80 @@ mod tests {
             "arm_6 rests at its limit: {}",
             state.q[6]
         );
+    }
+
+    #[test]
+    fn per_axis_gains_apply_to_their_axes_only() {
+        // Table 3.5's pose task: position velocity-controlled (0, 80, 0), orientation (1, 80, 300).
+        let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
+        let frames = tiago_frames(&model).unwrap();
+        let home = frames[0].kinematics.pose(&tiago::HOME).unwrap();
+        let goal_q = UnitQuaternion::from_euler_angles(0.0, 0.3, 0.0) * home.rotation;
+        let goal = crate::task::PoseGoal::new(
+            home.translation.vector + Vector3::new(0.1, 0.0, 0.0),
+            goal_q,
+        );
+        let position = Gains::new(0.0, 80.0, 0.0);
+        let orientation = Gains::new(1.0, 80.0, 300.0);
+        let task = Task::new(
+            "wipe",
+            crate::task::CartesianPose { frame: 0 },
+            Axes::pose(),
+            goal,
+            position,
+        )
+        .with_axis_gains(vec![
+            position,
+            position,
+            position,
+            orientation,
+            orientation,
+            orientation,
+        ]);
+        let mut c = Controller::new(
+            frames,
+            tiago_limits(),
+            vec![task],
+            strict_chain(1),
+            ControllerConfig::default(),
+            &tiago::HOME,
+        )
+        .unwrap();
+        let mut state = RobotState::at_rest(&tiago::HOME);
+        for _ in 0..3000 {
+            let out = c.tick(&state).unwrap();
+            state.q.copy_from_slice(&out.q);
+        }
+        let v = c.virtual_frames()[0].pose;
+        assert!(
+            v.rotation.angle_to(&goal_q) < 1e-3,
+            "orientation (K 300) converges"
+        );
+        let moved = (v.translation.vector - home.translation.vector).norm();
+        assert!(
+            moved < 1e-3,
+            "position (K 0) must not move toward its goal: moved {moved} m"
+        );
+        // A gains list of the wrong length is a setup error.
+        let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
+        let bad = Task::new(
+            "x",
+            JointPosition,
+            Axes::all_joints(8),
+            Init::default(),
+            JOINT_DAMPING,
+        )
+        .with_axis_gains(vec![JOINT_DAMPING; 3]);
+        let err = Controller::new(
+            tiago_frames(&model).unwrap(),
+            tiago_limits(),
+            vec![bad],
+            strict_chain(1),
+            ControllerConfig::default(),
+            &tiago::HOME,
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("gains for 3 axes, but 8"), "{err}");
     }
 
     #[test]

@@ -580,8 +580,11 @@ pub struct Task {
     pub axes: Axes,
     /// Reference source.
     pub reference: Box<dyn Reference>,
-    /// (M, D, K).
+    /// (M, D, K) of every selected axis without its own entry in `axis_gains`.
     pub gains: Gains,
+    /// Per selected axis (column of F), when the axes differ (Table 3.5: position (0, 80, 0),
+    /// orientation (1, 80, 300)); empty means `gains` everywhere.
+    pub axis_gains: Vec<Gains>,
     /// Cartesian bounds, for Cartesian tasks.
     pub bounds: CartesianBounds,
     /// Whether this task asks for the joint limits of Eq. 2.54 on the command.
@@ -603,9 +606,16 @@ impl Task {
             axes,
             reference: Box::new(reference),
             gains,
+            axis_gains: Vec::new(),
             bounds: CartesianBounds::default(),
             joint_limits: false,
         }
+    }
+
+    /// With gains per selected axis (one entry per column of F, in axis order).
+    pub fn with_axis_gains(mut self, gains: Vec<Gains>) -> Self {
+        self.axis_gains = gains;
+        self
     }
 
     /// With Cartesian bounds.
