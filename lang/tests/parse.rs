@@ -7,42 +7,8 @@
 use taskc_lang::ast::*;
 use taskc_lang::{Diagnostic, line_col, parse, render};
 
-const EXAMPLE: &str = r#"// line comments and /* block comments */
-use std::tiago                                   // imports from the standard library (a path a::b::c)
-
-dmp grasp from "demos/grasp.dmp.json"            // a DMP declaration: name + file path string
-
-task reach: cartesian.position {                 // task NAME: TYPE { properties }
-    frame     ee                                 // a frame name of the robot profile (optional; default ee)
-    axes      world.xyz                          // axis blocks
-    source    dmp_mpc(grasp.position, horizon: 10, step: 50 ms)   // a source expression
-    gains     M 1, D 80, K 300                   // any subset of M, D, K
-    gains.angular  M 1, D 80, K 300              // optional per-block gains
-    bound     position [-0.15, -3.0, -1.5] m .. [3.0, 3.0, 3.0] m  // a range: LOW .. HIGH
-    bound     velocity -0.5 m/s .. 0.5 m/s       // scalar range applies to every axis
-    limits    joints                             // Eq. 2.54 joint limits on this task
-    level     0.3                                // the task's own priority level A_ii
-}
-task align: cartesian.orientation { axes world.rxryrz  source dmp(grasp.orientation)  gains M 1, D 80, K 300 }
-task rest: joint.position { axes joints.all  source zero  gains D 80  limits joints }
-
-/* a block comment
-   over two lines */
-priority reach > align > rest                    // strict chain
-priority reach ~ align : 0.5                     // soft
-priority matrix {                                // explicit priority-matrix rows
-    reach: [0, 0, 0]
-    align: [1, 0, 0]
-    rest:  [1, 1, 0]
-}
-
-run {
-    rate      500 Hz
-    duration  10 s
-    phase     linear(tau: 6 s)
-    duration_law  stretch(gain: 2, threshold: 0.01, relax: 1, max: 3)
-}
-"#;
+/// The full example of the syntax (shared by the parse and check tests).
+const EXAMPLE: &str = include_str!("fixtures/full_example.task");
 
 fn ok(source: &str) -> File {
     let (file, diags) = parse(0, source);

@@ -124,16 +124,20 @@ mod tests {
     use nalgebra::{UnitQuaternion, Vector3};
     use taskc_stdlib::tiago;
 
-    #[test]
-    fn runs_for_the_duration_and_observes_every_tick() {
-        let mut c = tiago_controller(
+    fn controller() -> Controller {
+        tiago_controller(
             Table::T3_2,
             &tiago::HOME,
             Vector3::new(0.3, 0.0, 0.8),
             UnitQuaternion::identity(),
             ControllerConfig::default(),
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    #[test]
+    fn runs_for_the_duration_and_observes_every_tick() {
+        let mut c = controller();
         let mut r = KinematicRobot::new(
             tiago::JOINTS.map(String::from).to_vec(),
             &tiago::HOME,
@@ -153,14 +157,7 @@ mod tests {
 
     #[test]
     fn mismatched_rates_are_an_error() {
-        let mut c = tiago_controller(
-            Table::T3_2,
-            &tiago::HOME,
-            Vector3::new(0.3, 0.0, 0.8),
-            UnitQuaternion::identity(),
-            ControllerConfig::default(),
-        )
-        .unwrap();
+        let mut c = controller();
         let mut r = KinematicRobot::new(
             tiago::JOINTS.map(String::from).to_vec(),
             &tiago::HOME,
