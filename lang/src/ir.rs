@@ -15,8 +15,8 @@ use crate::ast;
 /// A checked program.
 #[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub struct Program {
-    /// The robot profile's name.
-    pub robot: String,
+    /// The robot: model file, joints, frames and home posture.
+    pub robot: crate::RobotProfile,
     /// The robot's degrees of freedom n.
     pub dof: usize,
     /// The declared DMPs, in declaration order (sources refer to them by index).
@@ -176,6 +176,8 @@ pub enum Source {
         dmp: usize,
         /// The part used.
         part: DmpPart,
+        /// A new goal for the DMP: a scene object's position (default: the demonstrated goal).
+        goal: Option<ObjectGoal>,
     },
     /// A DMP under MPC.
     DmpMpc {
@@ -187,6 +189,8 @@ pub enum Source {
         horizon: usize,
         /// Step length in seconds (default 0.05).
         step_s: f64,
+        /// A new goal for the DMP: a scene object's position (default: the demonstrated goal).
+        goal: Option<ObjectGoal>,
     },
     /// The pose of a scene object (resolved by the runtime, which knows the scene).
     Object {
@@ -212,6 +216,15 @@ pub enum Source {
         /// The orientation block's source.
         orientation: Box<Source>,
     },
+}
+
+/// A scene object as the goal of a DMP: the object's position plus an offset, world frame.
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
+pub struct ObjectGoal {
+    /// The object's name in the scene (`cube_A`).
+    pub name: String,
+    /// Offset from the object in metres.
+    pub offset: [f64; 3],
 }
 
 /// The controller parameters of Eq. 2.36, one value per selected axis.

@@ -242,17 +242,24 @@ fn source_text(source: &Source, program: &Program) -> String {
         Source::Init => "init".to_string(),
         Source::FtSensor => "ft_sensor".to_string(),
         Source::Constant(v) => format!("constant {}", list(v)),
-        Source::Dmp { dmp, part } => format!("dmp({}{})", dmp_name(*dmp), part_text(*part)),
+        Source::Dmp { dmp, part, goal } => format!(
+            "dmp({}{}{})",
+            dmp_name(*dmp),
+            part_text(*part),
+            goal_text(goal.as_ref())
+        ),
         Source::DmpMpc {
             dmp,
             part,
             horizon,
             step_s,
+            goal,
         } => format!(
-            "dmp_mpc({}{}, horizon: {horizon}, step: {} s)",
+            "dmp_mpc({}{}, horizon: {horizon}, step: {} s{})",
             dmp_name(*dmp),
             part_text(*part),
-            num(*step_s)
+            num(*step_s),
+            goal_text(goal.as_ref())
         ),
         Source::Object { name, offset } => {
             format!("object({name}, offset: {} m)", list(offset))
@@ -392,10 +399,20 @@ fn print_task(
     let _ = writeln!(out, "  level       {}", num(task.level));
 }
 
+/// `, goal: object(cube_A, offset: [0, 0, 0.1] m)`, or nothing for the demonstrated goal.
+fn goal_text(goal: Option<&crate::ir::ObjectGoal>) -> String {
+    goal.map_or_else(String::new, |g| {
+        format!(", goal: object({}, offset: {} m)", g.name, list(&g.offset))
+    })
+}
+
 /// Prints `program`, checked against `robot`, as stable text (see the module docs).
 pub fn print_ir(program: &Program, robot: &RobotProfile) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "robot {} (n = {} DoF)", program.robot, program.dof);
+    let r = &program.robot;
+    let _ = writeln!(out, "robot {} (n = {} DoF)", r.name, program.dof);
+    let place = if r.model_in_stdlib { "stdlib" } else { "file" };
+    let _ = writeln!(out, "  model   {:?} ({place}), base {}", r.model, r.base);
     let joints: Vec<String> = robot
         .joints
         .iter()
@@ -403,7 +420,14 @@ pub fn print_ir(program: &Program, robot: &RobotProfile) -> String {
         .map(|(i, j)| format!("q{i} {j}"))
         .collect();
     let _ = writeln!(out, "  joints  {}", joints.join(", "));
-    let _ = writeln!(out, "  frames  {}", robot.frames.join(", "));
+    let frames: Vec<String> = robot
+        .frames
+        .iter()
+        .zip(&robot.frame_links)
+        .map(|(f, l)| format!("{f} = {l}"))
+        .collect();
+    let _ = writeln!(out, "  frames  {}", frames.join(", "));
+    let _ = writeln!(out, "  home    {}", list(&r.home));
     let _ = writeln!(out);
     let _ = writeln!(out, "dmps ({})", program.dmps.len());
     for (i, d) in program.dmps.iter().enumerate() {

@@ -6,6 +6,9 @@ pub const URDF: &str = include_str!("../robots/tiago/tiago.urdf");
 /// Path of the bundled URDF inside this crate (for messages and for loaders that want a file).
 pub const URDF_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/tiago/tiago.urdf");
 
+/// Path of the bundled URDF relative to the `stdlib/` folder (how `.task` profiles name it).
+pub const URDF_STDLIB_PATH: &str = "robots/tiago/tiago.urdf";
+
 /// Root link of the kinematic chain (the mobile base, fixed to the world).
 pub const BASE_LINK: &str = "base_link";
 

@@ -148,7 +148,7 @@ pub(crate) fn check(
     let tasks: Option<Vec<ir::Task>> = tasks.into_iter().collect();
     let program = match (failed, tasks, run, priority) {
         (false, Some(tasks), Some(run), Some(priority)) => Some(ir::Program {
-            robot: robot.name.clone(),
+            robot: robot.clone(),
             dof: robot.dof(),
             dmps: c.dmps,
             tasks,

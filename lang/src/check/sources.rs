@@ -102,7 +102,11 @@ impl Checker<'_> {
             }
             SourceKind::Dmp(r) => {
                 let (dmp, part) = self.dmp_ref(r);
-                ir::Source::Dmp { dmp, part }
+                ir::Source::Dmp {
+                    dmp,
+                    part,
+                    goal: None,
+                }
             }
             SourceKind::DmpMpc { dmp, args } => {
                 let (dmp, part) = self.dmp_ref(dmp);
@@ -158,6 +162,7 @@ impl Checker<'_> {
                     part,
                     horizon,
                     step_s,
+                    goal: None,
                 }
             }
             SourceKind::Object { name, args } => {
