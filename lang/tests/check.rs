@@ -58,7 +58,8 @@ fn the_example_lowers_to_the_ir() {
     assert_eq!(diags[0].code, "task::ir::gains_do_not_fit");
     assert_eq!(diags[0].severity, Severity::Warning);
     let p = program.expect("a program");
-    assert_eq!(p.robot, "tiago");
+    assert_eq!(p.robot.name, "tiago");
+    assert_eq!(p.robot.model, "robots/tiago/tiago.urdf");
     assert_eq!(p.dof, 8);
     assert_eq!(p.dmps.len(), 1);
     assert_eq!(p.dmps[0].name, "grasp");
@@ -87,6 +88,7 @@ fn the_example_lowers_to_the_ir() {
             part,
             horizon,
             step_s,
+            goal: None,
         } => {
             assert_eq!((*dmp, *part, *horizon), (0, DmpPart::Position, 10));
             assert!(close(*step_s, 0.05), "50 ms is 0.05 s");
@@ -114,7 +116,8 @@ fn the_example_lowers_to_the_ir() {
         align.source,
         Source::Dmp {
             dmp: 0,
-            part: DmpPart::Orientation
+            part: DmpPart::Orientation,
+            goal: None,
         }
     );
     assert!(!align.joint_limits);
@@ -638,7 +641,8 @@ fn per_block_sources_on_a_pose() {
             position: Box::new(Source::Constant(vec![1.0, 2.0, 3.0])),
             orientation: Box::new(Source::Dmp {
                 dmp: 0,
-                part: DmpPart::Orientation
+                part: DmpPart::Orientation,
+                goal: None,
             }),
         }
     );
