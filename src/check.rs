@@ -1,10 +1,10 @@
-//! `taskc check FILE...`: parse and check `.task` files against the robot, report every
+//! `taskc check FILE...`: parse and check `.task` files against their robot, report every
 //! diagnostic, and check that the DMP files they name exist and load.
 
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use taskc_lang::{Diagnostic, RobotProfile, Severity, ir::Program, render};
+use taskc_lang::{Diagnostic, Severity, ir::Program, render};
 use taskc_runtime::dmp::library;
 
 /// Arguments of `taskc check`.
@@ -31,8 +31,7 @@ pub struct Checked {
 pub fn check_file(path: &Path) -> Result<Checked, String> {
     let source = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let robot = RobotProfile::tiago();
-    let (program, mut diagnostics) = taskc_lang::compile(0, &source, &robot);
+    let (program, mut diagnostics) = taskc_lang::compile(0, &source);
     if let Some(program) = &program {
         diagnostics.extend(dmp_file_diagnostics(path, program));
     }

@@ -3,10 +3,8 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, ValueEnum};
-use taskc_lang::RobotProfile;
-
 use crate::check::check_file;
+use clap::{Args, ValueEnum};
 
 /// What `taskc compile` prints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
@@ -42,10 +40,7 @@ pub fn run(args: &CompileArgs) -> Result<bool, String> {
         return Ok(false);
     };
     match args.emit {
-        Emit::Ir => print!(
-            "{}",
-            taskc_lang::print::print_ir(&program, &RobotProfile::tiago())
-        ),
+        Emit::Ir => print!("{}", taskc_lang::print::print_ir(&program)),
         Emit::Json => {
             let text = serde_json::to_string_pretty(&program)
                 .map_err(|e| format!("cannot write JSON: {e}"))?;

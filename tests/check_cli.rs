@@ -128,3 +128,50 @@ fn an_unreadable_file_is_an_error() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/x.task: cannot read"));
 }
+
+#[test]
+fn the_robot_comes_from_the_file() {
+    let d = dir("robot");
+    // No robot: an error that says which `use` to add.
+    let none = write(&d, "none.task", &GOOD.replace("use std::tiago\n", ""));
+    let out = taskc(&["check", &none]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("task::ir::no_robot") && err.contains("add `use std::tiago`"),
+        "{err}"
+    );
+    // A robot of the file's own: its IR names it, its model relative to the file.
+    let own = "robot arm {\n    model   \"arm.urdf\"\n    base    base_link\n    joints  [shoulder, elbow, wrist]\n    frame   ee: tool\n}\n\ntask reach: cartesian.position {\n    source  [0.5, 0, 0.3] m\n}\n";
+    let own = write(&d, "own.task", own);
+    let out = taskc(&["compile", &own, "--emit", "json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["robot"]["name"], "arm");
+    assert_eq!(json["robot"]["model_in_stdlib"], false);
+    assert_eq!(json["dof"], 3);
+    // Templates of std::tasks.
+    let templated = GOOD
+        .replace("use std::tiago\n", "use std::tiago\nuse std::tasks\n")
+        .replace(
+            "task rest: joint.position {\n    source zero\n    gains D 80\n    limits joints\n}",
+            "task rest: posture_damping",
+        );
+    assert!(templated.contains("posture_damping"));
+    let f = write(&d, "templated.task", &templated);
+    let out = taskc(&["compile", &f]);
+    let ir = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        ir.contains("task [1] rest") && ir.contains("limits      joints"),
+        "{ir}"
+    );
+}

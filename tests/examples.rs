@@ -27,8 +27,7 @@ fn every_example_parses_cleanly() {
             "{name}: empty AST"
         );
         // Checked against TIAGo: no error (warnings allowed, and shown on failure).
-        let (program, diagnostics) =
-            taskc_lang::compile(0, &source, &taskc_lang::RobotProfile::tiago());
+        let (program, diagnostics) = taskc_lang::compile(0, &source);
         let errors: Vec<_> = diagnostics
             .iter()
             .filter(|d| d.severity == taskc_lang::Severity::Error)

@@ -10,7 +10,7 @@ use std::process::Command;
 
 use taskc_lang::fmt::format;
 use taskc_lang::print::print_ir;
-use taskc_lang::{Diagnostic, RobotProfile, compile, parse};
+use taskc_lang::{Diagnostic, compile, parse};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -43,10 +43,9 @@ fn comments(source: &str) -> Vec<String> {
 /// What checking says about a source: the IR text, or the codes and messages of its
 /// diagnostics when it has an error.
 fn meaning(source: &str) -> String {
-    let robot = RobotProfile::tiago();
-    let (program, diags) = compile(0, source, &robot);
+    let (program, diags) = compile(0, source);
     match program {
-        Some(program) if !has_error(&diags) => print_ir(&program, &robot),
+        Some(program) if !has_error(&diags) => print_ir(&program),
         _ => diags
             .iter()
             .map(|d| format!("{:?} {} {}\n", d.severity, d.code, d.message))
@@ -123,7 +122,7 @@ fn every_bad_case_without_a_syntax_error_formats_idempotently_to_the_same_result
 
 const MESSY: &str = "// header comment\n\n\n   use   std :: tiago\t// the robot\ndmp grasp from \"demos/grasp.dmp.json\"\n/* block\n   comment */\ntask reach :cartesian.position{axes world.xyz , frame.rx source fn( t )[ 0.5+0.1*t , (0.1 * sin(2*pi*t/5)) , 0.8 ] m gains M 1,D 80,K 300 bound velocity -0.5 m/s..0.5 m/s // trailing\n\n\n  // before level\n  level 0.3 }\ntask\trest: joint.position {\n\tsource zero, gains D 80 /* inline */ limits joints\n\t// before the brace\n}  // after the brace\npriority reach>rest\nrun{rate 500 Hz duration 10 s phase linear( tau : 6 s ) }\n// the end\n";
 
-const MESSY_FORMATTED: &str = "// header comment\n\nuse std::tiago        // the robot\n\ndmp grasp from \"demos/grasp.dmp.json\"\n\n/* block\n   comment */\ntask reach: cartesian.position {\n    axes    world.xyz, frame.rx\n    source  fn(t) [0.5 + 0.1 * t, 0.1 * sin(2 * pi * t / 5), 0.8] m\n    gains   M 1, D 80, K 300\n    bound   velocity -0.5 m/s .. 0.5 m/s  // trailing\n    // before level\n    level   0.3\n}\n\ntask rest: joint.position {\n    source  zero\n    gains   D 80         /* inline */\n    limits  joints\n    // before the brace\n}  // after the brace\n\npriority reach > rest\n\nrun {\n    rate      500 Hz\n    duration  10 s\n    phase     linear(tau: 6 s)\n}\n// the end\n";
+const MESSY_FORMATTED: &str = "// header comment\n\nuse std::tiago        // the robot\n\ndmp grasp from \"demos/grasp.dmp.json\"\n\n/* block\n   comment */\ntask reach: cartesian.position {\n    axes    world.xyz, frame.rx\n    source  fn(t) [0.5 + 0.1 * t, 0.1 * sin(2 * pi * t / 5), 0.8] m\n    gains   M 1, D 80, K 300\n    bound   velocity -0.5 m/s .. 0.5 m/s  // trailing\n\n    // before level\n    level   0.3\n}\n\ntask rest: joint.position {\n    source  zero\n    gains   D 80         /* inline */\n    limits  joints\n    // before the brace\n}  // after the brace\n\npriority reach > rest\n\nrun {\n    rate      500 Hz\n    duration  10 s\n    phase     linear(tau: 6 s)\n}\n// the end\n";
 
 #[test]
 fn a_messy_file_gets_the_canonical_layout() {
@@ -143,10 +142,20 @@ fn messy_inputs_keep_their_meaning_and_comments() {
         "task a: joint.position {}\ntask b: joint.position { // empty\n}\n",
         "",
         "// only a comment\n",
+        "robot arm{model \"arm.urdf\" // the model\n base base_link joints[a,b] frame ee:tool\n\n\n home [0,1.5] }\ntask a: cartesian.position { source init }\n",
+        "use std::tiago\nuse std::tasks\ntask rest: posture_damping // the lowest level\ntask b: hold_pose{gains D 1}\ntask c: joint.position\n",
+        "use std::tiago\ntask a: joint.position {\n\n  source zero\n\n\n  gains D 80 // d\n\n  // limits next\n  limits joints\n\n}\n",
     ];
     for (n, case) in cases.iter().enumerate() {
         assert_formats_well(&format!("case {n}"), case);
     }
+}
+
+#[test]
+fn robots_templates_and_blank_lines_get_the_canonical_layout() {
+    let source = "use std::tasks\nrobot arm{model \"arm.urdf\" base base_link joints[a,b]\n\n frame ee:tool home [0,1.5] }\ntask rest: posture_damping  // low\ntask b: hold_pose{gains D 1\n\n\n level 0.5}\n";
+    let expected = "use std::tasks\n\nrobot arm {\n    model   \"arm.urdf\"\n    base    base_link\n    joints  [a, b]\n\n    frame   ee: tool\n    home    [0, 1.5]\n}\n\ntask rest: posture_damping  // low\n\ntask b: hold_pose {\n    gains   D 1\n\n    level   0.5\n}\n";
+    assert_eq!(assert_formats_well("robot", source), expected);
 }
 
 #[test]

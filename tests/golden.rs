@@ -11,7 +11,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use taskc_lang::print::print_ir;
-use taskc_lang::{RobotProfile, Severity, compile, render};
+use taskc_lang::{Severity, compile, render};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -143,7 +143,6 @@ fn orphans(expected_dir: &Path, ext: &str, cases: &[PathBuf]) -> Vec<String> {
 
 #[test]
 fn examples_lower_to_the_golden_ir() {
-    let robot = RobotProfile::tiago();
     let examples = task_files(&root().join("examples"));
     assert!(examples.len() >= 12, "{} examples", examples.len());
     let ir_dir = root().join("tests/golden/ir");
@@ -154,7 +153,7 @@ fn examples_lower_to_the_golden_ir() {
     for path in &examples {
         let name = stem(path);
         let src = fs::read_to_string(path).unwrap();
-        let (program, diags) = compile(0, &src, &robot);
+        let (program, diags) = compile(0, &src);
         if diags.iter().any(|d| d.is_error()) || program.is_none() {
             failures.push(format!(
                 "examples/{name}.task has errors:\n{}",
@@ -177,7 +176,7 @@ fn examples_lower_to_the_golden_ir() {
         );
         failures.extend(check_snapshot(
             &ir_dir.join(format!("{name}.ir")),
-            &print_ir(&program, &robot),
+            &print_ir(&program),
         ));
     }
     failures.extend(orphans(&ir_dir, "ir", &examples));
@@ -206,7 +205,6 @@ fn expectations(name: &str, src: &str) -> Vec<(Severity, String)> {
 
 #[test]
 fn bad_inputs_give_the_golden_diagnostics() {
-    let robot = RobotProfile::tiago();
     let dir = root().join("tests/golden/bad");
     let cases = task_files(&dir);
     assert!(cases.len() >= 30, "{} bad cases", cases.len());
@@ -214,7 +212,7 @@ fn bad_inputs_give_the_golden_diagnostics() {
     for path in &cases {
         let name = stem(path);
         let src = fs::read_to_string(path).unwrap();
-        let (_, diags) = compile(0, &src, &robot);
+        let (_, diags) = compile(0, &src);
         let rendered = render(&diags, &format!("{name}.task"), &src);
         let mut missing = Vec::new();
         for (severity, code) in expectations(&name, &src) {

@@ -5,7 +5,7 @@
 //! `cargo bench -p taskc-lang --bench compile`
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use taskc_lang::{RobotProfile, compile};
+use taskc_lang::compile;
 
 const EXAMPLES: [(&str, &str); 12] = [
     ("table_2_1", include_str!("../../examples/table_2_1.task")),
@@ -49,12 +49,9 @@ fn generated(n: usize) -> String {
 }
 
 fn bench(c: &mut Criterion) {
-    let robot = RobotProfile::tiago();
     let mut group = c.benchmark_group("compile/example");
     for (name, src) in EXAMPLES {
-        group.bench_function(name, |b| {
-            b.iter(|| compile(0, std::hint::black_box(src), &robot))
-        });
+        group.bench_function(name, |b| b.iter(|| compile(0, std::hint::black_box(src))));
     }
     group.finish();
     let mut group = c.benchmark_group("compile/generated");
@@ -62,14 +59,14 @@ fn bench(c: &mut Criterion) {
     for n in [10, 100, 1000] {
         let src = generated(n);
         assert!(
-            compile(0, &src, &robot)
+            compile(0, &src)
                 .1
                 .iter()
                 .all(|d| d.severity != taskc_lang::Severity::Error),
             "generated spec must check"
         );
         group.bench_with_input(BenchmarkId::from_parameter(n), &src, |b, src| {
-            b.iter(|| compile(0, src, &robot))
+            b.iter(|| compile(0, src))
         });
     }
     group.finish();

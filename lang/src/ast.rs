@@ -122,6 +122,8 @@ pub struct Arg {
 pub enum Item {
     /// `use std::tiago`
     Use(Use),
+    /// `robot tiago { model "…" … }`
+    Robot(RobotDecl),
     /// `dmp grasp from "demos/grasp.dmp.json"`
     Dmp(DmpDecl),
     /// `task reach: cartesian.position { … }`
@@ -137,6 +139,7 @@ impl Item {
     pub fn span(&self) -> Span {
         match self {
             Item::Use(u) => u.span,
+            Item::Robot(r) => r.span,
             Item::Dmp(d) => d.span,
             Item::Task(t) => t.span,
             Item::Priority(p) => p.span(),
@@ -145,13 +148,87 @@ impl Item {
     }
 }
 
-/// An import from the standard library: `use std::tiago`.
+/// An import from the standard library: a module (`use std::tiago`, `use std::tasks`) or one
+/// item of a module (`use std::tasks::hold_pose`).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Use {
     /// The path's segments: `std`, `tiago`.
     pub path: Vec<Ident>,
     /// The whole item.
     pub span: Span,
+}
+
+impl Use {
+    /// The span of the path, from its first segment to its last.
+    pub fn path_span(&self) -> Span {
+        match (self.path.first(), self.path.last()) {
+            (Some(a), Some(b)) => Span::new(a.span.file, a.span.start, b.span.end),
+            _ => self.span,
+        }
+    }
+
+    /// The path as written, `std::tiago`.
+    pub fn path_text(&self) -> String {
+        let segments: Vec<&str> = self.path.iter().map(|i| i.name.as_str()).collect();
+        segments.join("::")
+    }
+}
+
+/// A robot profile: `robot tiago { model "robots/tiago/tiago.urdf"  base base_link  joints
+/// [...]  frame ee: ee_link  home [...] }`. Checking lowers it to a
+/// [`RobotProfile`](crate::RobotProfile).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotDecl {
+    /// The robot's name.
+    pub name: Ident,
+    /// The properties in source order, duplicates included (checking rejects those).
+    pub props: Vec<RobotProp>,
+    /// From `robot` to `}`.
+    pub span: Span,
+}
+
+/// One property line of a robot body.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotProp {
+    /// Which property and its value.
+    pub kind: RobotPropKind,
+    /// Where the property's keyword is written.
+    pub keyword_span: Span,
+    /// The whole property.
+    pub span: Span,
+}
+
+/// The properties of a robot body.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RobotPropKind {
+    /// `model "robots/tiago/tiago.urdf"`: the URDF, which also holds the joint limits.
+    Model(StrLit),
+    /// `base base_link`: the root link of every kinematic chain.
+    Base(Ident),
+    /// `joints [torso_lift_joint, …]`: the actuated joints in the order of q.
+    Joints(Vec<Ident>),
+    /// `frame ee: ee_link`: a frame tasks may name, and the model link it is.
+    Frame {
+        /// The frame's name in tasks.
+        name: Ident,
+        /// The link of the model.
+        link: Ident,
+    },
+    /// `home [0.15, 0.2, …]`: the home posture, one value per joint, in SI (m or rad).
+    Home(Vector),
+}
+
+impl RobotPropKind {
+    /// The property's keyword: `model`, `base`, `joints`, `frame`, `home`.
+    pub fn keyword(&self) -> &'static str {
+        match self {
+            RobotPropKind::Model(_) => "model",
+            RobotPropKind::Base(_) => "base",
+            RobotPropKind::Joints(_) => "joints",
+            RobotPropKind::Frame { .. } => "frame",
+            RobotPropKind::Home(_) => "home",
+        }
+    }
 }
 
 /// A DMP declaration: `dmp grasp from "demos/grasp.dmp.json"`, a taught motion loaded from a
@@ -166,19 +243,39 @@ pub struct DmpDecl {
     pub span: Span,
 }
 
-/// A task declaration: `task reach: cartesian.position { properties }`.
+/// A task declaration: `task reach: cartesian.position { properties }`, or one built on a
+/// template: `task rest: posture_damping { gains D 40 }` (the body is optional).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaskDecl {
     /// The task's name.
     pub name: Ident,
-    /// The task type after the colon.
-    pub kind: TaskKind,
-    /// Where the task type is written.
-    pub kind_span: Span,
+    /// What follows the colon: a task type or a template.
+    pub base: TaskBase,
+    /// Where the type or template is written.
+    pub base_span: Span,
     /// The properties in source order, duplicates included (checking rejects those).
     pub props: Vec<Prop>,
-    /// From `task` to `}`.
+    /// Whether a body `{ … }` is written (it may be empty).
+    pub body: bool,
+    /// From `task` to `}` (or to the base when there is no body).
     pub span: Span,
+}
+
+impl TaskDecl {
+    /// The span from `task` to the end of the base: `task rest: posture_damping`.
+    pub fn header_span(&self) -> Span {
+        Span::new(self.span.file, self.span.start, self.base_span.end)
+    }
+}
+
+/// What a task is built on.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum TaskBase {
+    /// A built-in task type, `cartesian.pose`.
+    Type(TaskKind),
+    /// A template imported from the standard library, `posture_damping` (checking resolves
+    /// it; a dotted name such as `joint.positon` is kept so checking can suggest a type).
+    Template(Ident),
 }
 
 /// The type of a task, `joint.position` … `force.measured`.
@@ -199,6 +296,21 @@ pub enum TaskKind {
 }
 
 impl TaskKind {
+    /// Every task type, in the order the docs list them.
+    pub const ALL: [TaskKind; 6] = [
+        TaskKind::JointPosition,
+        TaskKind::CartesianPosition,
+        TaskKind::CartesianOrientation,
+        TaskKind::CartesianPose,
+        TaskKind::ForceIndirect,
+        TaskKind::ForceMeasured,
+    ];
+
+    /// The type written `text`, if it is one.
+    pub fn from_name(text: &str) -> Option<TaskKind> {
+        TaskKind::ALL.into_iter().find(|k| k.as_str() == text)
+    }
+
     /// The type as written in source.
     pub fn as_str(self) -> &'static str {
         match self {

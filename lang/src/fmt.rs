@@ -9,10 +9,14 @@
 //!
 //! - Items are separated by one blank line; consecutive `use` lines and consecutive `dmp`
 //!   lines stay together (no blank line between them).
-//! - A task is `task NAME: TYPE {`, one property per line indented by 4 spaces, then `}`. The
-//!   property keyword is padded to 8 columns (`    axes    world.xyz`); the longer
-//!   `gains.linear` and `gains.angular` are padded to 15 (`    gains.linear   D 80`). Optional
-//!   commas between properties are dropped.
+//! - A task is `task NAME: TYPE {` (or `task NAME: TEMPLATE {`), one property per line
+//!   indented by 4 spaces, then `}`; a task written without a body (`task rest:
+//!   posture_damping`) stays one line. The property keyword is padded to 8 columns
+//!   (`    axes    world.xyz`); the longer `gains.linear` and `gains.angular` are padded to 15
+//!   (`    gains.linear   D 80`). Optional commas between properties are dropped. One blank
+//!   line between two properties is kept when the source has one (more become one).
+//! - A robot is `robot NAME {`, one property per line (`    joints  [a, b]`,
+//!   `    frame   ee: ee_link`), keywords padded to 8, blank lines kept as in a task, then `}`.
 //! - A per-block source (`position: …, orientation: …`) puts one block per line, the later
 //!   ones aligned under the first.
 //! - `run {` has one setting per line, indented by 4, the keyword padded to 10 columns
@@ -76,6 +80,9 @@ struct Unit {
     lines: Vec<String>,
     /// Whether a blank line separates it from the unit before (for items).
     blank_before: bool,
+    /// Whether to keep one blank line before it (and its leading comments) when the source
+    /// has one (for properties after the first of a body).
+    keep_blank: bool,
     /// Own-line comments before it (indices into the comment table).
     leading: Vec<usize>,
     /// Where each line's text starts in the source (a trailing comment goes to the last line
@@ -135,6 +142,7 @@ impl<'a> Printer<'a> {
             trailing: vec![Vec::new(); lines.len()],
             lines,
             blank_before: false,
+            keep_blank: false,
             leading: Vec::new(),
         });
     }
@@ -231,7 +239,15 @@ impl<'a> Printer<'a> {
         let mut out = String::new();
         let comment_text = |i: usize| comments.get(i).map_or("", |c| self.text(c.span));
         for unit in &self.units {
-            if unit.blank_before && !out.is_empty() {
+            let first_start = unit
+                .leading
+                .first()
+                .and_then(|&c| comments.get(c))
+                .map_or(unit.start, |c| usize_of(c.span.start));
+            let kept = unit.keep_blank
+                && self.own_line(first_start)
+                && self.blank_line_before(first_start);
+            if (unit.blank_before || kept) && !out.is_empty() {
                 out.push('\n');
             }
             for (n, &c) in unit.leading.iter().enumerate() {
@@ -292,12 +308,35 @@ impl<'a> Printer<'a> {
                 let line = format!("dmp {} from {}", d.name.name, self.text(d.path.span));
                 self.push(d.span.start, 0, 0, vec![line]);
             }
+            Item::Robot(r) => {
+                self.push(
+                    r.span.start,
+                    0,
+                    0,
+                    vec![format!("robot {} {{", r.name.name)],
+                );
+                for (n, prop) in r.props.iter().enumerate() {
+                    let line = self.robot_prop(&prop.kind);
+                    self.push(prop.span.start, INDENT, INDENT, vec![line]);
+                    self.keep_blank(n);
+                }
+                self.close(r.span);
+            }
             Item::Task(t) => {
-                let header = format!("task {}: {} {{", t.name.name, t.kind.as_str());
-                self.push(t.span.start, 0, 0, vec![header]);
-                for prop in &t.props {
+                let base = match &t.base {
+                    ast::TaskBase::Type(kind) => kind.as_str(),
+                    ast::TaskBase::Template(id) => id.name.as_str(),
+                };
+                let header = format!("task {}: {base}", t.name.name);
+                if !t.body {
+                    self.push(t.span.start, 0, 0, vec![header]);
+                    return;
+                }
+                self.push(t.span.start, 0, 0, vec![format!("{header} {{")]);
+                for (n, prop) in t.props.iter().enumerate() {
                     let lines = self.prop(&prop.kind);
                     self.push(prop.span.start, INDENT, INDENT, lines);
+                    self.keep_blank(n);
                     if let PropKind::Source(source) = &prop.kind
                         && let SourceKind::Blocks(blocks) = &source.kind
                         && let Some(unit) = self.units.last_mut()
@@ -330,6 +369,30 @@ impl<'a> Printer<'a> {
                 self.close(r.span);
             }
         }
+    }
+
+    /// Marks the unit just pushed, the `n`th of a body, to keep one blank line before it when
+    /// the source has one (never before the first).
+    fn keep_blank(&mut self, n: usize) {
+        if let Some(unit) = self.units.last_mut() {
+            unit.keep_blank = n > 0;
+        }
+    }
+
+    fn robot_prop(&self, kind: &ast::RobotPropKind) -> String {
+        let (keyword, value) = match kind {
+            ast::RobotPropKind::Model(path) => ("model", self.text(path.span).to_string()),
+            ast::RobotPropKind::Base(link) => ("base", link.name.clone()),
+            ast::RobotPropKind::Joints(joints) => {
+                let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+                ("joints", format!("[{}]", names.join(", ")))
+            }
+            ast::RobotPropKind::Frame { name, link } => {
+                ("frame", format!("{}: {}", name.name, link.name))
+            }
+            ast::RobotPropKind::Home(v) => ("home", self.vector(v)),
+        };
+        format!("{}{value}", pad(keyword, PROP_COLUMN))
     }
 
     /// The closing `}` of a block whose span ends with it.

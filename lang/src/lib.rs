@@ -11,9 +11,13 @@
 //! | [`diagnostic`] | [`Diagnostic`]: code, message, labelled span, help |
 //! | [`render`] | diagnostics → stable plain text |
 //! | [`fmt`] | the canonical layout of a source (`taskc fmt`), comments kept |
-//! | [`check`] (`check/`) | [`ast::File`] → [`ir::Program`], every name resolved, units in SI |
+//! | [`check`] (`check/`) | [`ast::File`] → [`ir::Program`]: `use` items and the robot, task templates, every name resolved, units in SI |
 //! | [`ir`] | the typed IR |
-//! | [`RobotProfile`] (`robot`) | the joints and frames names resolve against |
+//! | [`RobotProfile`] (`robot`) | the joints and frames names resolve against (lowered from a `robot` item) |
+//! | [`print`](mod@print) | the IR as stable text |
+//!
+//! The standard library (`std::tiago`, `std::tasks`) is written in the language: its texts
+//! live in `taskc-stdlib` and are parsed and checked here like a user's file.
 
 pub mod ast;
 mod check;
@@ -42,24 +46,26 @@ pub fn parse(file: u32, source: &str) -> (Option<ast::File>, Vec<Diagnostic>) {
     parser::parse(file, source)
 }
 
-/// Checks a parsed file against `robot` and lowers it to the IR.
+/// Checks a parsed file and lowers it to the IR.
+///
+/// The robot comes from the file: a `use` of a standard-library robot (`use std::tiago`) or a
+/// `robot` item; none is the error `task::ir::no_robot`. `use` items are resolved against the
+/// standard library (`taskc_stdlib::module`), whose texts are parsed with file ids from
+/// `u32::MAX - 255` up: the caller's file ids must be smaller. No diagnostic points into a
+/// module's text.
 ///
 /// Returns every diagnostic found (errors and warnings); the program is `None` when any of
 /// them is an error. No input makes it panic. DMP files are not read: [`ir::Program::dmps`]
 /// lists their paths for the caller to load.
-pub fn check(file: &ast::File, robot: &RobotProfile) -> (Option<ir::Program>, Vec<Diagnostic>) {
-    check::check(file, robot)
+pub fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) {
+    check::check(file)
 }
 
 /// Parses and checks one source: [`parse`] then [`check`].
 ///
 /// When the source has a syntax error only the parser's diagnostics are returned: checking a
 /// file with items left out would report names those items declare as unknown.
-pub fn compile(
-    file: u32,
-    source: &str,
-    robot: &RobotProfile,
-) -> (Option<ir::Program>, Vec<Diagnostic>) {
+pub fn compile(file: u32, source: &str) -> (Option<ir::Program>, Vec<Diagnostic>) {
     let (ast, mut diags) = parse(file, source);
     let Some(ast) = ast else {
         return (None, diags);
@@ -67,7 +73,7 @@ pub fn compile(
     if diags.iter().any(Diagnostic::is_error) {
         return (None, diags);
     }
-    let (program, more) = check(&ast, robot);
+    let (program, more) = check(&ast);
     diags.extend(more);
     (program, diags)
 }

@@ -406,10 +406,11 @@ fn goal_text(goal: Option<&crate::ir::ObjectGoal>) -> String {
     })
 }
 
-/// Prints `program`, checked against `robot`, as stable text (see the module docs).
-pub fn print_ir(program: &Program, robot: &RobotProfile) -> String {
+/// Prints `program` as stable text (see the module docs).
+pub fn print_ir(program: &Program) -> String {
     let mut out = String::new();
     let r = &program.robot;
+    let robot = r;
     let _ = writeln!(out, "robot {} (n = {} DoF)", r.name, program.dof);
     let place = if r.model_in_stdlib { "stdlib" } else { "file" };
     let _ = writeln!(out, "  model   {:?} ({place}), base {}", r.model, r.base);
@@ -517,17 +518,16 @@ mod tests {
 
     #[test]
     fn prints_a_small_program() {
-        let robot = RobotProfile::tiago();
-        let src = "task reach: cartesian.pose { axes world.xy, frame.rz  source init  gains D 80, K 300 }\n\
+        let src = "use std::tiago\ntask reach: cartesian.pose { axes world.xy, frame.rz  source init  gains D 80, K 300 }\n\
                    task rest: joint.position { axes joints[arm_1_joint]  source zero  gains D 2  limits joints }\n\
                    priority reach > rest\nrun { rate 250 Hz }";
-        let (program, diags) = crate::compile(0, src, &robot);
+        let (program, diags) = crate::compile(0, src);
         assert!(diags.is_empty(), "{diags:?}");
         let Some(program) = program else {
             panic!("no program");
         };
-        let text = print_ir(&program, &robot);
-        assert_eq!(text, print_ir(&program, &robot), "deterministic");
+        let text = print_ir(&program);
+        assert_eq!(text, print_ir(&program), "deterministic");
         assert!(text.starts_with("robot tiago (n = 8 DoF)\n"), "{text}");
         assert!(text.contains("  F (6×3)\n"), "{text}");
         assert!(text.contains("    linear   e_x  e_y  0\n"), "{text}");
@@ -551,14 +551,13 @@ mod tests {
 
     #[test]
     fn expressions_keep_only_needed_parentheses() {
-        let robot = RobotProfile::tiago();
-        let src = "task a: cartesian.position { source fn(t) [0.6 + 0.1*sin(2*pi*t/5), (1 - t)^2 - (t - 1), -t^2] m }";
-        let (program, diags) = crate::compile(0, src, &robot);
+        let src = "use std::tiago\ntask a: cartesian.position { source fn(t) [0.6 + 0.1*sin(2*pi*t/5), (1 - t)^2 - (t - 1), -t^2] m }";
+        let (program, diags) = crate::compile(0, src);
         assert!(diags.is_empty(), "{diags:?}");
         let Some(program) = program else {
             panic!("no program");
         };
-        let text = print_ir(&program, &robot);
+        let text = print_ir(&program);
         assert!(
             text.contains("source      fn(t) [0.6 + 0.1 * sin(2 * pi * t / 5), (1 - t) ^ 2 - (t - 1), -t ^ 2]\n"),
             "{text}"

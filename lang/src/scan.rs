@@ -3,7 +3,7 @@
 //! It knows just enough of the lexical syntax (comments, strings, brackets) to
 //! - collect every comment into the side table of [`crate::ast::File`];
 //! - cut the file into chunks, one before every line that starts with an item keyword
-//!   (`use dmp task priority run`) at column 0 outside comments (strings cannot span lines),
+//!   (`use robot dmp task priority run`) at column 0 outside comments (strings cannot span lines),
 //!   so each chunk is parsed on its own and a broken item costs only its own chunk;
 //! - find lexical errors pest would report poorly (an unterminated string or block comment, an
 //!   unknown escape) and nesting deep enough to exhaust the stack, which keeps such a chunk
@@ -17,7 +17,7 @@ use crate::diagnostic::Diagnostic;
 pub(crate) const MAX_NESTING: usize = 32;
 
 /// The words that start a top-level item.
-const ITEM_KEYWORDS: [&str; 5] = ["use", "dmp", "task", "priority", "run"];
+const ITEM_KEYWORDS: [&str; 6] = ["use", "robot", "dmp", "task", "priority", "run"];
 
 /// The result of the scan.
 pub(crate) struct Scan {

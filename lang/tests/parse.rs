@@ -76,8 +76,8 @@ fn the_full_example_parses_to_the_expected_structure() {
         panic!("reach")
     };
     assert_eq!(reach.name.name, "reach");
-    assert_eq!(reach.kind, TaskKind::CartesianPosition);
-    assert_eq!(text(EXAMPLE, reach.kind_span), "cartesian.position");
+    assert_eq!(reach.base, TaskBase::Type(TaskKind::CartesianPosition));
+    assert_eq!(text(EXAMPLE, reach.base_span), "cartesian.position");
     let kw: Vec<_> = reach.props.iter().map(|p| p.kind.keyword()).collect();
     assert_eq!(
         kw,
@@ -156,8 +156,8 @@ fn the_full_example_parses_to_the_expected_structure() {
         panic!("align")
     };
     assert_eq!(
-        (align.name.name.as_str(), align.kind),
-        ("align", TaskKind::CartesianOrientation)
+        (align.name.name.as_str(), align.base.clone()),
+        ("align", TaskBase::Type(TaskKind::CartesianOrientation))
     );
     let PropKind::Axes(axes) = &align.props[0].kind else {
         panic!("axes")
@@ -198,7 +198,7 @@ fn the_full_example_parses_to_the_expected_structure() {
     let Item::Task(rest) = &file.items[4] else {
         panic!("rest")
     };
-    assert_eq!(rest.kind, TaskKind::JointPosition);
+    assert_eq!(rest.base, TaskBase::Type(TaskKind::JointPosition));
     assert!(matches!(&rest.props[0].kind, PropKind::Axes(a) if a[0].kind == AxesKind::AllJoints));
     assert!(matches!(&rest.props[1].kind, PropKind::Source(s) if s.kind == SourceKind::Zero));
     assert!(matches!(&rest.props[2].kind, PropKind::Gains(g) if gains(g) == [(GainName::D, 80.0)]));
@@ -573,8 +573,10 @@ fn malformed_inputs_give_diagnostics_and_never_panic() {
             Some("task::syntax::keyword_as_name"),
         ),
         (
-            "unknown task type",
-            "task a: cartesian.posit { }".into(),
+            // (A misspelt type such as `cartesian.posit` parses as a template base; checking
+            // reports it with a suggestion.)
+            "no task type",
+            "task a: 5 { }".into(),
             Some("task::syntax::unexpected"),
         ),
         (
@@ -742,11 +744,22 @@ fn two_thousand_random_mutations_of_the_example_never_panic() {
         "~",
         ">",
         "0.5",
+        "robot",
+        "model",
+        "home",
+        "frame ee: ee_link",
+        "task rest: posture_damping\n",
+    ];
+    // The seeds: the example and the standard library's modules.
+    let seeds = [
+        EXAMPLE,
+        taskc_stdlib::module("std::tiago").unwrap(),
+        taskc_stdlib::module("std::tasks").unwrap(),
     ];
     let mut rng = Rng(42);
     let mut parsed_clean = 0;
-    for _ in 0..2000 {
-        let mut s = EXAMPLE.to_string();
+    for round in 0..2000 {
+        let mut s = seeds[round % seeds.len()].to_string();
         for _ in 0..1 + rng.below(3) {
             let mut at = rng.below(s.len() + 1);
             while !s.is_char_boundary(at) {
@@ -789,4 +802,47 @@ fn two_thousand_random_mutations_of_the_example_never_panic() {
     }
     // Some mutations (inside comments, say) leave a valid file: the test sees both outcomes.
     assert!(parsed_clean > 0 && parsed_clean < 2000, "{parsed_clean}");
+}
+
+#[test]
+fn robot_items_and_tasks_on_templates() {
+    let src = "robot arm {\n    model \"arm.urdf\"\n    base base_link\n    joints [a, b]\n    frame ee: tool\n    home [0, 1.5]\n}\ntask rest: posture_damping // c\ntask soft: posture_damping { gains D 40 }\ntask typo: joint.positon {}\n";
+    let file = ok(src);
+    let Item::Robot(r) = &file.items[0] else {
+        panic!("robot")
+    };
+    assert_eq!(r.name.name, "arm");
+    let keys: Vec<&str> = r.props.iter().map(|p| p.kind.keyword()).collect();
+    assert_eq!(keys, ["model", "base", "joints", "frame", "home"]);
+    match &r.props[4].kind {
+        RobotPropKind::Home(v) => assert_eq!(text(src, v.span), "[0, 1.5]"),
+        other => panic!("{other:?}"),
+    }
+    match &r.props[3].kind {
+        RobotPropKind::Frame { name, link } => {
+            assert_eq!((&*name.name, &*link.name), ("ee", "tool"))
+        }
+        other => panic!("{other:?}"),
+    }
+    let Item::Task(rest) = &file.items[1] else {
+        panic!("rest")
+    };
+    assert!(matches!(&rest.base, TaskBase::Template(id) if id.name == "posture_damping"));
+    assert!(!rest.body && rest.props.is_empty());
+    assert_eq!(
+        text(src, rest.span),
+        "task rest: posture_damping",
+        "no trailing space or comment"
+    );
+    let Item::Task(soft) = &file.items[2] else {
+        panic!("soft")
+    };
+    assert!(soft.body && soft.props.len() == 1);
+    let Item::Task(typo) = &file.items[3] else {
+        panic!("typo")
+    };
+    assert!(matches!(&typo.base, TaskBase::Template(id) if id.name == "joint.positon"));
+    // `robot` is reserved and starts an item.
+    let (_, diags) = parse(0, "task robot: joint.position {}");
+    assert_eq!(diags[0].code, "task::syntax::keyword_as_name");
 }

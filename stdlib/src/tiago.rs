@@ -1,4 +1,8 @@
-//! `std::tiago`: PAL TIAGo, torso lift + 7-DoF arm, fixed base.
+//! `std::tiago` as Rust constants: PAL TIAGo, torso lift + 7-DoF arm, fixed base.
+//!
+//! The language reads the profile from `std/tiago.task`; these constants are for code that
+//! needs the facts without parsing (the runtime's tests, the simulator). `taskc-lang` tests that
+//! the module and these constants agree.
 
 /// The bundled URDF, as text. Read it with `taskc_runtime::RobotModel::from_urdf_str`.
 pub const URDF: &str = include_str!("../robots/tiago/tiago.urdf");

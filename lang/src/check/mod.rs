@@ -2,9 +2,12 @@
 //!
 //! | file | job |
 //! |---|---|
-//! | `mod.rs` | the driver: imports, DMPs, task names, the run block |
+//! | `mod.rs` | the driver: the robot, DMPs, task names, the run block |
+//! | `modules.rs` | standard-library modules: `use` items, the robots and templates they import |
+//! | `robot.rs` | `robot` items → [`RobotProfile`], one robot per program |
 //! | `units.rs` | the units table and unit checks |
 //! | `names.rs` | edit distance, "did you mean" |
+//! | `templates.rs` | a task's base: a type, or a template whose properties the task replaces |
 //! | `tasks.rs` | one task: frame, axes, gains, bounds, level |
 //! | `sources.rs` | a task's reference source |
 //! | `priority.rs` | the priority matrix, cycles, DoF warnings |
@@ -15,22 +18,40 @@
 //! unit is required (durations, rates, `tau`, `step`).
 
 mod gains;
+mod modules;
 mod names;
 mod priority;
+mod robot;
 mod sources;
 mod tasks;
+mod templates;
 mod units;
 
 use crate::ast::{self, Item, RunSettingKind};
 use crate::{Diagnostic, RobotProfile, Span, ir};
 use units::{Dim, Slot, qspan};
 
-/// The standard-library modules `use` may import.
-const MODULES: &[&str] = &["std::tiago"];
+/// The first robot of the standard-library module `path`, lowered, with the diagnostics of
+/// lowering it (spans in the module's text); `None` if the module declares no robot.
+pub(crate) fn stdlib_robot(path: &str) -> Option<(RobotProfile, Vec<Diagnostic>)> {
+    let module = modules::module(path)?;
+    module.file.items.iter().find_map(|item| match item {
+        Item::Robot(r) => {
+            let mut diags = Vec::new();
+            let profile = robot::lower(r, true, &mut diags);
+            Some((profile, diags))
+        }
+        _ => None,
+    })
+}
 
 /// The state of one check: the robot, the declarations seen so far and the diagnostics.
 pub(crate) struct Checker<'a> {
     robot: &'a RobotProfile,
+    /// Whether the program names a robot; without one, names of joints and frames are not
+    /// reported (`task::ir::no_robot` is).
+    robot_known: bool,
+    templates: &'a [modules::Template],
     dmps: Vec<ir::DmpRef>,
     task_names: Vec<String>,
     diags: Vec<Diagnostic>,
@@ -74,23 +95,49 @@ impl<'a> Checker<'a> {
     }
 }
 
-/// Checks a parsed file against `robot` and lowers it to the IR.
-pub(crate) fn check(
-    file: &ast::File,
-    robot: &RobotProfile,
-) -> (Option<ir::Program>, Vec<Diagnostic>) {
+/// Checks a parsed file and lowers it to the IR; the robot comes from the file.
+pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) {
+    let user_file = file.items.first().map_or(0, |i| i.span().file);
+    let mut diags = Vec::new();
+    let imports = modules::resolve(file, &mut diags);
+    let mut robots = imports.robots.iter();
+    let selected = robots.next();
+    for extra in robots {
+        let first = selected.map_or("", |s| s.profile.name.as_str());
+        diags.push(robot::two_robots(first, &extra.profile.name, extra.span));
+    }
+    if selected.is_none() {
+        let span = file.items.first().map_or(Span::new(user_file, 0, 0), |i| {
+            let s = i.span();
+            Span::new(s.file, s.start, s.start)
+        });
+        diags.push(robot::no_robot(span));
+    }
+    let empty = RobotProfile {
+        name: String::new(),
+        model: String::new(),
+        model_in_stdlib: false,
+        base: String::new(),
+        joints: Vec::new(),
+        frames: Vec::new(),
+        frame_links: Vec::new(),
+        home: Vec::new(),
+    };
+    let robot = selected.map_or(&empty, |s| &s.profile);
     let mut c = Checker {
         robot,
+        robot_known: selected.is_some(),
+        templates: &imports.templates,
         dmps: Vec::new(),
         task_names: Vec::new(),
-        diags: Vec::new(),
+        diags,
     };
     let mut decls: Vec<&ast::TaskDecl> = Vec::new();
     let mut run: Option<&ast::RunBlock> = None;
     let mut stmts: Vec<&ast::PriorityStmt> = Vec::new();
     for item in &file.items {
         match item {
-            Item::Use(u) => c.use_item(u),
+            Item::Use(_) | Item::Robot(_) => {}
             Item::Dmp(d) => {
                 if c.dmps.iter().any(|x| x.name == d.name.name) {
                     c.push(
@@ -136,15 +183,33 @@ pub(crate) fn check(
             }
         }
     }
-    let tasks: Vec<Option<ir::Task>> = decls.iter().map(|t| c.task(t)).collect();
+    let resolved: Vec<Option<templates::Resolved<'_>>> =
+        decls.iter().map(|t| c.resolve(t)).collect();
+    let tasks: Vec<Option<ir::Task>> = decls
+        .iter()
+        .zip(&resolved)
+        .map(|(t, r)| r.as_ref().and_then(|r| c.task(t, r)))
+        .collect();
     let run = c.run(run);
     let dims: Vec<usize> = tasks
         .iter()
         .map(|t| t.as_ref().map_or(0, |t| t.dim))
         .collect();
-    let levels: Vec<Option<f64>> = decls.iter().map(|t| tasks::level_of(t)).collect();
+    let levels: Vec<Option<f64>> = resolved
+        .iter()
+        .map(|r| r.as_ref().and_then(templates::level_of))
+        .collect();
     let priority = c.priority(&stmts, &decls, &dims, &levels);
-    let failed = c.diags.iter().any(|d| d.is_error());
+    // The safety net: nothing may point into a module's text.
+    let fallback = file
+        .items
+        .first()
+        .map_or(Span::new(user_file, 0, 0), |i| i.span());
+    let mut diags: Vec<Diagnostic> = std::mem::take(&mut c.diags)
+        .into_iter()
+        .map(|d| modules::repoint(d, fallback, "the standard library"))
+        .collect();
+    let failed = diags.iter().any(|d| d.is_error());
     let tasks: Option<Vec<ir::Task>> = tasks.into_iter().collect();
     let program = match (failed, tasks, run, priority) {
         (false, Some(tasks), Some(run), Some(priority)) => Some(ir::Program {
@@ -158,35 +223,11 @@ pub(crate) fn check(
         _ => None,
     };
     // Report in source order, whatever order the checks ran in.
-    c.diags.sort_by_key(|d| (d.span.file, d.span.start));
-    (program, c.diags)
+    diags.sort_by_key(|d| (d.span.file, d.span.start));
+    (program, diags)
 }
 
 impl Checker<'_> {
-    fn use_item(&mut self, u: &ast::Use) {
-        let path: Vec<&str> = u.path.iter().map(|i| i.name.as_str()).collect();
-        let path = path.join("::");
-        if !MODULES.contains(&path.as_str()) {
-            let help = match names::suggest(&path, MODULES) {
-                Some(s) => format!("did you mean `{s}`?"),
-                None => format!("the standard library has {}", MODULES.join(", ")),
-            };
-            let span = match (u.path.first(), u.path.last()) {
-                (Some(a), Some(b)) => Span::new(a.span.file, a.span.start, b.span.end),
-                _ => u.span,
-            };
-            self.push(
-                Diagnostic::error(
-                    "task::ir::unknown_module",
-                    format!("no module `{path}` in the standard library"),
-                    span,
-                )
-                .with_label("not a module")
-                .with_help(help),
-            );
-        }
-    }
-
     fn positive(&mut self, v: f64, what: &str, span: Span) -> bool {
         if v > 0.0 && v.is_finite() {
             return true;

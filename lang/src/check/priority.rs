@@ -208,6 +208,10 @@ impl Checker<'_> {
 
     /// Warns when the tasks of one strict priority level need more than the robot's DoF.
     fn too_many_dof(&mut self, a: &[Vec<f64>], decls: &[&ast::TaskDecl], dims: &[usize]) {
+        if !self.robot_known {
+            // Without a robot there are no DoF to compare with (`task::ir::no_robot` says so).
+            return;
+        }
         let n = a.len();
         // rank(i) = 1 + max rank(j) over the tasks j strictly above i (0 at the top): a longest
         // path in the strict-priority DAG (cycles were rejected before), by memoized depth-first

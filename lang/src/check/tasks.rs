@@ -1,19 +1,12 @@
-//! One task: kind, frame, axes, gains, bounds, limits and level.
+//! One task, its base resolved (`templates.rs`): frame, axes, gains, bounds, limits and level.
 
 use super::Checker;
 use super::names;
+use super::templates::Resolved;
 use super::units::{Dim, Slot, qspan};
 use crate::ast::{self, AxesKind, Axis, AxisFrame, GainBlock, GainName, PropKind};
 use crate::ir::{self, AxisBlock, Expressed, TaskKind};
 use crate::{Diagnostic, Span};
-
-/// The value of a task's first `level` property.
-pub(crate) fn level_of(t: &ast::TaskDecl) -> Option<f64> {
-    t.props.iter().find_map(|p| match &p.kind {
-        PropKind::Level(n) => Some(n.value),
-        _ => None,
-    })
-}
 
 fn kind_of(k: ast::TaskKind) -> TaskKind {
     match k {
@@ -64,9 +57,9 @@ struct Props<'t> {
 }
 
 impl Checker<'_> {
-    fn props<'t>(&mut self, t: &'t ast::TaskDecl) -> Props<'t> {
+    fn props<'t>(&mut self, props: &[&'t ast::Prop]) -> Props<'t> {
         let mut p = Props::default();
-        for prop in &t.props {
+        for prop in props.iter().copied() {
             let dup = match &prop.kind {
                 PropKind::Frame(f) => p.frame.replace(f).is_some(),
                 PropKind::Axes(a) => p.axes.replace(a).is_some(),
@@ -90,12 +83,11 @@ impl Checker<'_> {
         p
     }
 
-    /// Lowers one task; `None` when it has an error.
-    pub(crate) fn task(&mut self, t: &ast::TaskDecl) -> Option<ir::Task> {
+    pub(super) fn lower(&mut self, t: &ast::TaskDecl, r: &Resolved<'_>) -> Option<ir::Task> {
         let errors = self.diags.iter().filter(|d| d.is_error()).count();
-        let kind = kind_of(t.kind);
-        let p = self.props(t);
-        let frame = self.frame(kind, p.frame);
+        let kind = kind_of(r.kind);
+        let p = self.props(&r.props);
+        let frame = self.frame(kind, p.frame, t.base_span);
         let axes = self.axes(kind, p.axes);
         let dim = axes.dim();
         let source = self.source(kind, &axes, p.source);
@@ -148,7 +140,7 @@ impl Checker<'_> {
         false
     }
 
-    fn frame(&mut self, kind: TaskKind, frame: Option<&ast::Ident>) -> Option<usize> {
+    fn frame(&mut self, kind: TaskKind, frame: Option<&ast::Ident>, at: Span) -> Option<usize> {
         let frames: Vec<&str> = self.robot.frames.iter().map(String::as_str).collect();
         if kind == TaskKind::JointPosition {
             if let Some(f) = frame {
@@ -161,13 +153,29 @@ impl Checker<'_> {
             return None;
         }
         match frame {
+            None if frames.is_empty() && self.robot_known => {
+                self.push(
+                    Diagnostic::error(
+                        "task::ir::no_frame",
+                        format!(
+                            "a `{}` task acts on a frame, but the robot `{}` declares none",
+                            kind_name(kind),
+                            self.robot.name
+                        ),
+                        at,
+                    )
+                    .with_label("no frame to act on")
+                    .with_help("add `frame ee: LINK` to the robot's body"),
+                );
+                None
+            }
             None => Some(frames.iter().position(|f| *f == "ee").unwrap_or(0)),
             Some(f) => {
                 let i = frames.iter().position(|x| *x == f.name);
-                if i.is_none() {
+                if i.is_none() && self.robot_known {
                     self.push(names::unknown("frame", f, &frames));
                 }
-                i
+                i.or((!self.robot_known).then_some(0))
             }
         }
     }
@@ -210,7 +218,9 @@ impl Checker<'_> {
                         .filter_map(|id| match names.iter().position(|n| *n == id.name) {
                             Some(i) => Some((i, id.span)),
                             None => {
-                                self.push(names::unknown("joint", id, &names));
+                                if self.robot_known {
+                                    self.push(names::unknown("joint", id, &names));
+                                }
                                 None
                             }
                         })

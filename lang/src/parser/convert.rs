@@ -12,6 +12,8 @@ use std::sync::LazyLock;
 use pest::iterators::Pair;
 use pest::pratt_parser::{Assoc, Op, PrattParser};
 
+mod robot;
+
 use super::Rule;
 use crate::Span;
 use crate::ast::*;
@@ -171,6 +173,7 @@ impl<'d> Converter<'d> {
                     span,
                 }))
             }
+            Rule::robot_decl => self.robot(&inner).map(Item::Robot),
             Rule::task_decl => self.task(&inner).map(Item::Task),
             Rule::priority_decl => self.priority(&inner).map(Item::Priority),
             Rule::run_block => {
@@ -186,23 +189,35 @@ impl<'d> Converter<'d> {
         let mut it = kids(pair);
         self.next(&mut it, Rule::kw_task, pair)?;
         let name = self.next(&mut it, Rule::ident, pair)?;
-        let kind_pair = self.next(&mut it, Rule::task_type, pair)?;
-        let kind = match kind_pair.as_str() {
-            "joint.position" => TaskKind::JointPosition,
-            "cartesian.position" => TaskKind::CartesianPosition,
-            "cartesian.orientation" => TaskKind::CartesianOrientation,
-            "cartesian.pose" => TaskKind::CartesianPose,
-            "force.indirect" => TaskKind::ForceIndirect,
-            "force.measured" => TaskKind::ForceMeasured,
-            _ => return Err(self.unexpected(&kind_pair)),
+        let Some(base_pair) = it.next() else {
+            return Err(self.unexpected(pair));
         };
-        let props = it.map(|p| self.prop(&p)).collect::<Conv<_>>()?;
+        let base = match (base_pair.as_rule(), TaskKind::from_name(base_pair.as_str())) {
+            (Rule::task_type | Rule::task_base, Some(kind)) => TaskBase::Type(kind),
+            (Rule::task_base, None) => TaskBase::Template(self.ident(&base_pair)),
+            _ => return Err(self.unexpected(&base_pair)),
+        };
+        let base_span = self.span(&base_pair);
+        let (props, body) = match it.next() {
+            Some(b) if b.as_rule() == Rule::task_body => {
+                (kids(&b).map(|p| self.prop(&p)).collect::<Conv<_>>()?, true)
+            }
+            Some(other) => return Err(self.unexpected(&other)),
+            None => (Vec::new(), false),
+        };
+        let span = self.span(pair);
         Ok(TaskDecl {
             name: self.ident(&name),
-            kind,
-            kind_span: self.span(&kind_pair),
+            base,
+            base_span,
             props,
-            span: self.span(pair),
+            body,
+            // Without a body the task ends with its base (not with the space after it).
+            span: if body {
+                span
+            } else {
+                Span::new(span.file, span.start, base_span.end)
+            },
         })
     }
 

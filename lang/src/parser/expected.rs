@@ -14,9 +14,21 @@ use crate::diagnostic::Diagnostic;
 fn phrase(rule: Rule) -> &'static str {
     match rule {
         Rule::EOI => "the end of the item",
-        Rule::chunk | Rule::item => "an item (`use`, `dmp`, `task`, `priority` or `run`)",
+        Rule::chunk | Rule::item => "an item (`use`, `robot`, `dmp`, `task`, `priority` or `run`)",
         Rule::ident | Rule::name => "a name",
         Rule::kw_use => "`use`",
+        Rule::kw_robot => "`robot`",
+        Rule::kw_model => "`model`",
+        Rule::kw_base => "`base`",
+        Rule::kw_home => "`home`",
+        Rule::robot_decl => "a `robot` item",
+        Rule::robot_prop => "a robot property (`model`, `base`, `joints`, `frame` or `home`)",
+        Rule::model_prop => "a `model` property",
+        Rule::base_prop => "a `base` property",
+        Rule::robot_joints => "a `joints` list such as `[torso_lift_joint, arm_1_joint]`",
+        Rule::robot_frame => "a frame such as `frame ee: ee_link`",
+        Rule::home_prop => "a `home` posture such as `[0.15, 0.2]`",
+        Rule::task_body => "a task body `{ … }`",
         Rule::kw_dmp => "`dmp`",
         Rule::kw_from => "`from`",
         Rule::kw_task => "`task`",
@@ -61,7 +73,10 @@ fn phrase(rule: Rule) -> &'static str {
         Rule::use_decl => "a `use` item",
         Rule::dmp_decl => "a `dmp` item",
         Rule::task_decl => "a `task` item",
-        Rule::task_type => "a task type such as `cartesian.pose` or `joint.position`",
+        // One phrase for both, so "expected" lists it once.
+        Rule::task_type | Rule::task_base => {
+            "a task type such as `cartesian.pose` or `joint.position` (or a template)"
+        }
         Rule::prop => {
             "a property (`frame`, `axes`, `source`, `gains`, `bound`, `limits` or `level`)"
         }
@@ -126,10 +141,15 @@ fn phrase(rule: Rule) -> &'static str {
 /// How to fix an error where `rule` was expected, for the rules worth a hint.
 fn hint(rule: Rule) -> Option<&'static str> {
     Some(match rule {
-        Rule::task_type => {
+        Rule::task_type | Rule::task_base => {
             "write the type after the colon: `task reach: cartesian.position { … }`; the types \
              are joint.position, cartesian.position, cartesian.orientation, cartesian.pose, \
-             force.indirect and force.measured"
+             force.indirect and force.measured (or a template of `std::tasks`, such as \
+             `task rest: posture_damping`)"
+        }
+        Rule::robot_prop => {
+            "a robot body lists `model \"FILE.urdf\"`, `base LINK`, `joints [a, b]`, \
+             `frame NAME: LINK` and `home [values]`, and ends with `}`"
         }
         Rule::axis_components | Rule::axis_frame | Rule::axes_block => {
             "axes are `world.` or `frame.` followed by components from x y z rx ry rz (e.g. \
@@ -181,7 +201,7 @@ fn hint(rule: Rule) -> Option<&'static str> {
         Rule::dmp_ref => "name a declared DMP, optionally with its part: `grasp.position`",
         Rule::arg => "write arguments as `key: value`, separated by commas",
         Rule::item | Rule::chunk => {
-            "a file holds `use`, `dmp`, `task`, `priority` and `run` items; start each on its own line"
+            "a file holds `use`, `robot`, `dmp`, `task`, `priority` and `run` items; start each on its own line"
         }
         Rule::ident => "names start with a letter or `_` and go on with letters, digits and `_`",
         Rule::rbrace => "close the block with `}`",
@@ -295,7 +315,8 @@ pub(super) fn syntax_error(
     };
     let word = rest.get(..word_len).unwrap_or_default();
     let span = span32(pos, pos + word_len);
-    if positives.contains(&Rule::ident) && ["use", "dmp", "task", "priority", "run"].contains(&word)
+    if positives.contains(&Rule::ident)
+        && ["use", "robot", "dmp", "task", "priority", "run"].contains(&word)
     {
         return Diagnostic::error(
             "task::syntax::keyword_as_name",
