@@ -91,6 +91,20 @@ pub struct TaskDiagnostics {
     pub name: String,
     /// Fᵀ·(ξ_r − ξ): the error on the task's axes.
     pub error: Vec<f64>,
+    /// The reference on the task's axes, Fᵀ·ξ_r.
+    pub reference: Vec<f64>,
+    /// The reference rate, Fᵀ·ξ̇_r.
+    pub reference_rate: Vec<f64>,
+    /// The virtual robot's task state Fᵀ·ξ (before this tick's command).
+    pub state: Vec<f64>,
+    /// The virtual task velocity Fᵀ·ξ̇ (at the last command).
+    pub state_rate: Vec<f64>,
+    /// The physical robot's task state: the task's state computed from the physical joint
+    /// positions and velocities, on the same axes (zero for an indirect force, which is the
+    /// spring between the two robots).
+    pub physical_state: Vec<f64>,
+    /// The physical task velocity.
+    pub physical_rate: Vec<f64>,
     /// Desired task velocity Fᵀ·(ξ̇* + ξ̇_comp).
     pub desired_velocity: Vec<f64>,
     /// Achieved task velocity J̃·q̇_cmd.
@@ -134,6 +148,8 @@ struct TaskBuffers {
     row: usize,
     xi: Vec<f64>,
     xi_dot: Vec<f64>,
+    xi_p: Vec<f64>,
+    xi_dot_p: Vec<f64>,
     comp: Vec<f64>,
     reference: RefSample,
     jacobian: DMatrix<f64>,
@@ -273,6 +289,8 @@ impl Controller {
                 row,
                 xi: vec![0.0; full],
                 xi_dot: vec![0.0; full],
+                xi_p: vec![0.0; full],
+                xi_dot_p: vec![0.0; full],
                 comp: vec![0.0; full],
                 reference: RefSample::zeros(full),
                 jacobian: DMatrix::zeros(full, n),
@@ -327,6 +345,12 @@ impl Controller {
                 .map(|(t, b)| TaskDiagnostics {
                     name: t.name.clone(),
                     error: vec![0.0; b.m],
+                    reference: vec![0.0; b.m],
+                    reference_rate: vec![0.0; b.m],
+                    state: vec![0.0; b.m],
+                    state_rate: vec![0.0; b.m],
+                    physical_state: vec![0.0; b.m],
+                    physical_rate: vec![0.0; b.m],
                     desired_velocity: vec![0.0; b.m],
                     achieved_velocity: vec![0.0; b.m],
                     rank: 0,
@@ -369,6 +393,11 @@ impl Controller {
     /// The virtual frames after the last tick's kinematics (at the positions before its command).
     pub fn virtual_frames(&self) -> &[FrameState] {
         &self.virtual_frames
+    }
+
+    /// The physical robot's frames at the last tick.
+    pub fn physical_frames(&self) -> &[FrameState] {
+        &self.physical_frames
     }
 
     /// The priority matrix.
@@ -443,6 +472,13 @@ impl Controller {
             physical,
             physical_frames: &self.physical_frames,
         };
+        // The same tasks seen on the physical robot (for diagnostics and logs).
+        let physical_snapshot = Snapshot {
+            q: &physical.q,
+            qd: &physical.qd,
+            frames: &self.physical_frames,
+            ..snapshot
+        };
         for ((task, buf), diag) in self
             .tasks
             .iter_mut()
@@ -450,6 +486,8 @@ impl Controller {
             .zip(&mut self.output.tasks)
         {
             task.kind.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
+            task.kind
+                .state(&physical_snapshot, &mut buf.xi_p, &mut buf.xi_dot_p);
             task.reference.observe(&buf.xi);
             task.reference.sample(snapshot.time, &mut buf.reference);
             task.kind.compensation(&snapshot, &mut buf.comp);
@@ -472,10 +510,13 @@ impl Controller {
             for c in 0..buf.m {
                 let (mut xi, mut xi_dot, mut rv, mut rd, mut rdd, mut comp) =
                     (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+                let (mut xp, mut xdp) = (0.0, 0.0);
                 for row in 0..buf.full {
                     let f = buf.frame_matrix[(row, c)];
                     xi += f * buf.xi[row];
                     xi_dot += f * buf.xi_dot[row];
+                    xp += f * buf.xi_p[row];
+                    xdp += f * buf.xi_dot_p[row];
                     rv += f * r.value[row];
                     rd += f * r.rate[row];
                     rdd += f * r.accel[row];
@@ -485,6 +526,12 @@ impl Controller {
                 let v = gains.desired_velocity(dt, xi, xi_dot, rv, rd, rdd) + comp;
                 self.v_aug[buf.row + c] = v;
                 diag.error[c] = rv - xi;
+                diag.reference[c] = rv;
+                diag.reference_rate[c] = rd;
+                diag.state[c] = xi;
+                diag.state_rate[c] = xi_dot;
+                diag.physical_state[c] = xp;
+                diag.physical_rate[c] = xdp;
                 diag.desired_velocity[c] = v;
             }
         }

@@ -32,6 +32,7 @@ pub mod robot;
 pub mod run;
 pub mod sources;
 pub mod specs;
+pub mod synth;
 pub mod task;
 
 pub use hold::{HoldReport, hold_posture};

@@ -1,0 +1,860 @@
+//! Controller synthesis: the typed IR of a `.task` program ([`taskc_lang::ir::Program`]) → a
+//! [`Controller`] with its tasks, sources, gains, bounds and priority matrix, sized once.
+//!
+//! The IR is the only description of the hierarchy used here. The caller supplies what the
+//! language does not read itself: the robot's model text (the IR names the file), the DMP
+//! primitives the program declares (loaded from their files, in [`Program::dmps`] order), the
+//! positions of the scene's objects, and the robot's initial joint positions.
+//!
+//! | IR | runtime |
+//! |---|---|
+//! | `joint.position` | [`JointPosition`] on the selected joints |
+//! | `cartesian.position` / `.orientation` / `.pose` | [`CartesianPose`] with the selected axes |
+//! | `force.indirect` | [`IndirectForce`], a spring of [`SPRING_STIFFNESS`] between the robots (Eq. 3.4) |
+//! | `force.measured` | [`MeasuredForce`] with an assumed contact stiffness [`CONTACT_STIFFNESS`] |
+//! | `zero`, constant, `fn(t)` | values on the selected axes ([`refs::Scatter`], [`refs::Function`]) |
+//! | `init` | the task's state at start ([`Init`]) |
+//! | `dmp(d)`, `dmp(d.position)`, `dmp(d.orientation)` | [`DmpSource`] / [`PoseDmpSource`] on the run's phase clock |
+//! | `dmp_mpc(d.position, …)` | [`DmpMpcSource`], the task's bounds as the MPC's hard limits |
+//! | `object(o, offset: …)`, `goal: object(…)` | the object's position plus the offset |
+//! | `position: …, orientation: …` | [`refs::Blocks`] |
+//! | `bound position` / `bound velocity` | Cartesian bounds in the QP (and the MPC's limits) |
+//! | `limits joints` | the joint limits of Eq. 2.54 |
+//! | priorities | the n_t×n_t matrix A as it is |
+//! | `run { … }` | the control period, the phase clock and the duration law |
+//!
+//! Everything that cannot be synthesized is an error with the span of the task it concerns and
+//! a code `task::run::*`; nothing is silently dropped.
+
+pub mod expr;
+pub mod refs;
+
+use nalgebra::DMatrix;
+use taskc_lang::ir::{self, DmpPart, Program, Source};
+use taskc_lang::{Diagnostic, Span};
+
+use crate::controller::{Controller, ControllerConfig, Frame};
+use crate::dmp::library::Primitive;
+use crate::dmp::{DmpMpc, Limits, MpcConfig};
+use crate::kinematics::Kinematics;
+use crate::model::{JointLimits, RobotModel};
+use crate::phase::{Canonical, DurationLaw};
+use crate::sources::{DmpMpcSource, DmpSource, PoseDmpSource, SharedClock, shared_clock};
+use crate::task::{
+    Axes, AxisBlock, CartesianBounds, CartesianPose, Constant, Expressed, Gains, IndirectForce,
+    Init, JointPosition, MeasuredForce, Reference, Task, TaskKind,
+};
+
+/// Stiffness K of the spring between the virtual and the physical frame of a `force.indirect`
+/// task (Eq. 3.4), N/m on the linear rows and N·m/rad on the angular ones. The thesis leaves K
+/// open; 1000 N/m makes a 1 N reference a 1 mm offset between the two robots.
+pub const SPRING_STIFFNESS: f64 = 1000.0;
+
+/// Assumed contact stiffness of a `force.measured` task's Jacobian (ξ̇ ≈ K_c·J·q̇), per row.
+pub const CONTACT_STIFFNESS: f64 = 1000.0;
+
+/// A named object of the scene with its position (world frame, m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneObject {
+    /// The name (`cube_A`).
+    pub name: String,
+    /// Its position.
+    pub position: [f64; 3],
+}
+
+/// What synthesis needs besides the IR.
+#[derive(Debug, Clone, Copy)]
+pub struct Inputs<'a> {
+    /// The text of the robot's model file (URDF) that [`Program::robot`] names.
+    pub urdf: &'a str,
+    /// The program's DMPs, loaded, in [`Program::dmps`] order.
+    pub dmps: &'a [Primitive],
+    /// The scene's objects.
+    pub objects: &'a [SceneObject],
+    /// The robot's joint positions at start, in the order of the robot's joints.
+    pub q0: &'a [f64],
+}
+
+/// A synthesized controller and what the loop around it needs.
+#[derive(Debug)]
+pub struct Synthesized {
+    /// The controller, references started at `q0`.
+    pub controller: Controller,
+    /// The phase clock every DMP of the program runs on.
+    pub clock: SharedClock,
+    /// The control period, s.
+    pub dt: f64,
+    /// The run's duration, if the program gives one.
+    pub duration: Option<f64>,
+    /// The joint limits, in the order of q.
+    pub limits: Vec<JointLimits>,
+    /// Per task (declaration order): its rank in the hierarchy, 1 for the highest level.
+    pub ranks: Vec<usize>,
+}
+
+/// Builds the controller of `program`. On failure returns every problem found, as diagnostics
+/// with stable codes (`task::run::*`) at the span they concern.
+pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized, Vec<Diagnostic>> {
+    let mut s = Synth {
+        program,
+        inputs,
+        diags: Vec::new(),
+        clock: None,
+    };
+    let robot = s.robot();
+    let clock = s.clock();
+    s.clock = clock.clone();
+    let mut tasks = Vec::with_capacity(program.tasks.len());
+    for task in &program.tasks {
+        if let Some(t) = s.task(task) {
+            tasks.push(t);
+        }
+    }
+    let (Some((frames, limits)), Some(clock)) = (robot, clock) else {
+        return Err(s.diags);
+    };
+    if !s.diags.is_empty() {
+        return Err(s.diags);
+    }
+    let nt = program.tasks.len();
+    let priority = DMatrix::from_fn(nt, nt, |i, j| {
+        program
+            .priority
+            .get(i)
+            .and_then(|r| r.get(j))
+            .copied()
+            .unwrap_or(0.0)
+    });
+    let config = ControllerConfig {
+        dt: program.run.dt_s,
+        ..ControllerConfig::default()
+    };
+    let controller = Controller::new(frames, limits.clone(), tasks, priority, config, inputs.q0)
+        .map_err(|e| {
+            vec![
+                Diagnostic::error(
+                    "task::run::controller",
+                    format!("the controller cannot be built: {e}"),
+                    Span::default(),
+                )
+                .with_help("this is a bug if the program checked clean; please report it"),
+            ]
+        })?;
+    Ok(Synthesized {
+        controller,
+        clock,
+        dt: program.run.dt_s,
+        duration: program.run.duration_s,
+        limits,
+        ranks: ranks(&program.priority),
+    })
+}
+
+/// Rank of each task: 1 + the length of the longest chain of tasks strictly or softly above it.
+pub fn ranks(priority: &[Vec<f64>]) -> Vec<usize> {
+    let n = priority.len();
+    let above = |i: usize, j: usize| {
+        i != j
+            && priority
+                .get(i)
+                .and_then(|r| r.get(j))
+                .is_some_and(|v| *v > 0.0)
+    };
+    let mut depth = vec![0usize; n];
+    for _ in 0..n {
+        let mut changed = false;
+        for i in 0..n {
+            for j in 0..n {
+                if above(i, j) && depth[i] < depth[j] + 1 {
+                    depth[i] = depth[j] + 1;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    depth.into_iter().map(|d| d + 1).collect()
+}
+
+struct Synth<'a> {
+    program: &'a Program,
+    inputs: &'a Inputs<'a>,
+    diags: Vec<Diagnostic>,
+    clock: Option<SharedClock>,
+}
+
+impl Synth<'_> {
+    fn error(&mut self, code: &'static str, message: String, span: Span, help: &str) {
+        self.diags.push(
+            Diagnostic::error(code, message, span)
+                .with_label("here")
+                .with_help(help.to_string()),
+        );
+    }
+
+    /// The frames (in the IR's frame order) and joint limits (in the IR's joint order).
+    fn robot(&mut self) -> Option<(Vec<Frame>, Vec<JointLimits>)> {
+        let r = &self.program.robot;
+        let model = match RobotModel::from_urdf_str(self.inputs.urdf) {
+            Ok(m) => m,
+            Err(e) => {
+                self.error(
+                    "task::run::model",
+                    format!(
+                        "the model `{}` of robot `{}` cannot be read: {e}",
+                        r.model, r.name
+                    ),
+                    Span::default(),
+                    "check the robot's `model` file",
+                );
+                return None;
+            }
+        };
+        let mut frames = Vec::with_capacity(r.frames.len());
+        let mut limits = None;
+        for (name, link) in r.frames.iter().zip(&r.frame_links) {
+            let chain = match model.chain(&r.base, link) {
+                Ok(c) => c,
+                Err(e) => {
+                    self.error(
+                        "task::run::model",
+                        format!("frame `{name}` of robot `{}`: {e}", r.name),
+                        Span::default(),
+                        "the frame's link must be below the robot's base link in the model",
+                    );
+                    continue;
+                }
+            };
+            let joints = chain.joint_names();
+            if joints != r.joints {
+                self.error(
+                    "task::run::model",
+                    format!(
+                        "frame `{name}` of robot `{}` moves with the joints [{}], but the robot's joints are [{}]",
+                        r.name,
+                        joints.join(", "),
+                        r.joints.join(", ")
+                    ),
+                    Span::default(),
+                    "every frame must hang at the end of the same chain of the robot's joints, in the same order",
+                );
+                continue;
+            }
+            limits.get_or_insert_with(|| chain.limits());
+            frames.push(Frame {
+                name: name.clone(),
+                kinematics: Kinematics::from_chain(&chain),
+            });
+        }
+        let limits = match limits {
+            Some(l) => l,
+            None if r.frames.is_empty() => {
+                self.error(
+                    "task::run::model",
+                    format!("robot `{}` has no frame", r.name),
+                    Span::default(),
+                    "declare at least one frame (e.g. the end-effector)",
+                );
+                return None;
+            }
+            None => return None,
+        };
+        if self.inputs.q0.len() != r.joints.len() {
+            self.error(
+                "task::run::start",
+                format!(
+                    "the robot starts with {} joint positions, but `{}` has {} joints",
+                    self.inputs.q0.len(),
+                    r.name,
+                    r.joints.len()
+                ),
+                Span::default(),
+                "run the program on the robot it was written for",
+            );
+            return None;
+        }
+        for ((j, q), l) in r.joints.iter().zip(self.inputs.q0).zip(&limits) {
+            if !(l.lower - 1e-9 <= *q && *q <= l.upper + 1e-9) {
+                self.error(
+                    "task::run::start",
+                    format!(
+                        "joint `{j}` starts at {q}, outside its limits [{}, {}]",
+                        l.lower, l.upper
+                    ),
+                    Span::default(),
+                    "start the robot inside its joint limits",
+                );
+            }
+        }
+        (frames.len() == r.frames.len()).then_some((frames, limits))
+    }
+
+    /// The phase clock of the run (one canonical system for every DMP, Alg. 3).
+    fn clock(&mut self) -> Option<SharedClock> {
+        let run = &self.program.run;
+        let arg = |args: &[(String, f64)], key: &str| {
+            args.iter().find(|(k, _)| k == key).map(|(_, v)| *v)
+        };
+        let canonical = match run.phase.kind.as_str() {
+            "linear" | "forward" => Some(Canonical::Forward),
+            "reverse" => Some(Canonical::Reverse),
+            "at_goal" | "goal" => Some(Canonical::AtGoal),
+            "hold" => Some(Canonical::Hold(arg(&run.phase.args, "x").unwrap_or(0.0))),
+            "second_order" => Some(Canonical::SecondOrder {
+                alpha: arg(&run.phase.args, "alpha").unwrap_or(4.0),
+            }),
+            _ => None,
+        };
+        let law = match run.duration_law.kind.as_str() {
+            "constant" => Some(DurationLaw::Constant),
+            "stretch" => {
+                let a = &run.duration_law.args;
+                Some(DurationLaw::Stretch {
+                    gain: arg(a, "gain").unwrap_or(10.0),
+                    threshold: arg(a, "threshold").unwrap_or(0.01),
+                    relax: arg(a, "relax").unwrap_or(1.0),
+                    max_factor: arg(a, "max_factor").unwrap_or(3.0),
+                })
+            }
+            _ => None,
+        };
+        let span = self
+            .program
+            .tasks
+            .first()
+            .map_or(Span::default(), |t| t.span);
+        let (Some(canonical), Some(law)) = (canonical, law) else {
+            if canonical.is_none() {
+                self.error(
+                    "task::run::phase",
+                    format!("unknown phase law `{}`", run.phase.kind),
+                    span,
+                    "the phase laws are linear, reverse, at_goal, hold(x: …) and second_order(alpha: …)",
+                );
+            }
+            if law.is_none() {
+                self.error(
+                    "task::run::phase",
+                    format!("unknown duration law `{}`", run.duration_law.kind),
+                    span,
+                    "the duration laws are constant and stretch(gain: …, threshold: …, relax: …, max_factor: …)",
+                );
+            }
+            return None;
+        };
+        // τ: the phase's, else the run's duration (the checker fills that in), else the longest
+        // demonstration.
+        let tau = run.phase.tau_s.unwrap_or_else(|| {
+            self.inputs
+                .dmps
+                .iter()
+                .map(Primitive::tau)
+                .fold(1.0_f64, f64::max)
+        });
+        Some(shared_clock(canonical, tau, law))
+    }
+
+    fn task(&mut self, t: &ir::Task) -> Option<Task> {
+        let n = self.program.dof;
+        let axes = match &t.axes {
+            ir::Axes::Joints(j) => Axes::Joints(j.clone()),
+            ir::Axes::Cartesian { linear, angular } => Axes::Cartesian {
+                linear: block(linear),
+                angular: block(angular),
+            },
+        };
+        let frame = t.frame.unwrap_or(0);
+        let kind: Box<dyn TaskKind> = match t.kind {
+            ir::TaskKind::JointPosition => Box::new(JointPosition),
+            ir::TaskKind::CartesianPosition
+            | ir::TaskKind::CartesianOrientation
+            | ir::TaskKind::CartesianPose => Box::new(CartesianPose { frame }),
+            ir::TaskKind::IndirectForce => Box::new(IndirectForce {
+                frame,
+                stiffness: [SPRING_STIFFNESS; 6],
+            }),
+            ir::TaskKind::MeasuredForce => Box::new(MeasuredForce {
+                frame,
+                contact_stiffness: [CONTACT_STIFFNESS; 6],
+            }),
+        };
+        let full = match t.axes {
+            ir::Axes::Joints(_) => n,
+            ir::Axes::Cartesian { .. } => 6,
+        };
+        let reference = self.source(t, &t.source, full, Which::All)?;
+        let bounds = self.bounds(t)?;
+        let gains: Vec<Gains> = (0..t.dim)
+            .map(|c| {
+                Gains::new(
+                    t.gains.m.get(c).copied().unwrap_or(0.0),
+                    t.gains.d.get(c).copied().unwrap_or(0.0),
+                    t.gains.k.get(c).copied().unwrap_or(0.0),
+                )
+            })
+            .collect();
+        let mut task = Task {
+            name: t.name.clone(),
+            kind,
+            axes,
+            reference,
+            gains: gains.first().copied().unwrap_or(Gains::new(0.0, 0.0, 0.0)),
+            axis_gains: gains,
+            bounds,
+            joint_limits: t.joint_limits,
+        };
+        if t.joint_limits {
+            task = task.with_joint_limits();
+        }
+        Some(task)
+    }
+
+    fn bounds(&mut self, t: &ir::Task) -> Option<CartesianBounds> {
+        let b = &t.bounds;
+        if matches!(t.axes, ir::Axes::Joints(_)) && (b.position.is_some() || b.velocity.is_some()) {
+            let span = b
+                .position
+                .as_ref()
+                .or(b.velocity.as_ref())
+                .map_or(t.span, |b| b.span);
+            self.error(
+                "task::run::unsupported",
+                format!("task `{}`: bounds on a joint task cannot run yet", t.name),
+                span,
+                "joint position, velocity and acceleration limits come from the model with `limits joints`",
+            );
+            return None;
+        }
+        let mpc = matches!(&t.source, Source::DmpMpc { .. })
+            || matches!(&t.source, Source::Blocks { position, .. } if matches!(**position, Source::DmpMpc { .. }));
+        if let Some(a) = &b.acceleration
+            && !mpc
+        {
+            self.error(
+                "task::run::unsupported",
+                format!(
+                    "task `{}`: an acceleration bound needs a `dmp_mpc` source, which plans within it",
+                    t.name
+                ),
+                a.span,
+                "use `source dmp_mpc(…)`, or remove the acceleration bound",
+            );
+            return None;
+        }
+        let three = |b: &ir::Bound| -> Option<([f64; 3], [f64; 3])> {
+            Some((
+                b.lower.clone().try_into().ok()?,
+                b.upper.clone().try_into().ok()?,
+            ))
+        };
+        let position = b.position.as_ref().and_then(three);
+        let velocity = b.velocity.as_ref().and_then(three);
+        Some(CartesianBounds { position, velocity })
+    }
+
+    /// The rows of the full space that the selected axes of `which` block(s) read, when they are
+    /// world (or joint) axes; `None` when a block is expressed in the task frame.
+    fn rows(t: &ir::Task, which: Which) -> Option<Vec<usize>> {
+        match &t.axes {
+            ir::Axes::Joints(j) => Some(j.clone()),
+            ir::Axes::Cartesian { linear, angular } => {
+                let mut rows = Vec::new();
+                for (offset, b, on) in [
+                    (0, linear, which != Which::Angular),
+                    (3, angular, which != Which::Linear),
+                ] {
+                    if !on || b.count() == 0 {
+                        continue;
+                    }
+                    if b.expressed == ir::Expressed::Frame {
+                        return None;
+                    }
+                    rows.extend((0..3).filter(|k| b.select[*k]).map(|k| offset + k));
+                }
+                Some(rows)
+            }
+        }
+    }
+
+    fn source(
+        &mut self,
+        t: &ir::Task,
+        source: &Source,
+        full: usize,
+        which: Which,
+    ) -> Option<Box<dyn Reference>> {
+        let frame_axes = |s: &mut Self, what: &str| {
+            s.error(
+                "task::run::unsupported",
+                format!(
+                    "task `{}`: a {what} on axes of the task frame (`frame.…`) cannot run yet",
+                    t.name
+                ),
+                t.span,
+                "use world axes (`world.…`) for constant and function references, or `zero`/`init`",
+            );
+        };
+        match source {
+            Source::Zero => Some(Box::new(Constant(vec![0.0; full]))),
+            Source::Init => Some(Box::new(Init::default())),
+            Source::Constant(values) => {
+                if values.iter().all(|v| *v == 0.0) {
+                    return Some(Box::new(Constant(vec![0.0; full])));
+                }
+                let Some(rows) = Self::rows(t, which) else {
+                    frame_axes(self, "constant");
+                    return None;
+                };
+                let rows = self.block_rows(t, rows, values.len())?;
+                Some(Box::new(refs::Scatter::new(
+                    Box::new(Constant(values.clone())),
+                    rows,
+                    full,
+                )))
+            }
+            Source::Function {
+                param,
+                body,
+                si_scale,
+            } => {
+                let Some(rows) = Self::rows(t, which) else {
+                    frame_axes(self, "function of time");
+                    return None;
+                };
+                let exprs: Vec<taskc_lang::ast::Expr> = match body {
+                    taskc_lang::ast::FnBody::Scalar(e) => vec![e.clone(); rows.len().max(1)],
+                    taskc_lang::ast::FnBody::Vector(v) => v.clone(),
+                };
+                for e in &exprs {
+                    if let Err(expr::ExprError(m)) = expr::validate(e, param) {
+                        self.error(
+                            "task::run::expression",
+                            format!("task `{}`: {m}", t.name),
+                            e.span,
+                            "expressions may use the parameter, numbers, pi, tau, e and sin cos tan sqrt exp abs",
+                        );
+                        return None;
+                    }
+                }
+                let rows = self.block_rows(t, rows, exprs.len())?;
+                Some(Box::new(refs::Scatter::new(
+                    Box::new(refs::Function::new(param.clone(), exprs, *si_scale)),
+                    rows,
+                    full,
+                )))
+            }
+            Source::Object { name, offset } => {
+                if matches!(t.axes, ir::Axes::Joints(_)) {
+                    self.error(
+                        "task::run::unsupported",
+                        format!(
+                            "task `{}`: a joint task cannot take a scene object as its reference",
+                            t.name
+                        ),
+                        t.span,
+                        "use `object(…)` on a Cartesian position or pose task",
+                    );
+                    return None;
+                }
+                let p = self.object(t, name)?;
+                Some(Box::new(refs::PositionGoal::new([
+                    p[0] + offset[0],
+                    p[1] + offset[1],
+                    p[2] + offset[2],
+                ])))
+            }
+            Source::Blocks {
+                position,
+                orientation,
+            } => {
+                let p = self.source(t, position, full, Which::Linear)?;
+                let o = self.source(t, orientation, full, Which::Angular)?;
+                Some(Box::new(refs::Blocks::new(p, o)))
+            }
+            Source::FtSensor => {
+                self.error(
+                    "task::run::unsupported",
+                    format!(
+                        "task `{}`: `ft_sensor` (admittance from the wrist F/T sensor, Alg. 4) cannot run in `taskc run` yet",
+                        t.name
+                    ),
+                    t.span,
+                    "kinesthetic teaching with admittance comes with `taskc teach`; use another source here",
+                );
+                None
+            }
+            Source::Dmp { dmp, part, goal } => self.dmp(t, *dmp, *part, goal.as_ref(), None, full),
+            Source::DmpMpc {
+                dmp,
+                part,
+                horizon,
+                step_s,
+                goal,
+            } => self.dmp(
+                t,
+                *dmp,
+                *part,
+                goal.as_ref(),
+                Some((*horizon, *step_s)),
+                full,
+            ),
+        }
+    }
+
+    /// Checks that `count` values fit `rows`.
+    fn block_rows(&mut self, t: &ir::Task, rows: Vec<usize>, count: usize) -> Option<Vec<usize>> {
+        if count == rows.len() {
+            return Some(rows);
+        }
+        self.error(
+            "task::run::dimension",
+            format!(
+                "task `{}`: the reference has {count} values for {} selected axes",
+                t.name,
+                rows.len()
+            ),
+            t.span,
+            "give one value per selected axis",
+        );
+        None
+    }
+
+    fn object(&mut self, t: &ir::Task, name: &str) -> Option<[f64; 3]> {
+        if let Some(o) = self.inputs.objects.iter().find(|o| o.name == name) {
+            return Some(o.position);
+        }
+        let names: Vec<&str> = self
+            .inputs
+            .objects
+            .iter()
+            .map(|o| o.name.as_str())
+            .collect();
+        self.error(
+            "task::run::object",
+            format!("task `{}`: the scene has no object `{name}`", t.name),
+            t.span,
+            &if names.is_empty() {
+                "this scene has no objects; pick another with --scene".to_string()
+            } else {
+                format!(
+                    "the scene's objects are {}; or pick another scene with --scene",
+                    names.join(", ")
+                )
+            },
+        );
+        None
+    }
+
+    fn dmp(
+        &mut self,
+        t: &ir::Task,
+        index: usize,
+        part: DmpPart,
+        goal: Option<&ir::ObjectGoal>,
+        mpc: Option<(usize, f64)>,
+        full: usize,
+    ) -> Option<Box<dyn Reference>> {
+        let decl = self.program.dmps.get(index)?;
+        let Some(primitive) = self.inputs.dmps.get(index) else {
+            self.error(
+                "task::run::dmp",
+                format!("the DMP `{}` was not loaded", decl.name),
+                decl.span,
+                "load every DMP the program declares",
+            );
+            return None;
+        };
+        let clock = self.clock.clone()?;
+        let joint = matches!(t.axes, ir::Axes::Joints(_));
+        let wants_orientation = match part {
+            DmpPart::Orientation => true,
+            DmpPart::Position => false,
+            DmpPart::All => !joint && primitive.orientation().is_some(),
+        };
+        let wants_position = match part {
+            DmpPart::Position => true,
+            DmpPart::Orientation => false,
+            DmpPart::All => primitive.position().is_some(),
+        };
+        let name = &decl.name;
+        let kind = primitive.kind().name();
+        if wants_orientation && primitive.orientation().is_none() {
+            self.error(
+                "task::run::dmp",
+                format!(
+                    "task `{}`: the DMP `{name}` is a {kind} DMP and has no orientation",
+                    t.name
+                ),
+                t.span,
+                "teach it with orientation columns (`taskc dmp fit --orientation qw,qx,qy,qz`)",
+            );
+            return None;
+        }
+        if wants_position && primitive.position().is_none() {
+            self.error(
+                "task::run::dmp",
+                format!(
+                    "task `{}`: the DMP `{name}` is a {kind} DMP and has no position",
+                    t.name
+                ),
+                t.span,
+                "use `.orientation` on an orientation task",
+            );
+            return None;
+        }
+        if joint && wants_orientation {
+            self.error(
+                "task::run::dmp",
+                format!(
+                    "task `{}`: a joint task cannot follow the orientation of `{name}`",
+                    t.name
+                ),
+                t.span,
+                "use a positional DMP of the joints",
+            );
+            return None;
+        }
+        if mpc.is_some() && wants_orientation {
+            self.error(
+                "task::run::unsupported",
+                format!("task `{}`: `dmp_mpc` plans positions only; the orientation of `{name}` cannot run under MPC", t.name),
+                t.span,
+                "use `dmp(…)` for the orientation (as in Table 3.3: `orientation: dmp(grasp.orientation)`)",
+            );
+            return None;
+        }
+        let mut position = primitive.position().cloned();
+        if let Some(p) = position.as_ref() {
+            let need = if joint { t.dim } else { 3 };
+            if wants_position && p.dof() != need {
+                self.error(
+                    "task::run::dmp",
+                    format!(
+                        "task `{}`: the DMP `{name}` has {} position DoF, the task needs {need}",
+                        t.name,
+                        p.dof()
+                    ),
+                    t.span,
+                    if joint {
+                        "teach the DMP on the task's joints, one column per joint"
+                    } else {
+                        "a Cartesian task takes a 3-DoF (x, y, z) positional DMP"
+                    },
+                );
+                return None;
+            }
+        }
+        if let Some(g) = goal {
+            if !wants_position {
+                self.error(
+                    "task::run::dmp",
+                    format!(
+                        "task `{}`: an object goal moves a position; this source uses no position",
+                        t.name
+                    ),
+                    t.span,
+                    "put `goal: object(…)` on the position DMP",
+                );
+                return None;
+            }
+            let o = self.object(t, &g.name)?;
+            let target = [o[0] + g.offset[0], o[1] + g.offset[1], o[2] + g.offset[2]];
+            if let Some(p) = position.as_mut()
+                && !p.set_goal(&target)
+            {
+                return None;
+            }
+        }
+        let position = if wants_position { position } else { None };
+        if let Some((horizon, step)) = mpc {
+            let p = position?;
+            let dt = self.program.run.dt_s;
+            let b = &t.bounds;
+            let pair =
+                |b: &Option<ir::Bound>| b.as_ref().map(|b| (b.lower.clone(), b.upper.clone()));
+            let config = MpcConfig {
+                horizon,
+                step,
+                hard: Limits {
+                    position: pair(&b.position),
+                    velocity: pair(&b.velocity),
+                    acceleration: pair(&b.acceleration),
+                },
+                substeps: ((step / dt).round() as usize).max(1),
+                ..MpcConfig::default()
+            };
+            let mpc = match DmpMpc::new(p, config) {
+                Ok(m) => m,
+                Err(e) => {
+                    self.error(
+                        "task::run::dmp",
+                        format!(
+                            "task `{}`: the DMP-MPC of `{name}` cannot be set up: {e}",
+                            t.name
+                        ),
+                        t.span,
+                        "check the task's bounds and the `horizon`/`step` arguments",
+                    );
+                    return None;
+                }
+            };
+            let source = DmpMpcSource::new(mpc, clock, 0, true);
+            return Some(if joint {
+                let rows = match &t.axes {
+                    ir::Axes::Joints(j) => j.clone(),
+                    ir::Axes::Cartesian { .. } => Vec::new(),
+                };
+                Box::new(refs::Scatter::new(Box::new(source), rows, full))
+            } else {
+                Box::new(source)
+            });
+        }
+        if joint {
+            let rows = match &t.axes {
+                ir::Axes::Joints(j) => j.clone(),
+                ir::Axes::Cartesian { .. } => Vec::new(),
+            };
+            let p = position?;
+            return Some(Box::new(refs::Scatter::new(
+                Box::new(DmpSource::new(p, clock, 0, true)),
+                rows,
+                full,
+            )));
+        }
+        let orientation = if wants_orientation {
+            primitive.orientation().cloned()
+        } else {
+            None
+        };
+        match (position, orientation) {
+            (Some(p), None) => Some(Box::new(DmpSource::new(p, clock, 0, true))),
+            (p, o) => Some(Box::new(PoseDmpSource::new(p, o, clock))),
+        }
+    }
+}
+
+/// Which blocks of a Cartesian task a source covers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Which {
+    /// Every selected axis.
+    All,
+    /// The position block (`position: …`).
+    Linear,
+    /// The orientation block (`orientation: …`).
+    Angular,
+}
+
+fn block(b: &ir::AxisBlock) -> AxisBlock {
+    AxisBlock {
+        expressed: match b.expressed {
+            ir::Expressed::World => Expressed::World,
+            ir::Expressed::Frame => Expressed::Frame,
+        },
+        select: b.select,
+    }
+}
+
+#[cfg(test)]
+mod tests;
