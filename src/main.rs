@@ -8,6 +8,7 @@ mod check;
 mod compile;
 mod dmp;
 mod fmt;
+mod run;
 mod sim;
 
 /// taskc: program a robot by priorities. A declarative language for task hierarchies, its
@@ -32,6 +33,10 @@ enum Command {
     /// Teach a Dynamical Movement Primitive from a demonstration in a CSV file (`dmp fit`), or
     /// summarize and plot a DMP library file (`dmp show`).
     Dmp(dmp::DmpArgs),
+    /// Run a `.task` file on TIAGo simulated in MuJoCo: synthesize the controller from the IR,
+    /// run it at the spec's rate, and report tracking (`--summary`), a CSV log (`--log`) and
+    /// figures (`--plot`).
+    Run(run::RunArgs),
     /// Format `.task` files in the canonical layout, comments kept: print one file, `--check`
     /// (list the files that would change; exit status 1 if any) or `--write` (rewrite in place).
     Fmt(fmt::FmtArgs),
@@ -61,6 +66,11 @@ fn main() -> ExitCode {
             Err(message) => Err(message),
         },
         Command::Fmt(args) => match fmt::run(&args) {
+            Ok(true) => Ok(()),
+            Ok(false) => return ExitCode::FAILURE,
+            Err(message) => Err(message),
+        },
+        Command::Run(args) => match run::run(&args) {
             Ok(true) => Ok(()),
             Ok(false) => return ExitCode::FAILURE,
             Err(message) => Err(message),

@@ -91,7 +91,7 @@ fn parse_scene(text: &str) -> Result<Scene, String> {
 }
 
 /// `10s`, `2.5 s`, `500ms`, `1min` or a bare number of seconds.
-fn parse_duration(text: &str) -> Result<f64, String> {
+pub fn parse_duration(text: &str) -> Result<f64, String> {
     let text = text.trim();
     let split = text
         .find(|c: char| c.is_ascii_alphabetic())

@@ -90,6 +90,8 @@ pub struct Synthesized {
     pub limits: Vec<JointLimits>,
     /// Per task (declaration order): its rank in the hierarchy, 1 for the highest level.
     pub ranks: Vec<usize>,
+    /// Per joint: whether it is prismatic (position in m) rather than revolute (rad).
+    pub prismatic: Vec<bool>,
 }
 
 /// Builds the controller of `program`. On failure returns every problem found, as diagnostics
@@ -110,7 +112,7 @@ pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized,
             tasks.push(t);
         }
     }
-    let (Some((frames, limits)), Some(clock)) = (robot, clock) else {
+    let (Some((frames, limits, prismatic)), Some(clock)) = (robot, clock) else {
         return Err(s.diags);
     };
     if !s.diags.is_empty() {
@@ -147,6 +149,7 @@ pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized,
         duration: program.run.duration_s,
         limits,
         ranks: ranks(&program.priority),
+        prismatic,
     })
 }
 
@@ -195,7 +198,8 @@ impl Synth<'_> {
     }
 
     /// The frames (in the IR's frame order) and joint limits (in the IR's joint order).
-    fn robot(&mut self) -> Option<(Vec<Frame>, Vec<JointLimits>)> {
+    #[allow(clippy::type_complexity)]
+    fn robot(&mut self) -> Option<(Vec<Frame>, Vec<JointLimits>, Vec<bool>)> {
         let r = &self.program.robot;
         let model = match RobotModel::from_urdf_str(self.inputs.urdf) {
             Ok(m) => m,
@@ -242,13 +246,19 @@ impl Synth<'_> {
                 );
                 continue;
             }
-            limits.get_or_insert_with(|| chain.limits());
+            limits.get_or_insert_with(|| {
+                let prismatic = chain
+                    .actuated()
+                    .map(|j| j.kind == crate::model::JointKind::Prismatic)
+                    .collect::<Vec<bool>>();
+                (chain.limits(), prismatic)
+            });
             frames.push(Frame {
                 name: name.clone(),
                 kinematics: Kinematics::from_chain(&chain),
             });
         }
-        let limits = match limits {
+        let (limits, prismatic) = match limits {
             Some(l) => l,
             None if r.frames.is_empty() => {
                 self.error(
@@ -288,7 +298,7 @@ impl Synth<'_> {
                 );
             }
         }
-        (frames.len() == r.frames.len()).then_some((frames, limits))
+        (frames.len() == r.frames.len()).then_some((frames, limits, prismatic))
     }
 
     /// The phase clock of the run (one canonical system for every DMP, Alg. 3).

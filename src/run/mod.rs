@@ -1,0 +1,472 @@
+//! `taskc run FILE`: check a `.task` file, synthesize its controller from the IR, and run it
+//! against TIAGo simulated in MuJoCo (thesis Alg. 3): at the spec's rate the controller integrates
+//! the virtual robot, whose joint positions are the position commands of the simulated robot;
+//! MuJoCo steps its physics, and the physical joint state and F/T reading come back as the robot
+//! state of the next tick.
+//!
+//! | file | job |
+//! |---|---|
+//! | `mod.rs` | arguments, loading, the loop, progress, errors |
+//! | `record.rs` | what is recorded per tick ([`record::TickRow`]) and about the run |
+//! | `log.rs` | the CSV log, streamed as the run goes |
+//! | `summary.rs` | RMS/final errors, limit and bound violations, tick times |
+//! | `plot.rs` | figures in the thesis's style (PNG and SVG) |
+
+pub mod log;
+pub mod plot;
+pub mod record;
+pub mod summary;
+
+use std::io::IsTerminal as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::Args;
+use taskc_lang::ir::{self, Program};
+use taskc_lang::{Diagnostic, render};
+use taskc_runtime::dmp::library::{self, Primitive};
+use taskc_runtime::qp::QpStatus;
+use taskc_runtime::synth::{self, Inputs, SceneObject, Synthesized};
+use taskc_runtime::{KinematicRobot, PhysicalRobot, RobotState};
+use taskc_sims::{ModelSource, Scene, Simulation};
+use taskc_stdlib::tiago;
+
+use crate::SummaryFormat;
+use log::{CsvLog, FramePose};
+use record::{JointMeta, RunMeta, TaskMeta, TaskRow, TickRow};
+
+/// Arguments of `taskc run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The `.task` file to run.
+    #[arg(value_name = "FILE")]
+    file: PathBuf,
+
+    /// The physical robot: `bundled` (taskc's TIAGo in MuJoCo), `menagerie` (MuJoCo Menagerie's
+    /// pal_tiago, found through TASKC_MENAGERIE), the path of an MJCF or URDF file, or
+    /// `kinematic` (no physics: the physical robot follows the command exactly).
+    #[arg(long, default_value = "bundled", value_name = "bundled|menagerie|kinematic|PATH")]
+    model: String,
+
+    /// Objects around the robot, resolvable by name in the spec (`object(cube_A)`): grasp
+    /// (cube A), stack (A on B), rectangle (A-D), empty.
+    #[arg(long, default_value = "grasp", value_parser = parse_scene)]
+    scene: Scene,
+
+    /// How long to run, e.g. `10s` or `500ms`; overrides the spec's `run { duration … }`.
+    #[arg(long, value_parser = crate::sim::parse_duration)]
+    duration: Option<f64>,
+
+    /// Write one CSV row per control tick to this file.
+    #[arg(long, value_name = "FILE.csv")]
+    log: Option<PathBuf>,
+
+    /// Write figures (PNG and SVG) of every task and of the joints into this folder.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+
+    /// Print the summary as text or as one JSON object (on standard output).
+    #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
+    summary: SummaryFormat,
+}
+
+fn parse_scene(text: &str) -> Result<Scene, String> {
+    text.parse::<Scene>().map_err(|e| e.to_string())
+}
+
+/// The physical robot of a run.
+enum Physical {
+    Sim(Box<Simulation>),
+    Kinematic(KinematicRobot),
+}
+
+impl Physical {
+    fn robot(&mut self) -> &mut dyn PhysicalRobot {
+        match self {
+            Physical::Sim(s) => s.as_mut(),
+            Physical::Kinematic(k) => k,
+        }
+    }
+}
+
+/// Runs `taskc run`. `Ok(false)` when the spec has errors (printed), `Err` for other failures.
+pub fn run(args: &RunArgs) -> Result<bool, String> {
+    let path = args.file.as_path();
+    let checked = crate::check::check_file(path)?;
+    eprint!("{}", checked.rendered);
+    let Some(program) = checked.program else {
+        return Ok(false);
+    };
+    let source = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let render_diags = |d: &[Diagnostic]| render(d, &path.display().to_string(), &source);
+
+    let duration = match args.duration.or(program.run.duration_s) {
+        Some(d) => d,
+        None => {
+            return Err(format!(
+                "{}: the spec has no `run {{ duration … }}`; give one, or run with --duration",
+                path.display()
+            ));
+        }
+    };
+    let dmps = load_dmps(path, &program)?;
+    let urdf = robot_model(path, &program)?;
+
+    let mut physical = if args.model == "kinematic" {
+        Physical::Kinematic(
+            KinematicRobot::new(tiago::JOINTS.map(String::from).to_vec(), &tiago::HOME, 0.002)
+                .map_err(|e| e.to_string())?,
+        )
+    } else {
+        let source = ModelSource::parse(&args.model);
+        Physical::Sim(Box::new(
+            Simulation::load(&source, args.scene).map_err(|e| e.to_string())?,
+        ))
+    };
+    let robot = physical.robot();
+    if robot.joint_names() != program.robot.joints.as_slice() {
+        return Err(format!(
+            "the spec is for robot `{}` with joints [{}], but the simulated robot has [{}]",
+            program.robot.name,
+            program.robot.joints.join(", "),
+            robot.joint_names().join(", ")
+        ));
+    }
+    let objects: Vec<SceneObject> = args
+        .scene
+        .cubes()
+        .into_iter()
+        .map(|(name, position)| SceneObject {
+            name: name.to_string(),
+            position,
+        })
+        .collect();
+    let q0 = robot.state().q.clone();
+    let mut synthesized = synth::synthesize(
+        &program,
+        &Inputs {
+            urdf: &urdf,
+            dmps: &dmps,
+            objects: &objects,
+            q0: &q0,
+        },
+    )
+    .map_err(|d| format!("the spec cannot run:\n{}", render_diags(&d)))?;
+
+    let meta = run_meta(args, &program, &synthesized);
+    let frames: Vec<String> = program.robot.frames.clone();
+    let mut csv = match &args.log {
+        Some(p) => Some(CsvLog::create(p, &meta, &frames)?),
+        None => None,
+    };
+    let outcome = control_loop(
+        &mut synthesized,
+        physical.robot(),
+        duration,
+        &meta,
+        csv.as_mut(),
+    );
+    if let Some(c) = csv.as_mut() {
+        c.finish()?;
+    }
+    let (rows, wall, stopped) = outcome?;
+    if let Some(dir) = &args.plot {
+        let files = plot::write_plots(&meta, &rows, dir)?;
+        eprintln!("taskc run: wrote {} figures to {}", files.len(), dir.display());
+    }
+    let summary = summary::summarize(&meta, &rows, wall, stopped.clone());
+    match args.summary {
+        SummaryFormat::Json => println!(
+            "{}",
+            serde_json::to_string(&summary).map_err(|e| e.to_string())?
+        ),
+        SummaryFormat::Text => print!("{}", summary::text(&summary)),
+    }
+    if let Some(log) = &args.log {
+        eprintln!("taskc run: log written to {}", log.display());
+    }
+    match stopped {
+        Some(why) => Err(format!("the run stopped early at {:.3} s: {why}", rows.len() as f64 * meta.dt)),
+        None => Ok(true),
+    }
+}
+
+/// Loads the program's DMPs (paths relative to the `.task` file's folder; `taskc check` has
+/// already reported missing or invalid files).
+fn load_dmps(task_file: &Path, program: &Program) -> Result<Vec<Primitive>, String> {
+    let base = task_file.parent().unwrap_or_else(|| Path::new("."));
+    program
+        .dmps
+        .iter()
+        .map(|d| {
+            let file = base.join(&d.path);
+            let (_, taught) = library::load_taught(&file)
+                .map_err(|e| format!("{}: DMP `{}`: {e}", file.display(), d.name))?;
+            Ok(taught.into_primitive())
+        })
+        .collect()
+}
+
+/// The text of the robot's model file: the bundled URDF for the standard library's TIAGo, else
+/// the file relative to the `.task` file.
+fn robot_model(task_file: &Path, program: &Program) -> Result<String, String> {
+    let r = &program.robot;
+    if r.model_in_stdlib {
+        if r.model == tiago::URDF_STDLIB_PATH {
+            return Ok(tiago::URDF.to_string());
+        }
+        return Err(format!(
+            "robot `{}`: the standard library has no model file `{}`",
+            r.name, r.model
+        ));
+    }
+    let base = task_file.parent().unwrap_or_else(|| Path::new("."));
+    let file = base.join(&r.model);
+    std::fs::read_to_string(&file)
+        .map_err(|e| format!("robot `{}`: cannot read the model {}: {e}", r.name, file.display()))
+}
+
+fn kind_name(kind: ir::TaskKind) -> &'static str {
+    match kind {
+        ir::TaskKind::JointPosition => "joint.position",
+        ir::TaskKind::CartesianPosition => "cartesian.position",
+        ir::TaskKind::CartesianOrientation => "cartesian.orientation",
+        ir::TaskKind::CartesianPose => "cartesian.pose",
+        ir::TaskKind::IndirectForce => "force.indirect",
+        ir::TaskKind::MeasuredForce => "force.measured",
+    }
+}
+
+fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized) -> RunMeta {
+    let names = ["x", "y", "z", "rx", "ry", "rz"];
+    let tasks = program
+        .tasks
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let force = matches!(t.kind, ir::TaskKind::IndirectForce | ir::TaskKind::MeasuredForce);
+            let (mut axes, mut units, mut pb, mut vb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            match &t.axes {
+                ir::Axes::Joints(js) => {
+                    for &j in js {
+                        axes.push(program.robot.joints.get(j).cloned().unwrap_or_default());
+                        units.push(if s.prismatic.get(j).copied().unwrap_or(false) {
+                            "m"
+                        } else {
+                            "rad"
+                        });
+                        pb.push(None);
+                        vb.push(None);
+                    }
+                }
+                ir::Axes::Cartesian { linear, angular } => {
+                    for (offset, block) in [(0, linear), (3, angular)] {
+                        for k in 0..3 {
+                            if !block.select[k] {
+                                continue;
+                            }
+                            axes.push(names[offset + k].to_string());
+                            units.push(match (force, offset) {
+                                (true, 0) => "N",
+                                (true, _) => "Nm",
+                                (false, 0) => "m",
+                                (false, _) => "rad",
+                            });
+                            let world = block.expressed == ir::Expressed::World;
+                            let bound = |b: &Option<ir::Bound>| {
+                                b.as_ref()
+                                    .filter(|_| offset == 0 && world && !force)
+                                    .and_then(|b| Some((*b.lower.get(k)?, *b.upper.get(k)?)))
+                            };
+                            pb.push(bound(&t.bounds.position));
+                            vb.push(bound(&t.bounds.velocity));
+                        }
+                    }
+                }
+            }
+            TaskMeta {
+                name: t.name.clone(),
+                kind: kind_name(t.kind).to_string(),
+                rank: s.ranks.get(i).copied().unwrap_or(1),
+                axes,
+                units,
+                position_bounds: pb,
+                velocity_bounds: vb,
+                velocity_controlled: t.gains.k.iter().all(|k| *k == 0.0),
+            }
+        })
+        .collect();
+    let joints = program
+        .robot
+        .joints
+        .iter()
+        .zip(&s.limits)
+        .enumerate()
+        .map(|(j, (name, l))| JointMeta {
+            name: name.clone(),
+            unit: if s.prismatic.get(j).copied().unwrap_or(false) {
+                "m"
+            } else {
+                "rad"
+            },
+            lower: l.lower,
+            upper: l.upper,
+            velocity: l.velocity,
+        })
+        .collect();
+    RunMeta {
+        spec: args.file.display().to_string(),
+        model: args.model.clone(),
+        scene: args.scene.name().to_string(),
+        dt: s.dt,
+        tasks,
+        joints,
+    }
+}
+
+fn qp_name(status: &QpStatus) -> &'static str {
+    match status {
+        QpStatus::Unconstrained => "unconstrained",
+        QpStatus::ActiveSet { .. } => "active_set",
+        QpStatus::Solved { .. } => "clarabel",
+        QpStatus::Failed { .. } => "failed",
+    }
+}
+
+fn pose_of(f: &taskc_runtime::task::FrameState) -> FramePose {
+    let p = f.pose.translation.vector;
+    let q = f.pose.rotation;
+    [p.x, p.y, p.z, q.w, q.i, q.j, q.k]
+}
+
+/// A progress line on standard error, when it is a terminal and the run is long enough.
+struct Progress {
+    on: bool,
+    total: f64,
+    start: Instant,
+    last: Instant,
+}
+
+impl Progress {
+    fn new(total: f64) -> Self {
+        let now = Instant::now();
+        Progress {
+            on: std::io::stderr().is_terminal() && total > 1.0,
+            total,
+            start: now,
+            last: now,
+        }
+    }
+
+    fn show(&mut self, t: f64) {
+        if !self.on || self.last.elapsed().as_secs_f64() < 0.1 {
+            return;
+        }
+        self.last = Instant::now();
+        let width = 30;
+        let done = ((t / self.total).clamp(0.0, 1.0) * width as f64) as usize;
+        let wall = self.start.elapsed().as_secs_f64().max(1e-9);
+        eprint!(
+            "\r[{}{}] {:.1}/{:.1} s  {:.0}x real time ",
+            "=".repeat(done),
+            " ".repeat(width - done),
+            t,
+            self.total,
+            t / wall
+        );
+    }
+
+    fn clear(&self) {
+        if self.on {
+            eprint!("\r{}\r", " ".repeat(70));
+        }
+    }
+}
+
+/// The loop: tick, record, command, step. An error (instability, a refused command) stops it;
+/// what was recorded so far is returned with the reason.
+fn control_loop(
+    s: &mut Synthesized,
+    robot: &mut dyn PhysicalRobot,
+    duration: f64,
+    meta: &RunMeta,
+    mut csv: Option<&mut CsvLog>,
+) -> Result<(Vec<TickRow>, f64, Option<String>), String> {
+    let dt = s.dt;
+    let per_tick = (dt / robot.timestep()).round();
+    if per_tick < 1.0 || (per_tick * robot.timestep() - dt).abs() > 1e-9 {
+        return Err(format!(
+            "the control period {dt} s is not a whole multiple of the simulator's timestep {} s; \
+             choose a `rate` that divides {} Hz",
+            robot.timestep(),
+            1.0 / robot.timestep()
+        ));
+    }
+    let per_tick = per_tick as usize;
+    let ticks = (duration / dt).round().max(0.0) as usize;
+    let mut rows = Vec::with_capacity(ticks);
+    let mut progress = Progress::new(duration);
+    let start = Instant::now();
+    let mut stopped = None;
+    for _ in 0..ticks {
+        let state: RobotState = robot.state().clone();
+        let t0 = Instant::now();
+        let out = match s.controller.tick(&state) {
+            Ok(o) => o,
+            Err(e) => {
+                stopped = Some(format!("controller: {e}"));
+                break;
+            }
+        };
+        let tick_us = t0.elapsed().as_secs_f64() * 1e6;
+        let row = TickRow {
+            time: out.time - dt,
+            tasks: out
+                .tasks
+                .iter()
+                .map(|d| TaskRow {
+                    reference: d.reference.clone(),
+                    virtual_state: d.state.clone(),
+                    physical_state: d.physical_state.clone(),
+                    reference_rate: d.reference_rate.clone(),
+                    virtual_rate: d.state_rate.clone(),
+                    physical_rate: d.physical_rate.clone(),
+                    bound_active: d.bound_active,
+                })
+                .collect(),
+            q_virtual: out.q.clone(),
+            q_physical: state.q.clone(),
+            qd_virtual: out.qd.clone(),
+            qd_physical: state.qd.clone(),
+            limit_active: out.joint_limit_active.clone(),
+            qp: qp_name(&out.qp),
+            tick_us,
+        };
+        let command = out.q.clone();
+        if let Some(c) = csv.as_deref_mut() {
+            let v: Vec<FramePose> = s.controller.virtual_frames().iter().map(pose_of).collect();
+            let p: Vec<FramePose> = s.controller.physical_frames().iter().map(pose_of).collect();
+            c.write(meta, &row, &v, &p)?;
+        }
+        rows.push(row);
+        if let Err(e) = robot.command_positions(&command) {
+            stopped = Some(format!("robot: {e}"));
+            break;
+        }
+        let mut failed = None;
+        for _ in 0..per_tick {
+            if let Err(e) = robot.step() {
+                failed = Some(format!("robot: {e}"));
+                break;
+            }
+        }
+        if failed.is_some() {
+            stopped = failed;
+            break;
+        }
+        progress.show(rows.len() as f64 * dt);
+    }
+    progress.clear();
+    Ok((rows, start.elapsed().as_secs_f64(), stopped))
+}

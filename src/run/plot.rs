@@ -1,0 +1,986 @@
+//! `taskc run` figures, drawn with plotters as PNG and SVG: per task, the reference against the
+//! virtual and the physical robot over time (position level above, velocity level below, as in
+//! the result figures of the thesis, Ch. 3); the joints against their limits; the tick time.
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use super::record::{RunMeta, TaskMeta, TickRow};
+
+/// Above this many ticks, every k-th row is plotted.
+const MAX_POINTS: usize = 4000;
+/// At most this many panels side by side; more axes wrap.
+const MAX_COLS: usize = 4;
+const PANEL: (u32, u32) = (440, 290);
+const TITLE_H: u32 = 44;
+const LEGEND_H: u32 = 34;
+
+const VIRTUAL: RGBColor = RGBColor(31, 119, 180);
+const PHYSICAL: RGBColor = RGBColor(255, 127, 14);
+const BOUND: RGBColor = RGBColor(214, 39, 40);
+const PERIOD: RGBColor = RGBColor(110, 110, 110);
+
+/// What a curve is; decides its style and its legend entry.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Line {
+    Reference,
+    Virtual,
+    Physical,
+    TickTime,
+}
+
+impl Line {
+    fn label(self) -> &'static str {
+        match self {
+            Line::Reference => "reference",
+            Line::Virtual => "virtual",
+            Line::Physical => "physical",
+            Line::TickTime => "tick wall time",
+        }
+    }
+}
+
+struct Panel {
+    caption: String,
+    y_label: String,
+    /// Curves in drawing order: the reference below, the virtual robot on top.
+    series: Vec<(Line, Vec<f64>)>,
+    /// Horizontal lines (bounds, limits), drawn only when near the data.
+    bounds: Vec<f64>,
+    /// Time intervals to shade (a bound or a limit is active).
+    active: Vec<(f64, f64)>,
+    /// The y axis starts at 0 (tick time).
+    from_zero: bool,
+}
+
+struct Figure {
+    stem: String,
+    title: String,
+    /// The time of each plotted point.
+    times: Vec<f64>,
+    cols: usize,
+    /// Grid cells, row by row; `None` leaves a cell empty.
+    panels: Vec<Option<Panel>>,
+    /// Colour and legend text of the bound lines; legend text of the shading.
+    bound_color: RGBColor,
+    bound_label: &'static str,
+    active_label: &'static str,
+    /// What the caption calls off-scale lines (`bounds`, `limits`); `None`: only "off-scale".
+    off_word: Option<&'static str>,
+}
+
+/// Writes the figures of a run into `dir` (created if needed), each as PNG and SVG:
+/// `task_<name>`, `joints`, `joint_velocities` and `tick_time`. Returns the files written.
+pub fn write_plots(meta: &RunMeta, rows: &[TickRow], dir: &Path) -> Result<Vec<PathBuf>, String> {
+    if rows.is_empty() {
+        return Err(format!(
+            "{}: nothing to plot, the run recorded no ticks",
+            dir.display()
+        ));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
+    let picked = decimate(rows.len());
+    let span = time_span(rows, meta.dt);
+    let mut figures: Vec<Figure> = meta
+        .tasks
+        .iter()
+        .enumerate()
+        .map(|(k, task)| task_figure(k, task, rows, &picked))
+        .collect();
+    if !meta.joints.is_empty() {
+        figures.push(joint_figure(meta, rows, &picked, false));
+        figures.push(joint_figure(meta, rows, &picked, true));
+    }
+    figures.push(tick_figure(meta, rows));
+    let mut written = Vec::new();
+    for fig in &figures {
+        for ext in ["png", "svg"] {
+            let path = dir.join(format!("{}.{ext}", fig.stem));
+            render(&path, fig, span)?;
+            written.push(path);
+        }
+    }
+    Ok(written)
+}
+
+/// Indices of the rows to plot: all, or every k-th and the last.
+fn decimate(n: usize) -> Vec<usize> {
+    let k = n.div_ceil(MAX_POINTS).max(1);
+    let mut idx: Vec<usize> = (0..n).step_by(k).collect();
+    if idx.last() != Some(&(n - 1)) {
+        idx.push(n - 1);
+    }
+    idx
+}
+
+fn time_span(rows: &[TickRow], dt: f64) -> (f64, f64) {
+    let finite = rows.iter().map(|r| r.time).filter(|t| t.is_finite());
+    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+        (a.min(t), b.max(t))
+    });
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (0.0, 1.0);
+    }
+    if hi - lo <= 0.0 {
+        let pad = if dt.is_finite() && dt > 0.0 { dt } else { 1e-3 };
+        return (lo, lo + pad);
+    }
+    (lo, hi)
+}
+
+/// Merged time intervals where `active(row)` holds, from all rows (not the decimated ones).
+fn intervals(rows: &[TickRow], active: impl Fn(&TickRow) -> bool) -> Vec<(f64, f64)> {
+    let (t0, t1) = time_span(rows, 0.0);
+    let gap = (t1 - t0) / 800.0;
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for (i, row) in rows.iter().enumerate() {
+        if !active(row) || !row.time.is_finite() {
+            continue;
+        }
+        let end = rows.get(i + 1).map_or(row.time + gap, |r| r.time);
+        match out.last_mut() {
+            Some(last) if row.time - last.1 <= gap => last.1 = last.1.max(end),
+            _ => out.push((row.time, end)),
+        }
+    }
+    out
+}
+
+/// Column `k` of a per-row vector, NaN where the row has no such entry.
+fn column(rows: &[TickRow], picked: &[usize], get: impl Fn(&TickRow) -> Option<f64>) -> Vec<f64> {
+    picked
+        .iter()
+        .map(|&i| get(&rows[i]).unwrap_or(f64::NAN))
+        .collect()
+}
+
+/// The label of an axis's rate: `ẋ` for a one-letter axis, `d/dt name` otherwise.
+fn rate_name(axis: &str) -> String {
+    // Precomposed letters: the bitmap text renderer does not place combining marks.
+    match axis {
+        "x" => "ẋ".into(),
+        "y" => "ẏ".into(),
+        "z" => "ż".into(),
+        _ => format!("d/dt {axis}"),
+    }
+}
+
+fn pair(b: Option<(f64, f64)>) -> Vec<f64> {
+    b.map_or_else(Vec::new, |(lo, hi)| vec![lo, hi])
+}
+
+fn task_figure(k: usize, task: &TaskMeta, rows: &[TickRow], picked: &[usize]) -> Figure {
+    let n = task.axes.len();
+    let blocks = n.div_ceil(MAX_COLS).max(1);
+    let cols = n.div_ceil(blocks).max(1);
+    let active = intervals(rows, |r| r.tasks.get(k).is_some_and(|t| t.bound_active));
+    let mut panels = Vec::new();
+    for b in 0..blocks {
+        for level in 0..2 {
+            for c in 0..cols {
+                let a = b * cols + c;
+                let Some(axis) = task.axes.get(a) else {
+                    panels.push(None);
+                    continue;
+                };
+                let unit = task.units.get(a).copied().unwrap_or("?");
+                let get = |f: fn(&super::record::TaskRow) -> &Vec<f64>| {
+                    column(rows, picked, |r| {
+                        r.tasks.get(k).and_then(|t| f(t).get(a).copied())
+                    })
+                };
+                let panel = if level == 0 {
+                    Panel {
+                        caption: axis.clone(),
+                        y_label: format!("{axis} [{unit}]"),
+                        series: vec![
+                            (Line::Reference, get(|t| &t.reference)),
+                            (Line::Physical, get(|t| &t.physical_state)),
+                            (Line::Virtual, get(|t| &t.virtual_state)),
+                        ],
+                        bounds: pair(task.position_bounds.get(a).copied().flatten()),
+                        active: active.clone(),
+                        from_zero: false,
+                    }
+                } else {
+                    let rate = rate_name(axis);
+                    Panel {
+                        caption: rate.clone(),
+                        y_label: format!("{rate} [{unit}/s]"),
+                        series: vec![
+                            (Line::Reference, get(|t| &t.reference_rate)),
+                            (Line::Physical, get(|t| &t.physical_rate)),
+                            (Line::Virtual, get(|t| &t.virtual_rate)),
+                        ],
+                        bounds: pair(task.velocity_bounds.get(a).copied().flatten()),
+                        active: active.clone(),
+                        from_zero: false,
+                    }
+                };
+                panels.push(Some(panel));
+            }
+        }
+    }
+    Figure {
+        stem: format!("task_{}", file_stem(&task.name)),
+        title: format!("task {} ({}, priority {})", task.name, task.kind, task.rank),
+        times: picked.iter().map(|&i| rows[i].time).collect(),
+        cols,
+        panels,
+        bound_color: BOUND,
+        bound_label: "bound",
+        active_label: "bound active",
+        off_word: Some("bounds"),
+    }
+}
+
+fn joint_figure(meta: &RunMeta, rows: &[TickRow], picked: &[usize], velocity: bool) -> Figure {
+    let n = meta.joints.len();
+    let cols = n.div_ceil(n.div_ceil(MAX_COLS)).max(1);
+    let panels = meta
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(j, joint)| {
+            let get = |f: fn(&TickRow) -> &Vec<f64>| column(rows, picked, |r| f(r).get(j).copied());
+            let name = &joint.name;
+            let unit = joint.unit;
+            let (y_label, series, bounds) = if velocity {
+                (
+                    format!("{} [{unit}/s]", rate_name(name)),
+                    vec![
+                        (Line::Physical, get(|r| &r.qd_physical)),
+                        (Line::Virtual, get(|r| &r.qd_virtual)),
+                    ],
+                    vec![-joint.velocity, joint.velocity],
+                )
+            } else {
+                (
+                    format!("{name} [{unit}]"),
+                    vec![
+                        (Line::Physical, get(|r| &r.q_physical)),
+                        (Line::Virtual, get(|r| &r.q_virtual)),
+                    ],
+                    vec![joint.lower, joint.upper],
+                )
+            };
+            Some(Panel {
+                caption: name.clone(),
+                y_label,
+                series,
+                bounds,
+                active: intervals(rows, |r| r.limit_active.get(j).copied().unwrap_or(false)),
+                from_zero: false,
+            })
+        })
+        .collect();
+    let (stem, what, bound_label) = if velocity {
+        ("joint_velocities", "joint velocities", "±velocity limit")
+    } else {
+        ("joints", "joint positions", "position limit")
+    };
+    Figure {
+        stem: stem.into(),
+        title: format!("{what}: virtual (command) vs physical, {}", meta.spec),
+        times: picked.iter().map(|&i| rows[i].time).collect(),
+        cols,
+        panels,
+        bound_color: BOUND,
+        bound_label,
+        active_label: "limit row active",
+        off_word: Some("limits"),
+    }
+}
+
+/// Tick time: the maximum of each bucket of k ticks, so that no spike is lost to decimation.
+fn tick_figure(meta: &RunMeta, rows: &[TickRow]) -> Figure {
+    let k = rows.len().div_ceil(MAX_POINTS).max(1);
+    let ys = rows
+        .chunks(k)
+        .map(|c| c.iter().map(|r| r.tick_us).fold(f64::NAN, f64::max))
+        .collect();
+    let period = meta.dt * 1e6;
+    Figure {
+        stem: "tick_time".into(),
+        title: format!("controller tick wall time, {}", meta.spec),
+        times: rows
+            .chunks(k)
+            .map(|c| c.first().map_or(f64::NAN, |r| r.time))
+            .collect(),
+        cols: 1,
+        panels: vec![Some(Panel {
+            caption: format!("control period {} µs", short(period)),
+            y_label: "tick time [µs]".into(),
+            series: vec![(Line::TickTime, ys)],
+            bounds: vec![period],
+            active: Vec::new(),
+            from_zero: true,
+        })],
+        bound_color: PERIOD,
+        bound_label: "control period",
+        active_label: "",
+        off_word: None,
+    }
+}
+
+/// A task name as a file name: letters, digits, `-` and `_`; anything else becomes `_`.
+fn file_stem(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+fn render(path: &Path, fig: &Figure, span: (f64, f64)) -> Result<(), String> {
+    let rows = fig.panels.len().div_ceil(fig.cols).max(1) as u32;
+    let cols = fig.cols as u32;
+    let width = if cols == 1 { 1000 } else { cols * PANEL.0 };
+    let size = (width, TITLE_H + LEGEND_H + rows * PANEL.1);
+    let is_png = path.extension().is_some_and(|e| e == "png");
+    let result = if is_png {
+        draw(
+            BitMapBackend::new(path, size).into_drawing_area(),
+            fig,
+            span,
+            true,
+        )
+        .map_err(|e| e.to_string())
+    } else {
+        draw(
+            SVGBackend::new(path, size).into_drawing_area(),
+            fig,
+            span,
+            false,
+        )
+        .map_err(|e| e.to_string())
+    };
+    result.map_err(|e| {
+        format!(
+            "{}: cannot draw the plot: {e} (text needs a sans-serif font, e.g. Debian's \
+             fonts-dejavu-core)",
+            path.display()
+        )
+    })
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    fig: &Figure,
+    span: (f64, f64),
+    bitmap: bool,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let (top, grid) = root.split_vertically(TITLE_H + LEGEND_H);
+    let (title, legend) = top.split_vertically(TITLE_H);
+    title.draw(&Text::new(
+        fig.title.clone(),
+        (16, 10),
+        ("sans-serif", 24).into_font().color(&BLACK),
+    ))?;
+    draw_legend(&legend, fig)?;
+    let rows = fig.panels.len().div_ceil(fig.cols).max(1);
+    for (area, panel) in grid.split_evenly((rows, fig.cols)).iter().zip(&fig.panels) {
+        if let Some(panel) = panel {
+            draw_panel(area, panel, fig, span, bitmap)?;
+        }
+    }
+    root.present()
+}
+
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    fig: &Figure,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let panels = || fig.panels.iter().flatten();
+    let mut lines: Vec<Line> = Vec::new();
+    for (line, _) in panels().flat_map(|p| &p.series) {
+        if !lines.contains(line) {
+            lines.push(*line);
+        }
+    }
+    lines.sort_by_key(|l| *l as u8);
+    let font = ("sans-serif", 16).into_font().color(&BLACK);
+    let y = (LEGEND_H / 2) as i32;
+    let mut x = 18;
+    let label = |x: &mut i32, text: &str| -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        area.draw(&Text::new(text.to_string(), (*x + 36, y - 9), font.clone()))?;
+        let (w, _) = area.estimate_text_size(text, &font)?;
+        *x += 36 + w as i32 + 28;
+        Ok(())
+    };
+    for line in lines {
+        let seg = vec![(x, y), (x + 28, y)];
+        match line {
+            Line::Reference => {
+                area.draw(&DashedPathElement::new(seg, 7, 4, BLACK.stroke_width(2)))?
+            }
+            _ => area.draw(&PathElement::new(seg, color(line).stroke_width(3)))?,
+        }
+        label(&mut x, line.label())?;
+    }
+    if panels().any(|p| !y_range(p).shown.is_empty()) {
+        let style = fig.bound_color.stroke_width(2);
+        area.draw(&DashedPathElement::new(
+            vec![(x, y), (x + 28, y)],
+            7,
+            4,
+            style,
+        ))?;
+        label(&mut x, fig.bound_label)?;
+    }
+    if panels().any(|p| !p.active.is_empty()) {
+        area.draw(&Rectangle::new(
+            [(x + 4, y - 8), (x + 24, y + 8)],
+            shade().filled(),
+        ))?;
+        label(&mut x, fig.active_label)?;
+    }
+    Ok(())
+}
+
+fn color(line: Line) -> RGBColor {
+    match line {
+        Line::Reference => BLACK,
+        Line::Virtual | Line::TickTime => VIRTUAL,
+        Line::Physical => PHYSICAL,
+    }
+}
+
+fn shade() -> RGBAColor {
+    BOUND.mix(0.13)
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    fig: &Figure,
+    (t0, t1): (f64, f64),
+    bitmap: bool,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let range = y_range(panel);
+    let (lo, hi) = (range.lo, range.hi);
+    let no_data = panel
+        .series
+        .iter()
+        .all(|(_, ys)| ys.iter().all(|v| !v.is_finite()));
+    let caption = if no_data {
+        format!("{}  (no data)", panel.caption)
+    } else if range.off.is_empty() {
+        panel.caption.clone()
+    } else {
+        let vals: Vec<String> = range.off.iter().map(|v| short(*v)).collect();
+        match fig.off_word {
+            Some(word) => format!("{}  ({word} {} off-scale)", panel.caption, vals.join(", ")),
+            None => format!("{}  (off-scale)", panel.caption),
+        }
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 17))
+        .margin(8)
+        .margin_right(16)
+        .x_label_area_size(38)
+        .y_label_area_size(72)
+        .build_cartesian_2d(t0..t1, lo..hi)?;
+    let y_digits = digits(hi - lo);
+    let x_digits = digits(t1 - t0);
+    let y_tick = move |v: &f64| tick(*v, y_digits);
+    let x_tick = move |v: &f64| tick(*v, x_digits);
+    chart
+        .configure_mesh()
+        .x_labels(6)
+        .y_labels(6)
+        .x_label_formatter(&x_tick)
+        .y_label_formatter(&y_tick)
+        .x_desc("time [s]")
+        .y_desc(&panel.y_label)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .light_line_style(WHITE)
+        .bold_line_style(BLACK.mix(0.08))
+        .draw()?;
+    for &(a, b) in &panel.active {
+        let (a, b) = (a.max(t0), b.min(t1));
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(a, lo), (b, hi)],
+            shade().filled(),
+        )))?;
+    }
+    for &b in &range.shown {
+        chart.draw_series(DashedLineSeries::new(
+            vec![(t0, b), (t1, b)],
+            8,
+            5,
+            fig.bound_color.stroke_width(2),
+        ))?;
+    }
+    for (line, ys) in &panel.series {
+        for seg in segments(&fig.times, ys) {
+            for run in pixel_runs(&seg, bitmap, |p| chart.backend_coord(p)) {
+                if *line == Line::Reference {
+                    chart.draw_series(DashedLineSeries::new(run, 9, 5, BLACK.stroke_width(2)))?;
+                } else {
+                    chart.draw_series(LineSeries::new(run, color(*line).stroke_width(2)))?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A curve without the points that fall on the pixel of their predecessor (they change nothing
+/// and make SVG files large), and, if `split` (the bitmap backend), cut where in pixels it turns
+/// back on itself by more than 120°: plotters' rasterizer joins the segments of a wide line with
+/// miters, which shoot far out of the panel at such turns (noisy velocities have many) and are
+/// undefined for a segment of length zero.
+fn pixel_runs(
+    seg: &[(f64, f64)],
+    split: bool,
+    pixel: impl Fn(&(f64, f64)) -> (i32, i32),
+) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut run: Vec<(f64, f64)> = Vec::new();
+    let mut px: Vec<(i32, i32)> = Vec::new();
+    for p in seg {
+        let q = pixel(p);
+        if px.last() == Some(&q) {
+            continue;
+        }
+        if let (true, &[.., a, b]) = (split, &px[..]) {
+            // In f64: far off-panel points map to saturated i32 pixels.
+            let d = |from: (i32, i32), to: (i32, i32)| {
+                (
+                    f64::from(to.0) - f64::from(from.0),
+                    f64::from(to.1) - f64::from(from.1),
+                )
+            };
+            let (u, v) = (d(a, b), d(b, q));
+            if u.0 * v.0 + u.1 * v.1 < -0.5 * u.0.hypot(u.1) * v.0.hypot(v.1) {
+                let last = run.last().copied();
+                out.push(std::mem::take(&mut run));
+                px.clear();
+                if let Some(last) = last {
+                    run.push(last);
+                    px.push(b);
+                }
+            }
+        }
+        run.push(*p);
+        px.push(q);
+    }
+    if !run.is_empty() {
+        out.push(run);
+    }
+    out
+}
+
+/// Runs of finite points: a NaN (missing value) breaks the curve.
+fn segments(times: &[f64], ys: &[f64]) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for (&t, &y) in times.iter().zip(ys) {
+        if t.is_finite() && y.is_finite() {
+            if let Some(last) = out.last_mut() {
+                last.push((t, y));
+            }
+        } else if out.last().is_some_and(|s| !s.is_empty()) {
+            out.push(Vec::new());
+        }
+    }
+    out.retain(|s| !s.is_empty());
+    out
+}
+
+struct YRange {
+    lo: f64,
+    hi: f64,
+    /// Bound lines within reach of the data, drawn.
+    shown: Vec<f64>,
+    /// Finite bound lines far from the data, named in the caption instead.
+    off: Vec<f64>,
+}
+
+/// The y range of a panel: the data with a margin, widened to the bounds that lie within the
+/// data's range expanded by 50 %; farther bounds are off-scale.
+fn y_range(panel: &Panel) -> YRange {
+    let (mut lo, mut hi) = panel
+        .series
+        .iter()
+        .flat_map(|(_, ys)| ys.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if panel.from_zero && lo.is_finite() {
+        lo = lo.min(0.0);
+    }
+    let bounds: Vec<f64> = panel
+        .bounds
+        .iter()
+        .copied()
+        .filter(|b| b.is_finite())
+        .collect();
+    if !(lo.is_finite() && hi.is_finite()) {
+        // No data: show the bounds if there are any.
+        let (blo, bhi) = bounds
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            });
+        (lo, hi) = if blo.is_finite() {
+            (blo, bhi)
+        } else {
+            (-1.0, 1.0)
+        };
+    }
+    if hi - lo <= 1e-12 * (1.0 + lo.abs().max(hi.abs())) {
+        let pad = 0.1 * lo.abs().max(1e-3);
+        (lo, hi) = (lo - pad, hi + pad);
+    }
+    let span = hi - lo;
+    let (reach_lo, reach_hi) = (lo - 0.5 * span, hi + 0.5 * span);
+    let (shown, off): (Vec<f64>, Vec<f64>) = bounds
+        .into_iter()
+        .partition(|b| (reach_lo..=reach_hi).contains(b));
+    for &b in &shown {
+        (lo, hi) = (lo.min(b), hi.max(b));
+    }
+    let span = hi - lo;
+    let bottom = if panel.from_zero && lo >= 0.0 {
+        lo
+    } else {
+        lo - 0.06 * span
+    };
+    YRange {
+        lo: bottom,
+        hi: hi + 0.06 * span,
+        shown,
+        off,
+    }
+}
+
+/// Decimals for tick labels over a range: about two significant digits per step.
+fn digits(range: f64) -> usize {
+    if !(range.is_finite() && range > 0.0) {
+        return 3;
+    }
+    (1.0 - (range / 10.0).log10().floor()).clamp(0.0, 12.0) as usize
+}
+
+fn tick(v: f64, digits: usize) -> String {
+    let s = format!("{v:.digits$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s == "-0" { "0".to_string() } else { s }
+}
+
+/// A number with four significant digits, for captions.
+fn short(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if (1e-3..1e5).contains(&a) {
+        let d = (3 - a.log10().floor() as i32).max(0) as usize;
+        tick(v, d)
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::record::{JointMeta, TaskRow};
+    use super::*;
+
+    const JOINTS: [&str; 8] = [
+        "torso_lift_joint",
+        "arm_1_joint",
+        "arm_2_joint",
+        "arm_3_joint",
+        "arm_4_joint",
+        "arm_5_joint",
+        "arm_6_joint",
+        "arm_7_joint",
+    ];
+
+    /// A run of `n` ticks at 100 Hz: a Cartesian position task on 3 axes with a position bound
+    /// on x (near the data) and on z (`far`), and a joint task over the 8 joints.
+    fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
+        let joints = JOINTS
+            .iter()
+            .enumerate()
+            .map(|(j, name)| JointMeta {
+                name: (*name).into(),
+                unit: if j == 0 { "m" } else { "rad" },
+                lower: if j == 0 { 0.0 } else { -2.0 },
+                upper: if j == 0 { 0.35 } else { 0.3 + 0.2 * j as f64 },
+                velocity: if j == 0 { 0.07 } else { 1.5 },
+            })
+            .collect();
+        let cart = TaskMeta {
+            name: "reach".into(),
+            kind: "cartesian.position".into(),
+            rank: 1,
+            axes: vec!["x".into(), "y".into(), "z".into()],
+            units: vec!["m"; 3],
+            position_bounds: vec![Some((0.4, 0.56)), None, Some((-far, far))],
+            velocity_bounds: vec![Some((-0.05, 0.05)), None, None],
+            velocity_controlled: false,
+        };
+        let posture = TaskMeta {
+            name: "posture".into(),
+            kind: "joint.position".into(),
+            rank: 2,
+            axes: JOINTS.iter().map(|s| (*s).into()).collect(),
+            units: std::iter::once("m").chain(["rad"; 7]).collect(),
+            position_bounds: vec![None; 8],
+            velocity_bounds: vec![None; 8],
+            velocity_controlled: true,
+        };
+        let meta = RunMeta {
+            spec: "examples/reach.task".into(),
+            model: "bundled".into(),
+            scene: "empty".into(),
+            dt: 0.01,
+            tasks: vec![cart, posture],
+            joints,
+        };
+        let rows = (0..n)
+            .map(|i| {
+                let t = i as f64 * meta.dt;
+                let w = 2.0;
+                let ref3: Vec<f64> = (0..3)
+                    .map(|a| 0.5 + 0.1 * a as f64 + 0.05 * (w * t + a as f64).sin())
+                    .collect();
+                let lag = |v: &[f64], d: f64| v.iter().map(|x| x - d).collect::<Vec<_>>();
+                let rate3: Vec<f64> = (0..3)
+                    .map(|a| 0.05 * w * (w * t + a as f64).cos())
+                    .collect();
+                let q: Vec<f64> = (0..8)
+                    .map(|j| 0.1 + 0.05 * j as f64 + 0.2 * (t + j as f64).sin())
+                    .collect();
+                let qd: Vec<f64> = (0..8).map(|j| 0.2 * (t + j as f64).cos()).collect();
+                let x = ref3[0] - 0.002;
+                // Deterministic noise, as a simulator's velocities have.
+                let noise = |a: usize| 0.01 * ((i * 8 + a) as f64 * 12.9898).sin();
+                let noisy: Vec<f64> = (0..3).map(|a| rate3[a] - 0.003 + noise(a)).collect();
+                TickRow {
+                    time: t,
+                    tasks: vec![
+                        TaskRow {
+                            reference: ref3.clone(),
+                            virtual_state: lag(&ref3, 0.002),
+                            physical_state: lag(&ref3, 0.004),
+                            reference_rate: rate3.clone(),
+                            virtual_rate: lag(&rate3, 0.001),
+                            physical_rate: noisy,
+                            bound_active: x > 0.545,
+                        },
+                        TaskRow {
+                            reference: vec![0.2; 8],
+                            virtual_state: q.clone(),
+                            physical_state: lag(&q, 0.01),
+                            reference_rate: vec![0.0; 8],
+                            virtual_rate: qd.clone(),
+                            physical_rate: lag(&qd, 0.01),
+                            bound_active: false,
+                        },
+                    ],
+                    q_virtual: q.clone(),
+                    q_physical: lag(&q, 0.01),
+                    qd_virtual: qd.clone(),
+                    qd_physical: lag(&qd, 0.01),
+                    limit_active: (0..8).map(|j| j == 1 && q[1] > 0.24).collect(),
+                    qp: "active_set",
+                    tick_us: 40.0
+                        + 10.0 * (t * 7.0).sin().abs()
+                        + if i % 97 == 0 { 60.0 } else { 0.0 },
+                }
+            })
+            .collect();
+        (meta, rows)
+    }
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        std::env::temp_dir().join(format!("taskc-plot-{name}-{}-{nanos}", std::process::id()))
+    }
+
+    fn check_files(dir: &Path, written: &[PathBuf]) {
+        let stems = [
+            "task_reach",
+            "task_posture",
+            "joints",
+            "joint_velocities",
+            "tick_time",
+        ];
+        for stem in stems {
+            for ext in ["png", "svg"] {
+                let path = dir.join(format!("{stem}.{ext}"));
+                assert!(written.contains(&path), "{} not returned", path.display());
+                let bytes = std::fs::read(&path).unwrap_or_default();
+                assert!(bytes.len() > 1000, "{} is empty or tiny", path.display());
+                if ext == "png" {
+                    assert!(
+                        bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+                        "{}",
+                        path.display()
+                    );
+                } else {
+                    assert!(String::from_utf8_lossy(&bytes).contains("<svg"));
+                }
+            }
+        }
+        assert_eq!(written.len(), 2 * stems.len());
+    }
+
+    #[test]
+    fn writes_every_figure_as_png_and_svg() {
+        let (meta, rows) = run(1000, 0.9);
+        let dir = temp_dir("all");
+        let written = write_plots(&meta, &rows, &dir);
+        assert!(written.is_ok(), "{written:?}");
+        check_files(&dir, &written.unwrap_or_default());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn an_off_scale_bound_is_named_not_drawn() {
+        let (meta, rows) = run(1000, 3.0);
+        let dir = temp_dir("offscale");
+        let written = write_plots(&meta, &rows, &dir);
+        assert!(written.is_ok(), "{written:?}");
+        check_files(&dir, &written.unwrap_or_default());
+        let svg = std::fs::read_to_string(dir.join("task_reach.svg")).unwrap_or_default();
+        assert!(
+            svg.contains("(bounds -3, 3 off-scale)"),
+            "no off-scale note in the caption"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn bounds_near_the_data_widen_the_axis_far_ones_do_not() {
+        let panel = |bounds: Vec<f64>| Panel {
+            caption: String::new(),
+            y_label: String::new(),
+            series: vec![(Line::Virtual, vec![0.50, 0.52])],
+            bounds,
+            active: Vec::new(),
+            from_zero: false,
+        };
+        let near = y_range(&panel(vec![0.515, 0.529, f64::NEG_INFINITY]));
+        assert_eq!(near.shown, vec![0.515, 0.529]);
+        assert!(near.off.is_empty());
+        assert!(near.hi > 0.529 && near.hi < 0.531);
+        let far = y_range(&panel(vec![-3.0, 3.0]));
+        assert!(far.shown.is_empty());
+        assert_eq!(far.off, vec![-3.0, 3.0]);
+        assert!(far.lo > 0.49 && far.hi < 0.53);
+    }
+
+    #[test]
+    fn curves_drop_repeated_pixels_and_split_where_they_turn_back() {
+        let pixel = |p: &(f64, f64)| (p.0 as i32, p.1 as i32);
+        let zigzag = [
+            (0.0, 0.0),
+            (0.2, 0.1),
+            (10.0, 0.0),
+            (11.0, 10.0),
+            (12.0, 0.0),
+        ];
+        let svg = pixel_runs(&zigzag, false, pixel);
+        assert_eq!(
+            svg,
+            vec![vec![(0.0, 0.0), (10.0, 0.0), (11.0, 10.0), (12.0, 0.0)]]
+        );
+        let png = pixel_runs(&zigzag, true, pixel);
+        assert_eq!(
+            png,
+            vec![
+                vec![(0.0, 0.0), (10.0, 0.0), (11.0, 10.0)],
+                vec![(11.0, 10.0), (12.0, 0.0)]
+            ]
+        );
+    }
+
+    #[test]
+    fn long_runs_are_decimated_and_keep_the_last_tick() {
+        assert_eq!(decimate(5), vec![0, 1, 2, 3, 4]);
+        let idx = decimate(10_001);
+        assert!(idx.len() <= MAX_POINTS + 1);
+        assert_eq!(idx.last(), Some(&10_000));
+    }
+
+    #[test]
+    fn odd_data_is_drawn_without_a_panic() {
+        let (mut meta, mut rows) = run(20_000, 1.0);
+        let pose = TaskMeta {
+            name: "hand/pose".into(),
+            kind: "cartesian.pose".into(),
+            rank: 3,
+            axes: ["x", "y", "z", "rx", "ry", "rz"].map(String::from).to_vec(),
+            units: vec!["m", "m", "m", "rad", "rad", "rad"],
+            position_bounds: vec![
+                Some((f64::NEG_INFINITY, 0.5)),
+                Some((f64::NAN, 1e300)),
+                None,
+            ],
+            velocity_bounds: Vec::new(),
+            velocity_controlled: false,
+        };
+        meta.tasks.push(pose);
+        meta.tasks.push(TaskMeta {
+            name: "empty".into(),
+            kind: "joint.position".into(),
+            rank: 4,
+            axes: Vec::new(),
+            units: Vec::new(),
+            position_bounds: Vec::new(),
+            velocity_bounds: Vec::new(),
+            velocity_controlled: false,
+        });
+        meta.joints[3].lower = f64::NEG_INFINITY;
+        meta.joints[3].upper = f64::INFINITY;
+        for (i, row) in rows.iter_mut().enumerate() {
+            let step = if i < 5000 { 0.0 } else { 1.0 };
+            let wild = if i % 1000 == 7 { 1e12 } else { step };
+            row.tasks.push(TaskRow {
+                reference: vec![step, f64::NAN, 0.0, 0.1, 0.2, 0.3],
+                virtual_state: vec![wild; 6],
+                physical_state: vec![step; 3],
+                ..TaskRow::default()
+            });
+            if i % 500 == 3 {
+                row.q_physical.clear();
+                row.tick_us = f64::NAN;
+            }
+        }
+        rows[17].time = f64::NAN;
+        let dir = temp_dir("odd");
+        let written = write_plots(&meta, &rows, &dir);
+        assert!(written.is_ok(), "{written:?}");
+        let written = written.unwrap_or_default();
+        assert!(written.contains(&dir.join("task_hand_pose.png")));
+        assert!(written.contains(&dir.join("task_empty.svg")));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn no_ticks_is_an_error_not_a_panic() {
+        let (meta, _) = run(1, 1.0);
+        let err = write_plots(&meta, &[], &temp_dir("empty"));
+        assert!(err.is_err_and(|e| e.contains("no ticks")));
+    }
+}

@@ -1,0 +1,266 @@
+//! The summary of a run (`--summary text|json`): per task and unit, the RMS and final tracking
+//! error of the virtual and the physical robot; the largest joint-limit and bound violations;
+//! QP fallbacks; tick times; the real-time factor.
+
+use serde::Serialize;
+
+use super::record::{RunMeta, TickRow};
+
+/// Tracking of one group of a task's axes that share a unit (a pose task has a position group
+/// in m and an orientation group in rad).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Tracking {
+    /// The axes.
+    pub axes: Vec<String>,
+    /// The unit of the errors: the axes' unit, or its rate for a velocity-controlled task.
+    pub unit: &'static str,
+    /// Whether the errors are of the velocity (a velocity-controlled task, K = 0).
+    pub velocity: bool,
+    /// RMS over the run of ‖reference − virtual‖ on these axes.
+    pub rms_virtual: f64,
+    /// RMS of ‖reference − physical‖.
+    pub rms_physical: f64,
+    /// ‖reference − virtual‖ at the last tick.
+    pub final_virtual: f64,
+    /// ‖reference − physical‖ at the last tick.
+    pub final_physical: f64,
+    /// Largest ‖reference − virtual‖.
+    pub max_virtual: f64,
+}
+
+/// One task's summary.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct TaskSummary {
+    /// The task.
+    pub name: String,
+    /// Its type.
+    pub kind: String,
+    /// Its rank (1 = highest).
+    pub priority: usize,
+    /// Per unit group.
+    pub tracking: Vec<Tracking>,
+    /// Largest violation of its `bound position` by the virtual robot (0 when held), m.
+    pub max_bound_violation_position: f64,
+    /// Largest violation of its `bound velocity` by the virtual robot, m/s.
+    pub max_bound_violation_velocity: f64,
+    /// Ticks with one of its bounds active.
+    pub bound_active_ticks: u64,
+}
+
+/// The run's summary.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Summary {
+    /// The `.task` file.
+    pub spec: String,
+    /// The physical model.
+    pub model: String,
+    /// The scene.
+    pub scene: String,
+    /// Control ticks run.
+    pub ticks: u64,
+    /// Control period, s.
+    pub dt_s: f64,
+    /// Simulated time, s.
+    pub sim_time_s: f64,
+    /// Wall time of the whole loop, s.
+    pub wall_time_s: f64,
+    /// Simulated over wall time.
+    pub real_time_factor: f64,
+    /// Median controller tick, µs.
+    pub tick_median_us: f64,
+    /// 99th percentile controller tick, µs.
+    pub tick_p99_us: f64,
+    /// Ticks whose command was the safe hold (QP failed, non-finite data).
+    pub qp_fallbacks: u64,
+    /// Ticks solved by clarabel (neither the unconstrained shortcut nor the active set).
+    pub qp_clarabel: u64,
+    /// Largest virtual joint-limit violation (0 when every limit held), m or rad.
+    pub max_limit_violation_virtual: f64,
+    /// Largest physical joint-limit violation, m or rad.
+    pub max_limit_violation_physical: f64,
+    /// The joint of the largest physical violation.
+    pub max_limit_violation_physical_joint: String,
+    /// Per task, in declaration order.
+    pub tasks: Vec<TaskSummary>,
+    /// Why the run stopped early, if it did.
+    pub stopped: Option<String>,
+}
+
+fn rate_unit(unit: &str) -> &'static str {
+    match unit {
+        "m" => "m/s",
+        "rad" => "rad/s",
+        "N" => "N/s",
+        "Nm" => "Nm/s",
+        _ => "1/s",
+    }
+}
+
+fn quantile(values: &[f64], p: f64) -> f64 {
+    let mut v: Vec<f64> = values.to_vec();
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+/// Summarizes the rows of a run.
+pub fn summarize(meta: &RunMeta, rows: &[TickRow], wall_time_s: f64, stopped: Option<String>) -> Summary {
+    let ticks = rows.len() as u64;
+    let mut tasks = Vec::new();
+    for (i, t) in meta.tasks.iter().enumerate() {
+        let mut units: Vec<&'static str> = Vec::new();
+        for u in &t.units {
+            if !units.contains(u) {
+                units.push(u);
+            }
+        }
+        let mut tracking = Vec::new();
+        for unit in units {
+            let idx: Vec<usize> = (0..t.axes.len()).filter(|k| t.units[*k] == unit).collect();
+            // A velocity-controlled task (K = 0) is judged on its velocity.
+            let rate = t.velocity_controlled;
+            let norm = |r: &TickRow, physical: bool| -> f64 {
+                let tr = &r.tasks[i];
+                let (reference, state) = match (rate, physical) {
+                    (false, false) => (&tr.reference, &tr.virtual_state),
+                    (false, true) => (&tr.reference, &tr.physical_state),
+                    (true, false) => (&tr.reference_rate, &tr.virtual_rate),
+                    (true, true) => (&tr.reference_rate, &tr.physical_rate),
+                };
+                idx.iter()
+                    .map(|k| (reference[*k] - state[*k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            };
+            let n = rows.len().max(1) as f64;
+            let rms = |physical: bool| {
+                (rows.iter().map(|r| norm(r, physical).powi(2)).sum::<f64>() / n).sqrt()
+            };
+            tracking.push(Tracking {
+                axes: idx.iter().map(|k| t.axes[*k].clone()).collect(),
+                unit: if rate { rate_unit(unit) } else { unit },
+                velocity: rate,
+                rms_virtual: rms(false),
+                rms_physical: rms(true),
+                final_virtual: rows.last().map_or(0.0, |r| norm(r, false)),
+                final_physical: rows.last().map_or(0.0, |r| norm(r, true)),
+                max_virtual: rows.iter().map(|r| norm(r, false)).fold(0.0, f64::max),
+            });
+        }
+        let violation = |bounds: &[Option<(f64, f64)>], value: &dyn Fn(&TickRow, usize) -> f64| {
+            let mut worst: f64 = 0.0;
+            for r in rows {
+                for (k, b) in bounds.iter().enumerate() {
+                    if let Some((lo, hi)) = b {
+                        let v = value(r, k);
+                        worst = worst.max(lo - v).max(v - hi);
+                    }
+                }
+            }
+            worst
+        };
+        tasks.push(TaskSummary {
+            name: t.name.clone(),
+            kind: t.kind.clone(),
+            priority: t.rank,
+            tracking,
+            max_bound_violation_position: violation(&t.position_bounds, &|r, k| {
+                r.tasks[i].virtual_state[k]
+            }),
+            max_bound_violation_velocity: violation(&t.velocity_bounds, &|r, k| {
+                r.tasks[i].virtual_rate[k]
+            }),
+            bound_active_ticks: rows.iter().filter(|r| r.tasks[i].bound_active).count() as u64,
+        });
+    }
+    let (mut lim_v, mut lim_p, mut lim_p_joint) = (0.0_f64, 0.0_f64, String::new());
+    for r in rows {
+        for (j, m) in meta.joints.iter().enumerate() {
+            let over = |q: f64| (m.lower - q).max(q - m.upper).max(0.0);
+            lim_v = lim_v.max(over(r.q_virtual[j]));
+            let p = over(r.q_physical[j]);
+            if p > lim_p {
+                lim_p = p;
+                lim_p_joint = m.name.clone();
+            }
+        }
+    }
+    let tick_us: Vec<f64> = rows.iter().map(|r| r.tick_us).collect();
+    let sim_time_s = ticks as f64 * meta.dt;
+    Summary {
+        spec: meta.spec.clone(),
+        model: meta.model.clone(),
+        scene: meta.scene.clone(),
+        ticks,
+        dt_s: meta.dt,
+        sim_time_s,
+        wall_time_s,
+        real_time_factor: if wall_time_s > 0.0 { sim_time_s / wall_time_s } else { 0.0 },
+        tick_median_us: quantile(&tick_us, 0.5),
+        tick_p99_us: quantile(&tick_us, 0.99),
+        qp_fallbacks: rows.iter().filter(|r| r.qp == "failed").count() as u64,
+        qp_clarabel: rows.iter().filter(|r| r.qp == "clarabel").count() as u64,
+        max_limit_violation_virtual: lim_v,
+        max_limit_violation_physical: lim_p,
+        max_limit_violation_physical_joint: lim_p_joint,
+        tasks,
+        stopped,
+    }
+}
+
+/// The summary as text: a header line and one line per task and unit group.
+pub fn text(s: &Summary) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "taskc run: {} on {} ({} scene): {} ticks, {:.3} s simulated in {:.3} s wall ({:.1}x real time)",
+        s.spec, s.model, s.scene, s.ticks, s.sim_time_s, s.wall_time_s, s.real_time_factor
+    );
+    let _ = writeln!(
+        out,
+        "  tick median {:.1} us, p99 {:.1} us; QP fallbacks {}, clarabel ticks {}",
+        s.tick_median_us, s.tick_p99_us, s.qp_fallbacks, s.qp_clarabel
+    );
+    let _ = writeln!(
+        out,
+        "  joint limits: worst violation virtual {:.2e}, physical {:.2e}{}",
+        s.max_limit_violation_virtual,
+        s.max_limit_violation_physical,
+        if s.max_limit_violation_physical > 0.0 {
+            format!(" ({})", s.max_limit_violation_physical_joint)
+        } else {
+            String::new()
+        }
+    );
+    for t in &s.tasks {
+        for g in &t.tracking {
+            let _ = writeln!(
+                out,
+                "  [{}] {:<12} {:<22} {:<10} RMS virtual {:.2e} physical {:.2e}  final virtual {:.2e} physical {:.2e} {}",
+                t.priority,
+                t.name,
+                t.kind,
+                g.axes.join(" "),
+                g.rms_virtual,
+                g.rms_physical,
+                g.final_virtual,
+                g.final_physical,
+                g.unit
+            );
+        }
+        if t.max_bound_violation_position > 0.0 || t.max_bound_violation_velocity > 0.0 {
+            let _ = writeln!(
+                out,
+                "      bounds violated by up to {:.2e} m, {:.2e} m/s",
+                t.max_bound_violation_position, t.max_bound_violation_velocity
+            );
+        }
+    }
+    if let Some(why) = &s.stopped {
+        let _ = writeln!(out, "  stopped early: {why}");
+    }
+    out
+}
