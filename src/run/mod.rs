@@ -45,7 +45,11 @@ pub struct RunArgs {
     /// The physical robot: `bundled` (taskc's TIAGo in MuJoCo), `menagerie` (MuJoCo Menagerie's
     /// pal_tiago, found through TASKC_MENAGERIE), the path of an MJCF or URDF file, or
     /// `kinematic` (no physics: the physical robot follows the command exactly).
-    #[arg(long, default_value = "bundled", value_name = "bundled|menagerie|kinematic|PATH")]
+    #[arg(
+        long,
+        default_value = "bundled",
+        value_name = "bundled|menagerie|kinematic|PATH"
+    )]
     model: String,
 
     /// Objects around the robot, resolvable by name in the spec (`object(cube_A)`): grasp
@@ -115,8 +119,12 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
 
     let mut physical = if args.model == "kinematic" {
         Physical::Kinematic(
-            KinematicRobot::new(tiago::JOINTS.map(String::from).to_vec(), &tiago::HOME, 0.002)
-                .map_err(|e| e.to_string())?,
+            KinematicRobot::new(
+                tiago::JOINTS.map(String::from).to_vec(),
+                &tiago::HOME,
+                0.002,
+            )
+            .map_err(|e| e.to_string())?,
         )
     } else {
         let source = ModelSource::parse(&args.model);
@@ -173,7 +181,11 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
     let (rows, wall, stopped) = outcome?;
     if let Some(dir) = &args.plot {
         let files = plot::write_plots(&meta, &rows, dir)?;
-        eprintln!("taskc run: wrote {} figures to {}", files.len(), dir.display());
+        eprintln!(
+            "taskc run: wrote {} figures to {}",
+            files.len(),
+            dir.display()
+        );
     }
     let summary = summary::summarize(&meta, &rows, wall, stopped.clone());
     match args.summary {
@@ -187,7 +199,10 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
         eprintln!("taskc run: log written to {}", log.display());
     }
     match stopped {
-        Some(why) => Err(format!("the run stopped early at {:.3} s: {why}", rows.len() as f64 * meta.dt)),
+        Some(why) => Err(format!(
+            "the run stopped early at {:.3} s: {why}",
+            rows.len() as f64 * meta.dt
+        )),
         None => Ok(true),
     }
 }
@@ -223,8 +238,13 @@ fn robot_model(task_file: &Path, program: &Program) -> Result<String, String> {
     }
     let base = task_file.parent().unwrap_or_else(|| Path::new("."));
     let file = base.join(&r.model);
-    std::fs::read_to_string(&file)
-        .map_err(|e| format!("robot `{}`: cannot read the model {}: {e}", r.name, file.display()))
+    std::fs::read_to_string(&file).map_err(|e| {
+        format!(
+            "robot `{}`: cannot read the model {}: {e}",
+            r.name,
+            file.display()
+        )
+    })
 }
 
 fn kind_name(kind: ir::TaskKind) -> &'static str {
@@ -245,8 +265,12 @@ fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized) -> RunMeta {
         .iter()
         .enumerate()
         .map(|(i, t)| {
-            let force = matches!(t.kind, ir::TaskKind::IndirectForce | ir::TaskKind::MeasuredForce);
-            let (mut axes, mut units, mut pb, mut vb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            let force = matches!(
+                t.kind,
+                ir::TaskKind::IndirectForce | ir::TaskKind::MeasuredForce
+            );
+            let (mut axes, mut units, mut pb, mut vb) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
             match &t.axes {
                 ir::Axes::Joints(js) => {
                     for &j in js {

@@ -106,7 +106,12 @@ fn quantile(values: &[f64], p: f64) -> f64 {
 }
 
 /// Summarizes the rows of a run.
-pub fn summarize(meta: &RunMeta, rows: &[TickRow], wall_time_s: f64, stopped: Option<String>) -> Summary {
+pub fn summarize(
+    meta: &RunMeta,
+    rows: &[TickRow],
+    wall_time_s: f64,
+    stopped: Option<String>,
+) -> Summary {
     let ticks = rows.len() as u64;
     let mut tasks = Vec::new();
     for (i, t) in meta.tasks.iter().enumerate() {
@@ -197,7 +202,11 @@ pub fn summarize(meta: &RunMeta, rows: &[TickRow], wall_time_s: f64, stopped: Op
         dt_s: meta.dt,
         sim_time_s,
         wall_time_s,
-        real_time_factor: if wall_time_s > 0.0 { sim_time_s / wall_time_s } else { 0.0 },
+        real_time_factor: if wall_time_s > 0.0 {
+            sim_time_s / wall_time_s
+        } else {
+            0.0
+        },
         tick_median_us: quantile(&tick_us, 0.5),
         tick_p99_us: quantile(&tick_us, 0.99),
         qp_fallbacks: rows.iter().filter(|r| r.qp == "failed").count() as u64,

@@ -2,7 +2,6 @@
 //! and run on the kinematic robot.
 
 use nalgebra::{UnitQuaternion, Vector3};
-use taskc_lang::RobotProfile;
 use taskc_stdlib::tiago;
 
 use super::*;
@@ -14,7 +13,7 @@ use crate::run::run;
 use crate::specs::{Table, tiago_controller};
 
 fn program(src: &str) -> Program {
-    let (p, diags) = taskc_lang::compile(0, src, &RobotProfile::tiago());
+    let (p, diags) = taskc_lang::compile(0, src);
     assert!(
         !diags.iter().any(|d| d.is_error()),
         "{}",
