@@ -742,6 +742,9 @@ pub enum RunSettingKind {
     Phase(Law),
     /// `duration_law stretch(gain: 2, …)`: the duration system (default `constant`).
     DurationLaw(Law),
+    /// `objective projected`: what each task's term of the QP objective measures (default
+    /// `thesis`, Eq. 2.51).
+    Objective(Ident),
 }
 
 /// A named law with optional arguments: `linear`, `hold(x: 0.5)`,

@@ -357,6 +357,7 @@ impl<'a> Printer<'a> {
                         RunSettingKind::Duration(q) => ("duration", self.quantity(q)),
                         RunSettingKind::Phase(law) => ("phase", self.law(law)),
                         RunSettingKind::DurationLaw(law) => ("duration_law", self.law(law)),
+                        RunSettingKind::Objective(name) => ("objective", name.name.clone()),
                     };
                     let width = if keyword.len() + 2 > RUN_COLUMN {
                         LONG_RUN_COLUMN

@@ -298,6 +298,18 @@ pub struct Run {
     pub phase: Phase,
     /// The duration system (default `constant`).
     pub duration_law: Law,
+    /// The QP objective (default [`Objective::Thesis`]).
+    pub objective: Objective,
+}
+
+/// What each task's term of the QP objective measures (`objective` in `run`).
+#[derive(Debug, Clone, serde::Serialize, Copy, PartialEq, Eq, Default)]
+pub enum Objective {
+    /// Eq. 2.51: ‖ξ̇*ᵢ − J̃ᵢ·q̇′ᵢ‖², each task optimized as if alone, then projected.
+    #[default]
+    Thesis,
+    /// ‖ξ̇*ᵢ − J̃ᵢ·Pᵢ·q̇′ᵢ‖²: each task optimizes the velocity its projector leaves it.
+    Projected,
 }
 
 /// Serializes a span as `{start, end}` (byte offsets).

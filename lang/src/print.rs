@@ -294,15 +294,17 @@ fn source_text(source: &Source, program: &Program) -> String {
 }
 
 /// Task indices in hierarchy order: by depth below the top (longest chain of tasks above),
-/// then by declaration.
+/// then by declaration. Task j is above task i when A_ij > A_ji (of a soft pair pointing both
+/// ways, the stronger direction counts).
 fn hierarchy_order(priority: &[Vec<f64>], n: usize) -> Vec<usize> {
-    let above = |i: usize, j: usize| {
-        i != j
-            && priority
-                .get(i)
-                .and_then(|row| row.get(j))
-                .is_some_and(|v| *v > 0.0)
+    let entry = |i: usize, j: usize| {
+        priority
+            .get(i)
+            .and_then(|row| row.get(j))
+            .copied()
+            .unwrap_or(0.0)
     };
+    let above = |i: usize, j: usize| i != j && entry(i, j) > 0.0 && entry(i, j) > entry(j, i);
     let mut depth = vec![0usize; n];
     // At most n rounds: the checker rejects cycles, and the cap keeps a bad matrix finite.
     for _ in 0..n {
@@ -494,6 +496,11 @@ pub fn print_ir(program: &Program) -> String {
         run.duration_law.kind,
         args(&run.duration_law.args)
     );
+    let objective = match run.objective {
+        crate::ir::Objective::Thesis => "thesis",
+        crate::ir::Objective::Projected => "projected",
+    };
+    let _ = writeln!(out, "  objective     {objective}");
     out
 }
 

@@ -157,7 +157,7 @@ fn the_example_lowers_to_the_ir() {
             ("gain".to_string(), 2.0),
             ("threshold".to_string(), 0.01),
             ("relax".to_string(), 1.0),
-            ("max".to_string(), 3.0)
+            ("max_factor".to_string(), 3.0)
         ]
     );
 }
@@ -423,10 +423,22 @@ fn priority_cycle() {
     let d = diag(src, "task::ir::priority_cycle");
     assert_eq!(text(src, &d), "b > a");
     assert_eq!(d.span.start as usize, src.rfind("b > a").unwrap());
-    let src = "task a: cartesian.position {}\ntask b: cartesian.orientation {}\ntask c: cartesian.orientation {}\npriority a > b > c\npriority c ~ a : 0.5";
+    let src = "task a: cartesian.position {}\ntask b: cartesian.orientation {}\ntask c: cartesian.orientation {}\npriority a > b > c\npriority c ~ a : 1";
+    diag(src, "task::ir::priority_cycle");
+    let src = "task a: cartesian.position {}\ntask b: cartesian.orientation {}\npriority matrix { a: [0, 0]  b: [1, 0] }\npriority b ~ a : 1";
     diag(src, "task::ir::priority_cycle");
     let src = "task a: cartesian.position {}\npriority a > a";
     diag(src, "task::ir::priority_cycle");
+}
+
+#[test]
+fn soft_priorities_may_point_both_ways() {
+    // Sec. 4.3 of the thesis: a blocked secondary task gets a soft priority relative to the task
+    // that blocks it. `b` stays strictly below `a`; `a` yields 90 % of `b`'s directions.
+    let src = "use std::tiago\ntask a: cartesian.position {}\ntask b: cartesian.orientation {}\npriority a > b\npriority b ~ a : 0.9";
+    let (p, diags) = taskc_lang::compile(0, src);
+    assert!(diags.is_empty(), "{diags:?}");
+    assert_eq!(p.unwrap().priority, vec![vec![0.0, 0.9], vec![1.0, 0.0]]);
 }
 
 #[test]

@@ -272,7 +272,7 @@ fn the_full_example_parses_to_the_expected_structure() {
             ("gain", 2.0, None),
             ("threshold", 0.01, None),
             ("relax", 1.0, None),
-            ("max", 3.0, None)
+            ("max_factor", 3.0, None)
         ]
     );
 

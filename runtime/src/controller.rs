@@ -34,6 +34,20 @@ pub struct ControllerConfig {
     pub rho: f64,
     /// Gram–Schmidt tolerance ε of the projector.
     pub epsilon: f64,
+    /// What each task's term of the QP objective measures.
+    pub objective: Objective,
+}
+
+/// The QP objective (Eq. 2.51): whose velocity each task's error is measured on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Objective {
+    /// The thesis's Eq. 2.51: ‖ξ̇*ᵢ − J̃ᵢ·q̇′ᵢ‖², each task's q̇′ᵢ optimized as if alone and then
+    /// projected (q̇ = P·q̇′). What a projection removes from q̇′ᵢ is lost to task i.
+    #[default]
+    Thesis,
+    /// ‖ξ̇*ᵢ − J̃ᵢ·Pᵢ·q̇′ᵢ‖²: each task optimizes its *projected* velocity, so it gets the best
+    /// velocity its projector leaves it (a soft or lower task is not weakened by the projection).
+    Projected,
 }
 
 impl Default for ControllerConfig {
@@ -42,6 +56,7 @@ impl Default for ControllerConfig {
             dt: 0.002,
             rho: 1e-6,
             epsilon: DEFAULT_EPSILON,
+            objective: Objective::Thesis,
         }
     }
 }
@@ -154,6 +169,8 @@ struct TaskBuffers {
     reference: RefSample,
     jacobian: DMatrix<f64>,
     frame_matrix: DMatrix<f64>,
+    /// J̃ᵢ·Pᵢ (only with [`Objective::Projected`]).
+    projected: DMatrix<f64>,
     bound_row: Option<usize>,
 }
 
@@ -295,6 +312,7 @@ impl Controller {
                 reference: RefSample::zeros(full),
                 jacobian: DMatrix::zeros(full, n),
                 frame_matrix: DMatrix::zeros(full, m),
+                projected: DMatrix::zeros(m, n),
                 bound_row,
             });
             row += m;
@@ -642,9 +660,16 @@ impl Controller {
     fn fill_qp(&mut self) {
         let n = self.n;
         let dt = self.config.dt;
-        for (t, buf) in self.buffers.iter().enumerate() {
+        let projected = self.config.objective == Objective::Projected;
+        for (t, buf) in self.buffers.iter_mut().enumerate() {
             let jt = self.j_aug.rows(buf.row, buf.m);
-            self.qp.h_blocks[t].gemm_tr(2.0, &jt, &jt, 0.0);
+            if projected {
+                buf.projected.gemm(1.0, &jt, &self.p.columns(t * n, n), 0.0);
+            } else {
+                buf.projected.copy_from(&jt);
+            }
+            let jt = &buf.projected;
+            self.qp.h_blocks[t].gemm_tr(2.0, jt, jt, 0.0);
             for j in 0..n {
                 let mut s = 0.0;
                 for r in 0..buf.m {

@@ -61,6 +61,12 @@ pub struct RunArgs {
     #[arg(long, value_parser = crate::sim::parse_duration)]
     duration: Option<f64>,
 
+    /// Before the controller starts, let the simulated robot settle for this long holding its
+    /// home posture (the servos sag a few millimetres under gravity); the controller then starts
+    /// from the settled state. `0s` starts at once.
+    #[arg(long, default_value = "0.5s", value_parser = crate::sim::parse_duration)]
+    settle: f64,
+
     /// Write one CSV row per control tick to this file.
     #[arg(long, value_name = "FILE.csv")]
     log: Option<PathBuf>,
@@ -128,9 +134,10 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
         )
     } else {
         let source = ModelSource::parse(&args.model);
-        Physical::Sim(Box::new(
-            Simulation::load(&source, args.scene).map_err(|e| e.to_string())?,
-        ))
+        let mut sim = Simulation::load(&source, args.scene).map_err(|e| e.to_string())?;
+        taskc_runtime::hold_posture(&mut sim, &tiago::HOME, args.settle)
+            .map_err(|e| format!("while settling at home: {e}"))?;
+        Physical::Sim(Box::new(sim))
     };
     let robot = physical.robot();
     if robot.joint_names() != program.robot.joints.as_slice() {
@@ -454,7 +461,7 @@ fn control_loop(
                     virtual_state: d.state.clone(),
                     physical_state: d.physical_state.clone(),
                     reference_rate: d.reference_rate.clone(),
-                    virtual_rate: d.state_rate.clone(),
+                    virtual_rate: d.achieved_velocity.clone(),
                     physical_rate: d.physical_rate.clone(),
                     bound_active: d.bound_active,
                 })

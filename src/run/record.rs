@@ -68,7 +68,7 @@ pub struct TaskRow {
     pub physical_state: Vec<f64>,
     /// The reference rate Fᵀ·ξ̇_r.
     pub reference_rate: Vec<f64>,
-    /// The virtual task velocity Fᵀ·ξ̇_v.
+    /// The virtual task velocity this tick commands, J̃·q̇_cmd (what the QP's bounds hold).
     pub virtual_rate: Vec<f64>,
     /// The physical task velocity Fᵀ·ξ̇_p.
     pub physical_rate: Vec<f64>,

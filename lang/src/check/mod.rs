@@ -31,6 +31,21 @@ use crate::ast::{self, Item, RunSettingKind};
 use crate::{Diagnostic, RobotProfile, Span, ir};
 use units::{Dim, Slot, qspan};
 
+/// The canonical systems (`phase`) and their arguments.
+const PHASE_LAWS: &[(&str, &[&str])] = &[
+    ("linear", &["tau"]),
+    ("reverse", &["tau"]),
+    ("at_goal", &[]),
+    ("hold", &["x"]),
+    ("second_order", &["alpha", "tau"]),
+];
+
+/// The duration systems (`duration_law`) and their arguments.
+const DURATION_LAWS: &[(&str, &[&str])] = &[
+    ("constant", &[]),
+    ("stretch", &["gain", "threshold", "relax", "max_factor"]),
+];
+
 /// The first robot of the standard-library module `path`, lowered, with the diagnostics of
 /// lowering it (spans in the module's text); `None` if the module declares no robot.
 pub(crate) fn stdlib_robot(path: &str) -> Option<(RobotProfile, Vec<Diagnostic>)> {
@@ -261,6 +276,24 @@ impl Checker<'_> {
         None
     }
 
+    /// Checks a law's name and its arguments' names against `known` (name, arguments).
+    fn law_name(&mut self, law: &ast::Law, known: &[(&str, &[&str])], what: &str) -> bool {
+        let names: Vec<&str> = known.iter().map(|(n, _)| *n).collect();
+        let Some((_, args)) = known.iter().find(|(n, _)| *n == law.name.name) else {
+            self.push(names::unknown(what, &law.name, &names));
+            return false;
+        };
+        let mut ok = true;
+        for a in &law.args {
+            if !args.contains(&a.key.name.as_str()) {
+                let d = names::unknown(&format!("`{}` argument", law.name.name), &a.key, args);
+                self.push(d);
+                ok = false;
+            }
+        }
+        ok
+    }
+
     fn law(&mut self, law: &ast::Law) -> (ir::Law, Option<f64>) {
         let mut args = Vec::new();
         let mut tau = None;
@@ -311,6 +344,7 @@ impl Checker<'_> {
         let mut duration = None;
         let mut phase: Option<(ir::Law, Option<f64>)> = None;
         let mut law = None;
+        let mut objective = ir::Objective::Thesis;
         let mut seen: Vec<&str> = Vec::new();
         let mut ok = true;
         for s in block.map_or(&[][..], |b| &b.settings[..]) {
@@ -319,6 +353,7 @@ impl Checker<'_> {
                 RunSettingKind::Duration(_) => "duration",
                 RunSettingKind::Phase(_) => "phase",
                 RunSettingKind::DurationLaw(_) => "duration_law",
+                RunSettingKind::Objective(_) => "objective",
             };
             if seen.contains(&key) {
                 self.duplicate(key, s.keyword_span);
@@ -348,8 +383,22 @@ impl Checker<'_> {
                         .filter(|v| self.positive(*v, "`duration`", qspan(q)));
                     ok &= duration.is_some();
                 }
-                RunSettingKind::Phase(l) => phase = Some(self.law(l)),
-                RunSettingKind::DurationLaw(l) => law = Some(self.law(l).0),
+                RunSettingKind::Phase(l) => {
+                    ok &= self.law_name(l, PHASE_LAWS, "phase law");
+                    phase = Some(self.law(l));
+                }
+                RunSettingKind::DurationLaw(l) => {
+                    ok &= self.law_name(l, DURATION_LAWS, "duration law");
+                    law = Some(self.law(l).0);
+                }
+                RunSettingKind::Objective(name) => match name.name.as_str() {
+                    "thesis" => objective = ir::Objective::Thesis,
+                    "projected" => objective = ir::Objective::Projected,
+                    _ => {
+                        self.push(names::unknown("objective", name, &["thesis", "projected"]));
+                        ok = false;
+                    }
+                },
             }
         }
         let rate_hz = rate.unwrap_or(500.0);
@@ -374,6 +423,7 @@ impl Checker<'_> {
                 kind: "constant".to_string(),
                 args: Vec::new(),
             }),
+            objective,
         })
     }
 }

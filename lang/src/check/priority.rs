@@ -5,8 +5,12 @@
 //! statements apply in source order, a later one overwriting the entries it sets: a chain
 //! `a > b > c` sets A[later][earlier] = 1 for every pair, `a ~ b : x` sets A[b][a] = x, a
 //! matrix row sets the whole row. A task's `level` then sets its diagonal entry A_ii.
-//! Any positive entry A[i][j] makes j "above" i; an order that puts a task above itself,
-//! directly or through other statements, is a `task::ir::priority_cycle`.
+//! A strict entry A[i][j] = 1 makes j "above" i; an order that puts a task strictly above
+//! itself, directly or through other statements, is a `task::ir::priority_cycle`. Soft entries
+//! (0 < A[i][j] < 1) may point both ways: `reach > align` with `align ~ reach : 0.9` keeps the
+//! orientation strictly below the position while the position yields 90 % of the orientation's
+//! directions (the thesis's Sec. 4.3 remedy for a blocked secondary task: give it a soft
+//! priority relative to the task that blocks it). Such a pair is not a cycle.
 
 use super::Checker;
 use super::names;
@@ -137,7 +141,7 @@ impl Checker<'_> {
                     let in_range = self.unit_interval(level, "the soft priority");
                     match (h, l, in_range) {
                         (Some(h), Some(l), true) => {
-                            if level.value > 0.0 && !self.above(&mut g, h, l, *span) {
+                            if level.value >= 1.0 && !self.above(&mut g, h, l, *span) {
                                 ok = false;
                             }
                             a[l][h] = level.value;
@@ -171,7 +175,7 @@ impl Checker<'_> {
                         }
                         for (j, e) in entries.iter().enumerate() {
                             let fits = self.unit_interval(e, "the priority entry")
-                                && (j == i || e.value <= 0.0 || self.above(&mut g, j, i, e.span));
+                                && (j == i || e.value < 1.0 || self.above(&mut g, j, i, e.span));
                             ok &= fits;
                             a[i][j] = e.value;
                         }

@@ -499,6 +499,7 @@ impl<'d> Converter<'d> {
             Rule::duration_setting => RunSettingKind::Duration(self.quantity(&value)?),
             Rule::phase_setting => RunSettingKind::Phase(self.law(&value)?),
             Rule::duration_law_setting => RunSettingKind::DurationLaw(self.law(&value)?),
+            Rule::objective_setting => RunSettingKind::Objective(self.ident(&value)),
             _ => return Err(self.unexpected(&inner)),
         };
         Ok(RunSetting {

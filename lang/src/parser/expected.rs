@@ -47,6 +47,8 @@ fn phrase(rule: Rule) -> &'static str {
         Rule::kw_rate => "`rate`",
         Rule::kw_duration => "`duration`",
         Rule::kw_duration_law => "`duration_law`",
+        Rule::kw_objective => "`objective`",
+        Rule::objective_name => "an objective (`thesis` or `projected`)",
         Rule::kw_phase => "`phase`",
         Rule::kw_dmp_mpc => "`dmp_mpc`",
         Rule::kw_object => "`object`",
@@ -119,8 +121,9 @@ fn phrase(rule: Rule) -> &'static str {
         | Rule::rate_setting
         | Rule::duration_setting
         | Rule::phase_setting
-        | Rule::duration_law_setting => {
-            "a run setting (`rate`, `duration`, `phase` or `duration_law`)"
+        | Rule::duration_law_setting
+        | Rule::objective_setting => {
+            "a run setting (`rate`, `duration`, `phase`, `duration_law` or `objective`)"
         }
         Rule::law | Rule::law_name => "a law such as `linear` or `hold(x: 0.5)`",
         Rule::expr | Rule::call | Rule::paren => "an expression",

@@ -21,7 +21,7 @@
 //! | `bound position` / `bound velocity` | Cartesian bounds in the QP (and the MPC's limits) |
 //! | `limits joints` | the joint limits of Eq. 2.54 |
 //! | priorities | the n_t×n_t matrix A as it is |
-//! | `run { … }` | the control period, the phase clock and the duration law |
+//! | `run { … }` | the control period, the phase clock, the duration law and the QP objective |
 //!
 //! Everything that cannot be synthesized is an error with the span of the task it concerns and
 //! a code `task::run::*`; nothing is silently dropped.
@@ -33,7 +33,7 @@ use nalgebra::DMatrix;
 use taskc_lang::ir::{self, DmpPart, Program, Source};
 use taskc_lang::{Diagnostic, Span};
 
-use crate::controller::{Controller, ControllerConfig, Frame};
+use crate::controller::{Controller, ControllerConfig, Frame, Objective};
 use crate::dmp::library::Primitive;
 use crate::dmp::{DmpMpc, Limits, MpcConfig};
 use crate::kinematics::Kinematics;
@@ -129,6 +129,10 @@ pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized,
     });
     let config = ControllerConfig {
         dt: program.run.dt_s,
+        objective: match program.run.objective {
+            ir::Objective::Thesis => Objective::Thesis,
+            ir::Objective::Projected => Objective::Projected,
+        },
         ..ControllerConfig::default()
     };
     let controller = Controller::new(frames, limits.clone(), tasks, priority, config, inputs.q0)
@@ -154,15 +158,18 @@ pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized,
 }
 
 /// Rank of each task: 1 + the length of the longest chain of tasks strictly or softly above it.
+/// Task j is above task i when A_ij > A_ji: of a soft pair pointing both ways (`reach > align`
+/// with `align ~ reach : 0.99`), the stronger direction counts.
 pub fn ranks(priority: &[Vec<f64>]) -> Vec<usize> {
     let n = priority.len();
-    let above = |i: usize, j: usize| {
-        i != j
-            && priority
-                .get(i)
-                .and_then(|r| r.get(j))
-                .is_some_and(|v| *v > 0.0)
+    let entry = |i: usize, j: usize| {
+        priority
+            .get(i)
+            .and_then(|r| r.get(j))
+            .copied()
+            .unwrap_or(0.0)
     };
+    let above = |i: usize, j: usize| i != j && entry(i, j) > 0.0 && entry(i, j) > entry(j, i);
     let mut depth = vec![0usize; n];
     for _ in 0..n {
         let mut changed = false;

@@ -366,4 +366,60 @@ fn ranks_follow_the_priority_matrix() {
     );
     assert_eq!(ranks(&[vec![0.0, 0.5], vec![0.0, 0.0]]), [2, 1]);
     assert_eq!(ranks(&[vec![0.0, 0.0], vec![0.0, 0.0]]), [1, 1]);
+    // A soft pair pointing both ways: the stronger direction counts.
+    assert_eq!(
+        ranks(&[
+            vec![0.0, 0.99, 0.0],
+            vec![1.0, 0.0, 0.0],
+            vec![1.0, 1.0, 0.0]
+        ]),
+        [1, 2, 3]
+    );
+}
+
+#[test]
+fn the_projected_objective_keeps_a_softly_projected_task_whole() {
+    // Position above orientation, the position yielding 90 % of the orientation's directions.
+    // With the thesis's objective the position's velocity is optimized unprojected and loses
+    // what the projection removes; with `objective projected` it is met exactly (the robot has
+    // the DoF for both).
+    let (p0, _) = home_ee();
+    let spec = |objective: &str| {
+        format!(
+            r#"
+use std::tiago
+task reach: cartesian.position {{ axes world.xyz  source [{}, {}, {}] m  gains K 300 }}
+task align: cartesian.orientation {{ axes world.rxryrz  source [0, 0.3, 0] rad  gains K 300 }}
+priority reach > align
+priority align ~ reach : 0.9
+run {{ objective {objective} }}
+"#,
+            p0.x + 0.05,
+            p0.y,
+            p0.z - 0.05
+        )
+    };
+    let mismatch = |objective: &str| {
+        let mut s = synth(&spec(objective), &[], &[]).unwrap();
+        let out = s.controller.tick(robot().state()).unwrap();
+        let d = &out.tasks[0];
+        let (mut e, mut v) = (0.0_f64, 0.0_f64);
+        for (a, w) in d.achieved_velocity.iter().zip(&d.desired_velocity) {
+            e = e.max((a - w).abs());
+            v = v.max(w.abs());
+        }
+        (e, v)
+    };
+    let (projected, v) = mismatch("projected");
+    let (thesis, _) = mismatch("thesis");
+    assert!(v > 1e-3, "the task must want to move: {v}");
+    // Only the regularization ρ = 1e-6 keeps it from exact.
+    assert!(
+        projected < 1e-4 * v,
+        "projected objective: off by {projected} of {v}"
+    );
+    assert!(
+        thesis > 1e-2 * v,
+        "thesis objective: off by only {thesis} of {v}"
+    );
 }
