@@ -43,5 +43,8 @@ fn every_example_parses_cleanly() {
         count += 1;
     }
     // Tables 2.1, 3.1–3.5 and B.1–B.6, and the soft-priority variant of Table 3.4.
-    assert_eq!(count, 13, "expected one example per thesis table and table_3_4_soft");
+    assert_eq!(
+        count, 13,
+        "expected one example per thesis table and table_3_4_soft"
+    );
 }

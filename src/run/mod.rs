@@ -324,7 +324,7 @@ fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized) -> RunMeta {
                 units,
                 position_bounds: pb,
                 velocity_bounds: vb,
-                velocity_controlled: t.gains.k.iter().all(|k| *k == 0.0),
+                velocity_controlled: t.gains.k.iter().map(|k| *k == 0.0).collect(),
             }
         })
         .collect();

@@ -734,7 +734,7 @@ mod tests {
             units: vec!["m"; 3],
             position_bounds: vec![Some((0.4, 0.56)), None, Some((-far, far))],
             velocity_bounds: vec![Some((-0.05, 0.05)), None, None],
-            velocity_controlled: false,
+            velocity_controlled: Vec::new(),
         };
         let posture = TaskMeta {
             name: "posture".into(),
@@ -744,7 +744,7 @@ mod tests {
             units: std::iter::once("m").chain(["rad"; 7]).collect(),
             position_bounds: vec![None; 8],
             velocity_bounds: vec![None; 8],
-            velocity_controlled: true,
+            velocity_controlled: vec![true; 8],
         };
         let meta = RunMeta {
             spec: "examples/reach.task".into(),
@@ -938,7 +938,7 @@ mod tests {
                 None,
             ],
             velocity_bounds: Vec::new(),
-            velocity_controlled: false,
+            velocity_controlled: Vec::new(),
         };
         meta.tasks.push(pose);
         meta.tasks.push(TaskMeta {
@@ -949,7 +949,7 @@ mod tests {
             units: Vec::new(),
             position_bounds: Vec::new(),
             velocity_bounds: Vec::new(),
-            velocity_controlled: false,
+            velocity_controlled: Vec::new(),
         });
         meta.joints[3].lower = f64::NEG_INFINITY;
         meta.joints[3].upper = f64::INFINITY;

@@ -20,9 +20,9 @@ pub struct TaskMeta {
     pub position_bounds: Vec<Option<(f64, f64)>>,
     /// Per axis: the `bound velocity` (lower, upper), if any.
     pub velocity_bounds: Vec<Option<(f64, f64)>>,
-    /// Whether the task is velocity-controlled (K = 0 on every axis, as the joint damping task
-    /// of Tables 3.2–3.5): its tracking is judged on velocity, not position.
-    pub velocity_controlled: bool,
+    /// Per axis: whether it is velocity-controlled (K = 0, as the joint damping task of Tables
+    /// 3.2–3.5 or the circle of Table 3.5): its tracking is judged on velocity, not position.
+    pub velocity_controlled: Vec<bool>,
 }
 
 /// One joint of the robot, with its limits.

@@ -115,17 +115,20 @@ pub fn summarize(
     let ticks = rows.len() as u64;
     let mut tasks = Vec::new();
     for (i, t) in meta.tasks.iter().enumerate() {
-        let mut units: Vec<&'static str> = Vec::new();
-        for u in &t.units {
-            if !units.contains(u) {
-                units.push(u);
+        // Groups of axes with one unit and one kind of control (position or velocity).
+        let rate_of = |k: usize| t.velocity_controlled.get(k).copied().unwrap_or(false);
+        let mut groups: Vec<(&'static str, bool)> = Vec::new();
+        for (k, u) in t.units.iter().enumerate() {
+            if !groups.contains(&(*u, rate_of(k))) {
+                groups.push((u, rate_of(k)));
             }
         }
         let mut tracking = Vec::new();
-        for unit in units {
-            let idx: Vec<usize> = (0..t.axes.len()).filter(|k| t.units[*k] == unit).collect();
-            // A velocity-controlled task (K = 0) is judged on its velocity.
-            let rate = t.velocity_controlled;
+        for (unit, rate) in groups {
+            let idx: Vec<usize> = (0..t.axes.len())
+                .filter(|k| t.units[*k] == unit && rate_of(*k) == rate)
+                .collect();
+            // Velocity-controlled axes (K = 0) are judged on their velocity.
             let norm = |r: &TickRow, physical: bool| -> f64 {
                 let tr = &r.tasks[i];
                 let (reference, state) = match (rate, physical) {

@@ -15,7 +15,7 @@
 //! | `zero`, constant, `fn(t)` | values on the selected axes ([`refs::Scatter`], [`refs::Function`]) |
 //! | `init` | the task's state at start ([`Init`]) |
 //! | `dmp(d)`, `dmp(d.position)`, `dmp(d.orientation)` | [`DmpSource`] / [`PoseDmpSource`] on the run's phase clock |
-//! | `dmp_mpc(d.position, …)` | [`DmpMpcSource`], the task's bounds as the MPC's hard limits |
+//! | `dmp_mpc(d.position, …)` | [`DmpMpcSource`], the task's bounds as the MPC's hard limits; of a pose DMP the MPC plans the position and the orientation follows the DMP |
 //! | `object(o, offset: …)`, `goal: object(…)` | the object's position plus the offset |
 //! | `position: …, orientation: …` | [`refs::Blocks`] |
 //! | `bound position` / `bound velocity` | Cartesian bounds in the QP (and the MPC's limits) |
@@ -28,6 +28,8 @@
 
 pub mod expr;
 pub mod refs;
+
+use std::sync::Arc;
 
 use nalgebra::DMatrix;
 use taskc_lang::ir::{self, DmpPart, Program, Source};
@@ -733,7 +735,7 @@ impl Synth<'_> {
             );
             return None;
         }
-        if mpc.is_some() && wants_orientation {
+        if mpc.is_some() && wants_orientation && !wants_position {
             self.error(
                 "task::run::unsupported",
                 format!("task `{}`: `dmp_mpc` plans positions only; the orientation of `{name}` cannot run under MPC", t.name),
@@ -817,7 +819,16 @@ impl Synth<'_> {
                     return None;
                 }
             };
-            let source = DmpMpcSource::new(mpc, clock, 0, true);
+            let source = DmpMpcSource::new(mpc, Arc::clone(&clock), 0, true);
+            if wants_orientation {
+                // A pose DMP under MPC: the MPC plans the position (it knows no orientation
+                // limits); the orientation follows the DMP on the same phase.
+                let orientation = primitive.orientation().cloned();
+                return Some(Box::new(refs::Blocks::new(
+                    Box::new(source),
+                    Box::new(PoseDmpSource::new(None, orientation, clock)),
+                )));
+            }
             return Some(if joint {
                 let rows = match &t.axes {
                     ir::Axes::Joints(j) => j.clone(),
