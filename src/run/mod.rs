@@ -475,12 +475,38 @@ fn control_loop(
             tick_us,
         };
         let command = out.q.clone();
+        // A non-finite task value: the controller held the robot (its safe command); the run
+        // stops here, after logging this tick, and says which task.
+        let non_finite = out
+            .events
+            .iter()
+            .any(|e| matches!(e, taskc_runtime::controller::Event::NonFinite))
+            .then(|| {
+                let task = out.tasks.iter().find(|d| {
+                    d.reference
+                        .iter()
+                        .chain(&d.state)
+                        .chain(&d.desired_velocity)
+                        .any(|v| !v.is_finite())
+                });
+                match task {
+                    Some(d) => format!(
+                        "task `{}` has a value that is not a number (its reference, state or desired velocity); the robot was held",
+                        d.name
+                    ),
+                    None => "a value in the controller is not a number; the robot was held".to_string(),
+                }
+            });
         if let Some(c) = csv.as_deref_mut() {
             let v: Vec<FramePose> = s.controller.virtual_frames().iter().map(pose_of).collect();
             let p: Vec<FramePose> = s.controller.physical_frames().iter().map(pose_of).collect();
             c.write(meta, &row, &v, &p)?;
         }
         rows.push(row);
+        if non_finite.is_some() {
+            stopped = non_finite;
+            break;
+        }
         if let Err(e) = robot.command_positions(&command) {
             stopped = Some(format!("robot: {e}"));
             break;
@@ -500,4 +526,133 @@ fn control_loop(
     }
     progress.clear();
     Ok((rows, start.elapsed().as_secs_f64(), stopped))
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+
+    use super::*;
+    use taskc_runtime::RobotError;
+
+    /// A kinematic TIAGo whose physics "blows up" at a given step.
+    struct Failing {
+        inner: KinematicRobot,
+        steps: usize,
+        fail_at: usize,
+    }
+
+    impl PhysicalRobot for Failing {
+        fn joint_names(&self) -> &[String] {
+            self.inner.joint_names()
+        }
+        fn timestep(&self) -> f64 {
+            self.inner.timestep()
+        }
+        fn command_positions(&mut self, q: &[f64]) -> Result<(), RobotError> {
+            self.inner.command_positions(q)
+        }
+        fn step(&mut self) -> Result<(), RobotError> {
+            self.steps += 1;
+            if self.steps == self.fail_at {
+                return Err(RobotError::Unstable {
+                    time: self.inner.state().time,
+                    what: "test: the simulation diverged".into(),
+                });
+            }
+            self.inner.step()
+        }
+        fn state(&self) -> &RobotState {
+            self.inner.state()
+        }
+    }
+
+    fn setup() -> (Synthesized, RunMeta) {
+        let src = "use std::tiago\nuse std::tasks\ntask hold: hold_pose\ntask rest: posture_damping\npriority hold > rest\nrun { duration 1 s }\n";
+        let (program, diags) = taskc_lang::compile(0, src);
+        assert!(diags.is_empty(), "{diags:?}");
+        let program = program.unwrap();
+        let s = synth::synthesize(
+            &program,
+            &Inputs {
+                urdf: tiago::URDF,
+                dmps: &[],
+                objects: &[],
+                q0: &tiago::HOME,
+            },
+        )
+        .unwrap();
+        let args = RunArgs {
+            file: "hold.task".into(),
+            model: "kinematic".into(),
+            scene: Scene::Empty,
+            duration: None,
+            settle: 0.0,
+            log: None,
+            plot: None,
+            summary: SummaryFormat::Json,
+        };
+        let meta = run_meta(&args, &program, &s);
+        (s, meta)
+    }
+
+    #[test]
+    fn an_instability_stops_the_run_and_keeps_what_was_logged() {
+        let (mut s, meta) = setup();
+        let dir = std::env::temp_dir().join(format!("taskc-run-unit-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("log.csv");
+        let mut csv = CsvLog::create(&path, &meta, &["ee".into(), "wrist_ft".into()]).unwrap();
+        let mut robot = Failing {
+            inner: KinematicRobot::new(
+                tiago::JOINTS.map(String::from).to_vec(),
+                &tiago::HOME,
+                0.002,
+            )
+            .unwrap(),
+            steps: 0,
+            fail_at: 101,
+        };
+        let (rows, _, stopped) =
+            control_loop(&mut s, &mut robot, 1.0, &meta, Some(&mut csv)).unwrap();
+        csv.finish().unwrap();
+        assert_eq!(rows.len(), 101, "the tick whose step failed is logged too");
+        let why = stopped.expect("stopped early");
+        assert!(why.contains("diverged"), "{why}");
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text.lines().count(), 1 + 101, "header and one row per tick");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_log_header_names_every_column_once() {
+        let (_, meta) = setup();
+        let dir = std::env::temp_dir().join(format!("taskc-run-header-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("log.csv");
+        let mut csv = CsvLog::create(&path, &meta, &["ee".into(), "wrist_ft".into()]).unwrap();
+        csv.finish().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let mut unique = header.clone();
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(unique.len(), header.len(), "duplicate column names");
+        for c in [
+            "time",
+            "hold.x.ref",
+            "hold.rz.physical_rate",
+            "rest.arm_7_joint.virtual",
+            "ee.physical.qw",
+            "torso_lift_joint.upper",
+            "qp",
+            "tick_us",
+        ] {
+            assert!(header.contains(&c), "no column {c}");
+        }
+        // 6 pose axes + 8 joints, 6 values each, plus a bound flag per task.
+        let expected = 1 + (6 + 8) * 6 + 2 + 2 * 2 * 7 + 8 * 7 + 2;
+        assert_eq!(header.len(), expected);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
