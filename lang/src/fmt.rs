@@ -19,8 +19,9 @@
 //!   `    frame   ee: ee_link`), keywords padded to 8, blank lines kept as in a task, then `}`.
 //! - A per-block source (`position: …, orientation: …`) puts one block per line, the later
 //!   ones aligned under the first.
-//! - `run {` has one setting per line, indented by 4, the keyword padded to 10 columns
-//!   (`    rate      500 Hz`; `duration_law` to 14). `priority matrix {` has one row per line.
+//! - `run {` has one setting per line, indented by 4, the keywords padded to 10 columns
+//!   (`    rate      500 Hz`), or all to 14 when the block has `duration_law` or `objective`.
+//!   Consecutive `priority` statements stay together. `priority matrix {` has one row per line.
 //! - `gains M 1, D 80, K 300` keeps the gains in written order; a bound is `LOW .. HIGH`;
 //!   vectors are `[a, b, c]`; arguments `key: value`; a chain `priority a > b > c`; a soft
 //!   level `priority a ~ b : 0.5`; a quantity `VALUE UNIT` with one space.
@@ -103,7 +104,7 @@ const PROP_COLUMN: usize = 8;
 const LONG_PROP_COLUMN: usize = 15;
 /// Run setting keywords are padded to this width.
 const RUN_COLUMN: usize = 10;
-/// The width for `duration_law`.
+/// The width of a run block with `duration_law` or `objective`.
 const LONG_RUN_COLUMN: usize = 14;
 /// A trailing comment keeps its source column only up to this column.
 const MAX_COMMENT_COLUMN: usize = 100;
@@ -154,7 +155,9 @@ impl<'a> Printer<'a> {
             self.item(item);
             let together = matches!(
                 (previous, item),
-                (Some(Item::Use(_)), Item::Use(_)) | (Some(Item::Dmp(_)), Item::Dmp(_))
+                (Some(Item::Use(_)), Item::Use(_))
+                    | (Some(Item::Dmp(_)), Item::Dmp(_))
+                    | (Some(Item::Priority(_)), Item::Priority(_))
             );
             if let Some(unit) = self.units.get_mut(first) {
                 unit.blank_before = previous.is_some() && !together;
@@ -351,6 +354,14 @@ impl<'a> Printer<'a> {
             Item::Priority(p) => self.priority(p),
             Item::Run(r) => {
                 self.push(r.span.start, 0, 0, vec!["run {".to_string()]);
+                // One value column for the block: the wide one if any keyword needs it.
+                let wide = r.settings.iter().any(|setting| {
+                    matches!(
+                        setting.kind,
+                        RunSettingKind::DurationLaw(_) | RunSettingKind::Objective(_)
+                    )
+                });
+                let width = if wide { LONG_RUN_COLUMN } else { RUN_COLUMN };
                 for setting in &r.settings {
                     let (keyword, value) = match &setting.kind {
                         RunSettingKind::Rate(q) => ("rate", self.quantity(q)),
@@ -358,11 +369,6 @@ impl<'a> Printer<'a> {
                         RunSettingKind::Phase(law) => ("phase", self.law(law)),
                         RunSettingKind::DurationLaw(law) => ("duration_law", self.law(law)),
                         RunSettingKind::Objective(name) => ("objective", name.name.clone()),
-                    };
-                    let width = if keyword.len() + 2 > RUN_COLUMN {
-                        LONG_RUN_COLUMN
-                    } else {
-                        RUN_COLUMN
                     };
                     let line = format!("{}{value}", pad(keyword, width));
                     self.push(setting.span.start, INDENT, INDENT, vec![line]);
