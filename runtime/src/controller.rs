@@ -664,7 +664,16 @@ impl Controller {
         for (t, buf) in self.buffers.iter_mut().enumerate() {
             let jt = self.j_aug.rows(buf.row, buf.m);
             if projected {
-                buf.projected.gemm(1.0, &jt, &self.p.columns(t * n, n), 0.0);
+                // J̃ᵢ·Pᵢ by hand: nalgebra's gemm on these two views allocates a temporary.
+                for r in 0..buf.m {
+                    for c in 0..n {
+                        let mut acc = 0.0;
+                        for k in 0..n {
+                            acc += jt[(r, k)] * self.p[(k, t * n + c)];
+                        }
+                        buf.projected[(r, c)] = acc;
+                    }
+                }
             } else {
                 buf.projected.copy_from(&jt);
             }

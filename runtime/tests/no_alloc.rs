@@ -45,8 +45,12 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is global: the tests take turns.
+static ALONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn ticks_allocate_nothing() {
+    let _alone = ALONE.lock().unwrap_or_else(|e| e.into_inner());
     // The counter itself works.
     ALLOCATIONS.store(0, Ordering::Relaxed);
     COUNTING.store(true, Ordering::Relaxed);
@@ -105,4 +109,79 @@ fn ticks_allocate_nothing() {
         "the test must exercise active constraints: {constrained}"
     );
     assert_eq!(allocations, 0, "allocations in 1000 ticks");
+}
+
+/// Controllers synthesized from specs allocate nothing per tick either: Table 3.3 with the taught
+/// grasp DMP (DMP-MPC position replanned every 50 ms, DMP orientation), the soft variant of 3.4
+/// (projected objective), and Table 3.5 (indirect force, a function of time, per-block sources).
+#[test]
+fn ticks_of_a_synthesized_spec_allocate_nothing() {
+    let _alone = ALONE.lock().unwrap_or_else(|e| e.into_inner());
+    for spec in [
+        "examples/table_3_3.task",
+        "examples/table_3_4_soft.task",
+        "examples/table_3_5.task",
+    ] {
+        assert_eq!(count(spec), 0, "{spec}: allocations in 2000 ticks");
+    }
+}
+
+fn count(spec: &str) -> usize {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let text = std::fs::read_to_string(root.join(spec)).unwrap();
+    let (program, diags) = taskc_lang::compile(0, &text);
+    assert!(diags.is_empty(), "{diags:?}");
+    let program = program.unwrap();
+    let dmps: Vec<_> = program
+        .dmps
+        .iter()
+        .map(|d| {
+            taskc_runtime::dmp::library::load_taught(&root.join("examples").join(&d.path))
+                .unwrap()
+                .1
+                .into_primitive()
+        })
+        .collect();
+    let mut s = taskc_runtime::synth::synthesize(
+        &program,
+        &taskc_runtime::synth::Inputs {
+            urdf: tiago::URDF,
+            dmps: &dmps,
+            objects: &[],
+            q0: &tiago::HOME,
+        },
+    )
+    .unwrap();
+    let mut robot = KinematicRobot::new(
+        tiago::JOINTS.map(String::from).to_vec(),
+        &tiago::HOME,
+        0.002,
+    )
+    .unwrap();
+    // Warm up past the first plan (its buffers are sized on first use).
+    for _ in 0..30 {
+        let q = s.controller.tick(robot.state()).unwrap().q.clone();
+        robot.command_positions(&q).unwrap();
+        robot.step().unwrap();
+    }
+    let mut allocations = 0;
+    let mut worst_tick = 0;
+    for k in 0..2000 {
+        ALLOCATIONS.store(0, Ordering::Relaxed);
+        COUNTING.store(true, Ordering::Relaxed);
+        let out = s.controller.tick(robot.state()).unwrap();
+        COUNTING.store(false, Ordering::Relaxed);
+        let n = ALLOCATIONS.load(Ordering::Relaxed);
+        if n > 0 && allocations == 0 {
+            worst_tick = k;
+        }
+        allocations += n;
+        let q = out.q.clone();
+        robot.command_positions(&q).unwrap();
+        robot.step().unwrap();
+    }
+    if allocations > 0 {
+        eprintln!("{spec}: first allocation at tick {worst_tick}");
+    }
+    allocations
 }
