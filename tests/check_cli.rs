@@ -154,6 +154,14 @@ fn the_robot_comes_from_the_file() {
     assert_eq!(json["robot"]["name"], "arm");
     assert_eq!(json["robot"]["model_in_stdlib"], false);
     assert_eq!(json["dof"], 3);
+    // Enumerations are spelled as in the language.
+    assert_eq!(json["tasks"][0]["kind"], "cartesian.position");
+    assert_eq!(
+        json["tasks"][0]["axes"]["cartesian"]["linear"]["expressed"],
+        "world"
+    );
+    assert_eq!(json["tasks"][0]["source"]["constant"][0], 0.5);
+    assert_eq!(json["run"]["objective"], "thesis");
     // Templates of std::tasks.
     let templated = GOOD
         .replace("use std::tiago\n", "use std::tiago\nuse std::tasks\n")

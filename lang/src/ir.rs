@@ -42,20 +42,26 @@ pub struct DmpRef {
     pub span: Span,
 }
 
-/// The task types.
+/// The task types (serialized as written in the language: `"cartesian.pose"`).
 #[derive(Debug, Clone, serde::Serialize, Copy, PartialEq, Eq, Hash)]
 pub enum TaskKind {
     /// `joint.position`.
+    #[serde(rename = "joint.position")]
     JointPosition,
     /// `cartesian.position`.
+    #[serde(rename = "cartesian.position")]
     CartesianPosition,
     /// `cartesian.orientation`.
+    #[serde(rename = "cartesian.orientation")]
     CartesianOrientation,
     /// `cartesian.pose`.
+    #[serde(rename = "cartesian.pose")]
     CartesianPose,
     /// `force.indirect`.
+    #[serde(rename = "force.indirect")]
     IndirectForce,
     /// `force.measured`.
+    #[serde(rename = "force.measured")]
     MeasuredForce,
 }
 
@@ -90,6 +96,7 @@ pub struct Task {
 
 /// Which frame an axis block is expressed in.
 #[derive(Debug, Clone, serde::Serialize, Copy, PartialEq, Eq, Hash)]
+#[serde(rename_all = "snake_case")]
 pub enum Expressed {
     /// The world (base) frame.
     World,
@@ -126,6 +133,7 @@ impl AxisBlock {
 
 /// The selected axes of a task (Eq. 2.39).
 #[derive(Debug, Clone, serde::Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
 pub enum Axes {
     /// A Cartesian (or wrench) selection: a linear and an angular block.
     Cartesian {
@@ -150,6 +158,7 @@ impl Axes {
 
 /// The part of a DMP a source uses.
 #[derive(Debug, Clone, serde::Serialize, Copy, PartialEq, Eq, Hash)]
+#[serde(rename_all = "snake_case")]
 pub enum DmpPart {
     /// The whole DMP.
     All,
@@ -161,6 +170,7 @@ pub enum DmpPart {
 
 /// A reference source, values in SI.
 #[derive(Debug, Clone, serde::Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
 pub enum Source {
     /// A zero reference.
     Zero,
@@ -304,6 +314,7 @@ pub struct Run {
 
 /// What each task's term of the QP objective measures (`objective` in `run`).
 #[derive(Debug, Clone, serde::Serialize, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
 pub enum Objective {
     /// Eq. 2.51: ‖ξ̇*ᵢ − J̃ᵢ·q̇′ᵢ‖², each task optimized as if alone, then projected.
     #[default]
