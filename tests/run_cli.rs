@@ -162,6 +162,31 @@ fn a_value_that_is_not_a_number_stops_the_run_and_keeps_the_log() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+#[test]
+fn contacts_with_the_scene_are_reported() {
+    // Table 3.5's indirect force pushes the end-effector down; from TIAGo's home (not above the
+    // table) it goes down to the floor, and the summary says so.
+    let out = taskc(&[
+        "run",
+        "examples/table_3_5.task",
+        "--duration",
+        "6s",
+        "--summary",
+        "json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(s["contact_ticks"].as_u64().unwrap() > 100, "{s}");
+    let pairs = s["contacts"].as_array().unwrap();
+    assert!(
+        pairs
+            .iter()
+            .any(|p| p[1] == "floor" && p[0].as_str().unwrap().contains("finger")),
+        "{pairs:?}"
+    );
+    assert!(s["first_contact_s"].as_f64().unwrap() > 1.0);
+}
+
 /// The committed grasp DMP is what its demonstration produces today: `taskc run` of the scripted
 /// demonstration, then `taskc dmp fit` of the log's physical end-effector pose.
 #[test]

@@ -335,6 +335,24 @@ fn the_cartesian_bounds_of_eqs_3_1_to_3_3_hold() {
 }
 
 #[test]
+fn the_physical_robot_touches_nothing_unless_the_orientation_wanders() {
+    // Tables 3.2, 3.3 and the soft variant: the physical tracking error is the servos' alone.
+    for r in [t32(), t33(), t34_soft()] {
+        assert_eq!(
+            r.summary["contact_ticks"].as_u64().unwrap(),
+            0,
+            "{}",
+            r.summary["contacts"]
+        );
+    }
+    // Table 3.4: while the orientation converges in the position's null space the arm sinks onto
+    // the table's edge, and the summary says which link touches what.
+    let s = &t34().summary;
+    let contacts = s["contacts"].as_array().unwrap();
+    assert!(contacts.iter().all(|c| c[1] == "table"), "{contacts:?}");
+}
+
+#[test]
 fn the_runs_report_no_fallback_and_run_faster_than_real_time() {
     for r in [t32(), t33(), t34(), t34_soft()] {
         assert_eq!(r.summary["qp_fallbacks"].as_u64().unwrap(), 0);

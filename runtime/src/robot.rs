@@ -87,6 +87,12 @@ pub trait PhysicalRobot {
 
     /// The state after the last step.
     fn state(&self) -> &RobotState;
+
+    /// The robot's contacts with its surroundings after the last step, as (robot body, object)
+    /// name pairs, each pair once. A backend without contacts (the kinematic robot) has none.
+    fn scene_contacts(&self) -> Vec<(String, String)> {
+        Vec::new()
+    }
 }
 
 /// Checks a position command against a robot's joints.

@@ -33,6 +33,8 @@ pub struct Simulation {
     ee_site: usize,
     ft_site: usize,
     state: RobotState,
+    /// Per geom: scene object, moving robot part, or still robot part.
+    geom_roles: Vec<GeomRole>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -105,6 +107,10 @@ impl Simulation {
         let ee_site = site(EE_SITE)?;
         let ft_site = site(FT_SITE)?;
 
+        let first_joint = model
+            .name_to_id(MjtObjBase::mjOBJ_JOINT, tiago::JOINTS[0])
+            .unwrap_or(0);
+        let geom_roles = geom_roles(&model, scene, first_joint);
         let data = MjData::new(Box::new(model));
         let mut sim = Simulation {
             data,
@@ -119,6 +125,7 @@ impl Simulation {
             ee_site,
             ft_site,
             state: RobotState::at_rest(&tiago::HOME),
+            geom_roles,
         };
         sim.hold_other_joints_where_they_are();
         sim.set_joint_positions(&tiago::HOME);
@@ -334,4 +341,89 @@ impl PhysicalRobot for Simulation {
     fn state(&self) -> &RobotState {
         &self.state
     }
+
+    /// Contacts between the parts of the robot that the controlled joints move and the scene
+    /// (floor, table, cubes); the base resting on the floor is not reported.
+    fn scene_contacts(&self) -> Vec<(String, String)> {
+        let model = self.data.model();
+        let mut pairs: Vec<(String, String)> = Vec::new();
+        for c in self.data.contact() {
+            let [a, b] = c.geom.map(|g| usize::try_from(g).ok());
+            let (Some(a), Some(b)) = (a, b) else { continue };
+            let role = |g: usize| self.geom_roles.get(g);
+            let (robot, object) = match (role(a), role(b)) {
+                (Some(GeomRole::Moving), Some(GeomRole::Scene(o))) => (a, o.clone()),
+                (Some(GeomRole::Scene(o)), Some(GeomRole::Moving)) => (b, o.clone()),
+                _ => continue,
+            };
+            let body = model.geom_bodyid().get(robot).copied().unwrap_or(0);
+            let name = usize::try_from(body)
+                .ok()
+                .and_then(|b| model.id_to_name(MjtObjBase::mjOBJ_BODY, b))
+                .unwrap_or("(unnamed body)")
+                .to_string();
+            if !pairs.iter().any(|(r, o)| *r == name && *o == object) {
+                pairs.push((name, object));
+            }
+        }
+        pairs
+    }
+}
+
+/// What a geom is, for contact reports.
+#[derive(Debug, Clone, PartialEq)]
+enum GeomRole {
+    /// Part of the scene: the object's name (`floor`, `table`, `table_leg_1`, `cube_A`).
+    Scene(String),
+    /// A robot geom that the controlled joints move (the torso and the arm with what they carry).
+    Moving,
+    /// A robot geom that stays put (the base, wheels and casters resting on the floor).
+    Still,
+}
+
+/// The role of every geom: world-body geoms and those of the scene's bodies (cubes) are the
+/// scene; robot geoms at or below the first controlled joint's body move.
+fn geom_roles(model: &MjModel, scene: Scene, first_joint: usize) -> Vec<GeomRole> {
+    let cubes: Vec<&str> = scene.cubes().iter().map(|(n, _)| *n).collect();
+    let moving_root = model.jnt_bodyid().get(first_joint).copied().unwrap_or(-1);
+    let parent = model.body_parentid();
+    let moves = |mut b: i32| {
+        // Walk up to the world (body 0); bodies form a tree, so this ends.
+        for _ in 0..parent.len() {
+            if b == moving_root {
+                return true;
+            }
+            if b <= 0 {
+                return false;
+            }
+            b = usize::try_from(b)
+                .ok()
+                .and_then(|i| parent.get(i).copied())
+                .unwrap_or(0);
+        }
+        false
+    };
+    let ngeom = usize::try_from(model.ffi().ngeom).unwrap_or(0);
+    (0..ngeom)
+        .map(|g| {
+            let body = model.geom_bodyid().get(g).copied().unwrap_or(-1);
+            if body == 0 {
+                let name = model
+                    .id_to_name(MjtObjBase::mjOBJ_GEOM, g)
+                    .unwrap_or("world");
+                return GeomRole::Scene(name.to_string());
+            }
+            let name = usize::try_from(body)
+                .ok()
+                .and_then(|b| model.id_to_name(MjtObjBase::mjOBJ_BODY, b))
+                .unwrap_or("");
+            if let Some(c) = cubes.iter().find(|c| **c == name) {
+                GeomRole::Scene((*c).to_string())
+            } else if moves(body) {
+                GeomRole::Moving
+            } else {
+                GeomRole::Still
+            }
+        })
+        .collect()
 }

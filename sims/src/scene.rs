@@ -128,9 +128,13 @@ impl Scene {
         table.set_contype(SCENE_COLLISION.0);
         table.set_conaffinity(SCENE_COLLISION.1);
         let leg_half = (TABLE_HEIGHT - TABLE_TOP) / 2.0;
-        for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+        for (k, (sx, sy)) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+            .into_iter()
+            .enumerate()
+        {
             let leg = world
                 .add_geom()
+                .with_name(&format!("table_leg_{}", k + 1))
                 .with_type(MjtGeomBase::mjGEOM_BOX)
                 .with_size([0.02, 0.02, leg_half])
                 .with_pos([

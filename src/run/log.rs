@@ -5,7 +5,8 @@
 //! (world frame, a unit quaternion w,x,y,z: `taskc dmp fit LOG.csv --columns ee.physical.x,…
 //! --orientation ee.physical.qw,…` teaches a DMP from a run); per joint `<joint>.{q_virtual,
 //! q_physical,qd_virtual,qd_physical,lower,upper,limit_active}`; then `qp` (how the QP was
-//! solved: 0 unconstrained, 1 active set, 2 clarabel, 3 failed → hold) and `tick_us`.
+//! solved: 0 unconstrained, 1 active set, 2 clarabel, 3 failed → hold), `tick_us`, and
+//! `contacts` (how many robot-body/object pairs touch: the floor, the table, a cube).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -81,6 +82,7 @@ impl CsvLog {
         }
         h.push("qp".into());
         h.push("tick_us".into());
+        h.push("contacts".into());
         log.line = h.join(",");
         log.line.push('\n');
         log.flush_line()?;
@@ -138,7 +140,13 @@ impl CsvLog {
                 u8::from(row.limit_active[j])
             );
         }
-        let _ = writeln!(l, ",{},{:.3}", qp_code(row.qp), row.tick_us);
+        let _ = writeln!(
+            l,
+            ",{},{:.3},{}",
+            qp_code(row.qp),
+            row.tick_us,
+            row.contacts.len()
+        );
         self.flush_line()
     }
 

@@ -442,6 +442,7 @@ fn control_loop(
     let mut stopped = None;
     for _ in 0..ticks {
         let state: RobotState = robot.state().clone();
+        let contacts = robot.scene_contacts();
         let t0 = Instant::now();
         let out = match s.controller.tick(&state) {
             Ok(o) => o,
@@ -473,6 +474,7 @@ fn control_loop(
             limit_active: out.joint_limit_active.clone(),
             qp: qp_name(&out.qp),
             tick_us,
+            contacts,
         };
         let command = out.q.clone();
         // A non-finite task value: the controller held the robot (its safe command); the run
@@ -651,7 +653,7 @@ mod tests {
             assert!(header.contains(&c), "no column {c}");
         }
         // 6 pose axes + 8 joints, 6 values each, plus a bound flag per task.
-        let expected = 1 + (6 + 8) * 6 + 2 + 2 * 2 * 7 + 8 * 7 + 2;
+        let expected = 1 + (6 + 8) * 6 + 2 + 2 * 2 * 7 + 8 * 7 + 3;
         assert_eq!(header.len(), expected);
         std::fs::remove_dir_all(&dir).unwrap();
     }

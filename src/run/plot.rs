@@ -804,6 +804,7 @@ mod tests {
                     tick_us: 40.0
                         + 10.0 * (t * 7.0).sin().abs()
                         + if i % 97 == 0 { 60.0 } else { 0.0 },
+                    contacts: Vec::new(),
                 }
             })
             .collect();

@@ -97,4 +97,6 @@ pub struct TickRow {
     pub qp: &'static str,
     /// Wall time of the controller tick, µs.
     pub tick_us: f64,
+    /// The physical robot's contacts with the scene at the tick's state: (robot body, object).
+    pub contacts: Vec<(String, String)>,
 }

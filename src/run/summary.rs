@@ -82,6 +82,12 @@ pub struct Summary {
     pub max_limit_violation_physical_joint: String,
     /// Per task, in declaration order.
     pub tasks: Vec<TaskSummary>,
+    /// Ticks at which the physical robot touched the scene (floor, table, cubes).
+    pub contact_ticks: u64,
+    /// When it first did, s.
+    pub first_contact_s: Option<f64>,
+    /// Every (robot body, object) pair that touched, in order of first contact.
+    pub contacts: Vec<(String, String)>,
     /// Why the run stopped early, if it did.
     pub stopped: Option<String>,
 }
@@ -196,6 +202,14 @@ pub fn summarize(
         }
     }
     let tick_us: Vec<f64> = rows.iter().map(|r| r.tick_us).collect();
+    let mut contacts: Vec<(String, String)> = Vec::new();
+    for r in rows {
+        for c in &r.contacts {
+            if !contacts.contains(c) {
+                contacts.push(c.clone());
+            }
+        }
+    }
     let sim_time_s = ticks as f64 * meta.dt;
     Summary {
         spec: meta.spec.clone(),
@@ -218,6 +232,9 @@ pub fn summarize(
         max_limit_violation_physical: lim_p,
         max_limit_violation_physical_joint: lim_p_joint,
         tasks,
+        contact_ticks: rows.iter().filter(|r| !r.contacts.is_empty()).count() as u64,
+        first_contact_s: rows.iter().find(|r| !r.contacts.is_empty()).map(|r| r.time),
+        contacts,
         stopped,
     }
 }
@@ -270,6 +287,16 @@ pub fn text(s: &Summary) -> String {
                 t.max_bound_violation_position, t.max_bound_violation_velocity
             );
         }
+    }
+    if let Some(first) = s.first_contact_s {
+        let pairs: Vec<String> = s.contacts.iter().map(|(r, o)| format!("{r}/{o}")).collect();
+        let _ = writeln!(
+            out,
+            "  contact with the scene: {} ticks ({:.3} s) from {first:.3} s: {}",
+            s.contact_ticks,
+            s.contact_ticks as f64 * s.dt_s,
+            pairs.join(", ")
+        );
     }
     if let Some(why) = &s.stopped {
         let _ = writeln!(out, "  stopped early: {why}");
