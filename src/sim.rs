@@ -16,7 +16,8 @@ pub struct SimArgs {
     #[arg(long, default_value = "bundled", value_name = "bundled|menagerie|PATH")]
     model: String,
 
-    /// Objects around the robot: grasp (cube A), stack (A on B), rectangle (A-D), empty.
+    /// Objects around the robot: grasp (cube A), stack (A on B), rectangle (A-D), table (the
+    /// table alone), empty (floor only).
     #[arg(long, default_value = "grasp", value_parser = parse_scene)]
     scene: Scene,
 

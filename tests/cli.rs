@@ -85,7 +85,7 @@ fn bad_arguments_are_usage_errors() {
     assert_eq!(out.status.code(), Some(2));
     assert!(
         String::from_utf8_lossy(&out.stderr)
-            .contains("the scenes are: grasp, stack, rectangle, empty")
+            .contains("the scenes are: grasp, stack, rectangle, table, empty")
     );
     let out = taskc(&["sim", "--duration", "3 parsecs"]);
     assert_eq!(out.status.code(), Some(2));

@@ -163,12 +163,74 @@ fn a_value_that_is_not_a_number_stops_the_run_and_keeps_the_log() {
 }
 
 #[test]
-fn contacts_with_the_scene_are_reported() {
-    // Table 3.5's indirect force pushes the end-effector down; from TIAGo's home (not above the
-    // table) it goes down to the floor, and the summary says so.
+fn table_3_5_wipes_the_table() {
+    // The run starts with the gripper pointing down, fingers on the table (`run { start … }`);
+    // the indirect force keeps them pressed while the pose task draws the circle.
     let out = taskc(&[
         "run",
         "examples/table_3_5.task",
+        "--scene",
+        "table",
+        "--duration",
+        "6s",
+        "--summary",
+        "json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let pairs = s["contacts"].as_array().unwrap();
+    assert!(
+        !pairs.is_empty()
+            && pairs
+                .iter()
+                .all(|p| p[1] == "table" && p[0].as_str().unwrap().contains("finger")),
+        "{pairs:?}"
+    );
+    assert!(s["contact_ticks"].as_u64().unwrap() > 2500, "{s}");
+    let group = |task: usize, unit: &str| -> f64 {
+        s["tasks"][task]["tracking"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|g| g["unit"] == unit)
+            .unwrap()["rms_virtual"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(
+        group(0, "N") < 0.3,
+        "indirect force RMS {} N",
+        group(0, "N")
+    );
+    assert!(
+        group(1, "m/s") < 0.015,
+        "circle velocity RMS {} m/s",
+        group(1, "m/s")
+    );
+    assert!(
+        group(1, "rad") < 0.01,
+        "orientation RMS {} rad",
+        group(1, "rad")
+    );
+}
+
+#[test]
+fn contacts_with_the_scene_are_reported() {
+    // From home (not above the table) the indirect force pushes the end-effector down to the
+    // floor, and the summary says so.
+    let dir = temp("contacts");
+    let text = std::fs::read_to_string(root().join("examples/table_3_5.task")).unwrap();
+    let at_home: String = text
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("start"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let spec = write(&dir, "press_at_home.task", &at_home);
+    let out = taskc(&[
+        "run",
+        &spec,
+        "--scene",
+        "empty",
         "--duration",
         "6s",
         "--summary",
@@ -185,6 +247,7 @@ fn contacts_with_the_scene_are_reported() {
         "{pairs:?}"
     );
     assert!(s["first_contact_s"].as_f64().unwrap() > 1.0);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// The committed grasp DMP is what its demonstration produces today: `taskc run` of the scripted

@@ -745,6 +745,9 @@ pub enum RunSettingKind {
     /// `objective projected`: what each task's term of the QP objective measures (default
     /// `thesis`, Eq. 2.51).
     Objective(Ident),
+    /// `start [0.15, 0.2, …]`: the joint positions the run starts from (default: the robot's
+    /// home), SI per joint.
+    Start(Quantity),
 }
 
 /// A named law with optional arguments: `linear`, `hold(x: 0.5)`,

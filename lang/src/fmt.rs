@@ -369,6 +369,7 @@ impl<'a> Printer<'a> {
                         RunSettingKind::Phase(law) => ("phase", self.law(law)),
                         RunSettingKind::DurationLaw(law) => ("duration_law", self.law(law)),
                         RunSettingKind::Objective(name) => ("objective", name.name.clone()),
+                        RunSettingKind::Start(q) => ("start", self.quantity(q)),
                     };
                     let line = format!("{}{value}", pad(keyword, width));
                     self.push(setting.span.start, INDENT, INDENT, vec![line]);

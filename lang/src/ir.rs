@@ -310,6 +310,8 @@ pub struct Run {
     pub duration_law: Law,
     /// The QP objective (default [`Objective::Thesis`]).
     pub objective: Objective,
+    /// The joint positions the run starts from, SI per joint; `None` for the robot's home.
+    pub start: Option<Vec<f64>>,
 }
 
 /// What each task's term of the QP objective measures (`objective` in `run`).

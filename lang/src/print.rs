@@ -501,6 +501,11 @@ pub fn print_ir(program: &Program) -> String {
         crate::ir::Objective::Projected => "projected",
     };
     let _ = writeln!(out, "  objective     {objective}");
+    let start = run
+        .start
+        .as_ref()
+        .map_or_else(|| "home".to_string(), |q| list(q));
+    let _ = writeln!(out, "  start         {start}");
     out
 }
 

@@ -41,13 +41,21 @@ pub enum Scene {
     Stack,
     /// Cubes A–D at the corners of a rectangle.
     Rectangle,
+    /// The table alone (wiping, Table 3.5).
+    Table,
     /// Floor only.
     Empty,
 }
 
 impl Scene {
     /// All scenes, in the order shown to users.
-    pub const ALL: [Scene; 4] = [Scene::Grasp, Scene::Stack, Scene::Rectangle, Scene::Empty];
+    pub const ALL: [Scene; 5] = [
+        Scene::Grasp,
+        Scene::Stack,
+        Scene::Rectangle,
+        Scene::Table,
+        Scene::Empty,
+    ];
 
     /// The scene's name on the command line.
     pub fn name(self) -> &'static str {
@@ -55,6 +63,7 @@ impl Scene {
             Scene::Grasp => "grasp",
             Scene::Stack => "stack",
             Scene::Rectangle => "rectangle",
+            Scene::Table => "table",
             Scene::Empty => "empty",
         }
     }
@@ -75,7 +84,7 @@ impl Scene {
                 ("cube_C", [cx + 0.20, cy - 0.15, on_table]),
                 ("cube_D", [cx + 0.20, cy + 0.15, on_table]),
             ],
-            Scene::Empty => vec![],
+            Scene::Table | Scene::Empty => vec![],
         }
     }
 
@@ -201,7 +210,7 @@ mod tests {
         let err = "kitchen".parse::<Scene>().unwrap_err().to_string();
         assert_eq!(
             err,
-            "unknown scene `kitchen`; the scenes are: grasp, stack, rectangle, empty"
+            "unknown scene `kitchen`; the scenes are: grasp, stack, rectangle, table, empty"
         );
     }
 

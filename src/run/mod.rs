@@ -62,8 +62,8 @@ pub struct RunArgs {
     duration: Option<f64>,
 
     /// Before the controller starts, let the simulated robot settle for this long holding its
-    /// home posture (the servos sag a few millimetres under gravity); the controller then starts
-    /// from the settled state. `0s` starts at once.
+    /// start posture (`run { start … }`, else home; the servos sag a few millimetres under
+    /// gravity); the controller then starts from the settled state. `0s` starts at once.
     #[arg(long, default_value = "0.5s", value_parser = crate::sim::parse_duration)]
     settle: f64,
 
@@ -123,20 +123,25 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
     let dmps = load_dmps(path, &program)?;
     let urdf = robot_model(path, &program)?;
 
+    // Where the run starts: `run { start … }`, else the robot's home.
+    let start = program
+        .run
+        .start
+        .clone()
+        .unwrap_or_else(|| program.robot.home.clone());
     let mut physical = if args.model == "kinematic" {
         Physical::Kinematic(
-            KinematicRobot::new(
-                tiago::JOINTS.map(String::from).to_vec(),
-                &tiago::HOME,
-                0.002,
-            )
-            .map_err(|e| e.to_string())?,
+            KinematicRobot::new(program.robot.joints.clone(), &start, 0.002)
+                .map_err(|e| e.to_string())?,
         )
     } else {
         let source = ModelSource::parse(&args.model);
         let mut sim = Simulation::load(&source, args.scene).map_err(|e| e.to_string())?;
-        taskc_runtime::hold_posture(&mut sim, &tiago::HOME, args.settle)
-            .map_err(|e| format!("while settling at home: {e}"))?;
+        if start.len() == tiago::DOF {
+            sim.set_joint_positions(&start);
+        }
+        taskc_runtime::hold_posture(&mut sim, &start, args.settle)
+            .map_err(|e| format!("while settling at the start posture: {e}"))?;
         Physical::Sim(Box::new(sim))
     };
     let robot = physical.robot();

@@ -345,6 +345,7 @@ impl Checker<'_> {
         let mut phase: Option<(ir::Law, Option<f64>)> = None;
         let mut law = None;
         let mut objective = ir::Objective::Thesis;
+        let mut start = None;
         let mut seen: Vec<&str> = Vec::new();
         let mut ok = true;
         for s in block.map_or(&[][..], |b| &b.settings[..]) {
@@ -354,6 +355,7 @@ impl Checker<'_> {
                 RunSettingKind::Phase(_) => "phase",
                 RunSettingKind::DurationLaw(_) => "duration_law",
                 RunSettingKind::Objective(_) => "objective",
+                RunSettingKind::Start(_) => "start",
             };
             if seen.contains(&key) {
                 self.duplicate(key, s.keyword_span);
@@ -391,6 +393,36 @@ impl Checker<'_> {
                     ok &= self.law_name(l, DURATION_LAWS, "duration law");
                     law = Some(self.law(l).0);
                 }
+                RunSettingKind::Start(q) => {
+                    let slot = Slot {
+                        what: "`start`",
+                        dims: &[],
+                        required: false,
+                    };
+                    let n = self.robot.dof();
+                    match self.quantity(q, &slot) {
+                        Some(v) if v.len() == n || n == 0 => start = Some(v),
+                        Some(v) => {
+                            self.push(
+                                Diagnostic::error(
+                                    "task::ir::dimension_mismatch",
+                                    format!(
+                                        "`start` has {} values, but the robot has {n} joints",
+                                        v.len()
+                                    ),
+                                    qspan(q),
+                                )
+                                .with_label(format!("{} values", v.len()))
+                                .with_help(format!(
+                                    "give one position per joint, in the robot's joint order ({})",
+                                    self.robot.joints.join(", ")
+                                )),
+                            );
+                            ok = false;
+                        }
+                        None => ok = false,
+                    }
+                }
                 RunSettingKind::Objective(name) => match name.name.as_str() {
                     "thesis" => objective = ir::Objective::Thesis,
                     "projected" => objective = ir::Objective::Projected,
@@ -424,6 +456,7 @@ impl Checker<'_> {
                 args: Vec::new(),
             }),
             objective,
+            start,
         })
     }
 }

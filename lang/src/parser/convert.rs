@@ -500,6 +500,7 @@ impl<'d> Converter<'d> {
             Rule::phase_setting => RunSettingKind::Phase(self.law(&value)?),
             Rule::duration_law_setting => RunSettingKind::DurationLaw(self.law(&value)?),
             Rule::objective_setting => RunSettingKind::Objective(self.ident(&value)),
+            Rule::start_setting => RunSettingKind::Start(self.quantity(&value)?),
             _ => return Err(self.unexpected(&inner)),
         };
         Ok(RunSetting {

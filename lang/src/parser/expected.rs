@@ -48,6 +48,7 @@ fn phrase(rule: Rule) -> &'static str {
         Rule::kw_duration => "`duration`",
         Rule::kw_duration_law => "`duration_law`",
         Rule::kw_objective => "`objective`",
+        Rule::kw_start => "`start`",
         Rule::objective_name => "an objective (`thesis` or `projected`)",
         Rule::kw_phase => "`phase`",
         Rule::kw_dmp_mpc => "`dmp_mpc`",
@@ -122,8 +123,9 @@ fn phrase(rule: Rule) -> &'static str {
         | Rule::duration_setting
         | Rule::phase_setting
         | Rule::duration_law_setting
-        | Rule::objective_setting => {
-            "a run setting (`rate`, `duration`, `phase`, `duration_law` or `objective`)"
+        | Rule::objective_setting
+        | Rule::start_setting => {
+            "a run setting (`rate`, `duration`, `phase`, `duration_law`, `objective` or `start`)"
         }
         Rule::law | Rule::law_name => "a law such as `linear` or `hold(x: 0.5)`",
         Rule::expr | Rule::call | Rule::paren => "an expression",
