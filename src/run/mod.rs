@@ -163,7 +163,7 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
         })
         .collect();
     let q0 = robot.state().q.clone();
-    let mut synthesized = synth::synthesize(
+    let synthesized = synth::synthesize(
         &program,
         &Inputs {
             urdf: &urdf,
@@ -171,8 +171,15 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
             objects: &objects,
             q0: &q0,
         },
-    )
-    .map_err(|d| format!("the spec cannot run:\n{}", render_diags(&d)))?;
+    );
+    let mut synthesized = match synthesized {
+        Ok(s) => s,
+        Err(d) => {
+            // What cannot run is reported like a spec error, at its task.
+            eprint!("{}", render_diags(&d));
+            return Ok(false);
+        }
+    };
 
     let meta = run_meta(args, &program, &synthesized);
     let frames: Vec<String> = program.robot.frames.clone();
@@ -191,14 +198,7 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
         c.finish()?;
     }
     let (rows, wall, stopped) = outcome?;
-    if let Some(dir) = &args.plot {
-        let files = plot::write_plots(&meta, &rows, dir)?;
-        eprintln!(
-            "taskc run: wrote {} figures to {}",
-            files.len(),
-            dir.display()
-        );
-    }
+    // The summary first: a failing plot must not cost the user the run's numbers.
     let summary = summary::summarize(&meta, &rows, wall, stopped.clone());
     match args.summary {
         SummaryFormat::Json => println!(
@@ -209,6 +209,14 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
     }
     if let Some(log) = &args.log {
         eprintln!("taskc run: log written to {}", log.display());
+    }
+    if let Some(dir) = &args.plot {
+        let files = plot::write_plots(&meta, &rows, dir)?;
+        eprintln!(
+            "taskc run: wrote {} figures to {}",
+            files.len(),
+            dir.display()
+        );
     }
     match stopped {
         Some(why) => Err(format!(

@@ -201,7 +201,7 @@ impl Synth<'_> {
     fn error(&mut self, code: &'static str, message: String, span: Span, help: &str) {
         self.diags.push(
             Diagnostic::error(code, message, span)
-                .with_label("here")
+                .with_label("cannot run as written")
                 .with_help(help.to_string()),
         );
     }
