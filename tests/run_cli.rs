@@ -163,6 +163,39 @@ fn a_value_that_is_not_a_number_stops_the_run_and_keeps_the_log() {
 }
 
 #[test]
+fn a_dmp_goes_to_a_scene_object() {
+    // examples/grasp_object.task: the grasp DMP's goal is cube A plus 25 cm. In the `rectangle`
+    // scene cube A is at (0.65, 0.15, 0.625) m, 15 cm from where the grasp was demonstrated.
+    let dir = temp("goal");
+    let log = dir.join("goal.csv").display().to_string();
+    let out = taskc(&[
+        "run",
+        "examples/grasp_object.task",
+        "--scene",
+        "rectangle",
+        "--log",
+        &log,
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let mut reader = csv::Reader::from_path(&log).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    let last = reader.records().last().unwrap().unwrap();
+    let at = |name: &str| -> f64 {
+        let c = header.iter().position(|h| h == name).unwrap();
+        last[c].parse().unwrap()
+    };
+    let end = [at("ee.virtual.x"), at("ee.virtual.y"), at("ee.virtual.z")];
+    let goal = [0.65, 0.15, 0.625 + 0.25];
+    for k in 0..3 {
+        assert!(
+            (end[k] - goal[k]).abs() < 1e-3,
+            "end {end:?}, goal {goal:?}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn table_3_5_wipes_the_table() {
     // The run starts with the gripper pointing down, fingers on the table (`run { start … }`);
     // the indirect force keeps them pressed while the pose task draws the circle.

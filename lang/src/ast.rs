@@ -465,14 +465,28 @@ pub enum SourceKind {
     Blocks(Vec<BlockSource>),
 }
 
-/// A reference to a declared DMP and optionally one of its parts: `grasp`, `grasp.position`.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// A reference to a declared DMP and optionally one of its parts: `grasp`, `grasp.position`,
+/// with the goals given to it (`goal: object(cube_A)`; checking allows one).
+#[derive(Debug, Clone, PartialEq)]
 pub struct DmpRef {
     /// The DMP's declared name.
     pub name: Ident,
     /// The part after the dot (`position`, `orientation`), if written.
     pub part: Option<Ident>,
+    /// `goal: object(…)` arguments of the source, in written order.
+    pub goals: Vec<ObjectGoal>,
     /// The reference as written.
+    pub span: Span,
+}
+
+/// `goal: object(cube_A, offset: [0, 0, 0.25] m)`: a scene object as a DMP's new goal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectGoal {
+    /// The object's name in the scene.
+    pub name: Ident,
+    /// The settings (`offset`), in written order.
+    pub args: Vec<Arg>,
+    /// From `goal` to the closing parenthesis.
     pub span: Span,
 }
 

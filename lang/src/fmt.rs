@@ -532,10 +532,13 @@ impl<'a> Printer<'a> {
             SourceKind::Init => "init".into(),
             SourceKind::FtSensor => "ft_sensor".into(),
             SourceKind::Constant(q) => self.quantity(q),
-            SourceKind::Dmp(r) => format!("dmp({})", dmp_ref(r)),
-            SourceKind::DmpMpc { dmp, args } => {
-                format!("dmp_mpc({}{})", dmp_ref(dmp), self.trailing_args(args))
-            }
+            SourceKind::Dmp(r) => format!("dmp({}{})", dmp_ref(r), self.goals(r)),
+            SourceKind::DmpMpc { dmp, args } => format!(
+                "dmp_mpc({}{}{})",
+                dmp_ref(dmp),
+                self.trailing_args(args),
+                self.goals(dmp)
+            ),
             SourceKind::Object { name, args } => {
                 format!("object({}{})", name.name, self.trailing_args(args))
             }
@@ -555,6 +558,20 @@ impl<'a> Printer<'a> {
             // Blocks do not nest; print them on one line should one ever appear here.
             SourceKind::Blocks(_) => String::new(),
         }
+    }
+
+    /// `, goal: object(NAME, args…)` for every goal of a DMP source.
+    fn goals(&self, r: &ast::DmpRef) -> String {
+        r.goals
+            .iter()
+            .map(|g| {
+                format!(
+                    ", goal: object({}{})",
+                    g.name.name,
+                    self.trailing_args(&g.args)
+                )
+            })
+            .collect()
     }
 
     /// `, key: value` for every argument.

@@ -105,10 +105,11 @@ impl Checker<'_> {
                 ir::Source::Dmp {
                     dmp,
                     part,
-                    goal: None,
+                    goal: self.goal(r),
                 }
             }
             SourceKind::DmpMpc { dmp, args } => {
+                let dmp_ast = dmp;
                 let (dmp, part) = self.dmp_ref(dmp);
                 let mut horizon = 10;
                 let mut step_s = 0.05;
@@ -162,38 +163,13 @@ impl Checker<'_> {
                     part,
                     horizon,
                     step_s,
-                    goal: None,
+                    goal: self.goal(dmp_ast),
                 }
             }
-            SourceKind::Object { name, args } => {
-                let mut offset = [0.0; 3];
-                let mut seen = false;
-                for a in args {
-                    if a.key.name != "offset" {
-                        self.push(names::unknown("argument", &a.key, &["offset"]));
-                        continue;
-                    }
-                    if std::mem::replace(&mut seen, true) {
-                        self.duplicate("offset", a.key.span);
-                        continue;
-                    }
-                    let slot = Slot {
-                        what: "`offset`",
-                        dims: &[Dim::Length],
-                        required: false,
-                    };
-                    let v = self
-                        .quantity(&a.value, &slot)
-                        .and_then(|v| self.fit(v, 3, qspan(&a.value), "`offset`"));
-                    if let Some([x, y, z]) = v.as_deref() {
-                        offset = [*x, *y, *z];
-                    }
-                }
-                ir::Source::Object {
-                    name: name.name.clone(),
-                    offset,
-                }
-            }
+            SourceKind::Object { name, args } => ir::Source::Object {
+                name: name.name.clone(),
+                offset: self.offset(args),
+            },
             SourceKind::Function(f) => self.function(f, dims, len),
             SourceKind::Blocks(_) => {
                 self.push(
@@ -208,6 +184,59 @@ impl Checker<'_> {
                 ir::Source::Init
             }
         }
+    }
+
+    /// The `offset` argument of an object (`object(cube_A, offset: [0, 0, 0.1] m)`), in m.
+    fn offset(&mut self, args: &[ast::Arg]) -> [f64; 3] {
+        let mut offset = [0.0; 3];
+        let mut seen = false;
+        for a in args {
+            if a.key.name != "offset" {
+                self.push(names::unknown("argument", &a.key, &["offset"]));
+                continue;
+            }
+            if std::mem::replace(&mut seen, true) {
+                self.duplicate("offset", a.key.span);
+                continue;
+            }
+            let slot = Slot {
+                what: "`offset`",
+                dims: &[Dim::Length],
+                required: false,
+            };
+            let v = self
+                .quantity(&a.value, &slot)
+                .and_then(|v| self.fit(v, 3, qspan(&a.value), "`offset`"));
+            if let Some([x, y, z]) = v.as_deref() {
+                offset = [*x, *y, *z];
+            }
+        }
+        offset
+    }
+
+    /// The new goal of a DMP source (`goal: object(…)`), at most one; it moves a position, so
+    /// the source must use one (`dmp(grasp)` of a pose or `dmp(grasp.position)`).
+    fn goal(&mut self, r: &ast::DmpRef) -> Option<ir::ObjectGoal> {
+        if let Some(second) = r.goals.get(1) {
+            self.duplicate("goal", second.span);
+        }
+        let g = r.goals.first()?;
+        if r.part.as_ref().is_some_and(|p| p.name == "orientation") {
+            self.push(
+                Diagnostic::error(
+                    "task::ir::source_does_not_fit",
+                    "a `goal` moves a DMP's position, but this source uses its orientation",
+                    g.span,
+                )
+                .with_label("no position to move")
+                .with_help("put the goal on the position's source, e.g. `dmp(grasp.position, goal: object(cube_A))`"),
+            );
+            return None;
+        }
+        Some(ir::ObjectGoal {
+            name: g.name.name.clone(),
+            offset: self.offset(&g.args),
+        })
     }
 
     fn dmp_ref(&mut self, r: &ast::DmpRef) -> (usize, DmpPart) {

@@ -352,13 +352,24 @@ impl<'d> Converter<'d> {
             Rule::src_dmp => {
                 self.next(&mut it, Rule::kw_dmp, &inner)?;
                 let r = self.next(&mut it, Rule::dmp_ref, &inner)?;
-                SourceKind::Dmp(self.dmp_ref(&r)?)
+                let mut dmp = self.dmp_ref(&r)?;
+                for p in it {
+                    dmp.goals.push(self.goal(&p)?);
+                }
+                SourceKind::Dmp(dmp)
             }
             Rule::src_dmp_mpc => {
                 self.next(&mut it, Rule::kw_dmp_mpc, &inner)?;
                 let r = self.next(&mut it, Rule::dmp_ref, &inner)?;
-                let dmp = self.dmp_ref(&r)?;
-                let args = it.map(|p| self.arg(&p)).collect::<Conv<_>>()?;
+                let mut dmp = self.dmp_ref(&r)?;
+                let mut args = Vec::new();
+                for p in it {
+                    if p.as_rule() == Rule::goal_arg {
+                        dmp.goals.push(self.goal(&p)?);
+                    } else {
+                        args.push(self.arg(&p)?);
+                    }
+                }
                 SourceKind::DmpMpc { dmp, args }
             }
             Rule::src_object => {
@@ -383,6 +394,24 @@ impl<'d> Converter<'d> {
         Ok(DmpRef {
             name: self.ident(&name),
             part: it.next().map(|p| self.ident(&p)),
+            goals: Vec::new(),
+            span: self.span(pair),
+        })
+    }
+
+    /// `goal: object(NAME, args…)`.
+    fn goal(&mut self, pair: &Pair<'_, Rule>) -> Conv<ObjectGoal> {
+        let mut it = kids(pair);
+        self.next(&mut it, Rule::kw_goal, pair)?;
+        let object = self.next(&mut it, Rule::src_object, pair)?;
+        let mut parts = kids(&object);
+        self.next(&mut parts, Rule::kw_object, &object)?;
+        let name = self.next(&mut parts, Rule::ident, &object)?;
+        let name = self.ident(&name);
+        let args = parts.map(|p| self.arg(&p)).collect::<Conv<_>>()?;
+        Ok(ObjectGoal {
+            name,
+            args,
             span: self.span(pair),
         })
     }

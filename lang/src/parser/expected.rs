@@ -106,6 +106,8 @@ fn phrase(rule: Rule) -> &'static str {
         Rule::src_dmp => "`dmp(…)`",
         Rule::src_dmp_mpc => "`dmp_mpc(…)`",
         Rule::src_object => "`object(…)`",
+        Rule::goal_arg => "`goal: object(…)`",
+        Rule::kw_goal => "`goal`",
         Rule::src_fn => "`fn(t) …`",
         Rule::dmp_ref => "a DMP name such as `grasp` or `grasp.position`",
         Rule::expr_vector => "a vector of expressions such as `[cos(t), sin(t), 0.8]`",
