@@ -137,17 +137,16 @@ pub fn validate(e: &Expr, param: &str) -> Result<(), ExprError> {
 /// The functions of one argument the interpreter knows.
 pub const FUNCTIONS: &[&str] = &["sin", "cos", "tan", "sqrt", "exp", "abs"];
 
+/// The named constants of expressions (the checker allows the same: `pi`).
 fn constant(name: &str) -> Option<f64> {
     match name {
         "pi" => Some(std::f64::consts::PI),
-        "tau" => Some(std::f64::consts::TAU),
-        "e" => Some(std::f64::consts::E),
         _ => None,
     }
 }
 
 /// Evaluates `e` at time `t` with its two time derivatives. Names other than `param` and the
-/// constants (`pi`, `tau`, `e`) evaluate to NaN (the controller turns a NaN reference into a safe
+/// constant `pi` evaluate to NaN (the controller turns a NaN reference into a safe
 /// hold); [`validate`] rules them out beforehand.
 pub fn eval(e: &Expr, param: &str, t: f64) -> Jet {
     match &e.kind {
@@ -273,12 +272,9 @@ mod tests {
 
     #[test]
     fn values_and_constants() {
-        let e = &exprs("2 * pi * t + e - tau")[0];
+        let e = &exprs("2 * pi * t + 1")[0];
         let j = eval(e, "t", 0.5);
-        assert!(
-            (j.v - (std::f64::consts::PI + std::f64::consts::E - std::f64::consts::TAU)).abs()
-                < 1e-12
-        );
+        assert!((j.v - (std::f64::consts::PI + 1.0)).abs() < 1e-12);
         assert!((j.d - std::f64::consts::TAU).abs() < 1e-12);
         assert_eq!(j.dd, 0.0);
         // A negative base with an integer power.

@@ -317,9 +317,9 @@ impl Synth<'_> {
             args.iter().find(|(k, _)| k == key).map(|(_, v)| *v)
         };
         let canonical = match run.phase.kind.as_str() {
-            "linear" | "forward" => Some(Canonical::Forward),
+            "linear" => Some(Canonical::Forward),
             "reverse" => Some(Canonical::Reverse),
-            "at_goal" | "goal" => Some(Canonical::AtGoal),
+            "at_goal" => Some(Canonical::AtGoal),
             "hold" => Some(Canonical::Hold(arg(&run.phase.args, "x").unwrap_or(0.0))),
             "second_order" => Some(Canonical::SecondOrder {
                 alpha: arg(&run.phase.args, "alpha").unwrap_or(4.0),
@@ -432,6 +432,28 @@ impl Synth<'_> {
 
     fn bounds(&mut self, t: &ir::Task) -> Option<CartesianBounds> {
         let b = &t.bounds;
+        // The QP bounds the frame's position and linear velocity (Eqs. 3.1-3.3): a task without
+        // a position (orientation, forces) has nothing they could hold.
+        let positional = matches!(
+            t.kind,
+            ir::TaskKind::CartesianPosition | ir::TaskKind::CartesianPose
+        );
+        if !positional
+            && !matches!(t.axes, ir::Axes::Joints(_))
+            && let Some(bound) = b.position.as_ref().or(b.velocity.as_ref())
+        {
+            self.error(
+                "task::run::unsupported",
+                format!(
+                    "task `{}`: bounds hold a frame's position and linear velocity, which a `{}` task does not control",
+                    t.name,
+                    kind_name(t.kind)
+                ),
+                bound.span,
+                "put the bound on a `cartesian.position` or `cartesian.pose` task of the same frame",
+            );
+            return None;
+        }
         if matches!(t.axes, ir::Axes::Joints(_)) && (b.position.is_some() || b.velocity.is_some()) {
             let span = b
                 .position
@@ -552,7 +574,7 @@ impl Synth<'_> {
                             "task::run::expression",
                             format!("task `{}`: {m}", t.name),
                             e.span,
-                            "expressions may use the parameter, numbers, pi, tau, e and sin cos tan sqrt exp abs",
+                            "expressions may use the parameter, numbers, pi and sin cos tan sqrt exp abs",
                         );
                         return None;
                     }
@@ -872,6 +894,18 @@ enum Which {
     Linear,
     /// The orientation block (`orientation: …`).
     Angular,
+}
+
+/// A task type as written in the language.
+fn kind_name(kind: ir::TaskKind) -> &'static str {
+    match kind {
+        ir::TaskKind::JointPosition => "joint.position",
+        ir::TaskKind::CartesianPosition => "cartesian.position",
+        ir::TaskKind::CartesianOrientation => "cartesian.orientation",
+        ir::TaskKind::CartesianPose => "cartesian.pose",
+        ir::TaskKind::IndirectForce => "force.indirect",
+        ir::TaskKind::MeasuredForce => "force.measured",
+    }
 }
 
 fn block(b: &ir::AxisBlock) -> AxisBlock {

@@ -325,6 +325,15 @@ fn what_cannot_run_is_an_error_with_its_code() {
         ["task::run::unsupported"]
     );
 
+    // A bound on an orientation task: the QP bounds positions.
+    let orient_bound = format!(
+        "use std::tiago\ntask o: cartesian.orientation {{ axes world.rxryrz  source init  gains K 10  bound velocity -1 rad/s .. 1 rad/s }}\n{rest}priority o > rest\n"
+    );
+    assert_eq!(
+        codes(synth(&orient_bound, &[], &[]).unwrap_err()),
+        ["task::run::unsupported"]
+    );
+
     // Several problems are all reported.
     let both = format!(
         "use std::tiago\ntask f: cartesian.pose {{ axes world.xyz, world.rxryrz  source ft_sensor  gains D 80 }}\ntask r: cartesian.position {{ axes world.xyz  source object(nowhere)  gains K 10 }}\n{rest}priority f > r > rest\n"
