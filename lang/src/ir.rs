@@ -65,6 +65,52 @@ pub enum TaskKind {
     MeasuredForce,
 }
 
+impl TaskKind {
+    /// The type as written in the language: `cartesian.pose`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TaskKind::JointPosition => "joint.position",
+            TaskKind::CartesianPosition => "cartesian.position",
+            TaskKind::CartesianOrientation => "cartesian.orientation",
+            TaskKind::CartesianPose => "cartesian.pose",
+            TaskKind::IndirectForce => "force.indirect",
+            TaskKind::MeasuredForce => "force.measured",
+        }
+    }
+}
+
+/// The rank of each task in a priority matrix: 1 + the length of the longest chain of tasks
+/// above it, where task j is above task i when A_ij > A_ji (of a soft pair pointing both ways,
+/// the stronger direction counts). Strict top tasks have rank 1. At most n rounds, so even a
+/// matrix with a cycle gives finite ranks.
+pub fn ranks(priority: &[Vec<f64>]) -> Vec<usize> {
+    let n = priority.len();
+    let entry = |i: usize, j: usize| {
+        priority
+            .get(i)
+            .and_then(|row| row.get(j))
+            .copied()
+            .unwrap_or(0.0)
+    };
+    let above = |i: usize, j: usize| i != j && entry(i, j) > 0.0 && entry(i, j) > entry(j, i);
+    let mut depth = vec![0usize; n];
+    for _ in 0..n {
+        let mut changed = false;
+        for i in 0..n {
+            for j in 0..n {
+                if above(i, j) && depth[i] < depth[j] + 1 {
+                    depth[i] = depth[j] + 1;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    depth.into_iter().map(|d| d + 1).collect()
+}
+
 /// One task.
 #[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub struct Task {

@@ -69,14 +69,7 @@ fn list(values: &[f64]) -> String {
 
 /// The written name of a task type.
 fn kind_name(kind: TaskKind) -> &'static str {
-    match kind {
-        TaskKind::JointPosition => "joint.position",
-        TaskKind::CartesianPosition => "cartesian.position",
-        TaskKind::CartesianOrientation => "cartesian.orientation",
-        TaskKind::CartesianPose => "cartesian.pose",
-        TaskKind::IndirectForce => "force.indirect",
-        TaskKind::MeasuredForce => "force.measured",
-    }
+    kind.as_str()
 }
 
 fn expressed_name(e: Expressed) -> &'static str {
@@ -293,36 +286,11 @@ fn source_text(source: &Source, program: &Program) -> String {
     }
 }
 
-/// Task indices in hierarchy order: by depth below the top (longest chain of tasks above),
-/// then by declaration. Task j is above task i when A_ij > A_ji (of a soft pair pointing both
-/// ways, the stronger direction counts).
+/// Task indices in hierarchy order: by rank ([`crate::ir::ranks`]), then by declaration.
 fn hierarchy_order(priority: &[Vec<f64>], n: usize) -> Vec<usize> {
-    let entry = |i: usize, j: usize| {
-        priority
-            .get(i)
-            .and_then(|row| row.get(j))
-            .copied()
-            .unwrap_or(0.0)
-    };
-    let above = |i: usize, j: usize| i != j && entry(i, j) > 0.0 && entry(i, j) > entry(j, i);
-    let mut depth = vec![0usize; n];
-    // At most n rounds: the checker rejects cycles, and the cap keeps a bad matrix finite.
-    for _ in 0..n {
-        let mut changed = false;
-        for i in 0..n {
-            for j in 0..n {
-                if above(i, j) && depth[i] < depth[j] + 1 {
-                    depth[i] = depth[j] + 1;
-                    changed = true;
-                }
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
+    let rank = crate::ir::ranks(priority);
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by_key(|i| (depth[*i], *i));
+    order.sort_by_key(|i| (rank.get(*i).copied().unwrap_or(0), *i));
     order
 }
 

@@ -267,17 +267,6 @@ fn robot_model(task_file: &Path, program: &Program) -> Result<String, String> {
     })
 }
 
-fn kind_name(kind: ir::TaskKind) -> &'static str {
-    match kind {
-        ir::TaskKind::JointPosition => "joint.position",
-        ir::TaskKind::CartesianPosition => "cartesian.position",
-        ir::TaskKind::CartesianOrientation => "cartesian.orientation",
-        ir::TaskKind::CartesianPose => "cartesian.pose",
-        ir::TaskKind::IndirectForce => "force.indirect",
-        ir::TaskKind::MeasuredForce => "force.measured",
-    }
-}
-
 fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized) -> RunMeta {
     let names = ["x", "y", "z", "rx", "ry", "rz"];
     let tasks = program
@@ -331,7 +320,7 @@ fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized) -> RunMeta {
             }
             TaskMeta {
                 name: t.name.clone(),
-                kind: kind_name(t.kind).to_string(),
+                kind: t.kind.as_str().to_string(),
                 rank: s.ranks.get(i).copied().unwrap_or(1),
                 axes,
                 units,

@@ -363,14 +363,7 @@ impl Checker<'_> {
 
 /// The task type as written.
 pub(crate) fn kind_name(kind: TaskKind) -> &'static str {
-    match kind {
-        TaskKind::JointPosition => "joint.position",
-        TaskKind::CartesianPosition => "cartesian.position",
-        TaskKind::CartesianOrientation => "cartesian.orientation",
-        TaskKind::CartesianPose => "cartesian.pose",
-        TaskKind::IndirectForce => "force.indirect",
-        TaskKind::MeasuredForce => "force.measured",
-    }
+    kind.as_str()
 }
 
 /// The components of one block: 3 for Cartesian, the selected joints for joint tasks.

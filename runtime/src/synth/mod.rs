@@ -159,35 +159,9 @@ pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized,
     })
 }
 
-/// Rank of each task: 1 + the length of the longest chain of tasks strictly or softly above it.
-/// Task j is above task i when A_ij > A_ji: of a soft pair pointing both ways (`reach > align`
-/// with `align ~ reach : 0.99`), the stronger direction counts.
+/// Rank of each task, 1 for the highest level (see [`taskc_lang::ir::ranks`]).
 pub fn ranks(priority: &[Vec<f64>]) -> Vec<usize> {
-    let n = priority.len();
-    let entry = |i: usize, j: usize| {
-        priority
-            .get(i)
-            .and_then(|r| r.get(j))
-            .copied()
-            .unwrap_or(0.0)
-    };
-    let above = |i: usize, j: usize| i != j && entry(i, j) > 0.0 && entry(i, j) > entry(j, i);
-    let mut depth = vec![0usize; n];
-    for _ in 0..n {
-        let mut changed = false;
-        for i in 0..n {
-            for j in 0..n {
-                if above(i, j) && depth[i] < depth[j] + 1 {
-                    depth[i] = depth[j] + 1;
-                    changed = true;
-                }
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    depth.into_iter().map(|d| d + 1).collect()
+    ir::ranks(priority)
 }
 
 struct Synth<'a> {
@@ -447,7 +421,7 @@ impl Synth<'_> {
                 format!(
                     "task `{}`: bounds hold a frame's position and linear velocity, which a `{}` task does not control",
                     t.name,
-                    kind_name(t.kind)
+                    t.kind.as_str()
                 ),
                 bound.span,
                 "put the bound on a `cartesian.position` or `cartesian.pose` task of the same frame",
@@ -894,18 +868,6 @@ enum Which {
     Linear,
     /// The orientation block (`orientation: …`).
     Angular,
-}
-
-/// A task type as written in the language.
-fn kind_name(kind: ir::TaskKind) -> &'static str {
-    match kind {
-        ir::TaskKind::JointPosition => "joint.position",
-        ir::TaskKind::CartesianPosition => "cartesian.position",
-        ir::TaskKind::CartesianOrientation => "cartesian.orientation",
-        ir::TaskKind::CartesianPose => "cartesian.pose",
-        ir::TaskKind::IndirectForce => "force.indirect",
-        ir::TaskKind::MeasuredForce => "force.measured",
-    }
 }
 
 fn block(b: &ir::AxisBlock) -> AxisBlock {
