@@ -701,16 +701,7 @@ mod tests {
     use super::super::record::{JointMeta, TaskRow};
     use super::*;
 
-    const JOINTS: [&str; 8] = [
-        "torso_lift_joint",
-        "arm_1_joint",
-        "arm_2_joint",
-        "arm_3_joint",
-        "arm_4_joint",
-        "arm_5_joint",
-        "arm_6_joint",
-        "arm_7_joint",
-    ];
+    use taskc_stdlib::tiago::JOINTS;
 
     /// A run of `n` ticks at 100 Hz: a Cartesian position task on 3 axes with a position bound
     /// on x (near the data) and on z (`far`), and a joint task over the 8 joints.
