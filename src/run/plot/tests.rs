@@ -1,0 +1,277 @@
+//! Tests of the figures: files written, bound rules, decimation, odd data.
+
+use super::super::record::{JointMeta, TaskRow};
+use super::*;
+
+use taskc_stdlib::tiago::JOINTS;
+
+/// A run of `n` ticks at 100 Hz: a Cartesian position task on 3 axes with a position bound
+/// on x (near the data) and on z (`far`), and a joint task over the 8 joints.
+fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
+    let joints = JOINTS
+        .iter()
+        .enumerate()
+        .map(|(j, name)| JointMeta {
+            name: (*name).into(),
+            unit: if j == 0 { "m" } else { "rad" },
+            lower: if j == 0 { 0.0 } else { -2.0 },
+            upper: if j == 0 { 0.35 } else { 0.3 + 0.2 * j as f64 },
+            velocity: if j == 0 { 0.07 } else { 1.5 },
+        })
+        .collect();
+    let cart = TaskMeta {
+        name: "reach".into(),
+        kind: "cartesian.position".into(),
+        rank: 1,
+        axes: vec!["x".into(), "y".into(), "z".into()],
+        units: vec!["m"; 3],
+        position_bounds: vec![Some((0.4, 0.56)), None, Some((-far, far))],
+        velocity_bounds: vec![Some((-0.05, 0.05)), None, None],
+        velocity_controlled: Vec::new(),
+    };
+    let posture = TaskMeta {
+        name: "posture".into(),
+        kind: "joint.position".into(),
+        rank: 2,
+        axes: JOINTS.iter().map(|s| (*s).into()).collect(),
+        units: std::iter::once("m").chain(["rad"; 7]).collect(),
+        position_bounds: vec![None; 8],
+        velocity_bounds: vec![None; 8],
+        velocity_controlled: vec![true; 8],
+    };
+    let meta = RunMeta {
+        spec: "examples/reach.task".into(),
+        model: "bundled".into(),
+        scene: "empty".into(),
+        dt: 0.01,
+        tasks: vec![cart, posture],
+        joints,
+    };
+    let rows = (0..n)
+        .map(|i| {
+            let t = i as f64 * meta.dt;
+            let w = 2.0;
+            let ref3: Vec<f64> = (0..3)
+                .map(|a| 0.5 + 0.1 * a as f64 + 0.05 * (w * t + a as f64).sin())
+                .collect();
+            let lag = |v: &[f64], d: f64| v.iter().map(|x| x - d).collect::<Vec<_>>();
+            let rate3: Vec<f64> = (0..3)
+                .map(|a| 0.05 * w * (w * t + a as f64).cos())
+                .collect();
+            let q: Vec<f64> = (0..8)
+                .map(|j| 0.1 + 0.05 * j as f64 + 0.2 * (t + j as f64).sin())
+                .collect();
+            let qd: Vec<f64> = (0..8).map(|j| 0.2 * (t + j as f64).cos()).collect();
+            let x = ref3[0] - 0.002;
+            // Deterministic noise, as a simulator's velocities have.
+            let noise = |a: usize| 0.01 * ((i * 8 + a) as f64 * 12.9898).sin();
+            let noisy: Vec<f64> = (0..3).map(|a| rate3[a] - 0.003 + noise(a)).collect();
+            TickRow {
+                time: t,
+                tasks: vec![
+                    TaskRow {
+                        reference: ref3.clone(),
+                        virtual_state: lag(&ref3, 0.002),
+                        physical_state: lag(&ref3, 0.004),
+                        reference_rate: rate3.clone(),
+                        virtual_rate: lag(&rate3, 0.001),
+                        physical_rate: noisy,
+                        bound_active: x > 0.545,
+                    },
+                    TaskRow {
+                        reference: vec![0.2; 8],
+                        virtual_state: q.clone(),
+                        physical_state: lag(&q, 0.01),
+                        reference_rate: vec![0.0; 8],
+                        virtual_rate: qd.clone(),
+                        physical_rate: lag(&qd, 0.01),
+                        bound_active: false,
+                    },
+                ],
+                q_virtual: q.clone(),
+                q_physical: lag(&q, 0.01),
+                qd_virtual: qd.clone(),
+                qd_physical: lag(&qd, 0.01),
+                limit_active: (0..8).map(|j| j == 1 && q[1] > 0.24).collect(),
+                qp: "active_set",
+                tick_us: 40.0 + 10.0 * (t * 7.0).sin().abs() + if i % 97 == 0 { 60.0 } else { 0.0 },
+                contacts: Vec::new(),
+            }
+        })
+        .collect();
+    (meta, rows)
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    std::env::temp_dir().join(format!("taskc-plot-{name}-{}-{nanos}", std::process::id()))
+}
+
+fn check_files(dir: &Path, written: &[PathBuf]) {
+    let stems = [
+        "task_reach",
+        "task_posture",
+        "joints",
+        "joint_velocities",
+        "tick_time",
+    ];
+    for stem in stems {
+        for ext in ["png", "svg"] {
+            let path = dir.join(format!("{stem}.{ext}"));
+            assert!(written.contains(&path), "{} not returned", path.display());
+            let bytes = std::fs::read(&path).unwrap_or_default();
+            assert!(bytes.len() > 1000, "{} is empty or tiny", path.display());
+            if ext == "png" {
+                assert!(
+                    bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+                    "{}",
+                    path.display()
+                );
+            } else {
+                assert!(String::from_utf8_lossy(&bytes).contains("<svg"));
+            }
+        }
+    }
+    assert_eq!(written.len(), 2 * stems.len());
+}
+
+#[test]
+fn writes_every_figure_as_png_and_svg() {
+    let (meta, rows) = run(1000, 0.9);
+    let dir = temp_dir("all");
+    let written = write_plots(&meta, &rows, &dir);
+    assert!(written.is_ok(), "{written:?}");
+    check_files(&dir, &written.unwrap_or_default());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn an_off_scale_bound_is_named_not_drawn() {
+    let (meta, rows) = run(1000, 3.0);
+    let dir = temp_dir("offscale");
+    let written = write_plots(&meta, &rows, &dir);
+    assert!(written.is_ok(), "{written:?}");
+    check_files(&dir, &written.unwrap_or_default());
+    let svg = std::fs::read_to_string(dir.join("task_reach.svg")).unwrap_or_default();
+    assert!(
+        svg.contains("(bounds -3, 3 off-scale)"),
+        "no off-scale note in the caption"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bounds_near_the_data_widen_the_axis_far_ones_do_not() {
+    let panel = |bounds: Vec<f64>| Panel {
+        caption: String::new(),
+        y_label: String::new(),
+        series: vec![(Line::Virtual, vec![0.50, 0.52])],
+        bounds,
+        active: Vec::new(),
+        from_zero: false,
+    };
+    let near = y_range(&panel(vec![0.515, 0.529, f64::NEG_INFINITY]));
+    assert_eq!(near.shown, vec![0.515, 0.529]);
+    assert!(near.off.is_empty());
+    assert!(near.hi > 0.529 && near.hi < 0.531);
+    let far = y_range(&panel(vec![-3.0, 3.0]));
+    assert!(far.shown.is_empty());
+    assert_eq!(far.off, vec![-3.0, 3.0]);
+    assert!(far.lo > 0.49 && far.hi < 0.53);
+}
+
+#[test]
+fn curves_drop_repeated_pixels_and_split_where_they_turn_back() {
+    let pixel = |p: &(f64, f64)| (p.0 as i32, p.1 as i32);
+    let zigzag = [
+        (0.0, 0.0),
+        (0.2, 0.1),
+        (10.0, 0.0),
+        (11.0, 10.0),
+        (12.0, 0.0),
+    ];
+    let svg = pixel_runs(&zigzag, false, pixel);
+    assert_eq!(
+        svg,
+        vec![vec![(0.0, 0.0), (10.0, 0.0), (11.0, 10.0), (12.0, 0.0)]]
+    );
+    let png = pixel_runs(&zigzag, true, pixel);
+    assert_eq!(
+        png,
+        vec![
+            vec![(0.0, 0.0), (10.0, 0.0), (11.0, 10.0)],
+            vec![(11.0, 10.0), (12.0, 0.0)]
+        ]
+    );
+}
+
+#[test]
+fn long_runs_are_decimated_and_keep_the_last_tick() {
+    assert_eq!(decimate(5), vec![0, 1, 2, 3, 4]);
+    let idx = decimate(10_001);
+    assert!(idx.len() <= MAX_POINTS + 1);
+    assert_eq!(idx.last(), Some(&10_000));
+}
+
+#[test]
+fn odd_data_is_drawn_without_a_panic() {
+    let (mut meta, mut rows) = run(20_000, 1.0);
+    let pose = TaskMeta {
+        name: "hand/pose".into(),
+        kind: "cartesian.pose".into(),
+        rank: 3,
+        axes: ["x", "y", "z", "rx", "ry", "rz"].map(String::from).to_vec(),
+        units: vec!["m", "m", "m", "rad", "rad", "rad"],
+        position_bounds: vec![
+            Some((f64::NEG_INFINITY, 0.5)),
+            Some((f64::NAN, 1e300)),
+            None,
+        ],
+        velocity_bounds: Vec::new(),
+        velocity_controlled: Vec::new(),
+    };
+    meta.tasks.push(pose);
+    meta.tasks.push(TaskMeta {
+        name: "empty".into(),
+        kind: "joint.position".into(),
+        rank: 4,
+        axes: Vec::new(),
+        units: Vec::new(),
+        position_bounds: Vec::new(),
+        velocity_bounds: Vec::new(),
+        velocity_controlled: Vec::new(),
+    });
+    meta.joints[3].lower = f64::NEG_INFINITY;
+    meta.joints[3].upper = f64::INFINITY;
+    for (i, row) in rows.iter_mut().enumerate() {
+        let step = if i < 5000 { 0.0 } else { 1.0 };
+        let wild = if i % 1000 == 7 { 1e12 } else { step };
+        row.tasks.push(TaskRow {
+            reference: vec![step, f64::NAN, 0.0, 0.1, 0.2, 0.3],
+            virtual_state: vec![wild; 6],
+            physical_state: vec![step; 3],
+            ..TaskRow::default()
+        });
+        if i % 500 == 3 {
+            row.q_physical.clear();
+            row.tick_us = f64::NAN;
+        }
+    }
+    rows[17].time = f64::NAN;
+    let dir = temp_dir("odd");
+    let written = write_plots(&meta, &rows, &dir);
+    assert!(written.is_ok(), "{written:?}");
+    let written = written.unwrap_or_default();
+    assert!(written.contains(&dir.join("task_hand_pose.png")));
+    assert!(written.contains(&dir.join("task_empty.svg")));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn no_ticks_is_an_error_not_a_panic() {
+    let (meta, _) = run(1, 1.0);
+    let err = write_plots(&meta, &[], &temp_dir("empty"));
+    assert!(err.is_err_and(|e| e.contains("no ticks")));
+}
