@@ -10,7 +10,7 @@
 //! | `record.rs` | what is recorded per tick ([`record::TickRow`]) and about the run |
 //! | `log.rs` | the CSV log, streamed as the run goes |
 //! | `summary.rs` | RMS/final errors, limit and bound violations, tick times |
-//! | `plot.rs` | figures in the thesis's style (PNG and SVG) |
+//! | `plot/` | figures in the thesis's style (PNG and SVG); its tests in `plot/tests.rs` |
 
 pub mod log;
 pub mod plot;
