@@ -8,6 +8,9 @@
 //! After criterion, a plain pass times every tick of 20 episodes and prints the per-tick median,
 //! p99 and max, and how many ticks needed clarabel.
 //!
+//! A second group times the controllers `taskc run` synthesizes from `examples/table_3_*.task`
+//! (the taught grasp DMP, DMP-MPC replanning every 50 ms), 2500 ticks (5 s) per episode.
+//!
 //! `cargo bench -p taskc-runtime --bench tick`
 
 use std::time::Instant;
@@ -122,5 +125,101 @@ fn tick(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, tick);
+const SPECS: [&str; 4] = ["table_3_2", "table_3_3", "table_3_4", "table_3_4_soft"];
+const SPEC_EPISODE: usize = 2500;
+
+/// The program of `examples/NAME.task` and its DMPs.
+fn load(
+    name: &str,
+) -> (
+    taskc_lang::ir::Program,
+    Vec<taskc_runtime::dmp::library::Primitive>,
+) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let text = std::fs::read_to_string(root.join(format!("{name}.task"))).expect("spec");
+    let (program, diags) = taskc_lang::compile(0, &text);
+    assert!(diags.is_empty(), "{diags:?}");
+    let program = program.expect("program");
+    let dmps = program
+        .dmps
+        .iter()
+        .map(|d| {
+            taskc_runtime::dmp::library::load_taught(&root.join(&d.path))
+                .expect("dmp")
+                .1
+                .into_primitive()
+        })
+        .collect();
+    (program, dmps)
+}
+
+fn synthesized(
+    program: &taskc_lang::ir::Program,
+    dmps: &[taskc_runtime::dmp::library::Primitive],
+) -> (Controller, KinematicRobot) {
+    let s = taskc_runtime::synth::synthesize(
+        program,
+        &taskc_runtime::synth::Inputs {
+            urdf: tiago::URDF,
+            dmps,
+            objects: &[],
+            q0: &tiago::HOME,
+        },
+    )
+    .expect("synthesis");
+    let robot = KinematicRobot::new(
+        tiago::JOINTS.map(String::from).to_vec(),
+        &tiago::HOME,
+        0.002,
+    )
+    .expect("robot");
+    (s.controller, robot)
+}
+
+fn specs(c: &mut Criterion) {
+    let loaded: Vec<_> = SPECS.iter().map(|n| (*n, load(n))).collect();
+    let mut group = c.benchmark_group("spec_episode_2500_ticks");
+    group.sample_size(10);
+    for (name, (program, dmps)) in &loaded {
+        group.bench_function(*name, |b| {
+            b.iter_batched_ref(
+                || synthesized(program, dmps),
+                |(controller, robot)| {
+                    for _ in 0..SPEC_EPISODE {
+                        step(controller, robot);
+                    }
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    group.finish();
+    println!("\nper tick of the synthesized specs (5 episodes × {SPEC_EPISODE} ticks):");
+    println!(
+        "{:<15} {:>10} {:>10} {:>10}",
+        "spec", "median µs", "p99 µs", "max µs"
+    );
+    for (name, (program, dmps)) in &loaded {
+        let mut times = Vec::with_capacity(5 * SPEC_EPISODE);
+        for _ in 0..5 {
+            let (mut controller, mut robot) = synthesized(program, dmps);
+            for _ in 0..SPEC_EPISODE {
+                let t0 = Instant::now();
+                step(&mut controller, &mut robot);
+                times.push(t0.elapsed().as_secs_f64() * 1e6);
+            }
+        }
+        times.sort_by(f64::total_cmp);
+        let pct = |p: f64| times[((times.len() as f64 - 1.0) * p).round() as usize];
+        println!(
+            "{:<15} {:>10.1} {:>10.1} {:>10.1}",
+            name,
+            pct(0.5),
+            pct(0.99),
+            times[times.len() - 1]
+        );
+    }
+}
+
+criterion_group!(benches, tick, specs);
 criterion_main!(benches);
