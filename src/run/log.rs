@@ -32,6 +32,7 @@ pub struct CsvLog {
     path: PathBuf,
     out: BufWriter<File>,
     line: String,
+    rows: u64,
 }
 
 impl CsvLog {
@@ -43,6 +44,7 @@ impl CsvLog {
             path: path.to_path_buf(),
             out: BufWriter::new(file),
             line: String::with_capacity(4096),
+            rows: 0,
         };
         let mut h: Vec<String> = vec!["time".into()];
         for t in &meta.tasks {
@@ -147,7 +149,14 @@ impl CsvLog {
             row.tick_us,
             row.contacts.len()
         );
-        self.flush_line()
+        self.flush_line()?;
+        // Flush every 250 rows (0.5 s at 500 Hz): a run killed from outside (Ctrl-C) keeps its
+        // log up to the last flush.
+        self.rows += 1;
+        if self.rows % 250 == 0 {
+            self.finish()?;
+        }
+        Ok(())
     }
 
     /// Flushes the file (also done on drop, but this reports errors).
