@@ -153,7 +153,7 @@ impl CsvLog {
         // Flush every 250 rows (0.5 s at 500 Hz): a run killed from outside (Ctrl-C) keeps its
         // log up to the last flush.
         self.rows += 1;
-        if self.rows % 250 == 0 {
+        if self.rows.is_multiple_of(250) {
             self.finish()?;
         }
         Ok(())
