@@ -42,7 +42,8 @@ impl CsvLog {
             .map_err(|e| format!("{}: cannot create the log: {e}", path.display()))?;
         let mut log = CsvLog {
             path: path.to_path_buf(),
-            out: BufWriter::new(file),
+            // Large enough for 250 rows: the file then only grows by whole rows.
+            out: BufWriter::with_capacity(1 << 20, file),
             line: String::with_capacity(4096),
             rows: 0,
         };
