@@ -166,6 +166,13 @@ fn trailing_comments_stay_on_their_block_line() {
 }
 
 #[test]
+fn a_long_fn_vector_puts_one_element_per_line_with_its_comments() {
+    let source = "task a: cartesian.pose {\n  axes world.xyz,world.rxryrz\n  source position: fn(t) [0.6 + 0.1 * sin(2 * pi * t / 5) + 0.01 * cos(t), // x\n 0.1 * cos(2 * pi * t / 5) - 0.2, 0.7 + 0.05 * t] m, orientation: init\n}\n";
+    let expected = "task a: cartesian.pose {\n    axes    world.xyz, world.rxryrz\n    source  position: fn(t) [0.6 + 0.1 * sin(2 * pi * t / 5) + 0.01 * cos(t),  // x\n                             0.1 * cos(2 * pi * t / 5) - 0.2,\n                             0.7 + 0.05 * t] m,\n            orientation: init\n}\n";
+    assert_eq!(assert_formats_well("long", source), expected);
+}
+
+#[test]
 fn a_file_with_a_syntax_error_is_not_formatted() {
     let broken = "task a: joint.position { source zero\n\ntask b: joint.position { gains D }\n";
     let diags = format(broken).unwrap_err();

@@ -18,7 +18,8 @@
 //! - A robot is `robot NAME {`, one property per line (`    joints  [a, b]`,
 //!   `    frame   ee: ee_link`), keywords padded to 8, blank lines kept as in a task, then `}`.
 //! - A per-block source (`position: …, orientation: …`) puts one block per line, the later
-//!   ones aligned under the first.
+//!   ones aligned under the first. A `fn(t) […]` vector whose line would pass column 100 puts
+//!   one element per line, aligned after its `[`.
 //! - `run {` has one setting per line, indented by 4, the keywords padded to 10 columns
 //!   (`    rate      500 Hz`), or all to 14 when the block has `duration_law` or `objective`.
 //!   Consecutive `priority` statements stay together. `priority matrix {` has one row per line.
@@ -108,6 +109,8 @@ const RUN_COLUMN: usize = 10;
 const LONG_RUN_COLUMN: usize = 14;
 /// A trailing comment keeps its source column only up to this column.
 const MAX_COMMENT_COLUMN: usize = 100;
+/// A `fn` vector source whose line would pass this column puts one element per line.
+const MAX_SOURCE_COLUMN: usize = 100;
 /// The indentation of bodies.
 const INDENT: usize = 4;
 
@@ -340,12 +343,14 @@ impl<'a> Printer<'a> {
                     let lines = self.prop(&prop.kind);
                     self.push(prop.span.start, INDENT, INDENT, lines);
                     self.keep_blank(n);
-                    if let PropKind::Source(source) = &prop.kind
-                        && let SourceKind::Blocks(blocks) = &source.kind
-                        && let Some(unit) = self.units.last_mut()
-                    {
-                        for (line_start, block) in unit.line_starts.iter_mut().zip(blocks).skip(1) {
-                            *line_start = usize_of(block.span.start);
+                    if let PropKind::Source(source) = &prop.kind {
+                        let starts: Vec<u32> =
+                            self.source(source).into_iter().map(|(_, at)| at).collect();
+                        if let Some(unit) = self.units.last_mut() {
+                            for (line_start, at) in unit.line_starts.iter_mut().zip(starts).skip(1)
+                            {
+                                *line_start = usize_of(at);
+                            }
                         }
                     }
                 }
@@ -447,7 +452,10 @@ impl<'a> Printer<'a> {
                 let blocks: Vec<String> = blocks.iter().map(|b| axes_block(&b.kind)).collect();
                 ("axes".into(), vec![blocks.join(", ")])
             }
-            PropKind::Source(s) => ("source".into(), self.source(s)),
+            PropKind::Source(s) => (
+                "source".into(),
+                self.source(s).into_iter().map(|(line, _)| line).collect(),
+            ),
             PropKind::Gains(g) => {
                 let keyword = match g.block {
                     None => "gains",
@@ -504,26 +512,75 @@ impl<'a> Printer<'a> {
             .collect()
     }
 
-    /// A source: one line, or one line per block of a per-block source.
-    fn source(&self, s: &ast::Source) -> Vec<String> {
+    /// A source's lines in the value column, each with the source offset it starts at: one line,
+    /// or one per block of a per-block source; a `fn` vector that would pass column
+    /// [`MAX_SOURCE_COLUMN`] puts one element per line, aligned after its `[`.
+    fn source(&self, s: &ast::Source) -> Vec<(String, u32)> {
         match &s.kind {
             SourceKind::Blocks(blocks) => {
                 let count = blocks.len();
-                blocks
-                    .iter()
-                    .enumerate()
-                    .map(|(n, b)| {
-                        let name = match b.block {
-                            ast::Block::Position => "position",
-                            ast::Block::Orientation => "orientation",
+                let mut out = Vec::new();
+                for (n, b) in blocks.iter().enumerate() {
+                    let name = match b.block {
+                        ast::Block::Position => "position: ",
+                        ast::Block::Orientation => "orientation: ",
+                    };
+                    let mut lines = self.simple_lines(&b.source, name.len());
+                    for (k, (line, _)) in lines.iter_mut().enumerate() {
+                        let lead = if k == 0 {
+                            name.to_string()
+                        } else {
+                            " ".repeat(name.len())
                         };
-                        let comma = if n + 1 < count { "," } else { "" };
-                        format!("{name}: {}{comma}", self.simple_source(&b.source.kind))
-                    })
-                    .collect()
+                        *line = format!("{lead}{line}");
+                    }
+                    if let Some(first) = lines.first_mut() {
+                        first.1 = b.span.start;
+                    }
+                    if n + 1 < count
+                        && let Some(last) = lines.last_mut()
+                    {
+                        last.0.push(',');
+                    }
+                    out.extend(lines);
+                }
+                out
             }
-            kind => vec![self.simple_source(kind)],
+            _ => self.simple_lines(s, 0),
         }
+    }
+
+    /// One simple source as lines (see [`Printer::source`]); `indent` is how far right of the
+    /// value column it starts.
+    fn simple_lines(&self, src: &ast::Source, indent: usize) -> Vec<(String, u32)> {
+        let one = self.simple_source(&src.kind);
+        if let SourceKind::Function(f) = &src.kind
+            && let FnBody::Vector(es) = &f.body
+            && es.len() > 1
+            && INDENT + PROP_COLUMN + indent + one.len() > MAX_SOURCE_COLUMN
+        {
+            let head = format!("fn({}) [", f.param.name);
+            let pad = " ".repeat(head.len());
+            let unit = f
+                .unit
+                .as_ref()
+                .map_or(String::new(), |u| format!(" {}", u.text));
+            let last = es.len() - 1;
+            return es
+                .iter()
+                .enumerate()
+                .map(|(k, e)| {
+                    let text = self.expr(e);
+                    let line = match k {
+                        0 => format!("{head}{text},"),
+                        k if k == last => format!("{pad}{text}]{unit}"),
+                        _ => format!("{pad}{text},"),
+                    };
+                    (line, if k == 0 { src.span.start } else { e.span.start })
+                })
+                .collect();
+        }
+        vec![(one, src.span.start)]
     }
 
     fn simple_source(&self, kind: &SourceKind) -> String {
