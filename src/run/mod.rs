@@ -417,6 +417,86 @@ impl Progress {
     }
 }
 
+/// The measured counterpart of an indirect force (thesis Fig. 3.24): the wrist F/T wrench in the
+/// world frame, less its value at the first tick (the gripper's weight at the start pose), on
+/// the task's axes. MuJoCo's sensor reports the force the wrist exerts on what hangs beyond it
+/// (+11.8 N up at rest), so pressing down on a table makes it negative, like the indirect
+/// force's reference. An indirect force is a spring between the two robots, so its own
+/// "physical" state is zero by definition; the log shows what the sensor measures instead. There
+/// is no gravity or motion compensation (Alg. 5): a changing orientation or acceleration shows.
+struct MeasuredForce {
+    /// The frame of the F/T sensor (`wrist_ft`), if the robot has one.
+    frame: Option<usize>,
+    /// Per task: for an indirect force, the wrench components of its axes.
+    components: Vec<Option<Vec<usize>>>,
+    bias: std::cell::Cell<Option<[f64; 6]>>,
+}
+
+impl MeasuredForce {
+    fn new(meta: &RunMeta, s: &Synthesized) -> Self {
+        let frame = s
+            .controller
+            .frames()
+            .iter()
+            .position(|f| f.name == "wrist_ft");
+        let components = meta
+            .tasks
+            .iter()
+            .map(|t| {
+                (t.kind == "force.indirect").then(|| {
+                    t.axes
+                        .iter()
+                        .filter_map(|a| {
+                            ["x", "y", "z", "rx", "ry", "rz"]
+                                .iter()
+                                .position(|c| c == a)
+                        })
+                        .collect()
+                })
+            })
+            .collect();
+        MeasuredForce {
+            frame,
+            components,
+            bias: std::cell::Cell::new(None),
+        }
+    }
+
+    /// The sensor's wrench in the world frame, less the first tick's.
+    fn world_wrench(
+        &self,
+        state: &RobotState,
+        frames: &[taskc_runtime::task::FrameState],
+    ) -> Option<[f64; 6]> {
+        if self.components.iter().all(Option::is_none) {
+            return None;
+        }
+        let w = state.wrench?;
+        let r = frames.get(self.frame?)?.pose.rotation.to_rotation_matrix();
+        let m = r.matrix();
+        let mut now = [0.0; 6];
+        for i in 0..3 {
+            for j in 0..3 {
+                now[i] += m[(i, j)] * w.force[j];
+                now[3 + i] += m[(i, j)] * w.torque[j];
+            }
+        }
+        let bias = self.bias.get().unwrap_or(now);
+        self.bias.set(Some(bias));
+        let mut out = [0.0; 6];
+        for k in 0..6 {
+            out[k] = now[k] - bias[k];
+        }
+        Some(out)
+    }
+
+    fn of_task(&self, task: usize, wrench: Option<&[f64; 6]>) -> Option<Vec<f64>> {
+        let components = self.components.get(task)?.as_ref()?;
+        let w = wrench?;
+        Some(components.iter().map(|&k| w[k]).collect())
+    }
+}
+
 /// The loop: tick, record, command, step. An error (instability, a refused command) stops it;
 /// what was recorded so far is returned with the reason.
 fn control_loop(
@@ -442,27 +522,30 @@ fn control_loop(
     let mut progress = Progress::new(duration);
     let start = Instant::now();
     let mut stopped = None;
+    let measured = MeasuredForce::new(meta, s);
     for _ in 0..ticks {
         let state: RobotState = robot.state().clone();
         let contacts = robot.scene_contacts();
         let t0 = Instant::now();
-        let out = match s.controller.tick(&state) {
-            Ok(o) => o,
-            Err(e) => {
-                stopped = Some(format!("controller: {e}"));
-                break;
-            }
-        };
+        if let Err(e) = s.controller.tick(&state) {
+            stopped = Some(format!("controller: {e}"));
+            break;
+        }
         let tick_us = t0.elapsed().as_secs_f64() * 1e6;
+        let out = s.controller.output();
+        let wrench = measured.world_wrench(&state, s.controller.physical_frames());
         let row = TickRow {
             time: out.time - dt,
             tasks: out
                 .tasks
                 .iter()
-                .map(|d| TaskRow {
+                .enumerate()
+                .map(|(i, d)| TaskRow {
                     reference: d.reference.clone(),
                     virtual_state: d.state.clone(),
-                    physical_state: d.physical_state.clone(),
+                    physical_state: measured
+                        .of_task(i, wrench.as_ref())
+                        .unwrap_or_else(|| d.physical_state.clone()),
                     reference_rate: d.reference_rate.clone(),
                     virtual_rate: d.achieved_velocity.clone(),
                     physical_rate: d.physical_rate.clone(),

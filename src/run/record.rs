@@ -64,7 +64,8 @@ pub struct TaskRow {
     pub reference: Vec<f64>,
     /// The virtual robot's task state Fᵀ·ξ_v.
     pub virtual_state: Vec<f64>,
-    /// The physical robot's task state Fᵀ·ξ_p.
+    /// The physical robot's task state Fᵀ·ξ_p; for an indirect force, the wrist F/T sensor's
+    /// force (world axes) less its value at the first tick.
     pub physical_state: Vec<f64>,
     /// The reference rate Fᵀ·ξ̇_r.
     pub reference_rate: Vec<f64>,
