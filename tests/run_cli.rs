@@ -235,6 +235,15 @@ fn table_3_5_wipes_the_table() {
         "indirect force RMS {} N",
         group(0, "N")
     );
+    // The measured force (the physical value of the indirect force task) is live, and far from
+    // the reference: the indirect force ignores the actual force (thesis Fig. 3.24).
+    let measured = s["tasks"][0]["tracking"][0]["rms_physical"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        measured.is_finite() && measured > 0.5,
+        "measured force RMS error {measured} N"
+    );
     assert!(
         group(1, "m/s") < 0.015,
         "circle velocity RMS {} m/s",
