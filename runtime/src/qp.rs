@@ -465,15 +465,13 @@ impl Qp {
                 status: FailureKind::Numerical,
             };
         }
-        let updated = match self.solver.as_mut() {
-            Some(solver) => {
-                solver.update_P(&self.p_values).is_ok()
-                    && solver.update_A(&self.a_values).is_ok()
-                    && solver.update_q(&self.f).is_ok()
-                    && solver.update_b(&self.b).is_ok()
-            }
-            None => false,
-        };
+        let updated = update_in_place(
+            self.solver.as_mut(),
+            &self.p_values,
+            &self.a_values,
+            &self.f,
+            &self.b,
+        );
         if !updated {
             self.solver = self.build_solver();
         }
@@ -601,6 +599,29 @@ fn cholesky_solve_in_place(l: &DMatrix<f64>, x: &mut [f64]) {
             s -= l[(k, i)] * x[k];
         }
         x[i] = s / l[(i, i)];
+    }
+}
+
+/// Writes new problem data into a built clarabel solver by value, keeping its structure (and
+/// equilibration). False when there is no solver yet or clarabel refuses the update: then the
+/// caller rebuilds it. Shared by the controller's QP and the DMP-MPC.
+// clarabel's data-update traits are implemented for `Vec`, not for slices.
+#[allow(clippy::ptr_arg)]
+pub(crate) fn update_in_place(
+    solver: Option<&mut DefaultSolver<f64>>,
+    p: &Vec<f64>,
+    a: &Vec<f64>,
+    q: &Vec<f64>,
+    b: &Vec<f64>,
+) -> bool {
+    match solver {
+        Some(solver) => {
+            solver.update_P(p).is_ok()
+                && solver.update_A(a).is_ok()
+                && solver.update_q(q).is_ok()
+                && solver.update_b(b).is_ok()
+        }
+        None => false,
     }
 }
 

@@ -719,15 +719,13 @@ impl DmpMpc {
         {
             return Err(MpcFailure::Numerical);
         }
-        let updated = match self.solver.as_mut() {
-            Some(solver) => {
-                solver.update_P(&self.p_values).is_ok()
-                    && solver.update_A(&self.a_values).is_ok()
-                    && solver.update_q(&self.q).is_ok()
-                    && solver.update_b(&self.b).is_ok()
-            }
-            None => false,
-        };
+        let updated = crate::qp::update_in_place(
+            self.solver.as_mut(),
+            &self.p_values,
+            &self.a_values,
+            &self.q,
+            &self.b,
+        );
         if !updated {
             self.solver = self.build_solver();
         }
