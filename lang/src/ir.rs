@@ -354,18 +354,21 @@ pub struct Run {
     pub phase: Phase,
     /// The duration system (default `constant`).
     pub duration_law: Law,
-    /// The QP objective (default [`Objective::Thesis`]).
+    /// How tasks compose into one command (default [`Objective::Coupled`]).
     pub objective: Objective,
     /// The joint positions the run starts from, SI per joint; `None` for the robot's home.
     pub start: Option<Vec<f64>>,
 }
 
-/// What each task's term of the QP objective measures (`objective` in `run`).
+/// How the tasks compose into one joint command (`objective` in `run`).
 #[derive(Debug, Clone, serde::Serialize, Copy, PartialEq, Eq, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Objective {
-    /// Eq. 2.51: ‖ξ̇*ᵢ − J̃ᵢ·q̇′ᵢ‖², each task optimized as if alone, then projected.
+    /// Σᵢ Pᵢ·J̃ᵢᵀ·(J̃ᵢ·q̇ − vᵢ) = 0: each task's error on the whole command, seen through its
+    /// projector; right for every priority matrix (the default).
     #[default]
+    Coupled,
+    /// Eq. 2.51: ‖ξ̇*ᵢ − J̃ᵢ·q̇′ᵢ‖², each task optimized as if alone, then projected.
     Thesis,
     /// ‖ξ̇*ᵢ − J̃ᵢ·Pᵢ·q̇′ᵢ‖²: each task optimizes the velocity its projector leaves it.
     Projected,

@@ -465,6 +465,7 @@ pub fn print_ir(program: &Program) -> String {
         args(&run.duration_law.args)
     );
     let objective = match run.objective {
+        crate::ir::Objective::Coupled => "coupled",
         crate::ir::Objective::Thesis => "thesis",
         crate::ir::Objective::Projected => "projected",
     };

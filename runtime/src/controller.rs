@@ -18,6 +18,7 @@
 use nalgebra::{DMatrix, UnitQuaternion};
 use thiserror::Error;
 
+use crate::coupled::{CoupledWorkspace, priority_weights};
 use crate::kinematics::Kinematics;
 use crate::model::JointLimits;
 use crate::projector::{DEFAULT_EPSILON, ProjectorWorkspace, Weighting};
@@ -38,12 +39,19 @@ pub struct ControllerConfig {
     pub objective: Objective,
 }
 
-/// The QP objective (Eq. 2.51): whose velocity each task's error is measured on.
+/// How the tasks' desired velocities are composed into one joint command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Objective {
-    /// The thesis's Eq. 2.51: ‖ξ̇*ᵢ − J̃ᵢ·q̇′ᵢ‖², each task's q̇′ᵢ optimized as if alone and then
-    /// projected (q̇ = P·q̇′). What a projection removes from q̇′ᵢ is lost to task i.
+    /// The default: the command q̇ solves Σᵢ Pᵢ·J̃ᵢᵀ·(J̃ᵢ·q̇ − vᵢ) + ρ·q̇ = 0, each task's error
+    /// measured on the *whole* command and seen through its own projector (see
+    /// [`crate::coupled`]), then the robot's limits by a QP in q̇. Right for every priority
+    /// matrix: strict levels are exact and compensated, equal levels are their union, soft
+    /// levels a weighted compromise.
     #[default]
+    Coupled,
+    /// The thesis's Eq. 2.51: ‖ξ̇*ᵢ − J̃ᵢ·q̇′ᵢ‖², each task's q̇′ᵢ optimized as if alone and then
+    /// projected (q̇ = P·q̇′). What a projection removes from q̇′ᵢ is lost to task i, and tasks
+    /// that share directions re-issue each other's velocity (unstable at equal priority).
     Thesis,
     /// ‖ξ̇*ᵢ − J̃ᵢ·Pᵢ·q̇′ᵢ‖²: each task optimizes its *projected* velocity, so it gets the best
     /// velocity its projector leaves it (a soft or lower task is not weakened by the projection).
@@ -56,7 +64,7 @@ impl Default for ControllerConfig {
             dt: 0.002,
             rho: 1e-6,
             epsilon: DEFAULT_EPSILON,
-            objective: Objective::Thesis,
+            objective: Objective::Coupled,
         }
     }
 }
@@ -186,13 +194,17 @@ pub struct Controller {
     tasks: Vec<Task>,
     buffers: Vec<TaskBuffers>,
     priority: DMatrix<f64>,
-    joint_limit_rows: bool,
     j_aug: DMatrix<f64>,
     v_aug: Vec<f64>,
     projector: ProjectorWorkspace,
     p: DMatrix<f64>,
     ranks: Vec<usize>,
     qp: Qp,
+    /// The coupled composition's solve and its limit QP in q̇ (one block of n variables).
+    coupled: CoupledWorkspace,
+    qp_q: Qp,
+    task_rows: Vec<(usize, usize)>,
+    weights: Vec<f64>,
     qd_prev: Vec<f64>,
     output: TickOutput,
 }
@@ -254,8 +266,9 @@ impl Controller {
         let mut buffers = Vec::with_capacity(nt);
         let mut row = 0;
         let mut bound_rows = 0;
-        let joint_limit_rows = tasks.iter().any(|t| t.joint_limits);
-        let base_rows = if joint_limit_rows { n } else { 0 };
+        // The robot's position and velocity limits (Eq. 2.52–2.54) bound every command, whether
+        // or not a task says `limits joints`.
+        let base_rows = n;
         for task in &tasks {
             let full = task.full_dim(n);
             let m = task.axes.dim();
@@ -376,7 +389,9 @@ impl Controller {
                 })
                 .collect(),
         };
+        let task_rows = buffers.iter().map(|b| (b.row, b.m)).collect();
         Ok(Controller {
+            task_rows,
             config,
             n,
             limits,
@@ -385,14 +400,16 @@ impl Controller {
             physical_frames,
             tasks,
             buffers,
+            weights: vec![1.0; nt],
             priority,
-            joint_limit_rows,
             j_aug: DMatrix::zeros(row, n),
             v_aug: vec![0.0; row],
             projector: ProjectorWorkspace::new(n, &sizes),
             p: DMatrix::zeros(n, nt * n),
             ranks: vec![0; nt],
             qp: Qp::new(n, nt, n_rows, config.rho),
+            coupled: CoupledWorkspace::new(n),
+            qp_q: Qp::new(n, 1, n_rows, config.rho),
             qd_prev: vec![0.0; n],
             output,
         })
@@ -577,12 +594,18 @@ impl Controller {
         } else if !projected {
             self.output.events.push(Event::ProjectorFailed);
             None
+        } else if self.config.objective == Objective::Coupled {
+            self.solve_coupled()
         } else {
             self.fill_qp();
             Some(self.qp.solve())
         };
+        let coupled = self.config.objective == Objective::Coupled;
         let qd = &mut self.output.qd;
         match status {
+            Some(
+                QpStatus::Unconstrained | QpStatus::ActiveSet { .. } | QpStatus::Solved { .. },
+            ) if coupled => qd.copy_from_slice(&self.qp_q.x),
             Some(
                 QpStatus::Unconstrained | QpStatus::ActiveSet { .. } | QpStatus::Solved { .. },
             ) => {
@@ -631,6 +654,7 @@ impl Controller {
         self.output.time += dt;
 
         // Diagnostics: achieved velocity, ranks, active rows.
+        let qp = if coupled { &self.qp_q } else { &self.qp };
         for ((buf, diag), rank) in self
             .buffers
             .iter()
@@ -646,12 +670,11 @@ impl Controller {
             }
             diag.rank = *rank;
             diag.bound_active = buf.bound_row.is_some_and(|r| {
-                (r..r + 3).any(|k| row_active(self.qp.cx[k], self.qp.lo[k], self.qp.hi[k]))
+                (r..r + 3).any(|k| row_active(qp.cx[k], qp.lo[k], qp.hi[k]))
             });
         }
         for j in 0..n {
-            self.output.joint_limit_active[j] =
-                self.joint_limit_rows && row_active(self.qp.cx[j], self.qp.lo[j], self.qp.hi[j]);
+            self.output.joint_limit_active[j] = row_active(qp.cx[j], qp.lo[j], qp.hi[j]);
         }
         Ok(&self.output)
     }
@@ -659,7 +682,6 @@ impl Controller {
     /// Writes H, f, C, lo, hi for the current tick.
     fn fill_qp(&mut self) {
         let n = self.n;
-        let dt = self.config.dt;
         let projected = self.config.objective == Objective::Projected;
         for (t, buf) in self.buffers.iter_mut().enumerate() {
             let jt = self.j_aug.rows(buf.row, buf.m);
@@ -687,16 +709,9 @@ impl Controller {
                 self.qp.f[t * n + j] = -2.0 * s;
             }
         }
-        if self.joint_limit_rows {
-            // Eq. 2.52–2.54 on P·x.
-            self.qp.c.rows_mut(0, n).copy_from(&self.p);
-            for (j, l) in self.limits.iter().enumerate() {
-                let q = self.output.q[j];
-                let (lo, hi) = joint_velocity_bounds(l, q, dt);
-                self.qp.lo[j] = lo;
-                self.qp.hi[j] = hi;
-            }
-        }
+        // Eq. 2.52–2.54 on P·x.
+        self.qp.c.rows_mut(0, n).copy_from(&self.p);
+        self.fill_limit_bounds(false);
         for (task, buf) in self.tasks.iter().zip(&self.buffers) {
             let (Some(row), Some(frame)) = (buf.bound_row, task.kind.frame()) else {
                 continue;
@@ -706,6 +721,90 @@ impl Controller {
                 .c
                 .rows_mut(row, 3)
                 .gemm(1.0, &state.jacobian.rows(0, 3), &self.p, 0.0);
+        }
+    }
+
+    /// The coupled composition: q̇* from [`CoupledWorkspace::solve`], then the limits by the
+    /// one-block QP in q̇ (the exact q̇* when no limit binds). None when the system is singular
+    /// or not finite (the command is then hold).
+    fn solve_coupled(&mut self) -> Option<QpStatus> {
+        let n = self.n;
+        priority_weights(&self.priority, &mut self.weights);
+        if self
+            .coupled
+            .solve(
+                &self.j_aug,
+                &self.task_rows,
+                &self.v_aug,
+                &self.p,
+                &self.weights,
+                self.config.rho,
+            )
+            .is_err()
+        {
+            return Some(QpStatus::Failed {
+                status: FailureKind::Numerical,
+            });
+        }
+        // Joint rows: q̇ itself; Cartesian bounds: J_p·q̇.
+        let c = &mut self.qp_q.c;
+        c.rows_mut(0, n).fill_with_identity();
+        for (task, buf) in self.tasks.iter().zip(&self.buffers) {
+            let (Some(row), Some(frame)) = (buf.bound_row, task.kind.frame()) else {
+                continue;
+            };
+            c.rows_mut(row, 3)
+                .copy_from(&self.virtual_frames[frame].jacobian.rows(0, 3));
+        }
+        self.fill_limit_bounds(true);
+        // When q̇* satisfies every row it is the command, exactly.
+        let qp = &mut self.qp_q;
+        let target = &self.coupled.target;
+        let mut feasible = true;
+        for r in 0..qp.n_rows() {
+            let mut s = 0.0;
+            for (k, t) in target.iter().enumerate() {
+                s += qp.c[(r, k)] * t;
+            }
+            qp.cx[r] = s;
+            feasible &= s >= qp.lo[r] - crate::qp::FEASIBILITY_TOL
+                && s <= qp.hi[r] + crate::qp::FEASIBILITY_TOL;
+        }
+        if feasible {
+            qp.x.copy_from_slice(target);
+            return Some(QpStatus::Unconstrained);
+        }
+        qp.h_blocks[0].copy_from(&self.coupled.metric);
+        for (a, fa) in qp.f.iter_mut().enumerate() {
+            let mut s = 0.0;
+            for (b, t) in target.iter().enumerate() {
+                s += self.coupled.metric[(a, b)] * t;
+            }
+            *fa = -s;
+        }
+        Some(qp.solve())
+    }
+
+    /// lo and hi of the joint rows and the Cartesian bounds, of the coupled QP or the thesis's.
+    fn fill_limit_bounds(&mut self, coupled: bool) {
+        let n = self.n;
+        let dt = self.config.dt;
+        let qp = if coupled {
+            &mut self.qp_q
+        } else {
+            &mut self.qp
+        };
+        for (j, l) in self.limits.iter().enumerate() {
+            let (lo, hi) = joint_velocity_bounds(l, self.output.q[j], dt);
+            qp.lo[j] = lo;
+            qp.hi[j] = hi;
+        }
+        debug_assert!(qp.n_rows() >= n);
+        for (task, buf) in self.tasks.iter().zip(&self.buffers) {
+            let (Some(row), Some(frame)) = (buf.bound_row, task.kind.frame()) else {
+                continue;
+            };
+            let state = &self.virtual_frames[frame];
             let p = state.pose.translation.vector;
             for k in 0..3 {
                 let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
@@ -717,8 +816,8 @@ impl Controller {
                     lo = lo.max(vl[k]);
                     hi = hi.min(vu[k]);
                 }
-                self.qp.lo[row + k] = lo;
-                self.qp.hi[row + k] = hi;
+                qp.lo[row + k] = lo;
+                qp.hi[row + k] = hi;
             }
         }
     }

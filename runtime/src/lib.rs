@@ -20,6 +20,7 @@
 //! Filters and admittance come next (see ARCHITECTURE.md at the repository root). Benchmarks and their numbers: `runtime/README.md`.
 
 pub mod controller;
+pub mod coupled;
 pub mod dmp;
 pub mod hold;
 pub mod kinematics;

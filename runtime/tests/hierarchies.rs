@@ -2,13 +2,16 @@
 //! home posture toward a fixed goal pose (the physical robot is the pure-Rust kinematic one).
 //!
 //! - 3.3 (pose > joint damping): the pose converges, ≤ 1 mm and ≤ 0.01 rad;
-//! - 3.4 (position > orientation > joint damping): position converges first, orientation later;
+//! - 3.4 (position > orientation > joint damping), with the thesis's objective: position
+//!   converges first, orientation later (the thesis's finding);
+//! - 3.4 with the coupled composition: the orientation, feasible under the position, is
+//!   compensated for the position's motion and converges as fast as in 3.3;
 //! - joint limits hold at every tick, and the Cartesian bounds of Eqs. 3.1–3.3 too.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use nalgebra::{UnitQuaternion, Vector3};
-use taskc_runtime::controller::{Controller, ControllerConfig, Event};
+use taskc_runtime::controller::{Controller, ControllerConfig, Event, Objective};
 use taskc_runtime::specs::{Table, tiago_controller};
 use taskc_runtime::{KinematicRobot, PhysicalRobot, RobotModel};
 use taskc_stdlib::tiago;
@@ -43,9 +46,17 @@ fn goal() -> (Vector3<f64>, UnitQuaternion<f64>) {
 }
 
 fn run(table: Table, seconds: f64) -> Trace {
+    run_with(table, seconds, Objective::Thesis)
+}
+
+fn run_with(table: Table, seconds: f64, objective: Objective) -> Trace {
     let (gp, gq) = goal();
+    let config = ControllerConfig {
+        objective,
+        ..ControllerConfig::default()
+    };
     let mut controller: Controller =
-        tiago_controller(table, &tiago::HOME, gp, gq, ControllerConfig::default()).unwrap();
+        tiago_controller(table, &tiago::HOME, gp, gq, config).unwrap();
     let names = tiago::JOINTS.map(String::from).to_vec();
     let mut robot = KinematicRobot::new(names, &tiago::HOME, DT).unwrap();
     let chain = RobotModel::from_urdf_str(tiago::URDF)
@@ -169,4 +180,31 @@ fn table_3_4_position_converges_first_and_orientation_later() {
         o > o33,
         "3.4 orientation ({o} s) must be slower than 3.3's ({o33} s)"
     );
+}
+
+#[test]
+fn table_3_4_coupled_tracks_the_feasible_orientation_like_the_pose_task() {
+    let pose = run_with(Table::T3_3, 6.0, Objective::Coupled);
+    let split = run_with(Table::T3_4, 6.0, Objective::Coupled);
+    eprintln!(
+        "3.4 coupled: position within 1 mm from t = {:?} s, orientation within 0.01 rad from t = {:?} s (3.3: {:?} s); final {:.2e} m, {:.2e} rad",
+        split.position_converged,
+        split.orientation_converged,
+        pose.orientation_converged,
+        split.final_position_error,
+        split.final_orientation_error
+    );
+    let o = split.orientation_converged.expect("orientation converges");
+    let o33 = pose.orientation_converged.expect("3.3 converges");
+    let thesis = run(Table::T3_4, 20.0)
+        .orientation_converged
+        .expect("thesis 3.4 converges");
+    // The ±0.5 m/s bound of Eq. 3.3 is active early in both, and the limit QP's metric weighs the
+    // split tasks differently from the pose task, so the times differ somewhat; the thesis's
+    // lag (about 8 s) is gone.
+    assert!(
+        o < 1.5 * o33 && o < thesis / 3.0,
+        "coupled 3.4 orientation ({o} s) should converge near 3.3's ({o33} s), not the thesis's ({thesis} s)"
+    );
+    assert!(split.final_position_error < 1e-6 && split.final_orientation_error < 1e-6);
 }

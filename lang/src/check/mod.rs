@@ -344,7 +344,7 @@ impl Checker<'_> {
         let mut duration = None;
         let mut phase: Option<(ir::Law, Option<f64>)> = None;
         let mut law = None;
-        let mut objective = ir::Objective::Thesis;
+        let mut objective = ir::Objective::Coupled;
         let mut start = None;
         let mut seen: Vec<&str> = Vec::new();
         let mut ok = true;
@@ -424,10 +424,15 @@ impl Checker<'_> {
                     }
                 }
                 RunSettingKind::Objective(name) => match name.name.as_str() {
+                    "coupled" => objective = ir::Objective::Coupled,
                     "thesis" => objective = ir::Objective::Thesis,
                     "projected" => objective = ir::Objective::Projected,
                     _ => {
-                        self.push(names::unknown("objective", name, &["thesis", "projected"]));
+                        self.push(names::unknown(
+                            "objective",
+                            name,
+                            &["coupled", "thesis", "projected"],
+                        ));
                         ok = false;
                     }
                 },

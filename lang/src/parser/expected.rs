@@ -49,7 +49,7 @@ fn phrase(rule: Rule) -> &'static str {
         Rule::kw_duration_law => "`duration_law`",
         Rule::kw_objective => "`objective`",
         Rule::kw_start => "`start`",
-        Rule::objective_name => "an objective (`thesis` or `projected`)",
+        Rule::objective_name => "an objective (`coupled`, `thesis` or `projected`)",
         Rule::kw_phase => "`phase`",
         Rule::kw_dmp_mpc => "`dmp_mpc`",
         Rule::kw_object => "`object`",

@@ -132,6 +132,7 @@ pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized,
     let config = ControllerConfig {
         dt: program.run.dt_s,
         objective: match program.run.objective {
+            ir::Objective::Coupled => Objective::Coupled,
             ir::Objective::Thesis => Objective::Thesis,
             ir::Objective::Projected => Objective::Projected,
         },

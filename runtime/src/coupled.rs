@@ -1,0 +1,228 @@
+//! The coupled composition of tasks: one joint command for every priority matrix
+//! ([`crate::controller::Objective::Coupled`], the default).
+//!
+//! # The problem with composing independent task commands
+//!
+//! Each task `i` asks for a task velocity `vᵢ` (Eq. 2.36 plus its compensation):
+//!
+//! ```text
+//!     vᵢ = J̃ᵢ·q̇₋ + (M·ξ̈ᵣ + D·(ξ̇ᵣ − J̃ᵢ·q̇₋) + K·(ξᵣ − ξᵢ))·Δt
+//! ```
+//!
+//! where `q̇₋` is the last command. The thesis (Eq. 2.51) gives each task its own joint
+//! velocity `q̇′ᵢ`, optimized as if the task were alone, and sums them: `q̇ = Σᵢ Pᵢ·q̇′ᵢ`. Two
+//! tasks that share a direction (equal or soft priority) then both re-issue the shared part
+//! `J̃ᵢ·q̇₋`: the velocity loop's factor per tick becomes up to `n_t·(1 − D·Δt)` instead of
+//! `1 − D·Δt`, and for `n_t = 2, D·Δt = 0.16` the command diverges within ticks. A task under a
+//! strict one also ignores what the higher task's motion does in its own space, and so tracks
+//! only through its `K` term (centimetres of lag on a feasible secondary task).
+//!
+//! # The coupled composition
+//!
+//! Measure every task's error on the **whole** command, `eᵢ = J̃ᵢ·q̇ − vᵢ`, and let each task
+//! push on the command only through its own projector `Pᵢ` (Alg. 1, W = I, so `Pᵢ` is
+//! symmetric with eigenvalues in [0, 1]). The command is the q̇ at which these pushes balance:
+//!
+//! ```text
+//!     Σᵢ Pᵢ·J̃ᵢᵀ·(J̃ᵢ·q̇ − vᵢ) + ρ·q̇ = 0,   i.e.   (Σᵢ Pᵢ·J̃ᵢᵀ·J̃ᵢ + ρ·I)·q̇ = Σᵢ Pᵢ·J̃ᵢᵀ·vᵢ
+//! ```
+//!
+//! one n×n linear system per tick (LU with partial pivoting, in place). What it gives:
+//!
+//! * **Strict levels are exact and compensated.** For `1 > 2 > 3`, `P₁ = I`, `P₂ = N₁`,
+//!   `P₃ = N₁₂`, and the three terms lie in the mutually orthogonal subspaces `row(J̃₁)`,
+//!   `row(J̃₁, J̃₂) ⊖ row(J̃₁)` and the rest, so each vanishes on its own: `J̃₁ᵀe₁ = 0` (task 1
+//!   as if alone), `N₁J̃₂ᵀe₂ = 0` (task 2's best in N₁ *given* task 1's motion — the classical
+//!   compensated law `(J̃₂N₁)⁺(v₂ − J̃₂q̇₁)`), and so on. More generally, a task `h` that every
+//!   other task sees either strictly above or strictly below it (transitively) is untouched by
+//!   the tasks below: their terms lie in `null(J̃_h, J̃_above)`.
+//! * **Equal levels are their union.** With `A_ij = A_ji = 0` the projectors are the identity
+//!   and the system is the normal equations of the stacked task: position + orientation at one
+//!   level is the pose task.
+//! * **Soft levels are a weighted compromise.** Two tasks on one shared direction with
+//!   `A₁₂ = α`, `A₂₁ = β` get `q̇ = ((1−α)·v₁ + (1−β)·v₂) / (2 − α − β)`: task 1's weight grows
+//!   continuously and monotonically with β from ½ (equal) to 1 (strict) and falls with α.
+//!   When both defer (α = β = 1) nobody moves in the shared direction (ρ keeps it at rest).
+//! * **The loop is stable for every A.** With one damping D for all tasks, the `J̃ᵢ·q̇₋` terms
+//!   sum to `M·q̇₋`, so the velocity factor per tick is exactly `1 − D·Δt`, the single-task
+//!   value, whatever the priorities. With one K, linearizing `ξᵢ = J̃ᵢ·q` gives the same
+//!   `ë + D·ė + K·e = 0` in joint space. Gains that differ between tasks mix these factors.
+//!
+//! The limits are then applied by a small QP in q̇ (joint rows and Cartesian bounds): the
+//! command closest to q̇* in the metric `H = Σᵢ wᵢ·J̃ᵢᵀ·J̃ᵢ`, so a clamped joint is made up by
+//! the others where the tasks care most (see [`priority_weights`]).
+
+use nalgebra::DMatrix;
+
+/// Workspace of the coupled solve, sized once; [`CoupledWorkspace::solve`] allocates nothing.
+#[derive(Debug, Clone)]
+pub struct CoupledWorkspace {
+    n: usize,
+    system: DMatrix<f64>,
+    rhs: Vec<f64>,
+    gram: DMatrix<f64>,
+    gram_v: Vec<f64>,
+    perm: Vec<usize>,
+    /// The unconstrained command q̇*, after a successful [`solve`](CoupledWorkspace::solve).
+    pub target: Vec<f64>,
+    /// The QP's metric H = Σᵢ wᵢ·J̃ᵢᵀ·J̃ᵢ (without ρ).
+    pub metric: DMatrix<f64>,
+}
+
+/// Why the coupled solve gave no command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CoupledError {
+    /// A value was not finite, or the system is singular to working precision.
+    Singular,
+}
+
+impl CoupledWorkspace {
+    /// A workspace for `n` joints.
+    pub fn new(n: usize) -> Self {
+        CoupledWorkspace {
+            n,
+            system: DMatrix::zeros(n, n),
+            rhs: vec![0.0; n],
+            gram: DMatrix::zeros(n, n),
+            gram_v: vec![0.0; n],
+            perm: vec![0; n],
+            target: vec![0.0; n],
+            metric: DMatrix::zeros(n, n),
+        }
+    }
+
+    /// Solves `(Σᵢ Pᵢ·J̃ᵢᵀ·J̃ᵢ + ρI)·q̇ = Σᵢ Pᵢ·J̃ᵢᵀ·vᵢ` into [`target`](Self::target) and builds
+    /// [`metric`](Self::metric).
+    ///
+    /// `j_aug` holds the tasks' J̃ᵢ stacked (task `i` in rows `rows[i].0 .. rows[i].0 +
+    /// rows[i].1`), `v` their desired velocities in the same rows, `p = [P₁ … Pₙₜ]` the
+    /// projector (n × n_t·n), `weights` the metric's wᵢ.
+    pub fn solve(
+        &mut self,
+        j_aug: &DMatrix<f64>,
+        rows: &[(usize, usize)],
+        v: &[f64],
+        p: &DMatrix<f64>,
+        weights: &[f64],
+        rho: f64,
+    ) -> Result<(), CoupledError> {
+        let n = self.n;
+        self.system.fill(0.0);
+        self.metric.fill(0.0);
+        self.rhs.fill(0.0);
+        for (t, &(row, m)) in rows.iter().enumerate() {
+            // G = J̃ᵀJ̃ and g = J̃ᵀv, by hand (views' gemm allocates).
+            for a in 0..n {
+                let mut gv = 0.0;
+                for r in row..row + m {
+                    gv += j_aug[(r, a)] * v[r];
+                }
+                self.gram_v[a] = gv;
+                for b in a..n {
+                    let mut s = 0.0;
+                    for r in row..row + m {
+                        s += j_aug[(r, a)] * j_aug[(r, b)];
+                    }
+                    self.gram[(a, b)] = s;
+                    self.gram[(b, a)] = s;
+                }
+            }
+            let w = weights[t];
+            for a in 0..n {
+                for b in 0..n {
+                    self.metric[(a, b)] += w * self.gram[(a, b)];
+                }
+            }
+            // system += Pₜ·G, rhs += Pₜ·g.
+            let c0 = t * n;
+            for a in 0..n {
+                let mut r = 0.0;
+                for k in 0..n {
+                    r += p[(a, c0 + k)] * self.gram_v[k];
+                }
+                self.rhs[a] += r;
+                for b in 0..n {
+                    let mut s = 0.0;
+                    for k in 0..n {
+                        s += p[(a, c0 + k)] * self.gram[(k, b)];
+                    }
+                    self.system[(a, b)] += s;
+                }
+            }
+        }
+        for d in 0..n {
+            self.system[(d, d)] += rho;
+        }
+        self.target.copy_from_slice(&self.rhs);
+        if !lu_solve_in_place(&mut self.system, &mut self.perm, &mut self.target) {
+            self.target.fill(0.0);
+            return Err(CoupledError::Singular);
+        }
+        Ok(())
+    }
+}
+
+/// The metric weights wᵢ of the limit QP: `wᵢ = 10^min(hᵢ, 3)` with `hᵢ = Σ_{j≠i} A_ji`, how
+/// many tasks see task `i` above them (soft entries count in part). Continuous in A, so a
+/// blended priority change moves the metric smoothly; capped so H stays well conditioned.
+pub fn priority_weights(priority: &DMatrix<f64>, out: &mut [f64]) {
+    let nt = priority.nrows();
+    for (i, w) in out.iter_mut().enumerate().take(nt) {
+        let h: f64 = (0..nt).filter(|&j| j != i).map(|j| priority[(j, i)]).sum();
+        *w = 10f64.powf(h.min(3.0));
+    }
+}
+
+/// Solves `a·x = b` in place (a is overwritten by its LU factors, b by x) with partial
+/// pivoting. False when a pivot is below 1e-13 of the largest entry, or a value is not finite.
+fn lu_solve_in_place(a: &mut DMatrix<f64>, perm: &mut [usize], b: &mut [f64]) -> bool {
+    let n = a.nrows();
+    let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    if !(scale.is_finite() && scale > 0.0) || b.iter().any(|v| !v.is_finite()) {
+        return false;
+    }
+    let tiny = scale * 1e-13;
+    for (i, p) in perm.iter_mut().enumerate() {
+        *p = i;
+    }
+    for k in 0..n {
+        let mut piv = k;
+        let mut best = a[(k, k)].abs();
+        for r in k + 1..n {
+            if a[(r, k)].abs() > best {
+                best = a[(r, k)].abs();
+                piv = r;
+            }
+        }
+        if best <= tiny {
+            return false;
+        }
+        if piv != k {
+            a.swap_rows(piv, k);
+            b.swap(piv, k);
+            perm.swap(piv, k);
+        }
+        let d = a[(k, k)];
+        for r in k + 1..n {
+            let f = a[(r, k)] / d;
+            if f != 0.0 {
+                a[(r, k)] = f;
+                for c in k + 1..n {
+                    a[(r, c)] -= f * a[(k, c)];
+                }
+                b[r] -= f * b[k];
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        let mut s = b[k];
+        for c in k + 1..n {
+            s -= a[(k, c)] * b[c];
+        }
+        b[k] = s / a[(k, k)];
+    }
+    b.iter().all(|v| v.is_finite())
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,241 @@
+//! Properties of the coupled composition, on random Jacobians and priority matrices (seeded).
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use super::*;
+use crate::projector::{DEFAULT_EPSILON, Weighting, generalized_projector, strict_chain};
+use nalgebra::{DMatrix, DVector};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const RHO: f64 = 1e-12;
+
+fn random_matrix(rng: &mut ChaCha8Rng, rows: usize, cols: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(rows, cols, |_, _| rng.random_range(-1.0..1.0))
+}
+
+fn random_vec(rng: &mut ChaCha8Rng, len: usize) -> Vec<f64> {
+    (0..len).map(|_| rng.random_range(-1.0..1.0)).collect()
+}
+
+/// q̇ of the coupled composition for stacked `j` (task sizes `sizes`), velocities `v`, priority `a`.
+fn command(j: &DMatrix<f64>, sizes: &[usize], v: &[f64], a: &DMatrix<f64>) -> DVector<f64> {
+    let n = j.ncols();
+    let proj = generalized_projector(j, sizes, a, Weighting::Identity, DEFAULT_EPSILON).unwrap();
+    let mut rows = Vec::new();
+    let mut r = 0;
+    for &m in sizes {
+        rows.push((r, m));
+        r += m;
+    }
+    let mut ws = CoupledWorkspace::new(n);
+    let weights = vec![1.0; sizes.len()];
+    ws.solve(j, &rows, v, &proj.p, &weights, RHO).unwrap();
+    DVector::from_column_slice(&ws.target)
+}
+
+fn task_rows(j: &DMatrix<f64>, sizes: &[usize], i: usize) -> DMatrix<f64> {
+    let start: usize = sizes[..i].iter().sum();
+    j.rows(start, sizes[i]).into_owned()
+}
+
+fn task_vec(v: &[f64], sizes: &[usize], i: usize) -> DVector<f64> {
+    let start: usize = sizes[..i].iter().sum();
+    DVector::from_column_slice(&v[start..start + sizes[i]])
+}
+
+/// Strict chain 1 > 2 > 3 on 7 joints (sizes 3, 3, 7: the last is a joint task over everything).
+/// Task 1 is exact and does not see tasks 2–3; task 2 is the compensated law: N₁J₂ᵀ(J₂q̇ − v₂) = 0.
+#[test]
+fn strict_levels_are_exact_and_compensated() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let sizes = [3, 3, 7];
+    for _ in 0..200 {
+        let mut j = random_matrix(&mut rng, 13, 7);
+        j.rows_mut(6, 7).copy_from(&DMatrix::identity(7, 7));
+        let v = random_vec(&mut rng, 13);
+        let a = strict_chain(3);
+        let qd = command(&j, &sizes, &v, &a);
+        let j1 = task_rows(&j, &sizes, 0);
+        let e1 = &j1 * &qd - task_vec(&v, &sizes, 0);
+        assert!(e1.norm() < 1e-9, "task 1 error {}", e1.norm());
+        // Perturbing the lower tasks leaves task 1's velocity where it was.
+        let mut v2 = v.clone();
+        for x in &mut v2[3..] {
+            *x += rng.random_range(-5.0..5.0);
+        }
+        let qd2 = command(&j, &sizes, &v2, &a);
+        assert!((&j1 * (&qd2 - &qd)).norm() < 1e-9);
+        // Task 2 is the best it can do in N₁ given task 1's motion.
+        let j2 = task_rows(&j, &sizes, 1);
+        let n1 = DMatrix::identity(7, 7) - j1.clone().pseudo_inverse(1e-12).unwrap() * &j1;
+        let grad = &n1 * j2.transpose() * (&j2 * &qd - task_vec(&v, &sizes, 1));
+        assert!(grad.norm() < 1e-8, "task 2 not compensated: {}", grad.norm());
+        // 3 + 3 < 7: task 2 is feasible under task 1, so it is exact too.
+        let e2 = &j2 * &qd - task_vec(&v, &sizes, 1);
+        assert!(e2.norm() < 1e-8, "feasible task 2 error {}", e2.norm());
+    }
+}
+
+/// Tasks at one level (A = 0) are their union: the stacked least-squares command.
+#[test]
+fn equal_levels_are_their_union() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    for &(sizes, n) in &[(&[3usize, 3][..], 8), (&[3, 4][..], 5), (&[2, 2, 2][..], 4)] {
+        for _ in 0..100 {
+            let rows: usize = sizes.iter().sum();
+            let j = random_matrix(&mut rng, rows, n);
+            let v = random_vec(&mut rng, rows);
+            let a = DMatrix::zeros(sizes.len(), sizes.len());
+            let qd = command(&j, sizes, &v, &a);
+            let vv = DVector::from_column_slice(&v);
+            // The normal equations of the stacked task hold.
+            let normal = j.transpose() * (&j * &qd - &vv);
+            assert!(normal.norm() < 1e-8, "{sizes:?}: {}", normal.norm());
+        }
+    }
+}
+
+/// Two tasks on one shared direction with A₁₂ = α, A₂₁ = β: q̇ = ((1−α)v₁ + (1−β)v₂)/(2−α−β),
+/// continuous, and task 1's weight rises with β and falls with α.
+#[test]
+fn soft_levels_are_a_monotone_weighted_compromise() {
+    let j = DMatrix::from_row_slice(2, 1, &[1.0, 1.0]);
+    let (v1, v2) = (1.0, -1.0);
+    let mut last_row = Vec::new();
+    for ai in 0..=10 {
+        let alpha = ai as f64 / 10.0;
+        let mut row = Vec::new();
+        for bi in 0..=10 {
+            let beta = bi as f64 / 10.0;
+            let a = DMatrix::from_row_slice(2, 2, &[0.0, alpha, beta, 0.0]);
+            let proj =
+                generalized_projector(&j, &[1, 1], &a, Weighting::Identity, DEFAULT_EPSILON)
+                    .unwrap();
+            let mut ws = CoupledWorkspace::new(1);
+            ws.solve(&j, &[(0, 1), (1, 1)], &[v1, v2], &proj.p, &[1.0, 1.0], 1e-9)
+                .unwrap();
+            let qd = ws.target[0];
+            if ai < 10 || bi < 10 {
+                let expect = ((1.0 - alpha) * v1 + (1.0 - beta) * v2) / (2.0 - alpha - beta);
+                assert!((qd - expect).abs() < 1e-6, "α {alpha} β {beta}: {qd} vs {expect}");
+            } else {
+                assert!(qd.abs() < 1e-12, "both defer: nobody moves, got {qd}");
+            }
+            row.push(qd);
+        }
+        // Monotone in β (task 1 gains), and in α (task 2 gains), except the both-defer corner.
+        for w in row[..10].windows(2) {
+            assert!(w[1] >= w[0] - 1e-12, "α {alpha}: not monotone in β: {row:?}");
+        }
+        if !last_row.is_empty() {
+            for (b, (now, before)) in row.iter().zip(&last_row).enumerate().take(10) {
+                assert!(now <= &(before + 1e-12), "β {b}: not monotone in α");
+            }
+        }
+        last_row = row;
+    }
+}
+
+/// A task that every other task sees strictly above or strictly below it (transitively) is
+/// untouched by the tasks below, whatever soft priorities hold among the others.
+#[test]
+fn a_separated_task_is_untouched_by_everything_below_it() {
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let n = 9;
+    let sizes = [2usize, 2, 2, 3, 3];
+    // Tasks 0, 1 above; 2 is h; 3, 4 below. Soft among {0, 1} and among {3, 4}.
+    for _ in 0..200 {
+        let mut a = DMatrix::zeros(5, 5);
+        for i in 2..5 {
+            for k in 0..i.min(2) {
+                a[(i, k)] = 1.0; // 0 and 1 strictly above 2, 3, 4.
+            }
+        }
+        a[(3, 2)] = 1.0;
+        a[(4, 2)] = 1.0;
+        a[(0, 1)] = rng.random_range(0.0..1.0);
+        a[(1, 0)] = rng.random_range(0.0..1.0);
+        a[(3, 4)] = rng.random_range(0.0..1.0);
+        a[(4, 3)] = rng.random_range(0.0..1.0);
+        let j = random_matrix(&mut rng, 12, n);
+        let v = random_vec(&mut rng, 12);
+        let qd = command(&j, &sizes, &v, &a);
+        let mut v2 = v.clone();
+        for x in &mut v2[6..] {
+            *x += rng.random_range(-3.0..3.0);
+        }
+        let qd2 = command(&j, &sizes, &v2, &a);
+        let jh = task_rows(&j, &sizes, 2);
+        let moved = (&jh * (&qd2 - &qd)).norm();
+        assert!(moved < 1e-9, "task h moved by {moved}");
+        for i in 0..2 {
+            let ju = task_rows(&j, &sizes, i);
+            assert!((&ju * (&qd2 - &qd)).norm() < 1e-9);
+        }
+    }
+}
+
+/// The velocity loop is the single-task one for every priority matrix: with vᵢ = (1 − DΔt)·J̃ᵢq̇₋
+/// (no reference, no error), every task's next velocity is (1 − DΔt)·J̃ᵢq̇₋.
+#[test]
+fn the_velocity_loop_factor_does_not_depend_on_priorities() {
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let sizes = [3usize, 3, 2];
+    let n = 10;
+    for _ in 0..300 {
+        let a = DMatrix::from_fn(3, 3, |i, k| {
+            if i == k {
+                0.0
+            } else {
+                let x: f64 = rng.random_range(0.0..1.0);
+                // Strict, none and soft entries alike.
+                if x < 0.2 { 0.0 } else if x > 0.8 { 1.0 } else { x }
+            }
+        });
+        // Both directions strict between the same pair: both defer; skip the degenerate corner.
+        if (0..3).any(|i| (0..3).any(|k| i != k && a[(i, k)] == 1.0 && a[(k, i)] == 1.0)) {
+            continue;
+        }
+        let j = random_matrix(&mut rng, 8, n);
+        let prev = DVector::from_vec(random_vec(&mut rng, n));
+        let factor = 1.0 - 80.0 * 0.002;
+        let v: Vec<f64> = (&j * &prev * factor).iter().copied().collect();
+        let qd = command(&j, &sizes, &v, &a);
+        let expect = &j * &prev * factor;
+        let got = &j * &qd;
+        assert!(
+            (&got - &expect).norm() < 1e-8 * expect.norm(),
+            "A = {a}: {got} vs {expect}"
+        );
+    }
+}
+
+#[test]
+fn singular_or_non_finite_systems_are_errors_not_nan() {
+    let j = DMatrix::from_row_slice(1, 2, &[1.0, f64::NAN]);
+    let p = DMatrix::identity(2, 2);
+    let mut ws = CoupledWorkspace::new(2);
+    assert_eq!(
+        ws.solve(&j, &[(0, 1)], &[1.0], &p, &[1.0], 0.0),
+        Err(CoupledError::Singular)
+    );
+    assert!(ws.target.iter().all(|v| *v == 0.0));
+    let j = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
+    assert_eq!(
+        ws.solve(&j, &[(0, 1)], &[1.0], &p, &[1.0], 0.0),
+        Err(CoupledError::Singular)
+    );
+    ws.solve(&j, &[(0, 1)], &[1.0], &p, &[1.0], 1e-9).unwrap();
+    assert!((ws.target[0] - 1.0).abs() < 1e-6 && ws.target[1].abs() < 1e-12);
+}
+
+#[test]
+fn priority_weights_count_the_tasks_below() {
+    let mut w = [0.0; 3];
+    priority_weights(&strict_chain(3), &mut w);
+    assert_eq!(w, [100.0, 10.0, 1.0]);
+    priority_weights(&DMatrix::zeros(3, 3), &mut w);
+    assert_eq!(w, [1.0; 3]);
+}
+
