@@ -161,7 +161,7 @@ fn the_robot_comes_from_the_file() {
         "world"
     );
     assert_eq!(json["tasks"][0]["source"]["constant"][0], 0.5);
-    assert_eq!(json["run"]["objective"], "thesis");
+    assert_eq!(json["run"]["objective"], "coupled");
     // Templates of std::tasks.
     let templated = GOOD
         .replace("use std::tiago\n", "use std::tiago\nuse std::tasks\n")

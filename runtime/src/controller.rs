@@ -669,9 +669,9 @@ impl Controller {
                 diag.achieved_velocity[c] = s;
             }
             diag.rank = *rank;
-            diag.bound_active = buf.bound_row.is_some_and(|r| {
-                (r..r + 3).any(|k| row_active(qp.cx[k], qp.lo[k], qp.hi[k]))
-            });
+            diag.bound_active = buf
+                .bound_row
+                .is_some_and(|r| (r..r + 3).any(|k| row_active(qp.cx[k], qp.lo[k], qp.hi[k])));
         }
         for j in 0..n {
             self.output.joint_limit_active[j] = row_active(qp.cx[j], qp.lo[j], qp.hi[j]);

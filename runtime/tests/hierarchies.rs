@@ -55,8 +55,7 @@ fn run_with(table: Table, seconds: f64, objective: Objective) -> Trace {
         objective,
         ..ControllerConfig::default()
     };
-    let mut controller: Controller =
-        tiago_controller(table, &tiago::HOME, gp, gq, config).unwrap();
+    let mut controller: Controller = tiago_controller(table, &tiago::HOME, gp, gq, config).unwrap();
     let names = tiago::JOINTS.map(String::from).to_vec();
     let mut robot = KinematicRobot::new(names, &tiago::HOME, DT).unwrap();
     let chain = RobotModel::from_urdf_str(tiago::URDF)

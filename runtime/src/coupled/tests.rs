@@ -70,7 +70,11 @@ fn strict_levels_are_exact_and_compensated() {
         let j2 = task_rows(&j, &sizes, 1);
         let n1 = DMatrix::identity(7, 7) - j1.clone().pseudo_inverse(1e-12).unwrap() * &j1;
         let grad = &n1 * j2.transpose() * (&j2 * &qd - task_vec(&v, &sizes, 1));
-        assert!(grad.norm() < 1e-8, "task 2 not compensated: {}", grad.norm());
+        assert!(
+            grad.norm() < 1e-8,
+            "task 2 not compensated: {}",
+            grad.norm()
+        );
         // 3 + 3 < 7: task 2 is feasible under task 1, so it is exact too.
         let e2 = &j2 * &qd - task_vec(&v, &sizes, 1);
         assert!(e2.norm() < 1e-8, "feasible task 2 error {}", e2.norm());
@@ -109,16 +113,18 @@ fn soft_levels_are_a_monotone_weighted_compromise() {
         for bi in 0..=10 {
             let beta = bi as f64 / 10.0;
             let a = DMatrix::from_row_slice(2, 2, &[0.0, alpha, beta, 0.0]);
-            let proj =
-                generalized_projector(&j, &[1, 1], &a, Weighting::Identity, DEFAULT_EPSILON)
-                    .unwrap();
+            let proj = generalized_projector(&j, &[1, 1], &a, Weighting::Identity, DEFAULT_EPSILON)
+                .unwrap();
             let mut ws = CoupledWorkspace::new(1);
             ws.solve(&j, &[(0, 1), (1, 1)], &[v1, v2], &proj.p, &[1.0, 1.0], 1e-9)
                 .unwrap();
             let qd = ws.target[0];
             if ai < 10 || bi < 10 {
                 let expect = ((1.0 - alpha) * v1 + (1.0 - beta) * v2) / (2.0 - alpha - beta);
-                assert!((qd - expect).abs() < 1e-6, "α {alpha} β {beta}: {qd} vs {expect}");
+                assert!(
+                    (qd - expect).abs() < 1e-6,
+                    "α {alpha} β {beta}: {qd} vs {expect}"
+                );
             } else {
                 assert!(qd.abs() < 1e-12, "both defer: nobody moves, got {qd}");
             }
@@ -126,7 +132,10 @@ fn soft_levels_are_a_monotone_weighted_compromise() {
         }
         // Monotone in β (task 1 gains), and in α (task 2 gains), except the both-defer corner.
         for w in row[..10].windows(2) {
-            assert!(w[1] >= w[0] - 1e-12, "α {alpha}: not monotone in β: {row:?}");
+            assert!(
+                w[1] >= w[0] - 1e-12,
+                "α {alpha}: not monotone in β: {row:?}"
+            );
         }
         if !last_row.is_empty() {
             for (b, (now, before)) in row.iter().zip(&last_row).enumerate().take(10) {
@@ -190,7 +199,13 @@ fn the_velocity_loop_factor_does_not_depend_on_priorities() {
             } else {
                 let x: f64 = rng.random_range(0.0..1.0);
                 // Strict, none and soft entries alike.
-                if x < 0.2 { 0.0 } else if x > 0.8 { 1.0 } else { x }
+                if x < 0.2 {
+                    0.0
+                } else if x > 0.8 {
+                    1.0
+                } else {
+                    x
+                }
             }
         });
         // Both directions strict between the same pair: both defer; skip the degenerate corner.
@@ -238,4 +253,3 @@ fn priority_weights_count_the_tasks_below() {
     priority_weights(&DMatrix::zeros(3, 3), &mut w);
     assert_eq!(w, [1.0; 3]);
 }
-
