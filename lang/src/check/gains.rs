@@ -1,6 +1,7 @@
 //! A task's gains: plain `gains` for every block, `gains.linear` / `gains.angular` overriding.
 
 use super::Checker;
+use super::stability::Written;
 use super::tasks::{block_len, gain_index, kind_name};
 use super::units::{Dim, Slot, qspan};
 use crate::Diagnostic;
@@ -11,7 +12,8 @@ use crate::ir::{self, TaskKind};
 /// written `gains D 80`).
 const DEFAULTS: [f64; 3] = [0.0, 0.0, 0.0];
 
-type Triple = [Option<Vec<f64>>; 3];
+/// M, D, K of one property, each with the span of the gain (`D 80`) that gave it.
+type Triple = [Option<(Vec<f64>, crate::Span)>; 3];
 
 impl Checker<'_> {
     /// Evaluates one gains property: M, D, K each with `len` values, if given.
@@ -57,18 +59,24 @@ impl Checker<'_> {
                 );
                 continue;
             }
-            out[i] = Some(v);
+            // From the letter to the value's end (`gain.span` takes the whitespace after it).
+            let span = qspan(&gain.value);
+            out[i] = Some((
+                v,
+                crate::Span::new(span.file, gain.name_span.start, span.end),
+            ));
         }
         out
     }
 
-    /// The task's gains, one value per selected axis.
+    /// The task's gains, one value per selected axis, and where each axis's D and K were
+    /// written (for [`Checker::gains_at_rate`]).
     pub(crate) fn gains(
         &mut self,
         kind: TaskKind,
         axes: &ir::Axes,
         props: [Option<&ast::Gains>; 3],
-    ) -> ir::Gains {
+    ) -> (ir::Gains, Vec<Written>) {
         let len = block_len(axes);
         let [plain, lin, ang] = props;
         let plain = plain.map(|g| self.gain_prop(g, len));
@@ -117,34 +125,42 @@ impl Checker<'_> {
             }
             blocks.push(Some(self.gain_prop(g, len)));
         }
-        let pick = |block: Option<&Triple>, i: usize| -> Vec<f64> {
+        // A gain of the block's own property, else of plain `gains`, else the default; with
+        // the property it came from (0 plain, 1 linear, 2 angular) and its span.
+        let pick = |block: Option<(usize, &Triple)>, i: usize| {
             block
-                .and_then(|b| b[i].clone())
-                .or_else(|| plain.as_ref().and_then(|p| p[i].clone()))
-                .unwrap_or_else(|| vec![DEFAULTS[i]; len])
+                .and_then(|(p, b)| b[i].clone().map(|(v, s)| (v, Some((p, s)))))
+                .or_else(|| {
+                    let p = plain.as_ref()?;
+                    p[i].clone().map(|(v, s)| (v, Some((0, s))))
+                })
+                .unwrap_or_else(|| (vec![DEFAULTS[i]; len], None))
         };
         let mut out = ir::Gains {
             m: Vec::new(),
             d: Vec::new(),
             k: Vec::new(),
         };
-        let mut add = |block: Option<&Triple>, select: &[bool]| {
-            let v = [pick(block, 0), pick(block, 1), pick(block, 2)];
+        let mut written = Vec::new();
+        let mut add = |block: Option<(usize, &Triple)>, select: &[bool]| {
+            let [m, d, k] = [pick(block, 0), pick(block, 1), pick(block, 2)];
             for (j, on) in select.iter().enumerate() {
                 if *on {
-                    out.m.push(v[0].get(j).copied().unwrap_or(DEFAULTS[0]));
-                    out.d.push(v[1].get(j).copied().unwrap_or(DEFAULTS[1]));
-                    out.k.push(v[2].get(j).copied().unwrap_or(DEFAULTS[2]));
+                    out.m.push(m.0.get(j).copied().unwrap_or(DEFAULTS[0]));
+                    out.d.push(d.0.get(j).copied().unwrap_or(DEFAULTS[1]));
+                    out.k.push(k.0.get(j).copied().unwrap_or(DEFAULTS[2]));
+                    written.push(Written { d: d.1, k: k.1 });
                 }
             }
         };
+        let block = |b: usize| blocks.get(b).and_then(Option::as_ref).map(|t| (b + 1, t));
         match axes {
             ir::Axes::Cartesian { linear, angular } => {
-                add(blocks.first().and_then(Option::as_ref), &linear.select);
-                add(blocks.get(1).and_then(Option::as_ref), &angular.select);
+                add(block(0), &linear.select);
+                add(block(1), &angular.select);
             }
             ir::Axes::Joints(j) => add(None, &vec![true; j.len()]),
         }
-        out
+        (out, written)
     }
 }

@@ -9,6 +9,8 @@
 //! | `names.rs` | edit distance, "did you mean" |
 //! | `templates.rs` | a task's base: a type, or a template whose properties the task replaces |
 //! | `tasks.rs` | one task: frame, axes, gains, bounds, level |
+//! | `gains.rs` | a task's gains: plain `gains`, `gains.linear` / `gains.angular` overriding |
+//! | `stability.rs` | gains against the control rate: unstable or chattering discrete loops |
 //! | `sources.rs` | a task's reference source |
 //! | `priority.rs` | the priority matrix, cycles, DoF warnings |
 //!
@@ -23,6 +25,7 @@ mod names;
 mod priority;
 mod robot;
 mod sources;
+mod stability;
 mod tasks;
 mod templates;
 mod units;
@@ -30,6 +33,9 @@ mod units;
 use crate::ast::{self, Item, RunSettingKind};
 use crate::{Diagnostic, RobotProfile, Span, ir};
 use units::{Dim, Slot, qspan};
+
+/// The control rate when `run` gives none.
+const DEFAULT_RATE_HZ: f64 = 500.0;
 
 /// The canonical systems (`phase`) and their arguments.
 const PHASE_LAWS: &[(&str, &[&str])] = &[
@@ -69,6 +75,9 @@ pub(crate) struct Checker<'a> {
     templates: &'a [modules::Template],
     dmps: Vec<ir::DmpRef>,
     task_names: Vec<String>,
+    /// The control rate the gains are checked against (`stability.rs`); `None` when the
+    /// `rate` written is invalid.
+    rate_hz: Option<f64>,
     diags: Vec<Diagnostic>,
 }
 
@@ -145,6 +154,7 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
         templates: &imports.templates,
         dmps: Vec::new(),
         task_names: Vec::new(),
+        rate_hz: Some(DEFAULT_RATE_HZ),
         diags,
     };
     let mut decls: Vec<&ast::TaskDecl> = Vec::new();
@@ -198,6 +208,8 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
             }
         }
     }
+    // The run block first: the tasks' gains are checked against its rate.
+    let run = c.run(run);
     let resolved: Vec<Option<templates::Resolved<'_>>> =
         decls.iter().map(|t| c.resolve(t)).collect();
     let tasks: Vec<Option<ir::Task>> = decls
@@ -205,7 +217,6 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
         .zip(&resolved)
         .map(|(t, r)| r.as_ref().and_then(|r| c.task(t, r)))
         .collect();
-    let run = c.run(run);
     let dims: Vec<usize> = tasks
         .iter()
         .map(|t| t.as_ref().map_or(0, |t| t.dim))
@@ -373,6 +384,7 @@ impl Checker<'_> {
                         .scalar(q, &slot)
                         .filter(|v| self.positive(*v, "`rate`", qspan(q)));
                     ok &= rate.is_some();
+                    self.rate_hz = rate;
                 }
                 RunSettingKind::Duration(q) => {
                     let slot = Slot {
@@ -433,7 +445,7 @@ impl Checker<'_> {
                 },
             }
         }
-        let rate_hz = rate.unwrap_or(500.0);
+        let rate_hz = rate.unwrap_or(DEFAULT_RATE_HZ);
         let phase = match phase {
             Some((l, tau)) => ir::Phase {
                 kind: l.kind,

@@ -91,7 +91,8 @@ impl Checker<'_> {
         let axes = self.axes(kind, p.axes);
         let dim = axes.dim();
         let source = self.source(kind, &axes, p.source);
-        let gains = self.gains(kind, &axes, p.gains);
+        let (gains, written) = self.gains(kind, &axes, p.gains);
+        self.gains_at_rate(&axes, &gains, &written, t.header_span());
         let mut bounds = ir::Bounds::default();
         let len = block_len(&axes);
         for (i, b) in p.bounds.iter().enumerate() {

@@ -215,6 +215,7 @@ mod tests {
             templates: &templates,
             dmps: Vec::new(),
             task_names: Vec::new(),
+            rate_hz: Some(500.0),
             diags: Vec::new(),
         };
         let mine = task_of(0, "task mine: bad");
