@@ -38,6 +38,17 @@ fn every_example_parses_cleanly() {
             "{}",
             taskc_lang::render(&errors, &name, &source)
         );
+        // The thesis's gains are well damped at its 500 Hz: no gains warning either.
+        let gains: Vec<_> = diagnostics
+            .iter()
+            .filter(|d| d.code.ends_with("_gains"))
+            .cloned()
+            .collect();
+        assert!(
+            gains.is_empty(),
+            "{}",
+            taskc_lang::render(&gains, &name, &source)
+        );
         let program = program.expect("a program when there is no error");
         assert!(program.tasks.len() >= 2, "{name}");
         count += 1;
