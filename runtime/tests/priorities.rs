@@ -289,3 +289,100 @@ fn a_blended_priority_swap_is_continuous_and_an_instant_one_is_not() {
     );
     assert!(instant > BLEND_STEP_BOUND, "instant swap only {instant}");
 }
+
+/// RMS over the run of the position error of `task` (its first three axes).
+fn position_rms(src: &str, task: &str, seconds: f64) -> f64 {
+    let q0 = tiago::HOME.to_vec();
+    let mut c = controller(src, &q0);
+    let names = tiago::JOINTS.map(String::from).to_vec();
+    let mut robot = KinematicRobot::new(names, &q0, DT).unwrap();
+    let ticks = (seconds / DT) as usize;
+    let mut sum = 0.0;
+    for _ in 0..ticks {
+        let out = c.tick(robot.state()).unwrap();
+        let d = out.tasks.iter().find(|t| t.name == task).unwrap();
+        sum += d.error[..3].iter().map(|e| e * e).sum::<f64>();
+        let q = out.q.clone();
+        robot.command_positions(&q).unwrap();
+        robot.step().unwrap();
+    }
+    (sum / ticks as f64).sqrt()
+}
+
+const ROCK: &str = "fn(t) [0, 0, 0.4 * sin(2 * pi * t / 4)] rad";
+
+/// A feasible secondary task under a strict primary tracks like the same motion written as one
+/// task: the orientation rocks ±0.4 rad about world z (period 4 s) strictly over holding the
+/// position (6 of 8 DoF, both feasible). The thesis's composition lags by centimetres here.
+#[test]
+fn a_feasible_secondary_task_tracks_like_one_task() {
+    let split = |objective: &str| {
+        format!(
+            "use std::tiago\nuse std::tasks\n\n\
+             task rock: cartesian.orientation {{\n    axes    world.rxryrz\n    source  {ROCK}\n    gains   D 80, K 300\n}}\n\n\
+             task stay: hold_position\n\ntask rest: posture_damping\n\n\
+             priority rock > stay > rest\n\nrun {{\n    rate      500 Hz\n    objective {objective}\n}}\n"
+        )
+    };
+    let pose = format!(
+        "use std::tiago\nuse std::tasks\n\n\
+         task both: cartesian.pose {{\n    axes    world.xyz, world.rxryrz\n    source  position: init, orientation: {ROCK}\n    gains   D 80, K 300\n}}\n\n\
+         task rest: posture_damping\n\npriority both > rest\n\nrun {{\n    rate      500 Hz\n}}\n"
+    );
+    let one = position_rms(&pose, "both", 8.0);
+    let coupled = position_rms(&split("coupled"), "stay", 8.0);
+    let thesis = position_rms(&split("thesis"), "stay", 8.0);
+    eprintln!(
+        "position RMS: one pose task {one:.2e} m, coupled {coupled:.2e} m, thesis {thesis:.2e} m"
+    );
+    assert!(
+        coupled <= 10.0 * one.max(1e-7) && coupled <= 8e-5,
+        "coupled secondary {coupled} vs one task {one}"
+    );
+    assert!(
+        thesis > 100.0 * coupled,
+        "the thesis's lag is the reference point: {thesis}"
+    );
+}
+
+/// Position and orientation of `ee` at one level follow the pose task's trajectory.
+#[test]
+fn position_and_orientation_at_one_level_are_the_pose_task() {
+    let text = |tasks: &str, priority: &str| {
+        format!(
+            "use std::tiago\nuse std::tasks\n\n{tasks}\n\ntask rest: posture_damping\n\n{priority}\n\nrun {{\n    rate      500 Hz\n}}\n"
+        )
+    };
+    let split = text(
+        "task reach: cartesian.position {\n    axes    world.xyz\n    source  [0.5, 0.1, 0.8] m\n    gains   D 80, K 300\n}\n\
+         task align: cartesian.orientation {\n    axes    world.rxryrz\n    source  init\n    gains   D 80, K 300\n}",
+        "priority matrix {\n    reach: [0, 0, 0]\n    align: [0, 0, 0]\n    rest:  [1, 1, 0]\n}",
+    );
+    let pose = text(
+        "task grip: cartesian.pose {\n    axes    world.xyz, world.rxryrz\n    source  position: [0.5, 0.1, 0.8] m, orientation: init\n    gains   D 80, K 300\n}",
+        "priority grip > rest",
+    );
+    let q0 = tiago::HOME.to_vec();
+    let (mut a, mut b) = (controller(&split, &q0), controller(&pose, &q0));
+    let names = tiago::JOINTS.map(String::from).to_vec();
+    let mut ra = KinematicRobot::new(names.clone(), &q0, DT).unwrap();
+    let mut rb = KinematicRobot::new(names, &q0, DT).unwrap();
+    let mut worst = 0.0_f64;
+    for _ in 0..(5.0 / DT) as usize {
+        let qa = a.tick(ra.state()).unwrap().q.clone();
+        let qb = b.tick(rb.state()).unwrap().q.clone();
+        for (x, y) in qa.iter().zip(&qb) {
+            worst = worst.max((x - y).abs());
+        }
+        ra.command_positions(&qa).unwrap();
+        ra.step().unwrap();
+        rb.command_positions(&qb).unwrap();
+        rb.step().unwrap();
+    }
+    let err = error_of(&a, "reach");
+    eprintln!(
+        "largest joint difference from the pose task over 5 s: {worst:.2e}; final error {err:.2e} m"
+    );
+    assert!(worst < 1e-6, "{worst}");
+    assert!(err < 1e-6);
+}
