@@ -18,7 +18,9 @@
 use nalgebra::{DMatrix, UnitQuaternion};
 use thiserror::Error;
 
-use crate::coupled::{CoupledWorkspace, priority_weights};
+use crate::coupled::{
+    CoupledWorkspace, SINGULAR_THRESHOLD, damp_singular_directions, priority_weights,
+};
 use crate::kinematics::Kinematics;
 use crate::model::JointLimits;
 use crate::projector::{DEFAULT_EPSILON, ProjectorWorkspace, Weighting};
@@ -204,6 +206,10 @@ pub struct Controller {
     coupled: CoupledWorkspace,
     qp_q: Qp,
     task_rows: Vec<(usize, usize)>,
+    /// Per task: whether its weak directions are damped (Cartesian motion tasks).
+    singular_robust: Vec<bool>,
+    /// The task velocities after [`damp_singular_directions`].
+    v_robust: Vec<f64>,
     weights: Vec<f64>,
     qd_prev: Vec<f64>,
     output: TickOutput,
@@ -390,8 +396,14 @@ impl Controller {
                 .collect(),
         };
         let task_rows = buffers.iter().map(|b| (b.row, b.m)).collect();
+        let singular_robust = tasks
+            .iter()
+            .map(|t| t.kind.space() == TaskSpace::Cartesian && !t.kind.name().starts_with("force"))
+            .collect();
         Ok(Controller {
             task_rows,
+            singular_robust,
+            v_robust: vec![0.0; row],
             config,
             n,
             limits,
@@ -730,12 +742,20 @@ impl Controller {
     fn solve_coupled(&mut self) -> Option<QpStatus> {
         let n = self.n;
         priority_weights(&self.priority, &mut self.weights);
+        damp_singular_directions(
+            &self.j_aug,
+            &self.task_rows,
+            &self.singular_robust,
+            &self.v_aug,
+            SINGULAR_THRESHOLD,
+            &mut self.v_robust,
+        );
         if self
             .coupled
             .solve(
                 &self.j_aug,
                 &self.task_rows,
-                &self.v_aug,
+                &self.v_robust,
                 &self.p,
                 &self.weights,
                 self.config.rho,

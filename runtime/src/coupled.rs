@@ -224,5 +224,111 @@ fn lu_solve_in_place(a: &mut DMatrix<f64>, perm: &mut [usize], b: &mut [f64]) ->
     b.iter().all(|v| v.is_finite())
 }
 
+/// Directions of a task whose singular value σ (of J̃ᵢ) is below this are damped, m/rad per rad.
+pub const SINGULAR_THRESHOLD: f64 = 0.05;
+
+/// Singularity-robust task velocities: for each selected task of at most six rows, the
+/// component of vᵢ along a left singular direction uₖ of J̃ᵢ with σₖ < ε is scaled by σₖ²/ε².
+///
+/// This is damped least squares on the weak directions only (Maciejewski & Klein's numerical
+/// filtering with Chiaverini's variable damping λ² = ε² − σ²): for a task alone it gives
+/// q̇ = J̃ᵀ(J̃J̃ᵀ + λ²uuᵀ)⁻¹v, so a direction the arm can barely move (stretched out toward an
+/// unreachable target) is asked for less instead of demanding joint speeds ∝ 1/σ that flip sign
+/// as the arm passes the singularity. Directions with σ ≥ ε, and every task away from a
+/// singularity, are untouched, so the composition stays exact there. `out` receives the
+/// filtered velocities in the rows of `v`.
+pub fn damp_singular_directions(
+    j_aug: &DMatrix<f64>,
+    rows: &[(usize, usize)],
+    selected: &[bool],
+    v: &[f64],
+    eps: f64,
+    out: &mut [f64],
+) {
+    out.copy_from_slice(v);
+    for (&(row, m), &on) in rows.iter().zip(selected) {
+        if !on || m == 0 || m > 6 {
+            continue;
+        }
+        let mut g = [[0.0; 6]; 6];
+        for a in 0..m {
+            for b in a..m {
+                let mut s = 0.0;
+                for c in 0..j_aug.ncols() {
+                    s += j_aug[(row + a, c)] * j_aug[(row + b, c)];
+                }
+                g[a][b] = s;
+                g[b][a] = s;
+            }
+        }
+        let mut u = [[0.0; 6]; 6];
+        jacobi_eigen(&mut g, &mut u, m);
+        for k in 0..m {
+            let sigma2 = g[k][k].max(0.0);
+            if sigma2 >= eps * eps {
+                continue;
+            }
+            let shrink = 1.0 - sigma2 / (eps * eps);
+            let mut along = 0.0;
+            for a in 0..m {
+                along += u[a][k] * out[row + a];
+            }
+            for a in 0..m {
+                out[row + a] -= shrink * along * u[a][k];
+            }
+        }
+    }
+}
+
+/// Cyclic Jacobi eigenvalue iteration on the symmetric m×m top-left block of `a` (m ≤ 6): on
+/// return the diagonal holds the eigenvalues and the columns of `v` the eigenvectors.
+fn jacobi_eigen(a: &mut [[f64; 6]; 6], v: &mut [[f64; 6]; 6], m: usize) {
+    for (i, row) in v.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = if i == j { 1.0 } else { 0.0 };
+        }
+    }
+    for _sweep in 0..50 {
+        let mut off = 0.0;
+        let mut diag = 0.0;
+        for p in 0..m {
+            diag += a[p][p] * a[p][p];
+            for q in p + 1..m {
+                off += a[p][q] * a[p][q];
+            }
+        }
+        if off <= 1e-30 * diag.max(f64::MIN_POSITIVE) {
+            return;
+        }
+        for p in 0..m {
+            for q in p + 1..m {
+                if a[p][q].abs() < f64::MIN_POSITIVE {
+                    continue;
+                }
+                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..m {
+                    let (akp, akq) = (a[k][p], a[k][q]);
+                    a[k][p] = c * akp - s * akq;
+                    a[k][q] = s * akp + c * akq;
+                }
+                for k in 0..m {
+                    let (apk, aqk) = (a[p][k], a[q][k]);
+                    a[p][k] = c * apk - s * aqk;
+                    a[q][k] = s * apk + c * aqk;
+                }
+                for row in v.iter_mut().take(m) {
+                    let (vp, vq) = (row[p], row[q]);
+                    row[p] = c * vp - s * vq;
+                    row[q] = s * vp + c * vq;
+                }
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests;

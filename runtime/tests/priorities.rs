@@ -386,3 +386,37 @@ fn position_and_orientation_at_one_level_are_the_pose_task() {
     assert!(worst < 1e-6, "{worst}");
     assert!(err < 1e-6);
 }
+
+/// A target 2 m beyond the arm's reach: the arm stretches toward it and stops, without
+/// chattering at its velocity limits (the thesis's composition chatters here).
+#[test]
+fn an_unreachable_target_is_approached_without_chattering() {
+    let src = "use std::tiago\nuse std::tasks\n\n\
+               task reach: cartesian.position {\n    axes    world.xyz\n    source  [2.5, 0.1, 0.8] m\n    gains   D 80, K 300\n}\n\n\
+               task rest: posture_damping\n\npriority reach > rest\n\nrun {\n    rate      500 Hz\n}\n";
+    let o = simulate_one(src, 5.0);
+    let thesis = simulate_one(
+        &src.replace("rate      500 Hz", "rate      500 Hz\n    objective thesis"),
+        5.0,
+    );
+    eprintln!("unreachable: coupled {o:?}, thesis {thesis:?}");
+    // A few reversals while the arm swings out are motion; chatter flips most ticks.
+    assert!(o.flips <= 10, "{o:?}");
+    assert!(
+        thesis.flips > 250,
+        "the thesis's composition chatters here: {thesis:?}"
+    );
+    assert!(o.late_speed < 0.05, "{o:?}");
+    assert!(o.peak_excess <= 1e-9, "{o:?}");
+}
+
+fn simulate_one(src: &str, seconds: f64) -> Outcome {
+    // `simulate` reads errors of tasks `a` and `b`; give the one task both names' roles.
+    let src = src
+        .replace("task reach:", "task a:")
+        .replace("priority reach", "priority a");
+    let src = src
+        .replace("task rest: posture_damping", "task b: posture_damping")
+        .replace("> rest", "> b");
+    simulate(&src, &tiago::HOME, seconds)
+}

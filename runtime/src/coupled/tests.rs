@@ -253,3 +253,56 @@ fn priority_weights_count_the_tasks_below() {
     priority_weights(&DMatrix::zeros(3, 3), &mut w);
     assert_eq!(w, [1.0; 3]);
 }
+
+#[test]
+fn jacobi_finds_the_eigenpairs_of_a_symmetric_matrix() {
+    let mut rng = ChaCha8Rng::seed_from_u64(15);
+    for m in 1..=6 {
+        let x = random_matrix(&mut rng, m, 8);
+        let g = &x * x.transpose();
+        let mut a = [[0.0; 6]; 6];
+        for i in 0..m {
+            for j in 0..m {
+                a[i][j] = g[(i, j)];
+            }
+        }
+        let mut v = [[0.0; 6]; 6];
+        jacobi_eigen(&mut a, &mut v, m);
+        for k in 0..m {
+            let vk = DVector::from_fn(m, |i, _| v[i][k]);
+            let r = &g * &vk - &vk * a[k][k];
+            assert!(
+                r.norm() < 1e-10 * g.norm(),
+                "m {m} k {k}: residual {}",
+                r.norm()
+            );
+            assert!((vk.norm() - 1.0).abs() < 1e-12);
+        }
+    }
+}
+
+/// A task with one weak direction (σ below ε) is asked for σ²/ε² of its velocity there and for
+/// all of it elsewhere; a task away from singularities is untouched.
+#[test]
+fn weak_directions_are_damped_and_strong_ones_untouched() {
+    let eps = SINGULAR_THRESHOLD;
+    let sigma = 0.02;
+    let j = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 0.0, 0.0, sigma, 0.0]);
+    let mut out = [0.0; 2];
+    damp_singular_directions(&j, &[(0, 2)], &[true], &[1.0, 1.0], eps, &mut out);
+    assert!((out[0] - 1.0).abs() < 1e-12);
+    assert!(
+        (out[1] - sigma * sigma / (eps * eps)).abs() < 1e-12,
+        "{out:?}"
+    );
+    damp_singular_directions(&j, &[(0, 2)], &[false], &[1.0, 1.0], eps, &mut out);
+    assert_eq!(out, [1.0, 1.0]);
+    // The damped command stays bounded as σ → 0: |q̇| ≤ |v|/ε.
+    for sigma in [1e-2, 1e-4, 1e-8] {
+        let j = DMatrix::from_row_slice(1, 2, &[sigma, 0.0]);
+        let mut v = [0.0];
+        damp_singular_directions(&j, &[(0, 1)], &[true], &[1.0], eps, &mut v);
+        let qd = command(&j, &[1], &v, &DMatrix::zeros(1, 1));
+        assert!(qd.norm() <= 1.0 / eps + 1e-9, "σ {sigma}: {qd}");
+    }
+}
