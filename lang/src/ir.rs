@@ -346,6 +346,10 @@ pub struct Phase {
 pub struct Run {
     /// Control rate (default 500 Hz).
     pub rate_hz: f64,
+    /// The `rate` setting (`rate 1000 Hz`), when the program writes one: where a rate that a
+    /// backend cannot run is reported.
+    #[serde(serialize_with = "opt_span")]
+    pub rate_span: Option<Span>,
     /// The control period 1 / rate.
     pub dt_s: f64,
     /// How long the run lasts, if given.
@@ -369,6 +373,14 @@ pub enum Objective {
     Thesis,
     /// ‖ξ̇*ᵢ − J̃ᵢ·Pᵢ·q̇′ᵢ‖²: each task optimizes the velocity its projector leaves it.
     Projected,
+}
+
+/// Serializes an optional span as `{start, end}` or `null`.
+fn opt_span<S: serde::Serializer>(span: &Option<Span>, serializer: S) -> Result<S::Ok, S::Error> {
+    match span {
+        Some(s) => self::span(s, serializer),
+        None => serializer.serialize_none(),
+    }
 }
 
 /// Serializes a span as `{start, end}` (byte offsets).

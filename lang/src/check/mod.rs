@@ -341,6 +341,7 @@ impl Checker<'_> {
 
     fn run(&mut self, block: Option<&ast::RunBlock>) -> Option<ir::Run> {
         let mut rate = None;
+        let mut rate_span = None;
         let mut duration = None;
         let mut phase: Option<(ir::Law, Option<f64>)> = None;
         let mut law = None;
@@ -372,6 +373,7 @@ impl Checker<'_> {
                     rate = self
                         .scalar(q, &slot)
                         .filter(|v| self.positive(*v, "`rate`", qspan(q)));
+                    rate_span = Some(s.span);
                     ok &= rate.is_some();
                 }
                 RunSettingKind::Duration(q) => {
@@ -448,6 +450,7 @@ impl Checker<'_> {
         };
         ok.then(|| ir::Run {
             rate_hz,
+            rate_span,
             dt_s: 1.0 / rate_hz,
             duration_s: duration,
             phase,
