@@ -4,6 +4,7 @@
 //! |---|---|
 //! | [`source`] | which model: bundled URDF, Menagerie's `pal_tiago`, or a file (`--model`) |
 //! | [`tiago`] | fix-ups every source gets: fixed base, F/T and end-effector sites, sensors, servos |
+//! | [`rate`] | the physics of a control rate: substeps per tick and their timestep (≤ 2 ms) |
 //! | [`scene`] | floor, table and the cubes of the thesis's experiments (`--scene`) |
 //! | [`robot`] | [`Simulation`]: MuJoCo model + data, stepping, joint state, wrist wrench, site poses |
 //! | [`error`] | what can go wrong setting a simulation up |
@@ -11,12 +12,14 @@
 //! MuJoCo 3.17.0 comes from the official `mujoco` wheel on PyPI, fetched by `build.rs`.
 
 pub mod error;
+pub mod rate;
 pub mod robot;
 pub mod scene;
 pub mod source;
 pub mod tiago;
 
 pub use error::SimError;
+pub use rate::{Physics, RateError};
 pub use robot::{Pose, Simulation, load_model};
 pub use scene::Scene;
 pub use source::{MENAGERIE_VAR, ModelSource};

@@ -8,7 +8,7 @@ use taskc_stdlib::tiago;
 use crate::error::SimError;
 use crate::scene::Scene;
 use crate::source::ModelSource;
-use crate::tiago::{EE_SITE, FORCE_SENSOR, FT_SITE, TORQUE_SENSOR, prepare};
+use crate::tiago::{EE_SITE, FORCE_SENSOR, FT_SITE, TIMESTEP, TORQUE_SENSOR, prepare};
 
 /// A pose read from MuJoCo: position (m) and rotation matrix (row-major), world frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,9 +49,20 @@ impl std::fmt::Debug for Simulation {
 
 impl Simulation {
     /// Loads a TIAGo, fixes it up for taskc (see [`crate::tiago`]), adds the scene and puts the
-    /// arm at the home posture with the servos holding it there.
+    /// arm at the home posture with the servos holding it there. The physics step is
+    /// [`TIMESTEP`] (2 ms).
     pub fn load(source: &ModelSource, scene: Scene) -> Result<Self, SimError> {
-        let model = load_model(source, scene)?;
+        Simulation::load_with_timestep(source, scene, TIMESTEP)
+    }
+
+    /// As [`Simulation::load`], with a physics step of `timestep` seconds (for a control rate
+    /// whose period 2 ms does not divide: [`crate::rate::Physics`]).
+    pub fn load_with_timestep(
+        source: &ModelSource,
+        scene: Scene,
+        timestep: f64,
+    ) -> Result<Self, SimError> {
+        let model = load_model(source, scene, timestep)?;
         Simulation::from_model(model, source.clone(), scene)
     }
 
@@ -299,8 +310,9 @@ fn is_position_servo(model: &MjModel, a: usize) -> bool {
     gain > 0.0 && (gain + bias).abs() <= 1e-9 * gain
 }
 
-/// Loads and fixes up the model of `source`, with `scene` around it.
-pub fn load_model(source: &ModelSource, scene: Scene) -> Result<MjModel, SimError> {
+/// Loads and fixes up the model of `source`, with `scene` around it and a physics step of
+/// `timestep` seconds.
+pub fn load_model(source: &ModelSource, scene: Scene, timestep: f64) -> Result<MjModel, SimError> {
     let path = source.resolve()?;
     let name = source.to_string();
     let mujoco_error = |e: MjEditError| SimError::Mujoco {
@@ -309,7 +321,7 @@ pub fn load_model(source: &ModelSource, scene: Scene) -> Result<MjModel, SimErro
     };
     let mut spec = MjSpec::from_xml(&path).map_err(mujoco_error)?;
     let from_urdf = path.extension().is_some_and(|e| e == "urdf");
-    prepare(&mut spec, &name, from_urdf)?;
+    prepare(&mut spec, &name, from_urdf, timestep)?;
     scene.add_to(&mut spec)?;
     spec.compile().map_err(mujoco_error)
 }

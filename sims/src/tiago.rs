@@ -11,7 +11,8 @@
 //! 4. each of the 8 controlled joints gets a position actuator if it has none, with Menagerie's
 //!    gains; every other hinge or slide joint without an actuator gets a weak position actuator
 //!    that holds it where it starts;
-//! 5. timestep 2 ms, `implicitfast` integrator, gravity on.
+//! 5. the physics timestep given (2 ms, [`TIMESTEP`], unless the control rate asks for a
+//!    shorter one: [`crate::rate`]), `implicitfast` integrator, gravity on.
 
 use mujoco_rs::prelude::*;
 use mujoco_rs::wrappers::mj_editing::MjtLimited;
@@ -30,7 +31,8 @@ pub const FORCE_SENSOR: &str = "wrist_force";
 /// MuJoCo `torque` sensor on [`FT_SITE`] (3 values, N·m, site frame).
 pub const TORQUE_SENSOR: &str = "wrist_torque";
 
-/// Physics timestep, s.
+/// The physics timestep, s: of `taskc sim`, and of `taskc run` at every rate that divides
+/// 500 Hz (others take a shorter one, see [`crate::rate`]).
 pub const TIMESTEP: f64 = 0.002;
 
 /// Position-actuator gains of one controlled joint.
@@ -106,10 +108,22 @@ pub const ROBOT_COLLISION: (i32, i32) = (2, 1);
 /// Collision bits of scene geoms: they touch the robot and each other.
 pub const SCENE_COLLISION: (i32, i32) = (1, 3);
 
-/// Applies the fix-ups listed in the module docs. `from_urdf` also turns off self-collision
-/// (MuJoCo's URDF import makes every geom collide with every other, and URDF collision shapes of
-/// neighbouring links overlap): robot geoms then touch only the scene.
-pub fn prepare(spec: &mut MjSpec, model_name: &str, from_urdf: bool) -> Result<(), SimError> {
+/// Applies the fix-ups listed in the module docs, with a physics step of `timestep` seconds.
+/// `from_urdf` also turns off self-collision (MuJoCo's URDF import makes every geom collide with
+/// every other, and URDF collision shapes of neighbouring links overlap): robot geoms then touch
+/// only the scene.
+pub fn prepare(
+    spec: &mut MjSpec,
+    model_name: &str,
+    from_urdf: bool,
+    timestep: f64,
+) -> Result<(), SimError> {
+    if !(timestep.is_finite() && timestep > 0.0) {
+        return Err(SimError::Mujoco {
+            model: model_name.to_owned(),
+            message: format!("the physics timestep must be positive, not {timestep} s"),
+        });
+    }
     fix_base(spec);
     drop_keyframes(spec);
     for joint in tiago::JOINTS {
@@ -133,7 +147,7 @@ pub fn prepare(spec: &mut MjSpec, model_name: &str, from_urdf: bool) -> Result<(
         }
     }
     let opt = spec.option_mut();
-    opt.timestep = TIMESTEP;
+    opt.timestep = timestep;
     opt.integrator = MjtIntegrator::mjINT_IMPLICITFAST as i32;
     opt.gravity = [0.0, 0.0, -9.81];
     Ok(())

@@ -1,5 +1,6 @@
-//! The bundled TIAGo in MuJoCo: it loads in every scene, holds its home posture, its wrist
-//! sensor weighs the gripper, and bad commands or unstable physics are reported, not hidden.
+//! The bundled TIAGo in MuJoCo: it loads in every scene, holds its home posture (alike at every
+//! physics timestep a control rate chooses), its wrist sensor weighs the gripper, and bad
+//! commands or unstable physics are reported, not hidden.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -124,4 +125,72 @@ fn a_broken_model_file_reports_mujocos_message() {
     let err = Simulation::load(&ModelSource::File(file), Scene::Empty).unwrap_err();
     assert!(matches!(err, SimError::Mujoco { .. }), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The timesteps that control rates choose (`taskc_sims::rate`): 2 ms (500 Hz and every rate
+/// dividing it), 1.667 ms (300 Hz), 1 ms (1000 Hz), 0.1 ms (10 kHz, the fastest). The servos
+/// hold the home posture and follow a step of their targets alike at every one: the sag and the
+/// step response are the model's, not the integrator's (at 0.1 ms they differ from 2 ms by
+/// 6e-7 in the sag and 3.4e-4 rad in mid-step).
+#[test]
+fn the_servos_hold_and_track_alike_at_every_timestep_a_rate_chooses() {
+    let mut step = tiago::HOME;
+    step[0] += 0.05; // lift +5 cm
+    step[1] += 0.3;
+    step[4] -= 0.3;
+    step[6] -= 0.5;
+    let run = |dt: f64| {
+        let mut sim =
+            Simulation::load_with_timestep(&ModelSource::Bundled, Scene::Empty, dt).unwrap();
+        assert_eq!(sim.timestep().to_bits(), dt.to_bits());
+        let held = hold_posture(&mut sim, &tiago::HOME, 1.0).unwrap();
+        assert_eq!(held.steps, (1.0 / dt).round() as u64, "{dt} s");
+        assert!((held.sim_time - 1.0).abs() < 1e-9, "{dt} s: {held:?}");
+        // 0.25 s into the step (still moving), then at rest after 1.5 s.
+        sim.command_positions(&step).unwrap();
+        for _ in 0..(0.25 / dt).round() as usize {
+            sim.step().unwrap();
+        }
+        let moving = sim.state().q.clone();
+        for _ in 0..(1.25 / dt).round() as usize {
+            sim.step().unwrap();
+        }
+        assert!(
+            sim.state().qd.iter().all(|v| v.abs() < 1e-3),
+            "{dt} s: not at rest: {:?}",
+            sim.state().qd
+        );
+        (held.final_drift, moving, sim.state().q.clone())
+    };
+    let (sag_2ms, moving_2ms, end_2ms) = run(0.002);
+    for dt in [1.0 / 600.0, 0.001, 0.0001] {
+        let (sag, moving, end) = run(dt);
+        for j in 0..tiago::DOF {
+            let name = tiago::JOINTS[j];
+            assert!(
+                (sag[j] - sag_2ms[j]).abs() < 1e-5,
+                "{dt} s: {name} sags {} against {} at 2 ms",
+                sag[j],
+                sag_2ms[j]
+            );
+            assert!(
+                (moving[j] - moving_2ms[j]).abs() < 1e-3,
+                "{dt} s: {name} at 0.25 s into the step: {} against {} at 2 ms",
+                moving[j],
+                moving_2ms[j]
+            );
+            assert!(
+                (end[j] - end_2ms[j]).abs() < 5e-5,
+                "{dt} s: {name} at rest at {} against {} at 2 ms",
+                end[j],
+                end_2ms[j]
+            );
+        }
+    }
+    // The step was a real one: 0.25 s in, the joints had moved but not yet arrived.
+    assert!(
+        (moving_2ms[6] - tiago::HOME[6]).abs() > 0.05,
+        "{moving_2ms:?}"
+    );
+    assert!((end_2ms[6] - step[6]).abs() < 0.02, "{end_2ms:?}");
 }

@@ -1,0 +1,179 @@
+//! From a control rate to the physics that runs under it: how many MuJoCo steps one control
+//! tick takes, and how long each is.
+//!
+//! The physics step is at most [`TIMESTEP`] (2 ms, MuJoCo's default, which Menagerie's TIAGo
+//! runs at) and divides the control period Δt exactly, so the simulator and the controller keep
+//! the same clock:
+//!
+//! - a period that is a whole multiple of 2 ms (500 Hz, 250 Hz, 100 Hz, … — every rate that
+//!   divides 500 Hz) runs k = Δt / 2 ms steps of exactly 2 ms: a 500 Hz run is what it always
+//!   was, bit for bit;
+//! - any other period runs k = ⌈Δt / 2 ms⌉ steps of Δt / k: 1000 Hz one step of 1 ms, 300 Hz two
+//!   steps of 1.667 ms, 400 Hz two steps of 1.25 ms.
+//!
+//! The physics step is then between 1 ms and 2 ms for every rate below 500 Hz, and Δt itself
+//! above. The servos' damping comes from their `dampratio`, which MuJoCo turns into a gain from
+//! the model's inertia, not from the step; with `implicitfast` the servos hold and follow their
+//! targets alike at every step from 2 ms down to 0.1 ms (`sims/tests/simulation.rs`).
+//!
+//! What a simulated run accepts is [`MIN_RATE_HZ`] ≤ rate ≤ [`MAX_RATE_HZ`]: below 1 Hz a tick
+//! takes more than 500 physics steps during which the servos' targets stand still (the command
+//! is a staircase of whole seconds); above 10 kHz the physics step falls under 0.1 ms, and a
+//! 10 s run takes more than 100 000 ticks, beyond any arm's controller. The kinematic robot has
+//! no physics and runs any positive rate (one step of Δt per tick).
+
+use thiserror::Error;
+
+use crate::tiago::TIMESTEP;
+
+/// The slowest control rate a simulated run accepts, Hz.
+pub const MIN_RATE_HZ: f64 = 1.0;
+/// The fastest control rate a simulated run accepts, Hz.
+pub const MAX_RATE_HZ: f64 = 10_000.0;
+
+/// The physics of one control tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Physics {
+    /// MuJoCo steps per control tick.
+    pub substeps: usize,
+    /// Length of each, s (`opt.timestep` of the compiled model).
+    pub timestep: f64,
+}
+
+/// A control rate that a simulated run cannot follow.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum RateError {
+    /// Below [`MIN_RATE_HZ`].
+    #[error(
+        "a control rate of {rate_hz} Hz is too slow for the simulated robot: one tick would take {substeps} physics steps of 2 ms (the slowest rate is {MIN_RATE_HZ} Hz)"
+    )]
+    TooSlow {
+        /// The rate, Hz.
+        rate_hz: f64,
+        /// The physics steps one tick would take.
+        substeps: f64,
+    },
+    /// Above [`MAX_RATE_HZ`].
+    #[error(
+        "a control rate of {rate_hz} Hz is too fast for the simulated robot: its physics step would be {step_us:.1} µs (the fastest rate is {MAX_RATE_HZ} Hz, a 100 µs step)"
+    )]
+    TooFast {
+        /// The rate, Hz.
+        rate_hz: f64,
+        /// The physics step it would need, µs.
+        step_us: f64,
+    },
+    /// Not a positive finite number (the checker refuses those first).
+    #[error("a control rate of {rate_hz} Hz is not a positive number")]
+    NotPositive {
+        /// The rate, Hz.
+        rate_hz: f64,
+    },
+}
+
+impl Physics {
+    /// The physics of a control period `dt` (s), by the rule of the module docs.
+    pub fn for_period(dt: f64) -> Result<Physics, RateError> {
+        Physics::new(1.0 / dt, dt)
+    }
+
+    /// The physics of `rate_hz`, whose period is `1 / rate_hz` (as the IR's `dt_s`).
+    pub fn for_rate(rate_hz: f64) -> Result<Physics, RateError> {
+        Physics::new(rate_hz, 1.0 / rate_hz)
+    }
+
+    fn new(rate_hz: f64, dt: f64) -> Result<Physics, RateError> {
+        if !(dt.is_finite() && dt > 0.0 && rate_hz.is_finite()) {
+            return Err(RateError::NotPositive { rate_hz });
+        }
+        if rate_hz < MIN_RATE_HZ {
+            return Err(RateError::TooSlow {
+                rate_hz,
+                substeps: (dt / TIMESTEP).ceil(),
+            });
+        }
+        if rate_hz > MAX_RATE_HZ {
+            return Err(RateError::TooFast {
+                rate_hz,
+                step_us: dt * 1e6,
+            });
+        }
+        // A whole multiple of 2 ms keeps the 2 ms step itself (not Δt / k, which may differ from
+        // it in the last bit).
+        let whole = (dt / TIMESTEP).round();
+        if whole >= 1.0 && (whole * TIMESTEP - dt).abs() <= 1e-12 * dt {
+            return Ok(Physics {
+                substeps: whole as usize,
+                timestep: TIMESTEP,
+            });
+        }
+        let substeps = (dt / TIMESTEP).ceil().max(1.0);
+        Ok(Physics {
+            substeps: substeps as usize,
+            timestep: dt / substeps,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    #[test]
+    fn rates_dividing_500_hz_keep_the_2_ms_step() {
+        for (rate, k) in [(500.0, 1), (250.0, 2), (100.0, 5), (50.0, 10), (1.0, 500)] {
+            let p = Physics::for_rate(rate).unwrap();
+            assert_eq!(p.substeps, k, "{rate} Hz");
+            assert_eq!(p.timestep.to_bits(), TIMESTEP.to_bits(), "{rate} Hz");
+        }
+    }
+
+    #[test]
+    fn other_rates_take_the_fewest_steps_of_at_most_2_ms_that_divide_the_period() {
+        for (rate, k) in [
+            (1000.0, 1),
+            (300.0, 2),
+            (400.0, 2),
+            (333.0, 2),
+            (200.0 / 3.0, 8),
+            (10_000.0, 1),
+            (1.5, 334),
+        ] {
+            let dt = 1.0 / rate;
+            let p = Physics::for_rate(rate).unwrap();
+            assert_eq!(p.substeps, k, "{rate} Hz");
+            assert!(p.timestep <= TIMESTEP, "{rate} Hz: {} s", p.timestep);
+            assert!(
+                (p.timestep * p.substeps as f64 - dt).abs() <= 1e-15,
+                "{rate} Hz: {k} × {} s ≠ {dt} s",
+                p.timestep
+            );
+            // One step fewer would be longer than 2 ms.
+            assert!(dt / (p.substeps as f64 - 1.0) > TIMESTEP || p.substeps == 1);
+        }
+    }
+
+    #[test]
+    fn rates_out_of_range_are_refused() {
+        assert!(matches!(
+            Physics::for_rate(0.5),
+            Err(RateError::TooSlow { substeps, .. }) if substeps == 1000.0
+        ));
+        assert!(matches!(
+            Physics::for_rate(20_000.0),
+            Err(RateError::TooFast { .. })
+        ));
+        assert!(matches!(
+            Physics::for_period(0.0),
+            Err(RateError::NotPositive { .. })
+        ));
+        assert!(matches!(
+            Physics::for_period(f64::NAN),
+            Err(RateError::NotPositive { .. })
+        ));
+        assert!(Physics::for_rate(MIN_RATE_HZ).is_ok());
+        assert!(Physics::for_rate(MAX_RATE_HZ).is_ok());
+    }
+}
