@@ -7,12 +7,14 @@
 //! | file | job |
 //! |---|---|
 //! | `mod.rs` | arguments, loading, the loop, progress, errors |
+//! | `physical.rs` | the physical robot, and the physics timestep and substeps of the rate |
 //! | `record.rs` | what is recorded per tick ([`record::TickRow`]) and about the run |
 //! | `log.rs` | the CSV log, streamed as the run goes |
 //! | `summary.rs` | RMS/final errors, limit and bound violations, tick times |
 //! | `plot/` | figures in the thesis's style (PNG and SVG); its tests in `plot/tests.rs` |
 
 pub mod log;
+pub mod physical;
 pub mod plot;
 pub mod record;
 pub mod summary;
@@ -27,8 +29,8 @@ use taskc_lang::{Diagnostic, render};
 use taskc_runtime::dmp::library::{self, Primitive};
 use taskc_runtime::qp::QpStatus;
 use taskc_runtime::synth::{self, Inputs, SceneObject, Synthesized};
-use taskc_runtime::{KinematicRobot, PhysicalRobot, RobotState};
-use taskc_sims::{ModelSource, Scene, Simulation};
+use taskc_runtime::{PhysicalRobot, RobotState};
+use taskc_sims::{Physics, Scene};
 use taskc_stdlib::tiago;
 
 use crate::SummaryFormat;
@@ -84,21 +86,6 @@ fn parse_scene(text: &str) -> Result<Scene, String> {
     text.parse::<Scene>().map_err(|e| e.to_string())
 }
 
-/// The physical robot of a run.
-enum Physical {
-    Sim(Box<Simulation>),
-    Kinematic(KinematicRobot),
-}
-
-impl Physical {
-    fn robot(&mut self) -> &mut dyn PhysicalRobot {
-        match self {
-            Physical::Sim(s) => s.as_mut(),
-            Physical::Kinematic(k) => k,
-        }
-    }
-}
-
 /// Runs `taskc run`. `Ok(false)` when the spec has errors (printed), `Err` for other failures.
 pub fn run(args: &RunArgs) -> Result<bool, String> {
     let path = args.file.as_path();
@@ -129,21 +116,22 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
         .start
         .clone()
         .unwrap_or_else(|| program.robot.home.clone());
-    let mut physical = if args.model == "kinematic" {
-        Physical::Kinematic(
-            KinematicRobot::new(program.robot.joints.clone(), &start, 0.002)
-                .map_err(|e| e.to_string())?,
-        )
-    } else {
-        let source = ModelSource::parse(&args.model);
-        let mut sim = Simulation::load(&source, args.scene).map_err(|e| e.to_string())?;
-        if start.len() == tiago::DOF {
-            sim.set_joint_positions(&start);
+    // The physics follows the control rate: steps of at most 2 ms that divide the period.
+    let physics = match physical::physics(&program, &args.model) {
+        Ok(p) => p,
+        Err(d) => {
+            eprint!("{}", render_diags(&[d]));
+            return Ok(false);
         }
-        taskc_runtime::hold_posture(&mut sim, &start, args.settle)
-            .map_err(|e| format!("while settling at the start posture: {e}"))?;
-        Physical::Sim(Box::new(sim))
     };
+    let mut physical = physical::load(
+        &args.model,
+        args.scene,
+        &program,
+        physics,
+        &start,
+        args.settle,
+    )?;
     let robot = physical.robot();
     if robot.joint_names() != program.robot.joints.as_slice() {
         return Err(format!(
@@ -181,7 +169,7 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
         }
     };
 
-    let meta = run_meta(args, &program, &synthesized);
+    let meta = run_meta(args, &program, &synthesized, physics);
     let frames: Vec<String> = program.robot.frames.clone();
     let mut csv = match &args.log {
         Some(p) => Some(CsvLog::create(p, &meta, &frames)?),
@@ -197,9 +185,19 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
     if let Some(c) = csv.as_mut() {
         c.finish()?;
     }
-    let (rows, wall, stopped) = outcome?;
+    let Looped {
+        rows,
+        wall,
+        physics_steps,
+        physics_time,
+        stopped,
+    } = outcome?;
     // The summary first: a failing plot must not cost the user the run's numbers.
-    let summary = summary::summarize(&meta, &rows, wall, stopped.clone());
+    let physics_run = summary::PhysicsRun {
+        steps: physics_steps,
+        time_s: physics_time,
+    };
+    let summary = summary::summarize(&meta, &rows, wall, physics_run, stopped.clone());
     match args.summary {
         SummaryFormat::Json => println!(
             "{}",
@@ -267,7 +265,7 @@ fn robot_model(task_file: &Path, program: &Program) -> Result<String, String> {
     })
 }
 
-fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized) -> RunMeta {
+fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized, physics: Physics) -> RunMeta {
     let names = ["x", "y", "z", "rx", "ry", "rz"];
     let tasks = program
         .tasks
@@ -353,6 +351,8 @@ fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized) -> RunMeta {
         model: args.model.clone(),
         scene: args.scene.name().to_string(),
         dt: s.dt,
+        physics_timestep: physics.timestep,
+        substeps: physics.substeps,
         tasks,
         joints,
     }
@@ -497,26 +497,40 @@ impl MeasuredForce {
     }
 }
 
-/// The loop: tick, record, command, step. An error (instability, a refused command) stops it;
-/// what was recorded so far is returned with the reason.
+/// What the loop ran.
+struct Looped {
+    /// One row per tick.
+    rows: Vec<TickRow>,
+    /// Wall time of the loop, s.
+    wall: f64,
+    /// Physics steps taken.
+    physics_steps: u64,
+    /// The physical robot's clock over the loop, s.
+    physics_time: f64,
+    /// Why it stopped early, if it did.
+    stopped: Option<String>,
+}
+
+/// The loop: tick, record, command, step `meta.substeps` times. An error (instability, a refused
+/// command) stops it; what was recorded so far is returned with the reason.
 fn control_loop(
     s: &mut Synthesized,
     robot: &mut dyn PhysicalRobot,
     duration: f64,
     meta: &RunMeta,
     mut csv: Option<&mut CsvLog>,
-) -> Result<(Vec<TickRow>, f64, Option<String>), String> {
+) -> Result<Looped, String> {
     let dt = s.dt;
-    let per_tick = (dt / robot.timestep()).round();
-    if per_tick < 1.0 || (per_tick * robot.timestep() - dt).abs() > 1e-9 {
+    let per_tick = meta.substeps;
+    // `physical::physics` chose the robot's timestep to divide the period; check it was used.
+    if per_tick == 0 || (per_tick as f64 * robot.timestep() - dt).abs() > 1e-9 * dt.max(1.0) {
         return Err(format!(
-            "the control period {dt} s is not a whole multiple of the simulator's timestep {} s; \
-             choose a `rate` that divides {} Hz",
-            robot.timestep(),
-            1.0 / robot.timestep()
+            "internal: {per_tick} robot steps of {} s do not make the control period {dt} s",
+            robot.timestep()
         ));
     }
-    let per_tick = per_tick as usize;
+    let t_robot = robot.state().time;
+    let mut physics_steps = 0_u64;
     let ticks = (duration / dt).round().max(0.0) as usize;
     let mut rows = Vec::with_capacity(ticks);
     let mut progress = Progress::new(duration);
@@ -604,6 +618,7 @@ fn control_loop(
                 failed = Some(format!("robot: {e}"));
                 break;
             }
+            physics_steps += 1;
         }
         if failed.is_some() {
             stopped = failed;
@@ -612,7 +627,13 @@ fn control_loop(
         progress.show(rows.len() as f64 * dt);
     }
     progress.clear();
-    Ok((rows, start.elapsed().as_secs_f64(), stopped))
+    Ok(Looped {
+        rows,
+        wall: start.elapsed().as_secs_f64(),
+        physics_steps,
+        physics_time: robot.state().time - t_robot,
+        stopped,
+    })
 }
 
 #[cfg(test)]
@@ -620,7 +641,7 @@ mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used)]
 
     use super::*;
-    use taskc_runtime::RobotError;
+    use taskc_runtime::{KinematicRobot, RobotError};
 
     /// A kinematic TIAGo whose physics "blows up" at a given step.
     struct Failing {
@@ -679,7 +700,11 @@ mod tests {
             plot: None,
             summary: SummaryFormat::Json,
         };
-        let meta = run_meta(&args, &program, &s);
+        let physics = Physics {
+            substeps: 1,
+            timestep: s.dt,
+        };
+        let meta = run_meta(&args, &program, &s, physics);
         (s, meta)
     }
 
@@ -700,7 +725,7 @@ mod tests {
             steps: 0,
             fail_at: 101,
         };
-        let (rows, _, stopped) =
+        let Looped { rows, stopped, .. } =
             control_loop(&mut s, &mut robot, 1.0, &meta, Some(&mut csv)).unwrap();
         csv.finish().unwrap();
         assert_eq!(rows.len(), 101, "the tick whose step failed is logged too");

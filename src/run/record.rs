@@ -51,6 +51,10 @@ pub struct RunMeta {
     pub scene: String,
     /// Control period, s.
     pub dt: f64,
+    /// The physical robot's step, s (MuJoCo's timestep; the period for the kinematic robot).
+    pub physics_timestep: f64,
+    /// Robot steps per control tick.
+    pub substeps: usize,
     /// The tasks, in declaration order.
     pub tasks: Vec<TaskMeta>,
     /// The joints, in the order of q.

@@ -60,6 +60,14 @@ pub struct Summary {
     pub ticks: u64,
     /// Control period, s.
     pub dt_s: f64,
+    /// The physical robot's step (MuJoCo's timestep), s.
+    pub physics_timestep_s: f64,
+    /// Physical robot steps per control tick.
+    pub substeps: usize,
+    /// Physical robot steps taken.
+    pub physics_steps: u64,
+    /// Time on the physical robot's clock over the run, s.
+    pub physics_time_s: f64,
     /// Simulated time, s.
     pub sim_time_s: f64,
     /// Wall time of the whole loop, s.
@@ -111,11 +119,21 @@ fn quantile(values: &[f64], p: f64) -> f64 {
     v[((v.len() - 1) as f64 * p).round() as usize]
 }
 
+/// What the physical robot did over a run, as the loop counted it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PhysicsRun {
+    /// Steps taken.
+    pub steps: u64,
+    /// Time on its clock, s.
+    pub time_s: f64,
+}
+
 /// Summarizes the rows of a run.
 pub fn summarize(
     meta: &RunMeta,
     rows: &[TickRow],
     wall_time_s: f64,
+    physics: PhysicsRun,
     stopped: Option<String>,
 ) -> Summary {
     let ticks = rows.len() as u64;
@@ -217,6 +235,10 @@ pub fn summarize(
         scene: meta.scene.clone(),
         ticks,
         dt_s: meta.dt,
+        physics_timestep_s: meta.physics_timestep,
+        substeps: meta.substeps,
+        physics_steps: physics.steps,
+        physics_time_s: physics.time_s,
         sim_time_s,
         wall_time_s,
         real_time_factor: if wall_time_s > 0.0 {
@@ -250,8 +272,14 @@ pub fn text(s: &Summary) -> String {
     );
     let _ = writeln!(
         out,
-        "  tick median {:.1} us, p99 {:.1} us; QP fallbacks {}, clarabel ticks {}",
-        s.tick_median_us, s.tick_p99_us, s.qp_fallbacks, s.qp_clarabel
+        "  physics {} step{} of {:.3} ms per tick; tick median {:.1} us, p99 {:.1} us; QP fallbacks {}, clarabel ticks {}",
+        s.substeps,
+        if s.substeps == 1 { "" } else { "s" },
+        s.physics_timestep_s * 1e3,
+        s.tick_median_us,
+        s.tick_p99_us,
+        s.qp_fallbacks,
+        s.qp_clarabel
     );
     let _ = writeln!(
         out,

@@ -44,6 +44,8 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
         model: "bundled".into(),
         scene: "empty".into(),
         dt: 0.01,
+        physics_timestep: 0.002,
+        substeps: 5,
         tasks: vec![cart, posture],
         joints,
     };

@@ -1,0 +1,87 @@
+//! The physical robot of a run and the physics under its control rate: MuJoCo's TIAGo with a
+//! timestep that divides the control period ([`taskc_sims::rate`]), or the kinematic robot,
+//! which takes one step of the control period per tick and so runs any positive rate.
+
+use taskc_lang::Diagnostic;
+use taskc_lang::ir::Program;
+use taskc_runtime::{KinematicRobot, PhysicalRobot};
+use taskc_sims::rate::{MAX_RATE_HZ, MIN_RATE_HZ};
+use taskc_sims::{ModelSource, Physics, RateError, Scene, Simulation};
+use taskc_stdlib::tiago;
+
+/// The `--model` of the robot without physics.
+pub const KINEMATIC: &str = "kinematic";
+
+/// The physical robot of a run.
+pub enum Physical {
+    /// TIAGo in MuJoCo.
+    Sim(Box<Simulation>),
+    /// The robot that follows its command exactly.
+    Kinematic(KinematicRobot),
+}
+
+impl Physical {
+    /// The robot behind the boundary the loop drives.
+    pub fn robot(&mut self) -> &mut dyn PhysicalRobot {
+        match self {
+            Physical::Sim(s) => s.as_mut(),
+            Physical::Kinematic(k) => k,
+        }
+    }
+}
+
+/// The physics of `program`'s control rate on `model`. A rate the simulator cannot follow is a
+/// `task::run::rate` diagnostic at the program's `rate` setting.
+pub fn physics(program: &Program, model: &str) -> Result<Physics, Diagnostic> {
+    let run = &program.run;
+    if model == KINEMATIC {
+        return Ok(Physics {
+            substeps: 1,
+            timestep: run.dt_s,
+        });
+    }
+    Physics::for_rate(run.rate_hz).map_err(|e| {
+        let label = match &e {
+            RateError::TooSlow { .. } => "too slow to simulate",
+            RateError::TooFast { .. } => "too fast to simulate",
+            RateError::NotPositive { .. } => "not a rate",
+        };
+        Diagnostic::error(
+            "task::run::rate",
+            e.to_string(),
+            run.rate_span.unwrap_or_default(),
+        )
+        .with_label(label)
+        .with_help(format!(
+            "on a simulated robot the rate must be between {MIN_RATE_HZ} Hz and {MAX_RATE_HZ} Hz \
+             (the physics step is at most 2 ms and divides the control period); --model \
+             kinematic runs any positive rate"
+        ))
+    })
+}
+
+/// Loads the physical robot of `model` with `physics`' timestep, at `start`, and lets a
+/// simulated one settle there for `settle` seconds.
+pub fn load(
+    model: &str,
+    scene: Scene,
+    program: &Program,
+    physics: Physics,
+    start: &[f64],
+    settle: f64,
+) -> Result<Physical, String> {
+    if model == KINEMATIC {
+        let robot = KinematicRobot::new(program.robot.joints.clone(), start, physics.timestep)
+            .map_err(|e| e.to_string())?;
+        return Ok(Physical::Kinematic(robot));
+    }
+    let source = ModelSource::parse(model);
+    let mut sim = Simulation::load_with_timestep(&source, scene, physics.timestep)
+        .map_err(|e| e.to_string())?;
+    if start.len() == tiago::DOF {
+        sim.set_joint_positions(start);
+    }
+    taskc_runtime::hold_posture(&mut sim, start, settle)
+        .map_err(|e| format!("while settling at the start posture: {e}"))?;
+    Ok(Physical::Sim(Box::new(sim)))
+}
