@@ -8,8 +8,12 @@
 //! After criterion, a plain pass times every tick of 20 episodes and prints the per-tick median,
 //! p99 and max, and how many ticks needed clarabel.
 //!
+//! The code-built hierarchies use the default composition (`Objective::Coupled`).
+//!
 //! A second group times the controllers `taskc run` synthesizes from `examples/table_3_*.task`
-//! (the taught grasp DMP, DMP-MPC replanning every 50 ms), 2500 ticks (5 s) per episode.
+//! (the taught grasp DMP, DMP-MPC replanning every 50 ms), 2500 ticks (5 s) per episode: as
+//! written (the tables name `objective thesis`) and, marked `+coupled`, with the default
+//! composition instead.
 //!
 //! `cargo bench -p taskc-runtime --bench tick`
 
@@ -177,11 +181,16 @@ fn synthesized(
 }
 
 fn specs(c: &mut Criterion) {
-    let loaded: Vec<_> = SPECS.iter().map(|n| (*n, load(n))).collect();
+    let mut loaded: Vec<(String, _)> = SPECS.iter().map(|n| (n.to_string(), load(n))).collect();
+    for n in &SPECS[..3] {
+        let (mut program, dmps) = load(n);
+        program.run.objective = taskc_lang::ir::Objective::Coupled;
+        loaded.push((format!("{n}+coupled"), (program, dmps)));
+    }
     let mut group = c.benchmark_group("spec_episode_2500_ticks");
     group.sample_size(10);
     for (name, (program, dmps)) in &loaded {
-        group.bench_function(*name, |b| {
+        group.bench_function(name.as_str(), |b| {
             b.iter_batched_ref(
                 || synthesized(program, dmps),
                 |(controller, robot)| {
@@ -196,7 +205,7 @@ fn specs(c: &mut Criterion) {
     group.finish();
     println!("\nper tick of the synthesized specs (5 episodes × {SPEC_EPISODE} ticks):");
     println!(
-        "{:<15} {:>10} {:>10} {:>10}",
+        "{:<24} {:>10} {:>10} {:>10}",
         "spec", "median µs", "p99 µs", "max µs"
     );
     for (name, (program, dmps)) in &loaded {
@@ -212,7 +221,7 @@ fn specs(c: &mut Criterion) {
         times.sort_by(f64::total_cmp);
         let pct = |p: f64| times[((times.len() as f64 - 1.0) * p).round() as usize];
         println!(
-            "{:<15} {:>10.1} {:>10.1} {:>10.1}",
+            "{:<24} {:>10.1} {:>10.1} {:>10.1}",
             name,
             pct(0.5),
             pct(0.99),

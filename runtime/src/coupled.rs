@@ -282,6 +282,7 @@ pub fn damp_singular_directions(
 
 /// Cyclic Jacobi eigenvalue iteration on the symmetric m×m top-left block of `a` (m ≤ 6): on
 /// return the diagonal holds the eigenvalues and the columns of `v` the eigenvectors.
+#[allow(clippy::needless_range_loop)] // rotations index rows and columns of the same arrays
 fn jacobi_eigen(a: &mut [[f64; 6]; 6], v: &mut [[f64; 6]; 6], m: usize) {
     for (i, row) in v.iter_mut().enumerate() {
         for (j, x) in row.iter_mut().enumerate() {

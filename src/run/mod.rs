@@ -18,6 +18,7 @@ pub mod physical;
 pub mod plot;
 pub mod record;
 pub mod summary;
+mod sweep;
 
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
@@ -77,6 +78,17 @@ pub struct RunArgs {
     #[arg(long, value_name = "DIR")]
     plot: Option<PathBuf>,
 
+    /// Instead of one run, sweep the priority between two tasks `A,B` from `B > A` through
+    /// every soft level in both directions to `A > B` (`--levels` points), one run each, and
+    /// print (and with `--plot`, draw) the final errors of both against the level.
+    #[arg(long, value_name = "A,B")]
+    sweep: Option<String>,
+
+    /// Points of `--sweep`, from one strict order to the other (odd: the middle is no
+    /// priority between the two).
+    #[arg(long, default_value_t = 11, value_parser = clap::value_parser!(u32).range(3..=101))]
+    levels: u32,
+
     /// Print the summary as text or as one JSON object (on standard output).
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
     summary: SummaryFormat,
@@ -94,6 +106,61 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
     let Some(program) = checked.program else {
         return Ok(false);
     };
+    if let Some(pair) = &args.sweep {
+        return sweep::sweep(args, &program, pair);
+    }
+    let Some(done) = execute(args, &program, args.log.as_deref())? else {
+        return Ok(false);
+    };
+    let Executed {
+        meta,
+        rows,
+        summary,
+        stopped,
+    } = done;
+    match args.summary {
+        SummaryFormat::Json => println!(
+            "{}",
+            serde_json::to_string(&summary).map_err(|e| e.to_string())?
+        ),
+        SummaryFormat::Text => print!("{}", summary::text(&summary)),
+    }
+    if let Some(log) = &args.log {
+        eprintln!("taskc run: log written to {}", log.display());
+    }
+    if let Some(dir) = &args.plot {
+        let files = plot::write_plots(&meta, &rows, dir)?;
+        eprintln!(
+            "taskc run: wrote {} figures to {}",
+            files.len(),
+            dir.display()
+        );
+    }
+    match stopped {
+        Some(why) => Err(format!(
+            "the run stopped early at {:.3} s: {why}",
+            rows.len() as f64 * meta.dt
+        )),
+        None => Ok(true),
+    }
+}
+
+/// What one run of a program gives.
+struct Executed {
+    meta: RunMeta,
+    rows: Vec<TickRow>,
+    summary: summary::Summary,
+    stopped: Option<String>,
+}
+
+/// Runs `program` (checked) as `args` say, streaming the log to `log`. `Ok(None)` when it cannot
+/// run as written (the diagnostics are printed).
+fn execute(
+    args: &RunArgs,
+    program: &Program,
+    log: Option<&Path>,
+) -> Result<Option<Executed>, String> {
+    let path = args.file.as_path();
     let source = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
     let render_diags = |d: &[Diagnostic]| render(d, &path.display().to_string(), &source);
@@ -107,8 +174,8 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
             ));
         }
     };
-    let dmps = load_dmps(path, &program)?;
-    let urdf = robot_model(path, &program)?;
+    let dmps = load_dmps(path, program)?;
+    let urdf = robot_model(path, program)?;
 
     // Where the run starts: `run { start … }`, else the robot's home.
     let start = program
@@ -117,17 +184,17 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
         .clone()
         .unwrap_or_else(|| program.robot.home.clone());
     // The physics follows the control rate: steps of at most 2 ms that divide the period.
-    let physics = match physical::physics(&program, &args.model) {
+    let physics = match physical::physics(program, &args.model) {
         Ok(p) => p,
         Err(d) => {
             eprint!("{}", render_diags(&[d]));
-            return Ok(false);
+            return Ok(None);
         }
     };
     let mut physical = physical::load(
         &args.model,
         args.scene,
-        &program,
+        program,
         physics,
         &start,
         args.settle,
@@ -152,7 +219,7 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
         .collect();
     let q0 = robot.state().q.clone();
     let synthesized = synth::synthesize(
-        &program,
+        program,
         &Inputs {
             urdf: &urdf,
             dmps: &dmps,
@@ -165,13 +232,13 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
         Err(d) => {
             // What cannot run is reported like a spec error, at its task.
             eprint!("{}", render_diags(&d));
-            return Ok(false);
+            return Ok(None);
         }
     };
 
-    let meta = run_meta(args, &program, &synthesized, physics);
+    let meta = run_meta(args, program, &synthesized, physics);
     let frames: Vec<String> = program.robot.frames.clone();
-    let mut csv = match &args.log {
+    let mut csv = match log {
         Some(p) => Some(CsvLog::create(p, &meta, &frames)?),
         None => None,
     };
@@ -198,31 +265,12 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
         time_s: physics_time,
     };
     let summary = summary::summarize(&meta, &rows, wall, physics_run, stopped.clone());
-    match args.summary {
-        SummaryFormat::Json => println!(
-            "{}",
-            serde_json::to_string(&summary).map_err(|e| e.to_string())?
-        ),
-        SummaryFormat::Text => print!("{}", summary::text(&summary)),
-    }
-    if let Some(log) = &args.log {
-        eprintln!("taskc run: log written to {}", log.display());
-    }
-    if let Some(dir) = &args.plot {
-        let files = plot::write_plots(&meta, &rows, dir)?;
-        eprintln!(
-            "taskc run: wrote {} figures to {}",
-            files.len(),
-            dir.display()
-        );
-    }
-    match stopped {
-        Some(why) => Err(format!(
-            "the run stopped early at {:.3} s: {why}",
-            rows.len() as f64 * meta.dt
-        )),
-        None => Ok(true),
-    }
+    Ok(Some(Executed {
+        meta,
+        rows,
+        summary,
+        stopped,
+    }))
 }
 
 /// Loads the program's DMPs (paths relative to the `.task` file's folder; `taskc check` has
@@ -698,6 +746,8 @@ mod tests {
             settle: 0.0,
             log: None,
             plot: None,
+            sweep: None,
+            levels: 11,
             summary: SummaryFormat::Json,
         };
         let physics = Physics {
