@@ -25,13 +25,21 @@ fn specs(dir: &Path) -> Vec<PathBuf> {
 fn every_example_and_controller_case_runs_a_second_on_the_kinematic_robot() {
     let mut files = specs(&root().join("examples"));
     files.extend(specs(&root().join("examples/demos")));
+    files.extend(specs(&root().join("examples/priorities")));
     files.extend(specs(&root().join("tests/cases/controller")));
     assert!(files.len() >= 20, "{files:?}");
     let mut report = String::new();
     for f in &files {
         let out = Command::new(env!("CARGO_BIN_EXE_taskc"))
             .args(["run", &f.display().to_string()])
-            .args(["--model", "kinematic", "--duration", "1s", "--summary", "json"])
+            .args([
+                "--model",
+                "kinematic",
+                "--duration",
+                "1s",
+                "--summary",
+                "json",
+            ])
             .current_dir(root())
             .output()
             .expect("taskc runs");
