@@ -10,10 +10,19 @@
 //! are inactive at an unconstrained minimum of a convex problem) and clarabel is not called.
 //!
 //! Its extension to active constraints: starting from the rows active at the last tick, a few
-//! primal–dual active-set steps solve the equality-constrained problem on a working set (one
-//! k×k Cholesky, k ≤ rows) and accept it only when every KKT condition holds — primal
-//! feasibility of all rows and multipliers of the right sign — which for a convex QP proves it is
-//! the optimum. Active sets change rarely from one tick to the next, so this is usually one step.
+//! primal–dual active-set steps solve the equality-constrained problem on a working set W (one
+//! k×k Cholesky of C_W·H⁻¹·C_Wᵀ) and accept it only when every KKT condition holds —
+//! stationarity (checked against the rounding of the solves), primal feasibility of all rows,
+//! working rows on their bounds, multipliers of the right sign — which for a convex QP proves it
+//! is the optimum. Active sets change rarely from one tick to the next, so this is usually one
+//! step.
+//!
+//! Active rows may outnumber the variables, repeat, or depend on each other (clarabel's duals
+//! name every row of a face, and a joint limit can coincide with a Cartesian bound). The
+//! Cholesky is taken row by row, and a row whose pivot is below `DEPENDENT_PIVOT` times its
+//! diagonal leaves W with multiplier 0: W stays linearly independent, k ≤ min(rows, variables).
+//! That is exact when the set-aside row's bound is implied by W's; when it is not, the row is
+//! violated, cannot rejoin W without another leaving, and the problem goes to clarabel.
 //!
 //! Otherwise the clarabel solver — built on the first constrained tick with a fixed sparsity
 //! pattern (dense blocks of H, dense C) and then updated by value — solves it. Nothing is
@@ -88,6 +97,9 @@ pub struct Qp {
     y: DMatrix<f64>,
     s: DMatrix<f64>,
     lambda: Vec<f64>,
+    dlambda: Vec<f64>,
+    /// Per variable: the size of the stationarity terms (see `stationary`).
+    term_size: Vec<f64>,
     col: Vec<f64>,
     polish_backup: Vec<f64>,
     p_values: Vec<f64>,
@@ -113,6 +125,14 @@ impl std::fmt::Debug for Qp {
 /// Feasibility tolerance on C·x, absolute.
 pub const FEASIBILITY_TOL: f64 = 1e-9;
 
+/// A working row whose Cholesky pivot in C_W·H⁻¹·C_Wᵀ falls below this fraction of its diagonal
+/// is taken as linearly dependent on the rows before it. The rounding of H⁻¹ (condition up to
+/// ~1/ρ) puts ~1e-10 of noise there; a row kept below the noise would give λ of noise.
+const DEPENDENT_PIVOT: f64 = 1e-8;
+
+/// Stationarity tolerance of the active-set certificate, relative to the largest term.
+const STATIONARITY_TOL: f64 = 1e-9;
+
 impl Qp {
     /// A QP for `n_tasks` tasks of `n` joints with `n_rows` constraint rows and regularization ρ.
     pub fn new(n: usize, n_tasks: usize, n_rows: usize, rho: f64) -> Self {
@@ -136,6 +156,8 @@ impl Qp {
             y: DMatrix::zeros(nx, n_rows),
             s: DMatrix::zeros(n_rows, n_rows),
             lambda: vec![0.0; n_rows],
+            dlambda: vec![0.0; n_rows],
+            term_size: vec![0.0; nx],
             col: vec![0.0; nx],
             polish_backup: vec![0.0; nx],
             p_values: Vec::with_capacity(n_tasks * n * (n + 1) / 2),
@@ -165,11 +187,16 @@ impl Qp {
 
     /// Solves with the data written into `h_blocks` (without ρ), `f`, `c`, `lo`, `hi`.
     pub fn solve(&mut self) -> QpStatus {
-        if self.lo.iter().chain(&self.hi).any(|v| v.is_nan()) {
-            self.x.fill(0.0);
-            return QpStatus::Failed {
-                status: FailureKind::Numerical,
-            };
+        // NaN bounds or a non-finite C: nothing below could check a row (comparisons with NaN
+        // are false, so a NaN row would look satisfied).
+        if self.lo.iter().chain(&self.hi).any(|v| v.is_nan())
+            || self.c.iter().any(|v| !v.is_finite())
+        {
+            return self.fail(FailureKind::Numerical);
+        }
+        // C·x ≥ +∞ or C·x ≤ −∞ cannot hold (clarabel would read an infinite side as no bound).
+        if self.lo.contains(&f64::INFINITY) || self.hi.contains(&f64::NEG_INFINITY) {
+            return self.fail(FailureKind::Infeasible);
         }
         let free_ok = self.unconstrained_minimizer();
         if free_ok && self.feasible() {
@@ -184,22 +211,18 @@ impl Qp {
         }
         if self.n_rows == 0 {
             // No constraint to blame: the unconstrained solve itself failed.
-            self.x.fill(0.0);
-            return QpStatus::Failed {
-                status: FailureKind::Numerical,
-            };
+            return self.fail(FailureKind::Numerical);
         }
         self.solver_calls += 1;
         let status = self.solve_with_clarabel();
-        if !matches!(status, QpStatus::Solved { .. }) {
-            self.x.fill(0.0);
-            self.active.fill(0);
-            return status;
+        if let QpStatus::Failed { status } = status {
+            return self.fail(status);
         }
         // Polish: clarabel's duals name the active rows; the exact equality solve on them (with
         // the KKT check) replaces clarabel's interior-point answer, feasible only to its
-        // tolerance. If the check fails, clarabel's answer stands.
-        if self.warm_active_set {
+        // tolerance. If the check fails, clarabel's answer stands. It needs H's factors and
+        // x_free, which exist only when every block of H was positive definite.
+        if free_ok && self.warm_active_set {
             self.polish_backup.copy_from_slice(&self.x);
             if self.active_set().is_none() {
                 self.x.copy_from_slice(&self.polish_backup);
@@ -209,10 +232,23 @@ impl Qp {
         status
     }
 
+    /// The safe answer: x = 0 (hold), with C·x = 0 and no active rows.
+    fn fail(&mut self, status: FailureKind) -> QpStatus {
+        self.x.fill(0.0);
+        self.cx.fill(0.0);
+        self.active.fill(0);
+        QpStatus::Failed { status }
+    }
+
     /// Primal–dual active-set iterations from the last tick's active rows. Returns the number
     /// of working-set changes when the KKT conditions hold (within tolerance), None to hand the
-    /// problem to clarabel (iteration cap, dependent active rows).
+    /// problem to clarabel (crossed bounds, iteration cap, a violated row dependent on the
+    /// working set, a KKT condition that does not hold to tolerance).
     fn active_set(&mut self) -> Option<u32> {
+        // Crossed bounds (lo > hi) go to clarabel, which reports the infeasibility.
+        if self.lo.iter().zip(&self.hi).any(|(lo, hi)| lo > hi) {
+            return None;
+        }
         // Rows whose active side became infinite are dropped.
         for r in 0..self.n_rows {
             let bound = match self.active[r] {
@@ -224,40 +260,51 @@ impl Qp {
                 self.active[r] = 0;
             }
         }
+        // The working set in the order its rows joined: the last tick's rows first, by index.
+        // Invariant after each equality solve: `working` holds exactly the rows with a non-zero
+        // `active` side, linearly independent, so never more than the variables.
+        self.working.clear();
+        self.working
+            .extend((0..self.n_rows).filter(|&r| self.active[r] != 0));
+        let mut joined = None;
         let max_changes = 4 * self.n_rows as u32 + 4;
         for changes in 0..=max_changes {
             if !self.equality_solve() {
                 return None;
             }
+            // The row that just joined depends on the working set: holding it means letting
+            // another go, which this method does not search for.
+            if let Some(r) = joined
+                && self.active[r] == 0
+            {
+                return None;
+            }
+            joined = None;
+            let k = self.working.len();
             // Dual feasibility: a multiplier of the wrong sign leaves the working set.
             let mut worst = (0.0, None);
-            for (k, &r) in self.working.iter().enumerate() {
+            for (a, &r) in self.working.iter().enumerate() {
                 if self.lo[r] == self.hi[r] {
                     continue;
                 }
-                let signed = f64::from(self.active[r]) * self.lambda[k];
+                let signed = f64::from(self.active[r]) * self.lambda[a];
                 if signed < worst.0 {
                     worst = (signed, Some(r));
                 }
             }
-            let scale = self.lambda[..self.working.len()]
-                .iter()
-                .fold(1.0_f64, |a, l| a.max(l.abs()));
+            let scale = self.lambda[..k].iter().fold(1.0_f64, |a, l| a.max(l.abs()));
             if let (v, Some(r)) = worst
                 && v < -1e-9 * scale
             {
                 self.active[r] = 0;
+                self.working.retain(|&w| w != r);
                 continue;
             }
             // Primal feasibility: the most violated row joins. A working row must sit on its
-            // bound (to rounding: H may be ill-conditioned); crossed bounds (lo > hi) go to
-            // clarabel, which reports the infeasibility.
+            // bound (to rounding: H may be ill-conditioned).
             self.feasible();
             let mut worst = (FEASIBILITY_TOL, None);
             for r in 0..self.n_rows {
-                if self.lo[r] > self.hi[r] {
-                    return None;
-                }
                 if self.active[r] != 0 {
                     let bound = if self.active[r] > 0 {
                         self.hi[r]
@@ -278,8 +325,12 @@ impl Qp {
                 }
             }
             match worst.1 {
-                Some((r, side)) => self.active[r] = side,
-                None => return Some(changes),
+                Some((r, side)) => {
+                    self.active[r] = side;
+                    self.working.push(r);
+                    joined = Some(r);
+                }
+                None => return self.stationary().then_some(changes),
             }
         }
         None
@@ -287,97 +338,146 @@ impl Qp {
 
     /// Minimizes the cost with the working-set rows held at their bounds:
     /// x = x_free − H⁻¹·C_Wᵀ·λ, (C_W·H⁻¹·C_Wᵀ)·λ = C_W·x_free − b_W.
+    ///
+    /// S = C_W·H⁻¹·C_Wᵀ is factored one row at a time, in working-set order. A row whose pivot
+    /// is below `DEPENDENT_PIVOT` times its diagonal (the squared sine of its angle to the span
+    /// of the rows before it, in the H⁻¹ metric) is linearly dependent on them: it leaves the
+    /// working set (its multiplier is 0; whether its bound holds is the primal check's
+    /// question). So the working set stays independent, at most min(rows, variables) long, and
+    /// the factor well defined. False when the result is not finite.
     fn equality_solve(&mut self) -> bool {
         let n = self.n;
-        self.working.clear();
-        self.working
-            .extend((0..self.n_rows).filter(|&r| self.active[r] != 0));
-        let k = self.working.len();
-        self.x.copy_from_slice(&self.x_free);
-        if k == 0 {
-            return true;
-        }
         let nx = self.x.len();
-        for (a, &r) in self.working.iter().enumerate() {
+        self.x.copy_from_slice(&self.x_free);
+        let mut k = 0;
+        for w in 0..self.working.len() {
+            let r = self.working[w];
             for c in 0..nx {
                 self.col[c] = self.c[(r, c)];
             }
             for t in 0..self.n_tasks {
                 cholesky_solve_in_place(&self.chol[t], &mut self.col[t * n..(t + 1) * n]);
             }
-            for c in 0..nx {
-                self.y[(c, a)] = self.col[c];
-            }
-        }
-        for (a, &ra) in self.working.iter().enumerate() {
-            for b in 0..k {
+            // Row k of S (c_r·H⁻¹·c_a for the kept rows a), then of its Cholesky factor L.
+            let diagonal = dot_row(&self.c, r, &self.col);
+            let mut pivot = diagonal;
+            for a in 0..k {
                 let mut v = 0.0;
                 for c in 0..nx {
-                    v += self.c[(ra, c)] * self.y[(c, b)];
+                    v += self.c[(r, c)] * self.y[(c, a)];
                 }
-                self.s[(a, b)] = v;
+                for b in 0..a {
+                    v -= self.s[(k, b)] * self.s[(a, b)];
+                }
+                let l = v / self.s[(a, a)];
+                self.s[(k, a)] = l;
+                pivot -= l * l;
             }
-            let mut cx = 0.0;
+            let independent = k < nx
+                && diagonal.is_finite()
+                && diagonal > 0.0
+                && pivot > DEPENDENT_PIVOT * diagonal;
+            if !independent {
+                self.active[r] = 0;
+                continue;
+            }
+            self.s[(k, k)] = pivot.sqrt();
             for c in 0..nx {
-                cx += self.c[(ra, c)] * self.x_free[c];
+                self.y[(c, k)] = self.col[c];
             }
-            let bound = if self.active[ra] > 0 {
-                self.hi[ra]
-            } else {
-                self.lo[ra]
-            };
-            self.lambda[a] = cx - bound;
+            self.lambda[k] = dot_row(&self.c, r, &self.x_free) - self.bound(r);
+            self.working[k] = r;
+            k += 1;
         }
-        // A dependent working set fails the factorization and goes to clarabel.
-        if !cholesky_in_place(&mut self.s, k) {
-            return false;
+        self.working.truncate(k);
+        if k == 0 {
+            return true;
         }
         cholesky_solve_in_place(&self.s, &mut self.lambda[..k]);
         self.subtract_y_times(false, k);
         // Iterative refinement: H can be ill-conditioned (ρ is small and a task block may be
         // rank deficient), so the working rows are brought back onto their bounds. The
-        // correction δλ is solved in `col` (length nx ≥ k) and accumulated into λ.
+        // correction δλ is solved in `dlambda` and accumulated into λ.
         for _ in 0..2 {
             let mut worst = 0.0_f64;
-            for (a, &r) in self.working.iter().enumerate() {
-                let mut cx = 0.0;
-                for c in 0..nx {
-                    cx += self.c[(r, c)] * self.x[c];
-                }
-                let bound = if self.active[r] > 0 {
-                    self.hi[r]
-                } else {
-                    self.lo[r]
-                };
-                self.col[a] = cx - bound;
-                worst = worst.max((cx - bound).abs());
+            for a in 0..k {
+                let r = self.working[a];
+                let residual = dot_row(&self.c, r, &self.x) - self.bound(r);
+                self.dlambda[a] = residual;
+                worst = worst.max(residual.abs());
             }
             if worst <= 1e-12 {
                 break;
             }
-            cholesky_solve_in_place(&self.s, &mut self.col[..k]);
+            cholesky_solve_in_place(&self.s, &mut self.dlambda[..k]);
             for a in 0..k {
-                self.lambda[a] += self.col[a];
+                self.lambda[a] += self.dlambda[a];
             }
             self.subtract_y_times(true, k);
         }
-        self.x.iter().all(|v| v.is_finite())
+        self.x.iter().all(|v| v.is_finite()) && self.lambda[..k].iter().all(|v| v.is_finite())
     }
 
-    /// x −= Y·v with v = λ, or v = the refinement correction in `col[..k]`.
+    /// The bound a working row is held at.
+    fn bound(&self, r: usize) -> f64 {
+        if self.active[r] > 0 {
+            self.hi[r]
+        } else {
+            self.lo[r]
+        }
+    }
+
+    /// Stationarity, checked rather than assumed: (H + ρI)·x + f + C_Wᵀ·λ small against the
+    /// size of its terms, max |H + ρI|·(|x| + |x_free|) + |f| + |C_Wᵀ|·|λ| (the rounding of the
+    /// solves with H is relative to that, not to |H·x|: x_free is large along H's small
+    /// eigenvalues, and nearly dependent working rows give large λ of opposite signs). It holds
+    /// by construction up to that rounding; where it does not, clarabel decides.
+    fn stationary(&mut self) -> bool {
+        let n = self.n;
+        let nx = self.x.len();
+        let mut scale = f64::MIN_POSITIVE;
+        for t in 0..self.n_tasks {
+            for i in 0..n {
+                let (xi, fi) = (self.x[t * n + i], self.f[t * n + i]);
+                let mut v = self.rho * xi + fi;
+                let mut size = self.rho * (xi.abs() + self.x_free[t * n + i].abs()) + fi.abs();
+                for j in 0..n {
+                    let (h, xj) = (self.h_blocks[t][(i, j)], self.x[t * n + j]);
+                    v += h * xj;
+                    size += h.abs() * (xj.abs() + self.x_free[t * n + j].abs());
+                }
+                self.col[t * n + i] = v;
+                self.term_size[t * n + i] = size;
+            }
+        }
+        for (a, &r) in self.working.iter().enumerate() {
+            for c in 0..nx {
+                let v = self.c[(r, c)] * self.lambda[a];
+                self.col[c] += v;
+                self.term_size[c] += v.abs();
+            }
+        }
+        for c in 0..nx {
+            scale = scale.max(self.term_size[c]);
+        }
+        let worst = self.col.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        worst <= STATIONARITY_TOL * scale
+    }
+
+    /// x −= Y·v with v = λ, or v = the refinement correction δλ.
     fn subtract_y_times(&mut self, correction: bool, k: usize) {
         let nx = self.x.len();
+        let v = if correction {
+            &self.dlambda[..k]
+        } else {
+            &self.lambda[..k]
+        };
         for c in 0..nx {
-            let mut v = 0.0;
-            for a in 0..k {
-                let m = if correction {
-                    self.col[a]
-                } else {
-                    self.lambda[a]
-                };
-                v += self.y[(c, a)] * m;
+            let mut s = 0.0;
+            for (a, m) in v.iter().enumerate() {
+                s += self.y[(c, a)] * m;
             }
-            self.x[c] -= v;
+            self.x[c] -= s;
         }
     }
 
@@ -558,6 +658,11 @@ impl Qp {
         let cones = [NonnegativeConeT(m)];
         DefaultSolver::new(&p, &self.f, &a, &self.b, &cones, settings).ok()
     }
+}
+
+/// Row r of `m` times v.
+fn dot_row(m: &DMatrix<f64>, r: usize, v: &[f64]) -> f64 {
+    v.iter().enumerate().map(|(c, x)| m[(r, c)] * x).sum()
 }
 
 /// In-place Cholesky of the leading k×k block (lower triangle): false when not positive definite.

@@ -169,6 +169,70 @@ fn active_set_optimum_matches_clarabel_on_random_problems() {
     );
 }
 
+/// Two variables, one task, five rows through the optimum x*, all active there with
+/// positive multipliers: three random, one a scaled copy of row 0 (a negative scale makes it
+/// a lower bound), one a combination of rows 1 and 2. clarabel's duals name all five (an
+/// interior point splits a multiplier among dependent rows), so the next tick's equality
+/// solve starts from five rows on two variables. It used to index past its buffers (when
+/// rounding let the singular Cholesky through) or hand every such tick to clarabel.
+#[test]
+fn more_active_rows_than_variables_do_not_break_the_equality_solve() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(10);
+    let m = 5;
+    let mut by_active_set = 0;
+    for _ in 0..200 {
+        let x_star = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
+        let mut q = Qp::new(2, 1, m, 1e-6);
+        let j = DMatrix::from_fn(2, 2, |_, _| rng.random_range(-1.0..1.0));
+        q.h_blocks[0] = j.transpose() * j * 2.0 + DMatrix::identity(2, 2) * 0.1;
+        let mut c = DMatrix::from_fn(m, 2, |_, _| rng.random_range(-1.0..1.0));
+        let scale = [-1.7, -0.3, 0.6, 1.1, 2.9][rng.random_range(0..5)];
+        let (a, b) = (rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+        for k in 0..2 {
+            c[(3, k)] = scale * c[(0, k)];
+            c[(4, k)] = a * c[(1, k)] + b * c[(2, k)];
+        }
+        q.c.copy_from(&c);
+        // Stationarity at x*: H·x* + f + Σ λᵣ·cᵣ = 0 with λᵣ > 0 on an upper bound and
+        // λᵣ < 0 on a lower bound.
+        let hx = (&q.h_blocks[0] + DMatrix::identity(2, 2) * 1e-6)
+            * nalgebra::DVector::from_column_slice(&x_star);
+        for k in 0..2 {
+            q.f[k] = -hx[k];
+        }
+        for r in 0..m {
+            let v = c[(r, 0)] * x_star[0] + c[(r, 1)] * x_star[1];
+            let upper = r != 3 || scale > 0.0;
+            let lambda = rng.random_range(0.1..1.0) * if upper { 1.0 } else { -1.0 };
+            (q.lo[r], q.hi[r]) = if upper {
+                (f64::NEG_INFINITY, v)
+            } else {
+                (v, f64::INFINITY)
+            };
+            for k in 0..2 {
+                q.f[k] -= lambda * c[(r, k)];
+            }
+        }
+        q.set_warm_active_set(false);
+        let first = q.solve();
+        assert!(matches!(first, QpStatus::Solved { .. }), "{first:?}");
+        q.set_warm_active_set(true);
+        let status = q.solve();
+        if let QpStatus::ActiveSet { .. } = status {
+            by_active_set += 1;
+        }
+        assert!(
+            matches!(status, QpStatus::ActiveSet { .. } | QpStatus::Solved { .. }),
+            "{status:?}"
+        );
+        let err = (q.x[0] - x_star[0]).abs().max((q.x[1] - x_star[1]).abs());
+        assert!(err < 1e-7, "{status:?}: {:?} vs {x_star:?}", q.x);
+    }
+    // Dependent rows are set aside, not sent to clarabel.
+    assert_eq!(by_active_set, 200);
+}
+
 #[test]
 fn cholesky_solves_a_spd_system() {
     let a = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
