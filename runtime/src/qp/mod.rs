@@ -272,8 +272,8 @@ impl Qp {
             if !self.equality_solve() {
                 return None;
             }
-            // The row that just joined depends on the working set: holding it means letting
-            // another go, which this method does not search for.
+            // The row that just joined (making room if it had to) still depends on the working
+            // set: rounding, or a near-dependence `join` could not see.
             if let Some(r) = joined
                 && self.active[r] == 0
             {
@@ -326,14 +326,88 @@ impl Qp {
             }
             match worst.1 {
                 Some((r, side)) => {
-                    self.active[r] = side;
-                    self.working.push(r);
+                    if !self.join(r, side) {
+                        return None;
+                    }
                     joined = Some(r);
                 }
                 None => return self.stationary().then_some(changes),
             }
         }
         None
+    }
+
+    /// Row r joins the working set on `side` (+1 upper, −1 lower), after the equality solve of
+    /// the current working set (its factor L of S and Y = H⁻¹·C_Wᵀ are in `s` and `y`).
+    ///
+    /// If r is linearly dependent on W, c_r = C_Wᵀ·α, holding it means letting a row go. In
+    /// the ≤ form (normals nₐ = σₐ·cₐ, multipliers uₐ = σₐ·λₐ ≥ 0) n_r = Σ βₐ·nₐ with
+    /// βₐ = σ_r·σₐ·αₐ; as r's multiplier t grows, stationarity keeps uₐ − t·βₐ, and the row
+    /// whose multiplier reaches zero first, min uₐ/βₐ over βₐ > 0, leaves (the dual step of
+    /// Goldfarb and Idnani, 1983). Rows with lo = hi have free multipliers and never limit t.
+    /// False when nothing limits it: W's rows and r contradict each other (the problem is
+    /// infeasible), and clarabel reports it.
+    fn join(&mut self, r: usize, side: i8) -> bool {
+        let n = self.n;
+        let nx = self.x.len();
+        let k = self.working.len();
+        for c in 0..nx {
+            self.col[c] = self.c[(r, c)];
+        }
+        for t in 0..self.n_tasks {
+            cholesky_solve_in_place(&self.chol[t], &mut self.col[t * n..(t + 1) * n]);
+        }
+        // l = L⁻¹·C_W·H⁻¹·c_r in `dlambda`, the pivot r would have in the factor.
+        let diagonal = dot_row(&self.c, r, &self.col);
+        let mut pivot = diagonal;
+        for a in 0..k {
+            let mut v = dot_row(&self.c, self.working[a], &self.col);
+            for b in 0..a {
+                v -= self.s[(a, b)] * self.dlambda[b];
+            }
+            let l = v / self.s[(a, a)];
+            self.dlambda[a] = l;
+            pivot -= l * l;
+        }
+        if independent(k, nx, diagonal, pivot) {
+            self.active[r] = side;
+            self.working.push(r);
+            return true;
+        }
+        // α = L⁻ᵀ·l = S⁻¹·C_W·H⁻¹·c_r.
+        for a in (0..k).rev() {
+            let mut v = self.dlambda[a];
+            for b in a + 1..k {
+                v -= self.s[(b, a)] * self.dlambda[b];
+            }
+            self.dlambda[a] = v / self.s[(a, a)];
+        }
+        let size = self.dlambda[..k]
+            .iter()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        let mut leaving = None;
+        for a in 0..k {
+            let w = self.working[a];
+            if self.lo[w] == self.hi[w] {
+                continue;
+            }
+            let sigma = f64::from(self.active[w]);
+            let beta = f64::from(side) * sigma * self.dlambda[a];
+            if beta > 1e-9 * size {
+                let ratio = (sigma * self.lambda[a]).max(0.0) / beta;
+                if leaving.is_none_or(|(_, t)| ratio < t) {
+                    leaving = Some((a, ratio));
+                }
+            }
+        }
+        let Some((a, _)) = leaving else {
+            return false;
+        };
+        let w = self.working.remove(a);
+        self.active[w] = 0;
+        self.active[r] = side;
+        self.working.push(r);
+        true
     }
 
     /// Minimizes the cost with the working-set rows held at their bounds:
@@ -373,11 +447,7 @@ impl Qp {
                 self.s[(k, a)] = l;
                 pivot -= l * l;
             }
-            let independent = k < nx
-                && diagonal.is_finite()
-                && diagonal > 0.0
-                && pivot > DEPENDENT_PIVOT * diagonal;
-            if !independent {
+            if !independent(k, nx, diagonal, pivot) {
                 self.active[r] = 0;
                 continue;
             }
@@ -658,6 +728,12 @@ impl Qp {
         let cones = [NonnegativeConeT(m)];
         DefaultSolver::new(&p, &self.f, &a, &self.b, &cones, settings).ok()
     }
+}
+
+/// Whether a row with this diagonal of C_W·H⁻¹·C_Wᵀ and this Cholesky pivot, after k rows of
+/// nx variables, is linearly independent of them (`DEPENDENT_PIVOT`).
+fn independent(k: usize, nx: usize, diagonal: f64, pivot: f64) -> bool {
+    k < nx && diagonal.is_finite() && diagonal > 0.0 && pivot > DEPENDENT_PIVOT * diagonal
 }
 
 /// Row r of `m` times v.
