@@ -645,12 +645,30 @@ impl Qp {
         if !updated {
             self.solver = self.build_solver();
         }
+        // Data updated in place is scaled by the equilibration of the problem the solver was
+        // built for; far from it clarabel can stall (InsufficientProgress). Then, once, a
+        // solver built for this problem.
+        let stalled = self.solver.as_mut().is_some_and(|solver| {
+            solver.solve();
+            !matches!(
+                solver.solution.status,
+                SolverStatus::Solved
+                    | SolverStatus::AlmostSolved
+                    | SolverStatus::PrimalInfeasible
+                    | SolverStatus::AlmostPrimalInfeasible
+            )
+        });
+        if updated && stalled {
+            self.solver = self.build_solver();
+            if let Some(solver) = self.solver.as_mut() {
+                solver.solve();
+            }
+        }
         let Some(solver) = self.solver.as_mut() else {
             return QpStatus::Failed {
                 status: FailureKind::Numerical,
             };
         };
-        solver.solve();
         let status = match solver.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
                 let iterations = solver.solution.iterations;
