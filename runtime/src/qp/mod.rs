@@ -89,6 +89,8 @@ pub struct Qp {
     pub x: Vec<f64>,
     /// C·x of the solution.
     pub cx: Vec<f64>,
+    /// Σⱼ|C_rj·xⱼ| per row, the scale of the rounding in `cx`.
+    row_size: Vec<f64>,
     chol: Vec<DMatrix<f64>>,
     x_free: Vec<f64>,
     /// Per row: 0 inactive, +1 at its upper bound, −1 at its lower bound.
@@ -122,8 +124,15 @@ impl std::fmt::Debug for Qp {
     }
 }
 
-/// Feasibility tolerance on C·x, absolute.
+/// Feasibility tolerance on C·x, absolute. A row r holds when it is within
+/// FEASIBILITY_TOL + `ROUNDING_TOL`·Σⱼ|C_rj·xⱼ| of [lo, hi].
 pub const FEASIBILITY_TOL: f64 = 1e-9;
+
+/// The rounding of a computed C_r·x, relative to Σⱼ|C_rj·xⱼ| (a dot product of up to 64 terms).
+/// It matters where x is large (ρ small, f outside H's range: |x| ~ 1e6): a row implied by the
+/// working rows, say a multiple of an equality row, is then off by ~1e-16·Σ ≈ 1e-9, more than
+/// FEASIBILITY_TOL, and would look violated.
+const ROUNDING_TOL: f64 = 64.0 * f64::EPSILON;
 
 /// A working row whose Cholesky pivot in C_W·H⁻¹·C_Wᵀ falls below this fraction of its diagonal
 /// is taken as linearly dependent on the rows before it. The rounding of H⁻¹ (condition up to
@@ -149,6 +158,7 @@ impl Qp {
             hi: vec![f64::INFINITY; n_rows],
             x: vec![0.0; nx],
             cx: vec![0.0; n_rows],
+            row_size: vec![0.0; n_rows],
             chol: vec![DMatrix::zeros(n, n); n_tasks],
             x_free: vec![0.0; nx],
             active: vec![0; n_rows],
@@ -303,7 +313,7 @@ impl Qp {
             // Primal feasibility: the most violated row joins. A working row must sit on its
             // bound (to rounding: H may be ill-conditioned).
             self.feasible();
-            let mut worst = (FEASIBILITY_TOL, None);
+            let mut worst = (0.0, None);
             for r in 0..self.n_rows {
                 if self.active[r] != 0 {
                     let bound = if self.active[r] > 0 {
@@ -317,10 +327,11 @@ impl Qp {
                     continue;
                 }
                 let (below, above) = (self.lo[r] - self.cx[r], self.cx[r] - self.hi[r]);
-                if above > worst.0 {
+                let tol = self.row_tol(r);
+                if above > tol && above > worst.0 {
                     worst = (above, Some((r, 1)));
                 }
-                if below > worst.0 {
+                if below > tol && below > worst.0 {
                     worst = (below, Some((r, -1)));
                 }
             }
@@ -573,19 +584,28 @@ impl Qp {
         self.x.iter().all(|v| v.is_finite())
     }
 
+    /// C·x (and the size of its terms) of the current x; true when every row holds.
     fn feasible(&mut self) -> bool {
         let nx = self.x.len();
         for r in 0..self.n_rows {
-            let mut s = 0.0;
+            let (mut s, mut size) = (0.0, 0.0);
             for c in 0..nx {
-                s += self.c[(r, c)] * self.x[c];
+                let v = self.c[(r, c)] * self.x[c];
+                s += v;
+                size += v.abs();
             }
             self.cx[r] = s;
+            self.row_size[r] = size;
         }
-        self.cx
-            .iter()
-            .zip(self.lo.iter().zip(&self.hi))
-            .all(|(v, (lo, hi))| *v >= lo - FEASIBILITY_TOL && *v <= hi + FEASIBILITY_TOL)
+        (0..self.n_rows).all(|r| {
+            let tol = self.row_tol(r);
+            self.cx[r] >= self.lo[r] - tol && self.cx[r] <= self.hi[r] + tol
+        })
+    }
+
+    /// How far row r may leave [lo, hi] at the x of the last `feasible` call.
+    fn row_tol(&self, r: usize) -> f64 {
+        FEASIBILITY_TOL + ROUNDING_TOL * self.row_size[r]
     }
 
     fn fill_solver_data(&mut self) {
