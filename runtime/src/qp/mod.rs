@@ -10,10 +10,19 @@
 //! are inactive at an unconstrained minimum of a convex problem) and clarabel is not called.
 //!
 //! Its extension to active constraints: starting from the rows active at the last tick, a few
-//! primal–dual active-set steps solve the equality-constrained problem on a working set (one
-//! k×k Cholesky, k ≤ rows) and accept it only when every KKT condition holds — primal
-//! feasibility of all rows and multipliers of the right sign — which for a convex QP proves it is
-//! the optimum. Active sets change rarely from one tick to the next, so this is usually one step.
+//! primal–dual active-set steps solve the equality-constrained problem on a working set W (one
+//! k×k Cholesky of C_W·H⁻¹·C_Wᵀ) and accept it only when every KKT condition holds —
+//! stationarity (checked against the rounding of the solves), primal feasibility of all rows,
+//! working rows on their bounds, multipliers of the right sign — which for a convex QP proves it
+//! is the optimum. Active sets change rarely from one tick to the next, so this is usually one
+//! step.
+//!
+//! Active rows may outnumber the variables, repeat, or depend on each other (clarabel's duals
+//! name every row of a face, and a joint limit can coincide with a Cartesian bound). The
+//! Cholesky is taken row by row, and a row whose pivot is below `DEPENDENT_PIVOT` times its
+//! diagonal leaves W with multiplier 0: W stays linearly independent, k ≤ min(rows, variables).
+//! That is exact when the set-aside row's bound is implied by W's; when it is not, the row is
+//! violated, cannot rejoin W without another leaving, and the problem goes to clarabel.
 //!
 //! Otherwise the clarabel solver — built on the first constrained tick with a fixed sparsity
 //! pattern (dense blocks of H, dense C) and then updated by value — solves it. Nothing is
@@ -80,6 +89,8 @@ pub struct Qp {
     pub x: Vec<f64>,
     /// C·x of the solution.
     pub cx: Vec<f64>,
+    /// Σⱼ|C_rj·xⱼ| per row, the scale of the rounding in `cx`.
+    row_size: Vec<f64>,
     chol: Vec<DMatrix<f64>>,
     x_free: Vec<f64>,
     /// Per row: 0 inactive, +1 at its upper bound, −1 at its lower bound.
@@ -88,6 +99,9 @@ pub struct Qp {
     y: DMatrix<f64>,
     s: DMatrix<f64>,
     lambda: Vec<f64>,
+    dlambda: Vec<f64>,
+    /// Per variable: the size of the stationarity terms (see `stationary`).
+    term_size: Vec<f64>,
     col: Vec<f64>,
     polish_backup: Vec<f64>,
     p_values: Vec<f64>,
@@ -110,8 +124,23 @@ impl std::fmt::Debug for Qp {
     }
 }
 
-/// Feasibility tolerance on C·x, absolute.
+/// Feasibility tolerance on C·x, absolute. A row r holds when it is within
+/// FEASIBILITY_TOL + `ROUNDING_TOL`·Σⱼ|C_rj·xⱼ| of [lo, hi].
 pub const FEASIBILITY_TOL: f64 = 1e-9;
+
+/// The rounding of a computed C_r·x, relative to Σⱼ|C_rj·xⱼ| (a dot product of up to 64 terms).
+/// It matters where x is large (ρ small, f outside H's range: |x| ~ 1e6): a row implied by the
+/// working rows, say a multiple of an equality row, is then off by ~1e-16·Σ ≈ 1e-9, more than
+/// FEASIBILITY_TOL, and would look violated.
+const ROUNDING_TOL: f64 = 64.0 * f64::EPSILON;
+
+/// A working row whose Cholesky pivot in C_W·H⁻¹·C_Wᵀ falls below this fraction of its diagonal
+/// is taken as linearly dependent on the rows before it. The rounding of H⁻¹ (condition up to
+/// ~1/ρ) puts ~1e-10 of noise there; a row kept below the noise would give λ of noise.
+const DEPENDENT_PIVOT: f64 = 1e-8;
+
+/// Stationarity tolerance of the active-set certificate, relative to the largest term.
+const STATIONARITY_TOL: f64 = 1e-9;
 
 impl Qp {
     /// A QP for `n_tasks` tasks of `n` joints with `n_rows` constraint rows and regularization ρ.
@@ -129,6 +158,7 @@ impl Qp {
             hi: vec![f64::INFINITY; n_rows],
             x: vec![0.0; nx],
             cx: vec![0.0; n_rows],
+            row_size: vec![0.0; n_rows],
             chol: vec![DMatrix::zeros(n, n); n_tasks],
             x_free: vec![0.0; nx],
             active: vec![0; n_rows],
@@ -136,6 +166,8 @@ impl Qp {
             y: DMatrix::zeros(nx, n_rows),
             s: DMatrix::zeros(n_rows, n_rows),
             lambda: vec![0.0; n_rows],
+            dlambda: vec![0.0; n_rows],
+            term_size: vec![0.0; nx],
             col: vec![0.0; nx],
             polish_backup: vec![0.0; nx],
             p_values: Vec::with_capacity(n_tasks * n * (n + 1) / 2),
@@ -165,11 +197,16 @@ impl Qp {
 
     /// Solves with the data written into `h_blocks` (without ρ), `f`, `c`, `lo`, `hi`.
     pub fn solve(&mut self) -> QpStatus {
-        if self.lo.iter().chain(&self.hi).any(|v| v.is_nan()) {
-            self.x.fill(0.0);
-            return QpStatus::Failed {
-                status: FailureKind::Numerical,
-            };
+        // NaN bounds or a non-finite C: nothing below could check a row (comparisons with NaN
+        // are false, so a NaN row would look satisfied).
+        if self.lo.iter().chain(&self.hi).any(|v| v.is_nan())
+            || self.c.iter().any(|v| !v.is_finite())
+        {
+            return self.fail(FailureKind::Numerical);
+        }
+        // C·x ≥ +∞ or C·x ≤ −∞ cannot hold (clarabel would read an infinite side as no bound).
+        if self.lo.contains(&f64::INFINITY) || self.hi.contains(&f64::NEG_INFINITY) {
+            return self.fail(FailureKind::Infeasible);
         }
         let free_ok = self.unconstrained_minimizer();
         if free_ok && self.feasible() {
@@ -184,22 +221,18 @@ impl Qp {
         }
         if self.n_rows == 0 {
             // No constraint to blame: the unconstrained solve itself failed.
-            self.x.fill(0.0);
-            return QpStatus::Failed {
-                status: FailureKind::Numerical,
-            };
+            return self.fail(FailureKind::Numerical);
         }
         self.solver_calls += 1;
         let status = self.solve_with_clarabel();
-        if !matches!(status, QpStatus::Solved { .. }) {
-            self.x.fill(0.0);
-            self.active.fill(0);
-            return status;
+        if let QpStatus::Failed { status } = status {
+            return self.fail(status);
         }
         // Polish: clarabel's duals name the active rows; the exact equality solve on them (with
         // the KKT check) replaces clarabel's interior-point answer, feasible only to its
-        // tolerance. If the check fails, clarabel's answer stands.
-        if self.warm_active_set {
+        // tolerance. If the check fails, clarabel's answer stands. It needs H's factors and
+        // x_free, which exist only when every block of H was positive definite.
+        if free_ok && self.warm_active_set {
             self.polish_backup.copy_from_slice(&self.x);
             if self.active_set().is_none() {
                 self.x.copy_from_slice(&self.polish_backup);
@@ -209,10 +242,23 @@ impl Qp {
         status
     }
 
+    /// The safe answer: x = 0 (hold), with C·x = 0 and no active rows.
+    fn fail(&mut self, status: FailureKind) -> QpStatus {
+        self.x.fill(0.0);
+        self.cx.fill(0.0);
+        self.active.fill(0);
+        QpStatus::Failed { status }
+    }
+
     /// Primal–dual active-set iterations from the last tick's active rows. Returns the number
     /// of working-set changes when the KKT conditions hold (within tolerance), None to hand the
-    /// problem to clarabel (iteration cap, dependent active rows).
+    /// problem to clarabel (crossed bounds, iteration cap, a violated row dependent on the
+    /// working set, a KKT condition that does not hold to tolerance).
     fn active_set(&mut self) -> Option<u32> {
+        // Crossed bounds (lo > hi) go to clarabel, which reports the infeasibility.
+        if self.lo.iter().zip(&self.hi).any(|(lo, hi)| lo > hi) {
+            return None;
+        }
         // Rows whose active side became infinite are dropped.
         for r in 0..self.n_rows {
             let bound = match self.active[r] {
@@ -224,40 +270,51 @@ impl Qp {
                 self.active[r] = 0;
             }
         }
+        // The working set in the order its rows joined: the last tick's rows first, by index.
+        // Invariant after each equality solve: `working` holds exactly the rows with a non-zero
+        // `active` side, linearly independent, so never more than the variables.
+        self.working.clear();
+        self.working
+            .extend((0..self.n_rows).filter(|&r| self.active[r] != 0));
+        let mut joined = None;
         let max_changes = 4 * self.n_rows as u32 + 4;
         for changes in 0..=max_changes {
             if !self.equality_solve() {
                 return None;
             }
+            // The row that just joined (making room if it had to) still depends on the working
+            // set: rounding, or a near-dependence `join` could not see.
+            if let Some(r) = joined
+                && self.active[r] == 0
+            {
+                return None;
+            }
+            joined = None;
+            let k = self.working.len();
             // Dual feasibility: a multiplier of the wrong sign leaves the working set.
             let mut worst = (0.0, None);
-            for (k, &r) in self.working.iter().enumerate() {
+            for (a, &r) in self.working.iter().enumerate() {
                 if self.lo[r] == self.hi[r] {
                     continue;
                 }
-                let signed = f64::from(self.active[r]) * self.lambda[k];
+                let signed = f64::from(self.active[r]) * self.lambda[a];
                 if signed < worst.0 {
                     worst = (signed, Some(r));
                 }
             }
-            let scale = self.lambda[..self.working.len()]
-                .iter()
-                .fold(1.0_f64, |a, l| a.max(l.abs()));
+            let scale = self.lambda[..k].iter().fold(1.0_f64, |a, l| a.max(l.abs()));
             if let (v, Some(r)) = worst
                 && v < -1e-9 * scale
             {
                 self.active[r] = 0;
+                self.working.retain(|&w| w != r);
                 continue;
             }
             // Primal feasibility: the most violated row joins. A working row must sit on its
-            // bound (to rounding: H may be ill-conditioned); crossed bounds (lo > hi) go to
-            // clarabel, which reports the infeasibility.
+            // bound (to rounding: H may be ill-conditioned).
             self.feasible();
-            let mut worst = (FEASIBILITY_TOL, None);
+            let mut worst = (0.0, None);
             for r in 0..self.n_rows {
-                if self.lo[r] > self.hi[r] {
-                    return None;
-                }
                 if self.active[r] != 0 {
                     let bound = if self.active[r] > 0 {
                         self.hi[r]
@@ -270,114 +327,238 @@ impl Qp {
                     continue;
                 }
                 let (below, above) = (self.lo[r] - self.cx[r], self.cx[r] - self.hi[r]);
-                if above > worst.0 {
+                let tol = self.row_tol(r);
+                if above > tol && above > worst.0 {
                     worst = (above, Some((r, 1)));
                 }
-                if below > worst.0 {
+                if below > tol && below > worst.0 {
                     worst = (below, Some((r, -1)));
                 }
             }
             match worst.1 {
-                Some((r, side)) => self.active[r] = side,
-                None => return Some(changes),
+                Some((r, side)) => {
+                    if !self.join(r, side) {
+                        return None;
+                    }
+                    joined = Some(r);
+                }
+                None => return self.stationary().then_some(changes),
             }
         }
         None
     }
 
-    /// Minimizes the cost with the working-set rows held at their bounds:
-    /// x = x_free − H⁻¹·C_Wᵀ·λ, (C_W·H⁻¹·C_Wᵀ)·λ = C_W·x_free − b_W.
-    fn equality_solve(&mut self) -> bool {
+    /// Row r joins the working set on `side` (+1 upper, −1 lower), after the equality solve of
+    /// the current working set (its factor L of S and Y = H⁻¹·C_Wᵀ are in `s` and `y`).
+    ///
+    /// If r is linearly dependent on W, c_r = C_Wᵀ·α, holding it means letting a row go. In
+    /// the ≤ form (normals nₐ = σₐ·cₐ, multipliers uₐ = σₐ·λₐ ≥ 0) n_r = Σ βₐ·nₐ with
+    /// βₐ = σ_r·σₐ·αₐ; as r's multiplier t grows, stationarity keeps uₐ − t·βₐ, and the row
+    /// whose multiplier reaches zero first, min uₐ/βₐ over βₐ > 0, leaves (the dual step of
+    /// Goldfarb and Idnani, 1983). Rows with lo = hi have free multipliers and never limit t.
+    /// False when nothing limits it: W's rows and r contradict each other (the problem is
+    /// infeasible), and clarabel reports it.
+    fn join(&mut self, r: usize, side: i8) -> bool {
         let n = self.n;
-        self.working.clear();
-        self.working
-            .extend((0..self.n_rows).filter(|&r| self.active[r] != 0));
+        let nx = self.x.len();
         let k = self.working.len();
-        self.x.copy_from_slice(&self.x_free);
-        if k == 0 {
+        for c in 0..nx {
+            self.col[c] = self.c[(r, c)];
+        }
+        for t in 0..self.n_tasks {
+            cholesky_solve_in_place(&self.chol[t], &mut self.col[t * n..(t + 1) * n]);
+        }
+        // l = L⁻¹·C_W·H⁻¹·c_r in `dlambda`, the pivot r would have in the factor.
+        let diagonal = dot_row(&self.c, r, &self.col);
+        let mut pivot = diagonal;
+        for a in 0..k {
+            let mut v = dot_row(&self.c, self.working[a], &self.col);
+            for b in 0..a {
+                v -= self.s[(a, b)] * self.dlambda[b];
+            }
+            let l = v / self.s[(a, a)];
+            self.dlambda[a] = l;
+            pivot -= l * l;
+        }
+        if independent(k, nx, diagonal, pivot) {
+            self.active[r] = side;
+            self.working.push(r);
             return true;
         }
+        // α = L⁻ᵀ·l = S⁻¹·C_W·H⁻¹·c_r.
+        for a in (0..k).rev() {
+            let mut v = self.dlambda[a];
+            for b in a + 1..k {
+                v -= self.s[(b, a)] * self.dlambda[b];
+            }
+            self.dlambda[a] = v / self.s[(a, a)];
+        }
+        let size = self.dlambda[..k]
+            .iter()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        let mut leaving = None;
+        for a in 0..k {
+            let w = self.working[a];
+            if self.lo[w] == self.hi[w] {
+                continue;
+            }
+            let sigma = f64::from(self.active[w]);
+            let beta = f64::from(side) * sigma * self.dlambda[a];
+            if beta > 1e-9 * size {
+                let ratio = (sigma * self.lambda[a]).max(0.0) / beta;
+                if leaving.is_none_or(|(_, t)| ratio < t) {
+                    leaving = Some((a, ratio));
+                }
+            }
+        }
+        let Some((a, _)) = leaving else {
+            return false;
+        };
+        let w = self.working.remove(a);
+        self.active[w] = 0;
+        self.active[r] = side;
+        self.working.push(r);
+        true
+    }
+
+    /// Minimizes the cost with the working-set rows held at their bounds:
+    /// x = x_free − H⁻¹·C_Wᵀ·λ, (C_W·H⁻¹·C_Wᵀ)·λ = C_W·x_free − b_W.
+    ///
+    /// S = C_W·H⁻¹·C_Wᵀ is factored one row at a time, in working-set order. A row whose pivot
+    /// is below `DEPENDENT_PIVOT` times its diagonal (the squared sine of its angle to the span
+    /// of the rows before it, in the H⁻¹ metric) is linearly dependent on them: it leaves the
+    /// working set (its multiplier is 0; whether its bound holds is the primal check's
+    /// question). So the working set stays independent, at most min(rows, variables) long, and
+    /// the factor well defined. False when the result is not finite.
+    fn equality_solve(&mut self) -> bool {
+        let n = self.n;
         let nx = self.x.len();
-        for (a, &r) in self.working.iter().enumerate() {
+        self.x.copy_from_slice(&self.x_free);
+        let mut k = 0;
+        for w in 0..self.working.len() {
+            let r = self.working[w];
             for c in 0..nx {
                 self.col[c] = self.c[(r, c)];
             }
             for t in 0..self.n_tasks {
                 cholesky_solve_in_place(&self.chol[t], &mut self.col[t * n..(t + 1) * n]);
             }
-            for c in 0..nx {
-                self.y[(c, a)] = self.col[c];
-            }
-        }
-        for (a, &ra) in self.working.iter().enumerate() {
-            for b in 0..k {
+            // Row k of S (c_r·H⁻¹·c_a for the kept rows a), then of its Cholesky factor L.
+            let diagonal = dot_row(&self.c, r, &self.col);
+            let mut pivot = diagonal;
+            for a in 0..k {
                 let mut v = 0.0;
                 for c in 0..nx {
-                    v += self.c[(ra, c)] * self.y[(c, b)];
+                    v += self.c[(r, c)] * self.y[(c, a)];
                 }
-                self.s[(a, b)] = v;
+                for b in 0..a {
+                    v -= self.s[(k, b)] * self.s[(a, b)];
+                }
+                let l = v / self.s[(a, a)];
+                self.s[(k, a)] = l;
+                pivot -= l * l;
             }
-            let mut cx = 0.0;
+            if !independent(k, nx, diagonal, pivot) {
+                self.active[r] = 0;
+                continue;
+            }
+            self.s[(k, k)] = pivot.sqrt();
             for c in 0..nx {
-                cx += self.c[(ra, c)] * self.x_free[c];
+                self.y[(c, k)] = self.col[c];
             }
-            let bound = if self.active[ra] > 0 {
-                self.hi[ra]
-            } else {
-                self.lo[ra]
-            };
-            self.lambda[a] = cx - bound;
+            self.lambda[k] = dot_row(&self.c, r, &self.x_free) - self.bound(r);
+            self.working[k] = r;
+            k += 1;
         }
-        // A dependent working set fails the factorization and goes to clarabel.
-        if !cholesky_in_place(&mut self.s, k) {
-            return false;
+        self.working.truncate(k);
+        if k == 0 {
+            return true;
         }
         cholesky_solve_in_place(&self.s, &mut self.lambda[..k]);
         self.subtract_y_times(false, k);
         // Iterative refinement: H can be ill-conditioned (ρ is small and a task block may be
         // rank deficient), so the working rows are brought back onto their bounds. The
-        // correction δλ is solved in `col` (length nx ≥ k) and accumulated into λ.
+        // correction δλ is solved in `dlambda` and accumulated into λ.
         for _ in 0..2 {
             let mut worst = 0.0_f64;
-            for (a, &r) in self.working.iter().enumerate() {
-                let mut cx = 0.0;
-                for c in 0..nx {
-                    cx += self.c[(r, c)] * self.x[c];
-                }
-                let bound = if self.active[r] > 0 {
-                    self.hi[r]
-                } else {
-                    self.lo[r]
-                };
-                self.col[a] = cx - bound;
-                worst = worst.max((cx - bound).abs());
+            for a in 0..k {
+                let r = self.working[a];
+                let residual = dot_row(&self.c, r, &self.x) - self.bound(r);
+                self.dlambda[a] = residual;
+                worst = worst.max(residual.abs());
             }
             if worst <= 1e-12 {
                 break;
             }
-            cholesky_solve_in_place(&self.s, &mut self.col[..k]);
+            cholesky_solve_in_place(&self.s, &mut self.dlambda[..k]);
             for a in 0..k {
-                self.lambda[a] += self.col[a];
+                self.lambda[a] += self.dlambda[a];
             }
             self.subtract_y_times(true, k);
         }
-        self.x.iter().all(|v| v.is_finite())
+        self.x.iter().all(|v| v.is_finite()) && self.lambda[..k].iter().all(|v| v.is_finite())
     }
 
-    /// x −= Y·v with v = λ, or v = the refinement correction in `col[..k]`.
+    /// The bound a working row is held at.
+    fn bound(&self, r: usize) -> f64 {
+        if self.active[r] > 0 {
+            self.hi[r]
+        } else {
+            self.lo[r]
+        }
+    }
+
+    /// Stationarity, checked rather than assumed: (H + ρI)·x + f + C_Wᵀ·λ small against the
+    /// size of its terms, max |H + ρI|·(|x| + |x_free|) + |f| + |C_Wᵀ|·|λ| (the rounding of the
+    /// solves with H is relative to that, not to |H·x|: x_free is large along H's small
+    /// eigenvalues, and nearly dependent working rows give large λ of opposite signs). It holds
+    /// by construction up to that rounding; where it does not, clarabel decides.
+    fn stationary(&mut self) -> bool {
+        let n = self.n;
+        let nx = self.x.len();
+        let mut scale = f64::MIN_POSITIVE;
+        for t in 0..self.n_tasks {
+            for i in 0..n {
+                let (xi, fi) = (self.x[t * n + i], self.f[t * n + i]);
+                let mut v = self.rho * xi + fi;
+                let mut size = self.rho * (xi.abs() + self.x_free[t * n + i].abs()) + fi.abs();
+                for j in 0..n {
+                    let (h, xj) = (self.h_blocks[t][(i, j)], self.x[t * n + j]);
+                    v += h * xj;
+                    size += h.abs() * (xj.abs() + self.x_free[t * n + j].abs());
+                }
+                self.col[t * n + i] = v;
+                self.term_size[t * n + i] = size;
+            }
+        }
+        for (a, &r) in self.working.iter().enumerate() {
+            for c in 0..nx {
+                let v = self.c[(r, c)] * self.lambda[a];
+                self.col[c] += v;
+                self.term_size[c] += v.abs();
+            }
+        }
+        for c in 0..nx {
+            scale = scale.max(self.term_size[c]);
+        }
+        let worst = self.col.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        worst <= STATIONARITY_TOL * scale
+    }
+
+    /// x −= Y·v with v = λ, or v = the refinement correction δλ.
     fn subtract_y_times(&mut self, correction: bool, k: usize) {
         let nx = self.x.len();
+        let v = if correction {
+            &self.dlambda[..k]
+        } else {
+            &self.lambda[..k]
+        };
         for c in 0..nx {
-            let mut v = 0.0;
-            for a in 0..k {
-                let m = if correction {
-                    self.col[a]
-                } else {
-                    self.lambda[a]
-                };
-                v += self.y[(c, a)] * m;
+            let mut s = 0.0;
+            for (a, m) in v.iter().enumerate() {
+                s += self.y[(c, a)] * m;
             }
-            self.x[c] -= v;
+            self.x[c] -= s;
         }
     }
 
@@ -403,19 +584,28 @@ impl Qp {
         self.x.iter().all(|v| v.is_finite())
     }
 
+    /// C·x (and the size of its terms) of the current x; true when every row holds.
     fn feasible(&mut self) -> bool {
         let nx = self.x.len();
         for r in 0..self.n_rows {
-            let mut s = 0.0;
+            let (mut s, mut size) = (0.0, 0.0);
             for c in 0..nx {
-                s += self.c[(r, c)] * self.x[c];
+                let v = self.c[(r, c)] * self.x[c];
+                s += v;
+                size += v.abs();
             }
             self.cx[r] = s;
+            self.row_size[r] = size;
         }
-        self.cx
-            .iter()
-            .zip(self.lo.iter().zip(&self.hi))
-            .all(|(v, (lo, hi))| *v >= lo - FEASIBILITY_TOL && *v <= hi + FEASIBILITY_TOL)
+        (0..self.n_rows).all(|r| {
+            let tol = self.row_tol(r);
+            self.cx[r] >= self.lo[r] - tol && self.cx[r] <= self.hi[r] + tol
+        })
+    }
+
+    /// How far row r may leave [lo, hi] at the x of the last `feasible` call.
+    fn row_tol(&self, r: usize) -> f64 {
+        FEASIBILITY_TOL + ROUNDING_TOL * self.row_size[r]
     }
 
     fn fill_solver_data(&mut self) {
@@ -475,12 +665,30 @@ impl Qp {
         if !updated {
             self.solver = self.build_solver();
         }
+        // Data updated in place is scaled by the equilibration of the problem the solver was
+        // built for; far from it clarabel can stall (InsufficientProgress). Then, once, a
+        // solver built for this problem.
+        let stalled = self.solver.as_mut().is_some_and(|solver| {
+            solver.solve();
+            !matches!(
+                solver.solution.status,
+                SolverStatus::Solved
+                    | SolverStatus::AlmostSolved
+                    | SolverStatus::PrimalInfeasible
+                    | SolverStatus::AlmostPrimalInfeasible
+            )
+        });
+        if updated && stalled {
+            self.solver = self.build_solver();
+            if let Some(solver) = self.solver.as_mut() {
+                solver.solve();
+            }
+        }
         let Some(solver) = self.solver.as_mut() else {
             return QpStatus::Failed {
                 status: FailureKind::Numerical,
             };
         };
-        solver.solve();
         let status = match solver.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
                 let iterations = solver.solution.iterations;
@@ -560,6 +768,17 @@ impl Qp {
     }
 }
 
+/// Whether a row with this diagonal of C_W·H⁻¹·C_Wᵀ and this Cholesky pivot, after k rows of
+/// nx variables, is linearly independent of them (`DEPENDENT_PIVOT`).
+fn independent(k: usize, nx: usize, diagonal: f64, pivot: f64) -> bool {
+    k < nx && diagonal.is_finite() && diagonal > 0.0 && pivot > DEPENDENT_PIVOT * diagonal
+}
+
+/// Row r of `m` times v.
+fn dot_row(m: &DMatrix<f64>, r: usize, v: &[f64]) -> f64 {
+    v.iter().enumerate().map(|(c, x)| m[(r, c)] * x).sum()
+}
+
 /// In-place Cholesky of the leading k×k block (lower triangle): false when not positive definite.
 fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> bool {
     for j in 0..n {
@@ -626,186 +845,4 @@ pub(crate) fn update_in_place(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// One task, two variables: minimize ½·2|x − t|² → x = t when unconstrained.
-    fn qp(target: [f64; 2]) -> Qp {
-        let mut qp = Qp::new(2, 1, 2, 0.0);
-        qp.h_blocks[0] = DMatrix::identity(2, 2) * 2.0;
-        qp.f = vec![-2.0 * target[0], -2.0 * target[1]];
-        qp.c = DMatrix::identity(2, 2);
-        qp.lo = vec![-1.0, -1.0];
-        qp.hi = vec![1.0, 1.0];
-        qp
-    }
-
-    #[test]
-    fn inactive_constraints_take_the_exact_shortcut() {
-        let mut q = qp([0.3, -0.4]);
-        assert_eq!(q.solve(), QpStatus::Unconstrained);
-        assert!((q.x[0] - 0.3).abs() < 1e-15 && (q.x[1] + 0.4).abs() < 1e-15);
-        assert_eq!(q.solver_calls(), 0);
-    }
-
-    #[test]
-    fn active_constraints_are_solved_by_clarabel_and_hold() {
-        let mut q = qp([2.0, 0.5]);
-        q.set_warm_active_set(false);
-        assert!(matches!(q.solve(), QpStatus::Solved { .. }));
-        assert!((q.x[0] - 1.0).abs() < 1e-6, "{:?}", q.x);
-        assert!((q.x[1] - 0.5).abs() < 1e-6, "{:?}", q.x);
-        // The solver is reused: a second, different problem updates the same structure.
-        q.f = vec![-2.0 * 0.2, -2.0 * -3.0];
-        assert!(matches!(q.solve(), QpStatus::Solved { .. }));
-        assert!(
-            (q.x[0] - 0.2).abs() < 1e-6 && (q.x[1] + 1.0).abs() < 1e-6,
-            "{:?}",
-            q.x
-        );
-        assert_eq!(q.solver_calls(), 2);
-    }
-
-    #[test]
-    fn coupled_constraint_matches_the_analytic_optimum() {
-        // min |x − (1, 1)|² s.t. x₀ + x₁ ≤ 1 → x = (0.5, 0.5).
-        let mut q = Qp::new(2, 1, 1, 0.0);
-        q.h_blocks[0] = DMatrix::identity(2, 2) * 2.0;
-        q.f = vec![-2.0, -2.0];
-        q.c = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
-        q.lo = vec![f64::NEG_INFINITY];
-        q.hi = vec![1.0];
-        assert_eq!(q.solve(), QpStatus::ActiveSet { iterations: 1 });
-        assert!(
-            (q.x[0] - 0.5).abs() < 1e-12 && (q.x[1] - 0.5).abs() < 1e-12,
-            "{:?}",
-            q.x
-        );
-        // Next tick, same active row: found at once.
-        q.f = vec![-2.0, -2.2];
-        assert_eq!(q.solve(), QpStatus::ActiveSet { iterations: 0 });
-        assert!(
-            (q.x[0] - 0.45).abs() < 1e-12 && (q.x[1] - 0.55).abs() < 1e-12,
-            "{:?}",
-            q.x
-        );
-        // clarabel agrees.
-        q.set_warm_active_set(false);
-        assert!(matches!(q.solve(), QpStatus::Solved { .. }));
-        assert!(
-            (q.x[0] - 0.45).abs() < 1e-6 && (q.x[1] - 0.55).abs() < 1e-6,
-            "{:?}",
-            q.x
-        );
-    }
-
-    #[test]
-    fn infeasible_problem_fails_safely_with_zero_command() {
-        let mut q = qp([0.0, 0.0]);
-        q.lo = vec![2.0, -1.0];
-        q.hi = vec![1.0, 1.0];
-        let status = q.solve();
-        assert!(matches!(status, QpStatus::Failed { .. }), "{status:?}");
-        assert_eq!(q.x, vec![0.0, 0.0]);
-    }
-
-    #[test]
-    fn nan_data_never_leaves_the_qp() {
-        let mut q = qp([f64::NAN, 0.0]);
-        let status = q.solve();
-        assert_eq!(
-            status,
-            QpStatus::Failed {
-                status: FailureKind::Numerical
-            }
-        );
-        assert!(q.x.iter().all(|v| *v == 0.0));
-    }
-
-    /// The active-set answer is clarabel's answer, on random problems of the controller's shape
-    /// (3 tasks × 8 joints, 11 two-sided rows), over a sequence of drifting ticks.
-    #[test]
-    fn active_set_optimum_matches_clarabel_on_random_problems() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let (n, nt, rows) = (8, 3, 11);
-        let mut warm = Qp::new(n, nt, rows, 1e-6);
-        let mut cold = Qp::new(n, nt, rows, 1e-6);
-        cold.set_warm_active_set(false);
-        let mut by_active_set = 0;
-        for _ in 0..300 {
-            for t in 0..nt {
-                let j = DMatrix::from_fn(4, n, |_, _| rng.random_range(-1.0..1.0));
-                let h = j.transpose() * &j * 2.0;
-                warm.h_blocks[t].copy_from(&h);
-                cold.h_blocks[t].copy_from(&h);
-            }
-            for v in 0..n * nt {
-                let f = rng.random_range(-3.0..3.0);
-                warm.f[v] = f;
-                cold.f[v] = f;
-            }
-            let c = DMatrix::from_fn(rows, n * nt, |_, _| rng.random_range(-1.0..1.0));
-            warm.c.copy_from(&c);
-            cold.c.copy_from(&c);
-            for r in 0..rows {
-                let (lo, hi) = (-rng.random_range(0.1..2.0), rng.random_range(0.1..2.0));
-                warm.lo[r] = lo;
-                warm.hi[r] = hi;
-                cold.lo[r] = lo;
-                cold.hi[r] = hi;
-            }
-            let a = warm.solve();
-            let b = cold.solve();
-            if let QpStatus::ActiveSet { .. } = a {
-                by_active_set += 1;
-            }
-            assert!(
-                matches!(b, QpStatus::Solved { .. } | QpStatus::Unconstrained),
-                "{b:?}"
-            );
-            let cost = |q: &Qp| {
-                let mut s = 0.0;
-                for t in 0..nt {
-                    let x = nalgebra::DVector::from_column_slice(&q.x[t * n..(t + 1) * n]);
-                    s += 0.5 * (x.transpose() * &q.h_blocks[t] * &x)[0];
-                }
-                s + q.f.iter().zip(&q.x).map(|(f, x)| f * x).sum::<f64>()
-            };
-            for r in 0..rows {
-                assert!(
-                    // clarabel's own feasibility is ~1e-7; the active set's is FEASIBILITY_TOL.
-                    warm.cx[r] >= warm.lo[r] - 1e-6 && warm.cx[r] <= warm.hi[r] + 1e-6,
-                    "{a:?}: row {r}: {} outside [{}, {}]",
-                    warm.cx[r],
-                    warm.lo[r],
-                    warm.hi[r]
-                );
-            }
-            // Same optimum: the costs agree (the minimizer may not be unique when ρ is tiny and
-            // a block is rank deficient, the cost is).
-            let (ca, cb) = (cost(&warm), cost(&cold));
-            assert!(
-                (ca - cb).abs() <= 1e-5 * (1.0 + cb.abs()),
-                "{a:?} cost {ca} vs clarabel {cb}"
-            );
-        }
-        assert!(
-            by_active_set > 100,
-            "the active-set step should solve most: {by_active_set}/300"
-        );
-    }
-
-    #[test]
-    fn cholesky_solves_a_spd_system() {
-        let a = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
-        let mut l = a.clone();
-        assert!(cholesky_in_place(&mut l, 3));
-        let mut x = [1.0, 2.0, 3.0];
-        cholesky_solve_in_place(&l, &mut x);
-        let r = &a * nalgebra::DVector::from_column_slice(&x);
-        assert!((r - nalgebra::DVector::from_column_slice(&[1.0, 2.0, 3.0])).norm() < 1e-12);
-        let mut bad = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
-        assert!(!cholesky_in_place(&mut bad, 2));
-    }
-}
+mod tests;
