@@ -9,7 +9,7 @@
 //! | `mod.rs` | arguments, loading, the loop, progress, errors |
 //! | `record.rs` | what is recorded per tick ([`record::TickRow`]) and about the run |
 //! | `log.rs` | the CSV log, streamed as the run goes |
-//! | `summary.rs` | RMS/final errors, limit and bound violations, tick times |
+//! | `summary.rs` | RMS/final errors, limit excesses, bound violations, tick times |
 //! | `plot/` | figures in the thesis's style (PNG and SVG); its tests in `plot/tests.rs` |
 
 pub mod log;
@@ -346,6 +346,7 @@ fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized) -> RunMeta {
             lower: l.lower,
             upper: l.upper,
             velocity: l.velocity,
+            acceleration: l.acceleration,
         })
         .collect();
     RunMeta {
@@ -353,6 +354,11 @@ fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized) -> RunMeta {
         model: args.model.clone(),
         scene: args.scene.name().to_string(),
         dt: s.dt,
+        objective: match program.run.objective {
+            ir::Objective::Coupled => "coupled",
+            ir::Objective::Thesis => "thesis",
+            ir::Objective::Projected => "projected",
+        },
         tasks,
         joints,
     }

@@ -38,6 +38,8 @@ pub struct JointMeta {
     pub upper: f64,
     /// Velocity limit (symmetric).
     pub velocity: f64,
+    /// Acceleration limit (symmetric), if the model gives one.
+    pub acceleration: Option<f64>,
 }
 
 /// The description of a run.
@@ -51,6 +53,9 @@ pub struct RunMeta {
     pub scene: String,
     /// Control period, s.
     pub dt: f64,
+    /// How the tasks compose into one command (`run { objective … }`): `coupled`, `thesis` or
+    /// `projected`.
+    pub objective: &'static str,
     /// The tasks, in declaration order.
     pub tasks: Vec<TaskMeta>,
     /// The joints, in the order of q.
@@ -88,7 +93,7 @@ pub struct TickRow {
     pub q_virtual: Vec<f64>,
     /// Physical joint positions.
     pub q_physical: Vec<f64>,
-    /// Virtual joint velocities.
+    /// Virtual joint velocities: the commanded q̇.
     pub qd_virtual: Vec<f64>,
     /// Physical joint velocities.
     pub qd_physical: Vec<f64>,

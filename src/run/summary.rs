@@ -1,10 +1,16 @@
-//! The summary of a run (`--summary text|json`): per task and unit, the RMS and final tracking
-//! error of the virtual and the physical robot; the largest joint-limit and bound violations;
-//! QP fallbacks; tick times; the real-time factor.
+//! The summary of a run (`--summary text|json`): the objective; per task and unit, the RMS and
+//! final tracking error of the virtual and the physical robot; the worst joint-limit excesses of
+//! both robots (`limits.rs`); bound violations; QP fallbacks; tick times; the real-time factor;
+//! contacts.
+
+pub mod limits;
+#[cfg(test)]
+mod tests;
 
 use serde::Serialize;
 
 use super::record::{RunMeta, TickRow};
+use limits::{JointLimits, Worst};
 
 /// Tracking of one group of a task's axes that share a unit (a pose task has a position group
 /// in m and an orientation group in rad).
@@ -56,6 +62,8 @@ pub struct Summary {
     pub model: String,
     /// The scene.
     pub scene: String,
+    /// How the tasks composed into one command: `coupled`, `thesis` or `projected`.
+    pub objective: String,
     /// Control ticks run.
     pub ticks: u64,
     /// Control period, s.
@@ -74,12 +82,16 @@ pub struct Summary {
     pub qp_fallbacks: u64,
     /// Ticks solved by clarabel (neither the unconstrained shortcut nor the active set).
     pub qp_clarabel: u64,
-    /// Largest virtual joint-limit violation (0 when every limit held), m or rad.
+    /// Largest virtual joint-limit violation (0 when every limit held), m or rad (the same as
+    /// `joint_limits.virtual.position_excess.value`).
     pub max_limit_violation_virtual: f64,
     /// Largest physical joint-limit violation, m or rad.
     pub max_limit_violation_physical: f64,
     /// The joint of the largest physical violation.
     pub max_limit_violation_physical_joint: String,
+    /// The worst position, velocity and acceleration excess of the virtual and the physical
+    /// robot, with the joint and the time.
+    pub joint_limits: JointLimits,
     /// Per task, in declaration order.
     pub tasks: Vec<TaskSummary>,
     /// Ticks at which the physical robot touched the scene (floor, table, cubes).
@@ -152,9 +164,10 @@ pub fn summarize(
             let rms = |physical: bool| {
                 (rows.iter().map(|r| norm(r, physical).powi(2)).sum::<f64>() / n).sqrt()
             };
+            let unit = if rate { rate_unit(unit) } else { unit };
             tracking.push(Tracking {
                 axes: idx.iter().map(|k| t.axes[*k].clone()).collect(),
-                unit: if rate { rate_unit(unit) } else { unit },
+                unit,
                 velocity: rate,
                 rms_virtual: rms(false),
                 rms_physical: rms(true),
@@ -189,18 +202,7 @@ pub fn summarize(
             bound_active_ticks: rows.iter().filter(|r| r.tasks[i].bound_active).count() as u64,
         });
     }
-    let (mut lim_v, mut lim_p, mut lim_p_joint) = (0.0_f64, 0.0_f64, String::new());
-    for r in rows {
-        for (j, m) in meta.joints.iter().enumerate() {
-            let over = |q: f64| (m.lower - q).max(q - m.upper).max(0.0);
-            lim_v = lim_v.max(over(r.q_virtual[j]));
-            let p = over(r.q_physical[j]);
-            if p > lim_p {
-                lim_p = p;
-                lim_p_joint = m.name.clone();
-            }
-        }
-    }
+    let joint_limits = limits::joint_limits(meta, rows);
     let tick_us: Vec<f64> = rows.iter().map(|r| r.tick_us).collect();
     let mut contacts: Vec<(String, String)> = Vec::new();
     for r in rows {
@@ -215,6 +217,7 @@ pub fn summarize(
         spec: meta.spec.clone(),
         model: meta.model.clone(),
         scene: meta.scene.clone(),
+        objective: meta.objective.to_string(),
         ticks,
         dt_s: meta.dt,
         sim_time_s,
@@ -228,9 +231,15 @@ pub fn summarize(
         tick_p99_us: quantile(&tick_us, 0.99),
         qp_fallbacks: rows.iter().filter(|r| r.qp == "failed").count() as u64,
         qp_clarabel: rows.iter().filter(|r| r.qp == "clarabel").count() as u64,
-        max_limit_violation_virtual: lim_v,
-        max_limit_violation_physical: lim_p,
-        max_limit_violation_physical_joint: lim_p_joint,
+        max_limit_violation_virtual: joint_limits.virtual_robot.position_excess.value,
+        max_limit_violation_physical: joint_limits.physical.position_excess.value,
+        max_limit_violation_physical_joint: joint_limits
+            .physical
+            .position_excess
+            .joint
+            .clone()
+            .unwrap_or_default(),
+        joint_limits,
         tasks,
         contact_ticks: rows.iter().filter(|r| !r.contacts.is_empty()).count() as u64,
         first_contact_s: rows.iter().find(|r| !r.contacts.is_empty()).map(|r| r.time),
@@ -239,7 +248,8 @@ pub fn summarize(
     }
 }
 
-/// The summary as text: a header line and one line per task and unit group.
+/// The summary as text: a header, the joint-limit excesses, and one line per task and unit
+/// group.
 pub fn text(s: &Summary) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
@@ -250,20 +260,10 @@ pub fn text(s: &Summary) -> String {
     );
     let _ = writeln!(
         out,
-        "  tick median {:.1} us, p99 {:.1} us; QP fallbacks {}, clarabel ticks {}",
-        s.tick_median_us, s.tick_p99_us, s.qp_fallbacks, s.qp_clarabel
+        "  objective {}; tick median {:.1} us, p99 {:.1} us; QP fallbacks {}, clarabel ticks {}",
+        s.objective, s.tick_median_us, s.tick_p99_us, s.qp_fallbacks, s.qp_clarabel
     );
-    let _ = writeln!(
-        out,
-        "  joint limits: worst violation virtual {:.2e}, physical {:.2e}{}",
-        s.max_limit_violation_virtual,
-        s.max_limit_violation_physical,
-        if s.max_limit_violation_physical > 0.0 {
-            format!(" ({})", s.max_limit_violation_physical_joint)
-        } else {
-            String::new()
-        }
-    );
+    limits_text(&mut out, &s.joint_limits);
     for t in &s.tasks {
         for g in &t.tracking {
             let _ = writeln!(
@@ -302,4 +302,40 @@ pub fn text(s: &Summary) -> String {
         let _ = writeln!(out, "  stopped early: {why}");
     }
     out
+}
+
+/// The joint-limit lines: the worst position, velocity and acceleration excess of each robot.
+fn limits_text(out: &mut String, l: &JointLimits) {
+    use std::fmt::Write as _;
+    fn worst(w: &Worst) -> String {
+        match (&w.joint, &w.unit, w.time_s) {
+            (Some(j), Some(u), Some(t)) => format!("{:.2e} {u} ({j} at {t:.3} s)", w.value),
+            _ => "0".to_string(),
+        }
+    }
+    let (v, p) = (&l.virtual_robot, &l.physical);
+    let _ = writeln!(out, "  joint limits, worst excess: virtual | physical");
+    let _ = writeln!(
+        out,
+        "    position      {:<44} | {}",
+        worst(&v.position_excess),
+        worst(&p.position_excess)
+    );
+    let _ = writeln!(
+        out,
+        "    velocity      {:<44} | {}",
+        worst(&v.velocity_excess),
+        worst(&p.velocity_excess)
+    );
+    if let (Some(va), Some(pa)) = (&v.acceleration_excess, &p.acceleration_excess) {
+        let _ = writeln!(out, "    acceleration  {:<44} | {}", worst(va), worst(pa));
+    }
+    if let (Some(va), Some(pa)) = (&v.acceleration_peak, &p.acceleration_peak) {
+        let _ = writeln!(
+            out,
+            "    peak acceleration of the joints without a limit in the model: {} | {}",
+            worst(va),
+            worst(pa)
+        );
+    }
 }

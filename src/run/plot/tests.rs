@@ -17,6 +17,7 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
             lower: if j == 0 { 0.0 } else { -2.0 },
             upper: if j == 0 { 0.35 } else { 0.3 + 0.2 * j as f64 },
             velocity: if j == 0 { 0.07 } else { 1.5 },
+            acceleration: None,
         })
         .collect();
     let cart = TaskMeta {
@@ -44,6 +45,7 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
         model: "bundled".into(),
         scene: "empty".into(),
         dt: 0.01,
+        objective: "coupled",
         tasks: vec![cart, posture],
         joints,
     };

@@ -1,0 +1,86 @@
+//! Tests of the summary's judgements on made-up runs: limit excesses.
+
+use super::super::record::{JointMeta, RunMeta, TaskMeta, TaskRow, TickRow};
+use super::*;
+
+/// Three revolute joints at 100 Hz (limits ±1 rad, 2 rad/s; joint 2 has no acceleration limit)
+/// and one joint task on joint 0.
+fn meta() -> RunMeta {
+    let joint = |name: &str, acceleration| JointMeta {
+        name: name.into(),
+        unit: "rad",
+        lower: -1.0,
+        upper: 1.0,
+        velocity: 2.0,
+        acceleration,
+    };
+    RunMeta {
+        spec: "made_up.task".into(),
+        model: "kinematic".into(),
+        scene: "empty".into(),
+        dt: 0.01,
+        objective: "projected",
+        tasks: vec![TaskMeta {
+            name: "bend".into(),
+            kind: "joint.position".into(),
+            rank: 1,
+            axes: vec!["j0".into()],
+            units: vec!["rad"],
+            position_bounds: vec![None],
+            velocity_bounds: vec![None],
+            velocity_controlled: vec![false],
+        }],
+        joints: vec![
+            joint("j0", Some(5.0)),
+            joint("j1", Some(5.0)),
+            joint("j2", None),
+        ],
+    }
+}
+
+/// `n` ticks; `qd(i)` the commanded velocities, the task's reference 0.5 rad and state `q0(i)`.
+fn rows(n: usize, qd: impl Fn(usize) -> [f64; 3], q0: impl Fn(usize) -> f64) -> Vec<TickRow> {
+    (0..n)
+        .map(|i| TickRow {
+            time: i as f64 * 0.01,
+            tasks: vec![TaskRow {
+                reference: vec![0.5],
+                virtual_state: vec![q0(i)],
+                physical_state: vec![q0(i)],
+                reference_rate: vec![0.0],
+                virtual_rate: vec![0.0],
+                physical_rate: vec![0.0],
+                bound_active: false,
+            }],
+            q_virtual: vec![q0(i), 0.0, 0.0],
+            q_physical: vec![q0(i), 0.0, 0.0],
+            qd_virtual: qd(i).to_vec(),
+            qd_physical: qd(i).to_vec(),
+            limit_active: vec![false; 3],
+            qp: "unconstrained",
+            ..TickRow::default()
+        })
+        .collect()
+}
+
+#[test]
+fn limit_excesses_name_the_joint_and_the_time() {
+    let m = meta();
+    let mut r = rows(10, |_| [0.0; 3], |_| 0.0);
+    r[4].q_physical[0] = 1.2; // 0.2 rad over the upper limit at 0.04 s
+    r[6].qd_virtual[1] = -2.5; // 0.5 rad/s over at 0.06 s: 250 rad/s² from and back
+    r[8].qd_virtual[2] = 0.3; // no acceleration limit: a peak of 30 rad/s²
+    let l = limits::joint_limits(&m, &r);
+    let p = &l.physical.position_excess;
+    assert!((p.value - 0.2).abs() < 1e-12);
+    assert_eq!((p.joint.as_deref(), p.time_s), (Some("j0"), Some(0.04)));
+    assert_eq!(l.virtual_robot.position_excess, Worst::default());
+    let v = &l.virtual_robot.velocity_excess;
+    assert!((v.value - 0.5).abs() < 1e-12 && v.joint.as_deref() == Some("j1"));
+    let a = l.virtual_robot.acceleration_excess.as_ref().unwrap();
+    assert!((a.value - (250.0 - 5.0)).abs() < 1e-9, "{a:?}");
+    assert_eq!(a.unit.as_deref(), Some("rad/s^2"));
+    assert_eq!(a.time_s, Some(0.06), "the later tick of the two");
+    let peak = l.virtual_robot.acceleration_peak.as_ref().unwrap();
+    assert!((peak.value - 30.0).abs() < 1e-9 && peak.joint.as_deref() == Some("j2"));
+}
