@@ -9,7 +9,7 @@
 //! | `mod.rs` | arguments, loading, the loop, progress, errors |
 //! | `record.rs` | what is recorded per tick ([`record::TickRow`]) and about the run |
 //! | `log.rs` | the CSV log, streamed as the run goes |
-//! | `summary.rs` | RMS/final errors, limit excesses, bound violations, tick times |
+//! | `summary.rs` | RMS/final errors, limit excesses, chattering, bound violations, tick times |
 //! | `plot/` | figures in the thesis's style (PNG and SVG); its tests in `plot/tests.rs` |
 
 pub mod log;

@@ -1,8 +1,9 @@
 //! The summary of a run (`--summary text|json`): the objective; per task and unit, the RMS and
 //! final tracking error of the virtual and the physical robot; the worst joint-limit excesses of
-//! both robots (`limits.rs`); bound violations; QP fallbacks; tick times; the real-time factor;
-//! contacts.
+//! both robots (`limits.rs`); chattering of the command (`chatter.rs`); bound violations; QP
+//! fallbacks; tick times; the real-time factor; contacts.
 
+pub mod chatter;
 pub mod limits;
 #[cfg(test)]
 mod tests;
@@ -10,6 +11,7 @@ mod tests;
 use serde::Serialize;
 
 use super::record::{RunMeta, TickRow};
+use chatter::Chatter;
 use limits::{JointLimits, Worst};
 
 /// Tracking of one group of a task's axes that share a unit (a pose task has a position group
@@ -92,6 +94,8 @@ pub struct Summary {
     /// The worst position, velocity and acceleration excess of the virtual and the physical
     /// robot, with the joint and the time.
     pub joint_limits: JointLimits,
+    /// Per joint, the sign flips of the commanded velocity, and whether it chatters.
+    pub chatter: Chatter,
     /// Per task, in declaration order.
     pub tasks: Vec<TaskSummary>,
     /// Ticks at which the physical robot touched the scene (floor, table, cubes).
@@ -240,6 +244,7 @@ pub fn summarize(
             .clone()
             .unwrap_or_default(),
         joint_limits,
+        chatter: chatter::chatter(meta, rows),
         tasks,
         contact_ticks: rows.iter().filter(|r| !r.contacts.is_empty()).count() as u64,
         first_contact_s: rows.iter().find(|r| !r.contacts.is_empty()).map(|r| r.time),
@@ -248,8 +253,8 @@ pub fn summarize(
     }
 }
 
-/// The summary as text: a header, the joint-limit excesses, and one line per task and unit
-/// group.
+/// The summary as text: a header, the joint-limit excesses, a chattering line (only when a
+/// joint chatters), and one line per task and unit group.
 pub fn text(s: &Summary) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
@@ -264,6 +269,19 @@ pub fn text(s: &Summary) -> String {
         s.objective, s.tick_median_us, s.tick_p99_us, s.qp_fallbacks, s.qp_clarabel
     );
     limits_text(&mut out, &s.joint_limits);
+    let chattering: Vec<String> = s
+        .chatter
+        .chattering()
+        .map(|j| format!("{} {} ({:.0}/s)", j.joint, j.flips, j.peak_flips_per_s))
+        .collect();
+    if !chattering.is_empty() {
+        let _ = writeln!(
+            out,
+            "  chattering: the commanded velocity changes sign more than {:.0} times a second; flips (busiest second): {}",
+            s.chatter.threshold_flips_per_s,
+            chattering.join(", ")
+        );
+    }
     for t in &s.tasks {
         for g in &t.tracking {
             let _ = writeln!(

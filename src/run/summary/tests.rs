@@ -1,4 +1,4 @@
-//! Tests of the summary's judgements on made-up runs: limit excesses.
+//! Tests of the summary's judgements on made-up runs: chattering, limit excesses.
 
 use super::super::record::{JointMeta, RunMeta, TaskMeta, TaskRow, TickRow};
 use super::*;
@@ -61,6 +61,38 @@ fn rows(n: usize, qd: impl Fn(usize) -> [f64; 3], q0: impl Fn(usize) -> f64) -> 
             ..TickRow::default()
         })
         .collect()
+}
+
+#[test]
+fn flips_above_the_floor_are_chattering_and_a_settling_joint_is_not() {
+    let sign = |i: usize| if i.is_multiple_of(2) { 1.0 } else { -1.0 };
+    // j0 flips every tick at 0.1 rad/s; j1 flips every tick but below the floor (2e-3 rad/s);
+    // j2 reverses twice in 2 s.
+    let r = rows(
+        200,
+        |i| {
+            let j2 = if (50..150).contains(&i) { -0.5 } else { 0.5 };
+            [0.1 * sign(i), 1e-3 * sign(i), j2]
+        },
+        |_| 0.5,
+    );
+    let c = chatter::chatter(&meta(), &r);
+    assert_eq!(c.joints[0].flips, 199);
+    assert!(c.joints[0].chattering);
+    assert!((c.joints[0].peak_flips_per_s - 100.0).abs() < 1e-9);
+    assert_eq!(c.joints[1].flips, 0);
+    assert_eq!(c.joints[2].flips, 2);
+    assert!(!c.joints[1].chattering && !c.joints[2].chattering);
+    // A burst of 12 flips in one second of a 2 s run is chattering, 8 are not.
+    for (burst, chatters) in [(12, true), (8, false)] {
+        let r = rows(
+            200,
+            |i| [if i < burst { sign(i) } else { 1.0 }, 0.0, 0.0],
+            |_| 0.5,
+        );
+        let c = chatter::chatter(&meta(), &r);
+        assert_eq!(c.joints[0].chattering, chatters, "{burst} flips");
+    }
 }
 
 #[test]
