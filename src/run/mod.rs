@@ -9,11 +9,13 @@
 //! | `mod.rs` | arguments, loading, the loop, progress, errors |
 //! | `record.rs` | what is recorded per tick ([`record::TickRow`]) and about the run |
 //! | `log.rs` | the CSV log, streamed as the run goes |
-//! | `summary.rs` | RMS/final errors, limit excesses, chattering, bound violations, tick times |
+//! | `summary.rs` | RMS/final errors, limits, chattering, causes of large errors, tick times |
+//! | `reach.rs` | the arm's shoulder and span from the model (evidence of "out of reach") |
 //! | `plot/` | figures in the thesis's style (PNG and SVG); its tests in `plot/tests.rs` |
 
 pub mod log;
 pub mod plot;
+pub mod reach;
 pub mod record;
 pub mod summary;
 
@@ -181,7 +183,7 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
         }
     };
 
-    let meta = run_meta(args, &program, &synthesized);
+    let meta = run_meta(args, &program, &synthesized, &urdf);
     let frames: Vec<String> = program.robot.frames.clone();
     let mut csv = match &args.log {
         Some(p) => Some(CsvLog::create(p, &meta, &frames)?),
@@ -267,8 +269,9 @@ fn robot_model(task_file: &Path, program: &Program) -> Result<String, String> {
     })
 }
 
-fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized) -> RunMeta {
+fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized, urdf: &str) -> RunMeta {
     let names = ["x", "y", "z", "rx", "ry", "rz"];
+    let model = taskc_runtime::RobotModel::from_urdf_str(urdf).ok();
     let tasks = program
         .tasks
         .iter()
@@ -327,6 +330,7 @@ fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized) -> RunMeta {
                 position_bounds: pb,
                 velocity_bounds: vb,
                 velocity_controlled: t.gains.k.iter().map(|k| *k == 0.0).collect(),
+                reach: reach::of_task(program, t, model.as_ref()),
             }
         })
         .collect();
@@ -556,6 +560,7 @@ fn control_loop(
                     virtual_rate: d.achieved_velocity.clone(),
                     physical_rate: d.physical_rate.clone(),
                     bound_active: d.bound_active,
+                    rank: d.rank,
                 })
                 .collect(),
             q_virtual: out.q.clone(),
@@ -685,7 +690,7 @@ mod tests {
             plot: None,
             summary: SummaryFormat::Json,
         };
-        let meta = run_meta(&args, &program, &s);
+        let meta = run_meta(&args, &program, &s, tiago::URDF);
         (s, meta)
     }
 

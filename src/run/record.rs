@@ -2,6 +2,8 @@
 //! units and bounds; joints and their limits) and one [`TickRow`] per control tick. The CSV log,
 //! the summary and the plots are all made from these.
 
+use super::reach::ArmReach;
+
 /// One task of the hierarchy, as the log shows it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaskMeta {
@@ -23,6 +25,9 @@ pub struct TaskMeta {
     /// Per axis: whether it is velocity-controlled (K = 0, as the joint damping task of Tables
     /// 3.2–3.5 or the circle of Table 3.5): its tracking is judged on velocity, not position.
     pub velocity_controlled: Vec<bool>,
+    /// For a Cartesian position or pose task on world axes: how far its frame reaches from the
+    /// arm's shoulder (the evidence of "out of reach").
+    pub reach: Option<ArmReach>,
 }
 
 /// One joint of the robot, with its limits.
@@ -80,6 +85,9 @@ pub struct TaskRow {
     pub physical_rate: Vec<f64>,
     /// Whether one of the task's Cartesian bounds is active.
     pub bound_active: bool,
+    /// Directions of the task the projector kept (below the task's dimension when tasks above
+    /// it, or a singular posture, took the others).
+    pub rank: usize,
 }
 
 /// One control tick.

@@ -1,8 +1,10 @@
-//! The summary of a run (`--summary text|json`): the objective; per task and unit, the RMS and
-//! final tracking error of the virtual and the physical robot; the worst joint-limit excesses of
-//! both robots (`limits.rs`); chattering of the command (`chatter.rs`); bound violations; QP
-//! fallbacks; tick times; the real-time factor; contacts.
+//! The summary of a run (`--summary text|json`): the objective; per task and unit, the RMS,
+//! final and late tracking error of the virtual and the physical robot, and the likely causes of
+//! an error that stays large (`causes.rs`); the worst joint-limit excesses of both robots
+//! (`limits.rs`); chattering of the command (`chatter.rs`); bound violations; QP fallbacks; tick
+//! times; the real-time factor; contacts.
 
+pub mod causes;
 pub mod chatter;
 pub mod limits;
 #[cfg(test)]
@@ -11,6 +13,7 @@ mod tests;
 use serde::Serialize;
 
 use super::record::{RunMeta, TickRow};
+use causes::Cause;
 use chatter::Chatter;
 use limits::{JointLimits, Worst};
 
@@ -34,6 +37,12 @@ pub struct Tracking {
     pub final_physical: f64,
     /// Largest ‖reference − virtual‖.
     pub max_virtual: f64,
+    /// Mean ‖reference − virtual‖ over the late ticks (the last 10 % of the run).
+    pub late_virtual: f64,
+    /// The late error above which it is large, in `unit` (`None`: no threshold for the unit).
+    pub large_error_threshold: Option<f64>,
+    /// Whether the late error is over the threshold (then the task's `causes` say why).
+    pub large: bool,
 }
 
 /// One task's summary.
@@ -53,6 +62,10 @@ pub struct TaskSummary {
     pub max_bound_violation_velocity: f64,
     /// Ticks with one of its bounds active.
     pub bound_active_ticks: u64,
+    /// When one of its tracking groups is `large`: the likely causes, in the order checked
+    /// (joint limits, its bounds, tasks above it or a singular posture, out of reach), each with
+    /// its evidence. Empty otherwise.
+    pub causes: Vec<Cause>,
 }
 
 /// The run's summary.
@@ -96,6 +109,8 @@ pub struct Summary {
     pub joint_limits: JointLimits,
     /// Per joint, the sign flips of the commanded velocity, and whether it chatters.
     pub chatter: Chatter,
+    /// Where the late ticks (what `late_virtual` and the causes are judged on) start, s.
+    pub late_from_s: f64,
     /// Per task, in declaration order.
     pub tasks: Vec<TaskSummary>,
     /// Ticks at which the physical robot touched the scene (floor, table, cubes).
@@ -135,6 +150,7 @@ pub fn summarize(
     stopped: Option<String>,
 ) -> Summary {
     let ticks = rows.len() as u64;
+    let late = causes::late(rows);
     let mut tasks = Vec::new();
     for (i, t) in meta.tasks.iter().enumerate() {
         // Groups of axes with one unit and one kind of control (position or velocity).
@@ -169,6 +185,9 @@ pub fn summarize(
                 (rows.iter().map(|r| norm(r, physical).powi(2)).sum::<f64>() / n).sqrt()
             };
             let unit = if rate { rate_unit(unit) } else { unit };
+            let late_virtual =
+                late.iter().map(|r| norm(r, false)).sum::<f64>() / late.len().max(1) as f64;
+            let large_error_threshold = causes::threshold(unit);
             tracking.push(Tracking {
                 axes: idx.iter().map(|k| t.axes[*k].clone()).collect(),
                 unit,
@@ -178,6 +197,9 @@ pub fn summarize(
                 final_virtual: rows.last().map_or(0.0, |r| norm(r, false)),
                 final_physical: rows.last().map_or(0.0, |r| norm(r, true)),
                 max_virtual: rows.iter().map(|r| norm(r, false)).fold(0.0, f64::max),
+                late_virtual,
+                large_error_threshold,
+                large: large_error_threshold.is_some_and(|th| late_virtual > th),
             });
         }
         let violation = |bounds: &[Option<(f64, f64)>], value: &dyn Fn(&TickRow, usize) -> f64| {
@@ -192,6 +214,11 @@ pub fn summarize(
             }
             worst
         };
+        let causes = if tracking.iter().any(|g| g.large) {
+            causes::causes(meta, late, i)
+        } else {
+            Vec::new()
+        };
         tasks.push(TaskSummary {
             name: t.name.clone(),
             kind: t.kind.clone(),
@@ -204,6 +231,7 @@ pub fn summarize(
                 r.tasks[i].virtual_rate[k]
             }),
             bound_active_ticks: rows.iter().filter(|r| r.tasks[i].bound_active).count() as u64,
+            causes,
         });
     }
     let joint_limits = limits::joint_limits(meta, rows);
@@ -245,6 +273,7 @@ pub fn summarize(
             .unwrap_or_default(),
         joint_limits,
         chatter: chatter::chatter(meta, rows),
+        late_from_s: late.first().map_or(0.0, |r| r.time),
         tasks,
         contact_ticks: rows.iter().filter(|r| !r.contacts.is_empty()).count() as u64,
         first_contact_s: rows.iter().find(|r| !r.contacts.is_empty()).map(|r| r.time),
@@ -254,7 +283,8 @@ pub fn summarize(
 }
 
 /// The summary as text: a header, the joint-limit excesses, a chattering line (only when a
-/// joint chatters), and one line per task and unit group.
+/// joint chatters), one line per task and unit group, and under a task whose error stays large
+/// one line per likely cause.
 pub fn text(s: &Summary) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
@@ -304,6 +334,36 @@ pub fn text(s: &Summary) -> String {
                 "      bounds violated by up to {:.2e} m, {:.2e} m/s",
                 t.max_bound_violation_position, t.max_bound_violation_velocity
             );
+        }
+        let large: Vec<String> = t
+            .tracking
+            .iter()
+            .filter(|g| g.large)
+            .map(|g| {
+                format!(
+                    "{} {:.2e} {u} (over {:.2e} {u})",
+                    g.axes.join(" "),
+                    g.late_virtual,
+                    g.large_error_threshold.unwrap_or(0.0),
+                    u = g.unit
+                )
+            })
+            .collect();
+        if !large.is_empty() {
+            let _ = writeln!(
+                out,
+                "      error stays large from {:.3} s: {}; {}",
+                s.late_from_s,
+                large.join(", "),
+                if t.causes.is_empty() {
+                    "no cause found among joint limits, its bounds, tasks above it, reach"
+                } else {
+                    "likely causes:"
+                }
+            );
+            for c in &t.causes {
+                let _ = writeln!(out, "        - {}", causes::describe(c));
+            }
         }
     }
     if let Some(first) = s.first_contact_s {

@@ -29,6 +29,7 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
         position_bounds: vec![Some((0.4, 0.56)), None, Some((-far, far))],
         velocity_bounds: vec![Some((-0.05, 0.05)), None, None],
         velocity_controlled: Vec::new(),
+        reach: None,
     };
     let posture = TaskMeta {
         name: "posture".into(),
@@ -39,6 +40,7 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
         position_bounds: vec![None; 8],
         velocity_bounds: vec![None; 8],
         velocity_controlled: vec![true; 8],
+        reach: None,
     };
     let meta = RunMeta {
         spec: "examples/reach.task".into(),
@@ -79,6 +81,7 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
                         virtual_rate: lag(&rate3, 0.001),
                         physical_rate: noisy,
                         bound_active: x > 0.545,
+                        rank: 3,
                     },
                     TaskRow {
                         reference: vec![0.2; 8],
@@ -88,6 +91,7 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
                         virtual_rate: qd.clone(),
                         physical_rate: lag(&qd, 0.01),
                         bound_active: false,
+                        rank: 5,
                     },
                 ],
                 q_virtual: q.clone(),
@@ -233,6 +237,7 @@ fn odd_data_is_drawn_without_a_panic() {
         ],
         velocity_bounds: Vec::new(),
         velocity_controlled: Vec::new(),
+        reach: None,
     };
     meta.tasks.push(pose);
     meta.tasks.push(TaskMeta {
@@ -244,6 +249,7 @@ fn odd_data_is_drawn_without_a_panic() {
         position_bounds: Vec::new(),
         velocity_bounds: Vec::new(),
         velocity_controlled: Vec::new(),
+        reach: None,
     });
     meta.joints[3].lower = f64::NEG_INFINITY;
     meta.joints[3].upper = f64::INFINITY;

@@ -1,4 +1,5 @@
-//! Tests of the summary's judgements on made-up runs: chattering, limit excesses.
+//! Tests of the summary's judgements on made-up runs: chattering, limit excesses, the late
+//! window and the causes.
 
 use super::super::record::{JointMeta, RunMeta, TaskMeta, TaskRow, TickRow};
 use super::*;
@@ -29,6 +30,7 @@ fn meta() -> RunMeta {
             position_bounds: vec![None],
             velocity_bounds: vec![None],
             velocity_controlled: vec![false],
+            reach: None,
         }],
         joints: vec![
             joint("j0", Some(5.0)),
@@ -51,6 +53,7 @@ fn rows(n: usize, qd: impl Fn(usize) -> [f64; 3], q0: impl Fn(usize) -> f64) -> 
                 virtual_rate: vec![0.0],
                 physical_rate: vec![0.0],
                 bound_active: false,
+                rank: 1,
             }],
             q_virtual: vec![q0(i), 0.0, 0.0],
             q_physical: vec![q0(i), 0.0, 0.0],
@@ -115,4 +118,39 @@ fn limit_excesses_name_the_joint_and_the_time() {
     assert_eq!(a.time_s, Some(0.06), "the later tick of the two");
     let peak = l.virtual_robot.acceleration_peak.as_ref().unwrap();
     assert!((peak.value - 30.0).abs() < 1e-9 && peak.joint.as_deref() == Some("j2"));
+}
+
+#[test]
+fn a_large_late_error_at_a_joint_limit_names_it_and_a_small_one_names_nothing() {
+    let m = meta();
+    // The joint stands at its upper limit, 1 rad, and the reference is 0.5 rad: the error stays
+    // 0.5 rad; its limit row is active over the last quarter of the run.
+    let mut r = rows(100, |_| [0.0; 3], |_| 1.0);
+    for row in &mut r[75..] {
+        row.limit_active[0] = true;
+    }
+    let s = summarize(&m, &r, 1.0, None);
+    assert_eq!(s.objective, "projected");
+    assert!((s.late_from_s - 0.9).abs() < 1e-12);
+    let g = &s.tasks[0].tracking[0];
+    assert!(g.large && (g.late_virtual - 0.5).abs() < 1e-12);
+    match s.tasks[0].causes.as_slice() {
+        [Cause::JointLimit { joints }] => {
+            assert_eq!(joints.len(), 1);
+            assert_eq!(joints[0].joint, "j0");
+            assert_eq!(joints[0].at, causes::LimitSide::Upper);
+            assert!((joints[0].share - 1.0).abs() < 1e-12);
+        }
+        other => panic!("{other:?}"),
+    }
+    let shown = text(&s);
+    assert!(
+        shown.contains("at the upper limit: j0 1.0000 rad 100 %"),
+        "{shown}"
+    );
+    // 0.04 rad off, under the 0.05 rad threshold: nothing to explain.
+    let r = rows(100, |_| [0.0; 3], |_| 0.46);
+    let s = summarize(&m, &r, 1.0, None);
+    assert!(!s.tasks[0].tracking[0].large && s.tasks[0].causes.is_empty());
+    assert!(!text(&s).contains("stays large"));
 }
