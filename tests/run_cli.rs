@@ -349,3 +349,171 @@ fn collect(v: &serde_json::Value, out: &mut Vec<f64>) {
         _ => {}
     }
 }
+
+/// A spec of a reach to `target` over the joint damping, with `run { … }` settings.
+fn reach_spec(target: &str, run: &str) -> String {
+    format!(
+        "use std::tiago\nuse std::tasks\ntask reach: cartesian.position {{ axes world.xyz source {target} m gains D 80, K 300 }}\ntask rest: posture_damping\npriority reach > rest\nrun {{ {run} }}\n"
+    )
+}
+
+fn run_both(spec: &str) -> (String, serde_json::Value) {
+    let text = taskc(&["run", spec, "--model", "kinematic"]);
+    assert!(text.status.success(), "{}", stderr(&text));
+    let json = taskc(&["run", spec, "--model", "kinematic", "--summary", "json"]);
+    assert!(json.status.success(), "{}", stderr(&json));
+    (
+        String::from_utf8(text.stdout).unwrap(),
+        serde_json::from_slice(&json.stdout).unwrap(),
+    )
+}
+
+#[test]
+fn an_unreachable_target_is_named_out_of_reach_with_its_numbers() {
+    let dir = temp("reach");
+    // 2 m in front of the shoulder (arm_1_joint, at x 0.09 m, y 0.01 m; the lift brings it to
+    // z 0.8 m).
+    let spec = write(
+        &dir,
+        "far.task",
+        &reach_spec("[2.1, 0.0, 0.8]", "duration 1 s"),
+    );
+    let (text, s) = run_both(&spec);
+    let causes = s["tasks"][0]["causes"].as_array().unwrap();
+    let reach = causes
+        .iter()
+        .find(|c| c["cause"] == "out_of_reach")
+        .unwrap_or_else(|| panic!("{causes:?}"));
+    let distance = reach["distance_m"].as_f64().unwrap();
+    let span = reach["span_m"].as_f64().unwrap();
+    assert!((distance - 2.0).abs() < 0.02, "{reach}");
+    assert!((0.8..1.2).contains(&span), "{reach}");
+    assert_eq!(reach["shoulder_joint"], "arm_1_joint");
+    assert_eq!(reach["target"][0], 2.1);
+    assert!(s["tasks"][0]["tracking"][0]["large"].as_bool().unwrap());
+    // The causes are listed in the order checked: joint limits first, reach last.
+    assert_eq!(causes.last().unwrap()["cause"], "out_of_reach");
+    let line = format!(
+        "target out of reach: {distance:.2} m from the shoulder (arm_1_joint), arm span {span:.2} m"
+    );
+    assert!(text.contains(&line), "{text}");
+    assert!(text.contains("error stays large"), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_settled_reach_says_nothing_of_chattering_or_causes() {
+    let dir = temp("settled");
+    let spec = write(
+        &dir,
+        "near.task",
+        // 3 s: the lift (0.07 m/s) is still rising at 1 s.
+        &reach_spec("[0.6, 0.1, 0.8]", "duration 3 s objective projected"),
+    );
+    let (text, s) = run_both(&spec);
+    assert!(!text.contains("chattering"), "{text}");
+    assert!(
+        !text.contains("stays large") && !text.contains("cause"),
+        "{text}"
+    );
+    assert!(text.contains("objective projected"), "{text}");
+    assert_eq!(s["objective"], "projected");
+    for t in s["tasks"].as_array().unwrap() {
+        assert_eq!(t["causes"].as_array().unwrap().len(), 0, "{t}");
+    }
+    let joints = s["chatter"]["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 8);
+    assert!(
+        joints.iter().all(|j| j["chattering"] == false),
+        "{joints:?}"
+    );
+    // The limits of both robots: nothing outside its range, nothing over its speed.
+    for robot in ["virtual", "physical"] {
+        let l = &s["joint_limits"][robot];
+        assert_eq!(l["position_excess"]["value"], 0.0, "{l}");
+        assert!(l["position_excess"]["joint"].is_null(), "{l}");
+        assert_eq!(l["velocity_excess"]["value"], 0.0, "{l}");
+        assert!(l["acceleration_excess"]["value"].as_f64().is_some(), "{l}");
+    }
+    assert_eq!(s["max_limit_violation_virtual"], 0.0);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn gains_that_chatter_are_called_out_with_the_joints() {
+    // A joint velocity task with D·Δt = 1.8 (D 900 at 500 Hz): when its reference velocity
+    // stops (0.4 rad/s until 0.5 s, then 0), the commanded velocity flips sign every tick,
+    // shrinking by 0.8 a tick.
+    let dir = temp("chatter");
+    let spec = write(
+        &dir,
+        "chatter.task",
+        "use std::tiago\nuse std::tasks\ntask spin: joint.position { axes joints[arm_1_joint] source fn(t) 0.2 * (t + 0.5 - abs(t - 0.5)) rad gains D 900 }\ntask rest: posture_damping\npriority spin > rest\nrun { duration 1 s }\n",
+    );
+    let check = taskc(&["check", &spec]);
+    assert!(check.status.success(), "{}", stderr(&check));
+    let (text, s) = run_both(&spec);
+    let line = text
+        .lines()
+        .find(|l| l.contains("chattering"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(line.contains("arm_1_joint"), "{line}");
+    assert!(!line.contains("arm_2_joint"), "{line}");
+    let joints = s["chatter"]["joints"].as_array().unwrap();
+    let arm_1 = &joints[1];
+    assert_eq!(arm_1["joint"], "arm_1_joint");
+    assert_eq!(arm_1["chattering"], true);
+    assert!(arm_1["flips"].as_u64().unwrap() > 10, "{arm_1}");
+    assert_eq!(joints.iter().filter(|j| j["chattering"] == true).count(), 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_task_pushed_against_a_joint_limit_names_the_joint() {
+    // arm_4_joint's upper limit is 2.356 rad; the task asks for 3 rad.
+    let dir = temp("limit");
+    let spec = write(
+        &dir,
+        "limit.task",
+        "use std::tiago\nuse std::tasks\ntask bend: joint.position { axes joints[arm_4_joint] source 3 rad gains D 80, K 300 }\ntask rest: posture_damping\npriority bend > rest\nrun { duration 1 s }\n",
+    );
+    let (text, s) = run_both(&spec);
+    let causes = s["tasks"][0]["causes"].as_array().unwrap();
+    assert_eq!(causes[0]["cause"], "joint_limit", "{causes:?}");
+    let joints = causes[0]["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 1, "only the task's own joint: {joints:?}");
+    assert_eq!(joints[0]["joint"], "arm_4_joint");
+    assert_eq!(joints[0]["at"], "upper");
+    assert!(joints[0]["share"].as_f64().unwrap() > 0.99);
+    assert!(
+        text.contains("at the upper limit: arm_4_joint 2.3562 rad 100 %"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_task_under_another_names_the_task_that_takes_its_directions() {
+    // `reach` wants the end-effector elsewhere, but `hold`, above it, holds it where it is.
+    let dir = temp("priority");
+    let spec = write(
+        &dir,
+        "below.task",
+        "use std::tiago\nuse std::tasks\ntask hold: hold_position\ntask reach: cartesian.position { axes world.xyz source [0.6, 0.1, 0.8] m gains D 80, K 300 }\ntask rest: posture_damping\npriority hold > reach > rest\nrun { duration 1 s }\n",
+    );
+    let (text, s) = run_both(&spec);
+    assert!(s["tasks"][0]["causes"].as_array().unwrap().is_empty());
+    let causes = s["tasks"][1]["causes"].as_array().unwrap();
+    let c = causes
+        .iter()
+        .find(|c| c["cause"] == "higher_priority")
+        .unwrap_or_else(|| panic!("{causes:?}"));
+    assert_eq!(c["kept"], 0);
+    assert_eq!(c["dimension"], 3);
+    assert_eq!(c["tasks"], serde_json::json!(["hold"]));
+    assert!(
+        text.contains("0 of 3 kept in 100 % of the late ticks; above it: hold"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
