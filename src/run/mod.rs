@@ -10,12 +10,14 @@
 //! | `physical.rs` | the physical robot, and the physics timestep and substeps of the rate |
 //! | `record.rs` | what is recorded per tick ([`record::TickRow`]) and about the run |
 //! | `log.rs` | the CSV log, streamed as the run goes |
-//! | `summary.rs` | RMS/final errors, limit and bound violations, tick times |
+//! | `summary.rs` | RMS/final errors, limits, chattering, causes of large errors, tick times |
+//! | `reach.rs` | the arm's shoulder and span from the model (evidence of "out of reach") |
 //! | `plot/` | figures in the thesis's style (PNG and SVG); its tests in `plot/tests.rs` |
 
 pub mod log;
 pub mod physical;
 pub mod plot;
+pub mod reach;
 pub mod record;
 pub mod summary;
 mod sweep;
@@ -236,7 +238,7 @@ fn execute(
         }
     };
 
-    let meta = run_meta(args, program, &synthesized, physics);
+    let meta = run_meta(args, program, &synthesized, physics, &urdf);
     let frames: Vec<String> = program.robot.frames.clone();
     let mut csv = match log {
         Some(p) => Some(CsvLog::create(p, &meta, &frames)?),
@@ -313,8 +315,15 @@ fn robot_model(task_file: &Path, program: &Program) -> Result<String, String> {
     })
 }
 
-fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized, physics: Physics) -> RunMeta {
+fn run_meta(
+    args: &RunArgs,
+    program: &Program,
+    s: &Synthesized,
+    physics: Physics,
+    urdf: &str,
+) -> RunMeta {
     let names = ["x", "y", "z", "rx", "ry", "rz"];
+    let model = taskc_runtime::RobotModel::from_urdf_str(urdf).ok();
     let tasks = program
         .tasks
         .iter()
@@ -373,6 +382,7 @@ fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized, physics: Physics
                 position_bounds: pb,
                 velocity_bounds: vb,
                 velocity_controlled: t.gains.k.iter().map(|k| *k == 0.0).collect(),
+                reach: reach::of_task(program, t, model.as_ref()),
             }
         })
         .collect();
@@ -392,6 +402,7 @@ fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized, physics: Physics
             lower: l.lower,
             upper: l.upper,
             velocity: l.velocity,
+            acceleration: l.acceleration,
         })
         .collect();
     RunMeta {
@@ -401,6 +412,11 @@ fn run_meta(args: &RunArgs, program: &Program, s: &Synthesized, physics: Physics
         dt: s.dt,
         physics_timestep: physics.timestep,
         substeps: physics.substeps,
+        objective: match program.run.objective {
+            ir::Objective::Coupled => "coupled",
+            ir::Objective::Thesis => "thesis",
+            ir::Objective::Projected => "projected",
+        },
         tasks,
         joints,
     }
@@ -612,6 +628,7 @@ fn control_loop(
                     virtual_rate: d.achieved_velocity.clone(),
                     physical_rate: d.physical_rate.clone(),
                     bound_active: d.bound_active,
+                    rank: d.rank,
                 })
                 .collect(),
             q_virtual: out.q.clone(),
@@ -754,7 +771,7 @@ mod tests {
             substeps: 1,
             timestep: s.dt,
         };
-        let meta = run_meta(&args, &program, &s, physics);
+        let meta = run_meta(&args, &program, &s, physics, tiago::URDF);
         (s, meta)
     }
 

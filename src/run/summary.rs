@@ -1,10 +1,21 @@
-//! The summary of a run (`--summary text|json`): per task and unit, the RMS and final tracking
-//! error of the virtual and the physical robot; the largest joint-limit and bound violations;
-//! QP fallbacks; tick times; the real-time factor.
+//! The summary of a run (`--summary text|json`): the objective; per task and unit, the RMS,
+//! final and late tracking error of the virtual and the physical robot, and the likely causes of
+//! an error that stays large (`causes.rs`); the worst joint-limit excesses of both robots
+//! (`limits.rs`); chattering of the command (`chatter.rs`); bound violations; QP fallbacks; tick
+//! times; the real-time factor; contacts.
+
+pub mod causes;
+pub mod chatter;
+pub mod limits;
+#[cfg(test)]
+mod tests;
 
 use serde::Serialize;
 
 use super::record::{RunMeta, TickRow};
+use causes::Cause;
+use chatter::Chatter;
+use limits::{JointLimits, Worst};
 
 /// Tracking of one group of a task's axes that share a unit (a pose task has a position group
 /// in m and an orientation group in rad).
@@ -26,6 +37,12 @@ pub struct Tracking {
     pub final_physical: f64,
     /// Largest ‖reference − virtual‖.
     pub max_virtual: f64,
+    /// Mean ‖reference − virtual‖ over the late ticks (the last 10 % of the run).
+    pub late_virtual: f64,
+    /// The late error above which it is large, in `unit` (`None`: no threshold for the unit).
+    pub large_error_threshold: Option<f64>,
+    /// Whether the late error is over the threshold (then the task's `causes` say why).
+    pub large: bool,
 }
 
 /// One task's summary.
@@ -45,6 +62,10 @@ pub struct TaskSummary {
     pub max_bound_violation_velocity: f64,
     /// Ticks with one of its bounds active.
     pub bound_active_ticks: u64,
+    /// When one of its tracking groups is `large`: the likely causes, in the order checked
+    /// (joint limits, its bounds, tasks above it or a singular posture, out of reach), each with
+    /// its evidence. Empty otherwise.
+    pub causes: Vec<Cause>,
 }
 
 /// The run's summary.
@@ -56,6 +77,8 @@ pub struct Summary {
     pub model: String,
     /// The scene.
     pub scene: String,
+    /// How the tasks composed into one command: `coupled`, `thesis` or `projected`.
+    pub objective: String,
     /// Control ticks run.
     pub ticks: u64,
     /// Control period, s.
@@ -82,12 +105,20 @@ pub struct Summary {
     pub qp_fallbacks: u64,
     /// Ticks solved by clarabel (neither the unconstrained shortcut nor the active set).
     pub qp_clarabel: u64,
-    /// Largest virtual joint-limit violation (0 when every limit held), m or rad.
+    /// Largest virtual joint-limit violation (0 when every limit held), m or rad (the same as
+    /// `joint_limits.virtual.position_excess.value`).
     pub max_limit_violation_virtual: f64,
     /// Largest physical joint-limit violation, m or rad.
     pub max_limit_violation_physical: f64,
     /// The joint of the largest physical violation.
     pub max_limit_violation_physical_joint: String,
+    /// The worst position, velocity and acceleration excess of the virtual and the physical
+    /// robot, with the joint and the time.
+    pub joint_limits: JointLimits,
+    /// Per joint, the sign flips of the commanded velocity, and whether it chatters.
+    pub chatter: Chatter,
+    /// Where the late ticks (what `late_virtual` and the causes are judged on) start, s.
+    pub late_from_s: f64,
     /// Per task, in declaration order.
     pub tasks: Vec<TaskSummary>,
     /// Ticks at which the physical robot touched the scene (floor, table, cubes).
@@ -137,6 +168,7 @@ pub fn summarize(
     stopped: Option<String>,
 ) -> Summary {
     let ticks = rows.len() as u64;
+    let late = causes::late(rows);
     let mut tasks = Vec::new();
     for (i, t) in meta.tasks.iter().enumerate() {
         // Groups of axes with one unit and one kind of control (position or velocity).
@@ -170,15 +202,22 @@ pub fn summarize(
             let rms = |physical: bool| {
                 (rows.iter().map(|r| norm(r, physical).powi(2)).sum::<f64>() / n).sqrt()
             };
+            let unit = if rate { rate_unit(unit) } else { unit };
+            let late_virtual =
+                late.iter().map(|r| norm(r, false)).sum::<f64>() / late.len().max(1) as f64;
+            let large_error_threshold = causes::threshold(unit);
             tracking.push(Tracking {
                 axes: idx.iter().map(|k| t.axes[*k].clone()).collect(),
-                unit: if rate { rate_unit(unit) } else { unit },
+                unit,
                 velocity: rate,
                 rms_virtual: rms(false),
                 rms_physical: rms(true),
                 final_virtual: rows.last().map_or(0.0, |r| norm(r, false)),
                 final_physical: rows.last().map_or(0.0, |r| norm(r, true)),
                 max_virtual: rows.iter().map(|r| norm(r, false)).fold(0.0, f64::max),
+                late_virtual,
+                large_error_threshold,
+                large: large_error_threshold.is_some_and(|th| late_virtual > th),
             });
         }
         let violation = |bounds: &[Option<(f64, f64)>], value: &dyn Fn(&TickRow, usize) -> f64| {
@@ -193,6 +232,11 @@ pub fn summarize(
             }
             worst
         };
+        let causes = if tracking.iter().any(|g| g.large) {
+            causes::causes(meta, late, i)
+        } else {
+            Vec::new()
+        };
         tasks.push(TaskSummary {
             name: t.name.clone(),
             kind: t.kind.clone(),
@@ -205,20 +249,10 @@ pub fn summarize(
                 r.tasks[i].virtual_rate[k]
             }),
             bound_active_ticks: rows.iter().filter(|r| r.tasks[i].bound_active).count() as u64,
+            causes,
         });
     }
-    let (mut lim_v, mut lim_p, mut lim_p_joint) = (0.0_f64, 0.0_f64, String::new());
-    for r in rows {
-        for (j, m) in meta.joints.iter().enumerate() {
-            let over = |q: f64| (m.lower - q).max(q - m.upper).max(0.0);
-            lim_v = lim_v.max(over(r.q_virtual[j]));
-            let p = over(r.q_physical[j]);
-            if p > lim_p {
-                lim_p = p;
-                lim_p_joint = m.name.clone();
-            }
-        }
-    }
+    let joint_limits = limits::joint_limits(meta, rows);
     let tick_us: Vec<f64> = rows.iter().map(|r| r.tick_us).collect();
     let mut contacts: Vec<(String, String)> = Vec::new();
     for r in rows {
@@ -233,6 +267,7 @@ pub fn summarize(
         spec: meta.spec.clone(),
         model: meta.model.clone(),
         scene: meta.scene.clone(),
+        objective: meta.objective.to_string(),
         ticks,
         dt_s: meta.dt,
         physics_timestep_s: meta.physics_timestep,
@@ -250,9 +285,17 @@ pub fn summarize(
         tick_p99_us: quantile(&tick_us, 0.99),
         qp_fallbacks: rows.iter().filter(|r| r.qp == "failed").count() as u64,
         qp_clarabel: rows.iter().filter(|r| r.qp == "clarabel").count() as u64,
-        max_limit_violation_virtual: lim_v,
-        max_limit_violation_physical: lim_p,
-        max_limit_violation_physical_joint: lim_p_joint,
+        max_limit_violation_virtual: joint_limits.virtual_robot.position_excess.value,
+        max_limit_violation_physical: joint_limits.physical.position_excess.value,
+        max_limit_violation_physical_joint: joint_limits
+            .physical
+            .position_excess
+            .joint
+            .clone()
+            .unwrap_or_default(),
+        joint_limits,
+        chatter: chatter::chatter(meta, rows),
+        late_from_s: late.first().map_or(0.0, |r| r.time),
         tasks,
         contact_ticks: rows.iter().filter(|r| !r.contacts.is_empty()).count() as u64,
         first_contact_s: rows.iter().find(|r| !r.contacts.is_empty()).map(|r| r.time),
@@ -261,7 +304,9 @@ pub fn summarize(
     }
 }
 
-/// The summary as text: a header line and one line per task and unit group.
+/// The summary as text: a header, the joint-limit excesses, a chattering line (only when a
+/// joint chatters), one line per task and unit group, and under a task whose error stays large
+/// one line per likely cause.
 pub fn text(s: &Summary) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
@@ -272,7 +317,8 @@ pub fn text(s: &Summary) -> String {
     );
     let _ = writeln!(
         out,
-        "  physics {} step{} of {:.3} ms per tick; tick median {:.1} us, p99 {:.1} us; QP fallbacks {}, clarabel ticks {}",
+        "  objective {}; physics {} step{} of {:.3} ms per tick; tick median {:.1} us, p99 {:.1} us; QP fallbacks {}, clarabel ticks {}",
+        s.objective,
         s.substeps,
         if s.substeps == 1 { "" } else { "s" },
         s.physics_timestep_s * 1e3,
@@ -281,17 +327,20 @@ pub fn text(s: &Summary) -> String {
         s.qp_fallbacks,
         s.qp_clarabel
     );
-    let _ = writeln!(
-        out,
-        "  joint limits: worst violation virtual {:.2e}, physical {:.2e}{}",
-        s.max_limit_violation_virtual,
-        s.max_limit_violation_physical,
-        if s.max_limit_violation_physical > 0.0 {
-            format!(" ({})", s.max_limit_violation_physical_joint)
-        } else {
-            String::new()
-        }
-    );
+    limits_text(&mut out, &s.joint_limits);
+    let chattering: Vec<String> = s
+        .chatter
+        .chattering()
+        .map(|j| format!("{} {} ({:.0}/s)", j.joint, j.flips, j.peak_flips_per_s))
+        .collect();
+    if !chattering.is_empty() {
+        let _ = writeln!(
+            out,
+            "  chattering: the commanded velocity changes sign more than {:.0} times a second; flips (busiest second): {}",
+            s.chatter.threshold_flips_per_s,
+            chattering.join(", ")
+        );
+    }
     for t in &s.tasks {
         for g in &t.tracking {
             let _ = writeln!(
@@ -315,6 +364,36 @@ pub fn text(s: &Summary) -> String {
                 t.max_bound_violation_position, t.max_bound_violation_velocity
             );
         }
+        let large: Vec<String> = t
+            .tracking
+            .iter()
+            .filter(|g| g.large)
+            .map(|g| {
+                format!(
+                    "{} {:.2e} {u} (over {:.2e} {u})",
+                    g.axes.join(" "),
+                    g.late_virtual,
+                    g.large_error_threshold.unwrap_or(0.0),
+                    u = g.unit
+                )
+            })
+            .collect();
+        if !large.is_empty() {
+            let _ = writeln!(
+                out,
+                "      error stays large from {:.3} s: {}; {}",
+                s.late_from_s,
+                large.join(", "),
+                if t.causes.is_empty() {
+                    "no cause found among joint limits, its bounds, tasks above it, reach"
+                } else {
+                    "likely causes:"
+                }
+            );
+            for c in &t.causes {
+                let _ = writeln!(out, "        - {}", causes::describe(c));
+            }
+        }
     }
     if let Some(first) = s.first_contact_s {
         let pairs: Vec<String> = s.contacts.iter().map(|(r, o)| format!("{r}/{o}")).collect();
@@ -330,4 +409,40 @@ pub fn text(s: &Summary) -> String {
         let _ = writeln!(out, "  stopped early: {why}");
     }
     out
+}
+
+/// The joint-limit lines: the worst position, velocity and acceleration excess of each robot.
+fn limits_text(out: &mut String, l: &JointLimits) {
+    use std::fmt::Write as _;
+    fn worst(w: &Worst) -> String {
+        match (&w.joint, &w.unit, w.time_s) {
+            (Some(j), Some(u), Some(t)) => format!("{:.2e} {u} ({j} at {t:.3} s)", w.value),
+            _ => "0".to_string(),
+        }
+    }
+    let (v, p) = (&l.virtual_robot, &l.physical);
+    let _ = writeln!(out, "  joint limits, worst excess: virtual | physical");
+    let _ = writeln!(
+        out,
+        "    position      {:<44} | {}",
+        worst(&v.position_excess),
+        worst(&p.position_excess)
+    );
+    let _ = writeln!(
+        out,
+        "    velocity      {:<44} | {}",
+        worst(&v.velocity_excess),
+        worst(&p.velocity_excess)
+    );
+    if let (Some(va), Some(pa)) = (&v.acceleration_excess, &p.acceleration_excess) {
+        let _ = writeln!(out, "    acceleration  {:<44} | {}", worst(va), worst(pa));
+    }
+    if let (Some(va), Some(pa)) = (&v.acceleration_peak, &p.acceleration_peak) {
+        let _ = writeln!(
+            out,
+            "    peak acceleration of the joints without a limit in the model: {} | {}",
+            worst(va),
+            worst(pa)
+        );
+    }
 }

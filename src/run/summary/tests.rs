@@ -1,0 +1,158 @@
+//! Tests of the summary's judgements on made-up runs: chattering, limit excesses, the late
+//! window and the causes.
+
+use super::super::record::{JointMeta, RunMeta, TaskMeta, TaskRow, TickRow};
+use super::*;
+
+/// Three revolute joints at 100 Hz (limits ±1 rad, 2 rad/s; joint 2 has no acceleration limit)
+/// and one joint task on joint 0.
+fn meta() -> RunMeta {
+    let joint = |name: &str, acceleration| JointMeta {
+        name: name.into(),
+        unit: "rad",
+        lower: -1.0,
+        upper: 1.0,
+        velocity: 2.0,
+        acceleration,
+    };
+    RunMeta {
+        spec: "made_up.task".into(),
+        model: "kinematic".into(),
+        scene: "empty".into(),
+        dt: 0.01,
+        physics_timestep: 0.01,
+        substeps: 1,
+        objective: "projected",
+        tasks: vec![TaskMeta {
+            name: "bend".into(),
+            kind: "joint.position".into(),
+            rank: 1,
+            axes: vec!["j0".into()],
+            units: vec!["rad"],
+            position_bounds: vec![None],
+            velocity_bounds: vec![None],
+            velocity_controlled: vec![false],
+            reach: None,
+        }],
+        joints: vec![
+            joint("j0", Some(5.0)),
+            joint("j1", Some(5.0)),
+            joint("j2", None),
+        ],
+    }
+}
+
+/// `n` ticks; `qd(i)` the commanded velocities, the task's reference 0.5 rad and state `q0(i)`.
+fn rows(n: usize, qd: impl Fn(usize) -> [f64; 3], q0: impl Fn(usize) -> f64) -> Vec<TickRow> {
+    (0..n)
+        .map(|i| TickRow {
+            time: i as f64 * 0.01,
+            tasks: vec![TaskRow {
+                reference: vec![0.5],
+                virtual_state: vec![q0(i)],
+                physical_state: vec![q0(i)],
+                reference_rate: vec![0.0],
+                virtual_rate: vec![0.0],
+                physical_rate: vec![0.0],
+                bound_active: false,
+                rank: 1,
+            }],
+            q_virtual: vec![q0(i), 0.0, 0.0],
+            q_physical: vec![q0(i), 0.0, 0.0],
+            qd_virtual: qd(i).to_vec(),
+            qd_physical: qd(i).to_vec(),
+            limit_active: vec![false; 3],
+            qp: "unconstrained",
+            ..TickRow::default()
+        })
+        .collect()
+}
+
+#[test]
+fn flips_above_the_floor_are_chattering_and_a_settling_joint_is_not() {
+    let sign = |i: usize| if i.is_multiple_of(2) { 1.0 } else { -1.0 };
+    // j0 flips every tick at 0.1 rad/s; j1 flips every tick but below the floor (2e-3 rad/s);
+    // j2 reverses twice in 2 s.
+    let r = rows(
+        200,
+        |i| {
+            let j2 = if (50..150).contains(&i) { -0.5 } else { 0.5 };
+            [0.1 * sign(i), 1e-3 * sign(i), j2]
+        },
+        |_| 0.5,
+    );
+    let c = chatter::chatter(&meta(), &r);
+    assert_eq!(c.joints[0].flips, 199);
+    assert!(c.joints[0].chattering);
+    assert!((c.joints[0].peak_flips_per_s - 100.0).abs() < 1e-9);
+    assert_eq!(c.joints[1].flips, 0);
+    assert_eq!(c.joints[2].flips, 2);
+    assert!(!c.joints[1].chattering && !c.joints[2].chattering);
+    // A burst of 12 flips in one second of a 2 s run is chattering, 8 are not.
+    for (burst, chatters) in [(12, true), (8, false)] {
+        let r = rows(
+            200,
+            |i| [if i < burst { sign(i) } else { 1.0 }, 0.0, 0.0],
+            |_| 0.5,
+        );
+        let c = chatter::chatter(&meta(), &r);
+        assert_eq!(c.joints[0].chattering, chatters, "{burst} flips");
+    }
+}
+
+#[test]
+fn limit_excesses_name_the_joint_and_the_time() {
+    let m = meta();
+    let mut r = rows(10, |_| [0.0; 3], |_| 0.0);
+    r[4].q_physical[0] = 1.2; // 0.2 rad over the upper limit at 0.04 s
+    r[6].qd_virtual[1] = -2.5; // 0.5 rad/s over at 0.06 s: 250 rad/s² from and back
+    r[8].qd_virtual[2] = 0.3; // no acceleration limit: a peak of 30 rad/s²
+    let l = limits::joint_limits(&m, &r);
+    let p = &l.physical.position_excess;
+    assert!((p.value - 0.2).abs() < 1e-12);
+    assert_eq!((p.joint.as_deref(), p.time_s), (Some("j0"), Some(0.04)));
+    assert_eq!(l.virtual_robot.position_excess, Worst::default());
+    let v = &l.virtual_robot.velocity_excess;
+    assert!((v.value - 0.5).abs() < 1e-12 && v.joint.as_deref() == Some("j1"));
+    let a = l.virtual_robot.acceleration_excess.as_ref().unwrap();
+    assert!((a.value - (250.0 - 5.0)).abs() < 1e-9, "{a:?}");
+    assert_eq!(a.unit.as_deref(), Some("rad/s^2"));
+    assert_eq!(a.time_s, Some(0.06), "the later tick of the two");
+    let peak = l.virtual_robot.acceleration_peak.as_ref().unwrap();
+    assert!((peak.value - 30.0).abs() < 1e-9 && peak.joint.as_deref() == Some("j2"));
+}
+
+#[test]
+fn a_large_late_error_at_a_joint_limit_names_it_and_a_small_one_names_nothing() {
+    let m = meta();
+    // The joint stands at its upper limit, 1 rad, and the reference is 0.5 rad: the error stays
+    // 0.5 rad; its limit row is active over the last quarter of the run.
+    let mut r = rows(100, |_| [0.0; 3], |_| 1.0);
+    for row in &mut r[75..] {
+        row.limit_active[0] = true;
+    }
+    let s = summarize(&m, &r, 1.0, PhysicsRun::default(), None);
+    assert_eq!(s.objective, "projected");
+    assert!((s.late_from_s - 0.9).abs() < 1e-12);
+    let g = &s.tasks[0].tracking[0];
+    assert!(g.large && (g.late_virtual - 0.5).abs() < 1e-12);
+    match s.tasks[0].causes.as_slice() {
+        [Cause::JointLimit { joints }] => {
+            assert_eq!(joints.len(), 1);
+            assert_eq!(joints[0].joint, "j0");
+            assert_eq!(joints[0].at, causes::LimitSide::Upper);
+            assert!((joints[0].share - 1.0).abs() < 1e-12);
+        }
+        other => panic!("{other:?}"),
+    }
+    let shown = text(&s);
+    assert!(
+        shown.contains("at the upper limit: j0 1.0000 rad 100 %"),
+        "{shown}"
+    );
+    // 0.04 rad off, under the 0.05 rad threshold: nothing to explain.
+    let r = rows(100, |_| [0.0; 3], |_| 0.46);
+    let s = summarize(&m, &r, 1.0, PhysicsRun::default(), None);
+    assert!(!s.tasks[0].tracking[0].large && s.tasks[0].causes.is_empty());
+    assert!(!text(&s).contains("stays large"));
+}
