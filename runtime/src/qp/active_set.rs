@@ -23,6 +23,17 @@ const DEPENDENT_PIVOT: f64 = 1e-8;
 const STATIONARITY_TOL: f64 = 1e-9;
 
 impl Qp {
+    /// `col` ← H⁻¹·c_rᵀ, block by block with H's Cholesky factors.
+    fn h_inv_row(&mut self, r: usize) {
+        let n = self.n;
+        for c in 0..self.x.len() {
+            self.col[c] = self.c[(r, c)];
+        }
+        for t in 0..self.n_tasks {
+            cholesky_solve_in_place(&self.chol[t], &mut self.col[t * n..(t + 1) * n]);
+        }
+    }
+
     /// Primal–dual active-set iterations from the last tick's active rows. Returns the number
     /// of working-set changes when the KKT conditions hold (within tolerance), None to hand the
     /// problem to clarabel (crossed bounds, iteration cap, a violated row dependent on the
@@ -133,15 +144,9 @@ impl Qp {
     /// False when nothing limits it: W's rows and r contradict each other (the problem is
     /// infeasible), and clarabel reports it.
     fn join(&mut self, r: usize, side: i8) -> bool {
-        let n = self.n;
         let nx = self.x.len();
         let k = self.working.len();
-        for c in 0..nx {
-            self.col[c] = self.c[(r, c)];
-        }
-        for t in 0..self.n_tasks {
-            cholesky_solve_in_place(&self.chol[t], &mut self.col[t * n..(t + 1) * n]);
-        }
+        self.h_inv_row(r);
         // l = L⁻¹·C_W·H⁻¹·c_r in `dlambda`, the pivot r would have in the factor.
         let diagonal = dot_row(&self.c, r, &self.col);
         let mut pivot = diagonal;
@@ -205,18 +210,12 @@ impl Qp {
     /// question). So the working set stays independent, at most min(rows, variables) long, and
     /// the factor well defined. False when the result is not finite.
     fn equality_solve(&mut self) -> bool {
-        let n = self.n;
         let nx = self.x.len();
         self.x.copy_from_slice(&self.x_free);
         let mut k = 0;
         for w in 0..self.working.len() {
             let r = self.working[w];
-            for c in 0..nx {
-                self.col[c] = self.c[(r, c)];
-            }
-            for t in 0..self.n_tasks {
-                cholesky_solve_in_place(&self.chol[t], &mut self.col[t * n..(t + 1) * n]);
-            }
+            self.h_inv_row(r);
             // Row k of S (c_r·H⁻¹·c_a for the kept rows a), then of its Cholesky factor L.
             let diagonal = dot_row(&self.c, r, &self.col);
             let mut pivot = diagonal;
