@@ -100,6 +100,10 @@ fn error_of(c: &Controller, name: &str) -> f64 {
 }
 
 fn simulate(src: &str, q0: &[f64], seconds: f64) -> Outcome {
+    simulate_named(src, q0, seconds, "a", "b")
+}
+
+fn simulate_named(src: &str, q0: &[f64], seconds: f64, a: &str, b: &str) -> Outcome {
     let mut c = controller(src, q0);
     let names = tiago::JOINTS.map(String::from).to_vec();
     let mut robot = KinematicRobot::new(names, q0, DT).unwrap();
@@ -141,8 +145,8 @@ fn simulate(src: &str, q0: &[f64], seconds: f64) -> Outcome {
     }
     // The errors at the last tick's state (diagnostics are of the state before the command).
     Outcome {
-        final_a: error_of(&c, "a"),
-        final_b: error_of(&c, "b"),
+        final_a: error_of(&c, a),
+        final_b: error_of(&c, b),
         late_speed,
         flips: flips.into_iter().max().unwrap_or(0),
         peak_excess,
@@ -419,4 +423,79 @@ fn simulate_one(src: &str, seconds: f64) -> Outcome {
         .replace("task rest: posture_damping", "task b: posture_damping")
         .replace("> rest", "> b");
     simulate(&src, &tiago::HOME, seconds)
+}
+
+/// Random priority matrices over four tasks (two of them conflicting), every entry strict, none
+/// or soft, from random start postures: no QP fallback, no chattering, limits held, settled.
+#[test]
+fn random_priority_matrices_are_stable() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+    let tasks = "task a: cartesian.position {\n    axes    world.xyz\n    source  [0.55, 0.0, 0.85] m\n    gains   D 80, K 300\n}\n\
+                 task o: cartesian.orientation {\n    axes    world.rxryrz\n    source  init\n    gains   D 80, K 300\n}\n\
+                 task b: cartesian.position {\n    frame   wrist_ft\n    axes    world.xyz\n    source  [0.5, 0.2, 0.6] m\n    gains   D 80, K 300\n}\n\
+                 task rest: posture_damping\n";
+    let mut report = String::new();
+    for case in 0..40 {
+        let mut row = |i: usize| -> String {
+            let v: Vec<String> = (0..4)
+                .map(|j| {
+                    if i == j || j == 3 {
+                        "0".into()
+                    } else if i == 3 {
+                        "1".into()
+                    } else {
+                        let x: f64 = rng.random_range(0.0..1.0);
+                        let v = if x < 0.25 {
+                            0.0
+                        } else if x > 0.75 {
+                            1.0
+                        } else {
+                            x
+                        };
+                        format!("{v:.3}")
+                    }
+                })
+                .collect();
+            format!("[{}]", v.join(", "))
+        };
+        let rows: Vec<String> = ["a", "o", "b", "rest"]
+            .iter()
+            .enumerate()
+            .map(|(i, n)| format!("    {n}: {}", row(i)))
+            .collect();
+        let matrix = format!("priority matrix {{\n{}\n}}", rows.join("\n"));
+        let limits = taskc_runtime::RobotModel::from_urdf_str(tiago::URDF)
+            .unwrap()
+            .chain(tiago::BASE_LINK, tiago::EE_LINK)
+            .unwrap()
+            .limits();
+        let mut q0 = tiago::HOME.to_vec();
+        for (q, l) in q0.iter_mut().zip(&limits).skip(1) {
+            *q = (*q + rng.random_range(-0.2..0.2)).clamp(l.lower + 0.05, l.upper - 0.05);
+        }
+        let start: Vec<String> = q0.iter().map(|q| format!("{q:.4}")).collect();
+        let src = format!(
+            "use std::tiago\nuse std::tasks\n\n{tasks}\n{matrix}\n\nrun {{\n    rate      500 Hz\n    start     [{}]\n}}\n",
+            start.join(", ")
+        );
+        let (p, diags) = taskc_lang::compile(0, &src);
+        if diags.iter().any(|d| d.is_error()) {
+            // A strict cycle drawn by chance is the checker's to refuse; not this test's case.
+            assert!(
+                diags.iter().any(|d| d.code == "task::ir::priority_cycle"),
+                "{}",
+                taskc_lang::render(&diags, "random.task", &src)
+            );
+            continue;
+        }
+        drop(p);
+        let q0: Vec<f64> = start.iter().map(|s| s.parse().unwrap()).collect();
+        let o = simulate_named(&src, &q0, 4.0, "a", "b");
+        report += &format!("case {case}: {o:?}\n");
+        assert!(o.flips <= 10, "case {case} chatters: {o:?}\n{src}");
+        assert!(o.peak_excess <= 1e-9, "case {case}: {o:?}");
+        assert!(o.late_speed < 0.05, "case {case} not settled: {o:?}\n{src}");
+    }
+    eprintln!("{report}");
 }
