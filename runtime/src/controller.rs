@@ -7,9 +7,12 @@
 //! 2. per task: state, reference, desired velocity (Eq. 2.36), compensation, frame matrix F,
 //!    J̃ = FᵀJ (Eq. 2.40), stacked into the augmented Jacobian;
 //! 3. the generalized projector P = [P₁ … Pₙₜ] (Alg. 1, 2) from the priority matrix;
-//! 4. the QP (Eq. 2.48–2.57): H, f per task, joint-limit shaping (Eq. 2.52–2.53) on P·x and
-//!    Cartesian bounds on J_p·P·x; the exact unconstrained shortcut, else clarabel;
-//! 5. q_v ← q_v + P·x·Δt, clamped to the position limits as a last safety net.
+//! 4. the composition ([`Objective`]): by default the coupled solve of [`crate::coupled`],
+//!    (Σᵢ Pᵢ·J̃ᵢᵀ·J̃ᵢ + ρI)·q̇* = Σᵢ Pᵢ·J̃ᵢᵀ·vᵢ, then a QP in q̇ for the joint rows
+//!    (Eq. 2.52–2.54, always) and the Cartesian bounds on J_p·q̇; or the thesis's QP (Eq. 2.48–2.57)
+//!    with H, f per task, joint-limit shaping on P·x and Cartesian bounds on J_p·P·x. Either way the
+//!    exact unconstrained answer when no row binds, else the warm active set or clarabel;
+//! 5. q_v ← q_v + q̇·Δt, clamped to the position limits as a last safety net.
 //!
 //! Everything is sized in [`Controller::new`]; a tick allocates nothing (clarabel's solve, when
 //! the constraints are active, aside). A failed or infeasible QP, or a non-finite value anywhere,

@@ -48,6 +48,12 @@
 //!   value, whatever the priorities. With one K, linearizing `ξᵢ = J̃ᵢ·q` gives the same
 //!   `ë + D·ė + K·e = 0` in joint space. Gains that differ between tasks mix these factors.
 //!
+//! Near a singularity a task's least-squares velocity grows as 1/σ and flips sign as the arm
+//! passes through it (a target out of reach chatters at the velocity limits). Before the solve,
+//! [`damp_singular_directions`] therefore scales each Cartesian motion task's velocity along a
+//! direction of J̃ᵢ with σ < ε by σ²/ε² (damped least squares on the weak directions only);
+//! away from singularities nothing changes.
+//!
 //! The limits are then applied by a small QP in q̇ (joint rows and Cartesian bounds): the
 //! command closest to q̇* in the metric `H = Σᵢ wᵢ·J̃ᵢᵀ·J̃ᵢ`, so a clamped joint is made up by
 //! the others where the tasks care most (see [`priority_weights`]).
