@@ -2,7 +2,7 @@
 //! soft level in both directions to `A > B`, one run per level, and the final errors of both
 //! against the level — the compromise the generalized projector gives at each level.
 //!
-//! Level s ∈ [−1, 1]: for s > 0, `A ~ B : s` (A[B][A] = s, A[A][B] = 0); for s < 0, `B ~ A : −s`;
+//! Level s ∈ [−1, 1]: for s > 0, `A ~ B : s` (`A[B][A] = s`, `A[A][B] = 0`); for s < 0, `B ~ A : −s`;
 //! 0 is no priority between the two; ±1 the strict orders. Every other entry of the priority
 //! matrix stays as the file writes it.
 
