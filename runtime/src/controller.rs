@@ -740,8 +740,8 @@ impl Controller {
     }
 
     /// The coupled composition: q̇* from [`CoupledWorkspace::solve`], then the limits by the
-    /// one-block QP in q̇ (the exact q̇* when no limit binds). None when the system is singular
-    /// or not finite (the command is then hold).
+    /// one-block QP in q̇ (the exact q̇* when no limit binds). A singular or non-finite system
+    /// is a failed status (the command is then hold).
     fn solve_coupled(&mut self) -> Option<QpStatus> {
         let n = self.n;
         priority_weights(&self.priority, &mut self.weights);
