@@ -62,6 +62,12 @@ fn dmp_file_diagnostics(task_file: &Path, program: &Program) -> Vec<Diagnostic> 
         .iter()
         .filter_map(|dmp| {
             let file = base.join(&dmp.path);
+            // A file given as `t.task` has the empty path as its folder: say which one that is.
+            let folder = if base.as_os_str().is_empty() {
+                "the current folder".to_string()
+            } else {
+                base.display().to_string()
+            };
             let problem = if file.is_file() {
                 library::load_taught(&file).err()?.to_string()
             } else {
@@ -75,8 +81,7 @@ fn dmp_file_diagnostics(task_file: &Path, program: &Program) -> Vec<Diagnostic> 
                 )
                 .with_label("this DMP file")
                 .with_help(format!(
-                    "the path is relative to the .task file's folder ({}); teach or fit it first, e.g. `taskc dmp fit DEMO.csv -o {}`",
-                    base.display(),
+                    "the path is relative to the .task file's folder ({folder}); teach or fit it first, e.g. `taskc dmp fit DEMO.csv -o {}`",
                     dmp.path
                 )),
             )

@@ -123,6 +123,31 @@ fn a_missing_dmp_file_is_an_error_that_names_the_path() {
 }
 
 #[test]
+fn a_missing_dmp_of_a_file_in_the_current_folder_names_that_folder() {
+    let d = dir("dmp-cwd");
+    let text = format!(
+        "dmp grasp from \"grasp.dmp.json\"\n{}",
+        GOOD.replace("source [0.5, 0.1, 0.8] m", "source dmp(grasp)")
+    );
+    write(&d, "t.task", &text);
+    let out = Command::new(env!("CARGO_BIN_EXE_taskc"))
+        .args(["check", "t.task"])
+        .current_dir(&d)
+        .output()
+        .expect("taskc runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        !err.contains("folder ()"),
+        "empty folder in the help: {err}"
+    );
+    assert!(
+        err.contains("relative to the .task file's folder (the current folder)"),
+        "{err}"
+    );
+}
+
+#[test]
 fn an_unreadable_file_is_an_error() {
     let out = taskc(&["check", "/nonexistent/x.task"]);
     assert_eq!(out.status.code(), Some(1));
