@@ -45,7 +45,7 @@ enum Command {
 /// How a command reports its result.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
 enum SummaryFormat {
-    /// One line of text.
+    /// Text for a reader.
     #[default]
     Text,
     /// One JSON object.

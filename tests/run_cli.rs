@@ -517,3 +517,19 @@ fn a_task_under_another_names_the_task_that_takes_its_directions() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_help_lists_every_scene_and_does_not_call_the_text_summary_one_line() {
+    let out = taskc(&["run", "--help"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let help = String::from_utf8(out.stdout).unwrap();
+    let scenes = help
+        .split("--scene")
+        .nth(1)
+        .and_then(|s| s.split("--duration").next())
+        .unwrap_or_default();
+    for scene in ["grasp", "stack", "rectangle", "table", "empty"] {
+        assert!(scenes.contains(scene), "--scene omits {scene}: {scenes}");
+    }
+    assert!(!help.to_lowercase().contains("one line"), "{help}");
+}

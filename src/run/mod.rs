@@ -58,7 +58,7 @@ pub struct RunArgs {
     model: String,
 
     /// Objects around the robot, resolvable by name in the spec (`object(cube_A)`): grasp
-    /// (cube A), stack (A on B), rectangle (A-D), empty.
+    /// (cube A), stack (A on B), rectangle (A-D), table (the table alone), empty (floor only).
     #[arg(long, default_value = "grasp", value_parser = parse_scene)]
     scene: Scene,
 
@@ -91,7 +91,8 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 11, value_parser = clap::value_parser!(u32).range(3..=101))]
     levels: u32,
 
-    /// Print the summary as text or as one JSON object (on standard output).
+    /// Print the summary as text (a header, then a line per task and axis) or as one JSON
+    /// object (on standard output).
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
     summary: SummaryFormat,
 }
