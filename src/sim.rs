@@ -13,7 +13,12 @@ use crate::SummaryFormat;
 pub struct SimArgs {
     /// Robot model: `bundled` (taskc's own TIAGo), `menagerie` (MuJoCo Menagerie's pal_tiago,
     /// found through TASKC_MENAGERIE), or the path of an MJCF (.xml) or URDF (.urdf) file.
-    #[arg(long, default_value = "bundled", value_name = "bundled|menagerie|PATH")]
+    #[arg(
+        long,
+        default_value = "bundled",
+        value_name = "bundled|menagerie|PATH",
+        value_parser = parse_sim_model
+    )]
     model: String,
 
     /// Objects around the robot: grasp (cube A), stack (A on B), rectangle (A-D), table (the
@@ -85,6 +90,18 @@ pub fn run(args: &SimArgs) -> Result<(), String> {
         ),
     }
     Ok(())
+}
+
+/// `kinematic` is `taskc run`'s robot without physics; `sim` exists to exercise the simulator.
+fn parse_sim_model(text: &str) -> Result<String, String> {
+    if text == "kinematic" {
+        return Err(
+            "`taskc sim` needs a simulated model (bundled, menagerie or an MJCF/URDF file); \
+             `kinematic` has no physics and is only for `taskc run`"
+                .to_string(),
+        );
+    }
+    Ok(text.to_string())
 }
 
 fn parse_scene(text: &str) -> Result<Scene, String> {

@@ -111,3 +111,15 @@ fn the_bundled_urdf_can_be_given_as_a_file() {
     ]);
     assert!(v["max_joint_drift"].as_f64().unwrap() < 0.01, "{v}");
 }
+
+#[test]
+fn sim_refuses_the_kinematic_robot_and_says_it_is_for_run() {
+    let out = taskc(&["sim", "--model", "kinematic"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(!err.contains("no such file"), "{err}");
+    assert!(
+        err.contains("needs a simulated model") && err.contains("only for `taskc run`"),
+        "{err}"
+    );
+}
