@@ -110,6 +110,30 @@ fn parse_scene(text: &str) -> Result<Scene, String> {
 
 /// `10s`, `2.5 s`, `500ms`, `1min` or a bare number of seconds.
 pub fn parse_duration(text: &str) -> Result<f64, String> {
+    let seconds = parse_seconds(text)?;
+    if !(seconds.is_finite() && seconds >= 0.0) {
+        return Err(format!(
+            "duration `{}` must be a non-negative, finite time",
+            text.trim()
+        ));
+    }
+    Ok(seconds)
+}
+
+/// A duration that must be positive, as `run { duration … }` must: `--duration` of `taskc run`.
+pub fn parse_positive_duration(text: &str) -> Result<f64, String> {
+    let seconds = parse_seconds(text)?;
+    if !(seconds.is_finite() && seconds > 0.0) {
+        return Err(format!(
+            "duration `{}` must be a positive, finite time (0 runs no tick), e.g. 10s or 500ms",
+            text.trim()
+        ));
+    }
+    Ok(seconds)
+}
+
+/// The number of seconds `text` says, unchecked.
+fn parse_seconds(text: &str) -> Result<f64, String> {
     let text = text.trim();
     let split = text
         .find(|c: char| c.is_ascii_alphabetic())
@@ -125,18 +149,12 @@ pub fn parse_duration(text: &str) -> Result<f64, String> {
         "min" => 60.0,
         other => return Err(format!("unknown time unit `{other}`; use s, ms or min")),
     };
-    let seconds = value * scale;
-    if !(seconds.is_finite() && seconds >= 0.0) {
-        return Err(format!(
-            "duration `{text}` must be a non-negative, finite time"
-        ));
-    }
-    Ok(seconds)
+    Ok(value * scale)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::parse_duration;
+    use super::{parse_duration, parse_positive_duration};
 
     #[test]
     fn durations_with_and_without_units() {
@@ -156,5 +174,18 @@ mod tests {
                 .contains("unknown time unit `h`")
         );
         assert!(parse_duration("-1s").is_err());
+        assert_eq!(parse_duration("0s").unwrap(), 0.0);
+        assert!(
+            parse_positive_duration("0s")
+                .unwrap_err()
+                .contains("positive")
+        );
+        assert!(parse_positive_duration("NaN").is_err());
+        assert!(
+            parse_positive_duration("-1s")
+                .unwrap_err()
+                .contains("positive")
+        );
+        assert_eq!(parse_positive_duration("2s").unwrap(), 2.0);
     }
 }

@@ -533,3 +533,23 @@ fn the_help_lists_every_scene_and_does_not_call_the_text_summary_one_line() {
     }
     assert!(!help.to_lowercase().contains("one line"), "{help}");
 }
+
+#[test]
+fn a_duration_that_runs_no_tick_is_a_usage_error() {
+    let dir = temp("duration");
+    let spec = write(&dir, "hold.task", HOLD);
+    for bad in ["0s", "0", "-1s", "NaN"] {
+        let out = taskc(&[
+            "run",
+            &spec,
+            "--model",
+            "kinematic",
+            &format!("--duration={bad}"),
+        ]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "--duration {bad}: {err}");
+        assert!(err.contains("--duration"), "{err}");
+    }
+    let out = taskc(&["run", &spec, "--model", "kinematic", "--duration", "0s"]);
+    assert!(stderr(&out).contains("positive"), "{}", stderr(&out));
+}

@@ -62,8 +62,9 @@ pub struct RunArgs {
     #[arg(long, default_value = "grasp", value_parser = parse_scene)]
     scene: Scene,
 
-    /// How long to run, e.g. `10s` or `500ms`; overrides the spec's `run { duration … }`.
-    #[arg(long, value_parser = crate::sim::parse_duration)]
+    /// How long to run, e.g. `10s` or `500ms` (positive); overrides the spec's
+    /// `run { duration … }`.
+    #[arg(long, value_parser = crate::sim::parse_positive_duration)]
     duration: Option<f64>,
 
     /// Before the controller starts, let the simulated robot settle for this long holding its
