@@ -553,3 +553,31 @@ fn a_duration_that_runs_no_tick_is_a_usage_error() {
     let out = taskc(&["run", &spec, "--model", "kinematic", "--duration", "0s"]);
     assert!(stderr(&out).contains("positive"), "{}", stderr(&out));
 }
+
+#[test]
+fn a_plot_folder_that_cannot_be_made_fails_before_the_run() {
+    let dir = temp("plot-dir");
+    let spec = write(&dir, "hold.task", HOLD);
+    let file = write(&dir, "a_file", "not a folder");
+    let bad = format!("{file}/plots");
+    let log = dir.join("hold.csv");
+    let _ = std::fs::remove_file(&log);
+    let out = taskc(&[
+        "run",
+        &spec,
+        "--model",
+        "kinematic",
+        "--plot",
+        &bad,
+        "--log",
+        &log.display().to_string(),
+    ]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains(&bad), "the message names the path: {err}");
+    assert!(out.stdout.is_empty(), "no summary: the run did not start");
+    assert!(
+        !log.exists(),
+        "the run did not start, so no log was written"
+    );
+}

@@ -110,6 +110,9 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
     let Some(program) = checked.program else {
         return Ok(false);
     };
+    if let Some(dir) = &args.plot {
+        plot::prepare_dir(dir)?;
+    }
     if let Some(pair) = &args.sweep {
         return sweep::sweep(args, &program, pair);
     }

@@ -72,6 +72,21 @@ struct Figure {
     off_word: Option<&'static str>,
 }
 
+/// Makes `dir` (and its parents) and checks that a file can be written in it, so that a bad
+/// `--plot` folder fails before the run rather than after it.
+pub fn prepare_dir(dir: &Path) -> Result<(), String> {
+    let fail = |e: std::io::Error| {
+        format!(
+            "--plot {}: the folder cannot be created or written to: {e}",
+            dir.display()
+        )
+    };
+    std::fs::create_dir_all(dir).map_err(fail)?;
+    let probe = dir.join(format!(".taskc-write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(fail)?;
+    std::fs::remove_file(&probe).map_err(fail)
+}
+
 /// Writes the figures of a run into `dir` (created if needed), each as PNG and SVG:
 /// `task_<name>`, `joints`, `joint_velocities` and `tick_time`. Returns the files written.
 pub fn write_plots(meta: &RunMeta, rows: &[TickRow], dir: &Path) -> Result<Vec<PathBuf>, String> {
