@@ -208,14 +208,19 @@ fn task_figure(k: usize, task: &TaskMeta, rows: &[TickRow], picked: &[usize]) ->
                     })
                 };
                 let panel = if level == 0 {
+                    // A velocity-controlled axis (K = 0) tracks no position: its reference
+                    // position is not a reference of anything, so it is not drawn.
+                    let tracked = !task.velocity_controlled.get(a).copied().unwrap_or(false);
+                    let mut series = Vec::with_capacity(3);
+                    if tracked {
+                        series.push((Line::Reference, get(|t| &t.reference)));
+                    }
+                    series.push((Line::Physical, get(|t| &t.physical_state)));
+                    series.push((Line::Virtual, get(|t| &t.virtual_state)));
                     Panel {
                         caption: axis.clone(),
                         y_label: format!("{axis} [{unit}]"),
-                        series: vec![
-                            (Line::Reference, get(|t| &t.reference)),
-                            (Line::Physical, get(|t| &t.physical_state)),
-                            (Line::Virtual, get(|t| &t.virtual_state)),
-                        ],
+                        series,
                         bounds: pair(task.position_bounds.get(a).copied().flatten()),
                         active: active.clone(),
                         from_zero: false,

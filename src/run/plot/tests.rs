@@ -285,3 +285,33 @@ fn no_ticks_is_an_error_not_a_panic() {
     let err = write_plots(&meta, &[], &temp_dir("empty"));
     assert!(err.is_err_and(|e| e.contains("no ticks")));
 }
+
+#[test]
+fn velocity_controlled_axes_have_no_position_reference() {
+    let (meta, rows) = run(100, 0.9);
+    let picked = decimate(rows.len());
+    let lines = |k: usize| -> Vec<Vec<Line>> {
+        let fig = task_figure(k, &meta.tasks[k], &rows, &picked);
+        fig.panels
+            .iter()
+            .flatten()
+            .map(|p| p.series.iter().map(|(l, _)| *l).collect())
+            .collect()
+    };
+    // The posture task is velocity-controlled on every joint: its position panels (the first
+    // row of each block) draw no reference, its velocity panels do.
+    let posture = lines(1);
+    let cols = MAX_COLS;
+    let position: Vec<_> = posture.chunks(cols).step_by(2).flatten().cloned().collect();
+    assert!(!position.is_empty());
+    for p in &position {
+        assert!(
+            !p.contains(&Line::Reference),
+            "a position reference is drawn"
+        );
+    }
+    let velocity: Vec<_> = posture.chunks(cols).skip(1).step_by(2).flatten().collect();
+    assert!(velocity.iter().all(|p| p.contains(&Line::Reference)));
+    // The Cartesian task tracks its positions: every panel has its reference.
+    assert!(lines(0).iter().all(|p| p.contains(&Line::Reference)));
+}
