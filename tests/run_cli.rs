@@ -581,3 +581,60 @@ fn a_plot_folder_that_cannot_be_made_fails_before_the_run() {
         "the run did not start, so no log was written"
     );
 }
+
+/// A CSV log: its header and its rows of numbers.
+fn read_log(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+#[test]
+fn a_force_tasks_physical_rate_is_its_measured_value_differenced() {
+    let dir = temp("force-rate");
+    let log = dir.join("wipe.csv");
+    let out = taskc(&[
+        "run",
+        "examples/table_3_5.task",
+        "--scene",
+        "table",
+        "--duration",
+        "1s",
+        "--log",
+        &log.display().to_string(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (h, rows) = read_log(&log);
+    let (value, rate) = (
+        col(&h, "press.z.physical"),
+        col(&h, "press.z.physical_rate"),
+    );
+    let dt = rows[1][0] - rows[0][0];
+    assert_eq!(rows[0][rate], 0.0, "no previous tick to difference");
+    let mut largest = 0.0_f64;
+    for w in rows.windows(2) {
+        let expected = (w[1][value] - w[0][value]) / dt;
+        assert!(
+            (w[1][rate] - expected).abs() <= 1e-6 * expected.abs().max(1.0),
+            "at {} s: rate {} but the value changed at {expected}/s",
+            w[1][0],
+            w[1][rate]
+        );
+        largest = largest.max(w[1][rate].abs());
+    }
+    assert!(
+        largest > 0.0,
+        "the measured force changes, so its rate is not a flat 0"
+    );
+}

@@ -499,6 +499,11 @@ struct MeasuredForce {
     /// Per task: for an indirect force, the wrench components of its axes.
     components: Vec<Option<Vec<usize>>>,
     bias: std::cell::Cell<Option<[f64; 6]>>,
+    /// Per task: for a force task (indirect or measured), its physical value at the last tick,
+    /// from which the physical rate is differenced.
+    last: std::cell::RefCell<Vec<Option<Vec<f64>>>>,
+    /// Per task: whether it is a force task.
+    force: Vec<bool>,
 }
 
 impl MeasuredForce {
@@ -524,11 +529,34 @@ impl MeasuredForce {
                 })
             })
             .collect();
+        let force: Vec<bool> = meta
+            .tasks
+            .iter()
+            .map(|t| t.kind == "force.indirect" || t.kind == "force.measured")
+            .collect();
         MeasuredForce {
             frame,
             components,
             bias: std::cell::Cell::new(None),
+            last: std::cell::RefCell::new(vec![None; force.len()]),
+            force,
         }
+    }
+
+    /// A force task's physical rate: its physical value (the F/T reading) differenced over the
+    /// tick, (f_k − f_{k−1}) / Δt, 0 at the first tick. The controller's own physical rate of
+    /// a force is no measurement (an indirect force's is 0 by definition, a measured force's is
+    /// the assumed contact stiffness times the frame's velocity). `None` for other tasks.
+    fn physical_rate(&self, task: usize, value: &[f64], dt: f64) -> Option<Vec<f64>> {
+        if !self.force.get(task).copied().unwrap_or(false) {
+            return None;
+        }
+        let mut last = self.last.borrow_mut();
+        let prev = last.get_mut(task)?.replace(value.to_vec());
+        Some(match prev {
+            Some(p) => value.iter().zip(&p).map(|(v, p)| (v - p) / dt).collect(),
+            None => vec![0.0; value.len()],
+        })
     }
 
     /// The sensor's wrench in the world frame, less the first tick's.
@@ -623,17 +651,23 @@ fn control_loop(
                 .tasks
                 .iter()
                 .enumerate()
-                .map(|(i, d)| TaskRow {
-                    reference: d.reference.clone(),
-                    virtual_state: d.state.clone(),
-                    physical_state: measured
+                .map(|(i, d)| {
+                    let physical_state = measured
                         .of_task(i, wrench.as_ref())
-                        .unwrap_or_else(|| d.physical_state.clone()),
-                    reference_rate: d.reference_rate.clone(),
-                    virtual_rate: d.achieved_velocity.clone(),
-                    physical_rate: d.physical_rate.clone(),
-                    bound_active: d.bound_active,
-                    rank: d.rank,
+                        .unwrap_or_else(|| d.physical_state.clone());
+                    let physical_rate = measured
+                        .physical_rate(i, &physical_state, dt)
+                        .unwrap_or_else(|| d.physical_rate.clone());
+                    TaskRow {
+                        reference: d.reference.clone(),
+                        virtual_state: d.state.clone(),
+                        physical_state,
+                        reference_rate: d.reference_rate.clone(),
+                        virtual_rate: d.achieved_velocity.clone(),
+                        physical_rate,
+                        bound_active: d.bound_active,
+                        rank: d.rank,
+                    }
                 })
                 .collect(),
             q_virtual: out.q.clone(),

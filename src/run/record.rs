@@ -85,7 +85,8 @@ pub struct TaskRow {
     pub reference_rate: Vec<f64>,
     /// The virtual task velocity this tick commands, J̃·q̇_cmd (what the QP's bounds hold).
     pub virtual_rate: Vec<f64>,
-    /// The physical task velocity Fᵀ·ξ̇_p.
+    /// The physical task velocity Fᵀ·ξ̇_p; for a force task, its physical value differenced
+    /// over the tick (0 at the first).
     pub physical_rate: Vec<f64>,
     /// Whether one of the task's Cartesian bounds is active.
     pub bound_active: bool,
