@@ -601,6 +601,72 @@ fn col(header: &[String], name: &str) -> usize {
 }
 
 #[test]
+fn every_column_of_a_log_row_describes_the_same_instant() {
+    use taskc_runtime::RobotModel;
+    use taskc_runtime::kinematics::Kinematics;
+    use taskc_stdlib::tiago;
+
+    let dir = temp("same-instant");
+    let spec = write(
+        &dir,
+        "reach.task",
+        &reach_spec("[0.6, 0.2, 0.9]", "duration 200 ms"),
+    );
+    let log = dir.join("reach.csv");
+    let out = taskc(&[
+        "run",
+        &spec,
+        "--model",
+        "kinematic",
+        "--log",
+        &log.display().to_string(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (h, rows) = read_log(&log);
+    assert_eq!(rows.len(), 100);
+    let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
+    let ee = Kinematics::from_chain(&model.chain(tiago::BASE_LINK, tiago::EE_LINK).unwrap());
+    let joints = |r: &[f64], which: &str| -> Vec<f64> {
+        tiago::JOINTS
+            .iter()
+            .map(|j| r[col(&h, &format!("{j}.{which}"))])
+            .collect()
+    };
+    let mut moved = 0.0_f64;
+    for (k, r) in rows.iter().enumerate() {
+        let (qv, qp) = (joints(r, "q_virtual"), joints(r, "q_physical"));
+        for robot in ["virtual", "physical"] {
+            let q = if robot == "virtual" { &qv } else { &qp };
+            let p = ee.pose(q).unwrap().translation.vector;
+            for (c, fk) in ["x", "y", "z"].iter().zip([p.x, p.y, p.z]) {
+                let logged = r[col(&h, &format!("ee.{robot}.{c}"))];
+                assert!(
+                    (logged - fk).abs() < 1e-9,
+                    "row {k}: ee.{robot}.{c} {logged} but FK of its q_{robot} {fk}"
+                );
+                let task = r[col(&h, &format!("reach.{c}.{robot}"))];
+                assert!((task - fk).abs() < 1e-9, "row {k}: reach.{c}.{robot}");
+            }
+        }
+        // The kinematic robot is where it was commanded: at the same instant, both agree.
+        for (v, p) in qv.iter().zip(&qp) {
+            assert!(
+                (v - p).abs() < 1e-12,
+                "row {k}: q_virtual {v} q_physical {p}"
+            );
+        }
+        if k > 0 {
+            let prev = joints(&rows[k - 1], "q_virtual");
+            moved = moved.max(qv.iter().zip(&prev).map(|(a, b)| (a - b).abs()).sum());
+        }
+    }
+    assert!(
+        moved > 1e-5,
+        "the reach moves, so a lag would show: {moved}"
+    );
+}
+
+#[test]
 fn a_force_tasks_physical_rate_is_its_measured_value_differenced() {
     let dir = temp("force-rate");
     let log = dir.join("wipe.csv");

@@ -1,5 +1,7 @@
 //! The CSV log of `taskc run`: one header row, then one row per control tick, written as the run
-//! goes (so a run that stops early keeps what it logged). Column names are `time`, then per task
+//! goes (so a run that stops early keeps what it logged). Every column of a row is at the row's
+//! `time`, the start of the tick (positions, frames, task states), or is what the tick commands
+//! from there (`qd_virtual`, `virtual_rate`). Column names are `time`, then per task
 //! and selected axis `<task>.<axis>.{ref,virtual,physical,ref_rate,virtual_rate,physical_rate}`
 //! and `<task>.bound_active`; per robot frame `<frame>.{virtual,physical}.{x,y,z,qw,qx,qy,qz}`
 //! (world frame, a unit quaternion w,x,y,z: `taskc dmp fit LOG.csv --columns ee.physical.x,…

@@ -637,6 +637,9 @@ fn control_loop(
     for _ in 0..ticks {
         let state: RobotState = robot.state().clone();
         let contacts = robot.scene_contacts();
+        // The row describes the instant the tick starts from: the virtual robot's position
+        // before this tick's command, like the frames and task states the tick computes.
+        let q_virtual = s.controller.output().q.clone();
         let t0 = Instant::now();
         if let Err(e) = s.controller.tick(&state) {
             stopped = Some(format!("controller: {e}"));
@@ -670,7 +673,7 @@ fn control_loop(
                     }
                 })
                 .collect(),
-            q_virtual: out.q.clone(),
+            q_virtual,
             q_physical: state.q.clone(),
             qd_virtual: out.qd.clone(),
             qd_physical: state.qd.clone(),

@@ -102,7 +102,8 @@ pub struct TickRow {
     pub time: f64,
     /// Per task, in declaration order.
     pub tasks: Vec<TaskRow>,
-    /// Virtual joint positions (the command).
+    /// Virtual joint positions at the start of the tick (the previous tick's command), where
+    /// the tick's virtual frames and task states are.
     pub q_virtual: Vec<f64>,
     /// Physical joint positions.
     pub q_physical: Vec<f64>,
