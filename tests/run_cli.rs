@@ -704,3 +704,38 @@ fn a_force_tasks_physical_rate_is_its_measured_value_differenced() {
         "the measured force changes, so its rate is not a flat 0"
     );
 }
+
+#[test]
+fn the_readmes_main_command_is_a_run_and_its_pasted_summary_matches_a_real_one() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let section = readme
+        .split("## Two commands")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .expect("README has a Two commands section");
+    let blocks: Vec<&str> = section.split("```").skip(1).step_by(2).collect();
+    let command = blocks[0].trim();
+    let args: Vec<&str> = command
+        .strip_prefix("cargo run --release -- ")
+        .unwrap_or_else(|| panic!("not a cargo run: {command}"))
+        .split_whitespace()
+        .collect();
+    assert_eq!(args[0], "run", "the main command runs a spec: {command}");
+    let out = taskc(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let real = String::from_utf8(out.stdout).unwrap();
+    // Timings differ from run to run; the lines' labels (which tasks, axes and limits) do not.
+    let labels = |text: &str| -> Vec<String> {
+        text.lines()
+            .map(|l| {
+                l.split_whitespace()
+                    .take_while(|w| !w.chars().next().is_some_and(|c| c.is_ascii_digit()))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            })
+            .collect()
+    };
+    let pasted = blocks[1].trim();
+    assert!(pasted.starts_with("taskc run: "), "{pasted}");
+    assert_eq!(labels(pasted), labels(real.trim()), "{real}");
+}
