@@ -13,7 +13,12 @@ use crate::SummaryFormat;
 pub struct SimArgs {
     /// Robot model: `bundled` (taskc's own TIAGo), `menagerie` (MuJoCo Menagerie's pal_tiago,
     /// found through TASKC_MENAGERIE), or the path of an MJCF (.xml) or URDF (.urdf) file.
-    #[arg(long, default_value = "bundled", value_name = "bundled|menagerie|PATH")]
+    #[arg(
+        long,
+        default_value = "bundled",
+        value_name = "bundled|menagerie|PATH",
+        value_parser = parse_sim_model
+    )]
     model: String,
 
     /// Objects around the robot: grasp (cube A), stack (A on B), rectangle (A-D), table (the
@@ -87,12 +92,48 @@ pub fn run(args: &SimArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// `kinematic` is `taskc run`'s robot without physics; `sim` exists to exercise the simulator.
+fn parse_sim_model(text: &str) -> Result<String, String> {
+    if text == "kinematic" {
+        return Err(
+            "`taskc sim` needs a simulated model (bundled, menagerie or an MJCF/URDF file); \
+             `kinematic` has no physics and is only for `taskc run`"
+                .to_string(),
+        );
+    }
+    Ok(text.to_string())
+}
+
 fn parse_scene(text: &str) -> Result<Scene, String> {
     text.parse::<Scene>().map_err(|e| e.to_string())
 }
 
 /// `10s`, `2.5 s`, `500ms`, `1min` or a bare number of seconds.
 pub fn parse_duration(text: &str) -> Result<f64, String> {
+    let seconds = parse_seconds(text)?;
+    if !(seconds.is_finite() && seconds >= 0.0) {
+        return Err(format!(
+            "duration `{}` must be a non-negative, finite time",
+            text.trim()
+        ));
+    }
+    Ok(seconds)
+}
+
+/// A duration that must be positive, as `run { duration … }` must: `--duration` of `taskc run`.
+pub fn parse_positive_duration(text: &str) -> Result<f64, String> {
+    let seconds = parse_seconds(text)?;
+    if !(seconds.is_finite() && seconds > 0.0) {
+        return Err(format!(
+            "duration `{}` must be a positive, finite time (0 runs no tick), e.g. 10s or 500ms",
+            text.trim()
+        ));
+    }
+    Ok(seconds)
+}
+
+/// The number of seconds `text` says, unchecked.
+fn parse_seconds(text: &str) -> Result<f64, String> {
     let text = text.trim();
     let split = text
         .find(|c: char| c.is_ascii_alphabetic())
@@ -108,18 +149,12 @@ pub fn parse_duration(text: &str) -> Result<f64, String> {
         "min" => 60.0,
         other => return Err(format!("unknown time unit `{other}`; use s, ms or min")),
     };
-    let seconds = value * scale;
-    if !(seconds.is_finite() && seconds >= 0.0) {
-        return Err(format!(
-            "duration `{text}` must be a non-negative, finite time"
-        ));
-    }
-    Ok(seconds)
+    Ok(value * scale)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::parse_duration;
+    use super::{parse_duration, parse_positive_duration};
 
     #[test]
     fn durations_with_and_without_units() {
@@ -139,5 +174,18 @@ mod tests {
                 .contains("unknown time unit `h`")
         );
         assert!(parse_duration("-1s").is_err());
+        assert_eq!(parse_duration("0s").unwrap(), 0.0);
+        assert!(
+            parse_positive_duration("0s")
+                .unwrap_err()
+                .contains("positive")
+        );
+        assert!(parse_positive_duration("NaN").is_err());
+        assert!(
+            parse_positive_duration("-1s")
+                .unwrap_err()
+                .contains("positive")
+        );
+        assert_eq!(parse_positive_duration("2s").unwrap(), 2.0);
     }
 }

@@ -517,3 +517,225 @@ fn a_task_under_another_names_the_task_that_takes_its_directions() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_help_lists_every_scene_and_does_not_call_the_text_summary_one_line() {
+    let out = taskc(&["run", "--help"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let help = String::from_utf8(out.stdout).unwrap();
+    let scenes = help
+        .split("--scene")
+        .nth(1)
+        .and_then(|s| s.split("--duration").next())
+        .unwrap_or_default();
+    for scene in ["grasp", "stack", "rectangle", "table", "empty"] {
+        assert!(scenes.contains(scene), "--scene omits {scene}: {scenes}");
+    }
+    assert!(!help.to_lowercase().contains("one line"), "{help}");
+}
+
+#[test]
+fn a_duration_that_runs_no_tick_is_a_usage_error() {
+    let dir = temp("duration");
+    let spec = write(&dir, "hold.task", HOLD);
+    for bad in ["0s", "0", "-1s", "NaN"] {
+        let out = taskc(&[
+            "run",
+            &spec,
+            "--model",
+            "kinematic",
+            &format!("--duration={bad}"),
+        ]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "--duration {bad}: {err}");
+        assert!(err.contains("--duration"), "{err}");
+    }
+    let out = taskc(&["run", &spec, "--model", "kinematic", "--duration", "0s"]);
+    assert!(stderr(&out).contains("positive"), "{}", stderr(&out));
+}
+
+#[test]
+fn a_plot_folder_that_cannot_be_made_fails_before_the_run() {
+    let dir = temp("plot-dir");
+    let spec = write(&dir, "hold.task", HOLD);
+    let file = write(&dir, "a_file", "not a folder");
+    let bad = format!("{file}/plots");
+    let log = dir.join("hold.csv");
+    let _ = std::fs::remove_file(&log);
+    let out = taskc(&[
+        "run",
+        &spec,
+        "--model",
+        "kinematic",
+        "--plot",
+        &bad,
+        "--log",
+        &log.display().to_string(),
+    ]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains(&bad), "the message names the path: {err}");
+    assert!(out.stdout.is_empty(), "no summary: the run did not start");
+    assert!(
+        !log.exists(),
+        "the run did not start, so no log was written"
+    );
+}
+
+/// A CSV log: its header and its rows of numbers.
+fn read_log(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+#[test]
+fn every_column_of_a_log_row_describes_the_same_instant() {
+    use taskc_runtime::RobotModel;
+    use taskc_runtime::kinematics::Kinematics;
+    use taskc_stdlib::tiago;
+
+    let dir = temp("same-instant");
+    let spec = write(
+        &dir,
+        "reach.task",
+        &reach_spec("[0.6, 0.2, 0.9]", "duration 200 ms"),
+    );
+    let log = dir.join("reach.csv");
+    let out = taskc(&[
+        "run",
+        &spec,
+        "--model",
+        "kinematic",
+        "--log",
+        &log.display().to_string(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (h, rows) = read_log(&log);
+    assert_eq!(rows.len(), 100);
+    let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
+    let ee = Kinematics::from_chain(&model.chain(tiago::BASE_LINK, tiago::EE_LINK).unwrap());
+    let joints = |r: &[f64], which: &str| -> Vec<f64> {
+        tiago::JOINTS
+            .iter()
+            .map(|j| r[col(&h, &format!("{j}.{which}"))])
+            .collect()
+    };
+    let mut moved = 0.0_f64;
+    for (k, r) in rows.iter().enumerate() {
+        let (qv, qp) = (joints(r, "q_virtual"), joints(r, "q_physical"));
+        for robot in ["virtual", "physical"] {
+            let q = if robot == "virtual" { &qv } else { &qp };
+            let p = ee.pose(q).unwrap().translation.vector;
+            for (c, fk) in ["x", "y", "z"].iter().zip([p.x, p.y, p.z]) {
+                let logged = r[col(&h, &format!("ee.{robot}.{c}"))];
+                assert!(
+                    (logged - fk).abs() < 1e-9,
+                    "row {k}: ee.{robot}.{c} {logged} but FK of its q_{robot} {fk}"
+                );
+                let task = r[col(&h, &format!("reach.{c}.{robot}"))];
+                assert!((task - fk).abs() < 1e-9, "row {k}: reach.{c}.{robot}");
+            }
+        }
+        // The kinematic robot is where it was commanded: at the same instant, both agree.
+        for (v, p) in qv.iter().zip(&qp) {
+            assert!(
+                (v - p).abs() < 1e-12,
+                "row {k}: q_virtual {v} q_physical {p}"
+            );
+        }
+        if k > 0 {
+            let prev = joints(&rows[k - 1], "q_virtual");
+            moved = moved.max(qv.iter().zip(&prev).map(|(a, b)| (a - b).abs()).sum());
+        }
+    }
+    assert!(
+        moved > 1e-5,
+        "the reach moves, so a lag would show: {moved}"
+    );
+}
+
+#[test]
+fn a_force_tasks_physical_rate_is_its_measured_value_differenced() {
+    let dir = temp("force-rate");
+    let log = dir.join("wipe.csv");
+    let out = taskc(&[
+        "run",
+        "examples/table_3_5.task",
+        "--scene",
+        "table",
+        "--duration",
+        "1s",
+        "--log",
+        &log.display().to_string(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (h, rows) = read_log(&log);
+    let (value, rate) = (
+        col(&h, "press.z.physical"),
+        col(&h, "press.z.physical_rate"),
+    );
+    let dt = rows[1][0] - rows[0][0];
+    assert_eq!(rows[0][rate], 0.0, "no previous tick to difference");
+    let mut largest = 0.0_f64;
+    for w in rows.windows(2) {
+        let expected = (w[1][value] - w[0][value]) / dt;
+        assert!(
+            (w[1][rate] - expected).abs() <= 1e-6 * expected.abs().max(1.0),
+            "at {} s: rate {} but the value changed at {expected}/s",
+            w[1][0],
+            w[1][rate]
+        );
+        largest = largest.max(w[1][rate].abs());
+    }
+    assert!(
+        largest > 0.0,
+        "the measured force changes, so its rate is not a flat 0"
+    );
+}
+
+#[test]
+fn the_readmes_main_command_is_a_run_and_its_pasted_summary_matches_a_real_one() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let section = readme
+        .split("## Two commands")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .expect("README has a Two commands section");
+    let blocks: Vec<&str> = section.split("```").skip(1).step_by(2).collect();
+    let command = blocks[0].trim();
+    let args: Vec<&str> = command
+        .strip_prefix("cargo run --release -- ")
+        .unwrap_or_else(|| panic!("not a cargo run: {command}"))
+        .split_whitespace()
+        .collect();
+    assert_eq!(args[0], "run", "the main command runs a spec: {command}");
+    let out = taskc(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let real = String::from_utf8(out.stdout).unwrap();
+    // Timings differ from run to run; the lines' labels (which tasks, axes and limits) do not.
+    let labels = |text: &str| -> Vec<String> {
+        text.lines()
+            .map(|l| {
+                l.split_whitespace()
+                    .take_while(|w| !w.chars().next().is_some_and(|c| c.is_ascii_digit()))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            })
+            .collect()
+    };
+    let pasted = blocks[1].trim();
+    assert!(pasted.starts_with("taskc run: "), "{pasted}");
+    assert_eq!(labels(pasted), labels(real.trim()), "{real}");
+}

@@ -85,7 +85,8 @@ pub struct TaskRow {
     pub reference_rate: Vec<f64>,
     /// The virtual task velocity this tick commands, J̃·q̇_cmd (what the QP's bounds hold).
     pub virtual_rate: Vec<f64>,
-    /// The physical task velocity Fᵀ·ξ̇_p.
+    /// The physical task velocity Fᵀ·ξ̇_p; for a force task, its physical value differenced
+    /// over the tick (0 at the first).
     pub physical_rate: Vec<f64>,
     /// Whether one of the task's Cartesian bounds is active.
     pub bound_active: bool,
@@ -101,7 +102,8 @@ pub struct TickRow {
     pub time: f64,
     /// Per task, in declaration order.
     pub tasks: Vec<TaskRow>,
-    /// Virtual joint positions (the command).
+    /// Virtual joint positions at the start of the tick (the previous tick's command), where
+    /// the tick's virtual frames and task states are.
     pub q_virtual: Vec<f64>,
     /// Physical joint positions.
     pub q_physical: Vec<f64>,
