@@ -7,6 +7,7 @@
 //! | `grammar.pest` | the grammar |
 //! | [`parse`] (`parser`) | text → [`ast::File`]; the only module that touches pest |
 //! | `scan` | comments side table, cutting a file into items for error recovery |
+//! | [`Span`] (`span`) | a byte range in one file, carried by every AST node, IR item and diagnostic |
 //! | [`ast`] | the syntax tree, every node with its [`Span`] |
 //! | [`diagnostic`] | [`Diagnostic`]: code, message, labelled span, help |
 //! | [`render`] | diagnostics → stable plain text |
@@ -29,10 +30,12 @@ pub mod print;
 mod render;
 mod robot;
 mod scan;
+mod span;
 
 pub use diagnostic::{Diagnostic, Severity};
 pub use render::{line_col, render};
 pub use robot::RobotProfile;
+pub use span::Span;
 
 /// Parses the text of one `.task` file.
 ///
@@ -76,44 +79,4 @@ pub fn compile(file: u32, source: &str) -> (Option<ir::Program>, Vec<Diagnostic>
     let (program, more) = check(&ast);
     diags.extend(more);
     (program, diags)
-}
-
-/// A byte range in one source file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub struct Span {
-    /// Index of the file in the session's file table.
-    pub file: u32,
-    /// First byte.
-    pub start: u32,
-    /// One past the last byte.
-    pub end: u32,
-}
-
-impl Span {
-    /// The span from `start` to `end` in `file`.
-    pub fn new(file: u32, start: u32, end: u32) -> Self {
-        Span { file, start, end }
-    }
-
-    /// Length in bytes.
-    pub fn len(&self) -> u32 {
-        self.end.saturating_sub(self.start)
-    }
-
-    /// Whether the span covers no byte.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::Span;
-
-    #[test]
-    fn length_of_spans() {
-        assert_eq!(Span::new(0, 3, 7).len(), 4);
-        assert!(Span::new(0, 5, 5).is_empty());
-        assert_eq!(Span::new(0, 7, 3).len(), 0);
-    }
 }
