@@ -278,51 +278,7 @@ pub enum TaskBase {
     Template(Ident),
 }
 
-/// The type of a task, `joint.position` … `force.measured`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum TaskKind {
-    /// `joint.position`: a posture or damping task over a joint subset.
-    JointPosition,
-    /// `cartesian.position`: a frame's position.
-    CartesianPosition,
-    /// `cartesian.orientation`: a frame's orientation.
-    CartesianOrientation,
-    /// `cartesian.pose`: position and orientation together.
-    CartesianPose,
-    /// `force.indirect`: the spring between virtual and physical end-effector (Eq. 3.4).
-    ForceIndirect,
-    /// `force.measured`: the wrench read by the F/T sensor.
-    ForceMeasured,
-}
-
-impl TaskKind {
-    /// Every task type, in the order the docs list them.
-    pub const ALL: [TaskKind; 6] = [
-        TaskKind::JointPosition,
-        TaskKind::CartesianPosition,
-        TaskKind::CartesianOrientation,
-        TaskKind::CartesianPose,
-        TaskKind::ForceIndirect,
-        TaskKind::ForceMeasured,
-    ];
-
-    /// The type written `text`, if it is one.
-    pub fn from_name(text: &str) -> Option<TaskKind> {
-        TaskKind::ALL.into_iter().find(|k| k.as_str() == text)
-    }
-
-    /// The type as written in source.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            TaskKind::JointPosition => "joint.position",
-            TaskKind::CartesianPosition => "cartesian.position",
-            TaskKind::CartesianOrientation => "cartesian.orientation",
-            TaskKind::CartesianPose => "cartesian.pose",
-            TaskKind::ForceIndirect => "force.indirect",
-            TaskKind::ForceMeasured => "force.measured",
-        }
-    }
-}
+pub use crate::kind::TaskKind;
 
 /// One property line of a task body: `axes world.xyz`, `gains D 80`, ….
 #[derive(Debug, Clone, PartialEq)]

@@ -42,42 +42,7 @@ pub struct DmpRef {
     pub span: Span,
 }
 
-/// The task types (serialized as written in the language: `"cartesian.pose"`).
-#[derive(Debug, Clone, serde::Serialize, Copy, PartialEq, Eq, Hash)]
-pub enum TaskKind {
-    /// `joint.position`.
-    #[serde(rename = "joint.position")]
-    JointPosition,
-    /// `cartesian.position`.
-    #[serde(rename = "cartesian.position")]
-    CartesianPosition,
-    /// `cartesian.orientation`.
-    #[serde(rename = "cartesian.orientation")]
-    CartesianOrientation,
-    /// `cartesian.pose`.
-    #[serde(rename = "cartesian.pose")]
-    CartesianPose,
-    /// `force.indirect`.
-    #[serde(rename = "force.indirect")]
-    IndirectForce,
-    /// `force.measured`.
-    #[serde(rename = "force.measured")]
-    MeasuredForce,
-}
-
-impl TaskKind {
-    /// The type as written in the language: `cartesian.pose`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            TaskKind::JointPosition => "joint.position",
-            TaskKind::CartesianPosition => "cartesian.position",
-            TaskKind::CartesianOrientation => "cartesian.orientation",
-            TaskKind::CartesianPose => "cartesian.pose",
-            TaskKind::IndirectForce => "force.indirect",
-            TaskKind::MeasuredForce => "force.measured",
-        }
-    }
-}
+pub use crate::kind::TaskKind;
 
 /// The rank of each task in a priority matrix: 1 + the length of the longest chain of tasks
 /// above it, where task j is above task i when A_ij > A_ji (of a soft pair pointing both ways,

@@ -14,6 +14,7 @@
 //! | [`fmt`] | the canonical layout of a source (`taskc fmt`), comments kept |
 //! | [`check`] (`check/`) | [`ast::File`] → [`ir::Program`]: `use` items and the robot, task templates, every name resolved, units in SI |
 //! | [`ir`] | the typed IR |
+//! | `kind` | [`ir::TaskKind`] (also [`ast::TaskKind`]): the task types, one enum for both |
 //! | [`RobotProfile`] (`robot`) | the joints and frames names resolve against (lowered from a `robot` item) |
 //! | [`print`](mod@print) | the IR as stable text |
 //!
@@ -25,6 +26,7 @@ mod check;
 pub mod diagnostic;
 pub mod fmt;
 pub mod ir;
+mod kind;
 mod parser;
 pub mod print;
 mod render;

@@ -37,9 +37,7 @@
 use std::fmt::Write as _;
 
 use crate::RobotProfile;
-use crate::ir::{
-    Axes, AxisBlock, Bound, DmpPart, Expressed, Program, Source, Task, TaskKind, expr_text,
-};
+use crate::ir::{Axes, AxisBlock, Bound, DmpPart, Expressed, Program, Source, Task, expr_text};
 
 /// Formats a float for golden text: fixed point with at most six decimals, trailing zeros
 /// (and a trailing `.`) trimmed, `-0` written `0`; `NaN`, `inf` and `-inf` for the others.
@@ -65,11 +63,6 @@ pub fn num(v: f64) -> String {
 fn list(values: &[f64]) -> String {
     let parts: Vec<String> = values.iter().map(|v| num(*v)).collect();
     format!("[{}]", parts.join(", "))
-}
-
-/// The written name of a task type.
-fn kind_name(kind: TaskKind) -> &'static str {
-    kind.as_str()
 }
 
 fn expressed_name(e: Expressed) -> &'static str {
@@ -302,7 +295,7 @@ fn print_task(
     robot: &RobotProfile,
 ) {
     let _ = writeln!(out, "task [{index}] {}", task.name);
-    let _ = writeln!(out, "  kind        {}", kind_name(task.kind));
+    let _ = writeln!(out, "  kind        {}", task.kind.as_str());
     let frame = task
         .frame
         .map_or_else(|| "none".to_string(), |f| name_at(&robot.frames, f));

@@ -875,7 +875,7 @@ mod tests {
     use crate::model::RobotModel;
     use crate::projector::strict_chain;
     use crate::specs::{JOINT_DAMPING, Table, tiago_controller, tiago_frames};
-    use crate::task::{Axes, Constant, IndirectForce, Init, JointPosition, TaskKind};
+    use crate::task::{Axes, Constant, IndirectForce, Init, JointPosition, TaskModel};
     use nalgebra::Vector3;
     use taskc_stdlib::tiago;
 

@@ -5,7 +5,7 @@
 //! | [`model`] | the robot model read from a URDF: joints, limits, serial chains |
 //! | [`kinematics`] | forward kinematics and the 6×n geometric Jacobian of any link or offset frame |
 //! | [`quat`] | unit quaternions: product, conjugate, log/exp (rotation vector), their Jacobians |
-//! | [`task`] | task types ([`task::TaskKind`]), frames and axes (Eq. 2.37–2.40), references, Eq. 2.36 |
+//! | [`task`] | task types ([`task::TaskModel`]), frames and axes (Eq. 2.37–2.40), references, Eq. 2.36 |
 //! | [`projector`] | the generalized null-space projector with strict and soft priorities (Alg. 1, 2) |
 //! | [`qp`] | the tick's QP (Eq. 2.48–2.57): exact shortcut, warm active set, clarabel fallback |
 //! | [`controller`] | [`controller::Controller::tick`]: one control tick (Alg. 3) with diagnostics |

@@ -1,7 +1,7 @@
 //! Tasks (thesis 2.3): what a task is, the frames and axes it acts on, where its reference comes
 //! from, and its controller (Eq. 2.36).
 //!
-//! A task has a *type* (a [`TaskKind`]: joint position, Cartesian pose, indirect or measured
+//! A task has a *type* (a [`TaskModel`]: joint position, Cartesian pose, indirect or measured
 //! force, …) that gives its full state ξ, ξ̇, its full Jacobian and its compensation, read from a
 //! [`Snapshot`] of the robot. Its [`Axes`] give the frame matrix F (Eq. 2.37–2.39); the controller
 //! works with F·ξ quantities: J_F = Fᵀ·J (Eq. 2.40), desired velocity Fᵀ·(ξ̇* + ξ̇_comp).
@@ -9,7 +9,7 @@
 //! Cartesian kinds share one full space, `[position; η]` (6 rows), with η = log(Q·Q₀⁻¹) the
 //! orientation relative to the frame's orientation when the controller started (Alg. 3, line 4).
 //! A position task is that space with the linear axes selected, an orientation task with the
-//! angular ones, a pose task with all six. Adding a task type is implementing [`TaskKind`].
+//! angular ones, a pose task with all six. Adding a task type is implementing [`TaskModel`].
 
 use std::fmt::Debug;
 
@@ -130,7 +130,7 @@ pub enum TaskSpace {
 }
 
 /// A task type: its state, Jacobian and compensation in its full space.
-pub trait TaskKind: Debug + Send {
+pub trait TaskModel: Debug + Send {
     /// The type's name as the language writes it, e.g. `cartesian.pose`.
     fn name(&self) -> &'static str;
 
@@ -158,7 +158,7 @@ pub trait TaskKind: Debug + Send {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct JointPosition;
 
-impl TaskKind for JointPosition {
+impl TaskModel for JointPosition {
     fn name(&self) -> &'static str {
         "joint.position"
     }
@@ -181,7 +181,7 @@ pub struct CartesianPose {
     pub frame: FrameId,
 }
 
-impl TaskKind for CartesianPose {
+impl TaskModel for CartesianPose {
     fn name(&self) -> &'static str {
         "cartesian.pose"
     }
@@ -212,7 +212,7 @@ pub struct IndirectForce {
     pub stiffness: [f64; 6],
 }
 
-impl TaskKind for IndirectForce {
+impl TaskModel for IndirectForce {
     fn name(&self) -> &'static str {
         "force.indirect"
     }
@@ -258,7 +258,7 @@ pub struct MeasuredForce {
     pub contact_stiffness: [f64; 6],
 }
 
-impl TaskKind for MeasuredForce {
+impl TaskModel for MeasuredForce {
     fn name(&self) -> &'static str {
         "force.measured"
     }
@@ -575,7 +575,7 @@ pub struct Task {
     /// Name, unique in the hierarchy.
     pub name: String,
     /// Type.
-    pub kind: Box<dyn TaskKind>,
+    pub kind: Box<dyn TaskModel>,
     /// Frame matrix F by axes.
     pub axes: Axes,
     /// Reference source.
@@ -595,7 +595,7 @@ impl Task {
     /// A task with no bounds and no joint limits.
     pub fn new(
         name: &str,
-        kind: impl TaskKind + 'static,
+        kind: impl TaskModel + 'static,
         axes: Axes,
         reference: impl Reference + 'static,
         gains: Gains,

@@ -331,7 +331,7 @@ fn run_meta(
         .map(|(i, t)| {
             let force = matches!(
                 t.kind,
-                ir::TaskKind::IndirectForce | ir::TaskKind::MeasuredForce
+                ir::TaskKind::ForceIndirect | ir::TaskKind::ForceMeasured
             );
             let (mut axes, mut units, mut pb, mut vb) =
                 (Vec::new(), Vec::new(), Vec::new(), Vec::new());

@@ -2,7 +2,7 @@
 
 use super::Checker;
 use super::stability::Written;
-use super::tasks::{block_len, gain_index, kind_name};
+use super::tasks::{block_len, gain_index};
 use super::units::{Dim, Slot, qspan};
 use crate::Diagnostic;
 use crate::ast::{self, GainName};
@@ -112,7 +112,7 @@ impl Checker<'_> {
                         "task::ir::gains_do_not_fit",
                         format!(
                             "a `{}` task has no block for `{name}`: these gains are ignored",
-                            kind_name(kind)
+                            kind.as_str()
                         ),
                         span,
                     )

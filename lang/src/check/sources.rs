@@ -2,7 +2,7 @@
 
 use super::Checker;
 use super::names;
-use super::tasks::{kind_name, value_dims};
+use super::tasks::value_dims;
 use super::units::{Dim, Slot, qspan};
 use crate::ast::{self, Block, ExprKind, FnBody, SourceKind};
 use crate::ir::{self, DmpPart, TaskKind};
@@ -21,7 +21,7 @@ impl Checker<'_> {
     ) -> ir::Source {
         let Some(src) = src else {
             return match kind {
-                TaskKind::IndirectForce | TaskKind::MeasuredForce => ir::Source::Zero,
+                TaskKind::ForceIndirect | TaskKind::ForceMeasured => ir::Source::Zero,
                 _ => ir::Source::Init,
             };
         };
@@ -73,7 +73,7 @@ impl Checker<'_> {
                 "task::ir::source_does_not_fit",
                 format!(
                     "a `{}` task has no position and orientation blocks",
-                    kind_name(kind)
+                    kind.as_str()
                 ),
                 span,
             )

@@ -8,17 +8,6 @@ use crate::ast::{self, AxesKind, Axis, AxisFrame, GainBlock, GainName, PropKind}
 use crate::ir::{self, AxisBlock, Expressed, TaskKind};
 use crate::{Diagnostic, Span};
 
-fn kind_of(k: ast::TaskKind) -> TaskKind {
-    match k {
-        ast::TaskKind::JointPosition => TaskKind::JointPosition,
-        ast::TaskKind::CartesianPosition => TaskKind::CartesianPosition,
-        ast::TaskKind::CartesianOrientation => TaskKind::CartesianOrientation,
-        ast::TaskKind::CartesianPose => TaskKind::CartesianPose,
-        ast::TaskKind::ForceIndirect => TaskKind::IndirectForce,
-        ast::TaskKind::ForceMeasured => TaskKind::MeasuredForce,
-    }
-}
-
 /// The dimensions of a value, its rate and its second rate for a task kind.
 pub(crate) fn value_dims(kind: TaskKind, order: usize) -> &'static [Dim] {
     use Dim::*;
@@ -32,9 +21,9 @@ pub(crate) fn value_dims(kind: TaskKind, order: usize) -> &'static [Dim] {
         (TaskKind::JointPosition, 0) => &[Angle, Length],
         (TaskKind::JointPosition, 1) => &[AngVel, LinVel],
         (TaskKind::JointPosition, _) => &[AngAcc, LinAcc],
-        (TaskKind::IndirectForce | TaskKind::MeasuredForce, 0) => &[Force, Torque],
-        (TaskKind::IndirectForce | TaskKind::MeasuredForce, 1) => &[ForceRate, TorqueRate],
-        (TaskKind::IndirectForce | TaskKind::MeasuredForce, _) => &[],
+        (TaskKind::ForceIndirect | TaskKind::ForceMeasured, 0) => &[Force, Torque],
+        (TaskKind::ForceIndirect | TaskKind::ForceMeasured, 1) => &[ForceRate, TorqueRate],
+        (TaskKind::ForceIndirect | TaskKind::ForceMeasured, _) => &[],
     }
 }
 
@@ -85,7 +74,7 @@ impl Checker<'_> {
 
     pub(super) fn lower(&mut self, t: &ast::TaskDecl, r: &Resolved<'_>) -> Option<ir::Task> {
         let errors = self.diags.iter().filter(|d| d.is_error()).count();
-        let kind = kind_of(r.kind);
+        let kind = r.kind;
         let p = self.props(&r.props);
         let frame = self.frame(kind, p.frame, t.base_span);
         let axes = self.axes(kind, p.axes);
@@ -160,7 +149,7 @@ impl Checker<'_> {
                         "task::ir::no_frame",
                         format!(
                             "a `{}` task acts on a frame, but the robot `{}` declares none",
-                            kind_name(kind),
+                            kind.as_str(),
                             self.robot.name
                         ),
                         at,
@@ -252,7 +241,7 @@ impl Checker<'_> {
                     self.push(not_fit(
                         format!(
                             "a `{}` task selects Cartesian axes, not joints",
-                            kind_name(kind)
+                            kind.as_str()
                         ),
                         b.span,
                         "write axes such as `world.xyz` or `frame.rz`",
@@ -360,11 +349,6 @@ impl Checker<'_> {
         }
         Some(ir::Bound { lower, upper, span })
     }
-}
-
-/// The task type as written.
-pub(crate) fn kind_name(kind: TaskKind) -> &'static str {
-    kind.as_str()
 }
 
 /// The components of one block: 3 for Cartesian, the selected joints for joint tasks.

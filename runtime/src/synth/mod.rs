@@ -44,7 +44,7 @@ use crate::phase::{Canonical, DurationLaw};
 use crate::sources::{DmpMpcSource, DmpSource, PoseDmpSource, SharedClock, shared_clock};
 use crate::task::{
     Axes, AxisBlock, CartesianBounds, CartesianPose, Constant, Expressed, Gains, IndirectForce,
-    Init, JointPosition, MeasuredForce, Reference, Task, TaskKind,
+    Init, JointPosition, MeasuredForce, Reference, Task, TaskModel,
 };
 
 /// Stiffness K of the spring between the virtual and the physical frame of a `force.indirect`
@@ -360,16 +360,16 @@ impl Synth<'_> {
             },
         };
         let frame = t.frame.unwrap_or(0);
-        let kind: Box<dyn TaskKind> = match t.kind {
+        let kind: Box<dyn TaskModel> = match t.kind {
             ir::TaskKind::JointPosition => Box::new(JointPosition),
             ir::TaskKind::CartesianPosition
             | ir::TaskKind::CartesianOrientation
             | ir::TaskKind::CartesianPose => Box::new(CartesianPose { frame }),
-            ir::TaskKind::IndirectForce => Box::new(IndirectForce {
+            ir::TaskKind::ForceIndirect => Box::new(IndirectForce {
                 frame,
                 stiffness: [SPRING_STIFFNESS; 6],
             }),
-            ir::TaskKind::MeasuredForce => Box::new(MeasuredForce {
+            ir::TaskKind::ForceMeasured => Box::new(MeasuredForce {
                 frame,
                 contact_stiffness: [CONTACT_STIFFNESS; 6],
             }),
