@@ -29,8 +29,9 @@
 //! - Number literals are written exactly as in the source (the text of their span), so no
 //!   value changes.
 //! - Expressions have one space around every binary operator (`2 * pi * t / 5`, `t ^ 2`),
-//!   none after unary minus or inside parentheses; parentheses are exactly those the
-//!   precedence needs (redundant ones are dropped, the tree is unchanged).
+//!   none after unary minus or inside parentheses; parentheses are those the precedence needs
+//!   plus a unary minus as an exponent (`2 ^ (-t)`), redundant ones dropped and the tree
+//!   unchanged. The printer is the IR's too ([`crate::expr::text`]).
 //! - The file ends with one newline; lines have no trailing spaces.
 //!
 //! # Comments
@@ -50,8 +51,8 @@
 //! - Comments after the last item stay at the end of the file.
 
 use crate::ast::{
-    self, AxesKind, AxisFrame, BinOp, CommentKind, ExprKind, FnBody, Item, PriorityStmt, PropKind,
-    QuantityValue, RunSettingKind, SourceKind,
+    self, AxesKind, AxisFrame, CommentKind, FnBody, Item, PriorityStmt, PropKind, QuantityValue,
+    RunSettingKind, SourceKind,
 };
 use crate::{Diagnostic, Span};
 
@@ -666,61 +667,8 @@ impl<'a> Printer<'a> {
     }
 
     fn expr(&self, e: &ast::Expr) -> String {
-        match &e.kind {
-            ExprKind::Number(_) => number_literal(self.text(e.span)).to_string(),
-            ExprKind::Name(name) => name.clone(),
-            ExprKind::Neg(inner) => {
-                let text = self.expr(inner);
-                if precedence(inner) < NEG {
-                    format!("-({text})")
-                } else {
-                    format!("-{text}")
-                }
-            }
-            ExprKind::Binary { op, lhs, rhs } => {
-                let (p, symbol) = match op {
-                    BinOp::Add => (ADD, "+"),
-                    BinOp::Sub => (ADD, "-"),
-                    BinOp::Mul => (MUL, "*"),
-                    BinOp::Div => (MUL, "/"),
-                    BinOp::Pow => (POW, "^"),
-                };
-                let (lhs_parens, rhs_parens) = if *op == BinOp::Pow {
-                    // Right associative; the right operand may hold a unary minus, which is
-                    // parenthesized to keep the reading plain.
-                    (precedence(lhs) <= POW, precedence(rhs) < ATOM)
-                } else {
-                    (precedence(lhs) < p, precedence(rhs) <= p)
-                };
-                let l = paren(self.expr(lhs), lhs_parens);
-                let r = paren(self.expr(rhs), rhs_parens);
-                format!("{l} {symbol} {r}")
-            }
-            ExprKind::Call { func, arg } => format!("{}({})", func.name, self.expr(arg)),
-        }
+        crate::expr::text(e, "", &|e, _| number_literal(self.text(e.span)).to_string())
     }
-}
-
-const ADD: u8 = 1;
-const MUL: u8 = 2;
-const NEG: u8 = 3;
-const POW: u8 = 4;
-const ATOM: u8 = 5;
-
-fn precedence(e: &ast::Expr) -> u8 {
-    match &e.kind {
-        ExprKind::Number(_) | ExprKind::Name(_) | ExprKind::Call { .. } => ATOM,
-        ExprKind::Neg(_) => NEG,
-        ExprKind::Binary { op, .. } => match op {
-            BinOp::Add | BinOp::Sub => ADD,
-            BinOp::Mul | BinOp::Div => MUL,
-            BinOp::Pow => POW,
-        },
-    }
-}
-
-fn paren(text: String, parens: bool) -> String {
-    if parens { format!("({text})") } else { text }
 }
 
 /// The number literal inside the text of a number expression's span, which may be wrapped in

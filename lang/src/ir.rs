@@ -10,7 +10,8 @@
 use serde::ser::SerializeStruct as _;
 
 use crate::Span;
-use crate::ast;
+use crate::expr::ir_text;
+pub use crate::expr::{Constant, Expr, Func};
 
 /// A checked program.
 #[derive(Debug, Clone, serde::Serialize, PartialEq)]
@@ -220,13 +221,13 @@ pub enum Source {
         /// Offset from the object in metres (default zero).
         offset: [f64; 3],
     },
-    /// A function of time, kept as the AST expression.
+    /// A function of time.
+    #[serde(serialize_with = "function")]
     Function {
         /// The parameter's name (`t`).
         param: String,
         /// The body; one expression, or one per selected axis.
-        #[serde(serialize_with = "fn_body")]
-        body: ast::FnBody,
+        body: FnBody,
         /// The factor that turns the body's values into SI (π/180 for `deg`).
         si_scale: f64,
     },
@@ -237,6 +238,15 @@ pub enum Source {
         /// The orientation block's source.
         orientation: Box<Source>,
     },
+}
+
+/// The body of a function source.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FnBody {
+    /// One expression (for every selected axis).
+    Scalar(Expr),
+    /// One expression per selected axis.
+    Vector(Vec<Expr>),
 }
 
 /// A scene object as the goal of a DMP: the object's position plus an offset, world frame.
@@ -359,52 +369,26 @@ fn span<S: serde::Serializer>(span: &Span, serializer: S) -> Result<S::Ok, S::Er
     s.end()
 }
 
-/// Serializes a function body as its expressions in infix text: a string, or a list of
-/// strings for a vector body.
-fn fn_body<S: serde::Serializer>(body: &ast::FnBody, serializer: S) -> Result<S::Ok, S::Error> {
-    match body {
-        ast::FnBody::Scalar(e) => serializer.serialize_str(&expr_text(e)),
-        ast::FnBody::Vector(es) => serializer.collect_seq(es.iter().map(expr_text)),
-    }
-}
-
-/// An expression as infix text with only the parentheses its tree needs: `0.6 + 0.1 * t`,
-/// `sin(2 * pi * t / 5)`, `(1 - t) ^ 2`.
-pub fn expr_text(e: &ast::Expr) -> String {
-    expr_at(e, 0)
-}
-
-/// Binding strength: `+ -` 1, `* /` 2, unary `-` 3, `^` 4, atoms 5.
-fn precedence(e: &ast::Expr) -> u8 {
-    match &e.kind {
-        ast::ExprKind::Binary { op, .. } => match op {
-            ast::BinOp::Add | ast::BinOp::Sub => 1,
-            ast::BinOp::Mul | ast::BinOp::Div => 2,
-            ast::BinOp::Pow => 4,
-        },
-        ast::ExprKind::Neg(_) => 3,
-        _ => 5,
-    }
-}
-
-/// `e` as text, parenthesized when it binds less strongly than `min`.
-fn expr_at(e: &ast::Expr, min: u8) -> String {
-    let p = precedence(e);
-    let text = match &e.kind {
-        ast::ExprKind::Number(v) => crate::print::num(*v),
-        ast::ExprKind::Name(n) => n.clone(),
-        ast::ExprKind::Neg(a) => format!("-{}", expr_at(a, 3)),
-        ast::ExprKind::Binary { op, lhs, rhs } => {
-            let (sym, l, r) = match op {
-                ast::BinOp::Add => ("+", p, p + 1),
-                ast::BinOp::Sub => ("-", p, p + 1),
-                ast::BinOp::Mul => ("*", p, p + 1),
-                ast::BinOp::Div => ("/", p, p + 1),
-                ast::BinOp::Pow => ("^", p + 1, p),
-            };
-            format!("{} {sym} {}", expr_at(lhs, l), expr_at(rhs, r))
+/// Serializes a function source as `{param, body, si_scale}`, the body as its expressions in
+/// infix text: a string, or a list of strings for a vector body.
+fn function<S: serde::Serializer>(
+    param: &String,
+    body: &FnBody,
+    si_scale: &f64,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    struct Body<'a>(&'a FnBody, &'a str);
+    impl serde::Serialize for Body<'_> {
+        fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+            match self.0 {
+                FnBody::Scalar(e) => serializer.serialize_str(&ir_text(e, self.1)),
+                FnBody::Vector(es) => serializer.collect_seq(es.iter().map(|e| ir_text(e, self.1))),
+            }
         }
-        ast::ExprKind::Call { func, arg } => format!("{}({})", func.name, expr_at(arg, 0)),
-    };
-    if p < min { format!("({text})") } else { text }
+    }
+    let mut s = serializer.serialize_struct("Function", 3)?;
+    s.serialize_field("param", param)?;
+    s.serialize_field("body", &Body(body, param))?;
+    s.serialize_field("si_scale", si_scale)?;
+    s.end()
 }

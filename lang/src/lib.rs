@@ -13,10 +13,11 @@
 //! | [`render`] | diagnostics → stable plain text |
 //! | [`fmt`] | the canonical layout of a source (`taskc fmt`), comments kept |
 //! | [`check`] (`check/`) | [`ast::File`] → [`ir::Program`]: `use` items and the robot, task templates, every name resolved, units in SI |
+//! | [`expr`] | expressions of time: the IR's [`expr::Expr`], the function table, the one expression printer |
 //! | [`ir`] | the typed IR |
 //! | `kind` | [`ir::TaskKind`] (also [`ast::TaskKind`]): the task types, one enum for both |
 //! | [`RobotProfile`] (`robot`) | the joints and frames names resolve against (lowered from a `robot` item) |
-//! | [`print`](mod@print) | the IR as stable text |
+//! | [`print`](mod@print) | the IR as stable text (floats through `num`) |
 //!
 //! The standard library (`std::tiago`, `std::tasks`) is written in the language: its texts
 //! live in `taskc-stdlib` and are parsed and checked here like a user's file.
@@ -24,9 +25,11 @@
 pub mod ast;
 mod check;
 pub mod diagnostic;
+pub mod expr;
 pub mod fmt;
 pub mod ir;
 mod kind;
+mod num;
 mod parser;
 pub mod print;
 mod render;

@@ -37,27 +37,10 @@
 use std::fmt::Write as _;
 
 use crate::RobotProfile;
-use crate::ir::{Axes, AxisBlock, Bound, DmpPart, Expressed, Program, Source, Task, expr_text};
+use crate::expr::ir_text;
+use crate::ir::{Axes, AxisBlock, Bound, DmpPart, Expressed, FnBody, Program, Source, Task};
 
-/// Formats a float for golden text: fixed point with at most six decimals, trailing zeros
-/// (and a trailing `.`) trimmed, `-0` written `0`; `NaN`, `inf` and `-inf` for the others.
-pub fn num(v: f64) -> String {
-    if v.is_nan() {
-        return "NaN".to_string();
-    }
-    if v.is_infinite() {
-        return if v > 0.0 { "inf" } else { "-inf" }.to_string();
-    }
-    let mut s = format!("{v:.6}");
-    if s.contains('.') {
-        let trimmed = s.trim_end_matches('0').trim_end_matches('.').len();
-        s.truncate(trimmed);
-    }
-    if s == "-0" {
-        s = "0".to_string();
-    }
-    s
-}
+pub use crate::num::num;
 
 /// `[a, b, c]` through [`num`].
 fn list(values: &[f64]) -> String {
@@ -256,9 +239,9 @@ fn source_text(source: &Source, program: &Program) -> String {
             si_scale,
         } => {
             let body = match body {
-                crate::ast::FnBody::Scalar(e) => expr_text(e),
-                crate::ast::FnBody::Vector(es) => {
-                    let parts: Vec<String> = es.iter().map(expr_text).collect();
+                FnBody::Scalar(e) => ir_text(e, param),
+                FnBody::Vector(es) => {
+                    let parts: Vec<String> = es.iter().map(|e| ir_text(e, param)).collect();
                     format!("[{}]", parts.join(", "))
                 }
             };

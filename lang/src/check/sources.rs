@@ -8,9 +8,6 @@ use crate::ast::{self, Block, ExprKind, FnBody, SourceKind};
 use crate::ir::{self, DmpPart, TaskKind};
 use crate::{Diagnostic, Span};
 
-/// The constants a function body may use besides its parameter.
-const CONSTANTS: &[&str] = &["pi"];
-
 impl Checker<'_> {
     /// The task's source; the default is `init` for motion tasks and `zero` for force tasks.
     pub(crate) fn source(
@@ -279,45 +276,63 @@ impl Checker<'_> {
             .quantity(&one, &slot)
             .and_then(|v| v.first().copied())
             .unwrap_or(1.0);
-        let exprs: Vec<&ast::Expr> = match &f.body {
-            FnBody::Scalar(e) => vec![e],
+        let param = &f.param.name;
+        let body = match &f.body {
+            FnBody::Scalar(e) => ir::FnBody::Scalar(self.lower_expr(e, param)),
             FnBody::Vector(v) => {
                 if v.len() != len && v.len() != 1 {
                     self.fit(vec![0.0; v.len()], len, f.span, "the function source");
                 }
-                v.iter().collect()
+                ir::FnBody::Vector(v.iter().map(|e| self.lower_expr(e, param)).collect())
             }
         };
-        for e in exprs {
-            self.expr_names(e, &f.param.name);
-        }
         ir::Source::Function {
-            param: f.param.name.clone(),
-            body: f.body.clone(),
+            param: param.clone(),
+            body,
             si_scale,
         }
     }
 
-    fn expr_names(&mut self, e: &ast::Expr, param: &str) {
+    /// Lowers an expression, resolving its names and functions; an unknown one is reported
+    /// and lowered to NaN (the program is then not returned).
+    fn lower_expr(&mut self, e: &ast::Expr, param: &str) -> ir::Expr {
+        let lower = |this: &mut Self, x: &ast::Expr| Box::new(this.lower_expr(x, param));
         match &e.kind {
-            ExprKind::Number(_) => {}
-            ExprKind::Name(n) => {
-                if n != param && !CONSTANTS.contains(&n.as_str()) {
+            ExprKind::Number(v) => ir::Expr::Number(*v),
+            ExprKind::Name(n) if n == param => ir::Expr::Param,
+            ExprKind::Name(n) => match ir::Constant::from_name(n) {
+                Some(c) => ir::Expr::Const(c),
+                None => {
                     let mut known = vec![param];
-                    known.extend_from_slice(CONSTANTS);
+                    known.extend(ir::Constant::ALL.map(ir::Constant::name));
                     let id = ast::Ident {
                         name: n.clone(),
                         span: e.span,
                     };
                     self.push(names::unknown("name", &id, &known));
+                    ir::Expr::Number(f64::NAN)
+                }
+            },
+            ExprKind::Neg(x) => ir::Expr::Neg(lower(self, x)),
+            ExprKind::Binary { op, lhs, rhs } => ir::Expr::Binary {
+                op: *op,
+                lhs: lower(self, lhs),
+                rhs: lower(self, rhs),
+            },
+            ExprKind::Call { func, arg } => {
+                let arg = lower(self, arg);
+                match ir::Func::from_name(&func.name) {
+                    Some(func) => ir::Expr::Call { func, arg },
+                    None => {
+                        // The parser reports it (`task::syntax::unknown_function`); an AST
+                        // built without the parser gets the same error here.
+                        let known: Vec<&str> =
+                            crate::expr::FUNCTIONS.iter().map(|f| f.name).collect();
+                        self.push(names::unknown("function", func, &known));
+                        ir::Expr::Number(f64::NAN)
+                    }
                 }
             }
-            ExprKind::Neg(x) => self.expr_names(x, param),
-            ExprKind::Binary { lhs, rhs, .. } => {
-                self.expr_names(lhs, param);
-                self.expr_names(rhs, param);
-            }
-            ExprKind::Call { arg, .. } => self.expr_names(arg, param),
         }
     }
 }

@@ -25,9 +25,6 @@ pub(crate) const KNOWN_UNITS: [&str; 19] = [
     "deg/s^2", "N/s", "Nm/s", "1/s", "1/s^2", "1/ms",
 ];
 
-/// The functions expressions may call.
-pub(crate) const KNOWN_FUNCTIONS: [&str; 6] = ["sin", "cos", "tan", "sqrt", "exp", "abs"];
-
 /// An expression may nest operators at most this deep (summed over parentheses).
 pub(crate) const MAX_EXPR_DEPTH: usize = 200;
 
@@ -729,7 +726,7 @@ impl<'d> Converter<'d> {
                 let func = self.next(&mut it, Rule::ident, pair)?;
                 let arg = self.next(&mut it, Rule::expr, pair)?;
                 let func = self.ident(&func);
-                if !KNOWN_FUNCTIONS.contains(&func.name.as_str()) {
+                if crate::expr::Func::from_name(&func.name).is_none() {
                     self.diags.push(
                         Diagnostic::error(
                             "task::syntax::unknown_function",
@@ -737,7 +734,10 @@ impl<'d> Converter<'d> {
                             func.span,
                         )
                         .with_label("not a function taskc knows")
-                        .with_help(format!("call one of {}", KNOWN_FUNCTIONS.join(", "))),
+                        .with_help(format!(
+                            "call one of {}",
+                            crate::expr::FUNCTIONS.map(|f| f.name).join(", ")
+                        )),
                     );
                 }
                 ExprKind::Call {

@@ -2,8 +2,13 @@
 //! evaluated with its first and second time derivatives, exactly, by forward-mode automatic
 //! differentiation on second-order jets. A reference needs ξ_r, ξ̇_r and ξ̈_r (Eq. 2.36), and
 //! differentiating the tree is exact where finite differences would not be.
+//!
+//! The checker has resolved every name and function (`taskc_lang::ir::Expr`), so a tick walks
+//! the tree with no string comparison; a function's value and derivatives come from the
+//! language's one function table (`taskc_lang::expr::FUNCTIONS`).
 
-use taskc_lang::ast::{BinOp, Expr, ExprKind};
+use taskc_lang::ast::BinOp;
+use taskc_lang::ir::Expr;
 
 /// A value with its first and second derivative with respect to t.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -104,65 +109,22 @@ impl Jet {
     }
 }
 
-/// Why an expression cannot be evaluated (the checker accepts only what evaluates, so these are
-/// internal inconsistencies reported as errors rather than panics).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ExprError(pub String);
-
-/// Checks once that every name and function of `e` is known, so that [`eval`] cannot fail.
-pub fn validate(e: &Expr, param: &str) -> Result<(), ExprError> {
-    match &e.kind {
-        ExprKind::Number(_) => Ok(()),
-        ExprKind::Name(n) => {
-            if n == param || constant(n).is_some() {
-                Ok(())
-            } else {
-                Err(ExprError(format!("unknown name `{n}` in an expression")))
-            }
-        }
-        ExprKind::Neg(a) => validate(a, param),
-        ExprKind::Binary { lhs, rhs, .. } => {
-            validate(lhs, param)?;
-            validate(rhs, param)
-        }
-        ExprKind::Call { func, arg } => {
-            if !FUNCTIONS.contains(&func.name.as_str()) {
-                return Err(ExprError(format!("unknown function `{}`", func.name)));
-            }
-            validate(arg, param)
-        }
-    }
-}
-
-/// The functions of one argument the interpreter knows.
-pub const FUNCTIONS: &[&str] = &["sin", "cos", "tan", "sqrt", "exp", "abs"];
-
-/// The named constants of expressions (the checker allows the same: `pi`).
-fn constant(name: &str) -> Option<f64> {
-    match name {
-        "pi" => Some(std::f64::consts::PI),
-        _ => None,
-    }
-}
-
-/// Evaluates `e` at time `t` with its two time derivatives. Names other than `param` and the
-/// constant `pi` evaluate to NaN (the controller turns a NaN reference into a safe
-/// hold); [`validate`] rules them out beforehand.
-pub fn eval(e: &Expr, param: &str, t: f64) -> Jet {
-    match &e.kind {
-        ExprKind::Number(v) => Jet::constant(*v),
-        ExprKind::Name(n) if n == param => Jet::variable(t),
-        ExprKind::Name(n) => Jet::constant(constant(n).unwrap_or(f64::NAN)),
-        ExprKind::Neg(a) => {
-            let a = eval(a, param, t);
+/// Evaluates `e` at time `t` (the value of [`Expr::Param`]) with its two time derivatives.
+pub fn eval(e: &Expr, t: f64) -> Jet {
+    match e {
+        Expr::Number(v) => Jet::constant(*v),
+        Expr::Param => Jet::variable(t),
+        Expr::Const(c) => Jet::constant(c.value()),
+        Expr::Neg(a) => {
+            let a = eval(a, t);
             Jet {
                 v: -a.v,
                 d: -a.d,
                 dd: -a.dd,
             }
         }
-        ExprKind::Binary { op, lhs, rhs } => {
-            let (a, b) = (eval(lhs, param, t), eval(rhs, param, t));
+        Expr::Binary { op, lhs, rhs } => {
+            let (a, b) = (eval(lhs, t), eval(rhs, t));
             match op {
                 BinOp::Add => a.add(b),
                 BinOp::Sub => a.sub(b),
@@ -171,31 +133,10 @@ pub fn eval(e: &Expr, param: &str, t: f64) -> Jet {
                 BinOp::Pow => a.pow(b),
             }
         }
-        ExprKind::Call { func, arg } => {
-            let a = eval(arg, param, t);
-            let x = a.v;
-            match func.name.as_str() {
-                "sin" => a.chain(x.sin(), x.cos(), -x.sin()),
-                "cos" => a.chain(x.cos(), -x.sin(), -x.cos()),
-                "tan" => {
-                    let t = x.tan();
-                    let s = 1.0 + t * t;
-                    a.chain(t, s, 2.0 * t * s)
-                }
-                "sqrt" => {
-                    let s = x.sqrt();
-                    a.chain(s, 0.5 / s, -0.25 / (s * x))
-                }
-                "exp" => {
-                    let e = x.exp();
-                    a.chain(e, e, e)
-                }
-                "abs" => {
-                    let sign = if x < 0.0 { -1.0 } else { 1.0 };
-                    a.chain(x.abs(), sign, 0.0)
-                }
-                _ => Jet::constant(f64::NAN),
-            }
+        Expr::Call { func, arg } => {
+            let a = eval(arg, t);
+            let [g, g1, g2] = func.derivatives(a.v);
+            a.chain(g, g1, g2)
         }
     }
 }
@@ -203,31 +144,19 @@ pub fn eval(e: &Expr, param: &str, t: f64) -> Jet {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use taskc_lang::ast::FnBody;
+    use taskc_lang::ir::{FnBody, Source};
 
-    /// The expressions of a `fn(t)` source written in the language, parsed by the real parser.
+    /// The expressions of a `fn(t)` source written in the language, parsed and checked.
     fn exprs(body: &str) -> Vec<Expr> {
         let src = format!(
-            "use std::tiago\ntask a: joint.position {{ axes joints[arm_1_joint] source fn(t) {body} rad }}\n"
+            "use std::tiago\ntask a: joint.position {{ axes joints[arm_1_joint, arm_2_joint, arm_3_joint] source fn(t) {body} rad }}\n"
         );
-        let (file, diags) = taskc_lang::parse(0, &src);
+        let (program, diags) = taskc_lang::compile(0, &src);
         assert!(diags.is_empty(), "{diags:?}");
-        let file = file.unwrap();
-        let taskc_lang::ast::Item::Task(task) = &file.items[1] else {
-            panic!("not a task")
-        };
-        let source = task
-            .props
-            .iter()
-            .find_map(|p| match &p.kind {
-                taskc_lang::ast::PropKind::Source(s) => Some(s.clone()),
-                _ => None,
-            })
-            .unwrap();
-        match source.kind {
-            taskc_lang::ast::SourceKind::Function(f) => match f.body {
-                FnBody::Scalar(e) => vec![e],
-                FnBody::Vector(v) => v,
+        match &program.unwrap().tasks[0].source {
+            Source::Function { body, .. } => match body {
+                FnBody::Scalar(e) => vec![e.clone()],
+                FnBody::Vector(v) => v.clone(),
             },
             other => panic!("not a fn source: {other:?}"),
         }
@@ -236,11 +165,10 @@ mod tests {
     /// Central differences of the value and of the first derivative.
     fn check_against_differences(body: &str, ts: &[f64]) {
         for e in exprs(body) {
-            validate(&e, "t").unwrap();
             for &t in ts {
-                let j = eval(&e, "t", t);
+                let j = eval(&e, t);
                 let h = 1e-5;
-                let (a, b) = (eval(&e, "t", t - h), eval(&e, "t", t + h));
+                let (a, b) = (eval(&e, t - h), eval(&e, t + h));
                 let d = (b.v - a.v) / (2.0 * h);
                 let dd = (b.d - a.d) / (2.0 * h);
                 let tol = |x: f64| 1e-6 * (1.0 + x.abs());
@@ -273,12 +201,12 @@ mod tests {
     #[test]
     fn values_and_constants() {
         let e = &exprs("2 * pi * t + 1")[0];
-        let j = eval(e, "t", 0.5);
+        let j = eval(e, 0.5);
         assert!((j.v - (std::f64::consts::PI + 1.0)).abs() < 1e-12);
         assert!((j.d - std::f64::consts::TAU).abs() < 1e-12);
         assert_eq!(j.dd, 0.0);
         // A negative base with an integer power.
-        let j = eval(&exprs("(t - 2)^3")[0], "t", 0.0);
+        let j = eval(&exprs("(t - 2)^3")[0], 0.0);
         assert!(
             (j.v + 8.0).abs() < 1e-12 && (j.d - 12.0).abs() < 1e-12 && (j.dd + 12.0).abs() < 1e-12
         );

@@ -531,7 +531,7 @@ impl Synth<'_> {
                 )))
             }
             Source::Function {
-                param,
+                param: _,
                 body,
                 si_scale,
             } => {
@@ -539,24 +539,13 @@ impl Synth<'_> {
                     frame_axes(self, "function of time");
                     return None;
                 };
-                let exprs: Vec<taskc_lang::ast::Expr> = match body {
-                    taskc_lang::ast::FnBody::Scalar(e) => vec![e.clone(); rows.len().max(1)],
-                    taskc_lang::ast::FnBody::Vector(v) => v.clone(),
+                let exprs: Vec<ir::Expr> = match body {
+                    ir::FnBody::Scalar(e) => vec![e.clone(); rows.len().max(1)],
+                    ir::FnBody::Vector(v) => v.clone(),
                 };
-                for e in &exprs {
-                    if let Err(expr::ExprError(m)) = expr::validate(e, param) {
-                        self.error(
-                            "task::run::expression",
-                            format!("task `{}`: {m}", t.name),
-                            e.span,
-                            "expressions may use the parameter, numbers, pi and sin cos tan sqrt exp abs",
-                        );
-                        return None;
-                    }
-                }
                 let rows = self.block_rows(t, rows, exprs.len())?;
                 Some(Box::new(refs::Scatter::new(
-                    Box::new(refs::Function::new(param.clone(), exprs, *si_scale)),
+                    Box::new(refs::Function::new(exprs, *si_scale)),
                     rows,
                     full,
                 )))

@@ -2,7 +2,7 @@
 //! controller wants references in the task's full space (6 Cartesian rows, or one per joint).
 
 use nalgebra::UnitQuaternion;
-use taskc_lang::ast::Expr;
+use taskc_lang::ir::Expr;
 
 use super::expr;
 use crate::task::{RefSample, Reference};
@@ -147,26 +147,21 @@ impl Reference for PositionGoal {
 /// evaluated with its exact derivatives and scaled to SI.
 #[derive(Debug)]
 pub struct Function {
-    param: String,
     exprs: Vec<Expr>,
     scale: f64,
 }
 
 impl Function {
     /// `exprs` has one entry per compact row; `scale` turns the values into SI.
-    pub fn new(param: String, exprs: Vec<Expr>, scale: f64) -> Self {
-        Function {
-            param,
-            exprs,
-            scale,
-        }
+    pub fn new(exprs: Vec<Expr>, scale: f64) -> Self {
+        Function { exprs, scale }
     }
 }
 
 impl Reference for Function {
     fn sample(&mut self, t: f64, out: &mut RefSample) {
         for (k, e) in self.exprs.iter().enumerate().take(out.value.len()) {
-            let j = expr::eval(e, &self.param, t);
+            let j = expr::eval(e, t);
             out.value[k] = j.v * self.scale;
             out.rate[k] = j.d * self.scale;
             out.accel[k] = j.dd * self.scale;
