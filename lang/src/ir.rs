@@ -296,24 +296,104 @@ pub struct Bounds {
     pub acceleration: Option<Bound>,
 }
 
-/// A law with its arguments in SI, in written order.
-#[derive(Debug, Clone, serde::Serialize, PartialEq)]
-pub struct Law {
-    /// The law's name: `linear`, `stretch`, ….
-    pub kind: String,
-    /// The arguments, values in SI.
-    pub args: Vec<(String, f64)>,
+/// The canonical system's law (`phase LAW`), arguments in SI and defaults filled.
+#[derive(Debug, Clone, Copy, serde::Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum PhaseLaw {
+    /// `linear`: x from 0 to 1 at rate 1/τ (the default).
+    Linear,
+    /// `reverse`: x from 1 to 0 at rate 1/τ.
+    Reverse,
+    /// `at_goal`: x stays at 1.
+    AtGoal,
+    /// `hold`: x fixed.
+    Hold {
+        /// The phase held (default 0).
+        x: f64,
+    },
+    /// `second_order`: τ²ẍ = α(α/4·(1 − x) − τẋ).
+    SecondOrder {
+        /// α (default 4).
+        alpha: f64,
+    },
+}
+
+impl PhaseLaw {
+    /// The law's name as written.
+    pub fn name(&self) -> &'static str {
+        match self {
+            PhaseLaw::Linear => "linear",
+            PhaseLaw::Reverse => "reverse",
+            PhaseLaw::AtGoal => "at_goal",
+            PhaseLaw::Hold { .. } => "hold",
+            PhaseLaw::SecondOrder { .. } => "second_order",
+        }
+    }
+
+    /// The arguments besides `tau`, in the documented order.
+    pub fn args(&self) -> Vec<(&'static str, f64)> {
+        match *self {
+            PhaseLaw::Linear | PhaseLaw::Reverse | PhaseLaw::AtGoal => Vec::new(),
+            PhaseLaw::Hold { x } => vec![("x", x)],
+            PhaseLaw::SecondOrder { alpha } => vec![("alpha", alpha)],
+        }
+    }
+}
+
+/// The duration system's law (`duration_law LAW`), arguments in SI and defaults filled.
+#[derive(Debug, Clone, Copy, serde::Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum DurationLaw {
+    /// `constant`: τ = τ₀ (the default).
+    Constant,
+    /// `stretch`: τ grows while the tracking error exceeds `threshold`, relaxes back after.
+    Stretch {
+        /// k_up, 1/(error unit) (default 10).
+        gain: f64,
+        /// e₀, the error tolerated without slowing down (default 0.01).
+        threshold: f64,
+        /// k_down in 1/s: relaxation toward τ₀ once caught up (default 1).
+        relax: f64,
+        /// τ ≤ max_factor·τ₀ (default 3).
+        max_factor: f64,
+    },
+}
+
+impl DurationLaw {
+    /// The law's name as written.
+    pub fn name(&self) -> &'static str {
+        match self {
+            DurationLaw::Constant => "constant",
+            DurationLaw::Stretch { .. } => "stretch",
+        }
+    }
+
+    /// The arguments, in the documented order.
+    pub fn args(&self) -> Vec<(&'static str, f64)> {
+        match *self {
+            DurationLaw::Constant => Vec::new(),
+            DurationLaw::Stretch {
+                gain,
+                threshold,
+                relax,
+                max_factor,
+            } => vec![
+                ("gain", gain),
+                ("threshold", threshold),
+                ("relax", relax),
+                ("max_factor", max_factor),
+            ],
+        }
+    }
 }
 
 /// The canonical system.
 #[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub struct Phase {
-    /// The law's name (default `linear`).
-    pub kind: String,
+    /// The law (default [`PhaseLaw::Linear`]).
+    pub law: PhaseLaw,
     /// Its time constant in seconds: the `tau` argument, else the run's duration.
     pub tau_s: Option<f64>,
-    /// The other arguments, in SI.
-    pub args: Vec<(String, f64)>,
 }
 
 /// The run settings, defaults filled.
@@ -331,8 +411,8 @@ pub struct Run {
     pub duration_s: Option<f64>,
     /// The canonical system.
     pub phase: Phase,
-    /// The duration system (default `constant`).
-    pub duration_law: Law,
+    /// The duration system (default [`DurationLaw::Constant`]).
+    pub duration_law: DurationLaw,
     /// How tasks compose into one command (default [`Objective::Coupled`]).
     pub objective: Objective,
     /// The joint positions the run starts from, SI per joint; `None` for the robot's home.

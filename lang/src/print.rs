@@ -413,7 +413,7 @@ pub fn print_ir(program: &Program) -> String {
         .duration_s
         .map_or_else(|| "none".to_string(), |d| format!("{} s", num(d)));
     let _ = writeln!(out, "  duration      {duration}");
-    let args = |args: &[(String, f64)]| {
+    let args = |args: &[(&str, f64)]| {
         let parts: Vec<String> = args
             .iter()
             .map(|(k, v)| format!("{k}: {}", num(*v)))
@@ -431,14 +431,14 @@ pub fn print_ir(program: &Program) -> String {
     let _ = writeln!(
         out,
         "  phase         {}{}, tau {tau}",
-        run.phase.kind,
-        args(&run.phase.args)
+        run.phase.law.name(),
+        args(&run.phase.law.args())
     );
     let _ = writeln!(
         out,
         "  duration law  {}{}",
-        run.duration_law.kind,
-        args(&run.duration_law.args)
+        run.duration_law.name(),
+        args(&run.duration_law.args())
     );
     let objective = match run.objective {
         crate::ir::Objective::Coupled => "coupled",
@@ -517,6 +517,28 @@ mod tests {
         let text = print_ir(&program);
         assert!(
             text.contains("source      fn(t) [0.6 + 0.1 * sin(2 * pi * t / 5), (1 - t) ^ 2 - (t - 1), -t ^ 2]\n"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn law_defaults_are_shown() {
+        let src = "use std::tiago\ntask a: joint.position { gains K 1 }\n\
+                   run { phase second_order(tau: 2 s), duration_law stretch(gain: 5) }";
+        let (program, diags) = crate::compile(0, src);
+        assert!(diags.is_empty(), "{diags:?}");
+        let Some(program) = program else {
+            panic!("no program");
+        };
+        let text = print_ir(&program);
+        assert!(
+            text.contains("  phase         second_order(alpha: 4), tau 2 s\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains(
+                "  duration law  stretch(gain: 5, threshold: 0.01, relax: 1, max_factor: 3)\n"
+            ),
             "{text}"
         );
     }

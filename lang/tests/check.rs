@@ -148,17 +148,16 @@ fn the_example_lowers_to_the_ir() {
     assert_eq!(p.run.rate_hz, 500.0);
     assert!(close(p.run.dt_s, 0.002));
     assert_eq!(p.run.duration_s, Some(10.0));
-    assert_eq!(p.run.phase.kind, "linear");
+    assert_eq!(p.run.phase.law, PhaseLaw::Linear);
     assert_eq!(p.run.phase.tau_s, Some(6.0));
-    assert_eq!(p.run.duration_law.kind, "stretch");
     assert_eq!(
-        p.run.duration_law.args,
-        [
-            ("gain".to_string(), 2.0),
-            ("threshold".to_string(), 0.01),
-            ("relax".to_string(), 1.0),
-            ("max_factor".to_string(), 3.0)
-        ]
+        p.run.duration_law,
+        DurationLaw::Stretch {
+            gain: 2.0,
+            threshold: 0.01,
+            relax: 1.0,
+            max_factor: 3.0
+        }
     );
 }
 
@@ -218,8 +217,8 @@ fn defaults_are_filled() {
     assert_eq!(p.tasks[2].dim, 2);
     assert_eq!(p.run.rate_hz, 500.0);
     assert_eq!(p.run.duration_s, None);
-    assert_eq!(p.run.phase.kind, "linear");
-    assert_eq!(p.run.duration_law.kind, "constant");
+    assert_eq!(p.run.phase.law, PhaseLaw::Linear);
+    assert_eq!(p.run.duration_law, DurationLaw::Constant);
     // No priority statement: declaration order is a strict chain.
     assert_eq!(
         p.priority,
@@ -314,6 +313,28 @@ fn functions_and_objects() {
         }
         s => panic!("{s:?}"),
     }
+}
+
+#[test]
+fn law_defaults_are_filled_by_the_checker() {
+    let p = ok("task a: joint.position { gains K 1 }
+        run { phase second_order(tau: 2 s), duration_law stretch(threshold: 0.05) }");
+    assert_eq!(p.run.phase.law, PhaseLaw::SecondOrder { alpha: 4.0 });
+    assert_eq!(p.run.phase.tau_s, Some(2.0));
+    assert_eq!(
+        p.run.duration_law,
+        DurationLaw::Stretch {
+            gain: 10.0,
+            threshold: 0.05,
+            relax: 1.0,
+            max_factor: 3.0
+        }
+    );
+    let p = ok("task a: joint.position { gains K 1 }\nrun { phase hold }");
+    assert_eq!(p.run.phase.law, PhaseLaw::Hold { x: 0.0 });
+    let p = ok("task a: joint.position { gains K 1 }\nrun { phase hold(x: 0.25), duration 3 s }");
+    assert_eq!(p.run.phase.law, PhaseLaw::Hold { x: 0.25 });
+    assert_eq!(p.run.phase.tau_s, Some(3.0));
 }
 
 #[test]

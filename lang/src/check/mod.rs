@@ -305,7 +305,8 @@ impl Checker<'_> {
         ok
     }
 
-    fn law(&mut self, law: &ast::Law) -> (ir::Law, Option<f64>) {
+    /// A law's arguments in SI, in written order (repeats reported), and its `tau`.
+    fn law(&mut self, law: &ast::Law) -> (Vec<(String, f64)>, Option<f64>) {
         let mut args = Vec::new();
         let mut tau = None;
         for a in &law.args {
@@ -341,20 +342,47 @@ impl Checker<'_> {
                 );
             }
         }
-        (
-            ir::Law {
-                kind: law.name.name.clone(),
-                args,
-            },
-            tau,
-        )
+        (args, tau)
+    }
+
+    /// The phase law `law`, defaults filled; `None` for a name not in [`PHASE_LAWS`].
+    fn phase_law(&mut self, law: &ast::Law) -> (Option<ir::PhaseLaw>, Option<f64>) {
+        let (args, tau) = self.law(law);
+        let arg = |key: &str, default: f64| arg(&args, key, default);
+        let lowered = match law.name.name.as_str() {
+            "linear" => Some(ir::PhaseLaw::Linear),
+            "reverse" => Some(ir::PhaseLaw::Reverse),
+            "at_goal" => Some(ir::PhaseLaw::AtGoal),
+            "hold" => Some(ir::PhaseLaw::Hold { x: arg("x", 0.0) }),
+            "second_order" => Some(ir::PhaseLaw::SecondOrder {
+                alpha: arg("alpha", 4.0),
+            }),
+            _ => None,
+        };
+        (lowered, tau)
+    }
+
+    /// The duration law `law`, defaults filled; `None` for a name not in [`DURATION_LAWS`].
+    fn duration_law(&mut self, law: &ast::Law) -> Option<ir::DurationLaw> {
+        let (args, _) = self.law(law);
+        let arg = |key: &str, default: f64| arg(&args, key, default);
+        match law.name.name.as_str() {
+            "constant" => Some(ir::DurationLaw::Constant),
+            "stretch" => Some(ir::DurationLaw::Stretch {
+                gain: arg("gain", 10.0),
+                threshold: arg("threshold", 0.01),
+                relax: arg("relax", 1.0),
+                max_factor: arg("max_factor", 3.0),
+            }),
+            _ => None,
+        }
     }
 
     fn run(&mut self, block: Option<&ast::RunBlock>) -> Option<ir::Run> {
         let mut rate = None;
         let mut rate_span = None;
         let mut duration = None;
-        let mut phase: Option<(ir::Law, Option<f64>)> = None;
+        let mut phase: Option<(Option<ir::PhaseLaw>, Option<f64>)> = None;
         let mut law = None;
         let mut objective = ir::Objective::Coupled;
         let mut start = None;
@@ -401,11 +429,11 @@ impl Checker<'_> {
                 }
                 RunSettingKind::Phase(l) => {
                     ok &= self.law_name(l, PHASE_LAWS, "phase law");
-                    phase = Some(self.law(l));
+                    phase = Some(self.phase_law(l));
                 }
                 RunSettingKind::DurationLaw(l) => {
                     ok &= self.law_name(l, DURATION_LAWS, "duration law");
-                    law = Some(self.law(l).0);
+                    law = self.duration_law(l);
                 }
                 RunSettingKind::Start(q) => {
                     let slot = Slot {
@@ -453,17 +481,10 @@ impl Checker<'_> {
             }
         }
         let rate_hz = rate.unwrap_or(DEFAULT_RATE_HZ);
-        let phase = match phase {
-            Some((l, tau)) => ir::Phase {
-                kind: l.kind,
-                tau_s: tau.or(duration),
-                args: l.args,
-            },
-            None => ir::Phase {
-                kind: "linear".to_string(),
-                tau_s: duration,
-                args: Vec::new(),
-            },
+        let (law_of_phase, tau) = phase.unwrap_or((Some(ir::PhaseLaw::Linear), None));
+        let phase = ir::Phase {
+            law: law_of_phase.unwrap_or(ir::PhaseLaw::Linear),
+            tau_s: tau.or(duration),
         };
         ok.then(|| ir::Run {
             rate_hz,
@@ -471,12 +492,16 @@ impl Checker<'_> {
             dt_s: 1.0 / rate_hz,
             duration_s: duration,
             phase,
-            duration_law: law.unwrap_or(ir::Law {
-                kind: "constant".to_string(),
-                args: Vec::new(),
-            }),
+            duration_law: law.unwrap_or(ir::DurationLaw::Constant),
             objective,
             start,
         })
     }
+}
+
+/// The argument `key` of a law, else `default`.
+fn arg(args: &[(String, f64)], key: &str, default: f64) -> f64 {
+    args.iter()
+        .find(|(k, _)| k == key)
+        .map_or(default, |(_, v)| *v)
 }

@@ -107,14 +107,14 @@ pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized,
     };
     let robot = s.robot();
     let clock = s.clock();
-    s.clock = clock.clone();
+    s.clock = Some(clock.clone());
     let mut tasks = Vec::with_capacity(program.tasks.len());
     for task in &program.tasks {
         if let Some(t) = s.task(task) {
             tasks.push(t);
         }
     }
-    let (Some((frames, limits, prismatic)), Some(clock)) = (robot, clock) else {
+    let Some((frames, limits, prismatic)) = robot else {
         return Err(s.diags);
     };
     if !s.diags.is_empty() {
@@ -285,58 +285,30 @@ impl Synth<'_> {
         (frames.len() == r.frames.len()).then_some((frames, limits, prismatic))
     }
 
-    /// The phase clock of the run (one canonical system for every DMP, Alg. 3).
-    fn clock(&mut self) -> Option<SharedClock> {
+    /// The phase clock of the run (one canonical system for every DMP, Alg. 3); the checker
+    /// has filled every default of the laws.
+    fn clock(&self) -> SharedClock {
         let run = &self.program.run;
-        let arg = |args: &[(String, f64)], key: &str| {
-            args.iter().find(|(k, _)| k == key).map(|(_, v)| *v)
+        let canonical = match run.phase.law {
+            ir::PhaseLaw::Linear => Canonical::Forward,
+            ir::PhaseLaw::Reverse => Canonical::Reverse,
+            ir::PhaseLaw::AtGoal => Canonical::AtGoal,
+            ir::PhaseLaw::Hold { x } => Canonical::Hold(x),
+            ir::PhaseLaw::SecondOrder { alpha } => Canonical::SecondOrder { alpha },
         };
-        let canonical = match run.phase.kind.as_str() {
-            "linear" => Some(Canonical::Forward),
-            "reverse" => Some(Canonical::Reverse),
-            "at_goal" => Some(Canonical::AtGoal),
-            "hold" => Some(Canonical::Hold(arg(&run.phase.args, "x").unwrap_or(0.0))),
-            "second_order" => Some(Canonical::SecondOrder {
-                alpha: arg(&run.phase.args, "alpha").unwrap_or(4.0),
-            }),
-            _ => None,
-        };
-        let law = match run.duration_law.kind.as_str() {
-            "constant" => Some(DurationLaw::Constant),
-            "stretch" => {
-                let a = &run.duration_law.args;
-                Some(DurationLaw::Stretch {
-                    gain: arg(a, "gain").unwrap_or(10.0),
-                    threshold: arg(a, "threshold").unwrap_or(0.01),
-                    relax: arg(a, "relax").unwrap_or(1.0),
-                    max_factor: arg(a, "max_factor").unwrap_or(3.0),
-                })
-            }
-            _ => None,
-        };
-        let span = self
-            .program
-            .tasks
-            .first()
-            .map_or(Span::default(), |t| t.span);
-        let (Some(canonical), Some(law)) = (canonical, law) else {
-            if canonical.is_none() {
-                self.error(
-                    "task::run::phase",
-                    format!("unknown phase law `{}`", run.phase.kind),
-                    span,
-                    "the phase laws are linear, reverse, at_goal, hold(x: …) and second_order(alpha: …)",
-                );
-            }
-            if law.is_none() {
-                self.error(
-                    "task::run::phase",
-                    format!("unknown duration law `{}`", run.duration_law.kind),
-                    span,
-                    "the duration laws are constant and stretch(gain: …, threshold: …, relax: …, max_factor: …)",
-                );
-            }
-            return None;
+        let law = match run.duration_law {
+            ir::DurationLaw::Constant => DurationLaw::Constant,
+            ir::DurationLaw::Stretch {
+                gain,
+                threshold,
+                relax,
+                max_factor,
+            } => DurationLaw::Stretch {
+                gain,
+                threshold,
+                relax,
+                max_factor,
+            },
         };
         // τ: the phase's, else the run's duration (the checker fills that in), else the longest
         // demonstration.
@@ -347,7 +319,7 @@ impl Synth<'_> {
                 .map(Primitive::tau)
                 .fold(1.0_f64, f64::max)
         });
-        Some(shared_clock(canonical, tau, law))
+        shared_clock(canonical, tau, law)
     }
 
     fn task(&mut self, t: &ir::Task) -> Option<Task> {
