@@ -296,7 +296,7 @@ fn write<E: ExprTree>(e: &E, param: &str, number: &dyn Fn(&E, f64) -> String, ou
 
 /// An IR expression as text, numbers through [`crate::print::num`].
 pub fn ir_text(e: &Expr, param: &str) -> String {
-    text(e, param, &|_, v| crate::print::num(v))
+    text(e, param, &|_, v| crate::num::num(v))
 }
 
 #[cfg(test)]
