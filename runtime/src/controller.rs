@@ -282,19 +282,19 @@ impl Controller {
             let full = task.full_dim(n);
             let m = task.axes.dim();
             if let crate::task::Axes::Joints(j) = &task.axes {
-                if task.kind.space() != TaskSpace::Joint || j.iter().any(|&j| j >= n) {
+                if task.model.space() != TaskSpace::Joint || j.iter().any(|&j| j >= n) {
                     return setup(format!(
                         "task `{}`: joint axes do not fit its type or the robot",
                         task.name
                     ));
                 }
-            } else if task.kind.space() != TaskSpace::Cartesian {
+            } else if task.model.space() != TaskSpace::Cartesian {
                 return setup(format!(
                     "task `{}`: Cartesian axes on a joint-space type",
                     task.name
                 ));
             }
-            if let Some(f) = task.kind.frame()
+            if let Some(f) = task.model.frame()
                 && f >= frames.len()
             {
                 return setup(format!(
@@ -311,7 +311,7 @@ impl Controller {
                 ));
             }
             let bounded = task.bounds.position.is_some() || task.bounds.velocity.is_some();
-            if bounded && task.kind.frame().is_none() {
+            if bounded && task.model.frame().is_none() {
                 return setup(format!(
                     "task `{}` has Cartesian bounds but no frame",
                     task.name
@@ -367,9 +367,9 @@ impl Controller {
                 physical: &physical,
                 physical_frames: &physical_frames,
             };
-            task.kind.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
+            task.model.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
             let q0_frame: Option<UnitQuaternion<f64>> =
-                task.kind.frame().map(|f| virtual_frames[f].orientation0);
+                task.model.frame().map(|f| virtual_frames[f].orientation0);
             task.reference.start(&buf.xi, q0_frame.as_ref());
         }
         let output = TickOutput {
@@ -401,7 +401,9 @@ impl Controller {
         let task_rows = buffers.iter().map(|b| (b.row, b.m)).collect();
         let singular_robust = tasks
             .iter()
-            .map(|t| t.kind.space() == TaskSpace::Cartesian && !t.kind.name().starts_with("force"))
+            .map(|t| {
+                t.model.space() == TaskSpace::Cartesian && !t.model.name().starts_with("force")
+            })
             .collect();
         Ok(Controller {
             task_rows,
@@ -535,15 +537,15 @@ impl Controller {
             .zip(&mut self.buffers)
             .zip(&mut self.output.tasks)
         {
-            task.kind.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
-            task.kind
+            task.model.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
+            task.model
                 .state(&physical_snapshot, &mut buf.xi_p, &mut buf.xi_dot_p);
             task.reference.observe(&buf.xi);
             task.reference.sample(snapshot.time, &mut buf.reference);
-            task.kind.compensation(&snapshot, &mut buf.comp);
-            task.kind.jacobian(&snapshot, &mut buf.jacobian);
+            task.model.compensation(&snapshot, &mut buf.comp);
+            task.model.jacobian(&snapshot, &mut buf.jacobian);
             let rotation = task
-                .kind
+                .model
                 .frame()
                 .map_or_else(UnitQuaternion::identity, |f| {
                     snapshot.frames[f].pose.rotation
@@ -728,7 +730,7 @@ impl Controller {
         self.qp.c.rows_mut(0, n).copy_from(&self.p);
         self.fill_limit_bounds(false);
         for (task, buf) in self.tasks.iter().zip(&self.buffers) {
-            let (Some(row), Some(frame)) = (buf.bound_row, task.kind.frame()) else {
+            let (Some(row), Some(frame)) = (buf.bound_row, task.model.frame()) else {
                 continue;
             };
             let state = &self.virtual_frames[frame];
@@ -773,7 +775,7 @@ impl Controller {
         let c = &mut self.qp_q.c;
         c.rows_mut(0, n).fill_with_identity();
         for (task, buf) in self.tasks.iter().zip(&self.buffers) {
-            let (Some(row), Some(frame)) = (buf.bound_row, task.kind.frame()) else {
+            let (Some(row), Some(frame)) = (buf.bound_row, task.model.frame()) else {
                 continue;
             };
             c.rows_mut(row, 3)
@@ -824,7 +826,7 @@ impl Controller {
         }
         debug_assert!(qp.n_rows() >= n);
         for (task, buf) in self.tasks.iter().zip(&self.buffers) {
-            let (Some(row), Some(frame)) = (buf.bound_row, task.kind.frame()) else {
+            let (Some(row), Some(frame)) = (buf.bound_row, task.model.frame()) else {
                 continue;
             };
             let state = &self.virtual_frames[frame];

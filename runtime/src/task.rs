@@ -574,8 +574,8 @@ pub struct CartesianBounds {
 pub struct Task {
     /// Name, unique in the hierarchy.
     pub name: String,
-    /// Type.
-    pub kind: Box<dyn TaskModel>,
+    /// Its model: the type's state, Jacobian and compensation.
+    pub model: Box<dyn TaskModel>,
     /// Frame matrix F by axes.
     pub axes: Axes,
     /// Reference source.
@@ -595,14 +595,14 @@ impl Task {
     /// A task with no bounds and no joint limits.
     pub fn new(
         name: &str,
-        kind: impl TaskModel + 'static,
+        model: impl TaskModel + 'static,
         axes: Axes,
         reference: impl Reference + 'static,
         gains: Gains,
     ) -> Self {
         Task {
             name: name.to_owned(),
-            kind: Box::new(kind),
+            model: Box::new(model),
             axes,
             reference: Box::new(reference),
             gains,
@@ -632,7 +632,7 @@ impl Task {
 
     /// Rows of the full space (6 or n).
     pub fn full_dim(&self, n: usize) -> usize {
-        match self.kind.space() {
+        match self.model.space() {
             TaskSpace::Cartesian => 6,
             TaskSpace::Joint => n,
         }

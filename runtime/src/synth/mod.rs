@@ -363,7 +363,7 @@ impl Synth<'_> {
             .collect();
         let mut task = Task {
             name: t.name.clone(),
-            kind,
+            model: kind,
             axes,
             reference,
             gains: gains.first().copied().unwrap_or(Gains::new(0.0, 0.0, 0.0)),
