@@ -10,7 +10,8 @@
 use serde::ser::SerializeStruct as _;
 
 use crate::Span;
-use crate::ast;
+use crate::expr::ir_text;
+pub use crate::expr::{Constant, Expr, Func};
 
 /// A checked program.
 #[derive(Debug, Clone, serde::Serialize, PartialEq)]
@@ -42,42 +43,7 @@ pub struct DmpRef {
     pub span: Span,
 }
 
-/// The task types (serialized as written in the language: `"cartesian.pose"`).
-#[derive(Debug, Clone, serde::Serialize, Copy, PartialEq, Eq, Hash)]
-pub enum TaskKind {
-    /// `joint.position`.
-    #[serde(rename = "joint.position")]
-    JointPosition,
-    /// `cartesian.position`.
-    #[serde(rename = "cartesian.position")]
-    CartesianPosition,
-    /// `cartesian.orientation`.
-    #[serde(rename = "cartesian.orientation")]
-    CartesianOrientation,
-    /// `cartesian.pose`.
-    #[serde(rename = "cartesian.pose")]
-    CartesianPose,
-    /// `force.indirect`.
-    #[serde(rename = "force.indirect")]
-    IndirectForce,
-    /// `force.measured`.
-    #[serde(rename = "force.measured")]
-    MeasuredForce,
-}
-
-impl TaskKind {
-    /// The type as written in the language: `cartesian.pose`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            TaskKind::JointPosition => "joint.position",
-            TaskKind::CartesianPosition => "cartesian.position",
-            TaskKind::CartesianOrientation => "cartesian.orientation",
-            TaskKind::CartesianPose => "cartesian.pose",
-            TaskKind::IndirectForce => "force.indirect",
-            TaskKind::MeasuredForce => "force.measured",
-        }
-    }
-}
+pub use crate::kind::TaskKind;
 
 /// The rank of each task in a priority matrix: 1 + the length of the longest chain of tasks
 /// above it, where task j is above task i when A_ij > A_ji (of a soft pair pointing both ways,
@@ -255,13 +221,13 @@ pub enum Source {
         /// Offset from the object in metres (default zero).
         offset: [f64; 3],
     },
-    /// A function of time, kept as the AST expression.
+    /// A function of time.
+    #[serde(serialize_with = "function")]
     Function {
         /// The parameter's name (`t`).
         param: String,
         /// The body; one expression, or one per selected axis.
-        #[serde(serialize_with = "fn_body")]
-        body: ast::FnBody,
+        body: FnBody,
         /// The factor that turns the body's values into SI (π/180 for `deg`).
         si_scale: f64,
     },
@@ -272,6 +238,15 @@ pub enum Source {
         /// The orientation block's source.
         orientation: Box<Source>,
     },
+}
+
+/// The body of a function source.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FnBody {
+    /// One expression (for every selected axis).
+    Scalar(Expr),
+    /// One expression per selected axis.
+    Vector(Vec<Expr>),
 }
 
 /// A scene object as the goal of a DMP: the object's position plus an offset, world frame.
@@ -321,24 +296,104 @@ pub struct Bounds {
     pub acceleration: Option<Bound>,
 }
 
-/// A law with its arguments in SI, in written order.
-#[derive(Debug, Clone, serde::Serialize, PartialEq)]
-pub struct Law {
-    /// The law's name: `linear`, `stretch`, ….
-    pub kind: String,
-    /// The arguments, values in SI.
-    pub args: Vec<(String, f64)>,
+/// The canonical system's law (`phase LAW`), arguments in SI and defaults filled.
+#[derive(Debug, Clone, Copy, serde::Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum PhaseLaw {
+    /// `linear`: x from 0 to 1 at rate 1/τ (the default).
+    Linear,
+    /// `reverse`: x from 1 to 0 at rate 1/τ.
+    Reverse,
+    /// `at_goal`: x stays at 1.
+    AtGoal,
+    /// `hold`: x fixed.
+    Hold {
+        /// The phase held (default 0).
+        x: f64,
+    },
+    /// `second_order`: τ²ẍ = α(α/4·(1 − x) − τẋ).
+    SecondOrder {
+        /// α (default 4).
+        alpha: f64,
+    },
+}
+
+impl PhaseLaw {
+    /// The law's name as written.
+    pub fn name(&self) -> &'static str {
+        match self {
+            PhaseLaw::Linear => "linear",
+            PhaseLaw::Reverse => "reverse",
+            PhaseLaw::AtGoal => "at_goal",
+            PhaseLaw::Hold { .. } => "hold",
+            PhaseLaw::SecondOrder { .. } => "second_order",
+        }
+    }
+
+    /// The arguments besides `tau`, in the documented order.
+    pub fn args(&self) -> Vec<(&'static str, f64)> {
+        match *self {
+            PhaseLaw::Linear | PhaseLaw::Reverse | PhaseLaw::AtGoal => Vec::new(),
+            PhaseLaw::Hold { x } => vec![("x", x)],
+            PhaseLaw::SecondOrder { alpha } => vec![("alpha", alpha)],
+        }
+    }
+}
+
+/// The duration system's law (`duration_law LAW`), arguments in SI and defaults filled.
+#[derive(Debug, Clone, Copy, serde::Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum DurationLaw {
+    /// `constant`: τ = τ₀ (the default).
+    Constant,
+    /// `stretch`: τ grows while the tracking error exceeds `threshold`, relaxes back after.
+    Stretch {
+        /// k_up, 1/(error unit) (default 10).
+        gain: f64,
+        /// e₀, the error tolerated without slowing down (default 0.01).
+        threshold: f64,
+        /// k_down in 1/s: relaxation toward τ₀ once caught up (default 1).
+        relax: f64,
+        /// τ ≤ max_factor·τ₀ (default 3).
+        max_factor: f64,
+    },
+}
+
+impl DurationLaw {
+    /// The law's name as written.
+    pub fn name(&self) -> &'static str {
+        match self {
+            DurationLaw::Constant => "constant",
+            DurationLaw::Stretch { .. } => "stretch",
+        }
+    }
+
+    /// The arguments, in the documented order.
+    pub fn args(&self) -> Vec<(&'static str, f64)> {
+        match *self {
+            DurationLaw::Constant => Vec::new(),
+            DurationLaw::Stretch {
+                gain,
+                threshold,
+                relax,
+                max_factor,
+            } => vec![
+                ("gain", gain),
+                ("threshold", threshold),
+                ("relax", relax),
+                ("max_factor", max_factor),
+            ],
+        }
+    }
 }
 
 /// The canonical system.
 #[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub struct Phase {
-    /// The law's name (default `linear`).
-    pub kind: String,
+    /// The law (default [`PhaseLaw::Linear`]).
+    pub law: PhaseLaw,
     /// Its time constant in seconds: the `tau` argument, else the run's duration.
     pub tau_s: Option<f64>,
-    /// The other arguments, in SI.
-    pub args: Vec<(String, f64)>,
 }
 
 /// The run settings, defaults filled.
@@ -356,8 +411,8 @@ pub struct Run {
     pub duration_s: Option<f64>,
     /// The canonical system.
     pub phase: Phase,
-    /// The duration system (default `constant`).
-    pub duration_law: Law,
+    /// The duration system (default [`DurationLaw::Constant`]).
+    pub duration_law: DurationLaw,
     /// How tasks compose into one command (default [`Objective::Coupled`]).
     pub objective: Objective,
     /// The joint positions the run starts from, SI per joint; `None` for the robot's home.
@@ -394,52 +449,26 @@ fn span<S: serde::Serializer>(span: &Span, serializer: S) -> Result<S::Ok, S::Er
     s.end()
 }
 
-/// Serializes a function body as its expressions in infix text: a string, or a list of
-/// strings for a vector body.
-fn fn_body<S: serde::Serializer>(body: &ast::FnBody, serializer: S) -> Result<S::Ok, S::Error> {
-    match body {
-        ast::FnBody::Scalar(e) => serializer.serialize_str(&expr_text(e)),
-        ast::FnBody::Vector(es) => serializer.collect_seq(es.iter().map(expr_text)),
-    }
-}
-
-/// An expression as infix text with only the parentheses its tree needs: `0.6 + 0.1 * t`,
-/// `sin(2 * pi * t / 5)`, `(1 - t) ^ 2`.
-pub fn expr_text(e: &ast::Expr) -> String {
-    expr_at(e, 0)
-}
-
-/// Binding strength: `+ -` 1, `* /` 2, unary `-` 3, `^` 4, atoms 5.
-fn precedence(e: &ast::Expr) -> u8 {
-    match &e.kind {
-        ast::ExprKind::Binary { op, .. } => match op {
-            ast::BinOp::Add | ast::BinOp::Sub => 1,
-            ast::BinOp::Mul | ast::BinOp::Div => 2,
-            ast::BinOp::Pow => 4,
-        },
-        ast::ExprKind::Neg(_) => 3,
-        _ => 5,
-    }
-}
-
-/// `e` as text, parenthesized when it binds less strongly than `min`.
-fn expr_at(e: &ast::Expr, min: u8) -> String {
-    let p = precedence(e);
-    let text = match &e.kind {
-        ast::ExprKind::Number(v) => crate::print::num(*v),
-        ast::ExprKind::Name(n) => n.clone(),
-        ast::ExprKind::Neg(a) => format!("-{}", expr_at(a, 3)),
-        ast::ExprKind::Binary { op, lhs, rhs } => {
-            let (sym, l, r) = match op {
-                ast::BinOp::Add => ("+", p, p + 1),
-                ast::BinOp::Sub => ("-", p, p + 1),
-                ast::BinOp::Mul => ("*", p, p + 1),
-                ast::BinOp::Div => ("/", p, p + 1),
-                ast::BinOp::Pow => ("^", p + 1, p),
-            };
-            format!("{} {sym} {}", expr_at(lhs, l), expr_at(rhs, r))
+/// Serializes a function source as `{param, body, si_scale}`, the body as its expressions in
+/// infix text: a string, or a list of strings for a vector body.
+fn function<S: serde::Serializer>(
+    param: &String,
+    body: &FnBody,
+    si_scale: &f64,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    struct Body<'a>(&'a FnBody, &'a str);
+    impl serde::Serialize for Body<'_> {
+        fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+            match self.0 {
+                FnBody::Scalar(e) => serializer.serialize_str(&ir_text(e, self.1)),
+                FnBody::Vector(es) => serializer.collect_seq(es.iter().map(|e| ir_text(e, self.1))),
+            }
         }
-        ast::ExprKind::Call { func, arg } => format!("{}({})", func.name, expr_at(arg, 0)),
-    };
-    if p < min { format!("({text})") } else { text }
+    }
+    let mut s = serializer.serialize_struct("Function", 3)?;
+    s.serialize_field("param", param)?;
+    s.serialize_field("body", &Body(body, param))?;
+    s.serialize_field("si_scale", si_scale)?;
+    s.end()
 }

@@ -7,14 +7,17 @@
 //! | `grammar.pest` | the grammar |
 //! | [`parse`] (`parser`) | text → [`ast::File`]; the only module that touches pest |
 //! | `scan` | comments side table, cutting a file into items for error recovery |
+//! | [`Span`] (`span`) | a byte range in one file, carried by every AST node, IR item and diagnostic |
 //! | [`ast`] | the syntax tree, every node with its [`Span`] |
 //! | [`diagnostic`] | [`Diagnostic`]: code, message, labelled span, help |
 //! | [`render`] | diagnostics → stable plain text |
 //! | [`fmt`] | the canonical layout of a source (`taskc fmt`), comments kept |
 //! | [`check`] (`check/`) | [`ast::File`] → [`ir::Program`]: `use` items and the robot, task templates, every name resolved, units in SI |
+//! | [`expr`] | expressions of time: the IR's [`expr::Expr`], the function table, the one expression printer |
 //! | [`ir`] | the typed IR |
+//! | `kind` | [`ir::TaskKind`] (also [`ast::TaskKind`]): the task types, one enum for both |
 //! | [`RobotProfile`] (`robot`) | the joints and frames names resolve against (lowered from a `robot` item) |
-//! | [`print`](mod@print) | the IR as stable text |
+//! | [`print`](mod@print) | the IR as stable text (floats through `num`) |
 //!
 //! The standard library (`std::tiago`, `std::tasks`) is written in the language: its texts
 //! live in `taskc-stdlib` and are parsed and checked here like a user's file.
@@ -22,17 +25,22 @@
 pub mod ast;
 mod check;
 pub mod diagnostic;
+pub mod expr;
 pub mod fmt;
 pub mod ir;
+mod kind;
+mod num;
 mod parser;
 pub mod print;
 mod render;
 mod robot;
 mod scan;
+mod span;
 
 pub use diagnostic::{Diagnostic, Severity};
 pub use render::{line_col, render};
 pub use robot::RobotProfile;
+pub use span::Span;
 
 /// Parses the text of one `.task` file.
 ///
@@ -76,44 +84,4 @@ pub fn compile(file: u32, source: &str) -> (Option<ir::Program>, Vec<Diagnostic>
     let (program, more) = check(&ast);
     diags.extend(more);
     (program, diags)
-}
-
-/// A byte range in one source file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub struct Span {
-    /// Index of the file in the session's file table.
-    pub file: u32,
-    /// First byte.
-    pub start: u32,
-    /// One past the last byte.
-    pub end: u32,
-}
-
-impl Span {
-    /// The span from `start` to `end` in `file`.
-    pub fn new(file: u32, start: u32, end: u32) -> Self {
-        Span { file, start, end }
-    }
-
-    /// Length in bytes.
-    pub fn len(&self) -> u32 {
-        self.end.saturating_sub(self.start)
-    }
-
-    /// Whether the span covers no byte.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::Span;
-
-    #[test]
-    fn length_of_spans() {
-        assert_eq!(Span::new(0, 3, 7).len(), 4);
-        assert!(Span::new(0, 5, 5).is_empty());
-        assert_eq!(Span::new(0, 7, 3).len(), 0);
-    }
 }

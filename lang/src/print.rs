@@ -37,39 +37,15 @@
 use std::fmt::Write as _;
 
 use crate::RobotProfile;
-use crate::ir::{
-    Axes, AxisBlock, Bound, DmpPart, Expressed, Program, Source, Task, TaskKind, expr_text,
-};
+use crate::expr::ir_text;
+use crate::ir::{Axes, AxisBlock, Bound, DmpPart, Expressed, FnBody, Program, Source, Task};
 
-/// Formats a float for golden text: fixed point with at most six decimals, trailing zeros
-/// (and a trailing `.`) trimmed, `-0` written `0`; `NaN`, `inf` and `-inf` for the others.
-pub fn num(v: f64) -> String {
-    if v.is_nan() {
-        return "NaN".to_string();
-    }
-    if v.is_infinite() {
-        return if v > 0.0 { "inf" } else { "-inf" }.to_string();
-    }
-    let mut s = format!("{v:.6}");
-    if s.contains('.') {
-        let trimmed = s.trim_end_matches('0').trim_end_matches('.').len();
-        s.truncate(trimmed);
-    }
-    if s == "-0" {
-        s = "0".to_string();
-    }
-    s
-}
+pub use crate::num::num;
 
 /// `[a, b, c]` through [`num`].
 fn list(values: &[f64]) -> String {
     let parts: Vec<String> = values.iter().map(|v| num(*v)).collect();
     format!("[{}]", parts.join(", "))
-}
-
-/// The written name of a task type.
-fn kind_name(kind: TaskKind) -> &'static str {
-    kind.as_str()
 }
 
 fn expressed_name(e: Expressed) -> &'static str {
@@ -263,9 +239,9 @@ fn source_text(source: &Source, program: &Program) -> String {
             si_scale,
         } => {
             let body = match body {
-                crate::ast::FnBody::Scalar(e) => expr_text(e),
-                crate::ast::FnBody::Vector(es) => {
-                    let parts: Vec<String> = es.iter().map(expr_text).collect();
+                FnBody::Scalar(e) => ir_text(e, param),
+                FnBody::Vector(es) => {
+                    let parts: Vec<String> = es.iter().map(|e| ir_text(e, param)).collect();
                     format!("[{}]", parts.join(", "))
                 }
             };
@@ -302,7 +278,7 @@ fn print_task(
     robot: &RobotProfile,
 ) {
     let _ = writeln!(out, "task [{index}] {}", task.name);
-    let _ = writeln!(out, "  kind        {}", kind_name(task.kind));
+    let _ = writeln!(out, "  kind        {}", task.kind.as_str());
     let frame = task
         .frame
         .map_or_else(|| "none".to_string(), |f| name_at(&robot.frames, f));
@@ -437,7 +413,7 @@ pub fn print_ir(program: &Program) -> String {
         .duration_s
         .map_or_else(|| "none".to_string(), |d| format!("{} s", num(d)));
     let _ = writeln!(out, "  duration      {duration}");
-    let args = |args: &[(String, f64)]| {
+    let args = |args: &[(&str, f64)]| {
         let parts: Vec<String> = args
             .iter()
             .map(|(k, v)| format!("{k}: {}", num(*v)))
@@ -455,14 +431,14 @@ pub fn print_ir(program: &Program) -> String {
     let _ = writeln!(
         out,
         "  phase         {}{}, tau {tau}",
-        run.phase.kind,
-        args(&run.phase.args)
+        run.phase.law.name(),
+        args(&run.phase.law.args())
     );
     let _ = writeln!(
         out,
         "  duration law  {}{}",
-        run.duration_law.kind,
-        args(&run.duration_law.args)
+        run.duration_law.name(),
+        args(&run.duration_law.args())
     );
     let objective = match run.objective {
         crate::ir::Objective::Coupled => "coupled",
@@ -541,6 +517,28 @@ mod tests {
         let text = print_ir(&program);
         assert!(
             text.contains("source      fn(t) [0.6 + 0.1 * sin(2 * pi * t / 5), (1 - t) ^ 2 - (t - 1), -t ^ 2]\n"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn law_defaults_are_shown() {
+        let src = "use std::tiago\ntask a: joint.position { gains K 1 }\n\
+                   run { phase second_order(tau: 2 s), duration_law stretch(gain: 5) }";
+        let (program, diags) = crate::compile(0, src);
+        assert!(diags.is_empty(), "{diags:?}");
+        let Some(program) = program else {
+            panic!("no program");
+        };
+        let text = print_ir(&program);
+        assert!(
+            text.contains("  phase         second_order(alpha: 4), tau 2 s\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains(
+                "  duration law  stretch(gain: 5, threshold: 0.01, relax: 1, max_factor: 3)\n"
+            ),
             "{text}"
         );
     }
