@@ -430,6 +430,11 @@ impl Controller {
         })
     }
 
+    /// The control period Δt, s.
+    pub fn dt(&self) -> f64 {
+        self.config.dt
+    }
+
     /// The tasks, in hierarchy order.
     pub fn tasks(&self) -> &[Task] {
         &self.tasks

@@ -13,7 +13,8 @@
 //! | [`dmp`] | movement primitives: kernels, positional and quaternion DMPs, DMP-MPC, the library file |
 //! | [`phase`] | canonical (phase) and duration systems |
 //! | [`sources`] | DMP reference sources for tasks, on a shared phase clock |
-//! | [`run`] | the control loop: controller + physical robot at the control rate |
+//! | [`runner`] | the control loop ([`runner::Runner`]): controller + physical robot at the control rate, one typed record per tick, plan swaps |
+//! | [`wrench`] | the wrist F/T wrench in the world frame, tared at the first tick |
 //! | [`robot`] | the robot boundary: [`PhysicalRobot`], its state, and the pure-Rust [`KinematicRobot`] |
 //! | [`hold`] | holding a posture for a time and measuring the drift (`taskc sim`) |
 //!
@@ -30,11 +31,12 @@ pub mod projector;
 pub mod qp;
 pub mod quat;
 pub mod robot;
-pub mod run;
+pub mod runner;
 pub mod sources;
 pub mod specs;
 pub mod synth;
 pub mod task;
+pub mod wrench;
 
 pub use hold::{HoldReport, hold_posture};
 pub use model::{Chain, Joint, JointKind, JointLimits, ModelError, RobotModel};

@@ -95,6 +95,34 @@ pub trait PhysicalRobot {
     }
 }
 
+macro_rules! forward_physical_robot {
+    ($($ty:ty),*) => {$(
+        impl<T: PhysicalRobot + ?Sized> PhysicalRobot for $ty {
+            fn joint_names(&self) -> &[String] {
+                (**self).joint_names()
+            }
+            fn timestep(&self) -> f64 {
+                (**self).timestep()
+            }
+            fn command_positions(&mut self, q: &[f64]) -> Result<(), RobotError> {
+                (**self).command_positions(q)
+            }
+            fn step(&mut self) -> Result<(), RobotError> {
+                (**self).step()
+            }
+            fn state(&self) -> &RobotState {
+                (**self).state()
+            }
+            fn scene_contacts(&self) -> Vec<(String, String)> {
+                (**self).scene_contacts()
+            }
+        }
+    )*};
+}
+
+// A boxed or borrowed robot is a robot (`Runner<Box<dyn PhysicalRobot>>`, `Runner<&mut Sim>`).
+forward_physical_robot!(Box<T>, &mut T);
+
 /// Checks a position command against a robot's joints.
 pub fn check_command(joints: &[String], q: &[f64]) -> Result<(), RobotError> {
     if q.len() != joints.len() {

@@ -9,12 +9,14 @@
 
 #![allow(clippy::expect_used)]
 
+use std::ops::ControlFlow;
+
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use nalgebra::{Unit, UnitQuaternion, Vector3};
-use taskc_runtime::controller::{Controller, ControllerConfig};
+use taskc_runtime::controller::ControllerConfig;
 use taskc_runtime::dmp::library;
 use taskc_runtime::hold_posture;
-use taskc_runtime::run::run;
+use taskc_runtime::runner::Runner;
 use taskc_runtime::specs::{Table, tiago_controller};
 use taskc_runtime::synth::{Inputs, synthesize};
 use taskc_sims::{ModelSource, Scene, Simulation};
@@ -22,7 +24,7 @@ use taskc_stdlib::tiago;
 
 /// The controller of `examples/table_3_3.task`, synthesized as `taskc run` does (after the same
 /// 0.5 s settle at home).
-fn setup_spec() -> (Controller, Simulation) {
+fn setup_spec() -> Runner<Simulation> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let spec = root.join("examples/table_3_3.task");
     let text = std::fs::read_to_string(&spec).expect("spec");
@@ -52,10 +54,12 @@ fn setup_spec() -> (Controller, Simulation) {
         },
     )
     .expect("synthesis");
-    (s.controller, sim)
+    Runner::from_synthesized(s, sim)
+        .expect("runner")
+        .with_duration(10.0)
 }
 
-fn setup() -> (Controller, Simulation) {
+fn setup() -> Runner<Simulation> {
     let probe = tiago_controller(
         Table::T3_3,
         &tiago::HOME,
@@ -78,33 +82,33 @@ fn setup() -> (Controller, Simulation) {
     )
     .expect("controller");
     let sim = Simulation::load(&ModelSource::Bundled, Scene::Grasp).expect("model");
-    (controller, sim)
+    Runner::new(controller, sim)
+        .expect("runner")
+        .with_duration(10.0)
+}
+
+/// The whole run; a stop is a failure of the bench.
+fn run(runner: &mut Runner<Simulation>) -> taskc_runtime::runner::RunStats {
+    let stats = runner.run(|_| ControlFlow::Continue(()));
+    assert_eq!(stats.stopped, None, "the run stopped early");
+    stats
 }
 
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("run");
     group.sample_size(10);
     group.bench_function("table_3_3_spec_10s_500Hz_mujoco", |b| {
-        b.iter_batched_ref(
-            setup_spec,
-            |(controller, sim)| run(controller, sim, 0.002, 10.0, |_, _| {}).expect("run"),
-            BatchSize::LargeInput,
-        )
+        b.iter_batched_ref(setup_spec, run, BatchSize::LargeInput)
     });
     group.bench_function("table_3_3_code_10s_500Hz_mujoco", |b| {
-        b.iter_batched_ref(
-            setup,
-            |(controller, sim)| run(controller, sim, 0.002, 10.0, |_, _| {}).expect("run"),
-            BatchSize::LargeInput,
-        )
+        b.iter_batched_ref(setup, run, BatchSize::LargeInput)
     });
     group.finish();
     for (name, make) in [
-        ("spec", setup_spec as fn() -> (Controller, Simulation)),
+        ("spec", setup_spec as fn() -> Runner<Simulation>),
         ("code", setup),
     ] {
-        let (mut controller, mut sim) = make();
-        let stats = run(&mut controller, &mut sim, 0.002, 10.0, |_, _| {}).expect("run");
+        let stats = run(&mut make());
         println!(
             "10 s of Table 3.3 ({name}): {:.3} s wall, {:.1}× real time; tick median {:.1} µs, p99 {:.1} µs",
             stats.wall_time,

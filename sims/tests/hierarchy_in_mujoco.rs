@@ -9,7 +9,7 @@
 
 use nalgebra::{Matrix3, Unit, UnitQuaternion, Vector3};
 use taskc_runtime::controller::ControllerConfig;
-use taskc_runtime::run::run;
+use taskc_runtime::runner::Runner;
 use taskc_runtime::specs::{Table, tiago_controller};
 use taskc_runtime::{PhysicalRobot, RobotModel};
 use taskc_sims::{ModelSource, Scene, Simulation};
@@ -29,7 +29,7 @@ fn table_3_3_on_mujoco_converges_and_the_physical_robot_follows() {
     let goal_p = home.translation.vector + Vector3::new(0.20, -0.10, -0.15);
     let axis = Unit::new_normalize(Vector3::new(0.3, 1.0, -0.4));
     let goal_q = UnitQuaternion::from_axis_angle(&axis, 0.5) * home.rotation;
-    let mut controller = tiago_controller(
+    let controller = tiago_controller(
         Table::T3_3,
         &tiago::HOME,
         goal_p,
@@ -37,7 +37,7 @@ fn table_3_3_on_mujoco_converges_and_the_physical_robot_follows() {
         ControllerConfig::default(),
     )
     .unwrap();
-    let mut sim = Simulation::load(&ModelSource::Bundled, Scene::Empty).unwrap();
+    let sim = Simulation::load(&ModelSource::Bundled, Scene::Empty).unwrap();
     let limits = RobotModel::from_urdf_str(tiago::URDF)
         .unwrap()
         .chain(tiago::BASE_LINK, tiago::EE_LINK)
@@ -46,8 +46,9 @@ fn table_3_3_on_mujoco_converges_and_the_physical_robot_follows() {
     let mut worst_limit = 0.0_f64;
     let mut worst_gap = 0.0_f64;
     let mut virtual_q = tiago::HOME.to_vec();
-    let stats = run(&mut controller, &mut sim, 0.002, 8.0, |out, physical| {
-        for (j, (q, l)) in physical.q.iter().zip(&limits).enumerate() {
+    let mut runner = Runner::new(controller, sim).unwrap().with_duration(8.0);
+    let stats = runner.run(|record| {
+        for (j, (q, l)) in record.q_physical.iter().zip(&limits).enumerate() {
             let margin = if j == 0 { 0.005 } else { 0.01 };
             let excess = (l.lower - q).max(q - l.upper).max(0.0);
             assert!(
@@ -58,12 +59,14 @@ fn table_3_3_on_mujoco_converges_and_the_physical_robot_follows() {
             );
             worst_limit = worst_limit.max(excess);
         }
-        for (v, p) in out.q.iter().zip(&physical.q).skip(1) {
+        for (v, p) in record.q_virtual.iter().zip(&record.q_physical).skip(1) {
             worst_gap = worst_gap.max((v - p).abs());
         }
-        virtual_q.copy_from_slice(&out.q);
-    })
-    .unwrap();
+        virtual_q.copy_from_slice(&record.q_virtual);
+        std::ops::ControlFlow::Continue(())
+    });
+    assert_eq!(stats.stopped, None);
+    let (controller, sim, _) = runner.into_parts();
     // Virtual converged.
     let v = controller.virtual_frames()[0].pose;
     assert!(

@@ -12,18 +12,17 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use taskc_runtime::qp::QpStatus;
+
 use super::record::{RunMeta, TickRow};
 
-/// A frame's pose at one tick: position (m) and unit quaternion w, x, y, z.
-pub type FramePose = [f64; 7];
-
 /// The QP status as a number for the CSV.
-pub fn qp_code(status: &str) -> u8 {
+pub fn qp_code(status: &QpStatus) -> u8 {
     match status {
-        "unconstrained" => 0,
-        "active_set" => 1,
-        "clarabel" => 2,
-        _ => 3,
+        QpStatus::Unconstrained => 0,
+        QpStatus::ActiveSet { .. } => 1,
+        QpStatus::Solved { .. } => 2,
+        QpStatus::Failed { .. } => 3,
     }
 }
 
@@ -99,13 +98,7 @@ impl CsvLog {
     }
 
     /// Appends one tick.
-    pub fn write(
-        &mut self,
-        meta: &RunMeta,
-        row: &TickRow,
-        virtual_frames: &[FramePose],
-        physical_frames: &[FramePose],
-    ) -> Result<(), String> {
+    pub fn write(&mut self, meta: &RunMeta, row: &TickRow) -> Result<(), String> {
         use std::fmt::Write as _;
         self.line.clear();
         let l = &mut self.line;
@@ -125,7 +118,7 @@ impl CsvLog {
             }
             let _ = write!(l, ",{}", u8::from(t.bound_active));
         }
-        for (v, p) in virtual_frames.iter().zip(physical_frames) {
+        for (v, p) in row.virtual_frames.iter().zip(&row.physical_frames) {
             for x in v.iter().chain(p) {
                 let _ = write!(l, ",{x}");
             }
@@ -146,7 +139,7 @@ impl CsvLog {
         let _ = writeln!(
             l,
             ",{},{:.3},{}",
-            qp_code(row.qp),
+            qp_code(&row.qp),
             row.tick_us,
             row.contacts.len()
         );

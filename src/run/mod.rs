@@ -23,22 +23,23 @@ pub mod summary;
 mod sweep;
 
 use std::io::IsTerminal as _;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
 use taskc_lang::ir::{self, Program};
 use taskc_lang::{Diagnostic, render};
+use taskc_runtime::PhysicalRobot;
 use taskc_runtime::dmp::library::{self, Primitive};
-use taskc_runtime::qp::QpStatus;
+use taskc_runtime::runner::Runner;
 use taskc_runtime::synth::{self, Inputs, SceneObject, Synthesized};
-use taskc_runtime::{PhysicalRobot, RobotState};
 use taskc_sims::{Physics, Scene};
 use taskc_stdlib::tiago;
 
 use crate::SummaryFormat;
-use log::{CsvLog, FramePose};
-use record::{JointMeta, RunMeta, TaskMeta, TaskRow, TickRow};
+use log::CsvLog;
+use record::{JointMeta, RunMeta, TaskMeta, TickRow};
 
 /// Arguments of `taskc run`.
 #[derive(Debug, Args)]
@@ -229,7 +230,7 @@ fn execute(
             q0: &q0,
         },
     );
-    let mut synthesized = match synthesized {
+    let synthesized = match synthesized {
         Ok(s) => s,
         Err(d) => {
             // What cannot run is reported like a spec error, at its task.
@@ -244,13 +245,7 @@ fn execute(
         Some(p) => Some(CsvLog::create(p, &meta, &frames)?),
         None => None,
     };
-    let outcome = control_loop(
-        &mut synthesized,
-        physical.robot(),
-        duration,
-        &meta,
-        csv.as_mut(),
-    );
+    let outcome = control_loop(synthesized, physical.robot(), duration, &meta, csv.as_mut());
     if let Some(c) = csv.as_mut() {
         c.finish()?;
     }
@@ -375,7 +370,7 @@ fn run_meta(
             }
             TaskMeta {
                 name: t.name.clone(),
-                kind: t.kind.as_str().to_string(),
+                kind: t.kind,
                 rank: s.ranks.get(i).copied().unwrap_or(1),
                 axes,
                 units,
@@ -422,21 +417,6 @@ fn run_meta(
     }
 }
 
-fn qp_name(status: &QpStatus) -> &'static str {
-    match status {
-        QpStatus::Unconstrained => "unconstrained",
-        QpStatus::ActiveSet { .. } => "active_set",
-        QpStatus::Solved { .. } => "clarabel",
-        QpStatus::Failed { .. } => "failed",
-    }
-}
-
-fn pose_of(f: &taskc_runtime::task::FrameState) -> FramePose {
-    let p = f.pose.translation.vector;
-    let q = f.pose.rotation;
-    [p.x, p.y, p.z, q.w, q.i, q.j, q.k]
-}
-
 /// A progress line on standard error, when it is a terminal and the run is long enough.
 struct Progress {
     on: bool,
@@ -481,86 +461,6 @@ impl Progress {
     }
 }
 
-/// The measured counterpart of an indirect force (thesis Fig. 3.24): the wrist F/T wrench in the
-/// world frame, less its value at the first tick (the gripper's weight at the start pose), on
-/// the task's axes. MuJoCo's sensor reports the force the wrist exerts on what hangs beyond it
-/// (+11.8 N up at rest), so pressing down on a table makes it negative, like the indirect
-/// force's reference. An indirect force is a spring between the two robots, so its own
-/// "physical" state is zero by definition; the log shows what the sensor measures instead. There
-/// is no gravity or motion compensation (Alg. 5): a changing orientation or acceleration shows.
-struct MeasuredForce {
-    /// The frame of the F/T sensor (`wrist_ft`), if the robot has one.
-    frame: Option<usize>,
-    /// Per task: for an indirect force, the wrench components of its axes.
-    components: Vec<Option<Vec<usize>>>,
-    bias: std::cell::Cell<Option<[f64; 6]>>,
-}
-
-impl MeasuredForce {
-    fn new(meta: &RunMeta, s: &Synthesized) -> Self {
-        let frame = s
-            .controller
-            .frames()
-            .iter()
-            .position(|f| f.name == "wrist_ft");
-        let components = meta
-            .tasks
-            .iter()
-            .map(|t| {
-                (t.kind == "force.indirect").then(|| {
-                    t.axes
-                        .iter()
-                        .filter_map(|a| {
-                            ["x", "y", "z", "rx", "ry", "rz"]
-                                .iter()
-                                .position(|c| c == a)
-                        })
-                        .collect()
-                })
-            })
-            .collect();
-        MeasuredForce {
-            frame,
-            components,
-            bias: std::cell::Cell::new(None),
-        }
-    }
-
-    /// The sensor's wrench in the world frame, less the first tick's.
-    fn world_wrench(
-        &self,
-        state: &RobotState,
-        frames: &[taskc_runtime::task::FrameState],
-    ) -> Option<[f64; 6]> {
-        if self.components.iter().all(Option::is_none) {
-            return None;
-        }
-        let w = state.wrench?;
-        let r = frames.get(self.frame?)?.pose.rotation.to_rotation_matrix();
-        let m = r.matrix();
-        let mut now = [0.0; 6];
-        for i in 0..3 {
-            for j in 0..3 {
-                now[i] += m[(i, j)] * w.force[j];
-                now[3 + i] += m[(i, j)] * w.torque[j];
-            }
-        }
-        let bias = self.bias.get().unwrap_or(now);
-        self.bias.set(Some(bias));
-        let mut out = [0.0; 6];
-        for k in 0..6 {
-            out[k] = now[k] - bias[k];
-        }
-        Some(out)
-    }
-
-    fn of_task(&self, task: usize, wrench: Option<&[f64; 6]>) -> Option<Vec<f64>> {
-        let components = self.components.get(task)?.as_ref()?;
-        let w = wrench?;
-        Some(components.iter().map(|&k| w[k]).collect())
-    }
-}
-
 /// What the loop ran.
 struct Looped {
     /// One row per tick.
@@ -575,129 +475,53 @@ struct Looped {
     stopped: Option<String>,
 }
 
-/// The loop: tick, record, command, step `meta.substeps` times. An error (instability, a refused
-/// command) stops it; what was recorded so far is returned with the reason.
+/// The loop ([`Runner`]) with the progress line and the CSV log: every tick recorded, an error
+/// (instability, a refused command, a non-finite value) stops it after recording that tick, and
+/// what was recorded so far is returned with the reason.
 fn control_loop(
-    s: &mut Synthesized,
+    s: Synthesized,
     robot: &mut dyn PhysicalRobot,
     duration: f64,
     meta: &RunMeta,
     mut csv: Option<&mut CsvLog>,
 ) -> Result<Looped, String> {
     let dt = s.dt;
-    let per_tick = meta.substeps;
+    let mut runner = Runner::from_synthesized(s, robot)
+        .map_err(|e| format!("internal: {e}"))?
+        .with_duration(duration);
     // `physical::physics` chose the robot's timestep to divide the period; check it was used.
-    if per_tick == 0 || (per_tick as f64 * robot.timestep() - dt).abs() > 1e-9 * dt.max(1.0) {
+    if runner.substeps() != meta.substeps {
         return Err(format!(
-            "internal: {per_tick} robot steps of {} s do not make the control period {dt} s",
-            robot.timestep()
+            "internal: {} robot steps of {} s do not make the control period {dt} s",
+            meta.substeps,
+            runner.robot().timestep()
         ));
     }
-    let t_robot = robot.state().time;
-    let mut physics_steps = 0_u64;
     let ticks = (duration / dt).round().max(0.0) as usize;
     let mut rows = Vec::with_capacity(ticks);
     let mut progress = Progress::new(duration);
-    let start = Instant::now();
-    let mut stopped = None;
-    let measured = MeasuredForce::new(meta, s);
-    for _ in 0..ticks {
-        let state: RobotState = robot.state().clone();
-        let contacts = robot.scene_contacts();
-        let t0 = Instant::now();
-        if let Err(e) = s.controller.tick(&state) {
-            stopped = Some(format!("controller: {e}"));
-            break;
+    let mut failed = None;
+    let stats = runner.run(|row| {
+        if let Some(c) = csv.as_deref_mut()
+            && let Err(e) = c.write(meta, row)
+        {
+            failed = Some(e);
+            return ControlFlow::Break(());
         }
-        let tick_us = t0.elapsed().as_secs_f64() * 1e6;
-        let out = s.controller.output();
-        let wrench = measured.world_wrench(&state, s.controller.physical_frames());
-        let row = TickRow {
-            time: out.time - dt,
-            tasks: out
-                .tasks
-                .iter()
-                .enumerate()
-                .map(|(i, d)| TaskRow {
-                    reference: d.reference.clone(),
-                    virtual_state: d.state.clone(),
-                    physical_state: measured
-                        .of_task(i, wrench.as_ref())
-                        .unwrap_or_else(|| d.physical_state.clone()),
-                    reference_rate: d.reference_rate.clone(),
-                    virtual_rate: d.achieved_velocity.clone(),
-                    physical_rate: d.physical_rate.clone(),
-                    bound_active: d.bound_active,
-                    rank: d.rank,
-                })
-                .collect(),
-            q_virtual: out.q.clone(),
-            q_physical: state.q.clone(),
-            qd_virtual: out.qd.clone(),
-            qd_physical: state.qd.clone(),
-            limit_active: out.joint_limit_active.clone(),
-            qp: qp_name(&out.qp),
-            tick_us,
-            contacts,
-        };
-        let command = out.q.clone();
-        // A non-finite task value: the controller held the robot (its safe command); the run
-        // stops here, after logging this tick, and says which task.
-        let non_finite = out
-            .events
-            .iter()
-            .any(|e| matches!(e, taskc_runtime::controller::Event::NonFinite))
-            .then(|| {
-                let task = out.tasks.iter().find(|d| {
-                    d.reference
-                        .iter()
-                        .chain(&d.state)
-                        .chain(&d.desired_velocity)
-                        .any(|v| !v.is_finite())
-                });
-                match task {
-                    Some(d) => format!(
-                        "task `{}` has a value that is not a number (its reference, state or desired velocity); the robot was held",
-                        d.name
-                    ),
-                    None => "a value in the controller is not a number; the robot was held".to_string(),
-                }
-            });
-        if let Some(c) = csv.as_deref_mut() {
-            let v: Vec<FramePose> = s.controller.virtual_frames().iter().map(pose_of).collect();
-            let p: Vec<FramePose> = s.controller.physical_frames().iter().map(pose_of).collect();
-            c.write(meta, &row, &v, &p)?;
-        }
-        rows.push(row);
-        if non_finite.is_some() {
-            stopped = non_finite;
-            break;
-        }
-        if let Err(e) = robot.command_positions(&command) {
-            stopped = Some(format!("robot: {e}"));
-            break;
-        }
-        let mut failed = None;
-        for _ in 0..per_tick {
-            if let Err(e) = robot.step() {
-                failed = Some(format!("robot: {e}"));
-                break;
-            }
-            physics_steps += 1;
-        }
-        if failed.is_some() {
-            stopped = failed;
-            break;
-        }
+        rows.push(row.clone());
         progress.show(rows.len() as f64 * dt);
-    }
+        ControlFlow::Continue(())
+    });
     progress.clear();
+    if let Some(e) = failed {
+        return Err(e);
+    }
     Ok(Looped {
         rows,
-        wall: start.elapsed().as_secs_f64(),
-        physics_steps,
-        physics_time: robot.state().time - t_robot,
-        stopped,
+        wall: stats.wall_time,
+        physics_steps: stats.physics_steps,
+        physics_time: stats.sim_time,
+        stopped: stats.stopped.map(|e| e.to_string()),
     })
 }
 
@@ -706,7 +530,7 @@ mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used)]
 
     use super::*;
-    use taskc_runtime::{KinematicRobot, RobotError};
+    use taskc_runtime::{KinematicRobot, RobotError, RobotState};
 
     /// A kinematic TIAGo whose physics "blows up" at a given step.
     struct Failing {
@@ -777,7 +601,7 @@ mod tests {
 
     #[test]
     fn an_instability_stops_the_run_and_keeps_what_was_logged() {
-        let (mut s, meta) = setup();
+        let (s, meta) = setup();
         let dir = std::env::temp_dir().join(format!("taskc-run-unit-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("log.csv");
@@ -793,7 +617,7 @@ mod tests {
             fail_at: 101,
         };
         let Looped { rows, stopped, .. } =
-            control_loop(&mut s, &mut robot, 1.0, &meta, Some(&mut csv)).unwrap();
+            control_loop(s, &mut robot, 1.0, &meta, Some(&mut csv)).unwrap();
         csv.finish().unwrap();
         assert_eq!(rows.len(), 101, "the tick whose step failed is logged too");
         let why = stopped.expect("stopped early");

@@ -1,6 +1,9 @@
 //! What a `taskc run` records: a description of the run ([`RunMeta`]: tasks, their axes,
-//! units and bounds; joints and their limits) and one [`TickRow`] per control tick. The CSV log,
-//! the summary and the plots are all made from these.
+//! units and bounds; joints and their limits) and one [`TickRow`] per control tick (the library's
+//! record, built by `taskc_runtime::runner::Runner::step`). The CSV log, the summary and the plots
+//! are all made from these.
+
+use taskc_lang::ir;
 
 use super::reach::ArmReach;
 
@@ -9,8 +12,8 @@ use super::reach::ArmReach;
 pub struct TaskMeta {
     /// The task's name.
     pub name: String,
-    /// Its type as written (`cartesian.pose`, `joint.position`, …).
-    pub kind: String,
+    /// Its type (written as in the language by [`ir::TaskKind::as_str`]).
+    pub kind: ir::TaskKind,
     /// Priority rank for display: 1 for the highest strict level.
     pub rank: usize,
     /// One name per selected axis: `x y z rx ry rz` (Cartesian; η's components for the angular
@@ -71,50 +74,7 @@ pub struct RunMeta {
     pub joints: Vec<JointMeta>,
 }
 
-/// One task at one tick; every vector has one entry per selected axis.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct TaskRow {
-    /// The reference Fᵀ·ξ_r.
-    pub reference: Vec<f64>,
-    /// The virtual robot's task state Fᵀ·ξ_v.
-    pub virtual_state: Vec<f64>,
-    /// The physical robot's task state Fᵀ·ξ_p; for an indirect force, the wrist F/T sensor's
-    /// force (world axes) less its value at the first tick.
-    pub physical_state: Vec<f64>,
-    /// The reference rate Fᵀ·ξ̇_r.
-    pub reference_rate: Vec<f64>,
-    /// The virtual task velocity this tick commands, J̃·q̇_cmd (what the QP's bounds hold).
-    pub virtual_rate: Vec<f64>,
-    /// The physical task velocity Fᵀ·ξ̇_p.
-    pub physical_rate: Vec<f64>,
-    /// Whether one of the task's Cartesian bounds is active.
-    pub bound_active: bool,
-    /// Directions of the task the projector kept (below the task's dimension when tasks above
-    /// it, or a singular posture, took the others).
-    pub rank: usize,
-}
-
-/// One control tick.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct TickRow {
-    /// Controller time at the start of the tick, s.
-    pub time: f64,
-    /// Per task, in declaration order.
-    pub tasks: Vec<TaskRow>,
-    /// Virtual joint positions (the command).
-    pub q_virtual: Vec<f64>,
-    /// Physical joint positions.
-    pub q_physical: Vec<f64>,
-    /// Virtual joint velocities: the commanded q̇.
-    pub qd_virtual: Vec<f64>,
-    /// Physical joint velocities.
-    pub qd_physical: Vec<f64>,
-    /// Per joint: whether its limit row (Eq. 2.54) is active.
-    pub limit_active: Vec<bool>,
-    /// How the QP was solved: `unconstrained`, `active_set`, `clarabel` or `failed`.
-    pub qp: &'static str,
-    /// Wall time of the controller tick, µs.
-    pub tick_us: f64,
-    /// The physical robot's contacts with the scene at the tick's state: (robot body, object).
-    pub contacts: Vec<(String, String)>,
-}
+/// One task at one tick: the library's record ([`taskc_runtime::runner::TaskRecord`]).
+pub use taskc_runtime::runner::TaskRecord as TaskRow;
+/// One control tick: the library's record ([`taskc_runtime::runner::TickRecord`]).
+pub use taskc_runtime::runner::TickRecord as TickRow;

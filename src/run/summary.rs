@@ -11,6 +11,7 @@ pub mod limits;
 mod tests;
 
 use serde::Serialize;
+use taskc_runtime::qp::QpStatus;
 
 use super::record::{RunMeta, TickRow};
 use causes::Cause;
@@ -239,7 +240,7 @@ pub fn summarize(
         };
         tasks.push(TaskSummary {
             name: t.name.clone(),
-            kind: t.kind.clone(),
+            kind: t.kind.as_str().to_string(),
             priority: t.rank,
             tracking,
             max_bound_violation_position: violation(&t.position_bounds, &|r, k| {
@@ -283,8 +284,14 @@ pub fn summarize(
         },
         tick_median_us: quantile(&tick_us, 0.5),
         tick_p99_us: quantile(&tick_us, 0.99),
-        qp_fallbacks: rows.iter().filter(|r| r.qp == "failed").count() as u64,
-        qp_clarabel: rows.iter().filter(|r| r.qp == "clarabel").count() as u64,
+        qp_fallbacks: rows
+            .iter()
+            .filter(|r| matches!(r.qp, QpStatus::Failed { .. }))
+            .count() as u64,
+        qp_clarabel: rows
+            .iter()
+            .filter(|r| matches!(r.qp, QpStatus::Solved { .. }))
+            .count() as u64,
         max_limit_violation_virtual: joint_limits.virtual_robot.position_excess.value,
         max_limit_violation_physical: joint_limits.physical.position_excess.value,
         max_limit_violation_physical_joint: joint_limits

@@ -94,6 +94,8 @@ pub struct Synthesized {
     pub ranks: Vec<usize>,
     /// Per joint: whether it is prismatic (position in m) rather than revolute (rad).
     pub prismatic: Vec<bool>,
+    /// The IR of the tasks, in the controller's order (their kinds; what a plan swap diffs).
+    pub plan: Vec<ir::Task>,
 }
 
 /// Builds the controller of `program`. On failure returns every problem found, as diagnostics
@@ -157,6 +159,7 @@ pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized,
         limits,
         ranks: ranks(&program.priority),
         prismatic,
+        plan: program.tasks.clone(),
     })
 }
 

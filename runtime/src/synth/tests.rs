@@ -6,11 +6,31 @@ use taskc_stdlib::tiago;
 
 use super::*;
 use crate::controller::ControllerConfig;
+use crate::controller::TickOutput;
 use crate::dmp::FitOptions;
 use crate::dmp::library::{self, Demonstration};
 use crate::robot::{KinematicRobot, PhysicalRobot};
-use crate::run::run;
+use crate::runner::Runner;
 use crate::specs::{Table, tiago_controller};
+
+/// Runs `s` on `robot` for `duration` s through the runner, showing each tick's output to
+/// `observe`; returns the controller.
+fn run(
+    s: Synthesized,
+    robot: KinematicRobot,
+    duration: f64,
+    mut observe: impl FnMut(&TickOutput),
+) -> Controller {
+    let mut runner = Runner::from_synthesized(s, robot)
+        .unwrap()
+        .with_duration(duration);
+    while !runner.done() {
+        runner.step().unwrap();
+        observe(runner.controller().output());
+    }
+    assert_eq!(runner.stopped(), None);
+    runner.into_parts().0
+}
 
 fn program(src: &str) -> Program {
     let (p, diags) = taskc_lang::compile(0, src);
@@ -119,24 +139,23 @@ fn table_3_3_tracks_a_pose_dmp_on_the_kinematic_robot() {
         Vector3::new(0.0, 0.4, 0.2),
         4.0,
     );
-    let mut s = synth(TABLE_3_3, std::slice::from_ref(&dmp), &[]).unwrap();
+    let s = synth(TABLE_3_3, std::slice::from_ref(&dmp), &[]).unwrap();
     assert_eq!(s.ranks, [1, 2]);
     assert_eq!(s.dt, 0.002);
-    let mut r = robot();
+    let r = robot();
     let (mut sq_p, mut sq_o, mut ticks) = (0.0, 0.0, 0.0);
     let mut position = dmp.position().unwrap().clone();
-    run(&mut s.controller, &mut r, s.dt, 6.0, |out, _| {
+    let c = run(s, r, 6.0, |out| {
         let e = &out.tasks[0].error;
         sq_p += e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
         sq_o += e[3] * e[3] + e[4] * e[4] + e[5] * e[5];
         ticks += 1.0;
-    })
-    .unwrap();
+    });
     let (rms_p, rms_o) = ((sq_p / ticks).sqrt(), (sq_o / ticks).sqrt());
     assert!(rms_p < 2e-3, "position RMS {rms_p}");
     assert!(rms_o < 5e-3, "orientation RMS {rms_o}");
     // The frame ends at the DMP's goal (the demonstrated end, from the same start).
-    let end = s.controller.virtual_frames()[0].pose.translation.vector;
+    let end = c.virtual_frames()[0].pose.translation.vector;
     let mut sample = crate::dmp::Sample::zeros(3);
     position.eval(1.0, 0.0, 0.0, &mut sample);
     let goal = Vector3::from_column_slice(&sample.y);
@@ -211,11 +230,11 @@ priority draw > align > rest
         y = p0.y,
         z = p0.z
     );
-    let mut s = synth(&src, &[], &[]).unwrap();
-    let mut r = robot();
+    let s = synth(&src, &[], &[]).unwrap();
+    let r = robot();
     let mut worst: f64 = 0.0;
     let mut worst_rate: f64 = 0.0;
-    run(&mut s.controller, &mut r, s.dt, 4.0, |out, _| {
+    run(s, r, 4.0, |out| {
         let d = &out.tasks[0];
         worst = worst.max(d.error_norm());
         // Feed-forward of the exact rate: the reference rate is the circle's derivative.
@@ -225,8 +244,7 @@ priority draw > align > rest
         for (r, e) in d.reference_rate.iter().zip(expected) {
             worst_rate = worst_rate.max((r - e).abs());
         }
-    })
-    .unwrap();
+    });
     assert!(worst < 1e-3, "worst position error {worst}");
     assert!(worst_rate < 1e-9, "reference rate off by {worst_rate}");
 }
@@ -260,10 +278,10 @@ task rest: joint.position { axes joints.all  source zero  gains D 80 }
 priority move > rest
 run { duration 3 s, phase linear(tau: 2 s) }
 "#;
-    let mut s = synth(src, &[dmp], &[]).unwrap();
-    let mut r = robot();
-    run(&mut s.controller, &mut r, s.dt, 3.0, |_, _| {}).unwrap();
-    let q = &s.controller.output().q;
+    let s = synth(src, &[dmp], &[]).unwrap();
+    let r = robot();
+    let c = run(s, r, 3.0, |_| {});
+    let q = &c.output().q;
     assert!((q[1] - 0.7).abs() < 2e-3, "arm_1 {}", q[1]);
     assert!((q[4] - 1.54).abs() < 2e-3, "arm_4 {}", q[4]);
 }

@@ -226,7 +226,12 @@ fn task_figure(k: usize, task: &TaskMeta, rows: &[TickRow], picked: &[usize]) ->
     }
     Figure {
         stem: format!("task_{}", file_stem(&task.name)),
-        title: format!("task {} ({}, priority {})", task.name, task.kind, task.rank),
+        title: format!(
+            "task {} ({}, priority {})",
+            task.name,
+            task.kind.as_str(),
+            task.rank
+        ),
         times: picked.iter().map(|&i| rows[i].time).collect(),
         cols,
         panels,

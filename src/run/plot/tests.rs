@@ -22,7 +22,7 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
         .collect();
     let cart = TaskMeta {
         name: "reach".into(),
-        kind: "cartesian.position".into(),
+        kind: taskc_lang::ir::TaskKind::CartesianPosition,
         rank: 1,
         axes: vec!["x".into(), "y".into(), "z".into()],
         units: vec!["m"; 3],
@@ -33,7 +33,7 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
     };
     let posture = TaskMeta {
         name: "posture".into(),
-        kind: "joint.position".into(),
+        kind: taskc_lang::ir::TaskKind::JointPosition,
         rank: 2,
         axes: JOINTS.iter().map(|s| (*s).into()).collect(),
         units: std::iter::once("m").chain(["rad"; 7]).collect(),
@@ -101,9 +101,10 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
                 qd_virtual: qd.clone(),
                 qd_physical: lag(&qd, 0.01),
                 limit_active: (0..8).map(|j| j == 1 && q[1] > 0.24).collect(),
-                qp: "active_set",
+                qp: taskc_runtime::qp::QpStatus::ActiveSet { iterations: 0 },
                 tick_us: 40.0 + 10.0 * (t * 7.0).sin().abs() + if i % 97 == 0 { 60.0 } else { 0.0 },
                 contacts: Vec::new(),
+                ..TickRow::default()
             }
         })
         .collect();
@@ -228,7 +229,7 @@ fn odd_data_is_drawn_without_a_panic() {
     let (mut meta, mut rows) = run(20_000, 1.0);
     let pose = TaskMeta {
         name: "hand/pose".into(),
-        kind: "cartesian.pose".into(),
+        kind: taskc_lang::ir::TaskKind::CartesianPose,
         rank: 3,
         axes: ["x", "y", "z", "rx", "ry", "rz"].map(String::from).to_vec(),
         units: vec!["m", "m", "m", "rad", "rad", "rad"],
@@ -244,7 +245,7 @@ fn odd_data_is_drawn_without_a_panic() {
     meta.tasks.push(pose);
     meta.tasks.push(TaskMeta {
         name: "empty".into(),
-        kind: "joint.position".into(),
+        kind: taskc_lang::ir::TaskKind::JointPosition,
         rank: 4,
         axes: Vec::new(),
         units: Vec::new(),

@@ -136,7 +136,7 @@ pub fn causes(meta: &RunMeta, late: &[TickRow], i: usize) -> Vec<Cause> {
     let mut out = Vec::new();
 
     // 1. Joint limits.
-    let joint_task = t.kind == "joint.position";
+    let joint_task = t.kind == taskc_lang::ir::TaskKind::JointPosition;
     let mut joints: Vec<AtLimit> = Vec::new();
     for (j, m) in meta.joints.iter().enumerate() {
         if joint_task && !t.axes.contains(&m.name) {

@@ -25,7 +25,7 @@ fn meta() -> RunMeta {
         objective: "projected",
         tasks: vec![TaskMeta {
             name: "bend".into(),
-            kind: "joint.position".into(),
+            kind: taskc_lang::ir::TaskKind::JointPosition,
             rank: 1,
             axes: vec!["j0".into()],
             units: vec!["rad"],
@@ -62,7 +62,7 @@ fn rows(n: usize, qd: impl Fn(usize) -> [f64; 3], q0: impl Fn(usize) -> f64) -> 
             qd_virtual: qd(i).to_vec(),
             qd_physical: qd(i).to_vec(),
             limit_active: vec![false; 3],
-            qp: "unconstrained",
+            qp: taskc_runtime::qp::QpStatus::Unconstrained,
             ..TickRow::default()
         })
         .collect()

@@ -1,0 +1,583 @@
+//! The control loop (thesis 1.2, Alg. 3), the one every caller runs: `taskc run`, the tests, the
+//! benches and, later, the REPL and kinesthetic teaching.
+//!
+//! A [`Runner`] owns the controller, the physical robot, the phase clock of the plan's DMPs, the
+//! physics substeps per tick, the wrist wrench's tare and the stop rules. [`Runner::step`] is one
+//! tick: the controller's tick on the robot's state, the position command, the physics substeps;
+//! it returns a typed [`TickRecord`]. [`Runner::run`] loops `step` until the duration is reached
+//! or a run-time error stops it (after that tick is recorded), showing every record to an
+//! observer. Between two steps the caller may read the robot (its F/T sensor) and swap the plan
+//! ([`Runner::swap_plan`]).
+//!
+//! The phase clock is the runner's state: a swap carries it over. It is stepped once per tick,
+//! by the first DMP source that samples it at the tick's time ([`crate::sources`]), so that a
+//! duration law sees the same tracking errors as it always did.
+
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+use taskc_lang::ir;
+use thiserror::Error;
+
+use crate::controller::{Controller, ControllerError, Event};
+use crate::qp::QpStatus;
+use crate::robot::{PhysicalRobot, RobotError};
+use crate::sources::SharedClock;
+use crate::synth::Synthesized;
+use crate::task::FrameState;
+use crate::wrench::MeasuredWrench;
+
+/// Why a run stopped early.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum RunError {
+    /// The controller refused the robot's state.
+    #[error("controller: {0}")]
+    Controller(#[from] ControllerError),
+    /// The robot refused a command or became unstable.
+    #[error("robot: {0}")]
+    Robot(#[from] RobotError),
+    /// A task's value was not a number: the controller held the robot.
+    #[error("{}", match task {
+        Some(t) => format!("task `{t}` has a value that is not a number (its reference, state or desired velocity); the robot was held"),
+        None => "a value in the controller is not a number; the robot was held".to_string(),
+    })]
+    NonFinite {
+        /// The first task whose reference, state or desired velocity is not finite.
+        task: Option<String>,
+    },
+    /// The control period is not a whole number of robot timesteps.
+    #[error(
+        "the control period {control} s is not a whole multiple of the robot's timestep {robot} s"
+    )]
+    Rates {
+        /// Control period, s.
+        control: f64,
+        /// Robot timestep, s.
+        robot: f64,
+    },
+}
+
+/// A frame's pose at one tick: position (m) and unit quaternion w, x, y, z (world frame).
+pub type FramePose = [f64; 7];
+
+/// One task at one tick; every vector has one entry per selected axis.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TaskRecord {
+    /// The reference Fᵀ·ξ_r.
+    pub reference: Vec<f64>,
+    /// The virtual robot's task state Fᵀ·ξ_v.
+    pub virtual_state: Vec<f64>,
+    /// The physical robot's task state Fᵀ·ξ_p; for an indirect force, the wrist F/T sensor's
+    /// force (world axes) less its value at the first tick ([`crate::wrench`]).
+    pub physical_state: Vec<f64>,
+    /// The reference rate Fᵀ·ξ̇_r.
+    pub reference_rate: Vec<f64>,
+    /// The virtual task velocity this tick commands, J̃·q̇_cmd (what the QP's bounds hold).
+    pub virtual_rate: Vec<f64>,
+    /// The physical task velocity Fᵀ·ξ̇_p.
+    pub physical_rate: Vec<f64>,
+    /// Whether one of the task's Cartesian bounds is active.
+    pub bound_active: bool,
+    /// Directions of the task the projector kept (below the task's dimension when tasks above
+    /// it, or a singular posture, took the others).
+    pub rank: usize,
+}
+
+/// One control tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TickRecord {
+    /// Controller time at the start of the tick, s.
+    pub time: f64,
+    /// Per task, in hierarchy (declaration) order.
+    pub tasks: Vec<TaskRecord>,
+    /// Virtual joint positions (the command).
+    pub q_virtual: Vec<f64>,
+    /// Physical joint positions.
+    pub q_physical: Vec<f64>,
+    /// Virtual joint velocities: the commanded q̇.
+    pub qd_virtual: Vec<f64>,
+    /// Physical joint velocities.
+    pub qd_physical: Vec<f64>,
+    /// Per joint: whether its limit row (Eq. 2.54) is active.
+    pub limit_active: Vec<bool>,
+    /// How the QP was solved.
+    pub qp: QpStatus,
+    /// What happened at the tick (empty when all went well).
+    pub events: Vec<Event>,
+    /// Wall time of the controller tick, µs.
+    pub tick_us: f64,
+    /// The physical robot's contacts with the scene at the tick's state: (robot body, object).
+    pub contacts: Vec<(String, String)>,
+    /// The virtual robot's frames (in the controller's frame order).
+    pub virtual_frames: Vec<FramePose>,
+    /// The physical robot's frames.
+    pub physical_frames: Vec<FramePose>,
+    /// The wrist wrench in the world frame less the first tick's, when a task shows it.
+    pub wrench: Option<[f64; 6]>,
+}
+
+impl Default for TickRecord {
+    fn default() -> Self {
+        TickRecord {
+            time: 0.0,
+            tasks: Vec::new(),
+            q_virtual: Vec::new(),
+            q_physical: Vec::new(),
+            qd_virtual: Vec::new(),
+            qd_physical: Vec::new(),
+            limit_active: Vec::new(),
+            qp: QpStatus::Unconstrained,
+            events: Vec::new(),
+            tick_us: 0.0,
+            contacts: Vec::new(),
+            virtual_frames: Vec::new(),
+            physical_frames: Vec::new(),
+            wrench: None,
+        }
+    }
+}
+
+impl TickRecord {
+    /// Whether the tick ended in the safe hold (QP failed, non-finite data, projector error).
+    pub fn fell_back(&self) -> bool {
+        self.events.iter().any(|e| {
+            matches!(
+                e,
+                Event::QpFailed(_) | Event::NonFinite | Event::ProjectorFailed
+            )
+        })
+    }
+}
+
+/// What a run measured.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RunStats {
+    /// Control ticks recorded.
+    pub ticks: u64,
+    /// The physical robot's clock over the run, s.
+    pub sim_time: f64,
+    /// Wall time, s.
+    pub wall_time: f64,
+    /// Physics steps taken.
+    pub physics_steps: u64,
+    /// Wall time of each controller tick alone, µs (for medians and percentiles).
+    pub tick_micros: Vec<f64>,
+    /// Ticks that ended in the safe hold (QP failed, non-finite data, projector error).
+    pub fallbacks: u64,
+    /// Why the run stopped early, if it did.
+    pub stopped: Option<RunError>,
+}
+
+impl RunStats {
+    /// Simulated over wall time.
+    pub fn real_time_factor(&self) -> f64 {
+        if self.wall_time > 0.0 {
+            self.sim_time / self.wall_time
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// The p-quantile (0..=1) of the tick times, µs.
+    pub fn tick_quantile(&self, p: f64) -> f64 {
+        let mut v = self.tick_micros.clone();
+        if v.is_empty() {
+            return 0.0;
+        }
+        v.sort_by(f64::total_cmp);
+        v[((v.len() - 1) as f64 * p.clamp(0.0, 1.0)).round() as usize]
+    }
+}
+
+/// The control loop around one controller and one physical robot.
+#[derive(Debug)]
+pub struct Runner<R> {
+    controller: Controller,
+    robot: R,
+    /// The phase clock of the plan's DMPs (state: a swap keeps it).
+    clock: Option<SharedClock>,
+    /// The IR of the plan's tasks, when it came from a program (for swaps and the wrench).
+    plan: Vec<ir::Task>,
+    wrench: MeasuredWrench,
+    substeps: usize,
+    max_ticks: Option<u64>,
+    ticks: u64,
+    physics_steps: u64,
+    stopped: Option<RunError>,
+}
+
+impl<R: PhysicalRobot> Runner<R> {
+    /// A runner of `controller` on `robot`, whose timestep must divide the control period.
+    pub fn new(controller: Controller, robot: R) -> Result<Self, RunError> {
+        let dt = controller.dt();
+        let ts = robot.timestep();
+        let per_tick = (dt / ts).round();
+        if per_tick < 1.0 || (per_tick * ts - dt).abs() > 1e-9 * dt.max(1.0) {
+            return Err(RunError::Rates {
+                control: dt,
+                robot: ts,
+            });
+        }
+        Ok(Runner {
+            controller,
+            robot,
+            clock: None,
+            plan: Vec::new(),
+            wrench: MeasuredWrench::default(),
+            substeps: per_tick as usize,
+            max_ticks: None,
+            ticks: 0,
+            physics_steps: 0,
+            stopped: None,
+        })
+    }
+
+    /// A runner of a synthesized program: its controller, its phase clock, its tasks' IR (which
+    /// indirect forces show the wrist F/T sensor), and its duration, if it gives one.
+    pub fn from_synthesized(s: Synthesized, robot: R) -> Result<Self, RunError> {
+        let Synthesized {
+            controller,
+            clock,
+            duration,
+            plan,
+            ..
+        } = s;
+        let mut runner = Runner::new(controller, robot)?;
+        runner.wrench = MeasuredWrench::new(
+            runner.controller.frames(),
+            runner.controller.tasks(),
+            &kinds(&plan),
+        );
+        runner.clock = Some(clock);
+        runner.plan = plan;
+        if let Some(d) = duration {
+            runner = runner.with_duration(d);
+        }
+        Ok(runner)
+    }
+
+    /// Stops [`run`](Runner::run) after `duration` seconds (rounded to whole ticks).
+    pub fn with_duration(mut self, duration: f64) -> Self {
+        self.max_ticks = Some((duration / self.controller.dt()).round().max(0.0) as u64);
+        self
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    /// The controller, for changes between ticks.
+    pub fn controller_mut(&mut self) -> &mut Controller {
+        &mut self.controller
+    }
+
+    /// The physical robot (its state, its F/T sensor).
+    pub fn robot(&self) -> &R {
+        &self.robot
+    }
+
+    /// The physical robot, for changes between ticks.
+    pub fn robot_mut(&mut self) -> &mut R {
+        &mut self.robot
+    }
+
+    /// The phase clock of the plan's DMPs, if the plan came from a program.
+    pub fn clock(&self) -> Option<&SharedClock> {
+        self.clock.as_ref()
+    }
+
+    /// The IR of the plan's tasks (empty for a controller built in code).
+    pub fn plan(&self) -> &[ir::Task] {
+        &self.plan
+    }
+
+    /// Physics steps per control tick.
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// Ticks recorded so far.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
+    /// Physics steps taken so far.
+    pub fn physics_steps(&self) -> u64 {
+        self.physics_steps
+    }
+
+    /// Why the loop stopped, once a tick ended in a run-time error.
+    pub fn stopped(&self) -> Option<&RunError> {
+        self.stopped.as_ref()
+    }
+
+    /// Whether the duration is reached or a run-time error stopped the loop.
+    pub fn done(&self) -> bool {
+        self.stopped.is_some() || self.max_ticks.is_some_and(|m| self.ticks >= m)
+    }
+
+    /// The controller, the robot and the clock.
+    pub fn into_parts(self) -> (Controller, R, Option<SharedClock>) {
+        (self.controller, self.robot, self.clock)
+    }
+
+    /// One tick: the controller's tick on the robot's state, then the command and the physics
+    /// substeps. `Err` when the controller refused the state (nothing recorded), or when an
+    /// earlier tick stopped the loop. A tick that fails after the controller ran (a non-finite
+    /// value: the robot is held and not commanded; a refused command; an unstable step) is
+    /// recorded and returned, and the loop is stopped ([`stopped`](Runner::stopped)).
+    pub fn step(&mut self) -> Result<TickRecord, RunError> {
+        if let Some(e) = &self.stopped {
+            return Err(e.clone());
+        }
+        let state = self.robot.state().clone();
+        let contacts = self.robot.scene_contacts();
+        let t0 = Instant::now();
+        if let Err(e) = self.controller.tick(&state) {
+            let e = RunError::from(e);
+            self.stopped = Some(e.clone());
+            return Err(e);
+        }
+        let tick_us = t0.elapsed().as_secs_f64() * 1e6;
+        let c = &self.controller;
+        let out = c.output();
+        let wrench = self.wrench.world_wrench(&state, c.physical_frames());
+        let record = TickRecord {
+            time: out.time - c.dt(),
+            tasks: out
+                .tasks
+                .iter()
+                .enumerate()
+                .map(|(i, d)| TaskRecord {
+                    reference: d.reference.clone(),
+                    virtual_state: d.state.clone(),
+                    physical_state: self
+                        .wrench
+                        .of_task(i, wrench.as_ref())
+                        .unwrap_or_else(|| d.physical_state.clone()),
+                    reference_rate: d.reference_rate.clone(),
+                    virtual_rate: d.achieved_velocity.clone(),
+                    physical_rate: d.physical_rate.clone(),
+                    bound_active: d.bound_active,
+                    rank: d.rank,
+                })
+                .collect(),
+            q_virtual: out.q.clone(),
+            q_physical: state.q,
+            qd_virtual: out.qd.clone(),
+            qd_physical: state.qd,
+            limit_active: out.joint_limit_active.clone(),
+            qp: out.qp,
+            events: out.events.clone(),
+            tick_us,
+            contacts,
+            virtual_frames: c.virtual_frames().iter().map(pose_of).collect(),
+            physical_frames: c.physical_frames().iter().map(pose_of).collect(),
+            wrench,
+        };
+        self.ticks += 1;
+        // A non-finite task value: the controller held the robot (its safe command); the loop
+        // stops here, after recording this tick, and says which task.
+        if out.events.contains(&Event::NonFinite) {
+            let task = out.tasks.iter().find(|d| {
+                d.reference
+                    .iter()
+                    .chain(&d.state)
+                    .chain(&d.desired_velocity)
+                    .any(|v| !v.is_finite())
+            });
+            self.stopped = Some(RunError::NonFinite {
+                task: task.map(|d| d.name.clone()),
+            });
+            return Ok(record);
+        }
+        if let Err(e) = self.robot.command_positions(&out.q) {
+            self.stopped = Some(e.into());
+            return Ok(record);
+        }
+        for _ in 0..self.substeps {
+            if let Err(e) = self.robot.step() {
+                self.stopped = Some(e.into());
+                break;
+            }
+            self.physics_steps += 1;
+        }
+        Ok(record)
+    }
+
+    /// Steps until [`done`](Runner::done), showing every record to `observe`, which may stop
+    /// the loop early with `ControlFlow::Break`.
+    pub fn run(&mut self, mut observe: impl FnMut(&TickRecord) -> ControlFlow<()>) -> RunStats {
+        let start = Instant::now();
+        let t_robot = self.robot.state().time;
+        let (ticks0, steps0) = (self.ticks, self.physics_steps);
+        let mut stats = RunStats {
+            tick_micros: Vec::with_capacity(
+                self.max_ticks.map_or(0, |m| m.saturating_sub(self.ticks)) as usize,
+            ),
+            ..RunStats::default()
+        };
+        while !self.done() {
+            let Ok(record) = self.step() else { break };
+            stats.tick_micros.push(record.tick_us);
+            stats.fallbacks += u64::from(record.fell_back());
+            if observe(&record).is_break() {
+                break;
+            }
+        }
+        stats.ticks = self.ticks - ticks0;
+        stats.physics_steps = self.physics_steps - steps0;
+        stats.wall_time = start.elapsed().as_secs_f64();
+        stats.sim_time = self.robot.state().time - t_robot;
+        stats.stopped = self.stopped.clone();
+        stats
+    }
+}
+
+/// The IR kinds of a plan's tasks.
+fn kinds(plan: &[ir::Task]) -> Vec<ir::TaskKind> {
+    plan.iter().map(|t| t.kind).collect()
+}
+
+fn pose_of(f: &FrameState) -> FramePose {
+    let p = f.pose.translation.vector;
+    let q = f.pose.rotation;
+    [p.x, p.y, p.z, q.w, q.i, q.j, q.k]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::ControllerConfig;
+    use crate::robot::{KinematicRobot, RobotState};
+    use crate::specs::{Table, tiago_controller};
+    use nalgebra::{UnitQuaternion, Vector3};
+    use taskc_stdlib::tiago;
+
+    fn controller() -> Controller {
+        tiago_controller(
+            Table::T3_2,
+            &tiago::HOME,
+            Vector3::new(0.3, 0.0, 0.8),
+            UnitQuaternion::identity(),
+            ControllerConfig::default(),
+        )
+        .unwrap()
+    }
+
+    fn kinematic(dt: f64) -> KinematicRobot {
+        KinematicRobot::new(tiago::JOINTS.map(String::from).to_vec(), &tiago::HOME, dt).unwrap()
+    }
+
+    #[test]
+    fn runs_for_the_duration_and_observes_every_tick() {
+        let mut r = Runner::new(controller(), kinematic(0.001))
+            .unwrap()
+            .with_duration(0.5);
+        assert_eq!(r.substeps(), 2);
+        let mut seen = 0;
+        let stats = r.run(|_| {
+            seen += 1;
+            ControlFlow::Continue(())
+        });
+        assert_eq!((stats.ticks, seen), (250, 250));
+        assert_eq!(stats.physics_steps, 500);
+        assert!(
+            (stats.sim_time - 0.5).abs() < 1e-9,
+            "two robot steps per tick"
+        );
+        assert_eq!(stats.fallbacks, 0);
+        assert_eq!(stats.stopped, None);
+        assert!(stats.tick_quantile(0.5) > 0.0);
+        assert!(r.done());
+    }
+
+    #[test]
+    fn mismatched_rates_are_an_error() {
+        assert!(matches!(
+            Runner::new(controller(), kinematic(0.0015)),
+            Err(RunError::Rates { .. })
+        ));
+    }
+
+    /// A kinematic TIAGo whose physics "blows up" at a given step.
+    struct Failing {
+        inner: KinematicRobot,
+        steps: usize,
+        fail_at: usize,
+    }
+
+    impl PhysicalRobot for Failing {
+        fn joint_names(&self) -> &[String] {
+            self.inner.joint_names()
+        }
+        fn timestep(&self) -> f64 {
+            self.inner.timestep()
+        }
+        fn command_positions(&mut self, q: &[f64]) -> Result<(), RobotError> {
+            self.inner.command_positions(q)
+        }
+        fn step(&mut self) -> Result<(), RobotError> {
+            self.steps += 1;
+            if self.steps == self.fail_at {
+                return Err(RobotError::Unstable {
+                    time: self.inner.state().time,
+                    what: "test: the simulation diverged".into(),
+                });
+            }
+            self.inner.step()
+        }
+        fn state(&self) -> &RobotState {
+            self.inner.state()
+        }
+    }
+
+    #[test]
+    fn a_failed_step_is_recorded_and_stops_the_loop() {
+        let robot = Failing {
+            inner: kinematic(0.002),
+            steps: 0,
+            fail_at: 101,
+        };
+        let mut r = Runner::new(controller(), robot).unwrap().with_duration(1.0);
+        let mut seen = 0;
+        let stats = r.run(|_| {
+            seen += 1;
+            ControlFlow::Continue(())
+        });
+        assert_eq!(
+            (stats.ticks, seen),
+            (101, 101),
+            "the failing tick is recorded"
+        );
+        assert!(
+            matches!(
+                &stats.stopped,
+                Some(RunError::Robot(RobotError::Unstable { .. }))
+            ),
+            "{:?}",
+            stats.stopped
+        );
+        assert!(r.step().is_err(), "a stopped runner does not tick again");
+    }
+
+    #[test]
+    fn a_record_holds_the_tick_as_the_controller_saw_it() {
+        let mut r = Runner::new(controller(), kinematic(0.002)).unwrap();
+        let first = r.step().unwrap();
+        let second = r.step().unwrap();
+        assert_eq!(first.time, 0.0);
+        assert!((second.time - 0.002).abs() < 1e-15);
+        assert_eq!(
+            second.q_physical, first.q_virtual,
+            "the kinematic robot follows"
+        );
+        assert_eq!(first.tasks.len(), 2);
+        assert_eq!(first.virtual_frames.len(), r.controller().frames().len());
+        assert_eq!(first.wrench, None, "no task shows the sensor");
+        let out = r.controller().output();
+        assert_eq!(second.q_virtual, out.q);
+        assert_eq!(second.qp, out.qp);
+    }
+}
