@@ -16,14 +16,14 @@
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-use taskc_lang::ir;
+use taskc_lang::{Diagnostic, Span, ir};
 use thiserror::Error;
 
 use crate::controller::{Controller, ControllerError, Event};
 use crate::qp::QpStatus;
 use crate::robot::{PhysicalRobot, RobotError};
 use crate::sources::SharedClock;
-use crate::synth::Synthesized;
+use crate::synth::{Inputs, Synthesized, synthesize_on};
 use crate::task::FrameState;
 use crate::wrench::MeasuredWrench;
 
@@ -322,6 +322,57 @@ impl<R: PhysicalRobot> Runner<R> {
         (self.controller, self.robot, self.clock)
     }
 
+    /// Synthesizes `program` as the next plan of this run: its DMPs on this run's phase clock,
+    /// its references started at the virtual robot's current positions (`inputs.q0` is
+    /// ignored). Then [`swap_plan`](Runner::swap_plan) it.
+    pub fn synthesize_plan(
+        &self,
+        program: &ir::Program,
+        inputs: &Inputs<'_>,
+    ) -> Result<Synthesized, Vec<Diagnostic>> {
+        let q = self.controller.output().q.clone();
+        let inputs = Inputs { q0: &q, ..*inputs };
+        synthesize_on(program, &inputs, self.clock.clone())
+    }
+
+    /// Swaps in the plan `next` between two ticks and keeps the run's state: time, the virtual
+    /// robot's q and q̇, the frames' orientation origins, the phase clock, the QP's warm active
+    /// set, the wrench's tare. A task of `next` with the name and the definition (ignoring
+    /// where it is written and its own priority level) of a running task keeps that task's
+    /// object, with its reference (a DMP-MPC's warm plan) and [`Task::id`](crate::task::Task::id);
+    /// the others start from the current state. Returns, per new task, the running task it
+    /// kept. `next` must come from [`synthesize_plan`](Runner::synthesize_plan) (so its DMPs run
+    /// on this run's clock); the loop's duration does not change.
+    pub fn swap_plan(&mut self, next: Synthesized) -> Result<Vec<Option<usize>>, RunError> {
+        let Synthesized {
+            controller,
+            clock,
+            plan,
+            ..
+        } = next;
+        if let Some(own) = &self.clock
+            && !std::sync::Arc::ptr_eq(own, &clock)
+        {
+            return Err(RunError::Controller(ControllerError::Setup(
+                "the new plan runs on another phase clock; synthesize it with Runner::synthesize_plan"
+                    .into(),
+            )));
+        }
+        let reuse: Vec<Option<usize>> = plan
+            .iter()
+            .map(|t| self.plan.iter().position(|old| same_task(old, t)))
+            .collect();
+        self.controller.swap_plan(controller, &reuse)?;
+        self.wrench.replan(
+            self.controller.frames(),
+            self.controller.tasks(),
+            &kinds(&plan),
+        );
+        self.clock.get_or_insert(clock);
+        self.plan = plan;
+        Ok(reuse)
+    }
+
     /// One tick: the controller's tick on the robot's state, then the command and the physics
     /// substeps. `Err` when the controller refused the state (nothing recorded), or when an
     /// earlier tick stopped the loop. A tick that fails after the controller ran (a non-finite
@@ -433,6 +484,28 @@ impl<R: PhysicalRobot> Runner<R> {
         stats.stopped = self.stopped.clone();
         stats
     }
+}
+
+/// Whether two IR tasks are the same task: the same name and definition, wherever they are
+/// written and whatever their own priority level (the priority matrix is the plan's).
+fn same_task(a: &ir::Task, b: &ir::Task) -> bool {
+    let bare = |t: &ir::Task| {
+        let mut t = t.clone();
+        t.span = Span::default();
+        t.level = 0.0;
+        for b in [
+            &mut t.bounds.position,
+            &mut t.bounds.velocity,
+            &mut t.bounds.acceleration,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            b.span = Span::default();
+        }
+        t
+    };
+    a.name == b.name && bare(a) == bare(b)
 }
 
 /// The IR kinds of a plan's tasks.

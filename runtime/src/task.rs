@@ -589,9 +589,24 @@ pub struct Task {
     pub bounds: CartesianBounds,
     /// Whether this task asks for the joint limits of Eq. 2.54 on the command.
     pub joint_limits: bool,
+    /// This task object's identity ([`Task::id`]).
+    pub(crate) id: u64,
+}
+
+/// A new task identity: a counter, unique in the process.
+pub(crate) fn fresh_task_id() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 impl Task {
+    /// The identity of this task object, its reference and its solver state: unique per task
+    /// built, and kept by a plan swap that keeps the task
+    /// ([`Controller::swap_plan`](crate::controller::Controller::swap_plan)).
+    pub fn id(&self) -> u64 {
+        self.id
+    }
+
     /// A task with no bounds and no joint limits.
     pub fn new(
         name: &str,
@@ -609,6 +624,7 @@ impl Task {
             axis_gains: Vec::new(),
             bounds: CartesianBounds::default(),
             joint_limits: false,
+            id: fresh_task_id(),
         }
     }
 

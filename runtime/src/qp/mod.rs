@@ -180,6 +180,13 @@ impl Qp {
         }
     }
 
+    /// Whether `other` has the same variables, rows and ρ (so its warm active set and solver
+    /// fit this problem).
+    pub fn same_shape(&self, other: &Qp) -> bool {
+        (self.n, self.n_tasks, self.n_rows, self.rho)
+            == (other.n, other.n_tasks, other.n_rows, other.rho)
+    }
+
     /// Number of constraint rows.
     pub fn n_rows(&self) -> usize {
         self.n_rows

@@ -101,6 +101,17 @@ pub struct Synthesized {
 /// Builds the controller of `program`. On failure returns every problem found, as diagnostics
 /// with stable codes (`task::run::*`) at the span they concern.
 pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized, Vec<Diagnostic>> {
+    synthesize_on(program, inputs, None)
+}
+
+/// [`synthesize`], with the program's DMPs on `clock` (a running plan's phase clock, so that a
+/// new plan swapped in keeps the phase: [`crate::runner::Runner::synthesize_plan`]) instead of
+/// a new clock. The program's `run { phase … }` is still checked, but the clock keeps its own.
+pub fn synthesize_on(
+    program: &Program,
+    inputs: &Inputs<'_>,
+    clock: Option<SharedClock>,
+) -> Result<Synthesized, Vec<Diagnostic>> {
     let mut s = Synth {
         program,
         inputs,
@@ -108,7 +119,10 @@ pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized,
         clock: None,
     };
     let robot = s.robot();
-    let clock = s.clock();
+    let clock = match (s.clock(), clock) {
+        (Some(_), Some(running)) => Some(running),
+        (own, _) => own,
+    };
     s.clock = clock.clone();
     let mut tasks = Vec::with_capacity(program.tasks.len());
     for task in &program.tasks {
@@ -401,6 +415,7 @@ impl Synth<'_> {
             axis_gains: gains,
             bounds,
             joint_limits: t.joint_limits,
+            id: crate::task::fresh_task_id(),
         };
         if t.joint_limits {
             task = task.with_joint_limits();

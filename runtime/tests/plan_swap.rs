@@ -1,0 +1,227 @@
+//! A plan swapped in between two ticks keeps the run's state ([`Runner::swap_plan`]): the same
+//! plan swapped in changes nothing, bit for bit; a changed plan moves on from where the robot
+//! is; a priority-only change keeps every task object.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::Path;
+
+use taskc_lang::ir::Program;
+use taskc_runtime::dmp::library::{self, Primitive};
+use taskc_runtime::runner::Runner;
+use taskc_runtime::synth::{Inputs, synthesize};
+use taskc_runtime::{KinematicRobot, RobotModel};
+use taskc_stdlib::tiago;
+
+/// Table 3.2's reach under DMP-MPC (warm plans, the phase clock) above a pose task toward a
+/// constant target, then the joint damping.
+fn spec(target: &str, priority: &str) -> String {
+    format!(
+        r#"
+use std::tiago
+dmp grasp from "demos/grasp.dmp.json"
+task reach: cartesian.position {{
+    axes    world.xyz
+    source  dmp_mpc(grasp.position, horizon: 10, step: 50 ms)
+    gains   M 1, D 80, K 300
+    bound   position [-0.15, -3.0, -1.5] m .. [3.0, 3.0, 3.0] m
+    bound   velocity -0.5 m/s .. 0.5 m/s
+}}
+task align: cartesian.orientation {{ axes world.rxryrz  source {target}  gains D 80, K 300 }}
+task rest: joint.position {{ axes joints.all  source zero  gains D 80  limits joints }}
+priority {priority}
+run {{ rate 500 Hz, duration 10 s, phase linear(tau: 4 s) }}
+"#
+    )
+}
+
+const STRICT: &str = "reach > align > rest";
+
+fn program(src: &str) -> Program {
+    let (p, diags) = taskc_lang::compile(0, src);
+    assert!(
+        !diags.iter().any(|d| d.is_error()),
+        "{}",
+        taskc_lang::render(&diags, "swap.task", src)
+    );
+    p.unwrap()
+}
+
+fn dmps(program: &Program) -> Vec<Primitive> {
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    program
+        .dmps
+        .iter()
+        .map(|d| {
+            library::load_taught(&examples.join(&d.path))
+                .unwrap()
+                .1
+                .into_primitive()
+        })
+        .collect()
+}
+
+fn runner(src: &str) -> Runner<KinematicRobot> {
+    let program = program(src);
+    let dmps = dmps(&program);
+    let s = synthesize(
+        &program,
+        &Inputs {
+            urdf: tiago::URDF,
+            dmps: &dmps,
+            objects: &[],
+            q0: &tiago::HOME,
+        },
+    )
+    .unwrap();
+    let robot = KinematicRobot::new(
+        tiago::JOINTS.map(String::from).to_vec(),
+        &tiago::HOME,
+        0.002,
+    )
+    .unwrap();
+    Runner::from_synthesized(s, robot).unwrap()
+}
+
+/// Swaps `src` into `r` (synthesized at `q0`, which the swap must not take as the state).
+fn swap(r: &mut Runner<KinematicRobot>, src: &str, q0: &[f64]) -> Vec<Option<usize>> {
+    let program = program(src);
+    let dmps = dmps(&program);
+    let inputs = Inputs {
+        urdf: tiago::URDF,
+        dmps: &dmps,
+        objects: &[],
+        q0,
+    };
+    let next = r.synthesize_plan(&program, &inputs).unwrap();
+    r.swap_plan(next).unwrap()
+}
+
+fn q_after(r: &mut Runner<KinematicRobot>, ticks: usize) -> Vec<Vec<f64>> {
+    (0..ticks).map(|_| r.step().unwrap().q_virtual).collect()
+}
+
+#[test]
+fn swapping_in_the_same_plan_changes_nothing() {
+    let src = spec("init", STRICT);
+    let mut plain = runner(&src);
+    let mut swapped = runner(&src);
+    let before = (q_after(&mut plain, 300), q_after(&mut swapped, 300));
+    assert_eq!(before.0, before.1);
+    let ids: Vec<u64> = swapped
+        .controller()
+        .tasks()
+        .iter()
+        .map(|t| t.id())
+        .collect();
+    let reuse = swap(&mut swapped, &src, &tiago::HOME);
+    assert_eq!(reuse, [Some(0), Some(1), Some(2)]);
+    let kept: Vec<u64> = swapped
+        .controller()
+        .tasks()
+        .iter()
+        .map(|t| t.id())
+        .collect();
+    assert_eq!(ids, kept, "every task object kept");
+    let records = |r: &mut Runner<KinematicRobot>| -> Vec<_> {
+        (0..500)
+            .map(|_| {
+                let t = r.step().unwrap();
+                (t.q_virtual, t.qp)
+            })
+            .collect()
+    };
+    let (a, b) = (records(&mut plain), records(&mut swapped));
+    // Bit for bit, and the QP solved the same way (the active-set iterations show a lost warm
+    // start): the state (q, q̇, time, frame origins, phase, warm active set, MPC plans) is all
+    // carried over.
+    for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert_eq!(x, y, "tick {k} after the swap");
+    }
+    assert!(
+        a[0].0
+            .iter()
+            .zip(&a[499].0)
+            .any(|(x, y)| (x - y).abs() > 1e-3),
+        "the robot moves over the compared ticks"
+    );
+}
+
+#[test]
+fn a_changed_plan_moves_on_from_where_the_robot_is() {
+    let mut r = runner(&spec("init", STRICT));
+    let history = q_after(&mut r, 400);
+    let last = history.last().unwrap().clone();
+    let widest = history
+        .windows(2)
+        .flat_map(|w| w[0].iter().zip(&w[1]).map(|(a, b)| (a - b).abs()))
+        .fold(0.0_f64, f64::max);
+    let time = r.controller().output().time;
+    let ids: Vec<u64> = r.controller().tasks().iter().map(|t| t.id()).collect();
+    // A new orientation target, synthesized at home: the swap must keep q, not take q0.
+    let reuse = swap(&mut r, &spec("[0, 0.3, 0] rad", STRICT), &tiago::HOME);
+    assert_eq!(reuse, [Some(0), None, Some(2)], "only `align` changed");
+    let new_ids: Vec<u64> = r.controller().tasks().iter().map(|t| t.id()).collect();
+    assert_eq!((new_ids[0], new_ids[2]), (ids[0], ids[2]));
+    assert_ne!(new_ids[1], ids[1], "the changed task is a new object");
+    let first = r.step().unwrap();
+    assert!(
+        (first.time - time).abs() < 1e-12,
+        "time goes on: {} vs {time}",
+        first.time
+    );
+    let jump = last
+        .iter()
+        .zip(&first.q_virtual)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0_f64, f64::max);
+    // One tick's motion: at most the fastest joint's velocity limit for Δt.
+    let one_tick = RobotModel::from_urdf_str(tiago::URDF)
+        .unwrap()
+        .chain(tiago::BASE_LINK, tiago::EE_LINK)
+        .unwrap()
+        .limits()
+        .iter()
+        .map(|l| l.velocity * 0.002)
+        .fold(0.0_f64, f64::max);
+    assert!(
+        jump <= one_tick + 1e-12,
+        "q jumped by {jump} at the swap (one tick: {one_tick}, widest before: {widest})"
+    );
+    let from_home = last
+        .iter()
+        .zip(&tiago::HOME)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0_f64, f64::max);
+    assert!(
+        from_home > 10.0 * one_tick,
+        "the robot left home: {from_home}"
+    );
+    // And the new target is tracked from there.
+    q_after(&mut r, 1500);
+    let err = r.controller().output().tasks[1].error_norm();
+    assert!(err < 0.05, "orientation error {err} after the swap");
+}
+
+#[test]
+fn a_priority_only_change_keeps_every_task_object() {
+    let mut r = runner(&spec("init", STRICT));
+    q_after(&mut r, 100);
+    let ids: Vec<u64> = r.controller().tasks().iter().map(|t| t.id()).collect();
+    let q = r.controller().output().q.clone();
+    let reuse = swap(
+        &mut r,
+        &spec("init", "reach > rest\npriority align > rest"),
+        &q,
+    );
+    assert_eq!(reuse, [Some(0), Some(1), Some(2)]);
+    let kept: Vec<u64> = r.controller().tasks().iter().map(|t| t.id()).collect();
+    assert_eq!(ids, kept);
+    let p = r.controller().priority();
+    assert_eq!(
+        p[(0, 1)],
+        0.0,
+        "the new matrix: reach no longer above align"
+    );
+    assert!(r.step().is_ok());
+}
