@@ -6,9 +6,9 @@
 //!
 //! | file | job |
 //! |---|---|
-//! | `mod.rs` | arguments, loading, the loop, progress, errors |
+//! | `mod.rs` | arguments, loading, driving the library's `Runner`, progress, errors |
 //! | `physical.rs` | the physical robot, and the physics timestep and substeps of the rate |
-//! | `record.rs` | what is recorded per tick ([`record::TickRow`]) and about the run |
+//! | `record.rs` | what is recorded about the run; per tick the library's record ([`record::TickRow`]) |
 //! | `log.rs` | the CSV log, streamed as the run goes |
 //! | `summary.rs` | RMS/final errors, limits, chattering, causes of large errors, tick times |
 //! | `reach.rs` | the arm's shoulder and span from the model (evidence of "out of reach") |
