@@ -1267,6 +1267,65 @@ mod tests {
     }
 
     #[test]
+    fn a_swap_keeps_the_warm_active_set() {
+        // A joint driven into its limit: the limit row is active tick after tick, and the warm
+        // start finds it at once (0 working-set changes) where a cold one needs a step.
+        let make = || {
+            let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
+            let mut target = tiago::HOME.to_vec();
+            target[6] = 2.5;
+            let task = Task::new(
+                "pose",
+                JointPosition,
+                Axes::all_joints(8),
+                Constant(target),
+                Gains::new(0.0, 20.0, 100.0),
+            )
+            .with_joint_limits();
+            let config = ControllerConfig {
+                objective: Objective::Thesis,
+                ..ControllerConfig::default()
+            };
+            Controller::new(
+                tiago_frames(&model).unwrap(),
+                tiago_limits(),
+                vec![task],
+                strict_chain(1),
+                config,
+                &tiago::HOME,
+            )
+            .unwrap()
+        };
+        let (mut plain, mut swapped) = (make(), make());
+        let mut state = RobotState::at_rest(&tiago::HOME);
+        let mut statuses = Vec::new();
+        for _ in 0..600 {
+            let a = plain.tick(&state).unwrap().clone();
+            let b = swapped.tick(&state).unwrap();
+            assert_eq!(&a, b);
+            statuses.push(a.qp);
+            state.q.copy_from_slice(&a.q);
+        }
+        assert!(
+            matches!(statuses.last(), Some(QpStatus::ActiveSet { iterations: 0 })),
+            "warm at the limit: {:?}",
+            statuses.last()
+        );
+        let id = swapped.tasks()[0].id();
+        swapped.swap_plan(make(), &[Some(0)]).unwrap();
+        assert_eq!(swapped.tasks()[0].id(), id);
+        for _ in 0..50 {
+            let a = plain.tick(&state).unwrap().clone();
+            let b = swapped.tick(&state).unwrap();
+            assert_eq!(
+                &a, b,
+                "the same as without the swap, the QP's status included"
+            );
+            state.q.copy_from_slice(&a.q);
+        }
+    }
+
+    #[test]
     fn per_axis_gains_apply_to_their_axes_only() {
         // Table 3.5's pose task: position velocity-controlled (0, 80, 0), orientation (1, 80, 300).
         let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
