@@ -94,11 +94,24 @@ pub struct Synthesized {
     pub ranks: Vec<usize>,
     /// Per joint: whether it is prismatic (position in m) rather than revolute (rad).
     pub prismatic: Vec<bool>,
+    /// The IR of the tasks, in the controller's order (their kinds; what a plan swap diffs).
+    pub plan: Vec<ir::Task>,
 }
 
 /// Builds the controller of `program`. On failure returns every problem found, as diagnostics
 /// with stable codes (`task::run::*`) at the span they concern.
 pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized, Vec<Diagnostic>> {
+    synthesize_on(program, inputs, None)
+}
+
+/// [`synthesize`], with the program's DMPs on `clock` (a running plan's phase clock, so that a
+/// new plan swapped in keeps the phase: [`crate::runner::Runner::synthesize_plan`]) instead of
+/// a new clock. The program's `run { phase … }` is still checked, but the clock keeps its own.
+pub fn synthesize_on(
+    program: &Program,
+    inputs: &Inputs<'_>,
+    clock: Option<SharedClock>,
+) -> Result<Synthesized, Vec<Diagnostic>> {
     let mut s = Synth {
         program,
         inputs,
@@ -106,7 +119,9 @@ pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized,
         clock: None,
     };
     let robot = s.robot();
-    let clock = s.clock();
+    // A running plan's clock when one is given (its phase carries over a swap), else the
+    // program's own.
+    let clock = clock.unwrap_or_else(|| s.clock());
     s.clock = Some(clock.clone());
     let mut tasks = Vec::with_capacity(program.tasks.len());
     for task in &program.tasks {
@@ -157,6 +172,7 @@ pub fn synthesize(program: &Program, inputs: &Inputs<'_>) -> Result<Synthesized,
         limits,
         ranks: ranks(&program.priority),
         prismatic,
+        plan: program.tasks.clone(),
     })
 }
 
@@ -370,6 +386,7 @@ impl Synth<'_> {
             axis_gains: gains,
             bounds,
             joint_limits: t.joint_limits,
+            id: crate::task::fresh_task_id(),
         };
         if t.joint_limits {
             task = task.with_joint_limits();
