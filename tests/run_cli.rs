@@ -289,6 +289,29 @@ fn contacts_with_the_scene_are_reported() {
         "{pairs:?}"
     );
     assert!(s["first_contact_s"].as_f64().unwrap() > 1.0);
+    // Each pair with its timing: the earliest first contact is the run's, and no pair touches
+    // for more ticks than the run has contact ticks.
+    let timed = s["contact_pairs"].as_array().unwrap();
+    assert_eq!(timed.len(), pairs.len());
+    let first = timed
+        .iter()
+        .map(|p| p["first_s"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(first, s["first_contact_s"].as_f64().unwrap());
+    for p in timed {
+        let ticks = p["ticks"].as_u64().unwrap();
+        assert!(
+            ticks >= 1 && ticks <= s["contact_ticks"].as_u64().unwrap(),
+            "{p}"
+        );
+        assert!(p["last_s"].as_f64().unwrap() >= p["first_s"].as_f64().unwrap());
+    }
+    // The largest physical error is at least the final one.
+    for t in s["tasks"].as_array().unwrap() {
+        for g in t["tracking"].as_array().unwrap() {
+            assert!(g["max_physical"].as_f64().unwrap() >= g["final_physical"].as_f64().unwrap());
+        }
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -38,6 +38,8 @@ pub struct Tracking {
     pub final_physical: f64,
     /// Largest ‖reference − virtual‖.
     pub max_virtual: f64,
+    /// Largest ‖reference − physical‖.
+    pub max_physical: f64,
     /// Mean ‖reference − virtual‖ over the late ticks (the last 10 % of the run).
     pub late_virtual: f64,
     /// The late error above which it is large, in `unit` (`None`: no threshold for the unit).
@@ -128,6 +130,8 @@ pub struct Summary {
     pub first_contact_s: Option<f64>,
     /// Every (robot body, object) pair that touched, in order of first contact.
     pub contacts: Vec<(String, String)>,
+    /// The same pairs with their timing.
+    pub contact_pairs: Vec<ContactPair>,
     /// Why the run stopped early, if it did.
     pub stopped: Option<String>,
 }
@@ -149,6 +153,23 @@ fn quantile(values: &[f64], p: f64) -> f64 {
     }
     v.sort_by(f64::total_cmp);
     v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+/// One (robot body, object) pair that touched during a run, and when.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ContactPair {
+    /// The robot's body (link).
+    pub body: String,
+    /// The object (floor, table, a cube).
+    pub object: String,
+    /// When they first touched, s.
+    pub first_s: f64,
+    /// When they last touched, s.
+    pub last_s: f64,
+    /// Ticks at which they touched.
+    pub ticks: u64,
+    /// Those ticks as time, s.
+    pub duration_s: f64,
 }
 
 /// What the physical robot did over a run, as the loop counted it.
@@ -216,6 +237,7 @@ pub fn summarize(
                 final_virtual: rows.last().map_or(0.0, |r| norm(r, false)),
                 final_physical: rows.last().map_or(0.0, |r| norm(r, true)),
                 max_virtual: rows.iter().map(|r| norm(r, false)).fold(0.0, f64::max),
+                max_physical: rows.iter().map(|r| norm(r, true)).fold(0.0, f64::max),
                 late_virtual,
                 large_error_threshold,
                 large: large_error_threshold.is_some_and(|th| late_virtual > th),
@@ -256,12 +278,31 @@ pub fn summarize(
     let joint_limits = limits::joint_limits(meta, rows);
     let tick_us: Vec<f64> = rows.iter().map(|r| r.tick_us).collect();
     let mut contacts: Vec<(String, String)> = Vec::new();
+    let mut contact_pairs: Vec<ContactPair> = Vec::new();
     for r in rows {
         for c in &r.contacts {
-            if !contacts.contains(c) {
-                contacts.push(c.clone());
+            match contacts.iter().position(|k| k == c) {
+                Some(k) => {
+                    let pair = &mut contact_pairs[k];
+                    pair.ticks += 1;
+                    pair.last_s = r.time;
+                }
+                None => {
+                    contacts.push(c.clone());
+                    contact_pairs.push(ContactPair {
+                        body: c.0.clone(),
+                        object: c.1.clone(),
+                        first_s: r.time,
+                        last_s: r.time,
+                        ticks: 1,
+                        duration_s: 0.0,
+                    });
+                }
             }
         }
+    }
+    for p in &mut contact_pairs {
+        p.duration_s = p.ticks as f64 * meta.dt;
     }
     let sim_time_s = ticks as f64 * meta.dt;
     Summary {
@@ -307,6 +348,7 @@ pub fn summarize(
         contact_ticks: rows.iter().filter(|r| !r.contacts.is_empty()).count() as u64,
         first_contact_s: rows.iter().find(|r| !r.contacts.is_empty()).map(|r| r.time),
         contacts,
+        contact_pairs,
         stopped,
     }
 }
