@@ -101,7 +101,7 @@ fn every_example_formats_idempotently_to_the_same_ir() {
 fn every_bad_case_without_a_syntax_error_formats_idempotently_to_the_same_result() {
     let mut formatted = 0;
     let mut refused = 0;
-    for path in task_files(&root().join("tests/golden/bad")) {
+    for path in task_files(&root().join("lang/tests/golden/bad")) {
         let source = fs::read_to_string(&path).unwrap();
         let name = path.display().to_string();
         let (_, diags) = parse(0, &source);

@@ -1,11 +1,13 @@
 //! Golden tests (see `tests/README.md`): every example's IR text, and the rendered diagnostics
-//! of every bad input, compared byte for byte with the files under `tests/golden/`.
+//! of every bad input, compared byte for byte with the files under `lang/tests/golden/`.
 //!
-//! `TASKC_BLESS=1 cargo test --test golden` (re)writes the expected files; with `CI=true`
+//! `TASKC_BLESS=1 cargo test -p taskc-lang --test golden` (re)writes the expected files; with `CI=true`
 //! nothing is written and a missing expected file fails.
 
 // Test helpers outside `#[test]` functions unwrap too.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
+// The harness reads the cases and writes blessed files; `lang` itself stays pure.
+#![allow(clippy::disallowed_methods)]
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -13,7 +15,13 @@ use std::path::{Path, PathBuf};
 use taskc_lang::print::print_ir;
 use taskc_lang::{Severity, compile, render};
 
+/// The workspace root (the examples live in `examples/`).
 fn root() -> PathBuf {
+    lang().parent().unwrap().to_path_buf()
+}
+
+/// The `lang` crate (the expected files live in `tests/golden/`).
+fn lang() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
@@ -110,7 +118,7 @@ fn check_snapshot(path: &Path, actual: &str) -> Option<String> {
             diff(&expected, actual)
         )),
         Err(_) => Some(format!(
-            "{shown} is missing; run `TASKC_BLESS=1 cargo test --test golden` and review it:\n{actual}"
+            "{shown} is missing; run `TASKC_BLESS=1 cargo test -p taskc-lang --test golden` and review it:\n{actual}"
         )),
     }
 }
@@ -119,7 +127,7 @@ fn check_snapshot(path: &Path, actual: &str) -> Option<String> {
 fn report(failures: &[String]) {
     assert!(
         failures.is_empty(),
-        "{} golden failure(s):\n\n{}\nTo accept the new output: TASKC_BLESS=1 cargo test --test golden, then review `git diff tests/golden`.",
+        "{} golden failure(s):\n\n{}\nTo accept the new output: TASKC_BLESS=1 cargo test -p taskc-lang --test golden, then review `git diff lang/tests/golden`.",
         failures.len(),
         failures.join("\n")
     );
@@ -145,7 +153,7 @@ fn orphans(expected_dir: &Path, ext: &str, cases: &[PathBuf]) -> Vec<String> {
 fn examples_lower_to_the_golden_ir() {
     let examples = task_files(&root().join("examples"));
     assert!(examples.len() >= 12, "{} examples", examples.len());
-    let ir_dir = root().join("tests/golden/ir");
+    let ir_dir = lang().join("tests/golden/ir");
     if blessing() {
         fs::create_dir_all(&ir_dir).unwrap();
     }
@@ -205,7 +213,7 @@ fn expectations(name: &str, src: &str) -> Vec<(Severity, String)> {
 
 #[test]
 fn bad_inputs_give_the_golden_diagnostics() {
-    let dir = root().join("tests/golden/bad");
+    let dir = lang().join("tests/golden/bad");
     let cases = task_files(&dir);
     assert!(cases.len() >= 30, "{} bad cases", cases.len());
     let mut failures = Vec::new();
