@@ -7,6 +7,7 @@ use taskc_sims::{ModelSource, Scene, Simulation};
 use taskc_stdlib::tiago;
 
 use crate::SummaryFormat;
+use crate::run::parse_scene;
 
 /// Arguments of `taskc sim`.
 #[derive(Debug, Args)]
@@ -102,10 +103,6 @@ fn parse_sim_model(text: &str) -> Result<String, String> {
         );
     }
     Ok(text.to_string())
-}
-
-fn parse_scene(text: &str) -> Result<Scene, String> {
-    text.parse::<Scene>().map_err(|e| e.to_string())
 }
 
 /// `10s`, `2.5 s`, `500ms`, `1min` or a bare number of seconds.

@@ -183,13 +183,19 @@ impl RunStats {
 
     /// The p-quantile (0..=1) of the tick times, µs.
     pub fn tick_quantile(&self, p: f64) -> f64 {
-        let mut v = self.tick_micros.clone();
-        if v.is_empty() {
-            return 0.0;
-        }
-        v.sort_by(f64::total_cmp);
-        v[((v.len() - 1) as f64 * p.clamp(0.0, 1.0)).round() as usize]
+        quantile(&self.tick_micros, p)
     }
+}
+
+/// The p-quantile (0..=1, clamped) of `values`: the sorted value nearest rank `(n − 1)·p`;
+/// 0 when there is none.
+pub fn quantile(values: &[f64], p: f64) -> f64 {
+    let mut v = values.to_vec();
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * p.clamp(0.0, 1.0)).round() as usize]
 }
 
 /// The control loop around one controller and one physical robot.
@@ -609,6 +615,17 @@ mod tests {
         assert_eq!(stats.stopped, None);
         assert!(stats.tick_quantile(0.5) > 0.0);
         assert!(r.done());
+    }
+
+    #[test]
+    fn quantile_takes_the_nearest_rank_of_the_sorted_values() {
+        let v = [4.0, 1.0, 3.0, 2.0, 5.0];
+        assert_eq!(super::quantile(&v, 0.5), 3.0);
+        assert_eq!(super::quantile(&v, 0.0), 1.0);
+        assert_eq!(super::quantile(&v, 1.0), 5.0);
+        assert_eq!(super::quantile(&v, 0.99), 5.0);
+        assert_eq!(super::quantile(&v, 7.0), 5.0, "p is clamped");
+        assert_eq!(super::quantile(&[], 0.5), 0.0);
     }
 
     #[test]

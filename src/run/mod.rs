@@ -99,7 +99,8 @@ pub struct RunArgs {
     summary: SummaryFormat,
 }
 
-fn parse_scene(text: &str) -> Result<Scene, String> {
+/// `--scene` of `taskc run` and `taskc sim`.
+pub(crate) fn parse_scene(text: &str) -> Result<Scene, String> {
     text.parse::<Scene>().map_err(|e| e.to_string())
 }
 

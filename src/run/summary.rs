@@ -12,6 +12,7 @@ mod tests;
 
 use serde::Serialize;
 use taskc_runtime::qp::QpStatus;
+use taskc_runtime::runner::quantile;
 
 use super::record::{RunMeta, TickRow};
 use causes::Cause;
@@ -140,15 +141,6 @@ fn rate_unit(unit: &str) -> &'static str {
         "Nm" => "Nm/s",
         _ => "1/s",
     }
-}
-
-fn quantile(values: &[f64], p: f64) -> f64 {
-    let mut v: Vec<f64> = values.to_vec();
-    if v.is_empty() {
-        return 0.0;
-    }
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * p).round() as usize]
 }
 
 /// What the physical robot did over a run, as the loop counted it.
