@@ -20,7 +20,7 @@
 use std::time::Instant;
 
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::UnitQuaternion;
 use taskc_runtime::controller::{Controller, ControllerConfig};
 use taskc_runtime::qp::QpStatus;
 use taskc_runtime::specs::{Table, tiago_controller};
@@ -38,17 +38,12 @@ fn setup(table: Table, near: bool) -> (Controller, KinematicRobot) {
     if near {
         q0[6] = 1.41372 - 1e-3; // arm_6 next to its upper limit
     }
-    let probe = tiago_controller(
+    let (goal_p, goal_q) = taskc_runtime::specs::goal_from_home(
         table,
         &q0,
-        Vector3::zeros(),
-        UnitQuaternion::identity(),
-        ControllerConfig::default(),
+        UnitQuaternion::from_euler_angles(0.0, 0.4, 0.3),
     )
-    .expect("controller");
-    let home = probe.virtual_frames()[0].pose;
-    let goal_p = home.translation.vector + Vector3::new(0.2, -0.1, -0.15);
-    let goal_q = UnitQuaternion::from_euler_angles(0.0, 0.4, 0.3) * home.rotation;
+    .expect("goal");
     let controller = tiago_controller(table, &q0, goal_p, goal_q, ControllerConfig::default())
         .expect("controller");
     let robot =

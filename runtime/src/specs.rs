@@ -99,3 +99,39 @@ pub fn tiago_controller(
     let (tasks, priority) = hierarchy(table, chain.dof(), goal_position, goal_orientation);
     Controller::new(frames, chain.limits(), tasks, priority, config, q0)
 }
+
+/// The goal the controller tests and benchmarks reach for: 20 cm forward, 10 cm to the right
+/// and 15 cm down from the end-effector's pose under `table` at `q0`, its orientation turned by
+/// `turn` (applied after the home orientation's, in the base frame). Returns
+/// (goal position, goal orientation) for [`tiago_controller`].
+pub fn goal_from_home(
+    table: Table,
+    q0: &[f64],
+    turn: UnitQuaternion<f64>,
+) -> Result<(Vector3<f64>, UnitQuaternion<f64>), ControllerError> {
+    let probe = tiago_controller(
+        table,
+        q0,
+        Vector3::zeros(),
+        UnitQuaternion::identity(),
+        ControllerConfig::default(),
+    )?;
+    let home = probe
+        .virtual_frames()
+        .first()
+        .map(|f| f.pose)
+        .ok_or_else(|| ControllerError::Setup("the TIAGo controller has no frame".to_string()))?;
+    Ok((
+        home.translation.vector + Vector3::new(0.20, -0.10, -0.15),
+        turn * home.rotation,
+    ))
+}
+
+/// 0.5 rad about the tilted axis (0.3, 1, −0.4): the turn of [`goal_from_home`] in the
+/// Table 3.3 runs.
+pub fn tilted_turn() -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(
+        &nalgebra::Unit::new_normalize(Vector3::new(0.3, 1.0, -0.4)),
+        0.5,
+    )
+}

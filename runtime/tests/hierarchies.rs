@@ -27,22 +27,13 @@ struct Trace {
 }
 
 fn goal() -> (Vector3<f64>, UnitQuaternion<f64>) {
-    let controller = tiago_controller(
+    // 20 cm forward, 10 cm to the right, 15 cm down; turned 0.5 rad about a tilted axis.
+    taskc_runtime::specs::goal_from_home(
         Table::T3_3,
         &tiago::HOME,
-        Vector3::zeros(),
-        UnitQuaternion::identity(),
-        ControllerConfig::default(),
+        taskc_runtime::specs::tilted_turn(),
     )
-    .unwrap();
-    let home = controller.virtual_frames()[0].pose;
-    // 20 cm forward, 10 cm to the right, 15 cm down; turned 0.5 rad about a tilted axis.
-    let p = home.translation.vector + Vector3::new(0.20, -0.10, -0.15);
-    let axis = nalgebra::Unit::new_normalize(Vector3::new(0.3, 1.0, -0.4));
-    (
-        p,
-        UnitQuaternion::from_axis_angle(&axis, 0.5) * home.rotation,
-    )
+    .unwrap()
 }
 
 fn run(table: Table, seconds: f64) -> Trace {

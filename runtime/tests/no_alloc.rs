@@ -9,7 +9,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::UnitQuaternion;
 use taskc_runtime::controller::ControllerConfig;
 use taskc_runtime::specs::{Table, tiago_controller};
 use taskc_runtime::{KinematicRobot, PhysicalRobot};
@@ -59,17 +59,12 @@ fn ticks_allocate_nothing() {
     drop(v);
     assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 1);
 
-    let probe = tiago_controller(
+    let (goal_p, goal_q) = taskc_runtime::specs::goal_from_home(
         Table::T3_4,
         &tiago::HOME,
-        Vector3::zeros(),
-        UnitQuaternion::identity(),
-        ControllerConfig::default(),
+        UnitQuaternion::from_euler_angles(0.0, 0.4, 0.3),
     )
     .unwrap();
-    let home = probe.virtual_frames()[0].pose;
-    let goal_p = home.translation.vector + Vector3::new(0.2, -0.1, -0.15);
-    let goal_q = UnitQuaternion::from_euler_angles(0.0, 0.4, 0.3) * home.rotation;
     let mut controller = tiago_controller(
         Table::T3_4,
         &tiago::HOME,

@@ -12,7 +12,6 @@
 use std::ops::ControlFlow;
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
-use nalgebra::{Unit, UnitQuaternion, Vector3};
 use taskc_runtime::controller::ControllerConfig;
 use taskc_runtime::dmp::library;
 use taskc_runtime::hold_posture;
@@ -60,19 +59,12 @@ fn setup_spec() -> Runner<Simulation> {
 }
 
 fn setup() -> Runner<Simulation> {
-    let probe = tiago_controller(
+    let (goal_p, goal_q) = taskc_runtime::specs::goal_from_home(
         Table::T3_3,
         &tiago::HOME,
-        Vector3::zeros(),
-        UnitQuaternion::identity(),
-        ControllerConfig::default(),
+        taskc_runtime::specs::tilted_turn(),
     )
-    .expect("controller");
-    let home = probe.virtual_frames()[0].pose;
-    let goal_p = home.translation.vector + Vector3::new(0.20, -0.10, -0.15);
-    let goal_q =
-        UnitQuaternion::from_axis_angle(&Unit::new_normalize(Vector3::new(0.3, 1.0, -0.4)), 0.5)
-            * home.rotation;
+    .expect("goal");
     let controller = tiago_controller(
         Table::T3_3,
         &tiago::HOME,

@@ -7,7 +7,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use nalgebra::{Matrix3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use taskc_runtime::controller::ControllerConfig;
 use taskc_runtime::runner::Runner;
 use taskc_runtime::specs::{Table, tiago_controller};
@@ -17,18 +17,12 @@ use taskc_stdlib::tiago;
 
 #[test]
 fn table_3_3_on_mujoco_converges_and_the_physical_robot_follows() {
-    let probe = tiago_controller(
+    let (goal_p, goal_q) = taskc_runtime::specs::goal_from_home(
         Table::T3_3,
         &tiago::HOME,
-        Vector3::zeros(),
-        UnitQuaternion::identity(),
-        ControllerConfig::default(),
+        taskc_runtime::specs::tilted_turn(),
     )
     .unwrap();
-    let home = probe.virtual_frames()[0].pose;
-    let goal_p = home.translation.vector + Vector3::new(0.20, -0.10, -0.15);
-    let axis = Unit::new_normalize(Vector3::new(0.3, 1.0, -0.4));
-    let goal_q = UnitQuaternion::from_axis_angle(&axis, 0.5) * home.rotation;
     let controller = tiago_controller(
         Table::T3_3,
         &tiago::HOME,
