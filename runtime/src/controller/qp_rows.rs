@@ -1,0 +1,180 @@
+//! The QP's rows of a tick: the thesis's H, f, C (Eq. 2.48–2.57), the coupled composition's
+//! one-block QP in q̇, and the joint and Cartesian limit bounds (Eq. 2.52–2.54).
+
+use super::{Controller, Objective};
+use crate::coupled::{SINGULAR_THRESHOLD, damp_singular_directions, priority_weights};
+use crate::model::JointLimits;
+use crate::qp::{FailureKind, QpStatus};
+
+impl Controller {
+    /// Writes H, f, C, lo, hi for the current tick.
+    pub(super) fn fill_qp(&mut self) {
+        let n = self.n;
+        let projected = self.config.objective == Objective::Projected;
+        for (t, buf) in self.buffers.iter_mut().enumerate() {
+            let jt = self.j_aug.rows(buf.row, buf.m);
+            if projected {
+                // J̃ᵢ·Pᵢ by hand: nalgebra's gemm on these two views allocates a temporary.
+                for r in 0..buf.m {
+                    for c in 0..n {
+                        let mut acc = 0.0;
+                        for k in 0..n {
+                            acc += jt[(r, k)] * self.p[(k, t * n + c)];
+                        }
+                        buf.projected[(r, c)] = acc;
+                    }
+                }
+            } else {
+                buf.projected.copy_from(&jt);
+            }
+            let jt = &buf.projected;
+            self.qp.h_blocks[t].gemm_tr(2.0, jt, jt, 0.0);
+            for j in 0..n {
+                let mut s = 0.0;
+                for r in 0..buf.m {
+                    s += jt[(r, j)] * self.v_aug[buf.row + r];
+                }
+                self.qp.f[t * n + j] = -2.0 * s;
+            }
+        }
+        // Eq. 2.52–2.54 on P·x.
+        self.qp.c.rows_mut(0, n).copy_from(&self.p);
+        self.fill_limit_bounds(false);
+        for (task, buf) in self.tasks.iter().zip(&self.buffers) {
+            let (Some(row), Some(frame)) = (buf.bound_row, task.model.frame()) else {
+                continue;
+            };
+            let state = &self.virtual_frames[frame];
+            self.qp
+                .c
+                .rows_mut(row, 3)
+                .gemm(1.0, &state.jacobian.rows(0, 3), &self.p, 0.0);
+        }
+    }
+
+    /// The coupled composition: q̇* from [`CoupledWorkspace::solve`], then the limits by the
+    /// one-block QP in q̇ (the exact q̇* when no limit binds). A singular or non-finite system
+    /// is a failed status (the command is then hold).
+    ///
+    /// [`CoupledWorkspace::solve`]: crate::coupled::CoupledWorkspace::solve
+    pub(super) fn solve_coupled(&mut self) -> Option<QpStatus> {
+        let n = self.n;
+        priority_weights(&self.priority, &mut self.weights);
+        damp_singular_directions(
+            &self.j_aug,
+            &self.task_rows,
+            &self.singular_robust,
+            &self.v_aug,
+            SINGULAR_THRESHOLD,
+            &mut self.v_robust,
+        );
+        if self
+            .coupled
+            .solve(
+                &self.j_aug,
+                &self.task_rows,
+                &self.v_robust,
+                &self.p,
+                &self.weights,
+                self.config.rho,
+            )
+            .is_err()
+        {
+            return Some(QpStatus::Failed {
+                status: FailureKind::Numerical,
+            });
+        }
+        // Joint rows: q̇ itself; Cartesian bounds: J_p·q̇.
+        let c = &mut self.qp_q.c;
+        c.rows_mut(0, n).fill_with_identity();
+        for (task, buf) in self.tasks.iter().zip(&self.buffers) {
+            let (Some(row), Some(frame)) = (buf.bound_row, task.model.frame()) else {
+                continue;
+            };
+            c.rows_mut(row, 3)
+                .copy_from(&self.virtual_frames[frame].jacobian.rows(0, 3));
+        }
+        self.fill_limit_bounds(true);
+        // When q̇* satisfies every row it is the command, exactly.
+        let qp = &mut self.qp_q;
+        let target = &self.coupled.target;
+        let mut feasible = true;
+        for r in 0..qp.n_rows() {
+            let mut s = 0.0;
+            for (k, t) in target.iter().enumerate() {
+                s += qp.c[(r, k)] * t;
+            }
+            qp.cx[r] = s;
+            feasible &= s >= qp.lo[r] - crate::qp::FEASIBILITY_TOL
+                && s <= qp.hi[r] + crate::qp::FEASIBILITY_TOL;
+        }
+        if feasible {
+            qp.x.copy_from_slice(target);
+            return Some(QpStatus::Unconstrained);
+        }
+        qp.h_blocks[0].copy_from(&self.coupled.metric);
+        for (a, fa) in qp.f.iter_mut().enumerate() {
+            let mut s = 0.0;
+            for (b, t) in target.iter().enumerate() {
+                s += self.coupled.metric[(a, b)] * t;
+            }
+            *fa = -s;
+        }
+        Some(qp.solve())
+    }
+
+    /// lo and hi of the joint rows and the Cartesian bounds, of the coupled QP or the thesis's.
+    fn fill_limit_bounds(&mut self, coupled: bool) {
+        let n = self.n;
+        let dt = self.config.dt;
+        let qp = if coupled {
+            &mut self.qp_q
+        } else {
+            &mut self.qp
+        };
+        for (j, l) in self.limits.iter().enumerate() {
+            let (lo, hi) = joint_velocity_bounds(l, self.output.q[j], dt);
+            qp.lo[j] = lo;
+            qp.hi[j] = hi;
+        }
+        debug_assert!(qp.n_rows() >= n);
+        for (task, buf) in self.tasks.iter().zip(&self.buffers) {
+            let (Some(row), Some(frame)) = (buf.bound_row, task.model.frame()) else {
+                continue;
+            };
+            let state = &self.virtual_frames[frame];
+            let p = state.pose.translation.vector;
+            for k in 0..3 {
+                let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+                if let Some((pl, pu)) = task.bounds.position {
+                    lo = lo.max((pl[k] - p[k]) / dt);
+                    hi = hi.min((pu[k] - p[k]) / dt);
+                }
+                if let Some((vl, vu)) = task.bounds.velocity {
+                    lo = lo.max(vl[k]);
+                    hi = hi.min(vu[k]);
+                }
+                qp.lo[row + k] = lo;
+                qp.hi[row + k] = hi;
+            }
+        }
+    }
+}
+
+/// Eq. 2.52–2.53: the joint velocity interval that respects the position limit within one
+/// period, the velocity limit, and braking at the acceleration limit before the position limit.
+pub fn joint_velocity_bounds(l: &JointLimits, q: f64, dt: f64) -> (f64, f64) {
+    let mut lo = ((l.lower - q) / dt).max(-l.velocity);
+    let mut hi = ((l.upper - q) / dt).min(l.velocity);
+    if let Some(a) = l.acceleration {
+        lo = lo.max(-(2.0 * a * (q - l.lower).max(0.0)).sqrt());
+        hi = hi.min((2.0 * a * (l.upper - q).max(0.0)).sqrt());
+    }
+    // At (or numerically past) a limit the interval may invert: standing still is then the
+    // only safe motion toward the inside.
+    if lo > hi {
+        let mid = 0.0_f64.clamp(lo.min(hi), lo.max(hi));
+        return (mid, mid);
+    }
+    (lo, hi)
+}

@@ -1,0 +1,225 @@
+//! [`Controller::tick`]: one control tick (Alg. 3).
+
+use nalgebra::UnitQuaternion;
+
+use super::{Controller, ControllerError, Event, Objective, TickOutput};
+use crate::projector::Weighting;
+use crate::qp::{FailureKind, QpStatus};
+use crate::robot::RobotState;
+use crate::task::Snapshot;
+
+impl Controller {
+    /// One control tick with the physical robot's state: returns the new virtual position command.
+    pub fn tick(&mut self, physical: &RobotState) -> Result<&TickOutput, ControllerError> {
+        let n = self.n;
+        if physical.q.len() != n || physical.qd.len() != n {
+            return Err(ControllerError::StateSize {
+                expected: n,
+                got: physical.q.len(),
+            });
+        }
+        let dt = self.config.dt;
+        self.output.events.clear();
+
+        // 1. Frames of the virtual robot (at q_v, moving at the last command) and the physical one.
+        let mut finite = true;
+        for (k, frame) in self.frames.iter().enumerate() {
+            for (state, q, qd) in [
+                (&mut self.virtual_frames[k], &self.output.q, &self.qd_prev),
+                (&mut self.physical_frames[k], &physical.q, &physical.qd),
+            ] {
+                match frame.kinematics.pose_and_jacobian(q, &mut state.jacobian) {
+                    Ok(pose) => state.pose = pose,
+                    Err(_) => finite = false,
+                }
+                state.update_derived(qd);
+            }
+        }
+
+        // 2. Tasks.
+        let snapshot = Snapshot {
+            dt,
+            time: self.output.time,
+            q: &self.output.q,
+            qd: &self.qd_prev,
+            frames: &self.virtual_frames,
+            physical,
+            physical_frames: &self.physical_frames,
+        };
+        // The same tasks seen on the physical robot (for diagnostics and logs).
+        let physical_snapshot = Snapshot {
+            q: &physical.q,
+            qd: &physical.qd,
+            frames: &self.physical_frames,
+            ..snapshot
+        };
+        for ((task, buf), diag) in self
+            .tasks
+            .iter_mut()
+            .zip(&mut self.buffers)
+            .zip(&mut self.output.tasks)
+        {
+            task.model.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
+            task.model
+                .state(&physical_snapshot, &mut buf.xi_p, &mut buf.xi_dot_p);
+            task.reference.observe(&buf.xi);
+            task.reference.sample(snapshot.time, &mut buf.reference);
+            task.model.compensation(&snapshot, &mut buf.comp);
+            task.model.jacobian(&snapshot, &mut buf.jacobian);
+            let rotation = task
+                .model
+                .frame()
+                .map_or_else(UnitQuaternion::identity, |f| {
+                    snapshot.frames[f].pose.rotation
+                });
+            task.axes
+                .write_frame_matrix(&rotation, &mut buf.frame_matrix);
+            // J̃ = Fᵀ·J into the augmented Jacobian. Eq. 2.36 on each selected axis c, with the
+            // axis's gains (F is fixed within the tick, so for equal gains this is Fᵀ·ξ̇*):
+            // v_c = Fᵀξ̇ + (M·Fᵀξ̈_r + D·Fᵀ(ξ̇_r − ξ̇) + K·Fᵀ(ξ_r − ξ))·Δt + Fᵀξ̇_comp.
+            self.j_aug
+                .rows_mut(buf.row, buf.m)
+                .gemm_tr(1.0, &buf.frame_matrix, &buf.jacobian, 0.0);
+            let r = &buf.reference;
+            for c in 0..buf.m {
+                let (mut xi, mut xi_dot, mut rv, mut rd, mut rdd, mut comp) =
+                    (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+                let (mut xp, mut xdp) = (0.0, 0.0);
+                for row in 0..buf.full {
+                    let f = buf.frame_matrix[(row, c)];
+                    xi += f * buf.xi[row];
+                    xi_dot += f * buf.xi_dot[row];
+                    xp += f * buf.xi_p[row];
+                    xdp += f * buf.xi_dot_p[row];
+                    rv += f * r.value[row];
+                    rd += f * r.rate[row];
+                    rdd += f * r.accel[row];
+                    comp += f * buf.comp[row];
+                }
+                let gains = task.axis_gains.get(c).unwrap_or(&task.gains);
+                let v = gains.desired_velocity(dt, xi, xi_dot, rv, rd, rdd) + comp;
+                self.v_aug[buf.row + c] = v;
+                diag.error[c] = rv - xi;
+                diag.reference[c] = rv;
+                diag.reference_rate[c] = rd;
+                diag.state[c] = xi;
+                diag.state_rate[c] = xi_dot;
+                diag.physical_state[c] = xp;
+                diag.physical_rate[c] = xdp;
+                diag.desired_velocity[c] = v;
+            }
+        }
+        finite &=
+            self.v_aug.iter().all(|v| v.is_finite()) && self.j_aug.iter().all(|v| v.is_finite());
+
+        // 3. Projector.
+        let projected = finite
+            && self
+                .projector
+                .compute(
+                    &self.j_aug,
+                    &self.priority,
+                    Weighting::Identity,
+                    self.config.epsilon,
+                    &mut self.p,
+                    &mut self.ranks,
+                )
+                .is_ok();
+
+        // 4. QP.
+        let status = if !finite {
+            self.output.events.push(Event::NonFinite);
+            None
+        } else if !projected {
+            self.output.events.push(Event::ProjectorFailed);
+            None
+        } else if self.config.objective == Objective::Coupled {
+            self.solve_coupled()
+        } else {
+            self.fill_qp();
+            Some(self.qp.solve())
+        };
+        let coupled = self.config.objective == Objective::Coupled;
+        let qd = &mut self.output.qd;
+        match status {
+            Some(
+                QpStatus::Unconstrained | QpStatus::ActiveSet { .. } | QpStatus::Solved { .. },
+            ) if coupled => qd.copy_from_slice(&self.qp_q.x),
+            Some(
+                QpStatus::Unconstrained | QpStatus::ActiveSet { .. } | QpStatus::Solved { .. },
+            ) => {
+                qd.fill(0.0);
+                for (c, x) in self.qp.x.iter().enumerate() {
+                    for (r, v) in qd.iter_mut().enumerate() {
+                        *v += self.p[(r, c)] * x;
+                    }
+                }
+            }
+            Some(QpStatus::Failed { status }) => {
+                self.output.events.push(Event::QpFailed(status));
+                qd.fill(0.0);
+            }
+            None => qd.fill(0.0),
+        }
+        if qd.iter().any(|v| !v.is_finite()) {
+            qd.fill(0.0);
+            self.output.events.push(Event::NonFinite);
+        }
+        self.output.qp = status.unwrap_or(QpStatus::Failed {
+            status: FailureKind::Numerical,
+        });
+
+        // 5. Integrate, with the position limits as a last safety net.
+        let mut clamped = false;
+        for ((q, v), l) in self
+            .output
+            .q
+            .iter_mut()
+            .zip(qd.iter_mut())
+            .zip(&self.limits)
+        {
+            let next = *q + *v * dt;
+            let safe = next.clamp(l.lower, l.upper);
+            if (safe - next).abs() > 1e-9 {
+                clamped = true;
+            }
+            *v = (safe - *q) / dt;
+            *q = safe;
+        }
+        if clamped {
+            self.output.events.push(Event::PositionClamped);
+        }
+        self.qd_prev.copy_from_slice(&self.output.qd);
+        self.output.time += dt;
+
+        // Diagnostics: achieved velocity, ranks, active rows.
+        let qp = if coupled { &self.qp_q } else { &self.qp };
+        for ((buf, diag), rank) in self
+            .buffers
+            .iter()
+            .zip(&mut self.output.tasks)
+            .zip(&self.ranks)
+        {
+            for c in 0..buf.m {
+                let mut s = 0.0;
+                for j in 0..n {
+                    s += self.j_aug[(buf.row + c, j)] * self.output.qd[j];
+                }
+                diag.achieved_velocity[c] = s;
+            }
+            diag.rank = *rank;
+            diag.bound_active = buf
+                .bound_row
+                .is_some_and(|r| (r..r + 3).any(|k| row_active(qp.cx[k], qp.lo[k], qp.hi[k])));
+        }
+        for j in 0..n {
+            self.output.joint_limit_active[j] = row_active(qp.cx[j], qp.lo[j], qp.hi[j]);
+        }
+        Ok(&self.output)
+    }
+}
+
+fn row_active(value: f64, lo: f64, hi: f64) -> bool {
+    const TOL: f64 = 1e-7;
+    (value - lo).abs() <= TOL * (1.0 + lo.abs()) || (value - hi).abs() <= TOL * (1.0 + hi.abs())
+}
