@@ -1,9 +1,14 @@
 //! Tests of the parent module.
 
+use super::primitive::rows;
 use super::*;
-use crate::dmp::position::{Sample, Scaling};
-use nalgebra::{Unit, Vector3};
-use std::time::Duration;
+use crate::dmp::position::{Dmp, FitOptions, Sample, Scaling};
+use crate::dmp::quaternion::QuatDmp;
+use nalgebra::{Unit, UnitQuaternion, Vector3};
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, UNIX_EPOCH};
 
 /// A fresh, unique, empty folder under the system's temp dir.
 fn temp_dir(name: &str) -> PathBuf {
