@@ -103,7 +103,7 @@ pub struct Training {
     /// The demonstration (e.g. a CSV file name).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source: Option<String>,
-    /// When the fit was made, RFC 3339 UTC ([`rfc3339_utc`]).
+    /// When the fit was made, RFC 3339 UTC ([`rfc3339_utc`](super::io::rfc3339_utc)).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub date: Option<String>,
     /// Number of demonstration samples.

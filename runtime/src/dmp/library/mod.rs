@@ -1,7 +1,7 @@
 //! The DMP library file (thesis Fig. 1.1, "DMP Library"): taught primitives on disk.
 //!
 //! A taught primitive is stored as one JSON document, conventionally named `NAME.dmp.json`.
-//! It holds everything [`Dmp::from_parts`] and [`QuatDmp::from_parts`] need to rebuild the
+//! It holds everything [`Dmp::from_parts`](crate::dmp::Dmp::from_parts) and [`QuatDmp::from_parts`](crate::dmp::QuatDmp::from_parts) need to rebuild the
 //! primitive exactly (the reference is analytic in the weights, so nothing is integrated), plus
 //! a record of how it was taught.
 //!
@@ -44,7 +44,7 @@
 //! | `version` | the format version, an integer; this code reads [`SUPPORTED_VERSIONS`] and writes [`VERSION`] |
 //! | `kind` | `"position"` (any number of DoF), `"quaternion"` (an orientation), or `"pose"` (3-DoF position plus orientation, sharing one phase) |
 //! | `tau` | the demonstrated duration τ, in seconds (> 0) |
-//! | `kernels.count` | the number N ≥ 2 of Gaussian kernels; centres are equally spaced on the phase x ∈ \[0, 1\] ([`Kernels`]) |
+//! | `kernels.count` | the number N ≥ 2 of Gaussian kernels; centres are equally spaced on the phase x ∈ \[0, 1\] ([`Kernels`](crate::dmp::Kernels)) |
 //! | `kernels.width_scale` | the kernel width scale s > 0 (σ = 1/(s·Δc)², Eq. 2.16 for s = 1) |
 //! | `position` | present for `position` and `pose`, absent for `quaternion` |
 //! | `position.dof` | number of DoF (3 for a pose) |
