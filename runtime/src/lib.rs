@@ -40,4 +40,4 @@ pub mod wrench;
 
 pub use hold::{HoldReport, hold_posture};
 pub use model::{Chain, Joint, JointKind, JointLimits, ModelError, RobotModel};
-pub use robot::{KinematicRobot, PhysicalRobot, RobotError, RobotState, Wrench};
+pub use robot::{FailingRobot, KinematicRobot, PhysicalRobot, RobotError, RobotState, Wrench};

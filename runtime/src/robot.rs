@@ -200,6 +200,55 @@ impl PhysicalRobot for KinematicRobot {
     }
 }
 
+/// A robot that fails: it wraps another and returns [`RobotError::Unstable`] from its
+/// `fail_at`-th physics step (counting from 1), as a simulation that blows up would. For testing
+/// what a control loop does when the physics fails.
+#[derive(Debug)]
+pub struct FailingRobot<R> {
+    /// The robot that does the work until it fails.
+    pub inner: R,
+    /// Steps taken so far.
+    pub steps: usize,
+    /// The step that fails.
+    pub fail_at: usize,
+}
+
+impl<R: PhysicalRobot> FailingRobot<R> {
+    /// `inner`, failing at its `fail_at`-th step.
+    pub fn new(inner: R, fail_at: usize) -> Self {
+        FailingRobot {
+            inner,
+            steps: 0,
+            fail_at,
+        }
+    }
+}
+
+impl<R: PhysicalRobot> PhysicalRobot for FailingRobot<R> {
+    fn joint_names(&self) -> &[String] {
+        self.inner.joint_names()
+    }
+    fn timestep(&self) -> f64 {
+        self.inner.timestep()
+    }
+    fn command_positions(&mut self, q: &[f64]) -> Result<(), RobotError> {
+        self.inner.command_positions(q)
+    }
+    fn step(&mut self) -> Result<(), RobotError> {
+        self.steps += 1;
+        if self.steps == self.fail_at {
+            return Err(RobotError::Unstable {
+                time: self.inner.state().time,
+                what: "the simulation diverged (FailingRobot)".into(),
+            });
+        }
+        self.inner.step()
+    }
+    fn state(&self) -> &RobotState {
+        self.inner.state()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

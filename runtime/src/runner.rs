@@ -574,7 +574,7 @@ fn pose_of(f: &FrameState) -> FramePose {
 mod tests {
     use super::*;
     use crate::controller::ControllerConfig;
-    use crate::robot::{KinematicRobot, RobotState};
+    use crate::robot::{FailingRobot, KinematicRobot};
     use crate::specs::{Table, tiago_controller};
     use nalgebra::{UnitQuaternion, Vector3};
     use taskc_stdlib::tiago;
@@ -636,45 +636,9 @@ mod tests {
         ));
     }
 
-    /// A kinematic TIAGo whose physics "blows up" at a given step.
-    struct Failing {
-        inner: KinematicRobot,
-        steps: usize,
-        fail_at: usize,
-    }
-
-    impl PhysicalRobot for Failing {
-        fn joint_names(&self) -> &[String] {
-            self.inner.joint_names()
-        }
-        fn timestep(&self) -> f64 {
-            self.inner.timestep()
-        }
-        fn command_positions(&mut self, q: &[f64]) -> Result<(), RobotError> {
-            self.inner.command_positions(q)
-        }
-        fn step(&mut self) -> Result<(), RobotError> {
-            self.steps += 1;
-            if self.steps == self.fail_at {
-                return Err(RobotError::Unstable {
-                    time: self.inner.state().time,
-                    what: "test: the simulation diverged".into(),
-                });
-            }
-            self.inner.step()
-        }
-        fn state(&self) -> &RobotState {
-            self.inner.state()
-        }
-    }
-
     #[test]
     fn a_failed_step_is_recorded_and_stops_the_loop() {
-        let robot = Failing {
-            inner: kinematic(0.002),
-            steps: 0,
-            fail_at: 101,
-        };
+        let robot = FailingRobot::new(kinematic(0.002), 101);
         let mut r = Runner::new(controller(), robot).unwrap().with_duration(1.0);
         let mut seen = 0;
         let stats = r.run(|_| {

@@ -536,39 +536,7 @@ mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used)]
 
     use super::*;
-    use taskc_runtime::{KinematicRobot, RobotError, RobotState};
-
-    /// A kinematic TIAGo whose physics "blows up" at a given step.
-    struct Failing {
-        inner: KinematicRobot,
-        steps: usize,
-        fail_at: usize,
-    }
-
-    impl PhysicalRobot for Failing {
-        fn joint_names(&self) -> &[String] {
-            self.inner.joint_names()
-        }
-        fn timestep(&self) -> f64 {
-            self.inner.timestep()
-        }
-        fn command_positions(&mut self, q: &[f64]) -> Result<(), RobotError> {
-            self.inner.command_positions(q)
-        }
-        fn step(&mut self) -> Result<(), RobotError> {
-            self.steps += 1;
-            if self.steps == self.fail_at {
-                return Err(RobotError::Unstable {
-                    time: self.inner.state().time,
-                    what: "test: the simulation diverged".into(),
-                });
-            }
-            self.inner.step()
-        }
-        fn state(&self) -> &RobotState {
-            self.inner.state()
-        }
-    }
+    use taskc_runtime::{FailingRobot, KinematicRobot};
 
     fn setup() -> (Synthesized, RunMeta) {
         let src = "use std::tiago\nuse std::tasks\ntask hold: hold_pose\ntask rest: posture_damping\npriority hold > rest\nrun { duration 1 s }\n";
@@ -612,16 +580,15 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("log.csv");
         let mut csv = CsvLog::create(&path, &meta, &["ee".into(), "wrist_ft".into()]).unwrap();
-        let mut robot = Failing {
-            inner: KinematicRobot::new(
+        let mut robot = FailingRobot::new(
+            KinematicRobot::new(
                 tiago::JOINTS.map(String::from).to_vec(),
                 &tiago::HOME,
                 0.002,
             )
             .unwrap(),
-            steps: 0,
-            fail_at: 101,
-        };
+            101,
+        );
         let Looped { rows, stopped, .. } =
             control_loop(s, &mut robot, 1.0, &meta, Some(&mut csv)).unwrap();
         csv.finish().unwrap();
