@@ -1,0 +1,360 @@
+//! A task's reference sources: constants, `init`, `fn(t)`, scene objects, DMPs and DMP-MPC on
+//! the program's phase clock (the part of [`Synth`] that maps `ir::Source`).
+
+use super::*;
+
+impl Synth<'_> {
+    pub(super) fn source(
+        &mut self,
+        t: &ir::Task,
+        source: &Source,
+        full: usize,
+        which: Which,
+    ) -> Option<Box<dyn Reference>> {
+        let frame_axes = |s: &mut Self, what: &str| {
+            s.error(
+                "task::run::unsupported",
+                format!(
+                    "task `{}`: a {what} on axes of the task frame (`frame.…`) cannot run yet",
+                    t.name
+                ),
+                t.span,
+                "use world axes (`world.…`) for constant and function references, or `zero`/`init`",
+            );
+        };
+        match source {
+            Source::Zero => Some(Box::new(Constant(vec![0.0; full]))),
+            Source::Init => Some(Box::new(Init::default())),
+            Source::Constant(values) => {
+                if values.iter().all(|v| *v == 0.0) {
+                    return Some(Box::new(Constant(vec![0.0; full])));
+                }
+                let Some(rows) = Self::rows(t, which) else {
+                    frame_axes(self, "constant");
+                    return None;
+                };
+                let rows = self.block_rows(t, rows, values.len())?;
+                Some(Box::new(refs::Scatter::new(
+                    Box::new(Constant(values.clone())),
+                    rows,
+                    full,
+                )))
+            }
+            Source::Function {
+                param: _,
+                body,
+                si_scale,
+            } => {
+                let Some(rows) = Self::rows(t, which) else {
+                    frame_axes(self, "function of time");
+                    return None;
+                };
+                let exprs: Vec<ir::Expr> = match body {
+                    ir::FnBody::Scalar(e) => vec![e.clone(); rows.len().max(1)],
+                    ir::FnBody::Vector(v) => v.clone(),
+                };
+                let rows = self.block_rows(t, rows, exprs.len())?;
+                Some(Box::new(refs::Scatter::new(
+                    Box::new(refs::Function::new(exprs, *si_scale)),
+                    rows,
+                    full,
+                )))
+            }
+            Source::Object { name, offset } => {
+                if matches!(t.axes, ir::Axes::Joints(_)) {
+                    self.error(
+                        "task::run::unsupported",
+                        format!(
+                            "task `{}`: a joint task cannot take a scene object as its reference",
+                            t.name
+                        ),
+                        t.span,
+                        "use `object(…)` on a Cartesian position or pose task",
+                    );
+                    return None;
+                }
+                let p = self.object(t, name)?;
+                Some(Box::new(refs::PositionGoal::new([
+                    p[0] + offset[0],
+                    p[1] + offset[1],
+                    p[2] + offset[2],
+                ])))
+            }
+            Source::Blocks {
+                position,
+                orientation,
+            } => {
+                let p = self.source(t, position, full, Which::Linear)?;
+                let o = self.source(t, orientation, full, Which::Angular)?;
+                Some(Box::new(refs::Blocks::new(p, o)))
+            }
+            Source::FtSensor => {
+                self.error(
+                    "task::run::unsupported",
+                    format!(
+                        "task `{}`: `ft_sensor` (admittance from the wrist F/T sensor, Alg. 4) cannot run in `taskc run` yet",
+                        t.name
+                    ),
+                    t.span,
+                    "kinesthetic teaching with admittance comes with `taskc teach`; use another source here",
+                );
+                None
+            }
+            Source::Dmp { dmp, part, goal } => self.dmp(t, *dmp, *part, goal.as_ref(), None, full),
+            Source::DmpMpc {
+                dmp,
+                part,
+                horizon,
+                step_s,
+                goal,
+            } => self.dmp(
+                t,
+                *dmp,
+                *part,
+                goal.as_ref(),
+                Some((*horizon, *step_s)),
+                full,
+            ),
+        }
+    }
+
+    /// Checks that `count` values fit `rows`.
+    fn block_rows(&mut self, t: &ir::Task, rows: Vec<usize>, count: usize) -> Option<Vec<usize>> {
+        if count == rows.len() {
+            return Some(rows);
+        }
+        self.error(
+            "task::run::dimension",
+            format!(
+                "task `{}`: the reference has {count} values for {} selected axes",
+                t.name,
+                rows.len()
+            ),
+            t.span,
+            "give one value per selected axis",
+        );
+        None
+    }
+
+    fn object(&mut self, t: &ir::Task, name: &str) -> Option<[f64; 3]> {
+        if let Some(o) = self.inputs.objects.iter().find(|o| o.name == name) {
+            return Some(o.position);
+        }
+        let names: Vec<&str> = self
+            .inputs
+            .objects
+            .iter()
+            .map(|o| o.name.as_str())
+            .collect();
+        self.error(
+            "task::run::object",
+            format!("task `{}`: the scene has no object `{name}`", t.name),
+            t.span,
+            &if names.is_empty() {
+                "this scene has no objects; pick another with --scene".to_string()
+            } else {
+                format!(
+                    "the scene's objects are {}; or pick another scene with --scene",
+                    names.join(", ")
+                )
+            },
+        );
+        None
+    }
+
+    fn dmp(
+        &mut self,
+        t: &ir::Task,
+        index: usize,
+        part: DmpPart,
+        goal: Option<&ir::ObjectGoal>,
+        mpc: Option<(usize, f64)>,
+        full: usize,
+    ) -> Option<Box<dyn Reference>> {
+        let decl = self.program.dmps.get(index)?;
+        let Some(primitive) = self.inputs.dmps.get(index) else {
+            self.error(
+                "task::run::dmp",
+                format!("the DMP `{}` was not loaded", decl.name),
+                decl.span,
+                "load every DMP the program declares",
+            );
+            return None;
+        };
+        let clock = self.clock.clone()?;
+        let joint = matches!(t.axes, ir::Axes::Joints(_));
+        let wants_orientation = match part {
+            DmpPart::Orientation => true,
+            DmpPart::Position => false,
+            DmpPart::All => !joint && primitive.orientation().is_some(),
+        };
+        let wants_position = match part {
+            DmpPart::Position => true,
+            DmpPart::Orientation => false,
+            DmpPart::All => primitive.position().is_some(),
+        };
+        let name = &decl.name;
+        let kind = primitive.kind().name();
+        if wants_orientation && primitive.orientation().is_none() {
+            self.error(
+                "task::run::dmp",
+                format!(
+                    "task `{}`: the DMP `{name}` is a {kind} DMP and has no orientation",
+                    t.name
+                ),
+                t.span,
+                "teach it with orientation columns (`taskc dmp fit --orientation qw,qx,qy,qz`)",
+            );
+            return None;
+        }
+        if wants_position && primitive.position().is_none() {
+            self.error(
+                "task::run::dmp",
+                format!(
+                    "task `{}`: the DMP `{name}` is a {kind} DMP and has no position",
+                    t.name
+                ),
+                t.span,
+                "use `.orientation` on an orientation task",
+            );
+            return None;
+        }
+        if joint && wants_orientation {
+            self.error(
+                "task::run::dmp",
+                format!(
+                    "task `{}`: a joint task cannot follow the orientation of `{name}`",
+                    t.name
+                ),
+                t.span,
+                "use a positional DMP of the joints",
+            );
+            return None;
+        }
+        if mpc.is_some() && wants_orientation && !wants_position {
+            self.error(
+                "task::run::unsupported",
+                format!("task `{}`: `dmp_mpc` plans positions only; the orientation of `{name}` cannot run under MPC", t.name),
+                t.span,
+                "use `dmp(…)` for the orientation (as in Table 3.3: `orientation: dmp(grasp.orientation)`)",
+            );
+            return None;
+        }
+        let mut position = primitive.position().cloned();
+        if let Some(p) = position.as_ref() {
+            let need = if joint { t.dim } else { 3 };
+            if wants_position && p.dof() != need {
+                self.error(
+                    "task::run::dmp",
+                    format!(
+                        "task `{}`: the DMP `{name}` has {} position DoF, the task needs {need}",
+                        t.name,
+                        p.dof()
+                    ),
+                    t.span,
+                    if joint {
+                        "teach the DMP on the task's joints, one column per joint"
+                    } else {
+                        "a Cartesian task takes a 3-DoF (x, y, z) positional DMP"
+                    },
+                );
+                return None;
+            }
+        }
+        if let Some(g) = goal {
+            if !wants_position {
+                self.error(
+                    "task::run::dmp",
+                    format!(
+                        "task `{}`: an object goal moves a position; this source uses no position",
+                        t.name
+                    ),
+                    t.span,
+                    "put `goal: object(…)` on the position DMP",
+                );
+                return None;
+            }
+            let o = self.object(t, &g.name)?;
+            let target = [o[0] + g.offset[0], o[1] + g.offset[1], o[2] + g.offset[2]];
+            if let Some(p) = position.as_mut()
+                && !p.set_goal(&target)
+            {
+                return None;
+            }
+        }
+        let position = if wants_position { position } else { None };
+        if let Some((horizon, step)) = mpc {
+            let p = position?;
+            let dt = self.program.run.dt_s;
+            let b = &t.bounds;
+            let pair =
+                |b: &Option<ir::Bound>| b.as_ref().map(|b| (b.lower.clone(), b.upper.clone()));
+            let config = MpcConfig {
+                horizon,
+                step,
+                hard: Limits {
+                    position: pair(&b.position),
+                    velocity: pair(&b.velocity),
+                    acceleration: pair(&b.acceleration),
+                },
+                substeps: ((step / dt).round() as usize).max(1),
+                ..MpcConfig::default()
+            };
+            let mpc = match DmpMpc::new(p, config) {
+                Ok(m) => m,
+                Err(e) => {
+                    self.error(
+                        "task::run::dmp",
+                        format!(
+                            "task `{}`: the DMP-MPC of `{name}` cannot be set up: {e}",
+                            t.name
+                        ),
+                        t.span,
+                        "check the task's bounds and the `horizon`/`step` arguments",
+                    );
+                    return None;
+                }
+            };
+            let source = DmpMpcSource::new(mpc, Arc::clone(&clock), 0, true);
+            if wants_orientation {
+                // A pose DMP under MPC: the MPC plans the position (it knows no orientation
+                // limits); the orientation follows the DMP on the same phase.
+                let orientation = primitive.orientation().cloned();
+                return Some(Box::new(refs::Blocks::new(
+                    Box::new(source),
+                    Box::new(PoseDmpSource::new(None, orientation, clock)),
+                )));
+            }
+            return Some(if joint {
+                let rows = match &t.axes {
+                    ir::Axes::Joints(j) => j.clone(),
+                    ir::Axes::Cartesian { .. } => Vec::new(),
+                };
+                Box::new(refs::Scatter::new(Box::new(source), rows, full))
+            } else {
+                Box::new(source)
+            });
+        }
+        if joint {
+            let rows = match &t.axes {
+                ir::Axes::Joints(j) => j.clone(),
+                ir::Axes::Cartesian { .. } => Vec::new(),
+            };
+            let p = position?;
+            return Some(Box::new(refs::Scatter::new(
+                Box::new(DmpSource::new(p, clock, 0, true)),
+                rows,
+                full,
+            )));
+        }
+        let orientation = if wants_orientation {
+            primitive.orientation().cloned()
+        } else {
+            None
+        };
+        match (position, orientation) {
+            (Some(p), None) => Some(Box::new(DmpSource::new(p, clock, 0, true))),
+            (p, o) => Some(Box::new(PoseDmpSource::new(p, o, clock))),
+        }
+    }
+}
