@@ -4,7 +4,9 @@
 //! goal pushing it outward, so the joint-limit rows are active and clarabel solves).
 //!
 //! Each measured iteration is an episode of 250 ticks (0.5 s at 500 Hz) of a freshly built
-//! controller driving a kinematic robot; criterion reports per-episode time (divide by 250).
+//! controller driving a kinematic robot through the product's loop, `Runner::step` (the tick, its
+//! typed record, the command and the robot's step, as `taskc run` does); criterion reports
+//! per-episode time (divide by 250).
 //! After criterion, a plain pass times every tick of 20 episodes and prints the per-tick median,
 //! p99 and max, and how many ticks needed clarabel.
 //!
@@ -21,10 +23,11 @@ use std::time::Instant;
 
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::UnitQuaternion;
-use taskc_runtime::controller::{Controller, ControllerConfig};
+use taskc_runtime::KinematicRobot;
+use taskc_runtime::controller::ControllerConfig;
 use taskc_runtime::qp::QpStatus;
+use taskc_runtime::runner::Runner;
 use taskc_runtime::specs::{Table, tiago_controller};
-use taskc_runtime::{KinematicRobot, PhysicalRobot};
 use taskc_stdlib::tiago;
 
 const EPISODE: usize = 250;
@@ -33,7 +36,9 @@ thread_local! {
     static ACTIVE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
-fn setup(table: Table, near: bool) -> (Controller, KinematicRobot) {
+type Loop = Runner<KinematicRobot>;
+
+fn setup(table: Table, near: bool) -> Loop {
     let mut q0 = tiago::HOME;
     if near {
         q0[6] = 1.41372 - 1e-3; // arm_6 next to its upper limit
@@ -48,17 +53,17 @@ fn setup(table: Table, near: bool) -> (Controller, KinematicRobot) {
         .expect("controller");
     let robot =
         KinematicRobot::new(tiago::JOINTS.map(String::from).to_vec(), &q0, 0.002).expect("robot");
-    (controller, robot)
+    Runner::new(controller, robot).expect("runner")
 }
 
-fn step(controller: &mut Controller, robot: &mut KinematicRobot) -> bool {
-    let out = controller.tick(robot.state()).expect("tick");
-    let solved = matches!(out.qp, QpStatus::Solved { .. });
-    if let QpStatus::ActiveSet { .. } = out.qp {
+/// One tick of the loop; whether clarabel solved its QP.
+fn step(runner: &mut Loop) -> bool {
+    let record = runner.step().expect("tick");
+    assert!(runner.stopped().is_none(), "{:?}", runner.stopped());
+    let solved = matches!(record.qp, QpStatus::Solved { .. });
+    if let QpStatus::ActiveSet { .. } = record.qp {
         ACTIVE.with(|a| a.set(a.get() + 1));
     }
-    robot.command_positions(&out.q).expect("command");
-    robot.step().expect("step");
     solved
 }
 
@@ -77,9 +82,9 @@ fn tick(c: &mut Criterion) {
             group.bench_function(BenchmarkId::new(name, label), |b| {
                 b.iter_batched_ref(
                     || setup(table, near),
-                    |(controller, robot)| {
+                    |runner| {
                         for _ in 0..EPISODE {
-                            step(controller, robot);
+                            step(runner);
                         }
                     },
                     BatchSize::LargeInput,
@@ -100,10 +105,10 @@ fn tick(c: &mut Criterion) {
             let mut solved = 0;
             ACTIVE.with(|a| a.set(0));
             for _ in 0..20 {
-                let (mut controller, mut robot) = setup(table, near);
+                let mut runner = setup(table, near);
                 for _ in 0..EPISODE {
                     let t0 = Instant::now();
-                    let s = step(&mut controller, &mut robot);
+                    let s = step(&mut runner);
                     times.push(t0.elapsed().as_secs_f64() * 1e6);
                     solved += usize::from(s);
                 }
@@ -155,7 +160,7 @@ fn load(
 fn synthesized(
     program: &taskc_lang::ir::Program,
     dmps: &[taskc_runtime::dmp::library::Primitive],
-) -> (Controller, KinematicRobot) {
+) -> Loop {
     let s = taskc_runtime::synth::synthesize(
         program,
         &taskc_runtime::synth::Inputs {
@@ -172,7 +177,7 @@ fn synthesized(
         0.002,
     )
     .expect("robot");
-    (s.controller, robot)
+    Runner::from_synthesized(s, robot).expect("runner")
 }
 
 fn specs(c: &mut Criterion) {
@@ -188,9 +193,9 @@ fn specs(c: &mut Criterion) {
         group.bench_function(name.as_str(), |b| {
             b.iter_batched_ref(
                 || synthesized(program, dmps),
-                |(controller, robot)| {
+                |runner| {
                     for _ in 0..SPEC_EPISODE {
-                        step(controller, robot);
+                        step(runner);
                     }
                 },
                 BatchSize::LargeInput,
@@ -206,10 +211,10 @@ fn specs(c: &mut Criterion) {
     for (name, (program, dmps)) in &loaded {
         let mut times = Vec::with_capacity(5 * SPEC_EPISODE);
         for _ in 0..5 {
-            let (mut controller, mut robot) = synthesized(program, dmps);
+            let mut runner = synthesized(program, dmps);
             for _ in 0..SPEC_EPISODE {
                 let t0 = Instant::now();
-                step(&mut controller, &mut robot);
+                step(&mut runner);
                 times.push(t0.elapsed().as_secs_f64() * 1e6);
             }
         }

@@ -9,9 +9,12 @@
 //! observer. Between two steps the caller may read the robot (its F/T sensor) and swap the plan
 //! ([`Runner::swap_plan`]).
 //!
-//! The phase clock is the runner's state: a swap carries it over. It is stepped once per tick,
-//! by the first DMP source that samples it at the tick's time ([`crate::sources`]), so that a
-//! duration law sees the same tracking errors as it always did.
+//! The phase clock is the runner's state: a swap carries it over, and applies the new plan's
+//! `run { phase … }` settings to it at the current phase. The runner steps it once per tick,
+//! before the controller's tick, so the phase runs on whatever the plan (a plan without DMPs
+//! too), and the duration law sees the tracking errors every DMP task reported at the last
+//! tick. (A controller ticked without a runner still steps it from its first DMP source,
+//! [`crate::sources`].)
 
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -22,8 +25,8 @@ use thiserror::Error;
 use crate::controller::{Controller, ControllerError, Event};
 use crate::qp::QpStatus;
 use crate::robot::{PhysicalRobot, RobotError};
-use crate::sources::SharedClock;
-use crate::synth::{Inputs, Synthesized, synthesize_on};
+use crate::sources::{ClockSettings, SharedClock, lock};
+use crate::synth::{Inputs, Synthesized, TaskInputs, synthesize_on};
 use crate::task::FrameState;
 use crate::wrench::MeasuredWrench;
 
@@ -205,8 +208,13 @@ pub struct Runner<R> {
     robot: R,
     /// The phase clock of the plan's DMPs (state: a swap keeps it).
     clock: Option<SharedClock>,
+    /// The settings the clock runs under, when the plan came from a program (a swap applies a
+    /// changed setting).
+    clock_settings: Option<ClockSettings>,
     /// The IR of the plan's tasks, when it came from a program (for swaps and the wrench).
     plan: Vec<ir::Task>,
+    /// Per task of `plan`: the DMPs and object positions it was built from (for swaps).
+    plan_inputs: Vec<TaskInputs>,
     wrench: MeasuredWrench,
     /// Per task: whether it is a force task, and its physical value at the last tick (from
     /// which its physical rate is differenced).
@@ -234,7 +242,9 @@ impl<R: PhysicalRobot> Runner<R> {
             controller,
             robot,
             clock: None,
+            clock_settings: None,
             plan: Vec::new(),
+            plan_inputs: Vec::new(),
             wrench: MeasuredWrench::default(),
             force_last: Vec::new(),
             substeps: per_tick as usize,
@@ -253,6 +263,8 @@ impl<R: PhysicalRobot> Runner<R> {
             clock,
             duration,
             plan,
+            plan_inputs,
+            clock_settings,
             ..
         } = s;
         let mut runner = Runner::new(controller, robot)?;
@@ -262,8 +274,10 @@ impl<R: PhysicalRobot> Runner<R> {
             &kinds(&plan),
         );
         runner.clock = Some(clock);
+        runner.clock_settings = Some(clock_settings);
         runner.force_last = force_slots(&plan);
         runner.plan = plan;
+        runner.plan_inputs = plan_inputs;
         if let Some(d) = duration {
             runner = runner.with_duration(d);
         }
@@ -352,9 +366,12 @@ impl<R: PhysicalRobot> Runner<R> {
     /// Swaps in the plan `next` between two ticks and keeps the run's state: time, the virtual
     /// robot's q and q̇, the frames' orientation origins, the phase clock, the QP's warm active
     /// set, the wrench's tare. A task of `next` with the name and the definition (ignoring
-    /// where it is written and its own priority level) of a running task keeps that task's
-    /// object, with its reference (a DMP-MPC's warm plan) and [`Task::id`](crate::task::Task::id);
-    /// the others start from the current state. Returns, per new task, the running task it
+    /// where it is written and its own priority level) of a running task, built from the same
+    /// DMP primitives and object positions ([`TaskInputs`]: a DMP file taught again behind the
+    /// same text is a new task), keeps that task's object, with its reference (a DMP-MPC's warm
+    /// plan) and [`Task::id`](crate::task::Task::id); the others start from the current state.
+    /// Changed `run { phase … }` settings apply to the running clock at its current phase
+    /// ([`PhaseClock::apply`](crate::sources::PhaseClock::apply)). Returns, per new task, the running task it
     /// kept. `next` must come from [`synthesize_plan`](Runner::synthesize_plan) (so its DMPs run
     /// on this run's clock); the loop's duration does not change.
     pub fn swap_plan(&mut self, next: Synthesized) -> Result<Vec<Option<usize>>, RunError> {
@@ -362,6 +379,8 @@ impl<R: PhysicalRobot> Runner<R> {
             controller,
             clock,
             plan,
+            plan_inputs,
+            clock_settings,
             ..
         } = next;
         if let Some(own) = &self.clock
@@ -374,9 +393,21 @@ impl<R: PhysicalRobot> Runner<R> {
         }
         let reuse: Vec<Option<usize>> = plan
             .iter()
-            .map(|t| self.plan.iter().position(|old| same_task(old, t)))
+            .zip(&plan_inputs)
+            .map(|(t, inputs)| {
+                self.plan
+                    .iter()
+                    .zip(&self.plan_inputs)
+                    .position(|(old, old_inputs)| same_task(old, t) && old_inputs == inputs)
+            })
             .collect();
         self.controller.swap_plan(controller, &reuse)?;
+        // The new plan's `run { phase … }` takes over the running clock, at its phase.
+        if let Some(old) = self.clock_settings.replace(clock_settings)
+            && old != clock_settings
+        {
+            lock(&clock).apply(&old, &clock_settings);
+        }
         self.wrench.replan(
             self.controller.frames(),
             self.controller.tasks(),
@@ -385,6 +416,7 @@ impl<R: PhysicalRobot> Runner<R> {
         self.clock.get_or_insert(clock);
         self.force_last = force_slots(&plan);
         self.plan = plan;
+        self.plan_inputs = plan_inputs;
         Ok(reuse)
     }
 
@@ -402,6 +434,12 @@ impl<R: PhysicalRobot> Runner<R> {
         // The record describes the instant the tick starts from: the virtual robot's position
         // before this tick's command, like the frames and task states the tick computes.
         let q_virtual = self.controller.output().q.clone();
+        // The phase clock steps to the tick's time here, once, whatever the plan's sources: a
+        // plan without DMPs (or with its DMP tasks disabled) does not stop the phase, and the
+        // duration law sees every task's error of the last tick, whatever their order.
+        if let Some(clock) = &self.clock {
+            lock(clock).advance_to(self.controller.output().time);
+        }
         let t0 = Instant::now();
         if let Err(e) = self.controller.tick(&state) {
             let e = RunError::from(e);

@@ -63,6 +63,42 @@ impl PhaseClock {
     }
 }
 
+/// What a program says about its phase clock (`run { phase …, duration_law … }`): the canonical
+/// system, the nominal duration τ₀ and the duration law. A plan swap applies a changed setting
+/// to the running clock ([`PhaseClock::apply`]) and keeps the phase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClockSettings {
+    /// The canonical system.
+    pub canonical: Canonical,
+    /// The nominal duration τ₀, s.
+    pub tau: f64,
+    /// How τ evolves.
+    pub law: DurationLaw,
+}
+
+impl PhaseClock {
+    /// A clock at the start of `settings`.
+    pub fn from_settings(settings: ClockSettings) -> Self {
+        PhaseClock::new(settings.canonical, settings.tau, settings.law)
+    }
+
+    /// Applies the settings of a new plan to a running clock, at the tick boundary, changing
+    /// only what differs from `old` (the settings the clock runs under): a new canonical system
+    /// switches at the current phase ([`Phase::switch`]: a reverse after a forward retraces the
+    /// path), a new τ₀ becomes the duration at once, a new law takes over from the current τ.
+    pub fn apply(&mut self, old: &ClockSettings, new: &ClockSettings) {
+        if new.canonical != old.canonical {
+            self.phase.switch(new.canonical);
+        }
+        if new.tau != old.tau {
+            self.duration.set_nominal(new.tau);
+        }
+        if new.law != old.law {
+            self.duration.law = new.law;
+        }
+    }
+}
+
 /// A clock shared by several sources.
 pub type SharedClock = Arc<Mutex<PhaseClock>>;
 
@@ -71,7 +107,8 @@ pub fn shared_clock(canonical: Canonical, tau: f64, law: DurationLaw) -> SharedC
     Arc::new(Mutex::new(PhaseClock::new(canonical, tau, law)))
 }
 
-fn lock(clock: &SharedClock) -> MutexGuard<'_, PhaseClock> {
+/// The clock behind `clock`, locked (a panic elsewhere cannot leave it half-written).
+pub fn lock(clock: &SharedClock) -> MutexGuard<'_, PhaseClock> {
     // A panic elsewhere cannot leave a phase half-written: use the value as it is.
     clock
         .lock()

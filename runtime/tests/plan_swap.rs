@@ -225,3 +225,96 @@ fn a_priority_only_change_keeps_every_task_object() {
     );
     assert!(r.step().is_ok());
 }
+
+/// The phase of `r`'s clock.
+fn phase(r: &Runner<KinematicRobot>) -> f64 {
+    taskc_runtime::sources::lock(r.clock().unwrap()).phase.x
+}
+
+/// Swaps in `src` built from `dmps` instead of the files it names.
+fn swap_with(r: &mut Runner<KinematicRobot>, src: &str, dmps: &[Primitive]) -> Vec<Option<usize>> {
+    let program = program(src);
+    let inputs = Inputs {
+        urdf: tiago::URDF,
+        dmps,
+        objects: &[],
+        q0: &tiago::HOME,
+    };
+    let next = r.synthesize_plan(&program, &inputs).unwrap();
+    r.swap_plan(next).unwrap()
+}
+
+#[test]
+fn a_new_phase_law_takes_over_the_running_clock_at_its_phase() {
+    let src = spec("init", STRICT);
+    let mut r = runner(&src);
+    q_after(&mut r, 500); // 1 s of τ = 4 s
+    let x1 = phase(&r);
+    assert!((x1 - 0.25).abs() < 2e-3, "x = {x1}");
+    let back = src.replace("phase linear(tau: 4 s)", "phase reverse(tau: 8 s)");
+    assert_ne!(back, src);
+    let reuse = swap(&mut r, &back, &tiago::HOME);
+    assert_eq!(
+        reuse,
+        [Some(0), Some(1), Some(2)],
+        "the tasks are unchanged"
+    );
+    q_after(&mut r, 250); // 0.5 s of τ = 8 s, backward
+    let x2 = phase(&r);
+    assert!((x2 - (x1 - 0.0625)).abs() < 2e-3, "x = {x2}, was {x1}");
+    // And swapping the same settings in again changes nothing.
+    swap(&mut r, &back, &tiago::HOME);
+    q_after(&mut r, 100);
+    let x3 = phase(&r);
+    assert!((x3 - (x2 - 0.025)).abs() < 2e-3, "x = {x3}, was {x2}");
+}
+
+#[test]
+fn a_dmp_taught_again_behind_the_same_text_is_a_new_task() {
+    let src = spec("init", STRICT);
+    let mut r = runner(&src);
+    q_after(&mut r, 100);
+    let mut taught = dmps(&program(&src));
+    assert_eq!(
+        swap_with(&mut r, &src, &taught),
+        [Some(0), Some(1), Some(2)]
+    );
+    let moved = match &mut taught[0] {
+        Primitive::Position(d) | Primitive::Pose { position: d, .. } => {
+            let goal: Vec<f64> = d.goal().iter().map(|g| g + 0.05).collect();
+            d.set_goal(&goal)
+        }
+        Primitive::Quaternion(_) => false,
+    };
+    assert!(moved, "the demo's goal moved");
+    let q_before = r.controller().output().q.clone();
+    let reuse = swap_with(&mut r, &src, &taught);
+    assert_eq!(
+        reuse,
+        [None, Some(1), Some(2)],
+        "only the DMP's task is rebuilt"
+    );
+    let q_next = r.step().unwrap().q_virtual;
+    assert_eq!(q_next, q_before, "the swap keeps q");
+}
+
+#[test]
+fn the_phase_runs_on_while_the_plan_has_no_dmp() {
+    let src = spec("init", STRICT);
+    let mut r = runner(&src);
+    q_after(&mut r, 250);
+    let no_dmp = src.replace(
+        "source  dmp_mpc(grasp.position, horizon: 10, step: 50 ms)",
+        "source  init",
+    );
+    assert_ne!(no_dmp, src);
+    swap(&mut r, &no_dmp, &tiago::HOME);
+    q_after(&mut r, 500);
+    let x = phase(&r);
+    assert!((x - 0.375).abs() < 2e-3, "x = {x} with no DMP in the plan");
+    swap(&mut r, &src, &tiago::HOME);
+    q_after(&mut r, 250);
+    // 2 s in all at τ = 4 s: the second without any DMP counted too.
+    let x = phase(&r);
+    assert!((x - 0.5).abs() < 2e-3, "x = {x}");
+}

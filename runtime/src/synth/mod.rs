@@ -27,9 +27,12 @@
 //! a code `task::run::*`; nothing is silently dropped.
 
 pub mod expr;
+mod plan;
 pub mod refs;
 
-use std::sync::Arc;
+pub use plan::TaskInputs;
+
+use std::sync::{Arc, Mutex};
 
 use nalgebra::DMatrix;
 use taskc_lang::ir::{self, DmpPart, Program, Source};
@@ -41,7 +44,9 @@ use crate::dmp::{DmpMpc, Limits, MpcConfig};
 use crate::kinematics::Kinematics;
 use crate::model::{JointLimits, RobotModel};
 use crate::phase::{Canonical, DurationLaw};
-use crate::sources::{DmpMpcSource, DmpSource, PoseDmpSource, SharedClock, shared_clock};
+use crate::sources::{
+    ClockSettings, DmpMpcSource, DmpSource, PhaseClock, PoseDmpSource, SharedClock,
+};
 use crate::task::{
     Axes, AxisBlock, CartesianBounds, CartesianPose, Constant, Expressed, Gains, IndirectForce,
     Init, JointPosition, MeasuredForce, Reference, Task, TaskModel,
@@ -96,6 +101,12 @@ pub struct Synthesized {
     pub prismatic: Vec<bool>,
     /// The IR of the tasks, in the controller's order (their kinds; what a plan swap diffs).
     pub plan: Vec<ir::Task>,
+    /// Per task of `plan`: the DMP primitives and object positions it was built from (a plan
+    /// swap keeps a task only when its IR and these are unchanged).
+    pub plan_inputs: Vec<TaskInputs>,
+    /// The program's phase clock settings. [`synthesize_on`] does not apply them to the
+    /// running clock it is given: a plan swap does, at the tick boundary.
+    pub clock_settings: ClockSettings,
 }
 
 /// Builds the controller of `program`. On failure returns every problem found, as diagnostics
@@ -119,9 +130,11 @@ pub fn synthesize_on(
         clock: None,
     };
     let robot = s.robot();
-    // A running plan's clock when one is given (its phase carries over a swap), else the
-    // program's own.
-    let clock = clock.unwrap_or_else(|| s.clock());
+    // A running plan's clock when one is given (its phase carries over a swap; a swap applies
+    // changed settings), else the program's own.
+    let clock_settings = s.clock_settings();
+    let clock =
+        clock.unwrap_or_else(|| Arc::new(Mutex::new(PhaseClock::from_settings(clock_settings))));
     s.clock = Some(clock.clone());
     let mut tasks = Vec::with_capacity(program.tasks.len());
     for task in &program.tasks {
@@ -173,6 +186,12 @@ pub fn synthesize_on(
         ranks: ranks(&program.priority),
         prismatic,
         plan: program.tasks.clone(),
+        plan_inputs: program
+            .tasks
+            .iter()
+            .map(|t| plan::task_inputs(t, inputs))
+            .collect(),
+        clock_settings,
     })
 }
 
@@ -301,9 +320,9 @@ impl Synth<'_> {
         (frames.len() == r.frames.len()).then_some((frames, limits, prismatic))
     }
 
-    /// The phase clock of the run (one canonical system for every DMP, Alg. 3); the checker
-    /// has filled every default of the laws.
-    fn clock(&self) -> SharedClock {
+    /// The settings of the run's phase clock (one canonical system for every DMP, Alg. 3); the
+    /// checker has filled every default of the laws.
+    fn clock_settings(&self) -> ClockSettings {
         let run = &self.program.run;
         let canonical = match run.phase.law {
             ir::PhaseLaw::Linear => Canonical::Forward,
@@ -335,7 +354,11 @@ impl Synth<'_> {
                 .map(Primitive::tau)
                 .fold(1.0_f64, f64::max)
         });
-        shared_clock(canonical, tau, law)
+        ClockSettings {
+            canonical,
+            tau,
+            law,
+        }
     }
 
     fn task(&mut self, t: &ir::Task) -> Option<Task> {
