@@ -318,3 +318,38 @@ fn the_phase_runs_on_while_the_plan_has_no_dmp() {
     let x = phase(&r);
     assert!((x - 0.5).abs() < 2e-3, "x = {x}");
 }
+
+#[test]
+fn a_plan_is_built_on_another_thread_while_the_robot_moves() {
+    let src = spec("init", STRICT);
+    let mut r = runner(&src);
+    q_after(&mut r, 50);
+    let edited = spec("init", "reach > rest > align");
+    let program = program(&edited);
+    let dmps = dmps(&program);
+    let clock = r.clock().cloned();
+    let next = std::thread::scope(|s| {
+        // The editor's thread: check and synthesize on the run's clock…
+        let build = s.spawn(|| {
+            taskc_runtime::synth::synthesize_on(
+                &program,
+                &Inputs {
+                    urdf: tiago::URDF,
+                    dmps: &dmps,
+                    objects: &[],
+                    q0: &tiago::HOME,
+                },
+                clock,
+            )
+            .unwrap()
+        });
+        // …while the control thread keeps ticking.
+        q_after(&mut r, 200);
+        build.join().unwrap()
+    });
+    let q_before = r.controller().output().q.clone();
+    let reuse = r.swap_plan(next).unwrap();
+    assert_eq!(reuse, [Some(0), Some(1), Some(2)], "every task object kept");
+    let q_next = r.step().unwrap().q_virtual;
+    assert_eq!(q_next, q_before, "the swap keeps q");
+}
