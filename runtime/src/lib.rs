@@ -12,7 +12,7 @@
 //! | [`specs`] | the thesis's Tables 3.2–3.4 built in code (tests, benchmarks) |
 //! | [`dmp`] | movement primitives: kernels, positional and quaternion DMPs, DMP-MPC, the library file |
 //! | [`phase`] | canonical (phase) and duration systems |
-//! | [`sources`] | DMP reference sources for tasks, on a shared phase clock |
+//! | [`reference`](mod@reference) | where a task's reference comes from: the [`reference::Reference`] trait, constants, `fn(t)`, DMP sources on the shared phase clock |
 //! | [`runner`] | the control loop ([`runner::Runner`]): controller + physical robot at the control rate, one typed record per tick, plan swaps |
 //! | [`wrench`] | the wrist F/T wrench in the world frame, tared at the first tick |
 //! | [`robot`] | the robot boundary: [`PhysicalRobot`], its state, and the pure-Rust [`KinematicRobot`] |
@@ -30,9 +30,9 @@ pub mod phase;
 pub mod projector;
 pub mod qp;
 pub mod quat;
+pub mod reference;
 pub mod robot;
 pub mod runner;
-pub mod sources;
 pub mod specs;
 pub mod synth;
 pub mod task;

@@ -14,7 +14,7 @@
 //! before the controller's tick, so the phase runs on whatever the plan (a plan without DMPs
 //! too), and the duration law sees the tracking errors every DMP task reported at the last
 //! tick. (A controller ticked without a runner still steps it from its first DMP source,
-//! [`crate::sources`].)
+//! [`crate::reference`].)
 
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -24,8 +24,8 @@ use thiserror::Error;
 
 use crate::controller::{Controller, ControllerError, Event};
 use crate::qp::QpStatus;
+use crate::reference::{ClockSettings, SharedClock, lock};
 use crate::robot::{PhysicalRobot, RobotError};
-use crate::sources::{ClockSettings, SharedClock, lock};
 use crate::synth::{Inputs, Synthesized, TaskInputs, synthesize_on};
 use crate::task::FrameState;
 use crate::wrench::MeasuredWrench;
@@ -371,7 +371,7 @@ impl<R: PhysicalRobot> Runner<R> {
     /// same text is a new task), keeps that task's object, with its reference (a DMP-MPC's warm
     /// plan) and [`Task::id`](crate::task::Task::id); the others start from the current state.
     /// Changed `run { phase … }` settings apply to the running clock at its current phase
-    /// ([`PhaseClock::apply`](crate::sources::PhaseClock::apply)). Returns, per new task, the running task it
+    /// ([`PhaseClock::apply`](crate::reference::PhaseClock::apply)). Returns, per new task, the running task it
     /// kept. `next` must come from [`synthesize_plan`](Runner::synthesize_plan) (so its DMPs run
     /// on this run's clock); the loop's duration does not change.
     pub fn swap_plan(&mut self, next: Synthesized) -> Result<Vec<Option<usize>>, RunError> {

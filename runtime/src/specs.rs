@@ -8,9 +8,8 @@ use crate::controller::{Controller, ControllerConfig, ControllerError, Frame};
 use crate::kinematics::Kinematics;
 use crate::model::{ModelError, RobotModel};
 use crate::projector::strict_chain;
-use crate::task::{
-    Axes, CartesianBounds, CartesianPose, Constant, Gains, JointPosition, PoseGoal, Task,
-};
+use crate::reference::{Constant, PoseGoal};
+use crate::task::{Axes, CartesianBounds, CartesianPose, Gains, JointPosition, Task};
 
 /// Eqs. 3.1–3.3: end-effector position bounds [−0.15, −3, −1.5] m … [3, 3, 3] m and velocity
 /// bounds ±0.5 m/s on every axis.

@@ -16,6 +16,7 @@ use std::fmt::Debug;
 use nalgebra::{DMatrix, Isometry3, Matrix3, UnitQuaternion, Vector3, Vector6};
 
 use crate::quat;
+use crate::reference::Reference;
 use crate::robot::RobotState;
 
 /// Everything a task may read at one tick: the virtual robot (the one the controller integrates)
@@ -441,124 +442,6 @@ impl Gains {
     }
 }
 
-/// A reference sample in the task's full space: ξ_r, ξ̇_r, ξ̈_r.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RefSample {
-    /// ξ_r.
-    pub value: Vec<f64>,
-    /// ξ̇_r.
-    pub rate: Vec<f64>,
-    /// ξ̈_r.
-    pub accel: Vec<f64>,
-}
-
-impl RefSample {
-    /// Zeros of length `dim`.
-    pub fn zeros(dim: usize) -> Self {
-        RefSample {
-            value: vec![0.0; dim],
-            rate: vec![0.0; dim],
-            accel: vec![0.0; dim],
-        }
-    }
-}
-
-/// Where a task's reference comes from.
-pub trait Reference: Debug + Send {
-    /// Called once when the controller starts, with the task's initial full state and, for a
-    /// Cartesian task, its frame's initial orientation Q₀.
-    fn start(&mut self, _xi0: &[f64], _orientation0: Option<&UnitQuaternion<f64>>) {}
-
-    /// Sees the task's current full state before [`sample`](Reference::sample), once per tick
-    /// (a DMP source reports its tracking error to the duration system). No-op by default.
-    fn observe(&mut self, _xi: &[f64]) {}
-
-    /// Writes the reference at controller time `t` (full space). Must not allocate.
-    fn sample(&mut self, t: f64, out: &mut RefSample);
-}
-
-/// A constant value with zero rate and acceleration (`0` for a damping task).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Constant(pub Vec<f64>);
-
-impl Reference for Constant {
-    fn sample(&mut self, _t: f64, out: &mut RefSample) {
-        out.value.copy_from_slice(&self.0);
-        out.rate.fill(0.0);
-        out.accel.fill(0.0);
-    }
-}
-
-/// Holds the task's state at start (`init`).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Init(Vec<f64>);
-
-impl Reference for Init {
-    fn start(&mut self, xi0: &[f64], _orientation0: Option<&UnitQuaternion<f64>>) {
-        self.0 = xi0.to_vec();
-    }
-    fn sample(&mut self, _t: f64, out: &mut RefSample) {
-        out.value.copy_from_slice(&self.0);
-        out.rate.fill(0.0);
-        out.accel.fill(0.0);
-    }
-}
-
-/// A fixed goal pose in the world frame; its orientation becomes η_g = log(Q_g·Q₀⁻¹) at start.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PoseGoal {
-    /// Goal position, m.
-    pub position: Vector3<f64>,
-    /// Goal orientation.
-    pub orientation: UnitQuaternion<f64>,
-    eta: Vector3<f64>,
-}
-
-impl PoseGoal {
-    /// The goal (position, orientation) in the world frame.
-    pub fn new(position: Vector3<f64>, orientation: UnitQuaternion<f64>) -> Self {
-        PoseGoal {
-            position,
-            orientation,
-            eta: Vector3::zeros(),
-        }
-    }
-}
-
-impl Reference for PoseGoal {
-    fn start(&mut self, _xi0: &[f64], orientation0: Option<&UnitQuaternion<f64>>) {
-        let q0 = orientation0
-            .copied()
-            .unwrap_or_else(UnitQuaternion::identity);
-        self.eta = quat::log(&(self.orientation * q0.inverse()));
-    }
-    fn sample(&mut self, _t: f64, out: &mut RefSample) {
-        out.value[..3].copy_from_slice(self.position.as_slice());
-        out.value[3..6].copy_from_slice(self.eta.as_slice());
-        out.rate.fill(0.0);
-        out.accel.fill(0.0);
-    }
-}
-
-/// The function behind a [`FnReference`]: writes ξ_r, ξ̇_r, ξ̈_r at time t.
-pub type RefFn = Box<dyn FnMut(f64, &mut RefSample) + Send>;
-
-/// A reference computed by a function of time (the language's expressions of `t`, circles,
-/// lines): it writes ξ_r, ξ̇_r, ξ̈_r.
-pub struct FnReference(pub RefFn);
-
-impl Debug for FnReference {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("FnReference(..)")
-    }
-}
-
-impl Reference for FnReference {
-    fn sample(&mut self, t: f64, out: &mut RefSample) {
-        (self.0)(t, out);
-    }
-}
-
 /// Bounds on the position and velocity of a Cartesian task's frame origin (world axes), enforced
 /// as linearized inequalities on the commanded velocity (thesis Eqs. 3.1–3.3, B.4–B.6).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -699,19 +582,5 @@ mod tests {
         let g = Gains::new(1.0, 80.0, 300.0);
         let v = g.desired_velocity(0.002, 0.0, 0.0, 0.1, 0.2, 3.0);
         assert!((v - (3.0 + 80.0 * 0.2 + 300.0 * 0.1) * 0.002).abs() < 1e-15);
-    }
-
-    #[test]
-    fn pose_goal_expresses_the_goal_orientation_relative_to_the_start() {
-        let q0 = UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3);
-        let goal = UnitQuaternion::from_euler_angles(0.1, 0.2, 0.8);
-        let mut r = PoseGoal::new(Vector3::new(1.0, 2.0, 3.0), goal);
-        r.start(&[0.0; 6], Some(&q0));
-        let mut s = RefSample::zeros(6);
-        r.sample(0.0, &mut s);
-        let eta = Vector3::new(s.value[3], s.value[4], s.value[5]);
-        let back = quat::exp(&eta) * q0;
-        assert!(back.angle_to(&goal) < 1e-12);
-        assert_eq!(&s.value[..3], &[1.0, 2.0, 3.0]);
     }
 }

@@ -107,8 +107,9 @@ fn selected_components(axes: &Axes) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reference::Constant;
     use crate::robot::Wrench;
-    use crate::task::{AxisBlock, Constant, Gains, IndirectForce};
+    use crate::task::{AxisBlock, Gains, IndirectForce};
     use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 
     fn task(axes: Axes) -> Task {

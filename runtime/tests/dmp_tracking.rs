@@ -11,9 +11,9 @@ use taskc_runtime::controller::{Controller, ControllerConfig};
 use taskc_runtime::dmp::{Dmp, FitOptions, QuatDmp};
 use taskc_runtime::phase::{Canonical, DurationLaw};
 use taskc_runtime::projector::strict_chain;
-use taskc_runtime::sources::{PoseDmpSource, shared_clock};
+use taskc_runtime::reference::{Constant, PoseDmpSource, shared_clock};
 use taskc_runtime::specs::{CARTESIAN_GAINS, JOINT_DAMPING, THESIS_BOUNDS, tiago_frames};
-use taskc_runtime::task::{Axes, CartesianPose, Constant, Task};
+use taskc_runtime::task::{Axes, CartesianPose, Task};
 use taskc_runtime::{KinematicRobot, PhysicalRobot, RobotModel};
 use taskc_stdlib::tiago;
 

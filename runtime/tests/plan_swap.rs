@@ -228,7 +228,7 @@ fn a_priority_only_change_keeps_every_task_object() {
 
 /// The phase of `r`'s clock.
 fn phase(r: &Runner<KinematicRobot>) -> f64 {
-    taskc_runtime::sources::lock(r.clock().unwrap()).phase.x
+    taskc_runtime::reference::lock(r.clock().unwrap()).phase.x
 }
 
 /// Swaps in `src` built from `dmps` instead of the files it names.

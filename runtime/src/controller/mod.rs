@@ -40,8 +40,9 @@ use crate::kinematics::Kinematics;
 use crate::model::JointLimits;
 use crate::projector::{DEFAULT_EPSILON, ProjectorWorkspace};
 use crate::qp::{FailureKind, Qp, QpStatus};
+use crate::reference::RefSample;
 use crate::robot::RobotState;
-use crate::task::{FrameState, RefSample, Snapshot, Task, TaskSpace};
+use crate::task::{FrameState, Snapshot, Task, TaskSpace};
 
 pub use qp_rows::joint_velocity_bounds;
 

@@ -4,8 +4,9 @@
 use super::*;
 use crate::model::RobotModel;
 use crate::projector::strict_chain;
+use crate::reference::{Constant, Init};
 use crate::specs::{JOINT_DAMPING, Table, tiago_controller, tiago_frames};
-use crate::task::{Axes, Constant, IndirectForce, Init, JointPosition, TaskModel};
+use crate::task::{Axes, IndirectForce, JointPosition, TaskModel};
 use nalgebra::Vector3;
 use taskc_stdlib::tiago;
 
@@ -171,7 +172,7 @@ fn cartesian_velocity_bound_binds_and_is_reported() {
     let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
     let frames = tiago_frames(&model).unwrap();
     let home = frames[0].kinematics.pose(&tiago::HOME).unwrap();
-    let goal = crate::task::PoseGoal::new(
+    let goal = crate::reference::PoseGoal::new(
         home.translation.vector + Vector3::new(0.2, 0.0, -0.1),
         home.rotation,
     );
@@ -327,7 +328,7 @@ fn per_axis_gains_apply_to_their_axes_only() {
     let frames = tiago_frames(&model).unwrap();
     let home = frames[0].kinematics.pose(&tiago::HOME).unwrap();
     let goal_q = UnitQuaternion::from_euler_angles(0.0, 0.3, 0.0) * home.rotation;
-    let goal = crate::task::PoseGoal::new(
+    let goal = crate::reference::PoseGoal::new(
         home.translation.vector + Vector3::new(0.1, 0.0, 0.0),
         goal_q,
     );

@@ -12,12 +12,12 @@
 //! | `cartesian.position` / `.orientation` / `.pose` | [`CartesianPose`] with the selected axes |
 //! | `force.indirect` | [`IndirectForce`], a spring of [`SPRING_STIFFNESS`] between the robots (Eq. 3.4) |
 //! | `force.measured` | [`MeasuredForce`] with an assumed contact stiffness [`CONTACT_STIFFNESS`] |
-//! | `zero`, constant, `fn(t)` | values on the selected axes ([`refs::Scatter`], [`refs::Function`]) |
+//! | `zero`, constant, `fn(t)` | values on the selected axes ([`Scatter`](crate::reference::Scatter), [`Function`](crate::reference::Function)) |
 //! | `init` | the task's state at start ([`Init`]) |
 //! | `dmp(d)`, `dmp(d.position)`, `dmp(d.orientation)` | [`DmpSource`] / [`PoseDmpSource`] on the run's phase clock |
 //! | `dmp_mpc(d.position, …)` | [`DmpMpcSource`], the task's bounds as the MPC's hard limits; of a pose DMP the MPC plans the position and the orientation follows the DMP |
 //! | `object(o, offset: …)`, `goal: object(…)` | the object's position plus the offset |
-//! | `position: …, orientation: …` | [`refs::Blocks`] |
+//! | `position: …, orientation: …` | [`Blocks`](crate::reference::Blocks) |
 //! | `bound position` / `bound velocity` | Cartesian bounds in the QP (and the MPC's limits) |
 //! | `limits joints` | the joint limits of Eq. 2.54 |
 //! | priorities | the n_t×n_t matrix A as it is |
@@ -26,9 +26,7 @@
 //! Everything that cannot be synthesized is an error with the span of the task it concerns and
 //! a code `task::run::*`; nothing is silently dropped.
 
-pub mod expr;
 mod plan;
-pub mod refs;
 
 pub use plan::TaskInputs;
 
@@ -44,12 +42,13 @@ use crate::dmp::{DmpMpc, Limits, MpcConfig};
 use crate::kinematics::Kinematics;
 use crate::model::{JointLimits, RobotModel};
 use crate::phase::{Canonical, DurationLaw};
-use crate::sources::{
-    ClockSettings, DmpMpcSource, DmpSource, PhaseClock, PoseDmpSource, SharedClock,
+use crate::reference::{
+    ClockSettings, Constant, DmpMpcSource, DmpSource, Init, PhaseClock, PoseDmpSource, Reference,
+    SharedClock,
 };
 use crate::task::{
-    Axes, AxisBlock, CartesianBounds, CartesianPose, Constant, Expressed, Gains, IndirectForce,
-    Init, JointPosition, MeasuredForce, Reference, Task, TaskModel,
+    Axes, AxisBlock, CartesianBounds, CartesianPose, Expressed, Gains, IndirectForce,
+    JointPosition, MeasuredForce, Task, TaskModel,
 };
 
 /// Stiffness K of the spring between the virtual and the physical frame of a `force.indirect`

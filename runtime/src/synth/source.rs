@@ -2,6 +2,7 @@
 //! the program's phase clock (the part of [`Synth`] that maps `ir::Source`).
 
 use super::*;
+use crate::reference;
 
 impl Synth<'_> {
     pub(super) fn source(
@@ -34,7 +35,7 @@ impl Synth<'_> {
                     return None;
                 };
                 let rows = self.block_rows(t, rows, values.len())?;
-                Some(Box::new(refs::Scatter::new(
+                Some(Box::new(reference::Scatter::new(
                     Box::new(Constant(values.clone())),
                     rows,
                     full,
@@ -54,8 +55,8 @@ impl Synth<'_> {
                     ir::FnBody::Vector(v) => v.clone(),
                 };
                 let rows = self.block_rows(t, rows, exprs.len())?;
-                Some(Box::new(refs::Scatter::new(
-                    Box::new(refs::Function::new(exprs, *si_scale)),
+                Some(Box::new(reference::Scatter::new(
+                    Box::new(reference::Function::new(exprs, *si_scale)),
                     rows,
                     full,
                 )))
@@ -74,7 +75,7 @@ impl Synth<'_> {
                     return None;
                 }
                 let p = self.object(t, name)?;
-                Some(Box::new(refs::PositionGoal::new([
+                Some(Box::new(reference::PositionGoal::new([
                     p[0] + offset[0],
                     p[1] + offset[1],
                     p[2] + offset[2],
@@ -86,7 +87,7 @@ impl Synth<'_> {
             } => {
                 let p = self.source(t, position, full, Which::Linear)?;
                 let o = self.source(t, orientation, full, Which::Angular)?;
-                Some(Box::new(refs::Blocks::new(p, o)))
+                Some(Box::new(reference::Blocks::new(p, o)))
             }
             Source::FtSensor => {
                 self.error(
@@ -320,7 +321,7 @@ impl Synth<'_> {
                 // A pose DMP under MPC: the MPC plans the position (it knows no orientation
                 // limits); the orientation follows the DMP on the same phase.
                 let orientation = primitive.orientation().cloned();
-                return Some(Box::new(refs::Blocks::new(
+                return Some(Box::new(reference::Blocks::new(
                     Box::new(source),
                     Box::new(PoseDmpSource::new(None, orientation, clock)),
                 )));
@@ -330,7 +331,7 @@ impl Synth<'_> {
                     ir::Axes::Joints(j) => j.clone(),
                     ir::Axes::Cartesian { .. } => Vec::new(),
                 };
-                Box::new(refs::Scatter::new(Box::new(source), rows, full))
+                Box::new(reference::Scatter::new(Box::new(source), rows, full))
             } else {
                 Box::new(source)
             });
@@ -341,7 +342,7 @@ impl Synth<'_> {
                 ir::Axes::Cartesian { .. } => Vec::new(),
             };
             let p = position?;
-            return Some(Box::new(refs::Scatter::new(
+            return Some(Box::new(reference::Scatter::new(
                 Box::new(DmpSource::new(p, clock, 0, true)),
                 rows,
                 full,

@@ -5,7 +5,7 @@ use nalgebra::UnitQuaternion;
 use taskc_lang::ir::Expr;
 
 use super::expr;
-use crate::task::{RefSample, Reference};
+use super::{RefSample, Reference};
 
 /// A reference of `rows.len()` compact values written into the given rows of the full space;
 /// the other rows hold the task's state at start (so they never pull the task anywhere, should
@@ -172,7 +172,7 @@ impl Reference for Function {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::task::Constant;
+    use crate::reference::Constant;
 
     #[test]
     fn scatter_writes_selected_rows_and_holds_the_rest() {
