@@ -13,6 +13,7 @@
 //! | [`dmp`] | movement primitives: kernels, positional and quaternion DMPs, DMP-MPC, the library file |
 //! | [`phase`] | canonical (phase) and duration systems |
 //! | [`reference`](mod@reference) | where a task's reference comes from: the [`reference::Reference`] trait, constants, `fn(t)`, DMP sources on the shared phase clock |
+//! | [`files`] | the user's files: bounded reads of regular files only, outputs that never overwrite an input, stale temporary files |
 //! | [`runner`] | the control loop ([`runner::Runner`]): controller + physical robot at the control rate, one typed record per tick, plan swaps |
 //! | [`wrench`] | the wrist F/T wrench in the world frame, tared at the first tick |
 //! | [`robot`] | the robot boundary: [`PhysicalRobot`], its state, and the pure-Rust [`KinematicRobot`] |
@@ -23,6 +24,7 @@
 pub mod controller;
 pub mod coupled;
 pub mod dmp;
+pub mod files;
 pub mod hold;
 pub mod kinematics;
 pub mod model;

@@ -173,10 +173,12 @@ fn json_type(v: &serde_json::Value) -> &'static str {
 
 /// Reads and checks a DMP file.
 pub fn load(path: &Path) -> Result<DmpFile, LibraryError> {
-    let text = fs::read_to_string(path).map_err(|source| LibraryError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::files::read_text(path, crate::files::MAX_DMP_BYTES, "a DMP file").map_err(
+        |source| LibraryError::Read {
+            path: path.to_path_buf(),
+            source,
+        },
+    )?;
     parse(path, &text)
 }
 
@@ -195,7 +197,9 @@ static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
 /// Checks `file` and writes it to `path` atomically: into a temporary file in the same
 /// directory, flushed to disk, then renamed over `path`. On any error the temporary file is
-/// removed and an existing `path` is left as it was.
+/// removed and an existing `path` is left as it was; the temporary files of earlier writes that
+/// were killed are removed first ([`crate::files::remove_stale_temps`]). Callers writing a
+/// user's path check it first ([`crate::files::check_output`]).
 pub fn save(path: &Path, file: &DmpFile) -> Result<(), LibraryError> {
     let write_error = |source| LibraryError::Write {
         path: path.to_path_buf(),
@@ -218,6 +222,8 @@ pub fn save(path: &Path, file: &DmpFile) -> Result<(), LibraryError> {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
+    // What an earlier, killed write of this file left behind.
+    crate::files::remove_stale_temps(path);
     let (temp_path, mut temp) = create_temp(&dir, &name.to_string_lossy()).map_err(write_error)?;
     let result = (|| {
         temp.write_all(text.as_bytes())?;
