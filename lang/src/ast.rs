@@ -9,6 +9,10 @@
 
 use crate::Span;
 
+mod recovered;
+
+pub use recovered::{Broken, Dropped, ROBOT_KEYWORDS, RUN_KEYWORDS, TASK_KEYWORDS, any_may_be};
+
 /// A whole `.task` file: its items in source order and its comments.
 #[derive(Debug, Clone, PartialEq)]
 pub struct File {
@@ -16,6 +20,8 @@ pub struct File {
     pub items: Vec<Item>,
     /// Every comment of the file, in source order.
     pub comments: Vec<Comment>,
+    /// The items (and text between items) left out because of a syntax error, in source order.
+    pub dropped: Vec<Dropped>,
 }
 
 /// A comment: `// text` or `/* text */`.
@@ -183,6 +189,8 @@ pub struct RobotDecl {
     pub name: Ident,
     /// The properties in source order, duplicates included (checking rejects those).
     pub props: Vec<RobotProp>,
+    /// The properties written but left out because of a syntax error.
+    pub broken: Vec<Broken>,
     /// From `robot` to `}`.
     pub span: Span,
 }
@@ -255,6 +263,8 @@ pub struct TaskDecl {
     pub base_span: Span,
     /// The properties in source order, duplicates included (checking rejects those).
     pub props: Vec<Prop>,
+    /// The properties written but left out because of a syntax error.
+    pub broken: Vec<Broken>,
     /// Whether a body `{ … }` is written (it may be empty).
     pub body: bool,
     /// From `task` to `}` (or to the base when there is no body).
@@ -686,6 +696,8 @@ pub struct MatrixRow {
 pub struct RunBlock {
     /// The settings in source order, duplicates included.
     pub settings: Vec<RunSetting>,
+    /// The settings written but left out because of a syntax error.
+    pub broken: Vec<Broken>,
     /// From `run` to `}`.
     pub span: Span,
 }

@@ -45,9 +45,11 @@ pub use span::Span;
 /// Parses the text of one `.task` file.
 ///
 /// `file` is the index of the file in the caller's file table; it goes into every [`Span`].
-/// Returns the AST of every item that parsed, the file's comments, and the diagnostics: an item
-/// with a syntax error is left out and reported, and several broken items give one diagnostic
-/// each. Some checks on single tokens (unknown units and functions) report without dropping the
+/// Returns the AST of every item that parsed, the file's comments, and the diagnostics. A
+/// syntax error in a property of a `task` or `robot` body or in a `run` setting leaves out
+/// that property only ([`ast::TaskDecl::broken`] records it); any other syntax error leaves
+/// out its whole item ([`ast::File::dropped`]). Each broken property or item gives one
+/// diagnostic. Some checks on single tokens (unknown units and functions) report without dropping the
 /// item. The AST is `None` only when the source is too large for [`Span`]'s offsets (4 GiB).
 /// No input makes it panic.
 pub fn parse(file: u32, source: &str) -> (Option<ast::File>, Vec<Diagnostic>) {
@@ -63,7 +65,9 @@ pub fn parse(file: u32, source: &str) -> (Option<ast::File>, Vec<Diagnostic>) {
 /// module's text.
 ///
 /// Returns every diagnostic found (errors and warnings); the program is `None` when any of
-/// them is an error. No input makes it panic. DMP files are not read: [`ir::Program::dmps`]
+/// them is an error, and when the parser recovered from a syntax error in the file
+/// ([`ast::File::is_complete`]): the checks do not report what the parser left out, and its
+/// syntax errors are [`parse`]'s. No input makes it panic. DMP files are not read: [`ir::Program::dmps`]
 /// lists their paths for the caller to load.
 pub fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) {
     check::check(file)
@@ -71,17 +75,38 @@ pub fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) {
 
 /// Parses and checks one source: [`parse`] then [`check`].
 ///
-/// When the source has a syntax error only the parser's diagnostics are returned: checking a
-/// file with items left out would report names those items declare as unknown.
+/// The checker runs even when the parser reported syntax errors, on the items that parsed,
+/// and the diagnostics of both come back together in source order. The parser leaves out
+/// only what it could not read — a broken property ([`ast::Broken`]) or, when the error is
+/// outside any body, a whole item ([`ast::Dropped`]) — and records it, so the checker does not
+/// report what that text may have held: a property written but broken is not "missing" and
+/// values are not checked against the defaults it would have replaced; a name a dropped item's
+/// text contains is not "unknown"; a dropped `use` or `robot` item hides `no_robot`, template
+/// and joint or frame name errors, a dropped `priority` item unprioritized tasks, and a
+/// dropped `run` item (or `rate`) the gains' checks against the rate. Only after
+/// `task::syntax::too_many_errors`, when the rest of the file was not parsed, are the
+/// parser's diagnostics returned alone. A checker diagnostic at exactly the span of a parser
+/// diagnostic (an unknown function is reported by both) is left out.
+///
+/// The program is `None` when any diagnostic is an error.
 pub fn compile(file: u32, source: &str) -> (Option<ir::Program>, Vec<Diagnostic>) {
     let (ast, mut diags) = parse(file, source);
     let Some(ast) = ast else {
         return (None, diags);
     };
-    if diags.iter().any(Diagnostic::is_error) {
+    if diags
+        .iter()
+        .any(|d| d.code == "task::syntax::too_many_errors")
+    {
         return (None, diags);
     }
     let (program, more) = check(&ast);
-    diags.extend(more);
+    // The checker's word on text the parser already reported (an unknown function is both)
+    // would say the same thing twice.
+    let reported: Vec<Span> = diags.iter().map(|d| d.span).collect();
+    diags.extend(more.into_iter().filter(|d| !reported.contains(&d.span)));
+    // Stable: the parser's diagnostic comes first where both point at the same place.
+    diags.sort_by_key(|d| (d.span.file, d.span.start));
+    let program = program.filter(|_| !diags.iter().any(Diagnostic::is_error));
     (program, diags)
 }

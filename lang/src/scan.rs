@@ -17,7 +17,7 @@ use crate::diagnostic::Diagnostic;
 pub(crate) const MAX_NESTING: usize = 32;
 
 /// The words that start a top-level item.
-const ITEM_KEYWORDS: [&str; 6] = ["use", "robot", "dmp", "task", "priority", "run"];
+pub(crate) const ITEM_KEYWORDS: [&str; 6] = ["use", "robot", "dmp", "task", "priority", "run"];
 
 /// The result of the scan.
 pub(crate) struct Scan {

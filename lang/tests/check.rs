@@ -611,7 +611,12 @@ fn mutations_of_the_example_never_panic() {
             assert!(d.span.start <= d.span.end && d.span.end as usize <= s.len());
             assert!(!d.help.is_empty(), "{}: no help", d.code);
         }
-        assert_eq!(program.is_some(), diags.iter().all(|d| !d.is_error()));
+        // A file the parser recovered from never checks to a program (its errors are the
+        // parser's).
+        assert_eq!(
+            program.is_some(),
+            file.is_complete() && diags.iter().all(|d| !d.is_error())
+        );
         if diags.iter().all(|d| !d.is_error()) {
             checked_clean += 1;
         }

@@ -399,7 +399,7 @@ fn duplicate_properties_are_kept_for_checking() {
 }
 
 #[test]
-fn three_broken_items_give_three_diagnostics_and_keep_the_good_ones() {
+fn three_broken_properties_give_three_diagnostics_and_keep_their_items() {
     let src = "use std::tiago\n\
 task reach: cartesian.position {\n\
     axes world.q\n\
@@ -412,26 +412,42 @@ priority reach > align\n\
 run { rate 500 Hz duration 10 furlongs phase }\n";
     let (file, diags) = parse(7, src);
     let file = file.expect("an AST");
+    // Every item is kept, without its broken property, which is recorded.
     let kinds: Vec<_> = file
         .items
         .iter()
         .map(|i| match i {
             Item::Use(_) => "use".to_string(),
-            Item::Task(t) => format!("task {}", t.name.name),
+            Item::Task(t) => format!("task {} {}/{}", t.name.name, t.props.len(), keys(&t.broken)),
             Item::Priority(_) => "priority".to_string(),
+            Item::Run(r) => format!("run {}/{}", r.settings.len(), keys(&r.broken)),
             other => format!("{other:?}"),
         })
         .collect();
-    assert_eq!(kinds, ["use", "task align", "priority"]);
+    assert_eq!(
+        kinds,
+        [
+            "use",
+            "task reach 0/axes",
+            "task align 1/",
+            "task rest 0/gains",
+            "priority",
+            "run 2/phase"
+        ]
+    );
+    assert!(file.dropped.is_empty());
+    assert!(!file.is_complete());
     let at: Vec<_> = diags
         .iter()
         .map(|d| (d.code, line_col(src, d.span.start), d.span.file))
         .collect();
+    // The run block is kept, so its unknown unit is reported too.
     assert_eq!(
         at,
         [
             ("task::syntax::unexpected", (3, 12), 7),
             ("task::syntax::unexpected", (8, 1), 7),
+            ("task::syntax::unknown_unit", (10, 31), 7),
             ("task::syntax::unexpected", (10, 46), 7),
         ]
     );
@@ -441,10 +457,16 @@ run { rate 500 Hz duration 10 furlongs phase }\n";
         diags[0].message
     );
     assert!(diags[1].message.contains("a value"), "{}", diags[1].message);
-    assert!(diags[2].message.contains("a law"), "{}", diags[2].message);
+    assert!(diags[3].message.contains("a law"), "{}", diags[3].message);
     let rendered = render(&diags, "three.task", src);
-    assert_eq!(rendered.matches("error[").count(), 3);
+    assert_eq!(rendered.matches("error[").count(), 4);
     assert!(rendered.contains(" --> three.task:3:12\n"), "{rendered}");
+}
+
+/// The keys of broken properties, joined by `,`.
+fn keys(broken: &[taskc_lang::ast::Broken]) -> String {
+    let keys: Vec<&str> = broken.iter().map(|b| b.key.as_str()).collect();
+    keys.join(",")
 }
 
 #[test]

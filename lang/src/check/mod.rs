@@ -76,14 +76,28 @@ pub(crate) struct Checker<'a> {
     dmps: Vec<ir::DmpRef>,
     task_names: Vec<String>,
     /// The control rate the gains are checked against (`stability.rs`); `None` when the
-    /// `rate` written is invalid.
+    /// `rate` written is invalid or did not parse.
     rate_hz: Option<f64>,
+    /// The items the parser left out ([`ast::File::dropped`]).
+    dropped: &'a [ast::Dropped],
     diags: Vec<Diagnostic>,
 }
 
 impl<'a> Checker<'a> {
     fn push(&mut self, d: Diagnostic) {
         self.diags.push(d);
+    }
+
+    /// Whether an item the parser left out may have been a `keyword` item (`use`, `priority`,
+    /// …): what such an item gives is then not reported missing.
+    fn may_be_lost(&self, keyword: &str) -> bool {
+        self.dropped.iter().any(|d| d.may_hold(keyword))
+    }
+
+    /// Whether an item the parser left out may have declared `name`: it is then not reported
+    /// unknown.
+    fn may_be_declared(&self, name: &str) -> bool {
+        self.dropped.iter().any(|d| d.may_declare(name))
     }
 
     fn duplicate(&mut self, what: &str, span: Span) {
@@ -121,7 +135,12 @@ impl<'a> Checker<'a> {
 
 /// Checks a parsed file and lowers it to the IR; the robot comes from the file.
 pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) {
-    let user_file = file.items.first().map_or(0, |i| i.span().file);
+    let user_file = file
+        .items
+        .first()
+        .map(|i| i.span().file)
+        .or(file.dropped.first().map(|d| d.span.file))
+        .unwrap_or(0);
     let mut diags = Vec::new();
     let imports = modules::resolve(file, &mut diags);
     let mut robots = imports.robots.iter();
@@ -130,7 +149,11 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
         let first = selected.map_or("", |s| s.profile.name.as_str());
         diags.push(robot::two_robots(first, &extra.profile.name, extra.span));
     }
-    if selected.is_none() {
+    let robot_lost = file
+        .dropped
+        .iter()
+        .any(|d| d.may_hold("use") || d.may_hold("robot"));
+    if selected.is_none() && !robot_lost {
         let span = file.items.first().map_or(Span::new(user_file, 0, 0), |i| {
             let s = i.span();
             Span::new(s.file, s.start, s.start)
@@ -150,11 +173,12 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
     let robot = selected.map_or(&empty, |s| &s.profile);
     let mut c = Checker {
         robot,
-        robot_known: selected.is_some(),
+        robot_known: selected.is_some_and(|s| !s.partial),
         templates: &imports.templates,
         dmps: Vec::new(),
         task_names: Vec::new(),
         rate_hz: Some(DEFAULT_RATE_HZ),
+        dropped: &file.dropped,
         diags,
     };
     let mut decls: Vec<&ast::TaskDecl> = Vec::new();
@@ -210,6 +234,9 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
     }
     // The run block first: the tasks' gains are checked against its rate.
     let run = c.run(run);
+    if c.may_be_lost("run") {
+        c.rate_hz = None;
+    }
     let resolved: Vec<Option<templates::Resolved<'_>>> =
         decls.iter().map(|t| c.resolve(t)).collect();
     let tasks: Vec<Option<ir::Task>> = decls
@@ -235,7 +262,9 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
         .into_iter()
         .map(|d| modules::repoint(d, fallback, "the standard library"))
         .collect();
-    let failed = diags.iter().any(|d| d.is_error());
+    // A file the parser recovered from has syntax errors of its own, and some of the checks
+    // above kept quiet about what it left out: no program.
+    let failed = diags.iter().any(|d| d.is_error()) || !file.is_complete();
     let tasks: Option<Vec<ir::Task>> = tasks.into_iter().collect();
     let program = match (failed, tasks, run, priority) {
         (false, Some(tasks), Some(run), Some(priority)) => Some(ir::Program {
@@ -479,6 +508,10 @@ impl Checker<'_> {
                     }
                 },
             }
+        }
+        if block.is_some_and(|b| ast::any_may_be(&b.broken, "rate", &ast::RUN_KEYWORDS)) {
+            // The rate written did not parse: gains are not checked against a default.
+            self.rate_hz = None;
         }
         let rate_hz = rate.unwrap_or(DEFAULT_RATE_HZ);
         let (law_of_phase, tau) = phase.unwrap_or((Some(ir::PhaseLaw::Linear), None));

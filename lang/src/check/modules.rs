@@ -47,6 +47,7 @@ static MODULES: LazyLock<Vec<Module>> = LazyLock::new(|| {
                 file: file.unwrap_or(ast::File {
                     items: Vec::new(),
                     comments: Vec::new(),
+                    dropped: Vec::new(),
                 }),
             }
         })
@@ -98,6 +99,9 @@ pub(crate) struct Selected {
     pub span: Span,
     /// The module it comes from, if any.
     pub module: Option<&'static str>,
+    /// Whether its joints or frames may be incomplete: a `robot` item whose `joints` or
+    /// `frame` did not parse (names of joints and frames are then not reported).
+    pub partial: bool,
 }
 
 /// What a file's `use` and `robot` items give: its robots in source order and the imported
@@ -118,10 +122,12 @@ pub(crate) fn resolve(file: &ast::File, diags: &mut Vec<Diagnostic>) -> Imports 
             Item::Use(u) => use_item(u, &mut imports, diags),
             Item::Robot(r) => {
                 let profile = robot::lower(r, false, diags);
+                let broken = |key| ast::any_may_be(&r.broken, key, &ast::ROBOT_KEYWORDS);
                 imports.robots.push(Selected {
                     profile,
                     span: r.name.span,
                     module: None,
+                    partial: broken("joints") || broken("frame"),
                 });
             }
             _ => {}
@@ -226,6 +232,7 @@ fn import(
                 profile,
                 span,
                 module: Some(m.path),
+                partial: false,
             });
         }
         _ => {}

@@ -48,6 +48,7 @@ impl Checker<'_> {
         let i = self.task_names.iter().position(|n| *n == id.name);
         match i {
             Some(i) => mentioned[i] = true,
+            None if self.may_be_declared(&id.name) => {}
             None => {
                 let names: Vec<&str> = self.task_names.iter().map(String::as_str).collect();
                 let d = names::unknown("task", id, &names);
@@ -188,7 +189,8 @@ impl Checker<'_> {
                 a[i][i] = *l;
             }
         }
-        if !stmts.is_empty() {
+        // A `priority` item the parser left out may have named the others.
+        if !stmts.is_empty() && !self.may_be_lost("priority") {
             for (i, d) in decls.iter().enumerate() {
                 if !mentioned[i] {
                     ok = false;

@@ -75,12 +75,14 @@ pub(crate) fn lower(
             RobotPropKind::Home(v) => home = Some(v),
         }
     }
+    let broken = |key: &str| ast::any_may_be(&decl.broken, key, &ast::ROBOT_KEYWORDS);
     for (key, what) in [
         ("model", "`model \"FILE.urdf\"`"),
         ("base", "`base LINK`"),
         ("joints", "`joints [a, b, …]`"),
     ] {
-        if !seen.contains(&key) {
+        // A property written but broken is reported by the parser, not as missing.
+        if !seen.contains(&key) && !broken(key) {
             diags.push(
                 Diagnostic::error(
                     "task::ir::missing_robot_property",
@@ -96,6 +98,8 @@ pub(crate) fn lower(
     profile.home = match home {
         None => vec![0.0; n],
         Some(v) if v.elements.len() == n => v.elements.iter().map(|x| x.value).collect(),
+        // With the joints broken their number is not known.
+        Some(_) if broken("joints") => vec![0.0; n],
         Some(v) => {
             diags.push(
                 Diagnostic::error(

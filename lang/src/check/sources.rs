@@ -240,6 +240,7 @@ impl Checker<'_> {
         let names: Vec<&str> = self.dmps.iter().map(|d| d.name.as_str()).collect();
         let dmp = match names.iter().position(|n| *n == r.name.name) {
             Some(i) => i,
+            None if self.may_be_declared(&r.name.name) => 0,
             None => {
                 let d = names::unknown("DMP", &r.name, &names);
                 self.push(d);

@@ -27,6 +27,16 @@ pub(crate) fn value_dims(kind: TaskKind, order: usize) -> &'static [Dim] {
     }
 }
 
+/// The diagnostics of values that do not fit a task's axes.
+const FITS: [&str; 3] = [
+    "task::ir::dimension_mismatch",
+    "task::ir::source_does_not_fit",
+    "task::ir::gains_do_not_fit",
+];
+
+/// The diagnostics of gains against the control rate.
+const STABILITY: [&str; 2] = ["task::ir::unstable_gains", "task::ir::chattering_gains"];
+
 fn not_fit(message: String, span: Span, help: &str) -> Diagnostic {
     Diagnostic::error("task::ir::axes_do_not_fit", message, span)
         .with_label("does not fit this task")
@@ -74,6 +84,7 @@ impl Checker<'_> {
 
     pub(super) fn lower(&mut self, t: &ast::TaskDecl, r: &Resolved<'_>) -> Option<ir::Task> {
         let errors = self.diags.iter().filter(|d| d.is_error()).count();
+        let first = self.diags.len();
         let kind = r.kind;
         let p = self.props(&r.props);
         let frame = self.frame(kind, p.frame, t.base_span);
@@ -97,6 +108,7 @@ impl Checker<'_> {
         if let Some(n) = p.level {
             self.unit_interval(n, "`level`");
         }
+        self.forget_follow_ons(t, first);
         let now = self.diags.iter().filter(|d| d.is_error()).count();
         (now == errors).then(|| ir::Task {
             name: t.name.name.clone(),
@@ -111,6 +123,30 @@ impl Checker<'_> {
             joint_limits: p.limits,
             level,
         })
+    }
+
+    /// Drops the diagnostics from the `first`th on that a property of `t` the parser left out
+    /// may cause: values that do not fit the default axes, stability of the default gains, a
+    /// missing frame. Each property is still checked on its own.
+    fn forget_follow_ons(&mut self, t: &ast::TaskDecl, first: usize) {
+        let broken = |key: &str| ast::any_may_be(&t.broken, key, &ast::TASK_KEYWORDS);
+        let mut follow_ons: Vec<&str> = Vec::new();
+        if broken("axes") {
+            follow_ons.extend(FITS);
+            follow_ons.extend(STABILITY);
+        }
+        if broken("gains") {
+            follow_ons.extend(STABILITY);
+        }
+        if broken("frame") {
+            follow_ons.push("task::ir::no_frame");
+        }
+        if follow_ons.is_empty() {
+            return;
+        }
+        let mut new = self.diags.split_off(first.min(self.diags.len()));
+        new.retain(|d| !follow_ons.contains(&d.code));
+        self.diags.extend(new);
     }
 
     /// Reports `task::ir::soft_level_out_of_range` unless `n` is in [0, 1].

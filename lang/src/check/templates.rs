@@ -66,11 +66,13 @@ impl Checker<'_> {
                 return None;
             };
             let own: Vec<(&str, usize)> = t.props.iter().map(|p| prop_key(&p.kind)).collect();
+            // A property the task wrote but that did not parse replaces the template's too.
+            let broken = |key: &str| ast::any_may_be(&t.broken, key, &ast::TASK_KEYWORDS);
             let mut props: Vec<&'f ast::Prop> = template
                 .decl
                 .props
                 .iter()
-                .filter(|p| !own.contains(&prop_key(&p.kind)))
+                .filter(|p| !own.contains(&prop_key(&p.kind)) && !broken(prop_key(&p.kind).0))
                 .collect();
             props.extend(&t.props);
             return Some(Resolved {
@@ -78,6 +80,10 @@ impl Checker<'_> {
                 props,
                 template: Some(*template),
             });
+        }
+        // An imported template is known only when no `use` was left out by the parser.
+        if !id.name.contains('.') && self.may_be_lost("use") {
+            return None;
         }
         if let Some(module) = modules::template_home(&id.name) {
             self.push(
@@ -216,6 +222,7 @@ mod tests {
             dmps: Vec::new(),
             task_names: Vec::new(),
             rate_hz: Some(500.0),
+            dropped: &[],
             diags: Vec::new(),
         };
         let mine = task_of(0, "task mine: bad");

@@ -12,6 +12,7 @@ mod expr;
 mod robot;
 
 use super::Rule;
+use super::recover::Cut;
 use crate::Span;
 use crate::ast::*;
 use crate::diagnostic::Diagnostic;
@@ -60,6 +61,10 @@ pub(super) struct Converter<'d> {
     file: u32,
     offset: usize,
     diags: &'d mut Vec<Diagnostic>,
+    /// The properties the parser left out of this chunk (offsets in the chunk).
+    cuts: &'d [Cut],
+    /// The chunk's text as written (the parsed one has those properties blanked).
+    text: &'d str,
 }
 
 impl<'d> Converter<'d> {
@@ -69,7 +74,52 @@ impl<'d> Converter<'d> {
             file,
             offset,
             diags,
+            cuts: &[],
+            text: "",
         }
+    }
+
+    /// The same converter, told which properties the parser left out of the chunk, whose
+    /// text as written is `text`.
+    pub(super) fn with_cuts(self, cuts: &'d [Cut], text: &'d str) -> Self {
+        Converter { cuts, text, ..self }
+    }
+
+    /// The properties left out of the item `pair` by the parser, as [`Broken`]s.
+    fn cuts_in(&self, pair: &Pair<'_, Rule>) -> Vec<Broken> {
+        let (start, end) = (pair.as_span().start(), pair.as_span().end());
+        self.cuts
+            .iter()
+            .filter(|c| start <= c.start && c.end <= end)
+            .map(|c| {
+                let at = |i: usize| u32::try_from(self.offset + i).unwrap_or(u32::MAX);
+                Broken {
+                    key: c.key.clone(),
+                    span: Span::new(self.file, at(c.start), at(c.end)),
+                }
+            })
+            .collect()
+    }
+
+    /// Converts the properties (or settings) `pairs` of a body with `convert`; one that does
+    /// not convert (its diagnostic recorded) is left out and added to `broken`.
+    fn body<'i, T>(
+        &mut self,
+        pairs: impl Iterator<Item = Pair<'i, Rule>>,
+        broken: &mut Vec<Broken>,
+        mut convert: impl FnMut(&mut Self, &Pair<'i, Rule>) -> Conv<T>,
+    ) -> Vec<T> {
+        let mut out = Vec::new();
+        for p in pairs {
+            match convert(self, &p) {
+                Ok(v) => out.push(v),
+                Err(Reported) => broken.push(Broken {
+                    key: first_word(p.as_str()).to_string(),
+                    span: self.span(&p),
+                }),
+            }
+        }
+        out
     }
 
     fn span(&self, pair: &Pair<'_, Rule>) -> Span {
@@ -125,11 +175,27 @@ impl<'d> Converter<'d> {
         self.internal(span, &format!("unexpected {:?}", pair.as_rule()))
     }
 
-    /// Converts a parsed `chunk`, keeping every item that converts.
-    pub(super) fn chunk(&mut self, chunk: &Pair<'_, Rule>, items: &mut Vec<Item>) {
+    /// Converts a parsed `chunk`, keeping every item that converts; one that does not (its
+    /// diagnostic recorded) goes to `dropped`.
+    pub(super) fn chunk(
+        &mut self,
+        chunk: &Pair<'_, Rule>,
+        items: &mut Vec<Item>,
+        dropped: &mut Vec<Dropped>,
+    ) {
         for item in kids(chunk) {
-            if let Ok(item) = self.item(&item) {
-                items.push(item);
+            match self.item(&item) {
+                Ok(item) => items.push(item),
+                Err(Reported) => {
+                    let (start, end) = (item.as_span().start(), item.as_span().end());
+                    // The text as written: the parsed one has the left-out properties blanked.
+                    let text = self.text.get(start..end).unwrap_or(item.as_str());
+                    dropped.push(super::recover::dropped(
+                        self.file,
+                        self.offset + start,
+                        text,
+                    ));
+                }
             }
         }
     }
@@ -160,8 +226,13 @@ impl<'d> Converter<'d> {
             Rule::priority_decl => self.priority(&inner).map(Item::Priority),
             Rule::run_block => {
                 self.next(&mut it, Rule::kw_run, &inner)?;
-                let settings = it.map(|p| self.run_setting(&p)).collect::<Conv<_>>()?;
-                Ok(Item::Run(RunBlock { settings, span }))
+                let mut broken = self.cuts_in(&inner);
+                let settings = self.body(it, &mut broken, Self::run_setting);
+                Ok(Item::Run(RunBlock {
+                    settings,
+                    broken,
+                    span,
+                }))
             }
             _ => Err(self.unexpected(&inner)),
         }
@@ -180,9 +251,10 @@ impl<'d> Converter<'d> {
             _ => return Err(self.unexpected(&base_pair)),
         };
         let base_span = self.span(&base_pair);
+        let mut broken = self.cuts_in(pair);
         let (props, body) = match it.next() {
             Some(b) if b.as_rule() == Rule::task_body => {
-                (kids(&b).map(|p| self.prop(&p)).collect::<Conv<_>>()?, true)
+                (self.body(kids(&b), &mut broken, Self::prop), true)
             }
             Some(other) => return Err(self.unexpected(&other)),
             None => (Vec::new(), false),
@@ -193,6 +265,7 @@ impl<'d> Converter<'d> {
             base,
             base_span,
             props,
+            broken,
             body,
             // Without a body the task ends with its base (not with the space after it).
             span: if body {
@@ -658,6 +731,14 @@ fn axis_components(text: &str) -> Vec<Axis> {
         rest = rest.get(len..).unwrap_or_default();
     }
     out
+}
+
+/// The first word of `text` (a property's keyword), or `""`.
+fn first_word(text: &str) -> &str {
+    let end = text
+        .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .unwrap_or(text.len());
+    text.get(..end).unwrap_or_default()
 }
 
 /// A pest span of a chunk starting at `offset` as a file span.

@@ -237,28 +237,44 @@ fn join(phrases: &[&str]) -> String {
     }
 }
 
-/// The diagnostic for `error`, which pest raised on the chunk `source[start..end]`.
-pub(super) fn syntax_error(
-    file: u32,
-    source: &str,
-    start: usize,
-    end: usize,
-    error: &Error<Rule>,
-) -> Diagnostic {
-    let at = match error.location {
+/// Where pest's `error` is, in bytes from the start of the text it parsed.
+pub(super) fn position(error: &Error<Rule>) -> usize {
+    match error.location {
         InputLocation::Pos(p) => p,
         InputLocation::Span((p, _)) => p,
-    };
-    let pos = (start + at).min(end);
+    }
+}
+
+/// Whether pest would have taken a new property (or run setting) where `error` is.
+pub(super) fn property_may_start(error: &Error<Rule>) -> bool {
+    match &error.variant {
+        ErrorVariant::ParsingError { positives, .. } => positives
+            .iter()
+            .any(|r| matches!(r, Rule::prop | Rule::robot_prop | Rule::run_setting)),
+        ErrorVariant::CustomError { .. } => false,
+    }
+}
+
+/// The diagnostic for `error`, which pest raised on the chunk `chunk` that starts at byte
+/// `offset` of file `file`; `at_file_end` says whether the chunk ends the file.
+pub(super) fn syntax_error(
+    file: u32,
+    chunk: &str,
+    offset: usize,
+    at_file_end: bool,
+    error: &Error<Rule>,
+) -> Diagnostic {
+    let end = chunk.len();
+    let pos = position(error).min(end);
     let span32 = |a: usize, b: usize| {
-        let c = |i: usize| u32::try_from(i).unwrap_or(u32::MAX);
+        let c = |i: usize| u32::try_from(offset + i).unwrap_or(u32::MAX);
         Span::new(file, c(a), c(b))
     };
     let mut positives: Vec<Rule> = match &error.variant {
         ErrorVariant::ParsingError { positives, .. } => positives.clone(),
         ErrorVariant::CustomError { message } => {
             // pest's own guards (stack or call limit) stopped the parse.
-            let next = source.get(pos..end).and_then(|r| r.chars().next());
+            let next = chunk.get(pos..end).and_then(|r| r.chars().next());
             let len = next.map_or(0, char::len_utf8);
             return Diagnostic::error(
                 "task::syntax::too_complex",
@@ -269,12 +285,12 @@ pub(super) fn syntax_error(
             .with_help("simplify the item: fewer nested parentheses or shorter expressions");
         }
     };
-    let rest = source.get(pos..end).unwrap_or_default();
+    let rest = chunk.get(pos..end).unwrap_or_default();
     let Some(c) = rest.chars().next() else {
         // At the end of the chunk: point just after the last token of the item.
-        let before = source.get(start..pos).unwrap_or_default();
-        let last = start + before.trim_end().len();
-        let found = if end >= source.len() {
+        let before = chunk.get(..pos).unwrap_or_default();
+        let last = before.trim_end().len();
+        let found = if at_file_end {
             "the end of the file"
         } else {
             "the start of the next item"

@@ -103,7 +103,15 @@ fn long_operator_chains_are_refused_not_overflowed() {
         0,
         &format!("task a: joint.position {{ source fn(t) {long} }}"),
     );
-    assert!(file.unwrap().items.is_empty());
+    // The task is kept; only its `source` is left out, and recorded as broken.
+    match file.unwrap().items.as_slice() {
+        [crate::ast::Item::Task(t)] => {
+            assert!(t.props.is_empty());
+            let keys: Vec<&str> = t.broken.iter().map(|b| b.key.as_str()).collect();
+            assert_eq!(keys, ["source"]);
+        }
+        other => panic!("one task expected, got {other:?}"),
+    }
     assert_eq!(diags.len(), 1);
     assert_eq!(diags[0].code, "task::syntax::expression_too_complex");
     let negs = format!("{}t", "-".repeat(5000));

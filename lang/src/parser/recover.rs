@@ -1,0 +1,227 @@
+//! Recovery inside an item: which property to leave out after a syntax error.
+//!
+//! pest stops at the first error of a chunk. When the error lies inside the body of a `task`,
+//! a `robot` or a `run` block, [`cut`] finds the property (or setting) it belongs to: the text
+//! from that property's keyword to the next property's keyword, or to the body's `}`. The
+//! parser blanks that text (same length, so every span stays right), records it as an
+//! [`ast::Broken`](crate::ast::Broken) of the item and parses the chunk again; each round
+//! reports one error and removes at least one token, so it ends. An error anywhere else (the
+//! header, a missing `}`, text after the body) drops the whole item as before, recorded as a
+//! [`Dropped`] with its words ([`dropped`]).
+//!
+//! A property keyword is a body keyword (`source`, `gains`, …; `rate`, …; `model`, …) not
+//! after a `.` nor before a `:` (an argument key) nor, except `gains.linear`, before a `.`
+//! (`axes frame.xyz`). A name in an expression that happens to be a keyword splits a property
+//! in two; that costs at most one more diagnostic.
+
+use crate::Span;
+use crate::ast::{Dropped, ROBOT_KEYWORDS, RUN_KEYWORDS, TASK_KEYWORDS};
+use crate::scan::ITEM_KEYWORDS;
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    /// Letters, digits and `_`.
+    Word,
+    /// A string literal.
+    Str,
+    /// Any other character.
+    Punct(u8),
+}
+
+struct Token {
+    start: usize,
+    end: usize,
+    kind: Kind,
+    /// Whether it starts at column 0.
+    line_start: bool,
+}
+
+fn is_word_byte(b: u8) -> bool {
+    b.is_ascii_alphanumeric() || b == b'_'
+}
+
+/// The tokens of `text`, comments and whitespace left out. Never fails: an unterminated
+/// string ends at its line, an unterminated comment at the end.
+fn tokens(text: &str) -> Vec<Token> {
+    let bytes = text.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        let b = bytes[i];
+        let line_start = i == 0 || bytes[i - 1] == b'\n';
+        let start = i;
+        let kind = match b {
+            b' ' | b'\t' | b'\r' | b'\n' => {
+                i += 1;
+                continue;
+            }
+            b'/' if bytes.get(i + 1) == Some(&b'/') => {
+                i = bytes[i..]
+                    .iter()
+                    .position(|&c| c == b'\n')
+                    .map_or(bytes.len(), |p| i + p);
+                continue;
+            }
+            b'/' if bytes.get(i + 1) == Some(&b'*') => {
+                i = text
+                    .get(i + 2..)
+                    .and_then(|rest| rest.find("*/"))
+                    .map_or(bytes.len(), |p| i + 2 + p + 2);
+                continue;
+            }
+            b'"' => {
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' && bytes[i] != b'\n' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
+                }
+                i = (i + 1).min(bytes.len());
+                Kind::Str
+            }
+            _ if is_word_byte(b) => {
+                while i < bytes.len() && is_word_byte(bytes[i]) {
+                    i += 1;
+                }
+                Kind::Word
+            }
+            _ => {
+                i += text
+                    .get(i..)
+                    .and_then(|r| r.chars().next())
+                    .map_or(1, char::len_utf8);
+                Kind::Punct(b)
+            }
+        };
+        out.push(Token {
+            start,
+            end: i.min(bytes.len()),
+            kind,
+            line_start,
+        });
+    }
+    out
+}
+
+/// The text of a word token that is a name or a keyword (starts with a letter or `_`).
+fn name<'t>(text: &'t str, t: &Token) -> Option<&'t str> {
+    let s = text.get(t.start..t.end)?;
+    (t.kind == Kind::Word && s.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
+        .then_some(s)
+}
+
+/// The words of a chunk `text` left out, which starts at byte `offset` of file `file`.
+pub(super) fn dropped(file: u32, offset: usize, text: &str) -> Dropped {
+    let at = |i: usize| u32::try_from(offset + i).unwrap_or(u32::MAX);
+    let mut words: Vec<String> = Vec::new();
+    let mut unknown_item = false;
+    for t in &tokens(text) {
+        if t.line_start && t.kind == Kind::Word {
+            let w = text.get(t.start..t.end).unwrap_or_default();
+            unknown_item |= !ITEM_KEYWORDS.contains(&w);
+        }
+        if let Some(w) = name(text, t)
+            && !words.iter().any(|x| x == w)
+        {
+            words.push(w.to_string());
+        }
+    }
+    Dropped {
+        span: Span::new(file, at(0), at(text.len())),
+        words,
+        unknown_item,
+    }
+}
+
+/// A property to leave out: bytes `start..end` of the chunk, and its key (see
+/// [`crate::ast::Broken::key`]).
+pub(super) struct Cut {
+    pub start: usize,
+    pub end: usize,
+    pub key: String,
+}
+
+/// The property of the chunk `text` that holds the syntax error at byte `at`, if the error
+/// lies inside a body; `may_start` says whether pest would have taken a new property at `at`.
+pub(super) fn cut(text: &str, at: usize, may_start: bool) -> Option<Cut> {
+    let toks = tokens(text);
+    let keywords: &[&str] = match toks.first().and_then(|t| name(text, t)) {
+        Some("task") => &TASK_KEYWORDS,
+        Some("robot") => &ROBOT_KEYWORDS,
+        Some("run") => &RUN_KEYWORDS,
+        _ => return None,
+    };
+    let open = toks.iter().position(|t| t.kind == Kind::Punct(b'{'))?;
+    let close = open
+        + 1
+        + toks[open + 1..]
+            .iter()
+            .position(|t| t.kind == Kind::Punct(b'}'))?;
+    let body = &toks[open + 1..close];
+    if toks[open].start >= at
+        || toks[close].start < at
+        || body.iter().any(|t| t.kind == Kind::Punct(b'{'))
+    {
+        return None;
+    }
+    let punct = |i: usize, c: u8| toks.get(i).is_some_and(|t| t.kind == Kind::Punct(c));
+    let is_start = |i: usize| {
+        let Some(w) = name(text, &toks[i]) else {
+            return false;
+        };
+        keywords.contains(&w)
+            && !punct(i - 1, b'.')
+            && !punct(i + 1, b':')
+            && (!punct(i + 1, b'.') || w == "gains")
+    };
+    let starts: Vec<usize> = (open + 1..close).filter(|&i| is_start(i)).collect();
+    // The token at the error (or the first after it, when pest stopped in whitespace).
+    let a = (open + 1..close)
+        .find(|&i| toks[i].end > at)
+        .unwrap_or(close);
+    let next_start = |i: usize| starts.iter().copied().find(|&s| s > i).unwrap_or(close);
+    let (first, last) = if starts.contains(&a) {
+        // The property before is incomplete: `gains D frame ee`.
+        let s = starts.iter().copied().rev().find(|&s| s < a)?;
+        (s, a)
+    } else if may_start && a < close && name(text, &toks[a]).is_some() {
+        // A word where a property could start, but no keyword: `sourc zero`.
+        (a, next_start(a))
+    } else {
+        let s = starts
+            .iter()
+            .copied()
+            .rev()
+            .find(|&s| s < a)
+            .unwrap_or(open + 1);
+        (s, next_start(a))
+    };
+    let cut = &toks[first..last];
+    if cut.is_empty()
+        || cut
+            .iter()
+            .any(|t| name(text, t).is_some_and(|w| ITEM_KEYWORDS.contains(&w)))
+    {
+        return None;
+    }
+    let key = cut
+        .iter()
+        .find_map(|t| name(text, t))
+        .unwrap_or_default()
+        .to_string();
+    Some(Cut {
+        start: cut[0].start,
+        end: cut[cut.len() - 1].end,
+        key,
+    })
+}
+
+/// `text` with bytes `start..end` replaced by spaces (line breaks kept).
+pub(super) fn blank(text: &mut String, start: usize, end: usize) {
+    let mut bytes = std::mem::take(text).into_bytes();
+    for b in bytes.iter_mut().take(end).skip(start) {
+        if *b != b'\n' {
+            *b = b' ';
+        }
+    }
+    // Only whole characters are blanked (the cut is at token boundaries), so this holds.
+    *text = String::from_utf8(bytes).unwrap_or_default();
+}
