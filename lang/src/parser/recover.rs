@@ -10,8 +10,8 @@
 //! [`Dropped`] with its words ([`dropped`]).
 //!
 //! A property keyword is a body keyword (`source`, `gains`, …; `rate`, …; `model`, …) not
-//! after a `.` nor before a `:` (an argument key) nor, except `gains.linear`, before a `.`
-//! (`axes frame.xyz`). A name in an expression that happens to be a keyword splits a property
+//! after a `.` (but after `..`) nor before a `:` (an argument key) nor, except
+//! `gains.linear`, before a `.` (`axes frame.xyz`). A name in an expression that happens to be a keyword splits a property
 //! in two; that costs at most one more diagnostic.
 
 use crate::Span;
@@ -167,8 +167,10 @@ pub(super) fn cut(text: &str, at: usize, may_start: bool) -> Option<Cut> {
         let Some(w) = name(text, &toks[i]) else {
             return false;
         };
+        // After a `.` of a dotted word (`world.frame`), but not after `..` (`.. level`).
+        let dotted = punct(i - 1, b'.') && !(i >= 2 && punct(i - 2, b'.'));
         keywords.contains(&w)
-            && !punct(i - 1, b'.')
+            && !dotted
             && !punct(i + 1, b':')
             && (!punct(i + 1, b'.') || w == "gains")
     };
