@@ -71,6 +71,36 @@ fn every_error_of_every_file_is_reported_and_the_exit_status_is_one() {
 }
 
 #[test]
+fn a_syntax_error_does_not_hide_the_other_errors_of_its_file() {
+    let d = dir("syntax");
+    let a = write(
+        &d,
+        "a.task",
+        &GOOD
+            .replace("gains M 1, D 80, K 300", "gains M 1, D 80 K 300")
+            .replace("gains D 80", "gains D -80")
+            .replace("priority reach > rest", "priority reach > rset"),
+    );
+    let out = taskc(&["check", &a]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    // The missing comma, then the errors of the rest of the file, in source order.
+    let at = |code: &str| {
+        err.find(code)
+            .unwrap_or_else(|| panic!("no {code} in {err}"))
+    };
+    assert!(
+        at("task::syntax::unexpected") < at("task::ir::negative_gain"),
+        "{err}"
+    );
+    assert!(
+        at("task::ir::negative_gain") < at("task::ir::unknown_name"),
+        "{err}"
+    );
+    assert!(err.contains("checked 1 file: 4 errors"), "{err}");
+}
+
+#[test]
 fn a_missing_dmp_file_is_an_error_that_names_the_path() {
     let d = dir("dmp");
     let text = format!(
