@@ -5,13 +5,13 @@
 //! | module | job |
 //! |---|---|
 //! | `grammar.pest` | the grammar |
-//! | [`parse`] (`parser`) | text → [`ast::File`]; the only module that touches pest |
+//! | [`parse`] (`parser`) | text → [`ast::File`]; the only module that touches pest; recovery inside an item (`parser/recover.rs`) |
 //! | `scan` | comments side table, cutting a file into items for error recovery |
 //! | [`Span`] (`span`) | a byte range in one file, carried by every AST node, IR item and diagnostic |
-//! | [`ast`] | the syntax tree, every node with its [`Span`] |
+//! | [`ast`] | the syntax tree, every node with its [`Span`]; what recovery left out (`ast/recovered.rs`) |
 //! | [`diagnostic`] | [`Diagnostic`]: code, message, labelled span, help |
 //! | [`render`] | diagnostics → stable plain text |
-//! | [`fmt`] | the canonical layout of a source (`taskc fmt`), comments kept |
+//! | [`fmt`] (`fmt/`) | the canonical layout of a source (`taskc fmt`): `layout.rs`, comments kept (`comments.rs`) |
 //! | [`check`] (`check/`) | [`ast::File`] → [`ir::Program`]: `use` items and the robot, task templates, every name resolved, units in SI |
 //! | [`expr`] | expressions of time: the IR's [`expr::Expr`], the function table, the one expression printer |
 //! | [`ir`] | the typed IR |

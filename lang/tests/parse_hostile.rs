@@ -33,6 +33,55 @@ fn well_formed(source: &str, diags: &[Diagnostic]) {
     let _ = render(diags, "x.task", source);
 }
 
+/// What the parser left out lies inside the source, a broken property inside its item; a
+/// file with something left out has an error, a complete file only errors that keep their item
+/// (checks of one token).
+fn recovered_well(source: &str, file: &taskc_lang::ast::File, diags: &[Diagnostic]) {
+    use taskc_lang::ast::Item;
+    let inside = |s: taskc_lang::Span, outer: taskc_lang::Span| {
+        outer.start <= s.start && s.start <= s.end && s.end <= outer.end
+    };
+    let whole = taskc_lang::Span::new(3, 0, u32::try_from(source.len()).unwrap());
+    for d in &file.dropped {
+        assert!(inside(d.span, whole), "{d:?}");
+    }
+    for item in &file.items {
+        let broken = match item {
+            Item::Task(t) => &t.broken,
+            Item::Robot(r) => &r.broken,
+            Item::Run(r) => &r.broken,
+            _ => continue,
+        };
+        for b in broken {
+            assert!(
+                inside(b.span, item.span()),
+                "{b:?} outside {:?}",
+                item.span()
+            );
+        }
+    }
+    if file.is_complete() {
+        assert!(broken_less(diags), "{diags:?}");
+    } else {
+        assert!(
+            diags.iter().any(|d| d.is_error()),
+            "left out without an error"
+        );
+    }
+}
+
+/// Whether every error is one that keeps its item whole (a check of one token); true for none.
+fn broken_less(diags: &[Diagnostic]) -> bool {
+    diags.iter().filter(|d| d.is_error()).all(|d| {
+        matches!(
+            d.code,
+            "task::syntax::unknown_unit"
+                | "task::syntax::unknown_function"
+                | "task::syntax::number_out_of_range"
+        )
+    })
+}
+
 #[test]
 fn malformed_inputs_give_diagnostics_and_never_panic() {
     let deep = format!(
@@ -316,9 +365,11 @@ fn two_thousand_random_mutations_of_the_example_never_panic() {
             }
         }
         let (file, diags) = parse(3, &s);
-        assert!(file.is_some());
+        let file = file.expect("an AST");
         well_formed(&s, &diags);
         assert!(diags.iter().all(|d| d.span.file == 3));
+        recovered_well(&s, &file, &diags);
+        let _ = taskc_lang::compile(3, &s);
         if diags.is_empty() {
             parsed_clean += 1;
         }

@@ -173,7 +173,8 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
     let robot = selected.map_or(&empty, |s| &s.profile);
     let mut c = Checker {
         robot,
-        robot_known: selected.is_some_and(|s| !s.partial),
+        // A robot item left out by the parser may have been the program's robot.
+        robot_known: selected.is_some_and(|s| !s.partial) && !robot_lost,
         templates: &imports.templates,
         dmps: Vec::new(),
         task_names: Vec::new(),

@@ -227,3 +227,81 @@ pub(super) fn blank(text: &mut String, start: usize, end: usize) {
     // Only whole characters are blanked (the cut is at token boundaries), so this holds.
     *text = String::from_utf8(bytes).unwrap_or_default();
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The text and key of the cut for an error at the first `at` marker of `text`.
+    fn cut_at(text: &str, marker: &str, may_start: bool) -> Option<(String, String)> {
+        let at = text.find(marker).expect("the marker");
+        cut(text, at, may_start).map(|c| (text[c.start..c.end].to_string(), c.key))
+    }
+
+    fn some(text: &str, key: &str) -> Option<(String, String)> {
+        Some((text.to_string(), key.to_string()))
+    }
+
+    #[test]
+    fn a_property_runs_from_its_keyword_to_the_next() {
+        let t = "task a: joint.position { axes joints.all  gains D 80 K  level 0.5 }";
+        assert_eq!(cut_at(t, "K", true), some("K", "K"));
+        assert_eq!(cut_at(t, "K", false), some("gains D 80 K", "gains"));
+        // An error at a keyword belongs to the property before it.
+        let t = "task a: cartesian.position { gains D frame ee }";
+        assert_eq!(cut_at(t, "frame", false), some("gains D", "gains"));
+        // Up to the `}` for the last one; `frame.` and `..` do not end it early.
+        let t = "task a: cartesian.position { axes frame.xyz, world.q }";
+        assert_eq!(
+            cut_at(t, "q }", false),
+            some("axes frame.xyz, world.q", "axes")
+        );
+        let t = "task a: cartesian.position { bound velocity -1 m/s .. level 0.5 }";
+        assert_eq!(
+            cut_at(t, "level", false),
+            some("bound velocity -1 m/s ..", "bound")
+        );
+    }
+
+    #[test]
+    fn settings_and_robot_properties_too_but_argument_keys_are_not_keywords() {
+        let t = "run { phase hold(start: 0.5 rate 5 Hz }";
+        assert_eq!(
+            cut_at(t, "rate", false),
+            some("phase hold(start: 0.5", "phase")
+        );
+        let t = "robot r { joints [a, b  frame ee: tool }";
+        assert_eq!(cut_at(t, "frame", false), some("joints [a, b", "joints"));
+        // Punctuation alone holds no property.
+        let t = "task a: joint.position { , level 0.5 }";
+        assert_eq!(cut_at(t, ",", true), some(",", ""));
+    }
+
+    #[test]
+    fn errors_outside_a_body_are_not_cut() {
+        assert_eq!(
+            cut_at("task a joint.position { level 0.5 }", "joint", false),
+            None
+        );
+        assert_eq!(
+            cut_at("task a: joint.position { level 0.5 } x", "x", false),
+            None
+        );
+        assert_eq!(
+            cut_at("task a: joint.position { level", "level", false),
+            None
+        );
+        assert_eq!(cut_at("priority matrix { a: [1 }", "}", false), None);
+        assert_eq!(cut_at("dmp g from 5", "5", false), None);
+    }
+
+    #[test]
+    fn dropped_text_keeps_its_words_and_whether_its_kind_is_known() {
+        let d = dropped(3, 10, "task b cartesian.position { axes world.z } // c\n");
+        assert_eq!(d.span, Span::new(3, 10, 58));
+        assert!(d.may_declare("b") && !d.may_declare("c") && !d.unknown_item);
+        assert!(d.may_hold("task") && !d.may_hold("priority"));
+        let d = dropped(0, 0, "priorty a > b\n");
+        assert!(d.unknown_item && d.may_hold("use") && d.may_declare("b"));
+    }
+}
