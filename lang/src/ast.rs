@@ -16,7 +16,8 @@ pub use recovered::{Broken, Dropped, ROBOT_KEYWORDS, RUN_KEYWORDS, TASK_KEYWORDS
 /// A whole `.task` file: its items in source order and its comments.
 #[derive(Debug, Clone, PartialEq)]
 pub struct File {
-    /// The top-level items that parsed. An item with a syntax error is left out (and reported).
+    /// The top-level items that parsed. An item with a syntax error outside its body is left
+    /// out (reported, and recorded in `dropped`); one with a broken property keeps the others.
     pub items: Vec<Item>,
     /// Every comment of the file, in source order.
     pub comments: Vec<Comment>,
