@@ -403,7 +403,7 @@ fn unexpected(positives: &[Rule], found: &str, span: Span, label: &str) -> Diagn
         .chain(positives.iter().copied())
         .find_map(hint)
         .unwrap_or(
-        "check the syntax of this item; it was skipped, and the items around it are still checked",
+        "check the syntax here; what holds the error was skipped, and the rest of the file is still checked",
     );
     let label = if list.len() == 1 {
         format!("expected {}", list[0])
