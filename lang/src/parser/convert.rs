@@ -6,15 +6,14 @@
 //! known functions, finite numbers, expression size) report here and, except for the last,
 //! keep the item.
 
-use std::cell::Cell;
-use std::sync::LazyLock;
-
 use pest::iterators::Pair;
-use pest::pratt_parser::{Assoc, Op, PrattParser};
 
+mod expr;
 mod robot;
+mod source;
 
 use super::Rule;
+use super::recover::Cut;
 use crate::Span;
 use crate::ast::*;
 use crate::diagnostic::Diagnostic;
@@ -24,18 +23,6 @@ pub(crate) const KNOWN_UNITS: [&str; 19] = [
     "m", "rad", "deg", "s", "ms", "Hz", "N", "Nm", "m/s", "m/s^2", "rad/s", "rad/s^2", "deg/s",
     "deg/s^2", "N/s", "Nm/s", "1/s", "1/s^2", "1/ms",
 ];
-
-/// An expression may nest operators at most this deep (summed over parentheses).
-pub(crate) const MAX_EXPR_DEPTH: usize = 200;
-
-/// Operator precedence, loosest first; unary minus binds looser than `^`: `-t^2` = `-(t^2)`.
-static PRATT: LazyLock<PrattParser<Rule>> = LazyLock::new(|| {
-    PrattParser::new()
-        .op(Op::infix(Rule::add, Assoc::Left) | Op::infix(Rule::sub, Assoc::Left))
-        .op(Op::infix(Rule::mul, Assoc::Left) | Op::infix(Rule::div, Assoc::Left))
-        .op(Op::prefix(Rule::neg))
-        .op(Op::infix(Rule::pow, Assoc::Right))
-});
 
 /// The item could not be built; its diagnostic is already recorded.
 pub(super) struct Reported;
@@ -75,6 +62,10 @@ pub(super) struct Converter<'d> {
     file: u32,
     offset: usize,
     diags: &'d mut Vec<Diagnostic>,
+    /// The properties the parser left out of this chunk (offsets in the chunk).
+    cuts: &'d [Cut],
+    /// The chunk's text as written (the parsed one has those properties blanked).
+    text: &'d str,
 }
 
 impl<'d> Converter<'d> {
@@ -84,7 +75,52 @@ impl<'d> Converter<'d> {
             file,
             offset,
             diags,
+            cuts: &[],
+            text: "",
         }
+    }
+
+    /// The same converter, told which properties the parser left out of the chunk, whose
+    /// text as written is `text`.
+    pub(super) fn with_cuts(self, cuts: &'d [Cut], text: &'d str) -> Self {
+        Converter { cuts, text, ..self }
+    }
+
+    /// The properties left out of the item `pair` by the parser, as [`Broken`]s.
+    fn cuts_in(&self, pair: &Pair<'_, Rule>) -> Vec<Broken> {
+        let (start, end) = (pair.as_span().start(), pair.as_span().end());
+        self.cuts
+            .iter()
+            .filter(|c| start <= c.start && c.end <= end)
+            .map(|c| {
+                let at = |i: usize| u32::try_from(self.offset + i).unwrap_or(u32::MAX);
+                Broken {
+                    key: c.key.clone(),
+                    span: Span::new(self.file, at(c.start), at(c.end)),
+                }
+            })
+            .collect()
+    }
+
+    /// Converts the properties (or settings) `pairs` of a body with `convert`; one that does
+    /// not convert (its diagnostic recorded) is left out and added to `broken`.
+    fn body<'i, T>(
+        &mut self,
+        pairs: impl Iterator<Item = Pair<'i, Rule>>,
+        broken: &mut Vec<Broken>,
+        mut convert: impl FnMut(&mut Self, &Pair<'i, Rule>) -> Conv<T>,
+    ) -> Vec<T> {
+        let mut out = Vec::new();
+        for p in pairs {
+            match convert(self, &p) {
+                Ok(v) => out.push(v),
+                Err(Reported) => broken.push(Broken {
+                    key: first_word(p.as_str()).to_string(),
+                    span: self.span(&p),
+                }),
+            }
+        }
+        out
     }
 
     fn span(&self, pair: &Pair<'_, Rule>) -> Span {
@@ -140,11 +176,27 @@ impl<'d> Converter<'d> {
         self.internal(span, &format!("unexpected {:?}", pair.as_rule()))
     }
 
-    /// Converts a parsed `chunk`, keeping every item that converts.
-    pub(super) fn chunk(&mut self, chunk: &Pair<'_, Rule>, items: &mut Vec<Item>) {
+    /// Converts a parsed `chunk`, keeping every item that converts; one that does not (its
+    /// diagnostic recorded) goes to `dropped`.
+    pub(super) fn chunk(
+        &mut self,
+        chunk: &Pair<'_, Rule>,
+        items: &mut Vec<Item>,
+        dropped: &mut Vec<Dropped>,
+    ) {
         for item in kids(chunk) {
-            if let Ok(item) = self.item(&item) {
-                items.push(item);
+            match self.item(&item) {
+                Ok(item) => items.push(item),
+                Err(Reported) => {
+                    let (start, end) = (item.as_span().start(), item.as_span().end());
+                    // The text as written: the parsed one has the left-out properties blanked.
+                    let text = self.text.get(start..end).unwrap_or(item.as_str());
+                    dropped.push(super::recover::dropped(
+                        self.file,
+                        self.offset + start,
+                        text,
+                    ));
+                }
             }
         }
     }
@@ -175,8 +227,13 @@ impl<'d> Converter<'d> {
             Rule::priority_decl => self.priority(&inner).map(Item::Priority),
             Rule::run_block => {
                 self.next(&mut it, Rule::kw_run, &inner)?;
-                let settings = it.map(|p| self.run_setting(&p)).collect::<Conv<_>>()?;
-                Ok(Item::Run(RunBlock { settings, span }))
+                let mut broken = self.cuts_in(&inner);
+                let settings = self.body(it, &mut broken, Self::run_setting);
+                Ok(Item::Run(RunBlock {
+                    settings,
+                    broken,
+                    span,
+                }))
             }
             _ => Err(self.unexpected(&inner)),
         }
@@ -195,9 +252,10 @@ impl<'d> Converter<'d> {
             _ => return Err(self.unexpected(&base_pair)),
         };
         let base_span = self.span(&base_pair);
+        let mut broken = self.cuts_in(pair);
         let (props, body) = match it.next() {
             Some(b) if b.as_rule() == Rule::task_body => {
-                (kids(&b).map(|p| self.prop(&p)).collect::<Conv<_>>()?, true)
+                (self.body(kids(&b), &mut broken, Self::prop), true)
             }
             Some(other) => return Err(self.unexpected(&other)),
             None => (Vec::new(), false),
@@ -208,6 +266,7 @@ impl<'d> Converter<'d> {
             base,
             base_span,
             props,
+            broken,
             body,
             // Without a body the task ends with its base (not with the space after it).
             span: if body {
@@ -305,131 +364,6 @@ impl<'d> Converter<'d> {
         Ok(AxesBlock {
             kind,
             span: self.span(&inner),
-        })
-    }
-
-    fn source(&mut self, pair: &Pair<'_, Rule>) -> Conv<Source> {
-        let inner = self.only(pair)?;
-        match inner.as_rule() {
-            Rule::simple_source => self.simple_source(&inner),
-            Rule::block_sources => {
-                let mut blocks = Vec::new();
-                for entry in kids(&inner) {
-                    let mut it = kids(&entry);
-                    let name = self.next(&mut it, Rule::block_name, &entry)?;
-                    let source = self.next(&mut it, Rule::simple_source, &entry)?;
-                    blocks.push(BlockSource {
-                        block: if name.as_str() == "position" {
-                            Block::Position
-                        } else {
-                            Block::Orientation
-                        },
-                        block_span: self.span(&name),
-                        source: self.simple_source(&source)?,
-                        span: self.span(&entry),
-                    });
-                }
-                Ok(Source {
-                    kind: SourceKind::Blocks(blocks),
-                    span: self.span(&inner),
-                })
-            }
-            _ => Err(self.unexpected(&inner)),
-        }
-    }
-
-    fn simple_source(&mut self, pair: &Pair<'_, Rule>) -> Conv<Source> {
-        let inner = self.only(pair)?;
-        let mut it = kids(&inner);
-        let kind = match inner.as_rule() {
-            Rule::src_zero => SourceKind::Zero,
-            Rule::src_init => SourceKind::Init,
-            Rule::src_ft_sensor => SourceKind::FtSensor,
-            Rule::quantity => SourceKind::Constant(self.quantity(&inner)?),
-            Rule::src_dmp => {
-                self.next(&mut it, Rule::kw_dmp, &inner)?;
-                let r = self.next(&mut it, Rule::dmp_ref, &inner)?;
-                let mut dmp = self.dmp_ref(&r)?;
-                for p in it {
-                    dmp.goals.push(self.goal(&p)?);
-                }
-                SourceKind::Dmp(dmp)
-            }
-            Rule::src_dmp_mpc => {
-                self.next(&mut it, Rule::kw_dmp_mpc, &inner)?;
-                let r = self.next(&mut it, Rule::dmp_ref, &inner)?;
-                let mut dmp = self.dmp_ref(&r)?;
-                let mut args = Vec::new();
-                for p in it {
-                    if p.as_rule() == Rule::goal_arg {
-                        dmp.goals.push(self.goal(&p)?);
-                    } else {
-                        args.push(self.arg(&p)?);
-                    }
-                }
-                SourceKind::DmpMpc { dmp, args }
-            }
-            Rule::src_object => {
-                self.next(&mut it, Rule::kw_object, &inner)?;
-                let name = self.next(&mut it, Rule::ident, &inner)?;
-                let name = self.ident(&name);
-                let args = it.map(|p| self.arg(&p)).collect::<Conv<_>>()?;
-                SourceKind::Object { name, args }
-            }
-            Rule::src_fn => SourceKind::Function(self.fn_source(&inner)?),
-            _ => return Err(self.unexpected(&inner)),
-        };
-        Ok(Source {
-            kind,
-            span: self.span(&inner),
-        })
-    }
-
-    fn dmp_ref(&mut self, pair: &Pair<'_, Rule>) -> Conv<DmpRef> {
-        let mut it = kids(pair);
-        let name = self.next(&mut it, Rule::ident, pair)?;
-        Ok(DmpRef {
-            name: self.ident(&name),
-            part: it.next().map(|p| self.ident(&p)),
-            goals: Vec::new(),
-            span: self.span(pair),
-        })
-    }
-
-    /// `goal: object(NAME, args…)`.
-    fn goal(&mut self, pair: &Pair<'_, Rule>) -> Conv<ObjectGoal> {
-        let mut it = kids(pair);
-        self.next(&mut it, Rule::kw_goal, pair)?;
-        let object = self.next(&mut it, Rule::src_object, pair)?;
-        let mut parts = kids(&object);
-        self.next(&mut parts, Rule::kw_object, &object)?;
-        let name = self.next(&mut parts, Rule::ident, &object)?;
-        let name = self.ident(&name);
-        let args = parts.map(|p| self.arg(&p)).collect::<Conv<_>>()?;
-        Ok(ObjectGoal {
-            name,
-            args,
-            span: self.span(pair),
-        })
-    }
-
-    fn fn_source(&mut self, pair: &Pair<'_, Rule>) -> Conv<FnSource> {
-        let mut it = kids(pair);
-        self.next(&mut it, Rule::kw_fn, pair)?;
-        let param = self.next(&mut it, Rule::ident, pair)?;
-        let body = match it.next() {
-            Some(p) if p.as_rule() == Rule::expr_vector => {
-                FnBody::Vector(kids(&p).map(|e| self.expr(&e, 0)).collect::<Conv<_>>()?)
-            }
-            Some(p) if p.as_rule() == Rule::expr => FnBody::Scalar(self.expr(&p, 0)?),
-            _ => return Err(self.unexpected(pair)),
-        };
-        let unit = it.next().map(|u| self.unit(&u));
-        Ok(FnSource {
-            param: self.ident(&param),
-            body,
-            unit,
-            span: self.span(pair),
         })
     }
 
@@ -654,112 +588,6 @@ impl<'d> Converter<'d> {
             span: self.span(pair),
         }
     }
-
-    /// Converts an `expr` pair nested `depth` operators deep.
-    fn expr(&mut self, pair: &Pair<'_, Rule>, depth: usize) -> Conv<Expr> {
-        let ops = pair
-            .clone()
-            .into_inner()
-            .filter(|p| bin_op(p.as_rule()).is_some() || p.as_rule() == Rule::neg)
-            .count();
-        let depth = depth + ops;
-        if depth > MAX_EXPR_DEPTH {
-            let span = self.span(pair);
-            self.diags.push(
-                Diagnostic::error(
-                    "task::syntax::expression_too_complex",
-                    format!("expression nests more than {MAX_EXPR_DEPTH} operators"),
-                    span,
-                )
-                .with_label("too complex")
-                .with_help("split the reference into simpler terms"),
-            );
-            return Err(Reported);
-        }
-        let (file, offset) = (self.file, self.offset);
-        let bad_op = Cell::new(false);
-        let result = PRATT
-            .map_primary(|p| self.primary(&p, depth))
-            .map_prefix(|op, rhs| {
-                let rhs = rhs?;
-                let start = pest_span(file, offset, op.as_span()).start;
-                Ok(Expr {
-                    span: Span::new(file, start, rhs.span.end),
-                    kind: ExprKind::Neg(Box::new(rhs)),
-                })
-            })
-            .map_infix(|lhs, op, rhs| {
-                let (lhs, rhs) = (lhs?, rhs?);
-                let Some(op) = bin_op(op.as_rule()) else {
-                    bad_op.set(true);
-                    return Err(Reported);
-                };
-                Ok(Expr {
-                    span: Span::new(file, lhs.span.start, rhs.span.end),
-                    kind: ExprKind::Binary {
-                        op,
-                        lhs: Box::new(lhs),
-                        rhs: Box::new(rhs),
-                    },
-                })
-            })
-            .parse(pair.clone().into_inner());
-        if bad_op.get() {
-            let span = self.span(pair);
-            return Err(self.internal(span, "unknown operator"));
-        }
-        result
-    }
-
-    fn primary(&mut self, pair: &Pair<'_, Rule>, depth: usize) -> Conv<Expr> {
-        let span = self.span(pair);
-        let kind = match pair.as_rule() {
-            Rule::expr_number => ExprKind::Number(self.float(pair.as_str(), span)),
-            Rule::name => ExprKind::Name(pair.as_str().to_string()),
-            Rule::paren => {
-                let inner = self.only(pair)?;
-                let e = self.expr(&inner, depth + 1)?;
-                return Ok(Expr { span, ..e });
-            }
-            Rule::call => {
-                let mut it = kids(pair);
-                let func = self.next(&mut it, Rule::ident, pair)?;
-                let arg = self.next(&mut it, Rule::expr, pair)?;
-                let func = self.ident(&func);
-                if crate::expr::Func::from_name(&func.name).is_none() {
-                    self.diags.push(
-                        Diagnostic::error(
-                            "task::syntax::unknown_function",
-                            format!("unknown function `{}`", func.name),
-                            func.span,
-                        )
-                        .with_label("not a function taskc knows")
-                        .with_help(format!(
-                            "call one of {}",
-                            crate::expr::FUNCTIONS.map(|f| f.name).join(", ")
-                        )),
-                    );
-                }
-                ExprKind::Call {
-                    func,
-                    arg: Box::new(self.expr(&arg, depth + 1)?),
-                }
-            }
-            _ => return Err(self.unexpected(pair)),
-        };
-        Ok(Expr { kind, span })
-    }
-}
-
-fn bin_op(rule: Rule) -> Option<BinOp> {
-    match rule {
-        Rule::add => Some(BinOp::Add),
-        Rule::sub => Some(BinOp::Sub),
-        Rule::mul => Some(BinOp::Mul),
-        Rule::div => Some(BinOp::Div),
-        Rule::pow => Some(BinOp::Pow),
-        _ => None,
-    }
 }
 
 /// The axes of a component word the grammar accepted (`xyz`, `rxry`).
@@ -779,6 +607,14 @@ fn axis_components(text: &str) -> Vec<Axis> {
         rest = rest.get(len..).unwrap_or_default();
     }
     out
+}
+
+/// The first word of `text` (a property's keyword), or `""`.
+fn first_word(text: &str) -> &str {
+    let end = text
+        .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .unwrap_or(text.len());
+    text.get(..end).unwrap_or_default()
 }
 
 /// A pest span of a chunk starting at `offset` as a file span.
