@@ -29,6 +29,15 @@ pub struct Program {
     pub priority: Vec<Vec<f64>>,
     /// The run settings.
     pub run: Run,
+    /// Where the robot is selected: the `robot` item's name, or the `use` path of a
+    /// standard-library robot (never a span inside a module's text). Run-time problems of the
+    /// robot's model are reported here.
+    #[serde(skip)]
+    pub robot_span: Span,
+    /// Per frame of [`RobotProfile::frames`](crate::RobotProfile::frames): its `frame`
+    /// property, or [`Program::robot_span`] for a standard-library robot.
+    #[serde(skip)]
+    pub frame_spans: Vec<Span>,
 }
 
 /// A declared DMP: its name and the file the caller must load.
@@ -220,6 +229,9 @@ pub enum Source {
         name: String,
         /// Offset from the object in metres (default zero).
         offset: [f64; 3],
+        /// The `object(…)` source as written (where an unknown object is reported).
+        #[serde(skip)]
+        span: Span,
     },
     /// A function of time.
     #[serde(serialize_with = "function")]
@@ -256,6 +268,9 @@ pub struct ObjectGoal {
     pub name: String,
     /// Offset from the object in metres.
     pub offset: [f64; 3],
+    /// The `goal: object(…)` argument as written.
+    #[serde(skip)]
+    pub span: Span,
 }
 
 /// The controller parameters of Eq. 2.36, one value per selected axis.
@@ -417,6 +432,10 @@ pub struct Run {
     pub objective: Objective,
     /// The joint positions the run starts from, SI per joint; `None` for the robot's home.
     pub start: Option<Vec<f64>>,
+    /// Per value of [`Run::start`]: where it is written (a posture outside the joint limits
+    /// is reported there).
+    #[serde(skip)]
+    pub start_spans: Vec<Span>,
 }
 
 /// How the tasks compose into one joint command (`objective` in `run`).

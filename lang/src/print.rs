@@ -230,7 +230,7 @@ fn source_text(source: &Source, program: &Program) -> String {
             num(*step_s),
             goal_text(goal.as_ref())
         ),
-        Source::Object { name, offset } => {
+        Source::Object { name, offset, .. } => {
             format!("object({name}, offset: {} m)", list(offset))
         }
         Source::Function {

@@ -256,13 +256,13 @@ fn functions_and_objects() {
         }
         s => panic!("{s:?}"),
     }
-    assert_eq!(
-        p.tasks[1].source,
-        Source::Object {
-            name: "cube_A".to_string(),
-            offset: [0.0, 0.0, 10.0]
+    match &p.tasks[1].source {
+        Source::Object { name, offset, .. } => {
+            assert_eq!(name, "cube_A");
+            assert_eq!(*offset, [0.0, 0.0, 10.0]);
         }
-    );
+        s => panic!("{s:?}"),
+    }
     match &p.tasks[2].source {
         Source::Function { si_scale, .. } => {
             assert!(close(*si_scale, std::f64::consts::PI / 180.0))

@@ -245,6 +245,8 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
             tasks,
             priority,
             run,
+            robot_span: selected.map_or(fallback, |s| s.span),
+            frame_spans: selected.map_or_else(Vec::new, |s| s.frame_spans.clone()),
         }),
         _ => None,
     };
@@ -386,6 +388,7 @@ impl Checker<'_> {
         let mut law = None;
         let mut objective = ir::Objective::Coupled;
         let mut start = None;
+        let mut start_spans = Vec::new();
         let mut seen: Vec<&str> = Vec::new();
         let mut ok = true;
         for s in block.map_or(&[][..], |b| &b.settings[..]) {
@@ -443,7 +446,17 @@ impl Checker<'_> {
                     };
                     let n = self.robot.dof();
                     match self.quantity(q, &slot) {
-                        Some(v) if v.len() == n || n == 0 => start = Some(v),
+                        Some(v) if v.len() == n || n == 0 => {
+                            start_spans = match &q.value {
+                                ast::QuantityValue::Vector(vector)
+                                    if vector.elements.len() == v.len() =>
+                                {
+                                    vector.elements.iter().map(|e| e.span).collect()
+                                }
+                                _ => vec![qspan(q); v.len()],
+                            };
+                            start = Some(v);
+                        }
                         Some(v) => {
                             self.push(
                                 Diagnostic::error(
@@ -495,6 +508,7 @@ impl Checker<'_> {
             duration_law: law.unwrap_or(ir::DurationLaw::Constant),
             objective,
             start,
+            start_spans,
         })
     }
 }

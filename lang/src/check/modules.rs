@@ -98,6 +98,9 @@ pub(crate) struct Selected {
     pub span: Span,
     /// The module it comes from, if any.
     pub module: Option<&'static str>,
+    /// Per frame of the profile: its `frame` property in the user's `robot` item, or `span`
+    /// for a module's robot (nothing may point into a module's text).
+    pub frame_spans: Vec<Span>,
 }
 
 /// What a file's `use` and `robot` items give: its robots in source order and the imported
@@ -118,10 +121,12 @@ pub(crate) fn resolve(file: &ast::File, diags: &mut Vec<Diagnostic>) -> Imports 
             Item::Use(u) => use_item(u, &mut imports, diags),
             Item::Robot(r) => {
                 let profile = robot::lower(r, false, diags);
+                let frame_spans = robot::frame_spans(r, &profile);
                 imports.robots.push(Selected {
                     profile,
                     span: r.name.span,
                     module: None,
+                    frame_spans,
                 });
             }
             _ => {}
@@ -222,10 +227,12 @@ fn import(
             let mut found = Vec::new();
             let profile = robot::lower(r, true, &mut found);
             diags.extend(found.into_iter().map(|d| repoint(d, span, m.path)));
+            let frame_spans = vec![span; profile.frames.len()];
             imports.robots.push(Selected {
                 profile,
                 span,
                 module: Some(m.path),
+                frame_spans,
             });
         }
         _ => {}

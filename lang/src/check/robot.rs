@@ -117,6 +117,20 @@ pub(crate) fn lower(
     profile
 }
 
+/// The span of each frame of `profile` (lowered from `decl`): its first `frame` property.
+pub(crate) fn frame_spans(decl: &ast::RobotDecl, profile: &RobotProfile) -> Vec<Span> {
+    profile
+        .frames
+        .iter()
+        .map(|f| {
+            decl.props
+                .iter()
+                .find(|p| matches!(&p.kind, RobotPropKind::Frame { name, .. } if name.name == *f))
+                .map_or(decl.name.span, |p| p.span)
+        })
+        .collect()
+}
+
 fn duplicate_property(key: &str, span: Span) -> Diagnostic {
     Diagnostic::error(
         "task::ir::duplicate_property",

@@ -166,6 +166,7 @@ impl Checker<'_> {
             SourceKind::Object { name, args } => ir::Source::Object {
                 name: name.name.clone(),
                 offset: self.offset(args),
+                span: src.span,
             },
             SourceKind::Function(f) => self.function(f, dims, len),
             SourceKind::Blocks(_) => {
@@ -233,6 +234,7 @@ impl Checker<'_> {
         Some(ir::ObjectGoal {
             name: g.name.name.clone(),
             offset: self.offset(&g.args),
+            span: g.span,
         })
     }
 

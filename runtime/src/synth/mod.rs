@@ -27,6 +27,7 @@
 //! a code `task::run::*`; nothing is silently dropped.
 
 pub mod expr;
+pub mod preflight;
 pub mod refs;
 
 use std::sync::Arc;
@@ -46,6 +47,7 @@ use crate::task::{
     Axes, AxisBlock, CartesianBounds, CartesianPose, Constant, Expressed, Gains, IndirectForce,
     Init, JointPosition, MeasuredForce, Reference, Task, TaskModel,
 };
+pub use preflight::{PreflightInputs, preflight};
 
 /// Stiffness K of the spring between the virtual and the physical frame of a `force.indirect`
 /// task (Eq. 3.4), N/m on the linear rows and N·m/rad on the angular ones. The thesis leaves K
@@ -112,9 +114,42 @@ pub fn synthesize_on(
     inputs: &Inputs<'_>,
     clock: Option<SharedClock>,
 ) -> Result<Synthesized, Vec<Diagnostic>> {
+    let given = Given {
+        urdf: Some(inputs.urdf),
+        dmps: inputs.dmps.iter().map(Some).collect(),
+        objects: inputs.objects,
+        every_scene: false,
+        q0: inputs.q0,
+    };
+    build(program, given, clock)
+}
+
+/// What [`Synth`] reads besides the IR: [`Inputs`], or the pre-flight's
+/// ([`preflight::PreflightInputs`]), where what the caller could not load is `None` (and
+/// reported by the caller).
+struct Given<'a> {
+    /// The model text; `None` when it could not be read.
+    urdf: Option<&'a str>,
+    /// Per declared DMP, the loaded primitive; `None` when its file could not be loaded.
+    dmps: Vec<Option<&'a Primitive>>,
+    /// The objects objects are resolved against.
+    objects: &'a [SceneObject],
+    /// Whether `objects` are every scene's (no scene chosen) rather than one scene's.
+    every_scene: bool,
+    /// The joint positions at start.
+    q0: &'a [f64],
+}
+
+/// The one path of synthesis, for [`synthesize_on`] and [`preflight::preflight`]: every check,
+/// every problem of every task collected, then the controller.
+fn build(
+    program: &Program,
+    given: Given<'_>,
+    clock: Option<SharedClock>,
+) -> Result<Synthesized, Vec<Diagnostic>> {
     let mut s = Synth {
         program,
-        inputs,
+        inputs: given,
         diags: Vec::new(),
         clock: None,
     };
@@ -153,13 +188,16 @@ pub fn synthesize_on(
         },
         ..ControllerConfig::default()
     };
-    let controller = Controller::new(frames, limits.clone(), tasks, priority, config, inputs.q0)
-        .map_err(|e| {
+    let q0 = s.inputs.q0;
+    let controller =
+        Controller::new(frames, limits.clone(), tasks, priority, config, q0).map_err(|e| {
+            // `task::run::controller` is a bug, not a mistake of the program: every problem a
+            // program can have is reported above, with its own code.
             vec![
                 Diagnostic::error(
                     "task::run::controller",
                     format!("the controller cannot be built: {e}"),
-                    Span::default(),
+                    program.robot_span,
                 )
                 .with_help("this is a bug if the program checked clean; please report it"),
             ]
@@ -183,7 +221,7 @@ pub fn ranks(priority: &[Vec<f64>]) -> Vec<usize> {
 
 struct Synth<'a> {
     program: &'a Program,
-    inputs: &'a Inputs<'a>,
+    inputs: Given<'a>,
     diags: Vec<Diagnostic>,
     clock: Option<SharedClock>,
 }
@@ -195,110 +233,6 @@ impl Synth<'_> {
                 .with_label("cannot run as written")
                 .with_help(help.to_string()),
         );
-    }
-
-    /// The frames (in the IR's frame order) and joint limits (in the IR's joint order).
-    #[allow(clippy::type_complexity)]
-    fn robot(&mut self) -> Option<(Vec<Frame>, Vec<JointLimits>, Vec<bool>)> {
-        let r = &self.program.robot;
-        let model = match RobotModel::from_urdf_str(self.inputs.urdf) {
-            Ok(m) => m,
-            Err(e) => {
-                self.error(
-                    "task::run::model",
-                    format!(
-                        "the model `{}` of robot `{}` cannot be read: {e}",
-                        r.model, r.name
-                    ),
-                    Span::default(),
-                    "check the robot's `model` file",
-                );
-                return None;
-            }
-        };
-        let mut frames = Vec::with_capacity(r.frames.len());
-        let mut limits = None;
-        for (name, link) in r.frames.iter().zip(&r.frame_links) {
-            let chain = match model.chain(&r.base, link) {
-                Ok(c) => c,
-                Err(e) => {
-                    self.error(
-                        "task::run::model",
-                        format!("frame `{name}` of robot `{}`: {e}", r.name),
-                        Span::default(),
-                        "the frame's link must be below the robot's base link in the model",
-                    );
-                    continue;
-                }
-            };
-            let joints = chain.joint_names();
-            if joints != r.joints {
-                self.error(
-                    "task::run::model",
-                    format!(
-                        "frame `{name}` of robot `{}` moves with the joints [{}], but the robot's joints are [{}]",
-                        r.name,
-                        joints.join(", "),
-                        r.joints.join(", ")
-                    ),
-                    Span::default(),
-                    "every frame must hang at the end of the same chain of the robot's joints, in the same order",
-                );
-                continue;
-            }
-            limits.get_or_insert_with(|| {
-                let prismatic = chain
-                    .actuated()
-                    .map(|j| j.kind == crate::model::JointKind::Prismatic)
-                    .collect::<Vec<bool>>();
-                (chain.limits(), prismatic)
-            });
-            frames.push(Frame {
-                name: name.clone(),
-                kinematics: Kinematics::from_chain(&chain),
-            });
-        }
-        let (limits, prismatic) = match limits {
-            Some(l) => l,
-            None if r.frames.is_empty() => {
-                self.error(
-                    "task::run::model",
-                    format!("robot `{}` has no frame", r.name),
-                    Span::default(),
-                    "declare at least one frame (e.g. the end-effector)",
-                );
-                return None;
-            }
-            None => return None,
-        };
-        if self.inputs.q0.len() != r.joints.len() {
-            self.error(
-                "task::run::start",
-                format!(
-                    "the robot starts with {} joint positions, but `{}` has {} joints",
-                    self.inputs.q0.len(),
-                    r.name,
-                    r.joints.len()
-                ),
-                Span::default(),
-                "run the program on the robot it was written for",
-            );
-            return None;
-        }
-        for ((j, q), l) in r.joints.iter().zip(self.inputs.q0).zip(&limits) {
-            if !(l.lower - 1e-9 <= *q && *q <= l.upper + 1e-9) {
-                self.error(
-                    "task::run::start",
-                    format!(
-                        "joint `{j}` starts at {q}, outside its limits [{}, {}]",
-                        l.lower, l.upper
-                    ),
-                    Span::default(),
-                    "start the robot inside its joint limits",
-                );
-            }
-        }
-        (frames.len() == r.frames.len()).then_some((frames, limits, prismatic))
     }
 
     /// The phase clock of the run (one canonical system for every DMP, Alg. 3); the checker
@@ -332,7 +266,8 @@ impl Synth<'_> {
             self.inputs
                 .dmps
                 .iter()
-                .map(Primitive::tau)
+                .flatten()
+                .map(|p| p.tau())
                 .fold(1.0_f64, f64::max)
         });
         shared_clock(canonical, tau, law)
@@ -366,8 +301,10 @@ impl Synth<'_> {
             ir::Axes::Joints(_) => n,
             ir::Axes::Cartesian { .. } => 6,
         };
-        let reference = self.source(t, &t.source, full, Which::All)?;
-        let bounds = self.bounds(t)?;
+        // Both, so that every problem of the task is reported.
+        let reference = self.source(t, &t.source, full, Which::All);
+        let bounds = self.bounds(t);
+        let (reference, bounds) = (reference?, bounds?);
         let gains: Vec<Gains> = (0..t.dim)
             .map(|c| {
                 Gains::new(
@@ -396,6 +333,7 @@ impl Synth<'_> {
 
     fn bounds(&mut self, t: &ir::Task) -> Option<CartesianBounds> {
         let b = &t.bounds;
+        let mut ok = true;
         // The QP bounds the frame's position and linear velocity (Eqs. 3.1-3.3): a task without
         // a position (orientation, forces) has nothing they could hold.
         let positional = matches!(
@@ -416,7 +354,7 @@ impl Synth<'_> {
                 bound.span,
                 "put the bound on a `cartesian.position` or `cartesian.pose` task of the same frame",
             );
-            return None;
+            ok = false;
         }
         if matches!(t.axes, ir::Axes::Joints(_)) && (b.position.is_some() || b.velocity.is_some()) {
             let span = b
@@ -430,7 +368,7 @@ impl Synth<'_> {
                 span,
                 "joint position, velocity and acceleration limits come from the model with `limits joints`",
             );
-            return None;
+            ok = false;
         }
         let mpc = matches!(&t.source, Source::DmpMpc { .. })
             || matches!(&t.source, Source::Blocks { position, .. } if matches!(**position, Source::DmpMpc { .. }));
@@ -446,6 +384,9 @@ impl Synth<'_> {
                 a.span,
                 "use `source dmp_mpc(…)`, or remove the acceleration bound",
             );
+            ok = false;
+        }
+        if !ok {
             return None;
         }
         let three = |b: &ir::Bound| -> Option<([f64; 3], [f64; 3])> {
@@ -505,6 +446,7 @@ fn block(b: &ir::AxisBlock) -> AxisBlock {
     }
 }
 
+mod robot;
 mod source;
 
 #[cfg(test)]

@@ -60,7 +60,7 @@ impl Synth<'_> {
                     full,
                 )))
             }
-            Source::Object { name, offset } => {
+            Source::Object { name, offset, span } => {
                 if matches!(t.axes, ir::Axes::Joints(_)) {
                     self.error(
                         "task::run::unsupported",
@@ -68,12 +68,12 @@ impl Synth<'_> {
                             "task `{}`: a joint task cannot take a scene object as its reference",
                             t.name
                         ),
-                        t.span,
+                        *span,
                         "use `object(…)` on a Cartesian position or pose task",
                     );
                     return None;
                 }
-                let p = self.object(t, name)?;
+                let p = self.object(t, name, *span)?;
                 Some(Box::new(refs::PositionGoal::new([
                     p[0] + offset[0],
                     p[1] + offset[1],
@@ -84,9 +84,9 @@ impl Synth<'_> {
                 position,
                 orientation,
             } => {
-                let p = self.source(t, position, full, Which::Linear)?;
-                let o = self.source(t, orientation, full, Which::Angular)?;
-                Some(Box::new(refs::Blocks::new(p, o)))
+                let p = self.source(t, position, full, Which::Linear);
+                let o = self.source(t, orientation, full, Which::Angular);
+                Some(Box::new(refs::Blocks::new(p?, o?)))
             }
             Source::FtSensor => {
                 self.error(
@@ -136,29 +136,39 @@ impl Synth<'_> {
         None
     }
 
-    fn object(&mut self, t: &ir::Task, name: &str) -> Option<[f64; 3]> {
+    /// The position of the object `name`, referred to at `span`.
+    fn object(&mut self, t: &ir::Task, name: &str, span: Span) -> Option<[f64; 3]> {
         if let Some(o) = self.inputs.objects.iter().find(|o| o.name == name) {
             return Some(o.position);
         }
-        let names: Vec<&str> = self
-            .inputs
-            .objects
-            .iter()
-            .map(|o| o.name.as_str())
-            .collect();
-        self.error(
-            "task::run::object",
-            format!("task `{}`: the scene has no object `{name}`", t.name),
-            t.span,
-            &if names.is_empty() {
-                "this scene has no objects; pick another with --scene".to_string()
-            } else {
+        let mut names: Vec<&str> = Vec::new();
+        for o in self.inputs.objects {
+            if !names.contains(&o.name.as_str()) {
+                names.push(&o.name);
+            }
+        }
+        let (message, help) = if self.inputs.every_scene {
+            (
+                format!("task `{}`: no scene has an object `{name}`", t.name),
                 format!(
-                    "the scene's objects are {}; or pick another scene with --scene",
+                    "the scenes' objects are {}; `--scene NAME` checks against one scene",
                     names.join(", ")
-                )
-            },
-        );
+                ),
+            )
+        } else {
+            (
+                format!("task `{}`: the scene has no object `{name}`", t.name),
+                if names.is_empty() {
+                    "this scene has no objects; pick another with --scene".to_string()
+                } else {
+                    format!(
+                        "the scene's objects are {}; or pick another scene with --scene",
+                        names.join(", ")
+                    )
+                },
+            )
+        };
+        self.error("task::run::object", message, span, &help);
         None
     }
 
@@ -172,14 +182,19 @@ impl Synth<'_> {
         full: usize,
     ) -> Option<Box<dyn Reference>> {
         let decl = self.program.dmps.get(index)?;
-        let Some(primitive) = self.inputs.dmps.get(index) else {
-            self.error(
-                "task::run::dmp",
-                format!("the DMP `{}` was not loaded", decl.name),
-                decl.span,
-                "load every DMP the program declares",
-            );
-            return None;
+        let primitive = match self.inputs.dmps.get(index) {
+            Some(Some(p)) => *p,
+            // Its file could not be loaded: the caller has reported that at the declaration.
+            Some(None) => return None,
+            None => {
+                self.error(
+                    "task::run::dmp",
+                    format!("the DMP `{}` was not loaded", decl.name),
+                    decl.span,
+                    "load every DMP the program declares",
+                );
+                return None;
+            }
         };
         let clock = self.clock.clone()?;
         let joint = matches!(t.axes, ir::Axes::Joints(_));
@@ -195,6 +210,8 @@ impl Synth<'_> {
         };
         let name = &decl.name;
         let kind = primitive.kind().name();
+        // Every problem of the source is reported before giving up.
+        let mut ok = true;
         if wants_orientation && primitive.orientation().is_none() {
             self.error(
                 "task::run::dmp",
@@ -205,7 +222,7 @@ impl Synth<'_> {
                 t.span,
                 "teach it with orientation columns (`taskc dmp fit --orientation qw,qx,qy,qz`)",
             );
-            return None;
+            ok = false;
         }
         if wants_position && primitive.position().is_none() {
             self.error(
@@ -217,7 +234,7 @@ impl Synth<'_> {
                 t.span,
                 "use `.orientation` on an orientation task",
             );
-            return None;
+            ok = false;
         }
         if joint && wants_orientation {
             self.error(
@@ -229,7 +246,7 @@ impl Synth<'_> {
                 t.span,
                 "use a positional DMP of the joints",
             );
-            return None;
+            ok = false;
         }
         if mpc.is_some() && wants_orientation && !wants_position {
             self.error(
@@ -238,7 +255,7 @@ impl Synth<'_> {
                 t.span,
                 "use `dmp(…)` for the orientation (as in Table 3.3: `orientation: dmp(grasp.orientation)`)",
             );
-            return None;
+            ok = false;
         }
         let mut position = primitive.position().cloned();
         if let Some(p) = position.as_ref() {
@@ -258,7 +275,7 @@ impl Synth<'_> {
                         "a Cartesian task takes a 3-DoF (x, y, z) positional DMP"
                     },
                 );
-                return None;
+                ok = false;
             }
         }
         if let Some(g) = goal {
@@ -269,18 +286,25 @@ impl Synth<'_> {
                         "task `{}`: an object goal moves a position; this source uses no position",
                         t.name
                     ),
-                    t.span,
+                    g.span,
                     "put `goal: object(…)` on the position DMP",
                 );
-                return None;
+                ok = false;
             }
-            let o = self.object(t, &g.name)?;
-            let target = [o[0] + g.offset[0], o[1] + g.offset[1], o[2] + g.offset[2]];
-            if let Some(p) = position.as_mut()
-                && !p.set_goal(&target)
-            {
-                return None;
+            match self.object(t, &g.name, g.span) {
+                Some(o) if ok => {
+                    let target = [o[0] + g.offset[0], o[1] + g.offset[1], o[2] + g.offset[2]];
+                    if let Some(p) = position.as_mut()
+                        && !p.set_goal(&target)
+                    {
+                        return None;
+                    }
+                }
+                _ => ok = false,
             }
+        }
+        if !ok {
+            return None;
         }
         let position = if wants_position { position } else { None };
         if let Some((horizon, step)) = mpc {
