@@ -1,11 +1,15 @@
 //! `taskc check FILE...`: parse and check `.task` files against their robot, report every
-//! diagnostic, and check that the DMP files they name exist and load.
+//! diagnostic: the language's, the DMP files', and what would stop `taskc run` (the
+//! pre-flight of `src/preflight.rs`), each at its span.
 
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use taskc_lang::{Diagnostic, Severity, ir::Program, render};
-use taskc_runtime::dmp::library;
+use taskc_lang::{Severity, ir::Program, render};
+use taskc_sims::Scene;
+
+use crate::preflight::{self, Against};
+use crate::run::parse_scene;
 
 /// Arguments of `taskc check`.
 #[derive(Debug, Args)]
@@ -13,6 +17,22 @@ pub struct CheckArgs {
     /// The `.task` files to check.
     #[arg(required = true, value_name = "FILE")]
     files: Vec<PathBuf>,
+
+    /// Check `object(…)` names against this scene (the values of `taskc run --scene`: grasp,
+    /// stack, rectangle, table, empty). Without it, a name is checked against every scene's
+    /// objects, and a name that is in no scene is an error.
+    #[arg(long, value_parser = parse_scene)]
+    scene: Option<Scene>,
+
+    /// The `--model` the files are meant to run on (as `taskc run --model`); only the check of
+    /// the control rate depends on it: a simulated robot runs 1 Hz to 10 kHz, `kinematic` any
+    /// positive rate.
+    #[arg(
+        long,
+        default_value = "bundled",
+        value_name = "bundled|menagerie|kinematic|PATH"
+    )]
+    model: String,
 }
 
 /// The outcome of checking one file.
@@ -27,14 +47,26 @@ pub struct Checked {
     pub warnings: usize,
 }
 
-/// Parses and checks one file (the language's checks and the DMP files).
-pub fn check_file(path: &Path) -> Result<Checked, String> {
+/// Parses and checks one file: the language's checks and the DMP files, and with `against`
+/// the run-time checks of a file that checked clean so far (`taskc check`, `taskc run`).
+pub fn check_file(path: &Path, against: Option<&Against<'_>>) -> Result<Checked, String> {
     let source = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
     let (program, mut diagnostics) = taskc_lang::compile(0, &source);
-    if let Some(program) = &program {
-        diagnostics.extend(dmp_file_diagnostics(path, program));
+    // The DMP files from the `dmp` items themselves, whatever else is wrong with the file.
+    let (ast, _) = taskc_lang::parse(0, &source);
+    let (loaded, dmp_diags) = ast
+        .as_ref()
+        .map(|file| preflight::dmp_files(path, file))
+        .unwrap_or_default();
+    diagnostics.extend(dmp_diags);
+    if let (Some(program), Some(against)) = (&program, against)
+        && !diagnostics.iter().any(|d| d.is_error())
+    {
+        diagnostics.extend(preflight::run_checks(path, program, &loaded, against));
     }
+    // In source order, whichever check found them.
+    diagnostics.sort_by_key(|d| (d.span.file, d.span.start));
     let errors = diagnostics
         .iter()
         .filter(|d| d.severity == Severity::Error)
@@ -53,47 +85,16 @@ pub fn check_file(path: &Path) -> Result<Checked, String> {
     })
 }
 
-/// `task::ir::dmp_file`: a declared DMP whose file is missing, unreadable or not a valid DMP
-/// library file. Paths are relative to the `.task` file's folder.
-fn dmp_file_diagnostics(task_file: &Path, program: &Program) -> Vec<Diagnostic> {
-    let base = task_file.parent().unwrap_or_else(|| Path::new("."));
-    program
-        .dmps
-        .iter()
-        .filter_map(|dmp| {
-            let file = base.join(&dmp.path);
-            // A file given as `t.task` has the empty path as its folder: say which one that is.
-            let folder = if base.as_os_str().is_empty() {
-                "the current folder".to_string()
-            } else {
-                base.display().to_string()
-            };
-            let problem = if file.is_file() {
-                library::load_taught(&file).err()?.to_string()
-            } else {
-                format!("{} does not exist", file.display())
-            };
-            Some(
-                Diagnostic::error(
-                    "task::ir::dmp_file",
-                    format!("cannot use the DMP `{}`: {problem}", dmp.name),
-                    dmp.span,
-                )
-                .with_label("this DMP file")
-                .with_help(format!(
-                    "the path is relative to the .task file's folder ({folder}); teach or fit it first, e.g. `taskc dmp fit DEMO.csv -o {}`",
-                    dmp.path
-                )),
-            )
-        })
-        .collect()
-}
-
 /// Runs `taskc check`: exit status 0 when no file has an error (warnings are printed), 1 otherwise.
 pub fn run(args: &CheckArgs) -> Result<bool, String> {
     let (mut errors, mut warnings) = (0, 0);
     for path in &args.files {
-        match check_file(path) {
+        let against = Against {
+            scene: args.scene,
+            model: &args.model,
+            run: false,
+        };
+        match check_file(path, Some(&against)) {
             Ok(checked) => {
                 eprint!("{}", checked.rendered);
                 errors += checked.errors;

@@ -28,7 +28,7 @@ pub struct CompileArgs {
 
 /// Runs `taskc compile`: the IR on stdout, diagnostics on stderr; an error prints no IR.
 pub fn run(args: &CompileArgs) -> Result<bool, String> {
-    let checked = check_file(&args.file)?;
+    let checked = check_file(&args.file, None)?;
     eprint!("{}", checked.rendered);
     let Some(program) = checked.program else {
         eprintln!(

@@ -8,6 +8,7 @@ mod check;
 mod compile;
 mod dmp;
 mod fmt;
+mod preflight;
 mod run;
 mod sim;
 
@@ -22,8 +23,10 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Check `.task` files: syntax, names, units, dimensions, priorities, DMP files. Prints every
-    /// diagnostic; exit status 1 if any file has an error.
+    /// Check `.task` files: syntax, names, units, dimensions, priorities, DMP files, and what
+    /// would stop `taskc run` (model and frames, start posture, scene objects, DMP parts,
+    /// unsupported combinations, the rate). Prints every diagnostic; exit status 1 if any file
+    /// has an error.
     Check(check::CheckArgs),
     /// Check a `.task` file and print its IR (`--emit ir`, stable text with matrices) or JSON.
     Compile(compile::CompileArgs),

@@ -116,13 +116,28 @@ fn what_cannot_run_is_an_error_at_the_task() {
     let e = stderr(&out);
     assert!(e.contains("error[task::run::unsupported]"), "{e}");
     assert!(e.contains("table_3_1.task:6:1"), "{e}");
-    // Without a duration.
+    // Without a duration, it is the first thing reported: the run checks come first.
     let out = taskc(&["run", "examples/table_3_1.task"]);
+    assert!(
+        stderr(&out).contains("error[task::run::unsupported]"),
+        "{}",
+        stderr(&out)
+    );
+    // A spec that runs but has no duration.
+    let dir = temp("no-duration");
+    let spec = write(
+        &dir,
+        "hold.task",
+        &HOLD.replace("run { duration 1 s }\n", ""),
+    );
+    let out = taskc(&["run", &spec]);
+    assert_eq!(out.status.code(), Some(1));
     assert!(
         stderr(&out).contains("no `run { duration"),
         "{}",
         stderr(&out)
     );
+    std::fs::remove_dir_all(&dir).unwrap();
     // A scene object that the scene does not have.
     let dir = temp("object");
     let spec = write(

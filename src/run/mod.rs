@@ -35,7 +35,6 @@ use taskc_runtime::dmp::library::{self, Primitive};
 use taskc_runtime::runner::Runner;
 use taskc_runtime::synth::{self, Inputs, SceneObject, Synthesized};
 use taskc_sims::{Physics, Scene};
-use taskc_stdlib::tiago;
 
 use crate::SummaryFormat;
 use log::CsvLog;
@@ -107,7 +106,14 @@ pub(crate) fn parse_scene(text: &str) -> Result<Scene, String> {
 /// Runs `taskc run`. `Ok(false)` when the spec has errors (printed), `Err` for other failures.
 pub fn run(args: &RunArgs) -> Result<bool, String> {
     let path = args.file.as_path();
-    let checked = crate::check::check_file(path)?;
+    // The run-time checks too, before the simulated robot is loaded and settled: what cannot
+    // run is reported as `taskc check --scene` reports it, quoting what was written.
+    let against = crate::preflight::Against {
+        scene: Some(args.scene),
+        model: &args.model,
+        run: true,
+    };
+    let checked = crate::check::check_file(path, Some(&against))?;
     eprint!("{}", checked.rendered);
     let Some(program) = checked.program else {
         return Ok(false);
@@ -184,7 +190,7 @@ fn execute(
         }
     };
     let dmps = load_dmps(path, program)?;
-    let urdf = robot_model(path, program)?;
+    let urdf = crate::preflight::robot_model(path, program)?;
 
     // Where the run starts: `run { start … }`, else the robot's home.
     let start = program
@@ -210,12 +216,22 @@ fn execute(
     )?;
     let robot = physical.robot();
     if robot.joint_names() != program.robot.joints.as_slice() {
-        return Err(format!(
-            "the spec is for robot `{}` with joints [{}], but the simulated robot has [{}]",
-            program.robot.name,
-            program.robot.joints.join(", "),
-            robot.joint_names().join(", ")
-        ));
+        let d = Diagnostic::error(
+            "task::run::model",
+            format!(
+                "robot `{}` has the joints [{}], but the simulated robot has [{}]",
+                program.robot.name,
+                program.robot.joints.join(", "),
+                robot.joint_names().join(", ")
+            ),
+            program.robot_span,
+        )
+        .with_label("cannot run as written")
+        .with_help(
+            "list the simulated robot's joints, in its order, or run with --model kinematic",
+        );
+        eprint!("{}", render_diags(&[d]));
+        return Ok(None);
     }
     let objects: Vec<SceneObject> = args
         .scene
@@ -290,30 +306,6 @@ fn load_dmps(task_file: &Path, program: &Program) -> Result<Vec<Primitive>, Stri
             Ok(taught.into_primitive())
         })
         .collect()
-}
-
-/// The text of the robot's model file: the bundled URDF for the standard library's TIAGo, else
-/// the file relative to the `.task` file.
-fn robot_model(task_file: &Path, program: &Program) -> Result<String, String> {
-    let r = &program.robot;
-    if r.model_in_stdlib {
-        if r.model == tiago::URDF_STDLIB_PATH {
-            return Ok(tiago::URDF.to_string());
-        }
-        return Err(format!(
-            "robot `{}`: the standard library has no model file `{}`",
-            r.name, r.model
-        ));
-    }
-    let base = task_file.parent().unwrap_or_else(|| Path::new("."));
-    let file = base.join(&r.model);
-    std::fs::read_to_string(&file).map_err(|e| {
-        format!(
-            "robot `{}`: cannot read the model {}: {e}",
-            r.name,
-            file.display()
-        )
-    })
 }
 
 fn run_meta(
@@ -537,6 +529,7 @@ mod tests {
 
     use super::*;
     use taskc_runtime::{FailingRobot, KinematicRobot};
+    use taskc_stdlib::tiago;
 
     fn setup() -> (Synthesized, RunMeta) {
         let src = "use std::tiago\nuse std::tasks\ntask hold: hold_pose\ntask rest: posture_damping\npriority hold > rest\nrun { duration 1 s }\n";

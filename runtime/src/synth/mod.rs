@@ -119,6 +119,7 @@ pub fn synthesize_on(
         dmps: inputs.dmps.iter().map(Some).collect(),
         objects: inputs.objects,
         every_scene: false,
+        ft_sensor: false,
         q0: inputs.q0,
     };
     build(program, given, clock)
@@ -136,6 +137,9 @@ struct Given<'a> {
     objects: &'a [SceneObject],
     /// Whether `objects` are every scene's (no scene chosen) rather than one scene's.
     every_scene: bool,
+    /// Whether an `ft_sensor` source is accepted (the pre-flight of `taskc check`; it then
+    /// stands in as `init`: the controller built is never run).
+    ft_sensor: bool,
     /// The joint positions at start.
     q0: &'a [f64],
 }

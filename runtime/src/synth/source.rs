@@ -88,6 +88,7 @@ impl Synth<'_> {
                 let o = self.source(t, orientation, full, Which::Angular);
                 Some(Box::new(refs::Blocks::new(p?, o?)))
             }
+            Source::FtSensor if self.inputs.ft_sensor => Some(Box::new(Init::default())),
             Source::FtSensor => {
                 self.error(
                     "task::run::unsupported",
