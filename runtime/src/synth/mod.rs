@@ -455,3 +455,6 @@ mod source;
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod preflight_tests;
