@@ -1,6 +1,6 @@
 //! The run-time checks of `taskc check` and `taskc run`, before any simulator: the DMP files
 //! of every `dmp` item (read from the AST, so even a file with other errors gets them), and for
-//! a program that checked clean the synthesis pre-flight ([`synth::preflight`]: model, frames,
+//! a program that checked clean the synthesis pre-flight ([`synth::preflight()`]: model, frames,
 //! start posture, objects, DMP parts and DoF, dimensions, unsupported combinations) plus the
 //! rate check of the physical robot ([`physical::physics`], the code `taskc run` uses).
 
