@@ -206,33 +206,22 @@ fn execute(
             return Ok(None);
         }
     };
-    let mut physical = physical::load(
+    let mut physical = match physical::load(
         &args.model,
         args.scene,
         program,
         physics,
         &start,
         args.settle,
-    )?;
+    ) {
+        Ok(p) => p,
+        Err(physical::LoadError::Robot(d)) => {
+            eprint!("{}", render_diags(&[*d]));
+            return Ok(None);
+        }
+        Err(physical::LoadError::Other(message)) => return Err(message),
+    };
     let robot = physical.robot();
-    if robot.joint_names() != program.robot.joints.as_slice() {
-        let d = Diagnostic::error(
-            "task::run::model",
-            format!(
-                "robot `{}` has the joints [{}], but the simulated robot has [{}]",
-                program.robot.name,
-                program.robot.joints.join(", "),
-                robot.joint_names().join(", ")
-            ),
-            program.robot_span,
-        )
-        .with_label("cannot run as written")
-        .with_help(
-            "list the simulated robot's joints, in its order, or run with --model kinematic",
-        );
-        eprint!("{}", render_diags(&[d]));
-        return Ok(None);
-    }
     let objects: Vec<SceneObject> = args
         .scene
         .cubes()

@@ -60,8 +60,23 @@ pub fn physics(program: &Program, model: &str) -> Result<Physics, Diagnostic> {
     })
 }
 
+/// Why the physical robot could not be loaded.
+pub enum LoadError {
+    /// The program's robot is not the simulated one (`task::run::model` at the robot).
+    Robot(Box<Diagnostic>),
+    /// Anything else (the simulator, the model file, settling).
+    Other(String),
+}
+
+impl From<String> for LoadError {
+    fn from(message: String) -> Self {
+        LoadError::Other(message)
+    }
+}
+
 /// Loads the physical robot of `model` with `physics`' timestep, at `start`, and lets a
-/// simulated one settle there for `settle` seconds.
+/// simulated one settle there for `settle` seconds. A simulated robot whose joints are not the
+/// program's is reported before settling.
 pub fn load(
     model: &str,
     scene: Scene,
@@ -69,7 +84,7 @@ pub fn load(
     physics: Physics,
     start: &[f64],
     settle: f64,
-) -> Result<Physical, String> {
+) -> Result<Physical, LoadError> {
     if model == KINEMATIC {
         let robot = KinematicRobot::new(program.robot.joints.clone(), start, physics.timestep)
             .map_err(|e| e.to_string())?;
@@ -78,6 +93,24 @@ pub fn load(
     let source = ModelSource::parse(model);
     let mut sim = Simulation::load_with_timestep(&source, scene, physics.timestep)
         .map_err(|e| e.to_string())?;
+    let simulated = sim.joint_names();
+    if simulated != program.robot.joints.as_slice() {
+        let d = Diagnostic::error(
+            "task::run::model",
+            format!(
+                "robot `{}` has the joints [{}], but the simulated robot has [{}]",
+                program.robot.name,
+                program.robot.joints.join(", "),
+                simulated.join(", ")
+            ),
+            program.robot_span,
+        )
+        .with_label("not the simulated robot")
+        .with_help(
+            "list the simulated robot's joints, in its order, or run with --model kinematic",
+        );
+        return Err(LoadError::Robot(Box::new(d)));
+    }
     if start.len() == tiago::DOF {
         sim.set_joint_positions(start);
     }
