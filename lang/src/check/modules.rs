@@ -102,6 +102,9 @@ pub(crate) struct Selected {
     /// Whether its joints or frames may be incomplete: a `robot` item whose `joints` or
     /// `frame` did not parse (names of joints and frames are then not reported).
     pub partial: bool,
+    /// Per frame of the profile: its `frame` property in the user's `robot` item, or `span`
+    /// for a module's robot (nothing may point into a module's text).
+    pub frame_spans: Vec<Span>,
 }
 
 /// What a file's `use` and `robot` items give: its robots in source order and the imported
@@ -123,11 +126,13 @@ pub(crate) fn resolve(file: &ast::File, diags: &mut Vec<Diagnostic>) -> Imports 
             Item::Robot(r) => {
                 let profile = robot::lower(r, false, diags);
                 let broken = |key| ast::any_may_be(&r.broken, key, &ast::ROBOT_KEYWORDS);
+                let frame_spans = robot::frame_spans(r, &profile);
                 imports.robots.push(Selected {
                     profile,
                     span: r.name.span,
                     module: None,
                     partial: broken("joints") || broken("frame"),
+                    frame_spans,
                 });
             }
             _ => {}
@@ -228,11 +233,13 @@ fn import(
             let mut found = Vec::new();
             let profile = robot::lower(r, true, &mut found);
             diags.extend(found.into_iter().map(|d| repoint(d, span, m.path)));
+            let frame_spans = vec![span; profile.frames.len()];
             imports.robots.push(Selected {
                 profile,
                 span,
                 module: Some(m.path),
                 partial: false,
+                frame_spans,
             });
         }
         _ => {}

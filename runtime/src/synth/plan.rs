@@ -3,7 +3,7 @@
 
 use taskc_lang::ir::{self, Source};
 
-use super::Inputs;
+use super::SceneObject;
 use crate::dmp::library::Primitive;
 
 /// The inputs a task's objects were built from besides its IR: the DMP primitives and the
@@ -17,14 +17,20 @@ pub struct TaskInputs {
     pub objects: Vec<Option<[f64; 3]>>,
 }
 
+/// What synthesis had: per declared DMP its primitive, and the scene's objects.
+pub(crate) struct Available<'a> {
+    pub dmps: &'a [Option<&'a Primitive>],
+    pub objects: &'a [SceneObject],
+}
+
 /// The inputs `task` reads from `inputs`.
-pub(crate) fn task_inputs(task: &ir::Task, inputs: &Inputs<'_>) -> TaskInputs {
+pub(crate) fn task_inputs(task: &ir::Task, inputs: &Available<'_>) -> TaskInputs {
     let mut used = TaskInputs::default();
     collect(&task.source, inputs, &mut used);
     used
 }
 
-fn collect(source: &Source, inputs: &Inputs<'_>, used: &mut TaskInputs) {
+fn collect(source: &Source, inputs: &Available<'_>, used: &mut TaskInputs) {
     let object = |name: &str, used: &mut TaskInputs| {
         used.objects.push(
             inputs
@@ -36,8 +42,8 @@ fn collect(source: &Source, inputs: &Inputs<'_>, used: &mut TaskInputs) {
     };
     match source {
         Source::Dmp { dmp, goal, .. } | Source::DmpMpc { dmp, goal, .. } => {
-            if let Some(p) = inputs.dmps.get(*dmp) {
-                used.dmps.push(p.clone());
+            if let Some(Some(p)) = inputs.dmps.get(*dmp) {
+                used.dmps.push((*p).clone());
             }
             if let Some(g) = goal {
                 object(&g.name, used);
