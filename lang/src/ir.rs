@@ -209,6 +209,9 @@ pub enum Source {
         part: DmpPart,
         /// A new goal for the DMP: a scene object's position (default: the demonstrated goal).
         goal: Option<ObjectGoal>,
+        /// The `dmp(…)` source as written (where a DMP that does not fit the task is reported).
+        #[serde(skip)]
+        span: Span,
     },
     /// A DMP under MPC.
     DmpMpc {
@@ -222,6 +225,9 @@ pub enum Source {
         step_s: f64,
         /// A new goal for the DMP: a scene object's position (default: the demonstrated goal).
         goal: Option<ObjectGoal>,
+        /// The `dmp_mpc(…)` source as written.
+        #[serde(skip)]
+        span: Span,
     },
     /// The pose of a scene object (resolved by the runtime, which knows the scene).
     Object {
@@ -252,6 +258,33 @@ pub enum Source {
     },
 }
 
+impl Source {
+    /// Clears every span in the source (see [`Task::definition`]).
+    fn clear_spans(&mut self) {
+        match self {
+            Source::Dmp { goal, span, .. } | Source::DmpMpc { goal, span, .. } => {
+                *span = Span::default();
+                if let Some(g) = goal {
+                    g.span = Span::default();
+                }
+            }
+            Source::Object { span, .. } => *span = Span::default(),
+            Source::Blocks {
+                position,
+                orientation,
+            } => {
+                position.clear_spans();
+                orientation.clear_spans();
+            }
+            Source::Zero
+            | Source::Init
+            | Source::FtSensor
+            | Source::Constant(_)
+            | Source::Function { .. } => {}
+        }
+    }
+}
+
 /// The body of a function source.
 #[derive(Debug, Clone, PartialEq)]
 pub enum FnBody {
@@ -259,6 +292,29 @@ pub enum FnBody {
     Scalar(Expr),
     /// One expression per selected axis.
     Vector(Vec<Expr>),
+}
+
+impl Task {
+    /// What the task is, apart from where it is written: a copy with every span cleared and its
+    /// own priority `level` zeroed. Two tasks with equal definitions (and equal inputs: DMPs,
+    /// objects) build the same controller task, which is how a plan swap tells a kept task.
+    pub fn definition(&self) -> Task {
+        let mut t = self.clone();
+        t.span = Span::default();
+        t.level = 0.0;
+        t.source.clear_spans();
+        for b in [
+            &mut t.bounds.position,
+            &mut t.bounds.velocity,
+            &mut t.bounds.acceleration,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            b.span = Span::default();
+        }
+        t
+    }
 }
 
 /// A scene object as the goal of a DMP: the object's position plus an offset, world frame.

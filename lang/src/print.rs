@@ -211,7 +211,9 @@ fn source_text(source: &Source, program: &Program) -> String {
         Source::Init => "init".to_string(),
         Source::FtSensor => "ft_sensor".to_string(),
         Source::Constant(v) => format!("constant {}", list(v)),
-        Source::Dmp { dmp, part, goal } => format!(
+        Source::Dmp {
+            dmp, part, goal, ..
+        } => format!(
             "dmp({}{}{})",
             dmp_name(*dmp),
             part_text(*part),
@@ -223,6 +225,7 @@ fn source_text(source: &Source, program: &Program) -> String {
             horizon,
             step_s,
             goal,
+            ..
         } => format!(
             "dmp_mpc({}{}, horizon: {horizon}, step: {} s{})",
             dmp_name(*dmp),

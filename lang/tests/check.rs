@@ -47,6 +47,7 @@ fn the_example_lowers_to_the_ir() {
             horizon,
             step_s,
             goal: None,
+            ..
         } => {
             assert_eq!((*dmp, *part, *horizon), (0, DmpPart::Position, 10));
             assert!(close(*step_s, 0.05), "50 ms is 0.05 s");
@@ -70,13 +71,18 @@ fn the_example_lowers_to_the_ir() {
     assert_eq!(align.kind, TaskKind::CartesianOrientation);
     assert_eq!(align.dim, 3);
     assert_eq!(align.frame, Some(0), "default frame ee");
-    assert_eq!(
-        align.source,
-        Source::Dmp {
-            dmp: 0,
-            part: DmpPart::Orientation,
-            goal: None,
-        }
+    assert!(
+        matches!(
+            align.source,
+            Source::Dmp {
+                dmp: 0,
+                part: DmpPart::Orientation,
+                goal: None,
+                ..
+            }
+        ),
+        "{:?}",
+        align.source
     );
     assert!(!align.joint_limits);
     assert_eq!(align.level, 0.0);
@@ -630,16 +636,25 @@ fn per_block_sources_on_a_pose() {
     let p = ok("dmp g from \"g.json\"
         task p: cartesian.pose { axes world.xyz, world.rz  source position: [1, 2, 3] m, orientation: dmp(g.orientation) }");
     assert_eq!(p.tasks[0].dim, 4);
-    assert_eq!(
-        p.tasks[0].source,
-        Source::Blocks {
-            position: Box::new(Source::Constant(vec![1.0, 2.0, 3.0])),
-            orientation: Box::new(Source::Dmp {
+    let Source::Blocks {
+        position,
+        orientation,
+    } = &p.tasks[0].source
+    else {
+        panic!("{:?}", p.tasks[0].source)
+    };
+    assert_eq!(**position, Source::Constant(vec![1.0, 2.0, 3.0]));
+    assert!(
+        matches!(
+            **orientation,
+            Source::Dmp {
                 dmp: 0,
                 part: DmpPart::Orientation,
                 goal: None,
-            }),
-        }
+                ..
+            }
+        ),
+        "{orientation:?}"
     );
     let src = "task a: cartesian.position { source position: init, orientation: zero }";
     let d = diag(src, "task::ir::source_does_not_fit");

@@ -19,7 +19,7 @@
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-use taskc_lang::{Diagnostic, Span, ir};
+use taskc_lang::{Diagnostic, ir};
 use thiserror::Error;
 
 use crate::controller::{Controller, ControllerError, Event};
@@ -565,23 +565,7 @@ impl<R: PhysicalRobot> Runner<R> {
 /// Whether two IR tasks are the same task: the same name and definition, wherever they are
 /// written and whatever their own priority level (the priority matrix is the plan's).
 fn same_task(a: &ir::Task, b: &ir::Task) -> bool {
-    let bare = |t: &ir::Task| {
-        let mut t = t.clone();
-        t.span = Span::default();
-        t.level = 0.0;
-        for b in [
-            &mut t.bounds.position,
-            &mut t.bounds.velocity,
-            &mut t.bounds.acceleration,
-        ]
-        .into_iter()
-        .flatten()
-        {
-            b.span = Span::default();
-        }
-        t
-    };
-    a.name == b.name && bare(a) == bare(b)
+    a.name == b.name && a.definition() == b.definition()
 }
 
 /// The IR kinds of a plan's tasks.

@@ -353,3 +353,38 @@ fn a_plan_is_built_on_another_thread_while_the_robot_moves() {
     let q_next = r.step().unwrap().q_virtual;
     assert_eq!(q_next, q_before, "the swap keeps q");
 }
+
+#[test]
+fn the_same_plan_written_elsewhere_in_the_file_keeps_every_task() {
+    let src = spec("init", STRICT).replace(
+        "step: 50 ms)",
+        "step: 50 ms, goal: object(cube_A, offset: [0, 0, 0.1] m))",
+    );
+    assert!(src.contains("cube_A"));
+    let objects = [taskc_runtime::synth::SceneObject {
+        name: "cube_A".into(),
+        position: [0.6, 0.0, 0.8],
+    }];
+    let program_of = |s: &str| program(s);
+    let p0 = program_of(&src);
+    let dmps = dmps(&p0);
+    let inputs = Inputs {
+        urdf: tiago::URDF,
+        dmps: &dmps,
+        objects: &objects,
+        q0: &tiago::HOME,
+    };
+    let s = synthesize(&p0, &inputs).unwrap();
+    let robot = KinematicRobot::new(
+        tiago::JOINTS.map(String::from).to_vec(),
+        &tiago::HOME,
+        0.002,
+    )
+    .unwrap();
+    let mut r = Runner::from_synthesized(s, robot).unwrap();
+    q_after(&mut r, 20);
+    // Every span moves: a comment and blank lines above, the tasks indented.
+    let moved = format!("// edited\n\n\n{}", src.replace("\ntask ", "\n  task "));
+    let next = r.synthesize_plan(&program_of(&moved), &inputs).unwrap();
+    assert_eq!(r.swap_plan(next).unwrap(), [Some(0), Some(1), Some(2)]);
+}

@@ -47,6 +47,9 @@ impl Checker<'_> {
                     ),
                 };
                 let lowered = self.simple(&b.source, dims, len);
+                if b.block == Block::Orientation {
+                    self.object_needs_position(&lowered, "the orientation block", b.source.span);
+                }
                 if slot.replace(lowered).is_some() {
                     self.duplicate(name, b.block_span);
                 }
@@ -61,7 +64,28 @@ impl Checker<'_> {
         } else {
             value_dims(kind, 0)
         };
-        self.simple(src, dims, axes.dim())
+        let lowered = self.simple(src, dims, axes.dim());
+        if !matches!(kind, TaskKind::CartesianPosition | TaskKind::CartesianPose) {
+            self.object_needs_position(&lowered, &format!("a `{}` task", kind.as_str()), src.span);
+        }
+        lowered
+    }
+
+    /// `object(…)` is a position goal: an error where what it feeds (`what`) has no position.
+    fn object_needs_position(&mut self, source: &ir::Source, what: &str, span: Span) {
+        if let ir::Source::Object { name, .. } = source {
+            self.push(
+                Diagnostic::error(
+                    "task::ir::source_does_not_fit",
+                    format!("`object({name})` gives a position, which {what} does not have"),
+                    span,
+                )
+                .with_label("a position goal")
+                .with_help(
+                    "put `object(…)` on a `cartesian.position` task or the position of a `cartesian.pose`",
+                ),
+            );
+        }
     }
 
     fn not_fit(&mut self, kind: TaskKind, span: Span) -> ir::Source {
@@ -103,6 +127,7 @@ impl Checker<'_> {
                     dmp,
                     part,
                     goal: self.goal(r),
+                    span: src.span,
                 }
             }
             SourceKind::DmpMpc { dmp, args } => {
@@ -161,6 +186,7 @@ impl Checker<'_> {
                     horizon,
                     step_s,
                     goal: self.goal(dmp_ast),
+                    span: src.span,
                 }
             }
             SourceKind::Object { name, args } => ir::Source::Object {

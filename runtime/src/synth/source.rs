@@ -102,19 +102,38 @@ impl Synth<'_> {
                 );
                 None
             }
-            Source::Dmp { dmp, part, goal } => self.dmp(t, *dmp, *part, goal.as_ref(), None, full),
+            Source::Dmp {
+                dmp,
+                part,
+                goal,
+                span,
+            } => self.dmp(
+                t,
+                DmpUse {
+                    index: *dmp,
+                    part: *part,
+                    goal: goal.as_ref(),
+                    mpc: None,
+                    span: *span,
+                },
+                full,
+            ),
             Source::DmpMpc {
                 dmp,
                 part,
                 horizon,
                 step_s,
                 goal,
+                span,
             } => self.dmp(
                 t,
-                *dmp,
-                *part,
-                goal.as_ref(),
-                Some((*horizon, *step_s)),
+                DmpUse {
+                    index: *dmp,
+                    part: *part,
+                    goal: goal.as_ref(),
+                    mpc: Some((*horizon, *step_s)),
+                    span: *span,
+                },
                 full,
             ),
         }
@@ -174,15 +193,14 @@ impl Synth<'_> {
         None
     }
 
-    fn dmp(
-        &mut self,
-        t: &ir::Task,
-        index: usize,
-        part: DmpPart,
-        goal: Option<&ir::ObjectGoal>,
-        mpc: Option<(usize, f64)>,
-        full: usize,
-    ) -> Option<Box<dyn Reference>> {
+    fn dmp(&mut self, t: &ir::Task, u: DmpUse<'_>, full: usize) -> Option<Box<dyn Reference>> {
+        let DmpUse {
+            index,
+            part,
+            goal,
+            mpc,
+            span,
+        } = u;
         let decl = self.program.dmps.get(index)?;
         let primitive = match self.inputs.dmps.get(index) {
             Some(Some(p)) => *p,
@@ -221,7 +239,7 @@ impl Synth<'_> {
                     "task `{}`: the DMP `{name}` is a {kind} DMP and has no orientation",
                     t.name
                 ),
-                t.span,
+                span,
                 "teach it with orientation columns (`taskc dmp fit --orientation qw,qx,qy,qz`)",
             );
             ok = false;
@@ -233,7 +251,7 @@ impl Synth<'_> {
                     "task `{}`: the DMP `{name}` is a {kind} DMP and has no position",
                     t.name
                 ),
-                t.span,
+                span,
                 "use `.orientation` on an orientation task",
             );
             ok = false;
@@ -245,7 +263,7 @@ impl Synth<'_> {
                     "task `{}`: a joint task cannot follow the orientation of `{name}`",
                     t.name
                 ),
-                t.span,
+                span,
                 "use a positional DMP of the joints",
             );
             ok = false;
@@ -254,7 +272,7 @@ impl Synth<'_> {
             self.error(
                 "task::run::unsupported",
                 format!("task `{}`: `dmp_mpc` plans positions only; the orientation of `{name}` cannot run under MPC", t.name),
-                t.span,
+                span,
                 "use `dmp(…)` for the orientation (as in Table 3.3: `orientation: dmp(grasp.orientation)`)",
             );
             ok = false;
@@ -270,7 +288,7 @@ impl Synth<'_> {
                         t.name,
                         p.dof()
                     ),
-                    t.span,
+                    span,
                     if joint {
                         "teach the DMP on the task's joints, one column per joint"
                     } else {
@@ -299,6 +317,15 @@ impl Synth<'_> {
                     if let Some(p) = position.as_mut()
                         && !p.set_goal(&target)
                     {
+                        self.error(
+                            "task::run::dmp",
+                            format!(
+                                "task `{}`: the goal of `{name}` cannot be moved to `{}` at [{:.3}, {:.3}, {:.3}] m",
+                                t.name, g.name, target[0], target[1], target[2]
+                            ),
+                            g.span,
+                            "a DMP's new goal needs one finite value per position DoF",
+                        );
                         return None;
                     }
                 }
@@ -335,7 +362,7 @@ impl Synth<'_> {
                             "task `{}`: the DMP-MPC of `{name}` cannot be set up: {e}",
                             t.name
                         ),
-                        t.span,
+                        span,
                         "check the task's bounds and the `horizon`/`step` arguments",
                     );
                     return None;
@@ -383,4 +410,18 @@ impl Synth<'_> {
             (p, o) => Some(Box::new(PoseDmpSource::new(p, o, clock))),
         }
     }
+}
+
+/// A `dmp(…)` or `dmp_mpc(…)` source of a task, as synthesis reads it.
+struct DmpUse<'a> {
+    /// Index into the program's DMPs.
+    index: usize,
+    /// The part used.
+    part: DmpPart,
+    /// A new goal at a scene object.
+    goal: Option<&'a ir::ObjectGoal>,
+    /// `dmp_mpc`'s horizon (steps) and step (s).
+    mpc: Option<(usize, f64)>,
+    /// The source as written.
+    span: Span,
 }
