@@ -14,6 +14,7 @@
 //! | [`phase`] | canonical (phase) and duration systems |
 //! | [`sources`] | DMP reference sources for tasks, on a shared phase clock |
 //! | [`runner`] | the control loop ([`runner::Runner`]): controller + physical robot at the control rate, one typed record per tick, plan swaps |
+//! | [`tick_times`] | tick-time quantiles from a fixed histogram (bounded memory, ≤ 0.5 % error) |
 //! | [`wrench`] | the wrist F/T wrench in the world frame, tared at the first tick |
 //! | [`robot`] | the robot boundary: [`PhysicalRobot`], its state, and the pure-Rust [`KinematicRobot`] |
 //! | [`hold`] | holding a posture for a time and measuring the drift (`taskc sim`) |
@@ -36,6 +37,7 @@ pub mod sources;
 pub mod specs;
 pub mod synth;
 pub mod task;
+pub mod tick_times;
 pub mod wrench;
 
 pub use hold::{HoldReport, hold_posture};

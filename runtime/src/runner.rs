@@ -28,6 +28,7 @@ use crate::robot::{PhysicalRobot, RobotError};
 use crate::sources::{ClockSettings, SharedClock, lock};
 use crate::synth::{Inputs, Synthesized, TaskInputs, synthesize_on};
 use crate::task::FrameState;
+use crate::tick_times::TickTimes;
 use crate::wrench::MeasuredWrench;
 
 /// Why a run stopped early.
@@ -166,8 +167,9 @@ pub struct RunStats {
     pub wall_time: f64,
     /// Physics steps taken.
     pub physics_steps: u64,
-    /// Wall time of each controller tick alone, µs (for medians and percentiles).
-    pub tick_micros: Vec<f64>,
+    /// Wall time of each controller tick alone, µs, as a fixed-size histogram (its quantiles
+    /// are within 0.5 % of the exact ones: [`TickTimes`]).
+    pub tick_times: TickTimes,
     /// Ticks that ended in the safe hold (QP failed, non-finite data, projector error).
     pub fallbacks: u64,
     /// Why the run stopped early, if it did.
@@ -184,9 +186,9 @@ impl RunStats {
         }
     }
 
-    /// The p-quantile (0..=1) of the tick times, µs.
+    /// The p-quantile (0..=1) of the tick times, µs (within 0.5 % of the exact one).
     pub fn tick_quantile(&self, p: f64) -> f64 {
-        quantile(&self.tick_micros, p)
+        self.tick_times.quantile(p)
     }
 }
 
@@ -539,15 +541,11 @@ impl<R: PhysicalRobot> Runner<R> {
         let start = Instant::now();
         let t_robot = self.robot.state().time;
         let (ticks0, steps0) = (self.ticks, self.physics_steps);
-        let mut stats = RunStats {
-            tick_micros: Vec::with_capacity(
-                self.max_ticks.map_or(0, |m| m.saturating_sub(self.ticks)) as usize,
-            ),
-            ..RunStats::default()
-        };
+        // Nothing here grows with the run: the tick times go into a fixed histogram.
+        let mut stats = RunStats::default();
         while !self.done() {
             let Ok(record) = self.step() else { break };
-            stats.tick_micros.push(record.tick_us);
+            stats.tick_times.add(record.tick_us);
             stats.fallbacks += u64::from(record.fell_back());
             if observe(&record).is_break() {
                 break;
