@@ -71,8 +71,8 @@ fn main() -> ExitCode {
             Err(message) => Err(message),
         },
         Command::Run(args) => match run::run(&args) {
-            Ok(true) => Ok(()),
-            Ok(false) => return ExitCode::FAILURE,
+            Ok(0) => Ok(()),
+            Ok(code) => return ExitCode::from(code),
             Err(message) => Err(message),
         },
         Command::Sim(args) => sim::run(&args),

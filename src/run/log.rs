@@ -9,9 +9,13 @@
 //! q_physical,qd_virtual,qd_physical,lower,upper,limit_active}`; then `qp` (how the QP was
 //! solved: 0 unconstrained, 1 active set, 2 clarabel, 3 failed → hold), `tick_us`, and
 //! `contacts` (how many robot-body/object pairs touch: the floor, the table, a cube).
+//!
+//! Rows are buffered and written every [`FLUSH_ROWS`] rows (and at the end). When a write
+//! fails (disk full, the file-size limit), the file is cut back to the end of its last whole
+//! row and the error is returned: the run stops there, with a log that parses to the end.
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use taskc_runtime::qp::QpStatus;
@@ -28,12 +32,21 @@ pub fn qp_code(status: &QpStatus) -> u8 {
     }
 }
 
+/// Rows buffered between two writes (0.5 s at 500 Hz).
+pub const FLUSH_ROWS: u64 = 250;
+
 /// A CSV log being written.
 pub struct CsvLog {
     path: PathBuf,
-    out: BufWriter<File>,
+    file: File,
+    /// Whole rows not yet written.
+    buf: Vec<u8>,
+    /// Where each row of `buf` ends.
+    row_ends: Vec<usize>,
     line: String,
     rows: u64,
+    /// The first write error: later writes fail with it.
+    failed: Option<String>,
 }
 
 impl CsvLog {
@@ -43,10 +56,12 @@ impl CsvLog {
             .map_err(|e| format!("{}: cannot create the log: {e}", path.display()))?;
         let mut log = CsvLog {
             path: path.to_path_buf(),
-            // Large enough for 250 rows: the file then only grows by whole rows.
-            out: BufWriter::with_capacity(1 << 20, file),
+            file,
+            buf: Vec::with_capacity(1 << 20),
+            row_ends: Vec::with_capacity(FLUSH_ROWS as usize + 1),
             line: String::with_capacity(4096),
             rows: 0,
+            failed: None,
         };
         let mut h: Vec<String> = vec!["time".into()];
         for t in &meta.tasks {
@@ -89,19 +104,23 @@ impl CsvLog {
         h.push("contacts".into());
         log.line = h.join(",");
         log.line.push('\n');
-        log.flush_line()?;
+        log.push_line();
+        // The header at once: a log that cannot be written fails before the run.
+        log.finish()?;
         Ok(log)
     }
 
-    fn flush_line(&mut self) -> Result<(), String> {
-        self.out
-            .write_all(self.line.as_bytes())
-            .map_err(|e| format!("{}: cannot write the log: {e}", self.path.display()))
+    fn push_line(&mut self) {
+        self.buf.extend_from_slice(self.line.as_bytes());
+        self.row_ends.push(self.buf.len());
     }
 
     /// Appends one tick.
     pub fn write(&mut self, meta: &RunMeta, row: &TickRow) -> Result<(), String> {
         use std::fmt::Write as _;
+        if let Some(e) = &self.failed {
+            return Err(e.clone());
+        }
         self.line.clear();
         let l = &mut self.line;
         let _ = write!(l, "{}", row.time);
@@ -145,20 +164,59 @@ impl CsvLog {
             row.tick_us,
             row.contacts.len()
         );
-        self.flush_line()?;
-        // Flush every 250 rows (0.5 s at 500 Hz): a run killed from outside (Ctrl-C) keeps its
-        // log up to the last flush.
+        self.push_line();
+        // Written every FLUSH_ROWS rows: a run killed from outside (SIGKILL) keeps its log up
+        // to the last write; SIGINT, SIGTERM and SIGHUP stop the run and write all of it.
         self.rows += 1;
-        if self.rows.is_multiple_of(250) {
+        if self.rows.is_multiple_of(FLUSH_ROWS) {
             self.finish()?;
         }
         Ok(())
     }
 
-    /// Flushes the file (also done on drop, but this reports errors).
+    /// Writes the buffered rows. On an error the file is cut back to its last whole row, and
+    /// this and every later write return the error.
     pub fn finish(&mut self) -> Result<(), String> {
-        self.out
-            .flush()
-            .map_err(|e| format!("{}: cannot write the log: {e}", self.path.display()))
+        if let Some(e) = &self.failed {
+            return Err(e.clone());
+        }
+        let mut done = 0;
+        while done < self.buf.len() {
+            match self.file.write(&self.buf[done..]) {
+                Ok(0) => return Err(self.fail(done, std::io::ErrorKind::WriteZero.into())),
+                Ok(n) => done += n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(self.fail(done, e)),
+            }
+        }
+        self.buf.clear();
+        self.row_ends.clear();
+        Ok(())
+    }
+
+    /// After `done` bytes of the buffer reached the file: cuts the file back to the last whole
+    /// row among them, and keeps the error.
+    fn fail(&mut self, done: usize, e: std::io::Error) -> String {
+        let whole = self.row_ends.iter().take_while(|end| **end <= done).count();
+        let keep = whole.checked_sub(1).map_or(0, |k| self.row_ends[k]);
+        let cut = match self.file.metadata() {
+            Ok(m) if m.is_file() => {
+                let len = m.len().saturating_sub((done - keep) as u64);
+                match self.file.set_len(len) {
+                    Ok(()) => String::new(),
+                    Err(c) => format!("; it could not be cut back to its last whole row: {c}"),
+                }
+            }
+            _ => String::new(),
+        };
+        let lost = self.row_ends.len() - whole;
+        let message = format!(
+            "{}: cannot write the log: {e} ({lost} rows not written{cut})",
+            self.path.display()
+        );
+        self.buf.clear();
+        self.row_ends.clear();
+        self.failed = Some(message.clone());
+        message
     }
 }

@@ -10,15 +10,19 @@
 //! | `physical.rs` | the physical robot, and the physics timestep and substeps of the rate |
 //! | `record.rs` | what is recorded about the run; per tick the library's record ([`record::TickRow`]) |
 //! | `log.rs` | the CSV log, streamed as the run goes |
-//! | `summary.rs` | RMS/final errors, limits, chattering, causes of large errors, tick times |
+//! | `summary.rs` | RMS/final errors, limits, chattering, causes of large errors, tick times (streamed) |
+//! | `outcome.rs` | where every tick goes (summary, plot history, held ticks) and the exit status |
+//! | `signals.rs` | SIGINT, SIGTERM, SIGHUP stop the run at a tick boundary |
 //! | `reach.rs` | the arm's shoulder and span from the model (evidence of "out of reach") |
 //! | `plot/` | figures in the thesis's style (PNG and SVG); its tests in `plot/tests.rs` |
 
 pub mod log;
+pub mod outcome;
 pub mod physical;
 pub mod plot;
 pub mod reach;
 pub mod record;
+pub mod signals;
 pub mod summary;
 mod sweep;
 
@@ -39,7 +43,9 @@ use taskc_stdlib::tiago;
 
 use crate::SummaryFormat;
 use log::CsvLog;
-use record::{JointMeta, RunMeta, TaskMeta, TickRow};
+use outcome::Sink;
+use record::{JointMeta, RunMeta, TaskMeta};
+use signals::Signals;
 
 /// Arguments of `taskc run`.
 #[derive(Debug, Args)]
@@ -104,28 +110,31 @@ pub(crate) fn parse_scene(text: &str) -> Result<Scene, String> {
     text.parse::<Scene>().map_err(|e| e.to_string())
 }
 
-/// Runs `taskc run`. `Ok(false)` when the spec has errors (printed), `Err` for other failures.
-pub fn run(args: &RunArgs) -> Result<bool, String> {
+/// Runs `taskc run`. `Ok` with the exit status (0 done; 1 the spec has errors, printed; 3 the
+/// robot was held too often; 128 + a signal: see [`outcome`]), `Err` for other failures.
+pub fn run(args: &RunArgs) -> Result<u8, String> {
     let path = args.file.as_path();
     let checked = crate::check::check_file(path)?;
     eprint!("{}", checked.rendered);
     let Some(program) = checked.program else {
-        return Ok(false);
+        return Ok(1);
     };
     if let Some(dir) = &args.plot {
         plot::prepare_dir(dir)?;
     }
     if let Some(pair) = &args.sweep {
-        return sweep::sweep(args, &program, pair);
+        return sweep::sweep(args, &program, pair).map(|ok| if ok { 0 } else { 1 });
     }
-    let Some(done) = execute(args, &program, args.log.as_deref())? else {
-        return Ok(false);
+    let signals = Signals::install()?;
+    let Some(done) = execute(args, &program, args.log.as_deref(), Some(&signals))? else {
+        return Ok(1);
     };
     let Executed {
         meta,
-        rows,
+        sink,
         summary,
         stopped,
+        ended,
     } = done;
     match args.summary {
         SummaryFormat::Json => println!(
@@ -137,37 +146,65 @@ pub fn run(args: &RunArgs) -> Result<bool, String> {
     if let Some(log) = &args.log {
         eprintln!("taskc run: log written to {}", log.display());
     }
-    if let Some(dir) = &args.plot {
-        let files = plot::write_plots(&meta, &rows, dir)?;
+    if let (Some(dir), Some(history)) = (&args.plot, &sink.history) {
+        let files = plot::write_plots(&meta, history, dir)?;
         eprintln!(
             "taskc run: wrote {} figures to {}",
             files.len(),
             dir.display()
         );
     }
-    match stopped {
-        Some(why) => Err(format!(
-            "the run stopped early at {:.3} s: {why}",
-            rows.len() as f64 * meta.dt
-        )),
-        None => Ok(true),
+    let at = summary.ticks as f64 * meta.dt;
+    match ended {
+        Ended::Signal(sig) => {
+            eprintln!(
+                "taskc run: interrupted by {} at t = {at:.3} s",
+                signals::name(sig)
+            );
+            Ok(outcome::signal_exit(sig))
+        }
+        Ended::LogFailed(e) => Err(format!("the run stopped at t = {at:.3} s: {e}")),
+        Ended::Done => match stopped {
+            Some(why) => Err(format!("the run stopped early at {at:.3} s: {why}")),
+            None => match sink.held.failure(summary.ticks) {
+                Some(message) => {
+                    eprintln!("error: {message}");
+                    Ok(outcome::EXIT_HELD)
+                }
+                None => Ok(0),
+            },
+        },
     }
+}
+
+/// How the loop ended, besides a run-time error.
+#[derive(Debug, Clone, PartialEq)]
+enum Ended {
+    /// At its duration, or on a run-time error (in `stopped`).
+    Done,
+    /// A signal stopped it.
+    Signal(i32),
+    /// The log could not be written.
+    LogFailed(String),
 }
 
 /// What one run of a program gives.
 struct Executed {
     meta: RunMeta,
-    rows: Vec<TickRow>,
+    sink: Sink,
     summary: summary::Summary,
     stopped: Option<String>,
+    ended: Ended,
 }
 
-/// Runs `program` (checked) as `args` say, streaming the log to `log`. `Ok(None)` when it cannot
-/// run as written (the diagnostics are printed).
+/// Runs `program` (checked) as `args` say, streaming the log to `log`, stopping at a tick
+/// boundary when one of `signals` comes. `Ok(None)` when it cannot run as written (the
+/// diagnostics are printed).
 fn execute(
     args: &RunArgs,
     program: &Program,
     log: Option<&Path>,
+    signals: Option<&Signals>,
 ) -> Result<Option<Executed>, String> {
     let path = args.file.as_path();
     let source = std::fs::read_to_string(path)
@@ -251,28 +288,53 @@ fn execute(
         Some(p) => Some(CsvLog::create(p, &meta, &frames)?),
         None => None,
     };
-    let outcome = control_loop(synthesized, physical.robot(), duration, &meta, csv.as_mut());
-    if let Some(c) = csv.as_mut() {
-        c.finish()?;
-    }
+    let planned = (duration / meta.dt).round().max(0.0) as u64;
+    let mut sink = Sink::new(&meta, Some(planned), args.plot.is_some());
+    let outcome = control_loop(
+        synthesized,
+        physical.robot(),
+        duration,
+        &meta,
+        csv.as_mut(),
+        &mut sink,
+        signals,
+    );
     let Looped {
-        rows,
         wall,
         physics_steps,
         physics_time,
         stopped,
+        mut ended,
     } = outcome?;
+    if let Some(c) = csv.as_mut()
+        && let Err(e) = c.finish()
+        && ended == Ended::Done
+    {
+        ended = Ended::LogFailed(e);
+    }
+    let stopped = match &ended {
+        Ended::Done => stopped,
+        Ended::Signal(sig) => Some(format!(
+            "interrupted at t = {:.3} s ({})",
+            sink.summary.ticks() as f64 * meta.dt,
+            signals::name(*sig)
+        )),
+        Ended::LogFailed(e) => Some(e.clone()),
+    };
     // The summary first: a failing plot must not cost the user the run's numbers.
     let physics_run = summary::PhysicsRun {
         steps: physics_steps,
         time_s: physics_time,
     };
-    let summary = summary::summarize(&meta, &rows, wall, physics_run, stopped.clone());
+    let summary = sink
+        .summary
+        .finish(&meta, wall, physics_run, stopped.clone());
     Ok(Some(Executed {
         meta,
-        rows,
+        sink,
         summary,
         stopped,
+        ended,
     }))
 }
 
@@ -467,29 +529,31 @@ impl Progress {
     }
 }
 
-/// What the loop ran.
+/// What the loop ran (its ticks went to the [`Sink`]).
 struct Looped {
-    /// One row per tick.
-    rows: Vec<TickRow>,
     /// Wall time of the loop, s.
     wall: f64,
     /// Physics steps taken.
     physics_steps: u64,
     /// The physical robot's clock over the loop, s.
     physics_time: f64,
-    /// Why it stopped early, if it did.
+    /// Why it stopped early on a run-time error, if it did.
     stopped: Option<String>,
+    /// Whether a signal or the log stopped it.
+    ended: Ended,
 }
 
-/// The loop ([`Runner`]) with the progress line and the CSV log: every tick recorded, an error
-/// (instability, a refused command, a non-finite value) stops it after recording that tick, and
-/// what was recorded so far is returned with the reason.
+/// The loop ([`Runner`]) with the progress line and the CSV log: every tick goes to `sink` and
+/// the log; an error (instability, a refused command, a non-finite value) stops it after that
+/// tick, and so do a signal and a log that cannot be written. Nothing here grows with the run.
 fn control_loop(
     s: Synthesized,
     robot: &mut dyn PhysicalRobot,
     duration: f64,
     meta: &RunMeta,
     mut csv: Option<&mut CsvLog>,
+    sink: &mut Sink,
+    signals: Option<&Signals>,
 ) -> Result<Looped, String> {
     let dt = s.dt;
     let mut runner = Runner::from_synthesized(s, robot)
@@ -503,31 +567,30 @@ fn control_loop(
             runner.robot().timestep()
         ));
     }
-    let ticks = (duration / dt).round().max(0.0) as usize;
-    let mut rows = Vec::with_capacity(ticks);
     let mut progress = Progress::new(duration);
-    let mut failed = None;
+    let mut ended = Ended::Done;
     let stats = runner.run(|row| {
+        sink.add(meta, row);
         if let Some(c) = csv.as_deref_mut()
             && let Err(e) = c.write(meta, row)
         {
-            failed = Some(e);
+            ended = Ended::LogFailed(e);
             return ControlFlow::Break(());
         }
-        rows.push(row.clone());
-        progress.show(rows.len() as f64 * dt);
+        if let Some(sig) = signals.and_then(Signals::received) {
+            ended = Ended::Signal(sig);
+            return ControlFlow::Break(());
+        }
+        progress.show(sink.summary.ticks() as f64 * dt);
         ControlFlow::Continue(())
     });
     progress.clear();
-    if let Some(e) = failed {
-        return Err(e);
-    }
     Ok(Looped {
-        rows,
         wall: stats.wall_time,
         physics_steps: stats.physics_steps,
         physics_time: stats.sim_time,
         stopped: stats.stopped.map(|e| e.to_string()),
+        ended,
     })
 }
 
@@ -589,10 +652,15 @@ mod tests {
             .unwrap(),
             101,
         );
-        let Looped { rows, stopped, .. } =
-            control_loop(s, &mut robot, 1.0, &meta, Some(&mut csv)).unwrap();
+        let mut sink = Sink::new(&meta, Some(500), false);
+        let Looped { stopped, .. } =
+            control_loop(s, &mut robot, 1.0, &meta, Some(&mut csv), &mut sink, None).unwrap();
         csv.finish().unwrap();
-        assert_eq!(rows.len(), 101, "the tick whose step failed is logged too");
+        assert_eq!(
+            sink.summary.ticks(),
+            101,
+            "the tick whose step failed is logged too"
+        );
         let why = stopped.expect("stopped early");
         assert!(why.contains("diverged"), "{why}");
         let text = std::fs::read_to_string(&path).unwrap();

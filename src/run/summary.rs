@@ -2,22 +2,23 @@
 //! final and late tracking error of the virtual and the physical robot, and the likely causes of
 //! an error that stays large (`causes.rs`); the worst joint-limit excesses of both robots
 //! (`limits.rs`); chattering of the command (`chatter.rs`); bound violations; QP fallbacks; tick
-//! times; the real-time factor; contacts.
+//! times; the real-time factor; contacts. They are streamed ([`stream::Summarizer`]): a run's
+//! memory does not grow with its length.
 
 pub mod causes;
 pub mod chatter;
+pub mod late;
 pub mod limits;
+pub mod stream;
 #[cfg(test)]
 mod tests;
 
 use serde::Serialize;
-use taskc_runtime::qp::QpStatus;
-use taskc_runtime::runner::quantile;
 
-use super::record::{RunMeta, TickRow};
 use causes::Cause;
 use chatter::Chatter;
 use limits::{JointLimits, Worst};
+pub use stream::Summarizer;
 
 /// Tracking of one group of a task's axes that share a unit (a pose task has a position group
 /// in m and an orientation group in rad).
@@ -173,176 +174,20 @@ pub struct PhysicsRun {
     pub time_s: f64,
 }
 
-/// Summarizes the rows of a run.
+/// Summarizes the rows of a run (all of them at hand: its late window is exact).
+#[cfg(test)]
 pub fn summarize(
-    meta: &RunMeta,
-    rows: &[TickRow],
+    meta: &super::record::RunMeta,
+    rows: &[super::record::TickRow],
     wall_time_s: f64,
     physics: PhysicsRun,
     stopped: Option<String>,
 ) -> Summary {
-    let ticks = rows.len() as u64;
-    let late = causes::late(rows);
-    let mut tasks = Vec::new();
-    for (i, t) in meta.tasks.iter().enumerate() {
-        // Groups of axes with one unit and one kind of control (position or velocity).
-        let rate_of = |k: usize| t.velocity_controlled.get(k).copied().unwrap_or(false);
-        let mut groups: Vec<(&'static str, bool)> = Vec::new();
-        for (k, u) in t.units.iter().enumerate() {
-            if !groups.contains(&(*u, rate_of(k))) {
-                groups.push((u, rate_of(k)));
-            }
-        }
-        let mut tracking = Vec::new();
-        for (unit, rate) in groups {
-            let idx: Vec<usize> = (0..t.axes.len())
-                .filter(|k| t.units[*k] == unit && rate_of(*k) == rate)
-                .collect();
-            // Velocity-controlled axes (K = 0) are judged on their velocity.
-            let norm = |r: &TickRow, physical: bool| -> f64 {
-                let tr = &r.tasks[i];
-                let (reference, state) = match (rate, physical) {
-                    (false, false) => (&tr.reference, &tr.virtual_state),
-                    (false, true) => (&tr.reference, &tr.physical_state),
-                    (true, false) => (&tr.reference_rate, &tr.virtual_rate),
-                    (true, true) => (&tr.reference_rate, &tr.physical_rate),
-                };
-                idx.iter()
-                    .map(|k| (reference[*k] - state[*k]).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-            };
-            let n = rows.len().max(1) as f64;
-            let rms = |physical: bool| {
-                (rows.iter().map(|r| norm(r, physical).powi(2)).sum::<f64>() / n).sqrt()
-            };
-            let unit = if rate { rate_unit(unit) } else { unit };
-            let late_virtual =
-                late.iter().map(|r| norm(r, false)).sum::<f64>() / late.len().max(1) as f64;
-            let large_error_threshold = causes::threshold(unit);
-            tracking.push(Tracking {
-                axes: idx.iter().map(|k| t.axes[*k].clone()).collect(),
-                unit,
-                velocity: rate,
-                rms_virtual: rms(false),
-                rms_physical: rms(true),
-                final_virtual: rows.last().map_or(0.0, |r| norm(r, false)),
-                final_physical: rows.last().map_or(0.0, |r| norm(r, true)),
-                max_virtual: rows.iter().map(|r| norm(r, false)).fold(0.0, f64::max),
-                max_physical: rows.iter().map(|r| norm(r, true)).fold(0.0, f64::max),
-                late_virtual,
-                large_error_threshold,
-                large: large_error_threshold.is_some_and(|th| late_virtual > th),
-            });
-        }
-        let violation = |bounds: &[Option<(f64, f64)>], value: &dyn Fn(&TickRow, usize) -> f64| {
-            let mut worst: f64 = 0.0;
-            for r in rows {
-                for (k, b) in bounds.iter().enumerate() {
-                    if let Some((lo, hi)) = b {
-                        let v = value(r, k);
-                        worst = worst.max(lo - v).max(v - hi);
-                    }
-                }
-            }
-            worst
-        };
-        let causes = if tracking.iter().any(|g| g.large) {
-            causes::causes(meta, late, i)
-        } else {
-            Vec::new()
-        };
-        tasks.push(TaskSummary {
-            name: t.name.clone(),
-            kind: t.kind.as_str().to_string(),
-            priority: t.rank,
-            tracking,
-            max_bound_violation_position: violation(&t.position_bounds, &|r, k| {
-                r.tasks[i].virtual_state[k]
-            }),
-            max_bound_violation_velocity: violation(&t.velocity_bounds, &|r, k| {
-                r.tasks[i].virtual_rate[k]
-            }),
-            bound_active_ticks: rows.iter().filter(|r| r.tasks[i].bound_active).count() as u64,
-            causes,
-        });
-    }
-    let joint_limits = limits::joint_limits(meta, rows);
-    let tick_us: Vec<f64> = rows.iter().map(|r| r.tick_us).collect();
-    let mut contacts: Vec<(String, String)> = Vec::new();
-    let mut contact_pairs: Vec<ContactPair> = Vec::new();
+    let mut s = Summarizer::new(meta, Some(rows.len() as u64));
     for r in rows {
-        for c in &r.contacts {
-            match contacts.iter().position(|k| k == c) {
-                Some(k) => {
-                    let pair = &mut contact_pairs[k];
-                    pair.ticks += 1;
-                    pair.last_s = r.time;
-                }
-                None => {
-                    contacts.push(c.clone());
-                    contact_pairs.push(ContactPair {
-                        body: c.0.clone(),
-                        object: c.1.clone(),
-                        first_s: r.time,
-                        last_s: r.time,
-                        ticks: 1,
-                        duration_s: 0.0,
-                    });
-                }
-            }
-        }
+        s.add(meta, r);
     }
-    for p in &mut contact_pairs {
-        p.duration_s = p.ticks as f64 * meta.dt;
-    }
-    let sim_time_s = ticks as f64 * meta.dt;
-    Summary {
-        spec: meta.spec.clone(),
-        model: meta.model.clone(),
-        scene: meta.scene.clone(),
-        objective: meta.objective.to_string(),
-        ticks,
-        dt_s: meta.dt,
-        physics_timestep_s: meta.physics_timestep,
-        substeps: meta.substeps,
-        physics_steps: physics.steps,
-        physics_time_s: physics.time_s,
-        sim_time_s,
-        wall_time_s,
-        real_time_factor: if wall_time_s > 0.0 {
-            sim_time_s / wall_time_s
-        } else {
-            0.0
-        },
-        tick_median_us: quantile(&tick_us, 0.5),
-        tick_p99_us: quantile(&tick_us, 0.99),
-        qp_fallbacks: rows
-            .iter()
-            .filter(|r| matches!(r.qp, QpStatus::Failed { .. }))
-            .count() as u64,
-        qp_clarabel: rows
-            .iter()
-            .filter(|r| matches!(r.qp, QpStatus::Solved { .. }))
-            .count() as u64,
-        max_limit_violation_virtual: joint_limits.virtual_robot.position_excess.value,
-        max_limit_violation_physical: joint_limits.physical.position_excess.value,
-        max_limit_violation_physical_joint: joint_limits
-            .physical
-            .position_excess
-            .joint
-            .clone()
-            .unwrap_or_default(),
-        joint_limits,
-        chatter: chatter::chatter(meta, rows),
-        late_from_s: late.first().map_or(0.0, |r| r.time),
-        tasks,
-        contact_ticks: rows.iter().filter(|r| !r.contacts.is_empty()).count() as u64,
-        first_contact_s: rows.iter().find(|r| !r.contacts.is_empty()).map(|r| r.time),
-        contacts,
-        contact_pairs,
-        stopped,
-    }
+    s.finish(meta, wall_time_s, physics, stopped)
 }
 
 /// The summary as text: a header, the joint-limit excesses, a chattering line (only when a

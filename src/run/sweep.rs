@@ -99,7 +99,7 @@ pub(super) fn sweep(args: &RunArgs, program: &Program, pair: &str) -> Result<boo
         }
         let Some(Executed {
             summary, stopped, ..
-        }) = execute(args, &p, None)?
+        }) = execute(args, &p, None, None)?
         else {
             return Ok(false);
         };

@@ -1,6 +1,7 @@
 //! `taskc run` figures, drawn with plotters as PNG and SVG: per task, the reference against the
 //! virtual and the physical robot over time (position level above, velocity level below, as in
 //! the result figures of the thesis, Ch. 3); the joints against their limits; the tick time.
+//! They are drawn from a [`History`] kept as the run goes (min/max-decimated, bounded in size).
 
 use std::path::{Path, PathBuf};
 
@@ -8,10 +9,11 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::record::{RunMeta, TaskMeta, TickRow};
+use super::record::{RunMeta, TaskMeta};
 
-/// Above this many ticks, every k-th row is plotted.
-const MAX_POINTS: usize = 4000;
+pub mod history;
+pub use history::History;
+
 /// At most this many panels side by side; more axes wrap.
 const MAX_COLS: usize = 4;
 const PANEL: (u32, u32) = (440, 290);
@@ -89,27 +91,26 @@ pub fn prepare_dir(dir: &Path) -> Result<(), String> {
 
 /// Writes the figures of a run into `dir` (created if needed), each as PNG and SVG:
 /// `task_<name>`, `joints`, `joint_velocities` and `tick_time`. Returns the files written.
-pub fn write_plots(meta: &RunMeta, rows: &[TickRow], dir: &Path) -> Result<Vec<PathBuf>, String> {
-    if rows.is_empty() {
+pub fn write_plots(meta: &RunMeta, h: &History, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    if h.is_empty() {
         return Err(format!(
             "{}: nothing to plot, the run recorded no ticks",
             dir.display()
         ));
     }
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
-    let picked = decimate(rows.len());
-    let span = time_span(rows, meta.dt);
+    let span = time_span(h.span(), meta.dt);
     let mut figures: Vec<Figure> = meta
         .tasks
         .iter()
         .enumerate()
-        .map(|(k, task)| task_figure(k, task, rows, &picked))
+        .map(|(k, task)| task_figure(k, task, h))
         .collect();
     if !meta.joints.is_empty() {
-        figures.push(joint_figure(meta, rows, &picked, false));
-        figures.push(joint_figure(meta, rows, &picked, true));
+        figures.push(joint_figure(meta, h, false));
+        figures.push(joint_figure(meta, h, true));
     }
-    figures.push(tick_figure(meta, rows));
+    figures.push(tick_figure(meta, h));
     let mut written = Vec::new();
     for fig in &figures {
         for ext in ["png", "svg"] {
@@ -121,21 +122,8 @@ pub fn write_plots(meta: &RunMeta, rows: &[TickRow], dir: &Path) -> Result<Vec<P
     Ok(written)
 }
 
-/// Indices of the rows to plot: all, or every k-th and the last.
-fn decimate(n: usize) -> Vec<usize> {
-    let k = n.div_ceil(MAX_POINTS).max(1);
-    let mut idx: Vec<usize> = (0..n).step_by(k).collect();
-    if idx.last() != Some(&(n - 1)) {
-        idx.push(n - 1);
-    }
-    idx
-}
-
-fn time_span(rows: &[TickRow], dt: f64) -> (f64, f64) {
-    let finite = rows.iter().map(|r| r.time).filter(|t| t.is_finite());
-    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
-        (a.min(t), b.max(t))
-    });
+/// The time axis: the finite times' range, widened to a tick when it is a single instant.
+fn time_span((lo, hi): (f64, f64), dt: f64) -> (f64, f64) {
     if !(lo.is_finite() && hi.is_finite()) {
         return (0.0, 1.0);
     }
@@ -146,30 +134,24 @@ fn time_span(rows: &[TickRow], dt: f64) -> (f64, f64) {
     (lo, hi)
 }
 
-/// Merged time intervals where `active(row)` holds, from all rows (not the decimated ones).
-fn intervals(rows: &[TickRow], active: impl Fn(&TickRow) -> bool) -> Vec<(f64, f64)> {
-    let (t0, t1) = time_span(rows, 0.0);
+/// Merged time intervals of the buckets flagged in `active` (a bucket is flagged when the flag
+/// held at one of its ticks).
+fn intervals(h: &History, active: &[bool]) -> Vec<(f64, f64)> {
+    let (t0, t1) = time_span(h.span(), 0.0);
     let gap = (t1 - t0) / 800.0;
+    let buckets = h.buckets();
     let mut out: Vec<(f64, f64)> = Vec::new();
-    for (i, row) in rows.iter().enumerate() {
-        if !active(row) || !row.time.is_finite() {
+    for (i, b) in buckets.iter().enumerate() {
+        if !active.get(i).copied().unwrap_or(false) || !b.first.is_finite() {
             continue;
         }
-        let end = rows.get(i + 1).map_or(row.time + gap, |r| r.time);
+        let end = buckets.get(i + 1).map_or(b.last + gap, |n| n.first);
         match out.last_mut() {
-            Some(last) if row.time - last.1 <= gap => last.1 = last.1.max(end),
-            _ => out.push((row.time, end)),
+            Some(last) if b.first - last.1 <= gap => last.1 = last.1.max(end),
+            _ => out.push((b.first, end)),
         }
     }
     out
-}
-
-/// Column `k` of a per-row vector, NaN where the row has no such entry.
-fn column(rows: &[TickRow], picked: &[usize], get: impl Fn(&TickRow) -> Option<f64>) -> Vec<f64> {
-    picked
-        .iter()
-        .map(|&i| get(&rows[i]).unwrap_or(f64::NAN))
-        .collect()
 }
 
 /// The label of an axis's rate: `ẋ` for a one-letter axis, `d/dt name` otherwise.
@@ -187,11 +169,11 @@ fn pair(b: Option<(f64, f64)>) -> Vec<f64> {
     b.map_or_else(Vec::new, |(lo, hi)| vec![lo, hi])
 }
 
-fn task_figure(k: usize, task: &TaskMeta, rows: &[TickRow], picked: &[usize]) -> Figure {
+fn task_figure(k: usize, task: &TaskMeta, h: &History) -> Figure {
     let n = task.axes.len();
     let blocks = n.div_ceil(MAX_COLS).max(1);
     let cols = n.div_ceil(blocks).max(1);
-    let active = intervals(rows, |r| r.tasks.get(k).is_some_and(|t| t.bound_active));
+    let active = intervals(h, &h.bound_active(k));
     let mut panels = Vec::new();
     for b in 0..blocks {
         for level in 0..2 {
@@ -202,21 +184,17 @@ fn task_figure(k: usize, task: &TaskMeta, rows: &[TickRow], picked: &[usize]) ->
                     continue;
                 };
                 let unit = task.units.get(a).copied().unwrap_or("?");
-                let get = |f: fn(&super::record::TaskRow) -> &Vec<f64>| {
-                    column(rows, picked, |r| {
-                        r.tasks.get(k).and_then(|t| f(t).get(a).copied())
-                    })
-                };
+                let get = |v: usize| h.task_curve(k, a, v);
                 let panel = if level == 0 {
                     // A velocity-controlled axis (K = 0) tracks no position: its reference
                     // position is not a reference of anything, so it is not drawn.
                     let tracked = !task.velocity_controlled.get(a).copied().unwrap_or(false);
                     let mut series = Vec::with_capacity(3);
                     if tracked {
-                        series.push((Line::Reference, get(|t| &t.reference)));
+                        series.push((Line::Reference, get(0)));
                     }
-                    series.push((Line::Physical, get(|t| &t.physical_state)));
-                    series.push((Line::Virtual, get(|t| &t.virtual_state)));
+                    series.push((Line::Physical, get(2)));
+                    series.push((Line::Virtual, get(1)));
                     Panel {
                         caption: axis.clone(),
                         y_label: format!("{axis} [{unit}]"),
@@ -231,9 +209,9 @@ fn task_figure(k: usize, task: &TaskMeta, rows: &[TickRow], picked: &[usize]) ->
                         caption: rate.clone(),
                         y_label: format!("{rate} [{unit}/s]"),
                         series: vec![
-                            (Line::Reference, get(|t| &t.reference_rate)),
-                            (Line::Physical, get(|t| &t.physical_rate)),
-                            (Line::Virtual, get(|t| &t.virtual_rate)),
+                            (Line::Reference, get(3)),
+                            (Line::Physical, get(5)),
+                            (Line::Virtual, get(4)),
                         ],
                         bounds: pair(task.velocity_bounds.get(a).copied().flatten()),
                         active: active.clone(),
@@ -252,7 +230,7 @@ fn task_figure(k: usize, task: &TaskMeta, rows: &[TickRow], picked: &[usize]) ->
             task.kind.as_str(),
             task.rank
         ),
-        times: picked.iter().map(|&i| rows[i].time).collect(),
+        times: h.times(),
         cols,
         panels,
         bound_color: BOUND,
@@ -262,7 +240,7 @@ fn task_figure(k: usize, task: &TaskMeta, rows: &[TickRow], picked: &[usize]) ->
     }
 }
 
-fn joint_figure(meta: &RunMeta, rows: &[TickRow], picked: &[usize], velocity: bool) -> Figure {
+fn joint_figure(meta: &RunMeta, h: &History, velocity: bool) -> Figure {
     let n = meta.joints.len();
     let cols = n.div_ceil(n.div_ceil(MAX_COLS)).max(1);
     let panels = meta
@@ -270,15 +248,15 @@ fn joint_figure(meta: &RunMeta, rows: &[TickRow], picked: &[usize], velocity: bo
         .iter()
         .enumerate()
         .map(|(j, joint)| {
-            let get = |f: fn(&TickRow) -> &Vec<f64>| column(rows, picked, |r| f(r).get(j).copied());
+            let get = |v: usize| h.joint_curve(j, v);
             let name = &joint.name;
             let unit = joint.unit;
             let (y_label, series, bounds) = if velocity {
                 (
                     format!("{} [{unit}/s]", rate_name(name)),
                     vec![
-                        (Line::Physical, get(|r| &r.qd_physical)),
-                        (Line::Virtual, get(|r| &r.qd_virtual)),
+                        (Line::Physical, get(2)),
+                        (Line::Virtual, get(3)),
                     ],
                     vec![-joint.velocity, joint.velocity],
                 )
@@ -286,8 +264,8 @@ fn joint_figure(meta: &RunMeta, rows: &[TickRow], picked: &[usize], velocity: bo
                 (
                     format!("{name} [{unit}]"),
                     vec![
-                        (Line::Physical, get(|r| &r.q_physical)),
-                        (Line::Virtual, get(|r| &r.q_virtual)),
+                        (Line::Physical, get(0)),
+                        (Line::Virtual, get(1)),
                     ],
                     vec![joint.lower, joint.upper],
                 )
@@ -297,7 +275,7 @@ fn joint_figure(meta: &RunMeta, rows: &[TickRow], picked: &[usize], velocity: bo
                 y_label,
                 series,
                 bounds,
-                active: intervals(rows, |r| r.limit_active.get(j).copied().unwrap_or(false)),
+                active: intervals(h, &h.limit_active(j, meta.tasks.len())),
                 from_zero: false,
             })
         })
@@ -310,7 +288,7 @@ fn joint_figure(meta: &RunMeta, rows: &[TickRow], picked: &[usize], velocity: bo
     Figure {
         stem: stem.into(),
         title: format!("{what}: virtual (command) vs physical, {}", meta.spec),
-        times: picked.iter().map(|&i| rows[i].time).collect(),
+        times: h.times(),
         cols,
         panels,
         bound_color: BOUND,
@@ -320,21 +298,14 @@ fn joint_figure(meta: &RunMeta, rows: &[TickRow], picked: &[usize], velocity: bo
     }
 }
 
-/// Tick time: the maximum of each bucket of k ticks, so that no spike is lost to decimation.
-fn tick_figure(meta: &RunMeta, rows: &[TickRow]) -> Figure {
-    let k = rows.len().div_ceil(MAX_POINTS).max(1);
-    let ys = rows
-        .chunks(k)
-        .map(|c| c.iter().map(|r| r.tick_us).fold(f64::NAN, f64::max))
-        .collect();
+/// Tick time: the maximum of each bucket of ticks, so that no spike is lost to decimation.
+fn tick_figure(meta: &RunMeta, h: &History) -> Figure {
+    let ys = h.buckets().iter().map(|b| b.tick_us).collect();
     let period = meta.dt * 1e6;
     Figure {
         stem: "tick_time".into(),
         title: format!("controller tick wall time, {}", meta.spec),
-        times: rows
-            .chunks(k)
-            .map(|c| c.first().map_or(f64::NAN, |r| r.time))
-            .collect(),
+        times: h.buckets().iter().map(|b| b.first).collect(),
         cols: 1,
         panels: vec![Some(Panel {
             caption: format!("control period {} µs", short(period)),

@@ -1,6 +1,6 @@
 //! Tests of the figures: files written, bound rules, decimation, odd data.
 
-use super::super::record::{JointMeta, TaskRow};
+use super::super::record::{JointMeta, TaskRow, TickRow};
 use super::*;
 
 use taskc_stdlib::tiago::JOINTS;
@@ -150,7 +150,7 @@ fn check_files(dir: &Path, written: &[PathBuf]) {
 fn writes_every_figure_as_png_and_svg() {
     let (meta, rows) = run(1000, 0.9);
     let dir = temp_dir("all");
-    let written = write_plots(&meta, &rows, &dir);
+    let written = write_plots(&meta, &History::of_rows(&meta, &rows), &dir);
     assert!(written.is_ok(), "{written:?}");
     check_files(&dir, &written.unwrap_or_default());
     let _ = std::fs::remove_dir_all(&dir);
@@ -160,7 +160,7 @@ fn writes_every_figure_as_png_and_svg() {
 fn an_off_scale_bound_is_named_not_drawn() {
     let (meta, rows) = run(1000, 3.0);
     let dir = temp_dir("offscale");
-    let written = write_plots(&meta, &rows, &dir);
+    let written = write_plots(&meta, &History::of_rows(&meta, &rows), &dir);
     assert!(written.is_ok(), "{written:?}");
     check_files(&dir, &written.unwrap_or_default());
     let svg = std::fs::read_to_string(dir.join("task_reach.svg")).unwrap_or_default();
@@ -217,11 +217,34 @@ fn curves_drop_repeated_pixels_and_split_where_they_turn_back() {
 }
 
 #[test]
-fn long_runs_are_decimated_and_keep_the_last_tick() {
-    assert_eq!(decimate(5), vec![0, 1, 2, 3, 4]);
-    let idx = decimate(10_001);
-    assert!(idx.len() <= MAX_POINTS + 1);
-    assert_eq!(idx.last(), Some(&10_000));
+fn short_runs_keep_every_tick_and_long_ones_keep_their_spikes_in_bounded_size() {
+    use history::MAX_BUCKETS;
+    // Up to 2·MAX_BUCKETS ticks: every value, at its time.
+    let (meta, rows) = run(2 * MAX_BUCKETS, 0.9);
+    let h = History::of_rows(&meta, &rows);
+    let times: Vec<f64> = rows.iter().map(|r| r.time).collect();
+    assert_eq!(h.times(), times);
+    let q: Vec<f64> = rows.iter().map(|r| r.q_virtual[2]).collect();
+    assert_eq!(h.joint_curve(2, 1), q);
+    // 100,001 ticks with one spike up and one down: at most 2·MAX_BUCKETS points, both spikes,
+    // the first and the last tick.
+    let (meta, mut rows) = run(100_001, 0.9);
+    rows[31_337].q_virtual[2] = 50.0;
+    rows[77_777].q_virtual[2] = -50.0;
+    let h = History::of_rows(&meta, &rows);
+    assert!(h.buckets().len() <= MAX_BUCKETS);
+    let times = h.times();
+    assert!(times.len() <= 2 * MAX_BUCKETS);
+    assert_eq!(times.first(), Some(&rows[0].time));
+    assert_eq!(times.last(), Some(&rows[100_000].time));
+    let curve = h.joint_curve(2, 1);
+    assert_eq!(curve.len(), times.len());
+    let up = curve.iter().position(|v| *v == 50.0).expect("the spike up is kept");
+    let down = curve.iter().position(|v| *v == -50.0).expect("the spike down is kept");
+    assert!(up < down, "in their order");
+    assert!((times[up] - rows[31_337].time).abs() < 100.0 * meta.dt);
+    // Every tick is in one bucket.
+    assert_eq!(h.buckets().iter().map(|b| b.ticks).sum::<u64>(), 100_001);
 }
 
 #[test]
@@ -272,7 +295,7 @@ fn odd_data_is_drawn_without_a_panic() {
     }
     rows[17].time = f64::NAN;
     let dir = temp_dir("odd");
-    let written = write_plots(&meta, &rows, &dir);
+    let written = write_plots(&meta, &History::of_rows(&meta, &rows), &dir);
     assert!(written.is_ok(), "{written:?}");
     let written = written.unwrap_or_default();
     assert!(written.contains(&dir.join("task_hand_pose.png")));
@@ -283,16 +306,16 @@ fn odd_data_is_drawn_without_a_panic() {
 #[test]
 fn no_ticks_is_an_error_not_a_panic() {
     let (meta, _) = run(1, 1.0);
-    let err = write_plots(&meta, &[], &temp_dir("empty"));
+    let err = write_plots(&meta, &History::new(&meta), &temp_dir("empty"));
     assert!(err.is_err_and(|e| e.contains("no ticks")));
 }
 
 #[test]
 fn velocity_controlled_axes_have_no_position_reference() {
     let (meta, rows) = run(100, 0.9);
-    let picked = decimate(rows.len());
+    let history = History::of_rows(&meta, &rows);
     let lines = |k: usize| -> Vec<Vec<Line>> {
-        let fig = task_figure(k, &meta.tasks[k], &rows, &picked);
+        let fig = task_figure(k, &meta.tasks[k], &history);
         fig.panels
             .iter()
             .flatten()

@@ -1,7 +1,7 @@
 //! Why a task's error stays large: the evidence the run's records hold, checked in this order.
 //!
 //! A task's error is **large** when its virtual robot's error, averaged over the late ticks (the
-//! last [`LATE_SHARE`] of the run), is over [`threshold`] of its unit: 1 cm, 0.05 rad, 1 cm/s,
+//! last [`LATE_SHARE`](super::late::LATE_SHARE) of the run), is over [`threshold`] of its unit: 1 cm, 0.05 rad, 1 cm/s,
 //! 0.05 rad/s, 1 N, 0.1 Nm, whatever the task's size or reference. A condition is evidence when
 //! it holds in at least [`EVIDENCE_SHARE`] of the late ticks.
 //!
@@ -18,9 +18,8 @@
 use serde::Serialize;
 
 use super::super::record::{RunMeta, TickRow};
+use super::late::LateStats;
 
-/// The late ticks: this share of the run, at its end.
-pub const LATE_SHARE: f64 = 0.1;
 /// A condition counts as evidence when it holds in at least this share of the late ticks.
 pub const EVIDENCE_SHARE: f64 = 0.1;
 
@@ -33,13 +32,6 @@ pub fn threshold(unit: &str) -> Option<f64> {
         "Nm" => Some(0.1),
         _ => None,
     }
-}
-
-/// The late ticks of `rows`: the last [`LATE_SHARE`] of them, at least one if there is one.
-pub fn late(rows: &[TickRow]) -> &[TickRow] {
-    let n = rows.len();
-    let k = ((n as f64 * LATE_SHARE).ceil() as usize).clamp(n.min(1), n);
-    &rows[n - k..]
 }
 
 /// Which limit holds a joint.
@@ -126,12 +118,29 @@ pub enum Cause {
     },
 }
 
-fn share(late: &[TickRow], f: impl Fn(&TickRow) -> bool) -> f64 {
-    late.iter().filter(|r| f(r)).count() as f64 / late.len().max(1) as f64
+/// What the last tick of a run showed, for the reach test: the references and the virtual q.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LastTick {
+    /// Per task, its reference.
+    pub references: Vec<Vec<f64>>,
+    /// The virtual joint positions.
+    pub q_virtual: Vec<f64>,
 }
 
-/// The likely causes of task `i`'s large error, in the order of the module doc.
-pub fn causes(meta: &RunMeta, late: &[TickRow], i: usize) -> Vec<Cause> {
+impl LastTick {
+    /// Keeps `row` (reusing the buffers).
+    pub fn set(&mut self, row: &TickRow) {
+        self.references.resize_with(row.tasks.len(), Vec::new);
+        for (r, t) in self.references.iter_mut().zip(&row.tasks) {
+            r.clone_from(&t.reference);
+        }
+        self.q_virtual.clone_from(&row.q_virtual);
+    }
+}
+
+/// The likely causes of task `i`'s large error, in the order of the module doc, from the sums
+/// over the late ticks and the last tick.
+pub fn causes(meta: &RunMeta, late: &LateStats, last: Option<&LastTick>, i: usize) -> Vec<Cause> {
     let t = &meta.tasks[i];
     let mut out = Vec::new();
 
@@ -142,16 +151,13 @@ pub fn causes(meta: &RunMeta, late: &[TickRow], i: usize) -> Vec<Cause> {
         if joint_task && !t.axes.contains(&m.name) {
             continue;
         }
-        let active = |r: &TickRow| r.limit_active.get(j).copied().unwrap_or(false);
-        let s = share(late, active);
-        let Some(last) = late.iter().rev().find(|r| active(r)) else {
+        let s = late.share(late.limit_active[j]);
+        let Some((q, qd)) = late.last_active[j] else {
             continue;
         };
         if s < EVIDENCE_SHARE {
             continue;
         }
-        let q = last.q_virtual.get(j).copied().unwrap_or(f64::NAN);
-        let qd = last.qd_virtual.get(j).copied().unwrap_or(0.0);
         let one_tick = m.velocity * meta.dt;
         let (at, limit) = if q - m.lower <= one_tick {
             (LimitSide::Lower, m.lower)
@@ -179,17 +185,20 @@ pub fn causes(meta: &RunMeta, late: &[TickRow], i: usize) -> Vec<Cause> {
     }
 
     // 2. The task's bounds.
-    let s = share(late, |r| r.tasks.get(i).is_some_and(|x| x.bound_active));
+    let s = late.share(late.bound_active[i]);
     if s >= EVIDENCE_SHARE {
         out.push(Cause::Bound { share: s });
     }
 
     // 3. Directions taken by tasks above (or lost to a singularity).
     let dimension = t.axes.len();
-    let kept_of = |r: &TickRow| r.tasks.get(i).map_or(dimension, |x| x.rank);
-    let s = share(late, |r| kept_of(r) < dimension);
+    let s = late.share(late.lost[i]);
     if s >= EVIDENCE_SHARE {
-        let kept = late.iter().map(kept_of).min().unwrap_or(dimension);
+        let kept = if late.ticks == 0 {
+            dimension
+        } else {
+            late.kept_min[i]
+        };
         let named = |f: &dyn Fn(usize) -> bool| -> Vec<String> {
             meta.tasks
                 .iter()
@@ -217,12 +226,12 @@ pub fn causes(meta: &RunMeta, late: &[TickRow], i: usize) -> Vec<Cause> {
     }
 
     // 4. Out of reach.
-    if let (Some(reach), Some(last)) = (&t.reach, late.last()) {
+    if let (Some(reach), Some(last)) = (&t.reach, last.filter(|_| late.ticks > 0)) {
         let mut target = [None; 3];
         let mut axes = Vec::new();
         for (k, a) in t.axes.iter().enumerate() {
             let c = ["x", "y", "z"].iter().position(|n| n == a);
-            let v = last.tasks.get(i).and_then(|x| x.reference.get(k));
+            let v = last.references.get(i).and_then(|x| x.get(k));
             if let (Some(c), Some(v), Some("m")) = (c, v, t.units.get(k).copied()) {
                 target[c] = Some(*v);
                 axes.push((c, a.clone()));

@@ -50,45 +50,126 @@ impl Chatter {
     }
 }
 
-/// Counts the flips of the commanded joint velocities.
+/// Counts the flips of the commanded joint velocities of `rows`.
+#[cfg(test)]
 pub fn chatter(meta: &RunMeta, rows: &[TickRow]) -> Chatter {
-    let pairs = rows.len().saturating_sub(1);
-    let window = ((WINDOW_S / meta.dt).round() as usize).clamp(1, pairs.max(1));
-    let window_s = window as f64 * meta.dt;
-    let joints = meta
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(j, m)| {
-            let floor = SPEED_FLOOR * m.velocity;
-            let flipped: Vec<bool> = rows
-                .windows(2)
-                .map(|w| match (w[0].qd_virtual.get(j), w[1].qd_virtual.get(j)) {
-                    (Some(&a), Some(&b)) => a * b < 0.0 && a.abs().max(b.abs()) >= floor,
-                    _ => false,
+    let mut c = ChatterCount::new(meta);
+    for r in rows {
+        c.add(r);
+    }
+    c.finish(meta)
+}
+
+/// One joint's count as the run goes: the flips of the last window as a ring of bits.
+#[derive(Debug, Clone)]
+struct JointCount {
+    floor: f64,
+    previous: Option<f64>,
+    flips: u64,
+    /// Flip (1) or not (0) of the last `window` pairs of ticks, pair `p` at bit `p % window`.
+    ring: Vec<u64>,
+    in_window: u64,
+    busiest: u64,
+}
+
+/// The chattering count of a run in progress: per joint, its flips, and the busiest window of
+/// one second, sliding one tick at a time over a ring of one bit per pair of ticks in the
+/// window (its memory depends on the rate, not on the run's length).
+#[derive(Debug, Clone)]
+pub struct ChatterCount {
+    window: usize,
+    ticks: u64,
+    pairs: u64,
+    joints: Vec<JointCount>,
+}
+
+impl ChatterCount {
+    /// Nothing counted.
+    pub fn new(meta: &RunMeta) -> Self {
+        let window = ((WINDOW_S / meta.dt).round() as usize).max(1);
+        ChatterCount {
+            window,
+            ticks: 0,
+            pairs: 0,
+            joints: meta
+                .joints
+                .iter()
+                .map(|m| JointCount {
+                    floor: SPEED_FLOOR * m.velocity,
+                    previous: None,
+                    flips: 0,
+                    ring: vec![0; window.div_ceil(64)],
+                    in_window: 0,
+                    busiest: 0,
                 })
-                .collect();
-            let flips = flipped.iter().filter(|f| **f).count() as u64;
-            // The busiest window, sliding one tick at a time.
-            let mut count = flipped.iter().take(window).filter(|f| **f).count();
-            let mut busiest = count;
-            for k in window..flipped.len() {
-                count += usize::from(flipped[k]);
-                count -= usize::from(flipped[k - window]);
-                busiest = busiest.max(count);
+                .collect(),
+        }
+    }
+
+    /// Adds the next tick.
+    pub fn add(&mut self, row: &TickRow) {
+        let first = self.ticks == 0;
+        self.ticks += 1;
+        let w = self.window as u64;
+        let p = self.pairs;
+        for (j, c) in self.joints.iter_mut().enumerate() {
+            let now = row.qd_virtual.get(j).copied();
+            let before = std::mem::replace(&mut c.previous, now);
+            if first {
+                continue;
             }
-            let peak_flips_per_s = busiest as f64 / window_s;
-            JointChatter {
-                joint: m.name.clone(),
-                flips,
-                peak_flips_per_s,
-                chattering: peak_flips_per_s > FLIPS_PER_S && busiest as u64 >= MIN_FLIPS,
+            let flipped = matches!((before, now),
+                (Some(a), Some(b)) if a * b < 0.0 && a.abs().max(b.abs()) >= c.floor);
+            let slot = (p % w) as usize;
+            let (word, bit) = (slot / 64, 1u64 << (slot % 64));
+            if p >= w && c.ring[word] & bit != 0 {
+                c.in_window -= 1;
             }
-        })
-        .collect();
-    Chatter {
-        speed_floor: SPEED_FLOOR,
-        threshold_flips_per_s: FLIPS_PER_S,
-        joints,
+            if flipped {
+                c.ring[word] |= bit;
+                c.in_window += 1;
+                c.flips += 1;
+            } else {
+                c.ring[word] &= !bit;
+            }
+            if p + 1 >= w {
+                c.busiest = c.busiest.max(c.in_window);
+            }
+        }
+        if !first {
+            self.pairs += 1;
+        }
+    }
+
+    /// The chattering of every joint.
+    pub fn finish(&self, meta: &RunMeta) -> Chatter {
+        let pairs = self.pairs as usize;
+        let window = self.window.clamp(1, pairs.max(1));
+        let window_s = window as f64 * meta.dt;
+        let joints = meta
+            .joints
+            .iter()
+            .zip(&self.joints)
+            .map(|(m, c)| {
+                // Shorter than a window: the whole run is the window.
+                let busiest = if pairs < self.window {
+                    c.flips
+                } else {
+                    c.busiest
+                };
+                let peak_flips_per_s = busiest as f64 / window_s;
+                JointChatter {
+                    joint: m.name.clone(),
+                    flips: c.flips,
+                    peak_flips_per_s,
+                    chattering: peak_flips_per_s > FLIPS_PER_S && busiest >= MIN_FLIPS,
+                }
+            })
+            .collect();
+        Chatter {
+            speed_floor: SPEED_FLOOR,
+            threshold_flips_per_s: FLIPS_PER_S,
+            joints,
+        }
     }
 }

@@ -69,31 +69,39 @@ fn accel(unit: &str) -> String {
     format!("{unit}/s^2")
 }
 
-/// The worst excesses of one robot, from its positions and velocities per tick.
-fn of_robot(
-    meta: &RunMeta,
-    rows: &[TickRow],
-    q: impl Fn(&TickRow) -> &[f64],
-    qd: impl Fn(&TickRow) -> &[f64],
-) -> RobotLimits {
-    let any_limit = meta.joints.iter().any(|j| j.acceleration.is_some());
-    let any_free = meta.joints.iter().any(|j| j.acceleration.is_none());
-    let mut out = RobotLimits {
-        acceleration_excess: any_limit.then(Worst::default),
-        acceleration_peak: any_free.then(Worst::default),
-        ..RobotLimits::default()
-    };
-    let mut previous: Option<&TickRow> = None;
-    for r in rows {
+/// The worst excesses of one robot as the run goes: the worst so far and the last tick's
+/// velocities (for the accelerations).
+#[derive(Debug, Clone)]
+struct RobotCount {
+    out: RobotLimits,
+    previous: Option<Vec<f64>>,
+}
+
+impl RobotCount {
+    fn new(meta: &RunMeta) -> Self {
+        let any_limit = meta.joints.iter().any(|j| j.acceleration.is_some());
+        let any_free = meta.joints.iter().any(|j| j.acceleration.is_none());
+        RobotCount {
+            out: RobotLimits {
+                acceleration_excess: any_limit.then(Worst::default),
+                acceleration_peak: any_free.then(Worst::default),
+                ..RobotLimits::default()
+            },
+            previous: None,
+        }
+    }
+
+    fn add(&mut self, meta: &RunMeta, time: f64, q: &[f64], qd: &[f64]) {
+        let out = &mut self.out;
         for (j, m) in meta.joints.iter().enumerate() {
-            if let Some(&x) = q(r).get(j) {
+            if let Some(&x) = q.get(j) {
                 let over = (m.lower - x).max(x - m.upper);
-                out.position_excess.offer(over, m, m.unit.into(), r.time);
+                out.position_excess.offer(over, m, m.unit.into(), time);
             }
-            let Some(&v) = qd(r).get(j) else { continue };
+            let Some(&v) = qd.get(j) else { continue };
             out.velocity_excess
-                .offer(v.abs() - m.velocity, m, rate(m.unit), r.time);
-            let Some(&before) = previous.and_then(|p| qd(p).get(j)) else {
+                .offer(v.abs() - m.velocity, m, rate(m.unit), time);
+            let Some(&before) = self.previous.as_ref().and_then(|p| p.get(j)) else {
                 continue;
             };
             let a = (v - before).abs() / meta.dt;
@@ -102,18 +110,53 @@ fn of_robot(
                 None => out.acceleration_peak.as_mut().map(|w| (w, a)),
             };
             if let Some((w, value)) = worst {
-                w.offer(value, m, accel(m.unit), r.time);
+                w.offer(value, m, accel(m.unit), time);
             }
         }
-        previous = Some(r);
+        let p = self.previous.get_or_insert_with(Vec::new);
+        p.clear();
+        p.extend_from_slice(qd);
     }
-    out
 }
 
-/// The worst excesses of the virtual and the physical robot.
-pub fn joint_limits(meta: &RunMeta, rows: &[TickRow]) -> JointLimits {
-    JointLimits {
-        virtual_robot: of_robot(meta, rows, |r| &r.q_virtual, |r| &r.qd_virtual),
-        physical: of_robot(meta, rows, |r| &r.q_physical, |r| &r.qd_physical),
+/// The worst excesses of both robots as the run goes.
+#[derive(Debug, Clone)]
+pub struct LimitsCount {
+    virtual_robot: RobotCount,
+    physical: RobotCount,
+}
+
+impl LimitsCount {
+    /// Nothing counted.
+    pub fn new(meta: &RunMeta) -> Self {
+        LimitsCount {
+            virtual_robot: RobotCount::new(meta),
+            physical: RobotCount::new(meta),
+        }
     }
+
+    /// Adds the next tick.
+    pub fn add(&mut self, meta: &RunMeta, r: &TickRow) {
+        self.virtual_robot
+            .add(meta, r.time, &r.q_virtual, &r.qd_virtual);
+        self.physical.add(meta, r.time, &r.q_physical, &r.qd_physical);
+    }
+
+    /// The worst excesses so far.
+    pub fn finish(&self) -> JointLimits {
+        JointLimits {
+            virtual_robot: self.virtual_robot.out.clone(),
+            physical: self.physical.out.clone(),
+        }
+    }
+}
+
+/// The worst excesses of the virtual and the physical robot over `rows`.
+#[cfg(test)]
+pub fn joint_limits(meta: &RunMeta, rows: &[TickRow]) -> JointLimits {
+    let mut c = LimitsCount::new(meta);
+    for r in rows {
+        c.add(meta, r);
+    }
+    c.finish()
 }
