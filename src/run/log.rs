@@ -210,10 +210,12 @@ impl CsvLog {
             _ => String::new(),
         };
         let lost = self.row_ends.len() - whole;
-        let message = format!(
-            "{}: cannot write the log: {e} ({lost} rows not written{cut})",
-            self.path.display()
-        );
+        let count = if self.rows > 0 {
+            format!(" (the last {lost} rows are not in it{cut})")
+        } else {
+            cut
+        };
+        let message = format!("{}: cannot write the log: {e}{count}", self.path.display());
         self.buf.clear();
         self.row_ends.clear();
         self.failed = Some(message.clone());

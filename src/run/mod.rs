@@ -144,7 +144,13 @@ pub fn run(args: &RunArgs) -> Result<u8, String> {
         SummaryFormat::Text => print!("{}", summary::text(&summary)),
     }
     if let Some(log) = &args.log {
-        eprintln!("taskc run: log written to {}", log.display());
+        match &ended {
+            Ended::LogFailed(_) => eprintln!(
+                "taskc run: the log {} ends at its last whole row",
+                log.display()
+            ),
+            _ => eprintln!("taskc run: log written to {}", log.display()),
+        }
     }
     if let (Some(dir), Some(history)) = (&args.plot, &sink.history) {
         let files = plot::write_plots(&meta, history, dir)?;
