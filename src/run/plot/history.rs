@@ -4,14 +4,15 @@
 //! spike or a chatter of one tick stays visible however long the run). A bucket starts as one
 //! tick; when there would be more than [`MAX_BUCKETS`], neighbours merge and buckets double in
 //! length. A run of up to 2·[`MAX_BUCKETS`] ticks is drawn exactly (buckets of one or two ticks
-//! hold every value); a longer one with 2,048 to 4,096 points per curve, over two per pixel of a
-//! panel. Per bucket also: the tick times' largest value, and whether a task's bound or a
+//! hold every value); a longer one with 1,024 to 2,048 buckets, 2,048 to 4,096 points per curve,
+//! over two buckets per pixel of a panel. Its size is then at most 24 bytes per curve and bucket
+//! (2.4 MB for a pose task, a joint task and 8 joints), whatever the run's length. Per bucket also: the tick times' largest value, and whether a task's bound or a
 //! joint's limit row was active at one of its ticks (the shading).
 
 use super::super::record::{RunMeta, TickRow};
 
 /// At most this many buckets per curve.
-pub const MAX_BUCKETS: usize = 2048;
+pub const MAX_BUCKETS: usize = 1024;
 
 /// Values per task axis: reference, virtual, physical, and their rates.
 pub const TASK_SERIES: usize = 6;
