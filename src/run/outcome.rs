@@ -171,3 +171,55 @@ impl Sink {
 pub fn signal_exit(sig: i32) -> u8 {
     u8::try_from(128 + sig).unwrap_or(1)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use taskc_runtime::qp::QpStatus;
+
+    fn held_row(time: f64) -> TickRow {
+        TickRow {
+            time,
+            events: vec![Event::QpFailed(FailureKind::Infeasible)],
+            qp: QpStatus::Failed {
+                status: FailureKind::Infeasible,
+            },
+            ..TickRow::default()
+        }
+    }
+
+    fn meta() -> RunMeta {
+        RunMeta {
+            spec: "t.task".into(),
+            model: "kinematic".into(),
+            scene: "empty".into(),
+            dt: 0.01,
+            physics_timestep: 0.01,
+            substeps: 1,
+            objective: "thesis",
+            tasks: Vec::new(),
+            joints: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn five_percent_of_the_ticks_held_passes_and_more_fails_from_the_first() {
+        let m = meta();
+        let mut held = Held::default();
+        for tick in 0..100u64 {
+            if (40..45).contains(&tick) {
+                held.add(&m, tick, &held_row(tick as f64 * 0.01));
+            } else {
+                held.add(&m, tick, &TickRow::default());
+            }
+        }
+        assert_eq!(held.ticks, 5);
+        assert_eq!(held.failure(100), None, "5 % is not more than 5 %");
+        held.add(&m, 100, &held_row(1.0));
+        let message = held.failure(101).expect("6 of 101 is more than 5 %");
+        assert!(message.contains("first at tick 40 (t = 0.400 s)"), "{message}");
+        assert!(message.contains("infeasible"), "{message}");
+        assert!(!message.contains("to blame"), "no task's values are out of range");
+        assert_eq!(Held::default().failure(0), None);
+    }
+}

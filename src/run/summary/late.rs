@@ -162,9 +162,11 @@ impl Late {
         self.ticks += 1;
         self.open.add(meta, row, errors);
         if self.open.ticks == self.block {
-            let empty = LateStats::empty_like(&self.open);
-            self.blocks.push(std::mem::replace(&mut self.open, empty));
-            if self.blocks.len() == MAX_BLOCKS {
+            if self.blocks.len() < MAX_BLOCKS {
+                let empty = LateStats::empty_like(&self.open);
+                self.blocks.push(std::mem::replace(&mut self.open, empty));
+            } else {
+                // Half as many blocks, twice as long; the open one has half a block now.
                 let merged = self
                     .blocks
                     .chunks(2)

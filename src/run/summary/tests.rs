@@ -156,3 +156,90 @@ fn a_large_late_error_at_a_joint_limit_names_it_and_a_small_one_names_nothing() 
     assert!(!s.tasks[0].tracking[0].large && s.tasks[0].causes.is_empty());
     assert!(!text(&s).contains("stays large"));
 }
+
+/// The busiest-second count of the flips of `rows`, as a pass over all of them does it.
+fn busiest_by_slices(meta: &RunMeta, rows: &[TickRow], j: usize) -> (u64, f64) {
+    let pairs = rows.len().saturating_sub(1);
+    let window = ((1.0 / meta.dt).round() as usize).clamp(1, pairs.max(1));
+    let floor = chatter::SPEED_FLOOR * meta.joints[j].velocity;
+    let flipped: Vec<bool> = rows
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (w[0].qd_virtual[j], w[1].qd_virtual[j]);
+            a * b < 0.0 && a.abs().max(b.abs()) >= floor
+        })
+        .collect();
+    let busiest = (0..=flipped.len().saturating_sub(window))
+        .map(|s| flipped[s..(s + window).min(flipped.len())].iter().filter(|f| **f).count())
+        .max()
+        .unwrap_or(0);
+    (
+        flipped.iter().filter(|f| **f).count() as u64,
+        busiest as f64 / (window as f64 * meta.dt),
+    )
+}
+
+#[test]
+fn streamed_chatter_counts_what_a_pass_over_the_rows_counts() {
+    use rand::{Rng, SeedableRng};
+    let m = meta();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    // 100 ticks a second: runs shorter than, equal to and longer than one window.
+    for n in [0, 1, 2, 50, 100, 101, 102, 350, 1000] {
+        let signs: Vec<[f64; 3]> = (0..n)
+            .map(|i| {
+                let busy = if i > n / 2 { 0.9 } else { 0.05 };
+                let mut v = [0.0; 3];
+                for x in &mut v {
+                    *x = if rng.random_bool(busy) { -0.1 } else { 0.1 };
+                }
+                v
+            })
+            .collect();
+        let r = rows(n, |i| signs[i], |_| 0.0);
+        let c = chatter::chatter(&m, &r);
+        for j in 0..3 {
+            let (flips, peak) = busiest_by_slices(&m, &r, j);
+            assert_eq!(c.joints[j].flips, flips, "n {n} joint {j}");
+            assert!(
+                (c.joints[j].peak_flips_per_s - peak).abs() < 1e-9,
+                "n {n} joint {j}: {} vs {peak}",
+                c.joints[j].peak_flips_per_s
+            );
+        }
+    }
+}
+
+#[test]
+fn a_run_that_ends_early_has_its_late_window_exact_to_1024_ticks_then_within_a_block() {
+    use late::{Late, late_ticks};
+    let m = meta();
+    // The error is the tick's index: the late mean says which ticks were summed.
+    let r = rows(20_000, |_| [0.0; 3], |i| 0.5 - i as f64);
+    let planned = Some(1_000_000);
+    for n in [1usize, 7, 999, 1024, 1500, 4096, 20_000] {
+        let mut late = Late::new(&m, &[1], planned);
+        for row in &r[..n] {
+            late.add(&m, row, &[vec![row.tasks[0].reference[0] - row.tasks[0].virtual_state[0]]]);
+        }
+        let w = late.window();
+        let k = late_ticks(n as u64);
+        let first = (n as u64 - w.ticks) as usize;
+        assert!((w.first_time - r[first].time).abs() < 1e-12);
+        let mean = w.error_sums[0][0] / w.ticks as f64;
+        let exact_mean = (first..n).map(|i| i as f64).sum::<f64>() / (n - first) as f64;
+        assert!((mean - exact_mean).abs() < 1e-9 * exact_mean.max(1.0));
+        if n <= 1024 {
+            assert_eq!(w.ticks, k, "n {n}: exact");
+        } else {
+            assert!(w.ticks >= k && w.ticks < k + (n as u64).div_ceil(512), "n {n}: {}", w.ticks);
+        }
+    }
+    // A run that reaches its planned length: exact, whatever its length.
+    let mut late = Late::new(&m, &[1], Some(20_000));
+    for row in &r {
+        late.add(&m, row, &[vec![0.0]]);
+    }
+    assert_eq!(late.window().ticks, 2000);
+    assert!((late.window().first_time - r[18_000].time).abs() < 1e-12);
+}
