@@ -36,6 +36,18 @@ enum Command {
     /// Run a `.task` file on TIAGo simulated in MuJoCo: synthesize the controller from the IR,
     /// run it at the spec's rate, and report tracking (`--summary`), a CSV log (`--log`) and
     /// figures (`--plot`).
+    ///
+    /// Memory does not grow with the duration: the summary is streamed, the log written as the
+    /// run goes, the figures drawn from a decimated history. SIGINT, SIGTERM or SIGHUP stop the
+    /// run at a tick boundary: the log holds every tick run, and the summary says where it was
+    /// interrupted (a second signal ends it at once).
+    ///
+    /// Exit status: 0 the run reached its duration; 1 the spec has errors or cannot run, a file
+    /// cannot be read or written (the log too: the run stops, the log ends at its last whole
+    /// row), or a run-time error stopped the run; 2 bad arguments; 3 the controller held the
+    /// robot (QP failed, projector failed) in more than 5 % of the ticks (the message names the
+    /// first tick and the task likely to blame); 130, 143, 129 interrupted by SIGINT, SIGTERM,
+    /// SIGHUP.
     Run(run::RunArgs),
     /// Format `.task` files in the canonical layout, comments kept: print one file, `--check`
     /// (list the files that would change; exit status 1 if any) or `--write` (rewrite in place).

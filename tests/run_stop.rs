@@ -76,7 +76,10 @@ fn interrupt(signal: &str, code: i32) {
     // installed before the log is created).
     let start = Instant::now();
     while std::fs::read_to_string(&log).map_or(0, |t| t.lines().count()) < 2 {
-        assert!(start.elapsed() < Duration::from_secs(60), "the run did not start");
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the run did not start"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     let sent = Command::new("kill")
@@ -107,7 +110,10 @@ fn interrupt(signal: &str, code: i32) {
         .unwrap()
         .parse()
         .unwrap();
-    assert!((t - ticks as f64 * 0.02).abs() < 1e-3, "{t} s, {ticks} ticks");
+    assert!(
+        (t - ticks as f64 * 0.02).abs() < 1e-3,
+        "{t} s, {ticks} ticks"
+    );
     assert_eq!(whole_rows(&log) as u64, ticks);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -169,10 +175,7 @@ fn a_log_on_a_full_disk_is_an_error_before_the_run() {
         .unwrap();
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("/dev/full: cannot write the log: "),
-        "{err}"
-    );
+    assert!(err.contains("/dev/full: cannot write the log: "), "{err}");
     assert!(!err.contains("panicked"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -2,7 +2,7 @@
 //!
 //! Bucket `i` holds the times in (γ^(i−1), γ^i] µs with γ = 1.01 (DDSketch's mapping), from
 //! [`LOW_US`] to [`HIGH_US`]; one more bucket holds everything at or below `LOW_US`. A
-//! quantile is the nearest-rank one of [`quantile`]: the bucket holding the value of rank
+//! quantile is the nearest-rank one of [`quantile`](crate::runner::quantile): the bucket holding the value of rank
 //! `round((n − 1)·p)` gives 2γ^i/(γ + 1), clamped to the exact minimum and maximum seen.
 //! **Error bound**: for a value in (`LOW_US`, `HIGH_US`] the result is within
 //! (γ − 1)/(γ + 1) < 0.5 % of the exact nearest-rank quantile (relative); at or below `LOW_US`
@@ -84,7 +84,7 @@ impl TickTimes {
     }
 
     /// The p-quantile (0..=1, clamped), µs, within the bound of the module doc of the
-    /// nearest-rank [`quantile`] of the times added; 0 when there is none.
+    /// nearest-rank [`quantile`](crate::runner::quantile) of the times added; 0 when there is none.
     pub fn quantile(&self, p: f64) -> f64 {
         if self.n == 0 {
             return 0.0;

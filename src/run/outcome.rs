@@ -217,9 +217,15 @@ mod tests {
         assert_eq!(held.failure(100), None, "5 % is not more than 5 %");
         held.add(&m, 100, &held_row(1.0));
         let message = held.failure(101).expect("6 of 101 is more than 5 %");
-        assert!(message.contains("first at tick 40 (t = 0.400 s)"), "{message}");
+        assert!(
+            message.contains("first at tick 40 (t = 0.400 s)"),
+            "{message}"
+        );
         assert!(message.contains("infeasible"), "{message}");
-        assert!(!message.contains("to blame"), "no task's values are out of range");
+        assert!(
+            !message.contains("to blame"),
+            "no task's values are out of range"
+        );
         assert_eq!(Held::default().failure(0), None);
     }
 }

@@ -238,11 +238,12 @@ impl History {
         }
         let active = &mut self.active[b * self.flags..(b + 1) * self.flags];
         let nt = meta.tasks.len();
-        for k in 0..nt {
-            active[k] |= r.tasks.get(k).is_some_and(|t| t.bound_active);
+        let (tasks, joints) = active.split_at_mut(nt);
+        for (k, a) in tasks.iter_mut().enumerate() {
+            *a |= r.tasks.get(k).is_some_and(|t| t.bound_active);
         }
-        for j in 0..meta.joints.len() {
-            active[nt + j] |= r.limit_active.get(j).copied().unwrap_or(false);
+        for (j, a) in joints.iter_mut().enumerate() {
+            *a |= r.limit_active.get(j).copied().unwrap_or(false);
         }
     }
 

@@ -254,19 +254,13 @@ fn joint_figure(meta: &RunMeta, h: &History, velocity: bool) -> Figure {
             let (y_label, series, bounds) = if velocity {
                 (
                     format!("{} [{unit}/s]", rate_name(name)),
-                    vec![
-                        (Line::Physical, get(2)),
-                        (Line::Virtual, get(3)),
-                    ],
+                    vec![(Line::Physical, get(2)), (Line::Virtual, get(3))],
                     vec![-joint.velocity, joint.velocity],
                 )
             } else {
                 (
                     format!("{name} [{unit}]"),
-                    vec![
-                        (Line::Physical, get(0)),
-                        (Line::Virtual, get(1)),
-                    ],
+                    vec![(Line::Physical, get(0)), (Line::Virtual, get(1))],
                     vec![joint.lower, joint.upper],
                 )
             };

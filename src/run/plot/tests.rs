@@ -239,8 +239,14 @@ fn short_runs_keep_every_tick_and_long_ones_keep_their_spikes_in_bounded_size() 
     assert_eq!(times.last(), Some(&rows[100_000].time));
     let curve = h.joint_curve(2, 1);
     assert_eq!(curve.len(), times.len());
-    let up = curve.iter().position(|v| *v == 50.0).expect("the spike up is kept");
-    let down = curve.iter().position(|v| *v == -50.0).expect("the spike down is kept");
+    let up = curve
+        .iter()
+        .position(|v| *v == 50.0)
+        .expect("the spike up is kept");
+    let down = curve
+        .iter()
+        .position(|v| *v == -50.0)
+        .expect("the spike down is kept");
     assert!(up < down, "in their order");
     assert!((times[up] - rows[31_337].time).abs() < 100.0 * meta.dt);
     // Every tick is in one bucket.

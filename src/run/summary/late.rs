@@ -208,7 +208,11 @@ impl LateStats {
         LateStats {
             ticks: 0,
             first_time: 0.0,
-            error_sums: other.error_sums.iter().map(|g| vec![0.0; g.len()]).collect(),
+            error_sums: other
+                .error_sums
+                .iter()
+                .map(|g| vec![0.0; g.len()])
+                .collect(),
             bound_active: vec![0; other.bound_active.len()],
             lost: vec![0; other.lost.len()],
             kept_min: vec![usize::MAX; other.kept_min.len()],

@@ -139,7 +139,8 @@ impl LimitsCount {
     pub fn add(&mut self, meta: &RunMeta, r: &TickRow) {
         self.virtual_robot
             .add(meta, r.time, &r.q_virtual, &r.qd_virtual);
-        self.physical.add(meta, r.time, &r.q_physical, &r.qd_physical);
+        self.physical
+            .add(meta, r.time, &r.q_physical, &r.qd_physical);
     }
 
     /// The worst excesses so far.

@@ -170,7 +170,12 @@ fn busiest_by_slices(meta: &RunMeta, rows: &[TickRow], j: usize) -> (u64, f64) {
         })
         .collect();
     let busiest = (0..=flipped.len().saturating_sub(window))
-        .map(|s| flipped[s..(s + window).min(flipped.len())].iter().filter(|f| **f).count())
+        .map(|s| {
+            flipped[s..(s + window).min(flipped.len())]
+                .iter()
+                .filter(|f| **f)
+                .count()
+        })
         .max()
         .unwrap_or(0);
     (
@@ -220,7 +225,13 @@ fn a_run_that_ends_early_has_its_late_window_exact_to_1024_ticks_then_within_a_b
     for n in [1usize, 7, 999, 1024, 1500, 4096, 20_000] {
         let mut late = Late::new(&m, &[1], planned);
         for row in &r[..n] {
-            late.add(&m, row, &[vec![row.tasks[0].reference[0] - row.tasks[0].virtual_state[0]]]);
+            late.add(
+                &m,
+                row,
+                &[vec![
+                    row.tasks[0].reference[0] - row.tasks[0].virtual_state[0],
+                ]],
+            );
         }
         let w = late.window();
         let k = late_ticks(n as u64);
@@ -232,7 +243,11 @@ fn a_run_that_ends_early_has_its_late_window_exact_to_1024_ticks_then_within_a_b
         if n <= 1024 {
             assert_eq!(w.ticks, k, "n {n}: exact");
         } else {
-            assert!(w.ticks >= k && w.ticks < k + (n as u64).div_ceil(512), "n {n}: {}", w.ticks);
+            assert!(
+                w.ticks >= k && w.ticks < k + (n as u64).div_ceil(512),
+                "n {n}: {}",
+                w.ticks
+            );
         }
     }
     // A run that reaches its planned length: exact, whatever its length.
