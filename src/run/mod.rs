@@ -295,7 +295,8 @@ fn execute(
         None => None,
     };
     let planned = (duration / meta.dt).round().max(0.0) as u64;
-    let mut sink = Sink::new(&meta, Some(planned), args.plot.is_some());
+    let plot = args.plot.is_some() && args.sweep.is_none();
+    let mut sink = Sink::new(&meta, Some(planned), plot);
     let outcome = control_loop(
         synthesized,
         physical.robot(),
