@@ -158,7 +158,8 @@ fn a_log_over_the_file_size_limit_stops_the_run_with_its_summary_and_whole_rows(
     let ticks = json["ticks"].as_u64().unwrap();
     let rows = whole_rows(&log) as u64;
     assert!(rows > 0 && rows < ticks, "{rows} rows of {ticks} ticks");
-    assert!(std::fs::metadata(&log).unwrap().len() <= 200 * 512);
+    // 200 blocks: of 512 bytes (POSIX sh), at most of 1024.
+    assert!(std::fs::metadata(&log).unwrap().len() <= 200 * 1024);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
