@@ -15,6 +15,7 @@
 //! | [`reference`](mod@reference) | where a task's reference comes from: the [`reference::Reference`] trait, constants, `fn(t)`, DMP sources on the shared phase clock |
 //! | [`files`] | the user's files: bounded reads of regular files only, outputs that never overwrite an input, stale temporary files |
 //! | [`runner`] | the control loop ([`runner::Runner`]): controller + physical robot at the control rate, one typed record per tick, plan swaps |
+//! | [`tick_times`] | tick-time quantiles from a fixed histogram (bounded memory, ≤ 0.5 % error) |
 //! | [`wrench`] | the wrist F/T wrench in the world frame, tared at the first tick |
 //! | [`robot`] | the robot boundary: [`PhysicalRobot`], its state, and the pure-Rust [`KinematicRobot`] |
 //! | [`hold`] | holding a posture for a time and measuring the drift (`taskc sim`) |
@@ -38,6 +39,7 @@ pub mod runner;
 pub mod specs;
 pub mod synth;
 pub mod task;
+pub mod tick_times;
 pub mod wrench;
 
 pub use hold::{HoldReport, hold_posture};
