@@ -47,9 +47,9 @@ enum Command {
     ///
     /// Exit status: 0 the run reached its duration; 1 the spec has errors or cannot run, a file
     /// cannot be read or written (the log too: the run stops, the log ends at its last whole
-    /// row), or a run-time error stopped the run; 2 bad arguments; 3 the controller held the
-    /// robot (QP failed, projector failed) in more than 5 % of the ticks (the message names the
-    /// first tick and the task likely to blame); 130, 143, 129 interrupted by SIGINT, SIGTERM,
+    /// row), a run-time error stopped the run, or the controller held the robot (QP failed,
+    /// projector failed) in more than 5 % of the ticks (the message names the first tick and the
+    /// task likely to blame); 2 bad arguments; 130, 143, 129 interrupted by SIGINT, SIGTERM,
     /// SIGHUP.
     Run(run::RunArgs),
     /// Format `.task` files in the canonical layout, comments kept: print one file, `--check`

@@ -1,7 +1,7 @@
 //! How a `taskc run` ends when it cannot go on as planned, and the exit status it tells:
 //! SIGINT, SIGTERM and SIGHUP stop it at a tick boundary (summary marked "interrupted", the log
 //! holds every tick run, 130/143/129); a log that cannot be written stops it (summary, message,
-//! the log cut at its last whole row, 1); a robot held by a failing QP fails it (3, naming the
+//! the log cut at its last whole row, 1); a robot held by a failing QP fails it (1, naming the
 //! task and the first tick). Each runs the built binary on the kinematic robot.
 
 #![allow(clippy::expect_used, clippy::unwrap_used)]
@@ -207,7 +207,7 @@ run {
         .output()
         .unwrap();
     let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("held the robot"), "{err}");
     assert!(err.contains("in 500 of 500 ticks"), "{err}");
     assert!(err.contains("first at tick 0 (t = 0.000 s)"), "{err}");

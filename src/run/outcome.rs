@@ -8,9 +8,8 @@
 //! | exit | when |
 //! |---|---|
 //! | 0 | the run reached its duration and the robot was held in at most [`HELD_SHARE`] of the ticks |
-//! | 1 | the spec has errors or cannot run, a file cannot be read or written (the log too, mid-run), or the run stopped early on a run-time error |
+//! | 1 | the spec has errors or cannot run, a file cannot be read or written (the log too, mid-run), the run stopped early on a run-time error, or the robot was held (QP failed, projector failed) in more than [`HELD_SHARE`] of the ticks; a message says which |
 //! | 2 | the command line is wrong |
-//! | 3 | the robot was held (QP failed, projector failed) in more than [`HELD_SHARE`] of the ticks |
 //! | 129, 130, 143 | SIGHUP, SIGINT, SIGTERM stopped the run (128 + the signal) |
 
 use taskc_runtime::controller::Event;
@@ -20,10 +19,10 @@ use super::plot::History;
 use super::record::{RunMeta, TickRow};
 use super::summary::Summarizer;
 
-/// A run whose robot was held in more than this share of its ticks fails (exit 3).
+/// A run whose robot was held in more than this share of its ticks fails (exit 1).
 pub const HELD_SHARE: f64 = 0.05;
 /// Exit status of a run whose robot was held too often.
-pub const EXIT_HELD: u8 = 3;
+pub const EXIT_HELD: u8 = 1;
 /// A task value beyond this (SI units: 1000 km, 10⁶ rad, 10⁶ N) is out of any robot's range.
 const ABSURD: f64 = 1e6;
 
