@@ -50,8 +50,7 @@ pub struct Checked {
 /// Parses and checks one file: the language's checks and the DMP files, and with `against`
 /// the run-time checks of a file that checked clean so far (`taskc check`, `taskc run`).
 pub fn check_file(path: &Path, against: Option<&Against<'_>>) -> Result<Checked, String> {
-    let source = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let source = crate::files::read_spec(path)?;
     let (program, mut diagnostics) = taskc_lang::compile(0, &source);
     // The DMP files from the `dmp` items themselves, whatever else is wrong with the file.
     let (ast, _) = taskc_lang::parse(0, &source);

@@ -40,11 +40,11 @@ pub fn run(args: &CompileArgs) -> Result<bool, String> {
         return Ok(false);
     };
     match args.emit {
-        Emit::Ir => print!("{}", taskc_lang::print::print_ir(&program)),
+        Emit::Ir => out!("{}", taskc_lang::print::print_ir(&program)),
         Emit::Json => {
             let text = serde_json::to_string_pretty(&program)
                 .map_err(|e| format!("cannot write JSON: {e}"))?;
-            println!("{text}");
+            outln!("{text}");
         }
     }
     Ok(true)

@@ -28,8 +28,7 @@ pub fn run(args: &FmtArgs) -> Result<bool, String> {
     }
     let mut ok = true;
     for path in &args.files {
-        let source = std::fs::read_to_string(path)
-            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+        let source = crate::files::read_spec(path)?;
         let formatted = match taskc_lang::fmt::format(&source) {
             Ok(text) => text,
             Err(diagnostics) => {
@@ -43,7 +42,7 @@ pub fn run(args: &FmtArgs) -> Result<bool, String> {
         };
         if args.check {
             if formatted != source {
-                println!("{}", path.display());
+                outln!("{}", path.display());
                 ok = false;
             }
         } else if args.write {
@@ -51,7 +50,7 @@ pub fn run(args: &FmtArgs) -> Result<bool, String> {
                 write_atomically(path, &formatted)?;
             }
         } else {
-            print!("{formatted}");
+            out!("{formatted}");
         }
     }
     Ok(ok)

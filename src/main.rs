@@ -4,9 +4,14 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+// First, so that its `out!` and `outln!` are seen by every module.
+#[macro_use]
+mod out;
+
 mod check;
 mod compile;
 mod dmp;
+mod files;
 mod fmt;
 mod preflight;
 mod run;
@@ -69,7 +74,19 @@ enum SummaryFormat {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    let code = run(cli.command);
+    // Standard output that failed (not merely closed by its reader) fails the command.
+    match out::failure() {
+        Some(e) if code == ExitCode::SUCCESS => {
+            eprintln!("error: cannot write to standard output: {e}");
+            ExitCode::FAILURE
+        }
+        _ => code,
+    }
+}
+
+fn run(command: Command) -> ExitCode {
+    let result = match command {
         Command::Check(args) => match check::run(&args) {
             Ok(true) => Ok(()),
             Ok(false) => return ExitCode::FAILURE,

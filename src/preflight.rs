@@ -52,12 +52,14 @@ pub fn dmp_files(task_file: &Path, file: &ast::File) -> (Vec<LoadedDmp>, Vec<Dia
             continue;
         };
         let path = base.join(&dmp.path.value);
-        let result = if path.is_file() {
-            library::load_taught(&path)
-                .map(|(_, taught)| taught.into_primitive())
-                .map_err(|e| e.to_string())
-        } else {
-            Err(format!("{} does not exist", path.display()))
+        let result = match library::load_taught(&path) {
+            Ok((_, taught)) => Ok(taught.into_primitive()),
+            Err(library::LibraryError::Read { source, .. })
+                if source.kind() == std::io::ErrorKind::NotFound =>
+            {
+                Err(format!("{} does not exist", path.display()))
+            }
+            Err(e) => Err(e.to_string()),
         };
         let primitive = match result {
             Ok(p) => Some(p),
@@ -166,11 +168,12 @@ pub fn robot_model(task_file: &Path, program: &Program) -> Result<String, String
     }
     let base = task_file.parent().unwrap_or_else(|| Path::new("."));
     let file = base.join(&r.model);
-    std::fs::read_to_string(&file).map_err(|e| {
-        format!(
-            "robot `{}`: cannot read the model {}: {e}",
-            r.name,
-            file.display()
-        )
-    })
+    taskc_runtime::files::read_text(&file, taskc_runtime::files::MAX_MODEL_BYTES, "a model file")
+        .map_err(|e| {
+            format!(
+                "robot `{}`: cannot read the model {}: {e}",
+                r.name,
+                file.display()
+            )
+        })
 }

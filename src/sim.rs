@@ -74,9 +74,9 @@ pub fn run(args: &SimArgs) -> Result<(), String> {
     match args.summary {
         SummaryFormat::Json => {
             let text = serde_json::to_string(&summary).map_err(|e| e.to_string())?;
-            println!("{text}");
+            outln!("{text}");
         }
-        SummaryFormat::Text => println!(
+        SummaryFormat::Text => outln!(
             "taskc sim: model {}, scene {}, {} steps of {} ms, {:.3} s simulated in {:.3} s wall \
              ({:.1}x real time), max joint drift {:.2e} ({})",
             summary.model,
@@ -117,6 +117,22 @@ pub fn parse_duration(text: &str) -> Result<f64, String> {
     Ok(seconds)
 }
 
+/// The longest `--settle` of `taskc run`: the servos settle within a second, and a longer
+/// settle only delays the run.
+pub const MAX_SETTLE_S: f64 = 60.0;
+
+/// `--settle` of `taskc run`: a duration from 0 to [`MAX_SETTLE_S`].
+pub fn parse_settle(text: &str) -> Result<f64, String> {
+    let seconds = parse_duration(text)?;
+    if seconds > MAX_SETTLE_S {
+        return Err(format!(
+            "settle `{}` is longer than {MAX_SETTLE_S} s; the servos settle within a second",
+            text.trim()
+        ));
+    }
+    Ok(seconds)
+}
+
 /// A duration that must be positive, as `run { duration … }` must: `--duration` of `taskc run`.
 pub fn parse_positive_duration(text: &str) -> Result<f64, String> {
     let seconds = parse_seconds(text)?;
@@ -132,9 +148,10 @@ pub fn parse_positive_duration(text: &str) -> Result<f64, String> {
 /// The number of seconds `text` says, unchecked.
 fn parse_seconds(text: &str) -> Result<f64, String> {
     let text = text.trim();
+    // The unit is the trailing letters, so that an exponent (`1e3s`) stays with the number.
     let split = text
-        .find(|c: char| c.is_ascii_alphabetic())
-        .unwrap_or(text.len());
+        .trim_end_matches(|c: char| c.is_ascii_alphabetic())
+        .len();
     let (number, unit) = text.split_at(split);
     let value: f64 = number
         .trim()
@@ -160,6 +177,11 @@ mod tests {
         assert_eq!(parse_duration("500ms").unwrap(), 0.5);
         assert_eq!(parse_duration("3").unwrap(), 3.0);
         assert_eq!(parse_duration("1min").unwrap(), 60.0);
+        assert_eq!(parse_duration("1e3s").unwrap(), 1000.0);
+        assert_eq!(parse_duration("2.5e-1 s").unwrap(), 0.25);
+        assert_eq!(parse_duration("1e2").unwrap(), 100.0);
+        assert!(super::parse_settle("61s").is_err());
+        assert_eq!(super::parse_settle("0.5s").unwrap(), 0.5);
         assert!(
             parse_duration("ten")
                 .unwrap_err()

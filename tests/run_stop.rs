@@ -176,6 +176,25 @@ fn a_log_on_a_full_disk_is_an_error_before_the_run() {
         .unwrap();
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(1), "{err}");
+    // A device is refused unless forced; forced, the write error stops it before the run.
+    assert!(
+        err.contains("refusing to write the log: it is a character device"),
+        "{err}"
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_taskc"))
+        .args([
+            "run",
+            &spec,
+            "--model",
+            "kinematic",
+            "--log",
+            "/dev/full",
+            "--force",
+        ])
+        .output()
+        .unwrap();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("/dev/full: cannot write the log: "), "{err}");
     assert!(!err.contains("panicked"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);

@@ -55,6 +55,20 @@ pub fn describe(file_type: &fs::FileType) -> &'static str {
 /// their kind (a missing file is `NotFound`) and say what is wrong in words: `it is a directory,
 /// not a regular file`, `it is 70.0 MB, more than the 64.0 MB a DMP file may be`.
 pub fn read_text(path: &Path, limit: u64, what: &str) -> io::Result<String> {
+    let bytes = read_bytes(path, limit, what)?;
+    String::from_utf8(bytes).map_err(|e| {
+        io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!(
+                "it is not UTF-8 text (byte {} is invalid)",
+                e.utf8_error().valid_up_to()
+            ),
+        )
+    })
+}
+
+/// [`read_text`] without the UTF-8 check: the file's bytes.
+pub fn read_bytes(path: &Path, limit: u64, what: &str) -> io::Result<Vec<u8>> {
     let meta = fs::metadata(path)?;
     if !meta.is_file() {
         return Err(not_regular(&meta.file_type()));
@@ -74,15 +88,7 @@ pub fn read_text(path: &Path, limit: u64, what: &str) -> io::Result<String> {
     if bytes.len() as u64 > limit {
         return Err(too_large(bytes.len() as u64, limit, what));
     }
-    String::from_utf8(bytes).map_err(|e| {
-        io::Error::new(
-            io::ErrorKind::InvalidData,
-            format!(
-                "it is not UTF-8 text (byte {} is invalid)",
-                e.utf8_error().valid_up_to()
-            ),
-        )
-    })
+    Ok(bytes)
 }
 
 fn not_regular(file_type: &fs::FileType) -> io::Error {

@@ -8,6 +8,7 @@ use taskc_runtime::dmp::library::{
     self, Demonstration, DmpFile, FitRecord, Kind, Primitive, Taught, Training,
 };
 use taskc_runtime::dmp::{FitError, FitOptions, Sample, Scaling};
+use taskc_runtime::files;
 use taskc_runtime::quat;
 
 /// Arguments of `taskc dmp`.
@@ -32,9 +33,15 @@ struct FitArgs {
     #[arg(value_name = "DEMO.csv")]
     demo: PathBuf,
 
-    /// The DMP library file to write (written atomically).
+    /// The DMP library file to write (written atomically). It may not be the demonstration, nor,
+    /// without --force, a symbolic link, a device or a FIFO.
     #[arg(short, long, value_name = "NAME.dmp.json")]
     output: PathBuf,
+
+    /// Let --output replace a symbolic link (the link itself is replaced by the new file) or
+    /// another file that is not a regular file.
+    #[arg(long)]
+    force: bool,
 
     /// Number of Gaussian kernels N.
     #[arg(long, default_value_t = 30)]
@@ -98,16 +105,12 @@ struct Table {
 
 fn read_table(path: &Path) -> Result<Table, String> {
     let shown = path.display();
+    let bytes = files::read_bytes(path, files::MAX_DEMO_BYTES, "a demonstration")
+        .map_err(|e| format!("{shown}: cannot read the demonstration: {e}"))?;
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| {
-            format!(
-                "{shown}: cannot read the demonstration: {}",
-                csv_message(&e)
-            )
-        })?;
+        .from_reader(bytes.as_slice());
     let headers: Vec<String> = reader
         .headers()
         .map_err(|e| format!("{shown}: line 1: {}", csv_message(&e)))?
@@ -272,6 +275,7 @@ const CSV_NORM_TOLERANCE: f64 = 1e-2;
 fn fit(args: &FitArgs) -> Result<(), String> {
     let path = args.demo.as_path();
     let shown = path.display();
+    files::check_output(&args.output, &[path], args.force, "the DMP file")?;
     let table = read_table(path)?;
     let cols = pick_columns(path, &table, args)?;
     let n = table.rows.len();
@@ -357,7 +361,7 @@ fn fit(args: &FitArgs) -> Result<(), String> {
     library::save(&args.output, &file).map_err(|e| e.to_string())?;
 
     let primitive = taught.primitive();
-    println!(
+    outln!(
         "fitted {shown}: {} DMP, {}, {n} samples, τ = {} s, {} kernels (width scale {})",
         primitive.kind(),
         dof_text(primitive),
@@ -365,10 +369,10 @@ fn fit(args: &FitArgs) -> Result<(), String> {
         primitive.kernels().len(),
         num(primitive.kernels().width_scale()),
     );
-    println!("RMS fit error per DoF (absolute, and % of the DoF's demonstrated range):");
+    outln!("RMS fit error per DoF (absolute, and % of the DoF's demonstrated range):");
     let names = dof_names(primitive, &columns);
     print_errors("  ", &names, &rms, taught.range(), primitive);
-    println!("wrote {}", args.output.display());
+    outln!("wrote {}", args.output.display());
     Ok(())
 }
 
@@ -458,7 +462,7 @@ fn print_errors(indent: &str, names: &[String], rms: &[f64], range: &[f64], p: &
         } else {
             "constant in the demonstration".to_string()
         };
-        println!("{indent}{name}{:pad$}  {}{unit}  ({share})", "", sci(*e));
+        outln!("{indent}{name}{:pad$}  {}{unit}  ({share})", "", sci(*e));
     }
 }
 
@@ -515,6 +519,7 @@ fn show(args: &ShowArgs) -> Result<(), String> {
     let path = args.file.as_path();
     if let Some(out) = &args.plot {
         plot_format(out)?;
+        files::check_output(out, &[path], false, "the plot")?;
         if args.samples < 2 {
             return Err(format!(
                 "--samples {}: need at least 2 points",
@@ -527,16 +532,16 @@ fn show(args: &ShowArgs) -> Result<(), String> {
     let training = file.training.clone().unwrap_or_default();
     let names = dof_names(primitive, &training.columns);
 
-    println!(
+    outln!(
         "{}: {} version {}, {} DMP",
         path.display(),
         file.format,
         file.version,
         file.kind
     );
-    println!("  DoF        {}", dof_detail(primitive, &names));
-    println!("  τ          {} s (demonstrated duration)", num(file.tau));
-    println!(
+    outln!("  DoF        {}", dof_detail(primitive, &names));
+    outln!("  τ          {} s (demonstrated duration)", num(file.tau));
+    outln!(
         "  kernels    {}, width scale {}",
         file.kernels.count,
         num(file.kernels.width_scale)
@@ -549,8 +554,8 @@ fn show(args: &ShowArgs) -> Result<(), String> {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        println!("  start      {}", named(d.demo_start()));
-        println!("  goal       {}", named(d.demo_goal()));
+        outln!("  start      {}", named(d.demo_start()));
+        outln!("  goal       {}", named(d.demo_goal()));
         let scaling: Vec<String> = d
             .scaling()
             .iter()
@@ -560,13 +565,13 @@ fn show(args: &ShowArgs) -> Result<(), String> {
                 Scaling::Unscaled => format!("{n} unscaled (start ≈ goal)"),
             })
             .collect();
-        println!("  scaling    {}", scaling.join(", "));
+        outln!("  scaling    {}", scaling.join(", "));
     }
     if let Some(q) = primitive.orientation() {
         let (start, goal) = q.demo_ends();
-        println!("  Q start    {} [w, x, y, z]", list(&quat::to_wxyz(&start)));
-        println!("  Q goal     {} [w, x, y, z]", list(&quat::to_wxyz(&goal)));
-        println!(
+        outln!("  Q start    {} [w, x, y, z]", list(&quat::to_wxyz(&start)));
+        outln!("  Q goal     {} [w, x, y, z]", list(&quat::to_wxyz(&goal)));
+        outln!(
             "  rotation   {} rad ({}°) from start to goal",
             num(start.angle_to(&goal)),
             num(start.angle_to(&goal).to_degrees())
@@ -594,12 +599,12 @@ fn show(args: &ShowArgs) -> Result<(), String> {
         ));
     }
     if trained.is_empty() {
-        println!("  training   (no record)");
+        outln!("  training   (no record)");
     } else {
-        println!("  training   {}", trained.join("; "));
+        outln!("  training   {}", trained.join("; "));
     }
     if training.rms_error.len() == primitive.dof() {
-        println!("  RMS fit error per DoF:");
+        outln!("  RMS fit error per DoF:");
         print_errors(
             "    ",
             &names,
@@ -610,7 +615,7 @@ fn show(args: &ShowArgs) -> Result<(), String> {
     }
     if let Some(out) = &args.plot {
         plot(out, path, &taught, &names, args.samples)?;
-        println!("plotted {}", out.display());
+        outln!("plotted {}", out.display());
     }
     Ok(())
 }

@@ -75,13 +75,20 @@ pub struct RunArgs {
 
     /// Before the controller starts, let the simulated robot settle for this long holding its
     /// start posture (`run { start … }`, else home; the servos sag a few millimetres under
-    /// gravity); the controller then starts from the settled state. `0s` starts at once.
-    #[arg(long, default_value = "0.5s", value_parser = crate::sim::parse_duration)]
+    /// gravity); the controller then starts from the settled state. `0s` starts at once; at most 60 s.
+    #[arg(long, default_value = "0.5s", value_parser = crate::sim::parse_settle)]
     settle: f64,
 
-    /// Write one CSV row per control tick to this file.
+    /// Write one CSV row per control tick to this file. It may not be a file the run reads
+    /// (the spec, its DMP files, its model), nor, without --force, a symbolic link, a device or
+    /// a FIFO.
     #[arg(long, value_name = "FILE.csv")]
     log: Option<PathBuf>,
+
+    /// Let --log and --plot write through a symbolic link or into a device or FIFO (never over
+    /// a file the run reads).
+    #[arg(long)]
+    force: bool,
 
     /// Write figures (PNG and SVG) of every task and of the joints into this folder.
     #[arg(long, value_name = "DIR")]
@@ -125,6 +132,11 @@ pub fn run(args: &RunArgs) -> Result<u8, String> {
     let Some(program) = checked.program else {
         return Ok(1);
     };
+    // Nothing the run reads may be written over.
+    let inputs = crate::files::run_inputs(path, &program);
+    if let Some(log) = &args.log {
+        crate::files::check_output(log, &inputs, args.force, "the log")?;
+    }
     if let Some(dir) = &args.plot {
         plot::prepare_dir(dir)?;
     }
@@ -143,11 +155,11 @@ pub fn run(args: &RunArgs) -> Result<u8, String> {
         ended,
     } = done;
     match args.summary {
-        SummaryFormat::Json => println!(
+        SummaryFormat::Json => outln!(
             "{}",
             serde_json::to_string(&summary).map_err(|e| e.to_string())?
         ),
-        SummaryFormat::Text => print!("{}", summary::text(&summary)),
+        SummaryFormat::Text => out!("{}", summary::text(&summary)),
     }
     if let Some(log) = &args.log {
         match &ended {
@@ -219,8 +231,7 @@ fn execute(
     signals: Option<&Signals>,
 ) -> Result<Option<Executed>, String> {
     let path = args.file.as_path();
-    let source = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let source = crate::files::read_spec(path)?;
     let render_diags = |d: &[Diagnostic]| render(d, &path.display().to_string(), &source);
 
     let duration = match args.duration.or(program.run.duration_s) {
@@ -294,6 +305,12 @@ fn execute(
     };
 
     let meta = run_meta(args, program, &synthesized, physics, &urdf);
+    if let Some(dir) = args.plot.as_deref().filter(|_| args.sweep.is_none()) {
+        let inputs = crate::files::run_inputs(path, program);
+        for figure in plot::figure_files(&meta, dir) {
+            crate::files::check_output(&figure, &inputs, args.force, "a figure")?;
+        }
+    }
     let frames: Vec<String> = program.robot.frames.clone();
     let mut csv = match log {
         Some(p) => Some(CsvLog::create(p, &meta, &frames)?),
@@ -612,6 +629,7 @@ mod tests {
             duration: None,
             settle: 0.0,
             log: None,
+            force: false,
             plot: None,
             sweep: None,
             levels: 11,

@@ -117,7 +117,7 @@ pub(super) fn sweep(args: &RunArgs, program: &Program, pair: &str) -> Result<boo
             b: finals(&summary, b),
         });
     }
-    print!("{}", table(&args.file.display().to_string(), a, b, &points));
+    out!("{}", table(&args.file.display().to_string(), a, b, &points));
     if let Some(dir) = &args.plot {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;

@@ -122,6 +122,24 @@ pub fn write_plots(meta: &RunMeta, h: &History, dir: &Path) -> Result<Vec<PathBu
     Ok(written)
 }
 
+/// The files [`write_plots`] writes into `dir` for a run described by `meta` (so that they can
+/// be checked before the run).
+pub fn figure_files(meta: &RunMeta, dir: &Path) -> Vec<PathBuf> {
+    let mut stems: Vec<String> = meta
+        .tasks
+        .iter()
+        .map(|t| format!("task_{}", file_stem(&t.name)))
+        .collect();
+    if !meta.joints.is_empty() {
+        stems.extend(["joints".into(), "joint_velocities".into()]);
+    }
+    stems.push("tick_time".into());
+    stems
+        .iter()
+        .flat_map(|s| ["png", "svg"].map(|ext| dir.join(format!("{s}.{ext}"))))
+        .collect()
+}
+
 /// The time axis: the finite times' range, widened to a tick when it is a single instant.
 fn time_span((lo, hi): (f64, f64), dt: f64) -> (f64, f64) {
     if !(lo.is_finite() && hi.is_finite()) {

@@ -222,6 +222,19 @@ pub fn save(path: &Path, file: &DmpFile) -> Result<(), LibraryError> {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
+    // The new file replaces `path` by a rename: never a device, a FIFO or a directory.
+    if let Ok(meta) = fs::symlink_metadata(path)
+        && !meta.is_file()
+        && !meta.file_type().is_symlink()
+    {
+        return Err(write_error(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "it is {}, which a DMP file cannot replace",
+                crate::files::describe(&meta.file_type())
+            ),
+        )));
+    }
     // What an earlier, killed write of this file left behind.
     crate::files::remove_stale_temps(path);
     let (temp_path, mut temp) = create_temp(&dir, &name.to_string_lossy()).map_err(write_error)?;
