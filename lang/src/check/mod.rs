@@ -23,6 +23,7 @@ mod gains;
 mod modules;
 mod names;
 mod priority;
+mod ranges;
 mod robot;
 mod sources;
 mod stability;
@@ -286,22 +287,6 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
 }
 
 impl Checker<'_> {
-    fn positive(&mut self, v: f64, what: &str, span: Span) -> bool {
-        if v > 0.0 && v.is_finite() {
-            return true;
-        }
-        self.push(
-            Diagnostic::error(
-                "task::ir::out_of_range",
-                format!("{what} must be positive"),
-                span,
-            )
-            .with_label("not positive")
-            .with_help(format!("give {what} a value greater than zero")),
-        );
-        false
-    }
-
     fn scalar(&mut self, q: &ast::Quantity, slot: &Slot) -> Option<f64> {
         let v = self.quantity(q, slot)?;
         if let [x] = v.as_slice() {
@@ -337,57 +322,83 @@ impl Checker<'_> {
         ok
     }
 
-    /// A law's arguments in SI, in written order (repeats reported), and its `tau`.
-    fn law(&mut self, law: &ast::Law) -> (Vec<(String, f64)>, Option<f64>) {
-        let mut args = Vec::new();
+    /// A law's arguments in SI with their spans, in written order (repeats reported), and its
+    /// `tau`. Each argument's unit is checked against [`law_arg_dims`].
+    fn law(&mut self, law: &ast::Law) -> (Vec<(String, f64, Span)>, Option<f64>) {
+        let mut args: Vec<(String, f64, Span)> = Vec::new();
         let mut tau = None;
+        let mut seen_tau = false;
         for a in &law.args {
-            if args.iter().any(|(k, _): &(String, f64)| *k == a.key.name) {
+            if args.iter().any(|(k, _, _)| *k == a.key.name) || (seen_tau && a.key.name == "tau")
+            {
                 self.duplicate(&a.key.name, a.key.span);
                 continue;
             }
+            let what = format!("`{}`", a.key.name);
             if a.key.name == "tau" {
+                seen_tau = true;
                 let slot = Slot {
-                    what: "`tau`",
+                    what: &what,
                     dims: &[Dim::Time],
                     required: true,
                 };
                 tau = self
                     .scalar(&a.value, &slot)
-                    .filter(|v| self.positive(*v, "`tau`", qspan(&a.value)));
+                    .filter(|v| self.time(*v, "`tau`", qspan(&a.value)));
                 continue;
             }
-            let v = match &a.value.unit {
-                Some(u) => units::lookup(&u.text).map_or(1.0, |(_, f)| f),
-                None => 1.0,
+            let slot = Slot {
+                what: &what,
+                dims: law_arg_dims(&a.key.name),
+                required: false,
             };
-            if let ast::QuantityValue::Scalar(n) = &a.value.value {
-                args.push((a.key.name.clone(), n.value * v));
-            } else {
-                self.scalar(
-                    &a.value,
-                    &Slot {
-                        what: "a law argument",
-                        dims: &[],
-                        required: false,
-                    },
-                );
+            if let Some(v) = self.scalar(&a.value, &slot) {
+                args.push((a.key.name.clone(), v, qspan(&a.value)));
             }
         }
         (args, tau)
     }
 
+    /// Checks the argument `key` of `args` with `ok`, else gives `default`.
+    fn law_arg(
+        &mut self,
+        args: &[(String, f64, Span)],
+        key: &str,
+        default: f64,
+        ok: impl Fn(f64) -> bool,
+        range: &str,
+    ) -> f64 {
+        match args.iter().find(|(k, _, _)| k == key) {
+            Some((_, v, span)) => {
+                let what = format!("`{key}`");
+                if self.in_range(ok(*v), &what, &ranges::num(*v), range, *span) {
+                    *v
+                } else {
+                    default
+                }
+            }
+            None => default,
+        }
+    }
+
     /// The phase law `law`, defaults filled; `None` for a name not in [`PHASE_LAWS`].
     fn phase_law(&mut self, law: &ast::Law) -> (Option<ir::PhaseLaw>, Option<f64>) {
         let (args, tau) = self.law(law);
-        let arg = |key: &str, default: f64| arg(&args, key, default);
         let lowered = match law.name.name.as_str() {
             "linear" => Some(ir::PhaseLaw::Linear),
             "reverse" => Some(ir::PhaseLaw::Reverse),
             "at_goal" => Some(ir::PhaseLaw::AtGoal),
-            "hold" => Some(ir::PhaseLaw::Hold { x: arg("x", 0.0) }),
+            "hold" => Some(ir::PhaseLaw::Hold {
+                x: self.law_arg(&args, "x", 0.0, |v| (0.0..=1.0).contains(&v), "in [0, 1]"),
+            }),
             "second_order" => Some(ir::PhaseLaw::SecondOrder {
-                alpha: arg("alpha", 4.0),
+                alpha: self.law_arg(
+                    &args,
+                    "alpha",
+                    4.0,
+                    |v| v > 0.0 && v <= ranges::MAX_ALPHA,
+                    &format!("positive and at most {}", ranges::MAX_ALPHA),
+                ),
             }),
             _ => None,
         };
@@ -397,14 +408,14 @@ impl Checker<'_> {
     /// The duration law `law`, defaults filled; `None` for a name not in [`DURATION_LAWS`].
     fn duration_law(&mut self, law: &ast::Law) -> Option<ir::DurationLaw> {
         let (args, _) = self.law(law);
-        let arg = |key: &str, default: f64| arg(&args, key, default);
+        let non_negative = |v: f64| v >= 0.0;
         match law.name.name.as_str() {
             "constant" => Some(ir::DurationLaw::Constant),
             "stretch" => Some(ir::DurationLaw::Stretch {
-                gain: arg("gain", 10.0),
-                threshold: arg("threshold", 0.01),
-                relax: arg("relax", 1.0),
-                max_factor: arg("max_factor", 3.0),
+                gain: self.law_arg(&args, "gain", 10.0, non_negative, "at least 0"),
+                threshold: self.law_arg(&args, "threshold", 0.01, non_negative, "at least 0"),
+                relax: self.law_arg(&args, "relax", 1.0, non_negative, "at least 0"),
+                max_factor: self.law_arg(&args, "max_factor", 3.0, |v| v >= 1.0, "at least 1"),
             }),
             _ => None,
         }
@@ -415,6 +426,7 @@ impl Checker<'_> {
         let mut rate_span = None;
         let mut duration = None;
         let mut phase: Option<(Option<ir::PhaseLaw>, Option<f64>)> = None;
+        let mut phase_span = None;
         let mut law = None;
         let mut objective = ir::Objective::Coupled;
         let mut start = None;
@@ -444,7 +456,7 @@ impl Checker<'_> {
                     };
                     rate = self
                         .scalar(q, &slot)
-                        .filter(|v| self.positive(*v, "`rate`", qspan(q)));
+                        .filter(|v| self.rate(*v, qspan(q)));
                     rate_span = Some(s.span);
                     ok &= rate.is_some();
                     self.rate_hz = rate;
@@ -457,12 +469,13 @@ impl Checker<'_> {
                     };
                     duration = self
                         .scalar(q, &slot)
-                        .filter(|v| self.positive(*v, "`duration`", qspan(q)));
+                        .filter(|v| self.time(*v, "`duration`", qspan(q)));
                     ok &= duration.is_some();
                 }
                 RunSettingKind::Phase(l) => {
                     ok &= self.law_name(l, PHASE_LAWS, "phase law");
                     phase = Some(self.phase_law(l));
+                    phase_span = Some(l.span);
                 }
                 RunSettingKind::DurationLaw(l) => {
                     ok &= self.law_name(l, DURATION_LAWS, "duration law");
@@ -533,6 +546,11 @@ impl Checker<'_> {
             law: law_of_phase.unwrap_or(ir::PhaseLaw::Linear),
             tau_s: tau.or(duration),
         };
+        if let (ir::PhaseLaw::SecondOrder { alpha }, Some(tau), Some(span), Some(_)) =
+            (&phase.law, phase.tau_s, phase_span, rate)
+        {
+            self.second_order_step(*alpha, tau, 1.0 / rate_hz, span);
+        }
         ok.then(|| ir::Run {
             rate_hz,
             rate_span,
@@ -547,9 +565,12 @@ impl Checker<'_> {
     }
 }
 
-/// The argument `key` of a law, else `default`.
-fn arg(args: &[(String, f64)], key: &str, default: f64) -> f64 {
-    args.iter()
-        .find(|(k, _)| k == key)
-        .map_or(default, |(_, v)| *v)
+/// The dimensions a law argument other than `tau` may be written in (empty: no unit).
+/// `threshold` is a tracking error, in the task's unit (m or rad); `relax` a rate.
+fn law_arg_dims(key: &str) -> &'static [Dim] {
+    match key {
+        "threshold" => &[Dim::Length, Dim::Angle],
+        "relax" => &[Dim::PerTime],
+        _ => &[],
+    }
 }

@@ -2,6 +2,7 @@
 
 use super::Checker;
 use super::names;
+use super::ranges::{MAX_HORIZON, num};
 use super::tasks::value_dims;
 use super::units::{Dim, Slot, qspan};
 use crate::ast::{self, Block, ExprKind, FnBody, SourceKind};
@@ -135,6 +136,8 @@ impl Checker<'_> {
                 let (dmp, part) = self.dmp_ref(dmp);
                 let mut horizon = 10;
                 let mut step_s = 0.05;
+                let mut horizon_span = None;
+                let mut step_span = None;
                 let mut seen: Vec<&str> = Vec::new();
                 for a in args {
                     if seen.contains(&a.key.name.as_str()) {
@@ -150,18 +153,14 @@ impl Checker<'_> {
                                 required: false,
                             };
                             if let Some(h) = self.scalar(&a.value, &slot) {
-                                if h >= 1.0 && h.fract() == 0.0 && h < 1e6 {
+                                let ok = (1.0..=MAX_HORIZON).contains(&h) && h.fract() == 0.0;
+                                let range = format!(
+                                    "a whole number of steps from 1 to {MAX_HORIZON}"
+                                );
+                                if self.in_range(ok, "`horizon`", &num(h), &range, qspan(&a.value))
+                                {
                                     horizon = h as usize;
-                                } else {
-                                    self.push(
-                                        Diagnostic::error(
-                                            "task::ir::out_of_range",
-                                            "`horizon` must be a whole number of steps, at least 1",
-                                            qspan(&a.value),
-                                        )
-                                        .with_label("not a step count")
-                                        .with_help("write a whole number such as `horizon: 10`"),
-                                    );
+                                    horizon_span = Some(qspan(&a.value));
                                 }
                             }
                         }
@@ -172,14 +171,16 @@ impl Checker<'_> {
                                 required: true,
                             };
                             if let Some(s) = self.scalar(&a.value, &slot)
-                                && self.positive(s, "`step`", qspan(&a.value))
+                                && self.time(s, "`step`", qspan(&a.value))
                             {
                                 step_s = s;
+                                step_span = Some(qspan(&a.value));
                             }
                         }
                         _ => self.push(names::unknown("argument", &a.key, &["horizon", "step"])),
                     }
                 }
+                self.mpc_plan_size(horizon, step_s, horizon_span, step_span, src.span);
                 ir::Source::DmpMpc {
                     dmp,
                     part,

@@ -2,6 +2,7 @@
 //! against the dimension its slot expects.
 
 use super::Checker;
+use super::ranges::{MAX_LENGTH_M, num};
 use crate::ast::{Quantity, QuantityValue};
 use crate::{Diagnostic, Span};
 
@@ -166,7 +167,27 @@ impl Checker<'_> {
                 }
             },
         };
-        Some(values.into_iter().map(|v| v * factor).collect())
+        let dim = match &q.unit {
+            Some(unit) => lookup(&unit.text).map(|(d, _)| d),
+            None => slot.dims.first().copied().filter(|_| slot.dims.len() == 1),
+        };
+        let si: Vec<f64> = values.into_iter().map(|v| v * factor).collect();
+        let spans: Vec<Span> = match &q.value {
+            QuantityValue::Vector(v) if v.elements.len() == si.len() => {
+                v.elements.iter().map(|n| n.span).collect()
+            }
+            _ => vec![qspan(q); si.len()],
+        };
+        let mut ok = true;
+        for (v, span) in si.iter().zip(spans) {
+            if !v.is_finite() {
+                ok &= self.in_range(false, slot.what, "not a finite number in SI", "finite", span);
+            } else if dim == Some(Dim::Length) && v.abs() > MAX_LENGTH_M {
+                let range = format!("at most {MAX_LENGTH_M} m in magnitude");
+                ok &= self.in_range(false, slot.what, &format!("{} m", num(*v)), &range, span);
+            }
+        }
+        ok.then_some(si)
     }
 }
 
