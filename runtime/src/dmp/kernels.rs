@@ -13,6 +13,22 @@
 /// standard deviations): [`Kernels::support`] gives the ones that matter at a phase.
 pub const TRUNCATION: f64 = 1e-6;
 
+/// The most kernels a primitive may have. A DMP-MPC's window may span every kernel of a DoF,
+/// and its QP is dense in the window: a Gram matrix and an active-set factor of W² doubles each,
+/// plus basis rows of points × 3·W (`runtime/src/dmp/mpc/rows.rs`). At 1000 kernels and the
+/// language's 2000 plan points that is about 64 MB; at 200 000 kernels a run asked for 5.4 GB.
+/// Fits of a demonstration use tens (the examples: 30).
+pub const MAX_KERNELS: usize = 1000;
+
+/// The allowed width scales s, [`MIN_WIDTH_SCALE`, `MAX_WIDTH_SCALE`]. Below 0.1 neighbours
+/// barely overlap: between two centres every ψ is below e⁻²⁵ of its peak, and at 0.01 their sum
+/// underflows to 0 (φ is then undefined). Above 10 every kernel covers the whole phase (σ·Δc² =
+/// 1/s² = 0.01) and the fit is ill-conditioned; at 1e300 the widths σ underflow to 0 and the
+/// support becomes infinite.
+pub const MIN_WIDTH_SCALE: f64 = 0.1;
+/// See [`MIN_WIDTH_SCALE`].
+pub const MAX_WIDTH_SCALE: f64 = 10.0;
+
 /// N Gaussian kernels on [0, 1].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Kernels {
@@ -24,9 +40,12 @@ pub struct Kernels {
 }
 
 impl Kernels {
-    /// `n ≥ 2` kernels with width scale `width_scale > 0`.
+    /// `n` kernels, 2 ≤ n ≤ [`MAX_KERNELS`], with a width scale in [`MIN_WIDTH_SCALE`,
+    /// `MAX_WIDTH_SCALE`]: their widths σ = 1/(s·Δc)² are then finite and positive.
     pub fn new(n: usize, width_scale: f64) -> Option<Self> {
-        if n < 2 || !(width_scale > 0.0 && width_scale.is_finite()) {
+        if !(2..=MAX_KERNELS).contains(&n)
+            || !(MIN_WIDTH_SCALE..=MAX_WIDTH_SCALE).contains(&width_scale)
+        {
             return None;
         }
         let dc = 1.0 / (n - 1) as f64;
@@ -156,5 +175,12 @@ mod tests {
         assert!(r.len() < 30 && r.contains(&15), "{r:?}");
         assert!(Kernels::new(1, 1.0).is_none());
         assert!(Kernels::new(10, 0.0).is_none());
+        assert!(Kernels::new(10, 1e300).is_none());
+        assert!(Kernels::new(10, 0.01).is_none());
+        assert!(Kernels::new(MAX_KERNELS + 1, 1.5).is_none());
+        let k = Kernels::new(MAX_KERNELS, MAX_WIDTH_SCALE).unwrap();
+        assert!(k.widths.iter().all(|w| w.is_finite() && *w > 0.0));
+        let k = Kernels::new(MAX_KERNELS, MIN_WIDTH_SCALE).unwrap();
+        assert!(k.widths.iter().all(|w| w.is_finite() && *w > 0.0));
     }
 }

@@ -105,7 +105,12 @@ pub enum FitError {
         got: usize,
     },
     /// Kernel parameters are invalid.
-    #[error("kernels: need at least 2 and a positive width scale (got {n}, {width_scale})")]
+    #[error(
+        "kernels: need 2 to {max} kernels and a width scale in [{lo}, {hi}] (got {n}, {width_scale})",
+        max = super::kernels::MAX_KERNELS,
+        lo = super::kernels::MIN_WIDTH_SCALE,
+        hi = super::kernels::MAX_WIDTH_SCALE
+    )]
     BadKernels {
         /// Number asked for.
         n: usize,

@@ -371,6 +371,48 @@ fn inconsistent_sizes_and_values_are_errors_that_say_where() {
 }
 
 #[test]
+fn values_out_of_their_ranges_are_errors_that_name_the_field() {
+    let (dir, path, json) = valid_file("ranges");
+    // Once accepted by `check` and `taskc dmp show`, then a panic in the MPC.
+    let mut j = json.clone();
+    j["kernels"]["width_scale"] = 1e300.into();
+    load_error(
+        &path,
+        &j.to_string(),
+        &["kernels.width_scale: must be in [0.1, 10]", "got 1e300"],
+    );
+    let mut j = json.clone();
+    j["kernels"]["width_scale"] = 0.01.into();
+    load_error(&path, &j.to_string(), &["kernels.width_scale: must be in", "got 1e-2"]);
+    // Once accepted, then a run that asked for 5.4 GB.
+    let mut j = json.clone();
+    let n = 200_000;
+    j["kernels"]["count"] = n.into();
+    for r in 0..3 {
+        j["position"]["weights"][r] = serde_json::json!(vec![0.1; n]);
+    }
+    load_error(
+        &path,
+        &j.to_string(),
+        &["kernels.count: must be from 2 to 1000", "got 200000"],
+    );
+    let mut j = json.clone();
+    j["position"]["weights"][2][7] = 1e300.into();
+    load_error(
+        &path,
+        &j.to_string(),
+        &["position.weights[2][7]: is 1e300", "at most 1000 in magnitude"],
+    );
+    let mut j = json.clone();
+    j["position"]["goal"][1] = (-5e3).into();
+    load_error(&path, &j.to_string(), &["position.goal[1]: is -5e3"]);
+    let mut j = json.clone();
+    j["tau"] = 1e12.into();
+    load_error(&path, &j.to_string(), &["tau: must be at most 1e9 s"]);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn a_quaternion_that_is_not_unit_is_an_error() {
     let t = times();
     let qs = orientations(&t);

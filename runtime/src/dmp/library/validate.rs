@@ -3,7 +3,7 @@
 
 use nalgebra::DMatrix;
 
-use super::super::kernels::Kernels;
+use super::super::kernels::{Kernels, MAX_KERNELS, MAX_WIDTH_SCALE, MIN_WIDTH_SCALE};
 use super::super::position::Dmp;
 use super::super::quaternion::QuatDmp;
 use super::{
@@ -53,6 +53,14 @@ pub enum FormatError {
         problem: String,
     },
 }
+
+/// The largest magnitude of a weight, start, goal or range, in the primitive's units (m or
+/// rad): the weights are positions along the path (Σφᵢwᵢ), and the language's lengths are at
+/// most 1000 m too.
+pub const MAX_MAGNITUDE: f64 = 1000.0;
+
+/// The longest demonstration `tau`, s: the language's longest time (`duration`, `tau`).
+pub const MAX_TAU_S: f64 = 1e9;
 
 pub(super) fn inconsistent(field: impl Into<String>, problem: impl Into<String>) -> FormatError {
     FormatError::Inconsistent {
@@ -115,18 +123,31 @@ impl DmpFile {
                 format!("must be a positive duration in seconds, got {}", self.tau),
             ));
         }
+        if self.tau > MAX_TAU_S {
+            return Err(inconsistent(
+                "tau",
+                format!("must be at most {MAX_TAU_S:e} s, got {:e}", self.tau),
+            ));
+        }
         let n = self.kernels.count;
-        if n < 2 {
+        if !(2..=MAX_KERNELS).contains(&n) {
             return Err(inconsistent(
                 "kernels.count",
-                format!("must be at least 2, got {n}"),
+                format!(
+                    "must be from 2 to {MAX_KERNELS} (the DMP-MPC's dense QP grows with the \
+                     square of the kernels), got {n}"
+                ),
             ));
         }
         finite("kernels.width_scale", self.kernels.width_scale)?;
-        if self.kernels.width_scale <= 0.0 {
+        let s = self.kernels.width_scale;
+        if !(MIN_WIDTH_SCALE..=MAX_WIDTH_SCALE).contains(&s) {
             return Err(inconsistent(
                 "kernels.width_scale",
-                format!("must be positive, got {}", self.kernels.width_scale),
+                format!(
+                    "must be in [{MIN_WIDTH_SCALE}, {MAX_WIDTH_SCALE}] (outside it the kernels' \
+                     widths over- or underflow), got {s:e}"
+                ),
             ));
         }
         let (want_position, want_orientation) = match self.kind {
@@ -344,6 +365,21 @@ fn finite(field: &str, value: f64) -> Result<(), FormatError> {
     }
 }
 
+/// [`finite`], and at most [`MAX_MAGNITUDE`] in magnitude.
+fn moderate(field: &str, value: f64) -> Result<(), FormatError> {
+    finite(field, value)?;
+    if value.abs() > MAX_MAGNITUDE {
+        return Err(inconsistent(
+            field,
+            format!(
+                "is {value:e}; a DMP's weights, starts, goals and ranges are at most \
+                 {MAX_MAGNITUDE} in magnitude (m or rad)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn check_weights(
     field: &str,
     weights: &[Vec<f64>],
@@ -371,7 +407,7 @@ fn check_weights(
             ));
         }
         for (i, w) in row.iter().enumerate() {
-            finite(&format!("{field}[{r}][{i}]"), *w)?;
+            moderate(&format!("{field}[{r}][{i}]"), *w)?;
         }
     }
     Ok(())
@@ -385,7 +421,7 @@ fn check_vector(field: &str, values: &[f64], len: usize, what: &str) -> Result<(
         ));
     }
     for (i, v) in values.iter().enumerate() {
-        finite(&format!("{field}[{i}]"), *v)?;
+        moderate(&format!("{field}[{i}]"), *v)?;
     }
     Ok(())
 }

@@ -303,8 +303,16 @@ fn check_limits(limits: &Limits, kind: &'static str, dof: usize) -> Result<Vec<O
     Ok(orders)
 }
 
+/// The longest look-ahead `horizon` × `step`, s (the language's limit, LANGUAGE.md "Ranges").
+pub const MAX_LOOKAHEAD_S: f64 = 60.0;
+
+/// The most points one plan constrains, horizon + 1 + the substeps: the buffers grow with
+/// points × kernels (the language's limit, LANGUAGE.md "Ranges").
+pub const MAX_PLAN_POINTS: usize = 2000;
+
 impl DmpMpc {
-    /// An MPC around `nominal`. Checks the horizon, step and weights, that every limit has one
+    /// An MPC around `nominal`. Checks the horizon, step and weights, the plan's size
+    /// ([`MAX_LOOKAHEAD_S`], [`MAX_PLAN_POINTS`]), that every limit has one
     /// entry per DoF with lower ≤ upper, and that soft limits lie inside the hard ones.
     pub fn new(nominal: Dmp, config: MpcConfig) -> Result<Self, MpcError> {
         if config.horizon == 0 {
@@ -348,7 +356,25 @@ impl DmpMpc {
                 ">= 1",
             ),
         ];
-        for (name, value, ok, expected) in params {
+        let points = config.horizon as f64
+            + 1.0
+            + (config.horizon.min(DENSE_STEPS) as f64) * (config.substeps as f64 - 1.0);
+        let lookahead = config.horizon as f64 * config.step;
+        let sizes = [
+            (
+                "horizon × step",
+                lookahead,
+                lookahead <= MAX_LOOKAHEAD_S,
+                "<= 60 s",
+            ),
+            (
+                "plan points",
+                points,
+                points <= MAX_PLAN_POINTS as f64,
+                "<= 2000",
+            ),
+        ];
+        for (name, value, ok, expected) in params.into_iter().chain(sizes) {
             if !ok {
                 return Err(MpcError::BadParameter {
                     name,

@@ -632,3 +632,53 @@ fn goal_and_duration_change_at_run_time() {
     assert!(jumps <= 1e-6, "{jumps}");
     assert!((s.y[1] + 0.3).abs() < 2e-3, "{:?}", s.y);
 }
+
+/// A step whose phase increment is infinite (1e305 s, once an index out of bounds in
+/// `try_plan`) is refused by `new`, and so is a plan too large to build (a 1e4 s step at a
+/// 2 ms tick asked for 960 MB).
+#[test]
+fn absurd_steps_and_plans_are_errors_not_panics() {
+    let (dmp, config) = far_goal_config();
+    let err = DmpMpc::new(
+        dmp.clone(),
+        MpcConfig {
+            step: 1e305,
+            ..config.clone()
+        },
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, MpcError::BadParameter { name: "horizon × step", .. }),
+        "{err}"
+    );
+    let err = DmpMpc::new(
+        dmp.clone(),
+        MpcConfig {
+            step: 1.0,
+            substeps: 5_000_000,
+            ..config.clone()
+        },
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, MpcError::BadParameter { name: "plan points", .. }),
+        "{err}"
+    );
+    // Within the limits the MPC plans at a tiny τ (an infinite phase rate) without panicking.
+    let mut mpc = DmpMpc::new(
+        dmp,
+        MpcConfig {
+            step: MAX_LOOKAHEAD_S / config.horizon as f64,
+            ..config
+        },
+    )
+    .unwrap();
+    let start = Sample {
+        y: vec![0.3, -0.1, 0.0],
+        yd: vec![0.0; 3],
+        ydd: vec![0.0; 3],
+    };
+    for tau in [5.0, 1e-300] {
+        let _ = mpc.plan(0.0, tau, &start);
+    }
+}
