@@ -199,27 +199,32 @@ impl RobotModel {
                 JointKind::Continuous => JointLimits {
                     lower: f64::NEG_INFINITY,
                     upper: f64::INFINITY,
-                    velocity: positive_or_inf(j.limit.velocity),
+                    velocity: velocity_limit(&j.name, j.limit.velocity)?,
                     acceleration,
                     effort: positive_or_inf(j.limit.effort),
                 },
                 JointKind::Revolute | JointKind::Prismatic => {
-                    if j.limit.lower.is_nan()
-                        || j.limit.upper.is_nan()
-                        || j.limit.lower > j.limit.upper
-                    {
+                    let (lower, upper) = (j.limit.lower, j.limit.upper);
+                    let what = if !(lower.is_finite() && upper.is_finite()) {
+                        Some(format!(
+                            "position limits [{lower}, {upper}] are not finite numbers (a joint \
+                             without limits is `continuous`)"
+                        ))
+                    } else if lower > upper {
+                        Some(format!("lower limit {lower} is above upper limit {upper}"))
+                    } else {
+                        None
+                    };
+                    if let Some(what) = what {
                         return Err(ModelError::BadLimits {
                             joint: j.name.clone(),
-                            what: format!(
-                                "lower limit {} is above upper limit {}",
-                                j.limit.lower, j.limit.upper
-                            ),
+                            what,
                         });
                     }
                     JointLimits {
-                        lower: j.limit.lower,
-                        upper: j.limit.upper,
-                        velocity: positive_or_inf(j.limit.velocity),
+                        lower,
+                        upper,
+                        velocity: velocity_limit(&j.name, j.limit.velocity)?,
                         acceleration,
                         effort: positive_or_inf(j.limit.effort),
                     }
@@ -286,6 +291,19 @@ impl RobotModel {
             base: base.to_owned(),
             tip: tip.to_owned(),
             joints,
+        })
+    }
+}
+
+/// A moving joint's velocity limit: positive (∞ allowed: no limit). Zero, negative and NaN are
+/// errors naming the joint (zero would forbid every motion; it once meant "no limit" silently).
+fn velocity_limit(joint: &str, v: f64) -> Result<f64, ModelError> {
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(ModelError::BadLimits {
+            joint: joint.to_owned(),
+            what: format!("velocity limit {v} is not a positive number"),
         })
     }
 }
@@ -388,6 +406,33 @@ mod tests {
         let text = tiago::URDF.replace("acceleration=\"3.9\"", "acceleration=\"0\"");
         let err = RobotModel::from_urdf_str(&text).unwrap_err();
         assert!(err.to_string().contains("arm_1_joint"), "{err}");
+    }
+
+    /// A one-joint robot (a URDF without `version`, which urdf-rs reads without checking
+    /// limits) whose `<limit>` has `attributes`.
+    fn one_joint(attributes: &str) -> String {
+        format!(
+            "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\
+             <joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>\
+             <axis xyz=\"0 0 1\"/><limit {attributes} effort=\"1\"/></joint></robot>"
+        )
+    }
+
+    #[test]
+    fn bad_position_and_velocity_limits_are_errors_naming_the_joint() {
+        assert!(RobotModel::from_urdf_str(&one_joint("lower=\"-1\" upper=\"1\" velocity=\"1\"")).is_ok());
+        for (bad, needle) in [
+            ("lower=\"nan\" upper=\"1\" velocity=\"1\"", "not finite"),
+            ("lower=\"-inf\" upper=\"1\" velocity=\"1\"", "not finite"),
+            ("lower=\"-1\" upper=\"inf\" velocity=\"1\"", "not finite"),
+            ("lower=\"2\" upper=\"1\" velocity=\"1\"", "above upper"),
+            ("lower=\"-1\" upper=\"1\" velocity=\"0\"", "velocity limit 0"),
+            ("lower=\"-1\" upper=\"1\" velocity=\"-1\"", "velocity limit -1"),
+            ("lower=\"-1\" upper=\"1\" velocity=\"nan\"", "velocity limit NaN"),
+        ] {
+            let err = RobotModel::from_urdf_str(&one_joint(bad)).unwrap_err().to_string();
+            assert!(err.contains("`j1`") && err.contains(needle), "{bad}: {err}");
+        }
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The physical robot of a run and the physics under its control rate: MuJoCo's TIAGo with a
 //! timestep that divides the control period ([`taskc_sims::rate`]), or the kinematic robot,
-//! which takes one step of the control period per tick and so runs any positive rate.
+//! which takes one step of the control period per tick and so runs every rate the language allows (1 Hz to 100 kHz).
 
 use taskc_lang::Diagnostic;
 use taskc_lang::ir::Program;
@@ -55,7 +55,7 @@ pub fn physics(program: &Program, model: &str) -> Result<Physics, Diagnostic> {
         .with_help(format!(
             "on a simulated robot the rate must be between {MIN_RATE_HZ} Hz and {MAX_RATE_HZ} Hz \
              (the physics step is at most 2 ms and divides the control period); --model \
-             kinematic runs any positive rate"
+             kinematic runs every rate the language allows (1 Hz to 100 kHz)"
         ))
     })
 }
