@@ -120,9 +120,11 @@ pub fn parse_duration(text: &str) -> Result<f64, String> {
 /// A duration that must be positive, as `run { duration … }` must: `--duration` of `taskc run`.
 pub fn parse_positive_duration(text: &str) -> Result<f64, String> {
     let seconds = parse_seconds(text)?;
-    if !(seconds.is_finite() && seconds > 0.0) {
+    let max = taskc_lang::limits::MAX_TIME_S;
+    if !(seconds > 0.0 && seconds <= max) {
         return Err(format!(
-            "duration `{}` must be a positive, finite time (0 runs no tick), e.g. 10s or 500ms",
+            "duration `{}` must be a positive time of at most {max:e} s, as `run {{ duration … }}` \
+             (0 runs no tick), e.g. 10s or 500ms",
             text.trim()
         ));
     }
@@ -184,5 +186,12 @@ mod tests {
                 .contains("positive")
         );
         assert_eq!(parse_positive_duration("2s").unwrap(), 2.0);
+        // The language's longest duration, 1e9 s, holds for --duration too.
+        assert_eq!(parse_positive_duration("1000000000s").unwrap(), 1e9);
+        assert!(
+            parse_positive_duration("1000000001s")
+                .unwrap_err()
+                .contains("at most 1e9 s")
+        );
     }
 }

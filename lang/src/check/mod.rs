@@ -24,6 +24,14 @@ mod modules;
 mod names;
 mod priority;
 mod ranges;
+
+/// The limits of the values a file can write (LANGUAGE.md, "Ranges").
+pub mod limits {
+    pub use super::ranges::{
+        MAX_ALPHA, MAX_ALPHA_DT_PER_TAU, MAX_HORIZON, MAX_LENGTH_M, MAX_LOOKAHEAD_S, MAX_MPC_POINTS,
+        MAX_RATE_HZ, MAX_TIME_S, MIN_RATE_HZ,
+    };
+}
 mod robot;
 mod sources;
 mod stability;

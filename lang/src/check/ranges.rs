@@ -9,29 +9,29 @@ use crate::{Diagnostic, Span};
 
 /// The slowest control rate, Hz: below it one tick is longer than a second, and no gain that
 /// converges at 1 Hz moves a robot usefully.
-pub(crate) const MIN_RATE_HZ: f64 = 1.0;
+pub const MIN_RATE_HZ: f64 = 1.0;
 /// The fastest control rate, Hz: a 10 µs tick, ten times what a simulated robot can follow
 /// (`task::run::rate`); the kinematic robot runs every rate in between.
-pub(crate) const MAX_RATE_HZ: f64 = 100_000.0;
+pub const MAX_RATE_HZ: f64 = 100_000.0;
 /// The longest `duration` and `tau`, s (about 31 years). Time is a 64-bit float counted in
 /// seconds: at 1e9 s its resolution is 0.1 µs, still 100 times finer than the fastest tick.
-pub(crate) const MAX_TIME_S: f64 = 1e9;
+pub const MAX_TIME_S: f64 = 1e9;
 /// The largest DMP-MPC `horizon`, steps.
-pub(crate) const MAX_HORIZON: f64 = 1000.0;
+pub const MAX_HORIZON: f64 = 1000.0;
 /// The longest time a DMP-MPC looks ahead, `horizon` × `step`, s.
-pub(crate) const MAX_LOOKAHEAD_S: f64 = 60.0;
+pub const MAX_LOOKAHEAD_S: f64 = 60.0;
 /// The most points one DMP-MPC plan constrains: horizon + 1 plus the substeps of the first two
 /// steps, 2·(step/Δt − 1). Its buffers grow with points × kernels (with a 1000-kernel DMP,
 /// 2000 points are 48 MB of basis rows), and the plan must be solved at every step.
-pub(crate) const MAX_MPC_POINTS: f64 = 2000.0;
+pub const MAX_MPC_POINTS: f64 = 2000.0;
 /// The largest second-order phase gain α.
-pub(crate) const MAX_ALPHA: f64 = 100.0;
+pub const MAX_ALPHA: f64 = 100.0;
 /// The semi-implicit Euler step of the second-order phase (`runtime/src/phase.rs`) converges
 /// while α·Δt/τ < 4(√2 − 1) ≈ 1.657 (its characteristic polynomial z² − (2 − u − u²/4)z +
 /// (1 − u), u = α·Δt/τ, has both roots inside the unit circle).
-pub(crate) const MAX_ALPHA_DT_PER_TAU: f64 = 1.656_854_249_492_38;
+pub const MAX_ALPHA_DT_PER_TAU: f64 = 1.656_854_249_492_38;
 /// The largest magnitude of a length anywhere in a file, m.
-pub(crate) const MAX_LENGTH_M: f64 = 1000.0;
+pub const MAX_LENGTH_M: f64 = 1000.0;
 
 /// A number as a diagnostic prints it: `1e308`, `0.5`.
 pub(crate) fn num(v: f64) -> String {
