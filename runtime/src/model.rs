@@ -420,17 +420,31 @@ mod tests {
 
     #[test]
     fn bad_position_and_velocity_limits_are_errors_naming_the_joint() {
-        assert!(RobotModel::from_urdf_str(&one_joint("lower=\"-1\" upper=\"1\" velocity=\"1\"")).is_ok());
+        assert!(
+            RobotModel::from_urdf_str(&one_joint("lower=\"-1\" upper=\"1\" velocity=\"1\""))
+                .is_ok()
+        );
         for (bad, needle) in [
             ("lower=\"nan\" upper=\"1\" velocity=\"1\"", "not finite"),
             ("lower=\"-inf\" upper=\"1\" velocity=\"1\"", "not finite"),
             ("lower=\"-1\" upper=\"inf\" velocity=\"1\"", "not finite"),
             ("lower=\"2\" upper=\"1\" velocity=\"1\"", "above upper"),
-            ("lower=\"-1\" upper=\"1\" velocity=\"0\"", "velocity limit 0"),
-            ("lower=\"-1\" upper=\"1\" velocity=\"-1\"", "velocity limit -1"),
-            ("lower=\"-1\" upper=\"1\" velocity=\"nan\"", "velocity limit NaN"),
+            (
+                "lower=\"-1\" upper=\"1\" velocity=\"0\"",
+                "velocity limit 0",
+            ),
+            (
+                "lower=\"-1\" upper=\"1\" velocity=\"-1\"",
+                "velocity limit -1",
+            ),
+            (
+                "lower=\"-1\" upper=\"1\" velocity=\"nan\"",
+                "velocity limit NaN",
+            ),
         ] {
-            let err = RobotModel::from_urdf_str(&one_joint(bad)).unwrap_err().to_string();
+            let err = RobotModel::from_urdf_str(&one_joint(bad))
+                .unwrap_err()
+                .to_string();
             assert!(err.contains("`j1`") && err.contains(needle), "{bad}: {err}");
         }
     }

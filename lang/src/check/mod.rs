@@ -28,8 +28,8 @@ mod ranges;
 /// The limits of the values a file can write (LANGUAGE.md, "Ranges").
 pub mod limits {
     pub use super::ranges::{
-        MAX_ALPHA, MAX_ALPHA_DT_PER_TAU, MAX_HORIZON, MAX_LENGTH_M, MAX_LOOKAHEAD_S, MAX_MPC_POINTS,
-        MAX_RATE_HZ, MAX_TIME_S, MIN_RATE_HZ,
+        MAX_ALPHA, MAX_ALPHA_DT_PER_TAU, MAX_HORIZON, MAX_LENGTH_M, MAX_LOOKAHEAD_S,
+        MAX_MPC_POINTS, MAX_RATE_HZ, MAX_TIME_S, MIN_RATE_HZ,
     };
 }
 mod robot;
@@ -337,8 +337,7 @@ impl Checker<'_> {
         let mut tau = None;
         let mut seen_tau = false;
         for a in &law.args {
-            if args.iter().any(|(k, _, _)| *k == a.key.name) || (seen_tau && a.key.name == "tau")
-            {
+            if args.iter().any(|(k, _, _)| *k == a.key.name) || (seen_tau && a.key.name == "tau") {
                 self.duplicate(&a.key.name, a.key.span);
                 continue;
             }
@@ -462,9 +461,7 @@ impl Checker<'_> {
                         dims: &[Dim::PerTime],
                         required: true,
                     };
-                    rate = self
-                        .scalar(q, &slot)
-                        .filter(|v| self.rate(*v, qspan(q)));
+                    rate = self.scalar(q, &slot).filter(|v| self.rate(*v, qspan(q)));
                     rate_span = Some(s.span);
                     ok &= rate.is_some();
                     self.rate_hz = rate;
@@ -554,10 +551,10 @@ impl Checker<'_> {
             law: law_of_phase.unwrap_or(ir::PhaseLaw::Linear),
             tau_s: tau.or(duration),
         };
-        if let (ir::PhaseLaw::SecondOrder { alpha }, Some(tau), Some(span), Some(_)) =
-            (&phase.law, phase.tau_s, phase_span, rate)
+        if let (ir::PhaseLaw::SecondOrder { alpha }, Some(tau), Some(span), Some(hz)) =
+            (&phase.law, phase.tau_s, phase_span, self.rate_hz)
         {
-            self.second_order_step(*alpha, tau, 1.0 / rate_hz, span);
+            self.second_order_step(*alpha, tau, 1.0 / hz, span);
         }
         ok.then(|| ir::Run {
             rate_hz,

@@ -126,7 +126,13 @@ impl Checker<'_> {
         if h * step > MAX_LOOKAHEAD_S {
             let what = format!("`horizon` × `step` ({} × {} s)", num(h), num(step));
             let range = format!("at most {MAX_LOOKAHEAD_S} s");
-            self.in_range(false, &what, &format!("{} s", num(h * step)), &range, at_either);
+            self.in_range(
+                false,
+                &what,
+                &format!("{} s", num(h * step)),
+                &range,
+                at_either,
+            );
             return;
         }
         let Some(rate) = self.rate_hz else {
@@ -134,8 +140,18 @@ impl Checker<'_> {
         };
         let dt = 1.0 / rate;
         if step < dt * (1.0 - 1e-9) {
-            let range = format!("at least the control period, {} s at {} Hz", num(dt), num(rate));
-            self.in_range(false, "`step`", &format!("{} s", num(step)), &range, at_step);
+            let range = format!(
+                "at least the control period, {} s at {} Hz",
+                num(dt),
+                num(rate)
+            );
+            self.in_range(
+                false,
+                "`step`",
+                &format!("{} s", num(step)),
+                &range,
+                at_step,
+            );
             return;
         }
         // As `runtime/src/synth/source.rs` builds it: step/Δt substeps in each of the first two

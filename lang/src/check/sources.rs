@@ -154,9 +154,8 @@ impl Checker<'_> {
                             };
                             if let Some(h) = self.scalar(&a.value, &slot) {
                                 let ok = (1.0..=MAX_HORIZON).contains(&h) && h.fract() == 0.0;
-                                let range = format!(
-                                    "a whole number of steps from 1 to {MAX_HORIZON}"
-                                );
+                                let range =
+                                    format!("a whole number of steps from 1 to {MAX_HORIZON}");
                                 if self.in_range(ok, "`horizon`", &num(h), &range, qspan(&a.value))
                                 {
                                     horizon = h as usize;

@@ -181,7 +181,13 @@ impl Checker<'_> {
         let mut ok = true;
         for (v, span) in si.iter().zip(spans) {
             if !v.is_finite() {
-                ok &= self.in_range(false, slot.what, "not a finite number in SI", "finite", span);
+                ok &= self.in_range(
+                    false,
+                    slot.what,
+                    "not a finite number in SI",
+                    "finite",
+                    span,
+                );
             } else if dim == Some(Dim::Length) && v.abs() > MAX_LENGTH_M {
                 let range = format!("at most {MAX_LENGTH_M} m in magnitude");
                 ok &= self.in_range(false, slot.what, &format!("{} m", num(*v)), &range, span);

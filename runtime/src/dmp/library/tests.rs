@@ -383,7 +383,11 @@ fn values_out_of_their_ranges_are_errors_that_name_the_field() {
     );
     let mut j = json.clone();
     j["kernels"]["width_scale"] = 0.01.into();
-    load_error(&path, &j.to_string(), &["kernels.width_scale: must be in", "got 1e-2"]);
+    load_error(
+        &path,
+        &j.to_string(),
+        &["kernels.width_scale: must be in", "got 1e-2"],
+    );
     // Once accepted, then a run that asked for 5.4 GB.
     let mut j = json.clone();
     let n = 200_000;
@@ -401,7 +405,10 @@ fn values_out_of_their_ranges_are_errors_that_name_the_field() {
     load_error(
         &path,
         &j.to_string(),
-        &["position.weights[2][7]: is 1e300", "at most 1000 in magnitude"],
+        &[
+            "position.weights[2][7]: is 1e300",
+            "at most 1000 in magnitude",
+        ],
     );
     let mut j = json.clone();
     j["position"]["goal"][1] = (-5e3).into();

@@ -648,7 +648,13 @@ fn absurd_steps_and_plans_are_errors_not_panics() {
     )
     .unwrap_err();
     assert!(
-        matches!(err, MpcError::BadParameter { name: "horizon × step", .. }),
+        matches!(
+            err,
+            MpcError::BadParameter {
+                name: "horizon × step",
+                ..
+            }
+        ),
         "{err}"
     );
     let err = DmpMpc::new(
@@ -661,7 +667,13 @@ fn absurd_steps_and_plans_are_errors_not_panics() {
     )
     .unwrap_err();
     assert!(
-        matches!(err, MpcError::BadParameter { name: "plan points", .. }),
+        matches!(
+            err,
+            MpcError::BadParameter {
+                name: "plan points",
+                ..
+            }
+        ),
         "{err}"
     );
     // Within the limits the MPC plans at a tiny τ (an infinite phase rate) without panicking.
