@@ -2,7 +2,7 @@
 //! (`taskc_sims::rate`): a tick takes k = ⌈Δt / 2 ms⌉ MuJoCo steps of Δt / k, 2 ms exactly when
 //! it divides Δt. This holds on the bundled model, on Menagerie's (when TASKC_MENAGERIE is set;
 //! with TASKC_REQUIRE_MENAGERIE=1 its absence fails), and on the kinematic robot, which takes
-//! one step of Δt and runs any positive rate. A rate the simulator cannot follow is a
+//! one step of Δt and runs every rate the language allows (1 Hz to 100 kHz). A rate the simulator cannot follow is a
 //! `task::run::rate` diagnostic at the `rate` line.
 
 #![allow(clippy::expect_used, clippy::unwrap_used)]
@@ -209,14 +209,15 @@ fn every_rate_runs_on_menageries_model() {
 }
 
 #[test]
-fn the_kinematic_robot_runs_any_positive_rate() {
+fn the_kinematic_robot_runs_every_rate_the_language_allows() {
     let dir = temp("kinematic");
-    // Slower and faster than any simulated rate, and the ones in between.
+    // The language's limits (1 Hz, 100 kHz), faster than any simulated rate, and in between.
     for (rate, duration) in [
-        (0.5, "4s"),
+        (1.0, "4s"),
         (300.0, "1s"),
         (1000.0, "1s"),
         (20_000.0, "0.1s"),
+        (100_000.0, "0.01s"),
     ] {
         let spec = dir.join(format!("reach_{rate}.task"));
         std::fs::write(&spec, slow_reach(rate)).unwrap();
@@ -247,10 +248,15 @@ fn the_kinematic_robot_runs_any_positive_rate() {
 #[test]
 fn a_rate_the_simulator_cannot_follow_is_an_error_at_the_rate_line() {
     let dir = temp("limits");
-    for (rate, why, label) in [
-        (0.5, "too slow", "too slow to simulate"),
-        (20_000.0, "too fast", "too fast to simulate"),
-    ] {
+    // Below 1 Hz the language refuses the rate itself, at the value.
+    let spec = dir.join("reach_0.5.task");
+    std::fs::write(&spec, slow_reach(0.5)).unwrap();
+    let out = taskc_run(&spec, "bundled", &[]);
+    assert_eq!(out.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("error[task::ir::out_of_range]"), "{e}");
+    assert!(e.contains("between 1 Hz and 100000 Hz"), "{e}");
+    for (rate, why, label) in [(20_000.0, "too fast", "too fast to simulate")] {
         let spec = dir.join(format!("reach_{rate}.task"));
         std::fs::write(&spec, slow_reach(rate)).unwrap();
         let out = taskc_run(&spec, "bundled", &[]);
