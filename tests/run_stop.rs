@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-/// A cheap hierarchy at 50 Hz that would run for 31,700 years.
+/// A cheap hierarchy at 50 Hz that would run for 31 years (the longest `duration`, 1e9 s).
 const LONG: &str = "use std::tiago
 task hold: cartesian.position {
     axes    world.xyz
@@ -26,7 +26,7 @@ task rest: joint.position {
 priority hold > rest
 run {
     rate      50 Hz
-    duration  1e12 s
+    duration  1e9 s
 }
 ";
 
@@ -184,6 +184,8 @@ fn a_log_on_a_full_disk_is_an_error_before_the_run() {
 #[test]
 fn a_robot_held_by_a_failing_qp_fails_the_run_naming_the_task_and_the_first_tick() {
     let dir = temp("held");
+    // A constant 1e21 m is out of range (lengths are at most 1000 m); an `fn`'s values are
+    // computed during the run, so one still reaches the QP.
     let spec = write(
         &dir,
         "far.task",
@@ -191,7 +193,7 @@ fn a_robot_held_by_a_failing_qp_fails_the_run_naming_the_task_and_the_first_tick
 use std::tasks
 task reach: cartesian.position {
     axes    world.xyz
-    source  [1e21, 0.1, 0.8] m
+    source  fn(t) [1e21 + 0 * t, 0.1, 0.8] m
     gains   D 40, K 300
 }
 task rest: posture_damping
