@@ -1,6 +1,7 @@
 //! The physical robot of a run and the physics under its control rate: MuJoCo's TIAGo with a
 //! timestep that divides the control period ([`taskc_sims::rate`]), or the kinematic robot,
-//! which takes one step of the control period per tick and so runs every rate the language allows (1 Hz to 100 kHz).
+//! which takes one step of the control period per tick and so runs every rate the language
+//! allows (1 Hz to 100 kHz).
 
 use taskc_lang::Diagnostic;
 use taskc_lang::ir::Program;
@@ -91,6 +92,7 @@ pub fn load(
         return Ok(Physical::Kinematic(robot));
     }
     let source = ModelSource::parse(model);
+    urdf_limits(&source, program)?;
     let mut sim = Simulation::load_with_timestep(&source, scene, physics.timestep)
         .map_err(|e| e.to_string())?;
     let simulated = sim.joint_names();
@@ -117,4 +119,33 @@ pub fn load(
     taskc_runtime::hold_posture(&mut sim, start, settle)
         .map_err(|e| format!("while settling at the start posture: {e}"))?;
     Ok(Physical::Sim(Box::new(sim)))
+}
+
+/// A `--model` URDF's joint limits, read as the robot item's model is: NaN, infinite or inverted
+/// position limits and non-positive velocity limits are `task::run::model` at the robot, naming
+/// the joint (MuJoCo would simulate them). An MJCF file is MuJoCo's to check.
+fn urdf_limits(source: &ModelSource, program: &Program) -> Result<(), LoadError> {
+    let ModelSource::File(path) = source else {
+        return Ok(());
+    };
+    if path.extension().is_none_or(|e| e != "urdf") {
+        return Ok(());
+    }
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read the model {}: {e}", path.display()))?;
+    match taskc_runtime::RobotModel::from_urdf_str(&text) {
+        Ok(_) => Ok(()),
+        Err(e) => Err(LoadError::Robot(Box::new(
+            Diagnostic::error(
+                "task::run::model",
+                format!(
+                    "the simulated robot's model `{}` cannot be used: {e}",
+                    path.display()
+                ),
+                program.robot_span,
+            )
+            .with_label("cannot be simulated")
+            .with_help("fix the joint's `<limit>` in the --model file"),
+        ))),
+    }
 }
