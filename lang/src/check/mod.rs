@@ -29,7 +29,7 @@ mod ranges;
 pub mod limits {
     pub use super::ranges::{
         MAX_ALPHA, MAX_ALPHA_DT_PER_TAU, MAX_HORIZON, MAX_LENGTH_M, MAX_LOOKAHEAD_S,
-        MAX_MPC_POINTS, MAX_RATE_HZ, MAX_TIME_S, MIN_RATE_HZ,
+        MAX_MPC_POINTS, MAX_RATE_HZ, MAX_REALTIME_MPC_POINTS, MAX_TIME_S, MIN_RATE_HZ,
     };
 }
 mod robot;
@@ -351,7 +351,7 @@ impl Checker<'_> {
                 };
                 tau = self
                     .scalar(&a.value, &slot)
-                    .filter(|v| self.time(*v, "`tau`", qspan(&a.value)));
+                    .filter(|v| self.time(*v, "`tau`", &a.value));
                 continue;
             }
             let slot = Slot {
@@ -461,7 +461,7 @@ impl Checker<'_> {
                         dims: &[Dim::PerTime],
                         required: true,
                     };
-                    rate = self.scalar(q, &slot).filter(|v| self.rate(*v, qspan(q)));
+                    rate = self.scalar(q, &slot).filter(|v| self.rate(*v, q));
                     rate_span = Some(s.span);
                     ok &= rate.is_some();
                     self.rate_hz = rate;
@@ -474,7 +474,7 @@ impl Checker<'_> {
                     };
                     duration = self
                         .scalar(q, &slot)
-                        .filter(|v| self.time(*v, "`duration`", qspan(q)));
+                        .filter(|v| self.time(*v, "`duration`", q));
                     ok &= duration.is_some();
                 }
                 RunSettingKind::Phase(l) => {

@@ -5,7 +5,9 @@
 //! feeds (`runtime/src/phase.rs`), or plain sense (a position 1 km away is a typo).
 
 use super::Checker;
-use crate::{Diagnostic, Span};
+use super::units::qspan;
+use crate::ast;
+use crate::{Diagnostic, Severity, Span};
 
 /// The slowest control rate, Hz: below it one tick is longer than a second, and no gain that
 /// converges at 1 Hz moves a robot usefully.
@@ -24,6 +26,12 @@ pub const MAX_LOOKAHEAD_S: f64 = 60.0;
 /// steps, 2·(step/Δt − 1). Its buffers grow with points × kernels (with a 1000-kernel DMP,
 /// 2000 points are 48 MB of basis rows), and the plan must be solved at every step.
 pub const MAX_MPC_POINTS: f64 = 2000.0;
+/// The most points a DMP-MPC plan may constrain and still be expected to be solved within a
+/// tick at 500 Hz (a warning above it, `task::ir::slow_mpc_plan`). Measured on the 2-core
+/// development machine (release build, 3-DoF demonstration, 30 kernels): the default plan at
+/// 500 Hz, 59 points, takes 0.1 ms on average; 109 points 5 ms (60 ms at worst); 509 points
+/// 43 ms. A plan runs inside the tick at which it is due, so a slower one delays that tick.
+pub const MAX_REALTIME_MPC_POINTS: f64 = 100.0;
 /// The largest second-order phase gain α.
 pub const MAX_ALPHA: f64 = 100.0;
 /// The semi-implicit Euler step of the second-order phase (`runtime/src/phase.rs`) converges
@@ -32,6 +40,19 @@ pub const MAX_ALPHA: f64 = 100.0;
 pub const MAX_ALPHA_DT_PER_TAU: f64 = 1.656_854_249_492_38;
 /// The largest magnitude of a length anywhere in a file, m.
 pub const MAX_LENGTH_M: f64 = 1000.0;
+
+/// A scalar as written, and its SI value `si` (in `unit`) when the unit scales it:
+/// `1e308 ms (1e305 s)`, `0 Hz`.
+fn written(q: &ast::Quantity, si: f64, unit: &str) -> String {
+    let (ast::QuantityValue::Scalar(n), Some(u)) = (&q.value, &q.unit) else {
+        return format!("{} {unit}", num(si));
+    };
+    if u.text == unit || n.value == si {
+        format!("{} {}", num(n.value), u.text)
+    } else {
+        format!("{} {} ({} {unit})", num(n.value), u.text, num(si))
+    }
+}
 
 /// A number as a diagnostic prints it: `1e308`, `0.5`.
 pub(crate) fn num(v: f64) -> String {
@@ -68,18 +89,18 @@ impl Checker<'_> {
         false
     }
 
-    /// A time (`duration`, `tau`): positive, at most [`MAX_TIME_S`].
-    pub(crate) fn time(&mut self, v: f64, what: &str, span: Span) -> bool {
+    /// A time (`duration`, `tau`, `step`): positive, at most [`MAX_TIME_S`].
+    pub(crate) fn time(&mut self, v: f64, what: &str, q: &ast::Quantity) -> bool {
         let ok = v > 0.0 && v <= MAX_TIME_S;
         let range = format!("positive and at most {} s", num(MAX_TIME_S));
-        self.in_range(ok, what, &format!("{} s", num(v)), &range, span)
+        self.in_range(ok, what, &written(q, v, "s"), &range, qspan(q))
     }
 
     /// The control rate: [`MIN_RATE_HZ`] to [`MAX_RATE_HZ`].
-    pub(crate) fn rate(&mut self, v: f64, span: Span) -> bool {
+    pub(crate) fn rate(&mut self, v: f64, q: &ast::Quantity) -> bool {
         let ok = (MIN_RATE_HZ..=MAX_RATE_HZ).contains(&v);
         let range = format!("between {MIN_RATE_HZ} Hz and {MAX_RATE_HZ} Hz");
-        self.in_range(ok, "`rate`", &format!("{} Hz", num(v)), &range, span)
+        self.in_range(ok, "`rate`", &written(q, v, "Hz"), &range, qspan(q))
     }
 
     /// The second-order phase's Euler step converges: α·Δt/τ < [`MAX_ALPHA_DT_PER_TAU`].
@@ -176,6 +197,30 @@ impl Checker<'_> {
                 .with_help(format!(
                     "shorten `step` (each of the first two steps is checked at every {} s tick) \
                      or the `horizon`, or lower the rate",
+                    num(dt)
+                )),
+            );
+        } else if points > MAX_REALTIME_MPC_POINTS {
+            self.push(
+                Diagnostic::error(
+                    "task::ir::slow_mpc_plan",
+                    format!(
+                        "this DMP-MPC plan has {} points (horizon + 1 + 2·(step/Δt − 1) = {} + 1 \
+                         + {}·({} − 1)), more than the {MAX_REALTIME_MPC_POINTS} a plan can have \
+                         and still be solved within a 2 ms tick",
+                        num(points),
+                        num(h),
+                        num(h.min(2.0)),
+                        num(substeps)
+                    ),
+                    at_either,
+                )
+                .with_severity(Severity::Warning)
+                .with_label("slow to plan")
+                .with_help(format!(
+                    "a tick at which it replans (every `step`) may take much longer than the {} s \
+                     of a tick (measured: 109 points, 5 ms on average); shorten `step` or the `horizon`, or \
+                     lower the rate",
                     num(dt)
                 )),
             );

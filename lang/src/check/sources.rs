@@ -170,7 +170,7 @@ impl Checker<'_> {
                                 required: true,
                             };
                             if let Some(s) = self.scalar(&a.value, &slot)
-                                && self.time(s, "`step`", qspan(&a.value))
+                                && self.time(s, "`step`", &a.value)
                             {
                                 step_s = s;
                                 step_span = Some(qspan(&a.value));
