@@ -5,7 +5,8 @@
 //! | `mod.rs` | the driver: the robot, DMPs, task names, the run block |
 //! | `modules.rs` | standard-library modules: `use` items, the robots and templates they import |
 //! | `robot.rs` | `robot` items → [`RobotProfile`], one robot per program |
-//! | `units.rs` | the units table and unit checks |
+//! | `units.rs` | the units table and unit checks (every value finite in SI, lengths ≤ 1000 m) |
+//! | `ranges.rs` | the ranges of run settings, law arguments and DMP-MPC arguments (LANGUAGE.md, "Ranges") |
 //! | `names.rs` | edit distance, "did you mean" |
 //! | `templates.rs` | a task's base: a type, or a template whose properties the task replaces |
 //! | `tasks.rs` | one task: frame, axes, gains, bounds, level |
