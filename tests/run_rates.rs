@@ -256,7 +256,9 @@ fn a_rate_the_simulator_cannot_follow_is_an_error_at_the_rate_line() {
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(e.contains("error[task::ir::out_of_range]"), "{e}");
     assert!(e.contains("between 1 Hz and 100000 Hz"), "{e}");
-    for (rate, why, label) in [(20_000.0, "too fast", "too fast to simulate")] {
+    // Above 10 kHz (the language allows up to 100 kHz) the simulator cannot follow.
+    {
+        let (rate, why, label) = (20_000.0, "too fast", "too fast to simulate");
         let spec = dir.join(format!("reach_{rate}.task"));
         std::fs::write(&spec, slow_reach(rate)).unwrap();
         let out = taskc_run(&spec, "bundled", &[]);
