@@ -16,7 +16,7 @@ pub const MIN_RATE_HZ: f64 = 1.0;
 /// (`task::run::rate`); the kinematic robot runs every rate in between.
 pub const MAX_RATE_HZ: f64 = 100_000.0;
 /// The longest `duration` and `tau`, s (about 31 years). Time is a 64-bit float counted in
-/// seconds: at 1e9 s its resolution is 0.1 µs, still 100 times finer than the fastest tick.
+/// seconds: at 1e9 s its resolution is 0.12 µs, still 80 times finer than the fastest tick.
 pub const MAX_TIME_S: f64 = 1e9;
 /// The largest DMP-MPC `horizon`, steps.
 pub const MAX_HORIZON: f64 = 1000.0;
