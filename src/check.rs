@@ -24,9 +24,9 @@ pub struct CheckArgs {
     #[arg(long, value_parser = parse_scene)]
     scene: Option<Scene>,
 
-    /// The `--model` the files are meant to run on (as `taskc run --model`); only the check of
-    /// the control rate depends on it: a simulated robot runs 1 Hz to 10 kHz, `kinematic` any
-    /// positive rate.
+    /// The `--model` the files are meant to run on (as `taskc run --model`); the check of the
+    /// control rate depends on it (a simulated robot runs 1 Hz to 10 kHz, `kinematic` every rate
+    /// the language allows, 1 Hz to 100 kHz), and a URDF file's joint limits are checked.
     #[arg(
         long,
         default_value = "bundled",

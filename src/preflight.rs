@@ -20,7 +20,7 @@ use crate::run::physical;
 pub struct Against<'a> {
     /// The scene whose objects `object(…)` may name; `None`: any scene's.
     pub scene: Option<Scene>,
-    /// The `--model` of the run (only the rate check depends on it).
+    /// The `--model` of the run (the rate check and, for a URDF, its joint limits depend on it).
     pub model: &'a str,
     /// `taskc run` (an `ft_sensor` source cannot run) rather than `taskc check` (it is
     /// `taskc teach`'s source, accepted).
@@ -129,6 +129,12 @@ pub fn run_checks(
     ));
     if let Err(d) = physical::physics(program, against.model) {
         diags.push(d);
+    }
+    // A `--model` URDF's joint limits (a file that cannot be read is the run's to report).
+    if against.model != physical::KINEMATIC
+        && let Err(physical::LoadError::Robot(d)) = physical::model_limits(against.model, program)
+    {
+        diags.push(*d);
     }
     diags
 }

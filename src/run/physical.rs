@@ -92,7 +92,7 @@ pub fn load(
         return Ok(Physical::Kinematic(robot));
     }
     let source = ModelSource::parse(model);
-    urdf_limits(&source, program)?;
+    model_limits(model, program)?;
     let mut sim = Simulation::load_with_timestep(&source, scene, physics.timestep)
         .map_err(|e| e.to_string())?;
     let simulated = sim.joint_names();
@@ -123,15 +123,16 @@ pub fn load(
 
 /// A `--model` URDF's joint limits, read as the robot item's model is: NaN, infinite or inverted
 /// position limits and non-positive velocity limits are `task::run::model` at the robot, naming
-/// the joint (MuJoCo would simulate them). An MJCF file is MuJoCo's to check.
-fn urdf_limits(source: &ModelSource, program: &Program) -> Result<(), LoadError> {
-    let ModelSource::File(path) = source else {
+/// the joint (MuJoCo would simulate them); `taskc check --model` reports them too. An MJCF
+/// file is MuJoCo's to check.
+pub fn model_limits(model: &str, program: &Program) -> Result<(), LoadError> {
+    let ModelSource::File(path) = ModelSource::parse(model) else {
         return Ok(());
     };
     if path.extension().is_none_or(|e| e != "urdf") {
         return Ok(());
     }
-    let text = std::fs::read_to_string(path)
+    let text = std::fs::read_to_string(&path)
         .map_err(|e| format!("cannot read the model {}: {e}", path.display()))?;
     match taskc_runtime::RobotModel::from_urdf_str(&text) {
         Ok(_) => Ok(()),
