@@ -20,7 +20,7 @@
 //! takes more than 500 physics steps during which the servos' targets stand still (the command
 //! is a staircase of whole seconds); above 10 kHz the physics step falls under 0.1 ms, and a
 //! 10 s run takes more than 100 000 ticks, beyond any arm's controller. The kinematic robot has
-//! no physics and runs any positive rate (one step of Δt per tick).
+//! no physics and runs every rate the language allows, 1 Hz to 100 kHz (one step of Δt per tick).
 
 use thiserror::Error;
 

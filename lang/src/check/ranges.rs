@@ -166,13 +166,12 @@ impl Checker<'_> {
                 num(dt),
                 num(rate)
             );
-            self.in_range(
-                false,
-                "`step`",
-                &format!("{} s", num(step)),
-                &range,
-                at_step,
-            );
+            let what = if step_span.is_some() {
+                "`step`"
+            } else {
+                "the default `step`"
+            };
+            self.in_range(false, what, &format!("{} s", num(step)), &range, at_step);
             return;
         }
         // As `runtime/src/synth/source.rs` builds it: step/Δt substeps in each of the first two
