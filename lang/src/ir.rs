@@ -13,6 +13,9 @@ use crate::Span;
 use crate::expr::ir_text;
 pub use crate::expr::{Constant, Expr, Func};
 
+mod priority;
+pub use priority::{Priority, PriorityRun};
+
 /// A checked program.
 #[derive(Debug, Clone, serde::Serialize, PartialEq)]
 pub struct Program {
@@ -24,9 +27,10 @@ pub struct Program {
     pub dmps: Vec<DmpRef>,
     /// The tasks, in declaration order.
     pub tasks: Vec<Task>,
-    /// The n_t × n_t priority matrix A: row i is task i's A_i, entry (i, j) how strictly task i
-    /// is projected into the null space of task j; the diagonal holds each task's `level`.
-    pub priority: Vec<Vec<f64>>,
+    /// The n_t × n_t priority matrix A, stored sparsely ([`Priority::to_dense`] gives the
+    /// full matrix): row i is task i's A_i, entry (i, j) how strictly task i is projected into
+    /// the null space of task j; the diagonal holds each task's `level`.
+    pub priority: Priority,
     /// The run settings.
     pub run: Run,
     /// Where the robot is selected: the `robot` item's name, or the `use` path of a
@@ -54,36 +58,10 @@ pub struct DmpRef {
 
 pub use crate::kind::TaskKind;
 
-/// The rank of each task in a priority matrix: 1 + the length of the longest chain of tasks
-/// above it, where task j is above task i when A_ij > A_ji (of a soft pair pointing both ways,
-/// the stronger direction counts). Strict top tasks have rank 1. At most n rounds, so even a
-/// matrix with a cycle gives finite ranks.
+/// The rank of each task in a dense priority matrix (rows of any length; missing entries are
+/// 0): see [`Priority::ranks`].
 pub fn ranks(priority: &[Vec<f64>]) -> Vec<usize> {
-    let n = priority.len();
-    let entry = |i: usize, j: usize| {
-        priority
-            .get(i)
-            .and_then(|row| row.get(j))
-            .copied()
-            .unwrap_or(0.0)
-    };
-    let above = |i: usize, j: usize| i != j && entry(i, j) > 0.0 && entry(i, j) > entry(j, i);
-    let mut depth = vec![0usize; n];
-    for _ in 0..n {
-        let mut changed = false;
-        for i in 0..n {
-            for j in 0..n {
-                if above(i, j) && depth[i] < depth[j] + 1 {
-                    depth[i] = depth[j] + 1;
-                    changed = true;
-                }
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    depth.into_iter().map(|d| d + 1).collect()
+    Priority::from_dense(priority).ranks()
 }
 
 /// One task.

@@ -265,9 +265,59 @@ fn source_text(source: &Source, program: &Program) -> String {
     }
 }
 
-/// Task indices in hierarchy order: by rank ([`crate::ir::ranks`]), then by declaration.
-fn hierarchy_order(priority: &[Vec<f64>], n: usize) -> Vec<usize> {
-    let rank = crate::ir::ranks(priority);
+/// The largest matrix printed densely; a larger one is printed as its runs.
+pub const DENSE_PRIORITY_MAX: usize = 32;
+
+/// The priority matrix: a table up to [`DENSE_PRIORITY_MAX`] tasks, else per row its runs of
+/// equal non-zero entries (the output stays linear in the tasks for chains in declaration order).
+fn print_priority(out: &mut String, program: &Program) {
+    let n = program.tasks.len();
+    let names: Vec<String> = program.tasks.iter().map(|t| t.name.clone()).collect();
+    let a = &program.priority;
+    if n <= DENSE_PRIORITY_MAX {
+        let _ = writeln!(
+            out,
+            "priority matrix A ({n}×{n}; row i: how strictly task i is projected into the null space of each column's task; diagonal: level)"
+        );
+        let rows: Vec<(String, Vec<String>)> = names
+            .iter()
+            .enumerate()
+            .map(|(i, name)| (name.clone(), (0..n).map(|j| num(a.get(i, j))).collect()))
+            .collect();
+        table(out, "  ", "", &names, &rows);
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "priority matrix A ({n}×{n}, over {DENSE_PRIORITY_MAX} tasks: sparse; row i: how strictly task i is projected into the null space of each column's task; diagonal: level)"
+    );
+    let _ = writeln!(
+        out,
+        "  per row, its non-zero entries as runs of columns in declaration order, `[j] name … [k] name: value`; every other entry is 0"
+    );
+    let col = |j: usize| format!("[{j}] {}", names.get(j).map_or("?", String::as_str));
+    for (i, name) in names.iter().enumerate() {
+        let runs: Vec<String> = a
+            .row(i)
+            .iter()
+            .map(|r| {
+                if r.end - r.start == 1 {
+                    format!("{}: {}", col(r.start), num(r.value))
+                } else {
+                    format!("{} … {}: {}", col(r.start), col(r.end - 1), num(r.value))
+                }
+            })
+            .collect();
+        if !runs.is_empty() {
+            let _ = writeln!(out, "  [{i}] {name}  {}", runs.join(", "));
+        }
+    }
+}
+
+/// Task indices in hierarchy order: by rank ([`crate::ir::Priority::ranks`]), then by
+/// declaration.
+fn hierarchy_order(priority: &crate::ir::Priority, n: usize) -> Vec<usize> {
+    let rank = priority.ranks();
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by_key(|i| (rank.get(*i).copied().unwrap_or(0), *i));
     order
@@ -393,20 +443,7 @@ pub fn print_ir(program: &Program) -> String {
         }
     }
     let _ = writeln!(out);
-    let _ = writeln!(
-        out,
-        "priority matrix A ({n}×{n}; row i: how strictly task i is projected into the null space of each column's task; diagonal: level)"
-    );
-    let names: Vec<String> = program.tasks.iter().map(|t| t.name.clone()).collect();
-    let rows: Vec<(String, Vec<String>)> = names
-        .iter()
-        .enumerate()
-        .map(|(i, name)| {
-            let row = program.priority.get(i).map_or(&[][..], Vec::as_slice);
-            (name.clone(), row.iter().map(|v| num(*v)).collect())
-        })
-        .collect();
-    table(&mut out, "  ", "", &names, &rows);
+    print_priority(&mut out, program);
     let _ = writeln!(out);
     let run = &program.run;
     let _ = writeln!(out, "run");
@@ -554,6 +591,9 @@ mod tests {
             vec![1.0, 0.0, 1.0],
             vec![0.0, 0.0, 0.0],
         ];
-        assert_eq!(hierarchy_order(&a, 3), [2, 0, 1]);
+        assert_eq!(
+            hierarchy_order(&crate::ir::Priority::from_dense(&a), 3),
+            [2, 0, 1]
+        );
     }
 }

@@ -99,7 +99,7 @@ fn the_example_lowers_to_the_ir() {
 
     // The matrix statement comes last and sets every row; `level 0.3` sets A_00.
     assert_eq!(
-        p.priority,
+        p.priority.to_dense(),
         vec![
             vec![0.3, 0.0, 0.0],
             vec![1.0, 0.0, 0.0],
@@ -183,7 +183,7 @@ fn defaults_are_filled() {
     assert_eq!(p.run.duration_law, DurationLaw::Constant);
     // No priority statement: declaration order is a strict chain.
     assert_eq!(
-        p.priority,
+        p.priority.to_dense(),
         vec![
             vec![0.0, 0.0, 0.0],
             vec![1.0, 0.0, 0.0],
@@ -226,7 +226,7 @@ fn chains_and_soft_priorities_build_the_matrix() {
         task rest: joint.position {}\n";
     let p = ok(&format!("{tasks}priority reach > align > rest"));
     assert_eq!(
-        p.priority,
+        p.priority.to_dense(),
         vec![
             vec![0.0, 0.0, 0.0],
             vec![1.0, 0.0, 0.0],
@@ -237,7 +237,7 @@ fn chains_and_soft_priorities_build_the_matrix() {
         "{tasks}priority reach > rest\npriority reach ~ align : 0.5\npriority align ~ rest : 0.25"
     ));
     assert_eq!(
-        p.priority,
+        p.priority.to_dense(),
         vec![
             vec![0.0, 0.0, 0.0],
             vec![0.5, 0.0, 0.0],
@@ -421,7 +421,10 @@ fn soft_priorities_may_point_both_ways() {
     let src = "use std::tiago\ntask a: cartesian.position {}\ntask b: cartesian.orientation {}\npriority a > b\npriority b ~ a : 0.9";
     let (p, diags) = taskc_lang::compile(0, src);
     assert!(diags.is_empty(), "{diags:?}");
-    assert_eq!(p.unwrap().priority, vec![vec![0.0, 0.9], vec![1.0, 0.0]]);
+    assert_eq!(
+        p.unwrap().priority.to_dense(),
+        vec![vec![0.0, 0.9], vec![1.0, 0.0]]
+    );
 }
 
 #[test]

@@ -91,12 +91,8 @@ pub(super) fn sweep(args: &RunArgs, program: &Program, pair: &str) -> Result<boo
         let s = -1.0 + 2.0 * k as f64 / (n - 1) as f64;
         let s = if s.abs() < 1e-12 { 0.0 } else { s };
         let mut p = program.clone();
-        if let Some(row_b) = p.priority.get_mut(ib) {
-            row_b[ia] = s.max(0.0);
-        }
-        if let Some(row_a) = p.priority.get_mut(ia) {
-            row_a[ib] = (-s).max(0.0);
-        }
+        p.priority.set(ib, ia, s.max(0.0));
+        p.priority.set(ia, ib, (-s).max(0.0));
         let Some(Executed {
             summary, stopped, ..
         }) = execute(args, &p, None, None)?

@@ -75,6 +75,8 @@ pub(crate) struct Checker<'a> {
     templates: &'a [modules::Template],
     dmps: Vec<ir::DmpRef>,
     task_names: Vec<String>,
+    /// Each task name's index in `task_names` (lookups stay O(1) with thousands of tasks).
+    task_index: std::collections::HashMap<String, usize>,
     /// The control rate the gains are checked against (`stability.rs`); `None` when the
     /// `rate` written is invalid or did not parse.
     rate_hz: Option<f64>,
@@ -178,6 +180,7 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
         templates: &imports.templates,
         dmps: Vec::new(),
         task_names: Vec::new(),
+        task_index: std::collections::HashMap::new(),
         rate_hz: Some(DEFAULT_RATE_HZ),
         dropped: &file.dropped,
         diags,
@@ -208,7 +211,7 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
                 }
             }
             Item::Task(t) => {
-                if c.task_names.contains(&t.name.name) {
+                if c.task_index.contains_key(&t.name.name) {
                     c.push(
                         Diagnostic::error(
                             "task::ir::duplicate_task",
@@ -219,6 +222,7 @@ pub(crate) fn check(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) 
                         .with_help("rename one of the tasks: priorities refer to tasks by name"),
                     );
                 } else {
+                    c.task_index.insert(t.name.name.clone(), c.task_names.len());
                     c.task_names.push(t.name.name.clone());
                     decls.push(t);
                 }

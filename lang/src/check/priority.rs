@@ -15,27 +15,63 @@
 use super::Checker;
 use super::names;
 use crate::ast::{self, PriorityStmt};
+use crate::ir::Priority;
 use crate::{Diagnostic, Severity, Span};
+use std::ops::Range;
 
+/// Adds `i` to a sorted list of disjoint, non-adjacent ranges.
+fn insert(set: &mut Vec<Range<usize>>, i: usize) {
+    let k = set.partition_point(|r| r.end < i);
+    match set.get_mut(k) {
+        Some(r) if r.contains(&i) => {}
+        Some(r) if r.end == i => {
+            r.end = i + 1;
+            if set.get(k + 1).is_some_and(|next| next.start == i + 1) {
+                let next = set.remove(k + 1);
+                set[k].end = next.end;
+            }
+        }
+        Some(r) if r.start == i + 1 => r.start = i,
+        _ => set.insert(k, i..i + 1),
+    }
+}
+
+/// The strict "above" edges recorded so far, as adjacency lists (memory O(n + e)).
 struct Graph {
-    above: Vec<Vec<bool>>,
+    above: Vec<Vec<usize>>,
+    /// Per task, the search that last visited it (no clearing between searches).
+    seen: Vec<u32>,
+    search: u32,
+    stack: Vec<usize>,
 }
 
 impl Graph {
-    /// Whether `from` is above `to` through the edges so far.
-    fn reaches(&self, from: usize, to: usize) -> bool {
-        let mut stack = vec![from];
-        let mut seen = vec![false; self.above.len()];
-        while let Some(u) = stack.pop() {
+    fn new(n: usize) -> Self {
+        Graph {
+            above: vec![Vec::new(); n],
+            seen: vec![0; n],
+            search: 0,
+            stack: Vec::new(),
+        }
+    }
+
+    /// Whether `from` is above `to` through the edges so far: O(n + e) at worst, O(1) when
+    /// `from` has nothing below it yet (a chain written top to bottom).
+    fn reaches(&mut self, from: usize, to: usize) -> bool {
+        self.search += 1;
+        let mark = self.search;
+        self.stack.clear();
+        self.stack.push(from);
+        while let Some(u) = self.stack.pop() {
             if u == to {
                 return true;
             }
-            if std::mem::replace(&mut seen[u], true) {
+            if std::mem::replace(&mut self.seen[u], mark) == mark {
                 continue;
             }
-            for (v, e) in self.above[u].iter().enumerate() {
-                if *e && !seen[v] {
-                    stack.push(v);
+            for &v in &self.above[u] {
+                if self.seen[v] != mark {
+                    self.stack.push(v);
                 }
             }
         }
@@ -45,7 +81,7 @@ impl Graph {
 
 impl Checker<'_> {
     fn task_index(&mut self, id: &ast::Ident, mentioned: &mut [bool]) -> Option<usize> {
-        let i = self.task_names.iter().position(|n| *n == id.name);
+        let i = self.task_index.get(&id.name).copied();
         match i {
             Some(i) => mentioned[i] = true,
             None if self.may_be_declared(&id.name) => {}
@@ -77,7 +113,7 @@ impl Checker<'_> {
             );
             return false;
         }
-        g.above[hi][lo] = true;
+        g.above[hi].push(lo);
         true
     }
 
@@ -88,21 +124,16 @@ impl Checker<'_> {
         decls: &[&ast::TaskDecl],
         dims: &[usize],
         levels: &[Option<f64>],
-    ) -> Option<Vec<Vec<f64>>> {
+    ) -> Option<Priority> {
         let n = decls.len();
-        let mut a = vec![vec![0.0; n]; n];
-        let mut mentioned = vec![false; n];
-        let mut g = Graph {
-            above: vec![vec![false; n]; n],
+        let mut a = if stmts.is_empty() {
+            Priority::strict_chain(n)
+        } else {
+            Priority::zeros(n)
         };
+        let mut mentioned = vec![false; n];
+        let mut g = Graph::new(n);
         let mut ok = true;
-        if stmts.is_empty() {
-            for (i, row) in a.iter_mut().enumerate() {
-                for x in row.iter_mut().take(i) {
-                    *x = 1.0;
-                }
-            }
-        }
         for s in stmts {
             match s {
                 PriorityStmt::Chain { tasks, .. } => {
@@ -111,24 +142,34 @@ impl Checker<'_> {
                         .map(|t| self.task_index(t, &mut mentioned))
                         .collect();
                     ok &= idx.iter().all(Option::is_some);
-                    'pairs: for (p, hi) in idx.iter().enumerate() {
-                        for (q, lo) in idx.iter().enumerate().skip(p + 1) {
-                            let (Some(hi), Some(lo)) = (*hi, *lo) else {
-                                continue;
-                            };
+                    // Only neighbours need the cycle check: the chain's other pairs follow by
+                    // transitivity.
+                    let mut cycle = false;
+                    for (p, w) in idx.windows(2).enumerate() {
+                        if let [Some(hi), Some(lo)] = *w {
                             let span = Span::new(
                                 tasks[p].span.file,
                                 tasks[p].span.start,
-                                tasks[q].span.end,
+                                tasks[p + 1].span.end,
                             );
-                            // Only neighbours need the cycle check: the chain's other pairs
-                            // follow by transitivity (keeps a long chain O(n²), not O(n³)).
-                            if q == p + 1 && !self.above(&mut g, hi, lo, span) {
-                                ok = false;
-                                break 'pairs;
+                            if !self.above(&mut g, hi, lo, span) {
+                                cycle = true;
+                                break;
                             }
-                            a[lo][hi] = 1.0;
                         }
+                    }
+                    ok &= !cycle;
+                    if cycle {
+                        continue;
+                    }
+                    // A[lo][hi] = 1 for every pair: each task's row gets the set of the tasks
+                    // before it, kept as runs (one run for a chain in declaration order).
+                    let mut before: Vec<Range<usize>> = Vec::new();
+                    for &i in idx.iter().flatten() {
+                        for r in &before {
+                            a.assign(i, r.clone(), 1.0);
+                        }
+                        insert(&mut before, i);
                     }
                 }
                 PriorityStmt::Soft {
@@ -145,7 +186,7 @@ impl Checker<'_> {
                             if level.value >= 1.0 && !self.above(&mut g, h, l, *span) {
                                 ok = false;
                             }
-                            a[l][h] = level.value;
+                            a.set(l, h, level.value);
                         }
                         _ => ok = false,
                     }
@@ -178,7 +219,7 @@ impl Checker<'_> {
                             let fits = self.unit_interval(e, "the priority entry")
                                 && (j == i || e.value < 1.0 || self.above(&mut g, j, i, e.span));
                             ok &= fits;
-                            a[i][j] = e.value;
+                            a.set(i, j, e.value);
                         }
                     }
                 }
@@ -186,7 +227,7 @@ impl Checker<'_> {
         }
         for (i, l) in levels.iter().enumerate() {
             if let Some(l) = l {
-                a[i][i] = *l;
+                a.set(i, i, *l);
             }
         }
         // A `priority` item the parser left out may have named the others.
@@ -213,44 +254,21 @@ impl Checker<'_> {
     }
 
     /// Warns when the tasks of one strict priority level need more than the robot's DoF.
-    fn too_many_dof(&mut self, a: &[Vec<f64>], decls: &[&ast::TaskDecl], dims: &[usize]) {
+    fn too_many_dof(&mut self, a: &Priority, decls: &[&ast::TaskDecl], dims: &[usize]) {
         if !self.robot_known {
             // Without a robot there are no DoF to compare with (`task::ir::no_robot` says so).
             return;
         }
         let n = a.len();
         // rank(i) = 1 + max rank(j) over the tasks j strictly above i (0 at the top): a longest
-        // path in the strict-priority DAG (cycles were rejected before), by memoized depth-first
-        // search, O(n²).
-        let mut rank: Vec<Option<usize>> = vec![None; n];
-        for start in 0..n {
-            let mut stack = vec![(start, false)];
-            while let Some((i, expanded)) = stack.pop() {
-                if rank[i].is_some() {
-                    continue;
-                }
-                if expanded {
-                    let r = (0..n)
-                        .filter(|&j| j != i && a[i][j] >= 1.0)
-                        .filter_map(|j| rank[j])
-                        .map(|r| r + 1)
-                        .max()
-                        .unwrap_or(0);
-                    rank[i] = Some(r);
-                    continue;
-                }
-                stack.push((i, true));
-                for j in 0..n {
-                    if j != i && a[i][j] >= 1.0 && rank[j].is_none() {
-                        stack.push((j, false));
-                    }
-                }
-            }
+        // path in the strict-priority DAG (cycles were rejected before), over the runs.
+        let rank = a.strict_levels();
+        let mut groups: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for (i, r) in rank.iter().enumerate() {
+            groups[*r].push(i);
         }
-        let rank: Vec<usize> = rank.into_iter().map(|r| r.unwrap_or(0)).collect();
         let dof = self.robot.dof();
-        for level in 0..n {
-            let group: Vec<usize> = (0..n).filter(|i| rank[*i] == level).collect();
+        for group in groups {
             let need: usize = group.iter().map(|i| dims[*i]).sum();
             let Some(first) = group.first() else { continue };
             if need <= dof {

@@ -221,6 +221,7 @@ mod tests {
             templates: &templates,
             dmps: Vec::new(),
             task_names: Vec::new(),
+            task_index: std::collections::HashMap::new(),
             rate_hz: Some(500.0),
             dropped: &[],
             diags: Vec::new(),

@@ -132,7 +132,17 @@ pub fn synthesize_on(
         ft_sensor: false,
         q0: inputs.q0,
     };
-    build(program, given, clock)
+    match build(program, given, clock, true)? {
+        Some(s) => Ok(s),
+        None => Err(vec![
+            Diagnostic::error(
+                "task::run::controller",
+                "the controller was not built",
+                program.robot_span,
+            )
+            .with_help("this is a bug; please report it"),
+        ]),
+    }
 }
 
 /// What [`Synth`] reads besides the IR: [`Inputs`], or the pre-flight's
@@ -155,12 +165,16 @@ struct Given<'a> {
 }
 
 /// The one path of synthesis, for [`synthesize_on`] and [`preflight::preflight`]: every check,
-/// every problem of every task collected, then the controller.
+/// every problem of every task collected, then (with `controller`) the controller. The
+/// pre-flight stops before it: the controller's own checks fail only on bugs
+/// (`task::run::controller`), and its dense n_t × n_t priority matrix would make `taskc check`
+/// quadratic in the tasks.
 fn build(
     program: &Program,
     given: Given<'_>,
     clock: Option<SharedClock>,
-) -> Result<Synthesized, Vec<Diagnostic>> {
+    controller: bool,
+) -> Result<Option<Synthesized>, Vec<Diagnostic>> {
     let mut s = Synth {
         program,
         inputs: given,
@@ -186,15 +200,11 @@ fn build(
     if !s.diags.is_empty() {
         return Err(s.diags);
     }
+    if !controller {
+        return Ok(None);
+    }
     let nt = program.tasks.len();
-    let priority = DMatrix::from_fn(nt, nt, |i, j| {
-        program
-            .priority
-            .get(i)
-            .and_then(|r| r.get(j))
-            .copied()
-            .unwrap_or(0.0)
-    });
+    let priority = dense_priority(&program.priority, nt);
     let config = ControllerConfig {
         dt: program.run.dt_s,
         objective: match program.run.objective {
@@ -218,13 +228,13 @@ fn build(
                 .with_help("this is a bug if the program checked clean; please report it"),
             ]
         })?;
-    Ok(Synthesized {
+    Ok(Some(Synthesized {
         controller,
         clock,
         dt: program.run.dt_s,
         duration: program.run.duration_s,
         limits,
-        ranks: ranks(&program.priority),
+        ranks: program.priority.ranks(),
         prismatic,
         plan: program.tasks.clone(),
         plan_inputs: program
@@ -239,7 +249,20 @@ fn build(
             })
             .collect(),
         clock_settings,
-    })
+    }))
+}
+
+/// The IR's sparse priority matrix as the `nt × nt` matrix the controller takes: O(nt² + e).
+pub fn dense_priority(priority: &ir::Priority, nt: usize) -> DMatrix<f64> {
+    let mut a = DMatrix::zeros(nt, nt);
+    for i in 0..nt.min(priority.len()) {
+        for r in priority.row(i) {
+            for j in r.start..r.end.min(nt) {
+                a[(i, j)] = r.value;
+            }
+        }
+    }
+    a
 }
 
 /// Rank of each task, 1 for the highest level (see [`taskc_lang::ir::ranks`]).

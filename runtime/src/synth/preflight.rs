@@ -31,7 +31,9 @@ pub struct PreflightInputs<'a> {
 }
 
 /// Every problem [`synthesize`] would report for `program` started at its written start
-/// posture (else its home); empty when it would build a controller.
+/// posture (else its home); empty when it would build a controller. Everything but the
+/// controller's construction runs (its failures are bugs, `task::run::controller`): the cost
+/// stays linear in the tasks, without the controller's n_t × n_t priority matrix.
 pub fn preflight(program: &Program, inputs: &PreflightInputs<'_>) -> Vec<Diagnostic> {
     let q0 = program
         .run
@@ -46,7 +48,7 @@ pub fn preflight(program: &Program, inputs: &PreflightInputs<'_>) -> Vec<Diagnos
         ft_sensor: inputs.ft_sensor,
         q0: &q0,
     };
-    match build(program, given, None) {
+    match build(program, given, None, false) {
         Ok(_) => Vec::new(),
         Err(diags) => diags,
     }
