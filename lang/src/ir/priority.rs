@@ -9,10 +9,12 @@
 //! out-of-order pair: that is what it sets). [`Priority::to_dense`] builds the full matrix the
 //! runtime's projector takes.
 //!
-//! Ranks ([`Priority::ranks`]) are longest paths over the "above" relation, computed by
-//! alternating sweeps over the tasks with a segment tree for the range maxima of a run:
-//! O((n_t + runs) · log n_t) per sweep, two or three sweeps for a chain declared in either
-//! direction, at most n_t + 1 in the worst case (which only a matrix with a cycle reaches).
+//! Ranks ([`Priority::ranks`]) are longest paths over the "above" relation: a depth-first
+//! post-order puts every task after the tasks above it (a union-find skips the visited columns
+//! of a run), then one pass in that order with a segment tree for the range maxima of a run
+//! gives the lengths, O((n_t + runs) · log n_t) whatever the declaration order. Only a matrix
+//! with a cycle (which the checker rejects for strict entries) needs further passes, at most
+//! n_t + 1 in all.
 
 use std::ops::Range;
 
@@ -178,18 +180,15 @@ impl Priority {
     }
 
     /// Longest path lengths over "j above i": strict entries (value ≥ 1) as whole runs, soft
-    /// entries (only unless `strict_only`) one by one with the reverse entry compared.
+    /// entries (only unless `strict_only`) one by one with the reverse entry compared. Relaxed
+    /// in a topological order, so an acyclic relation takes one pass (and one to confirm).
     fn longest_paths(&self, strict_only: bool) -> Vec<usize> {
         let n = self.len();
+        let order = self.above_first(strict_only);
         let mut depth = MaxTree::new(n);
-        for sweep in 0..=n {
+        for _ in 0..=n {
             let mut changed = false;
-            let order: Box<dyn Iterator<Item = usize>> = if sweep % 2 == 0 {
-                Box::new(0..n)
-            } else {
-                Box::new((0..n).rev())
-            };
-            for i in order {
+            for &i in &order {
                 let mut d = depth.get(i);
                 for r in self.row(i) {
                     if r.value >= 1.0 {
@@ -217,6 +216,76 @@ impl Priority {
             }
         }
         (0..n).map(|i| depth.get(i)).collect()
+    }
+
+    /// The tasks with every task above one before it (a depth-first post-order; with a cycle,
+    /// some order). A strict run's unvisited columns are found through a "next unvisited"
+    /// union-find, so each task is entered once: O((n_t + runs + soft entries) · α).
+    fn above_first(&self, strict_only: bool) -> Vec<usize> {
+        let n = self.len();
+        // next[k]: a link towards the smallest unvisited index ≥ k (n is the end).
+        let mut next: Vec<usize> = (0..=n).collect();
+        let find = |next: &mut [usize], mut k: usize| {
+            while next[k] != k {
+                let up = next[next[k]];
+                next[k] = up;
+                k = up;
+            }
+            k
+        };
+        let mut visited = vec![false; n];
+        let mut order = Vec::with_capacity(n);
+        // (task, run index, column cursor)
+        let mut stack: Vec<(usize, usize, usize)> = Vec::new();
+        for start in 0..n {
+            if visited[start] {
+                continue;
+            }
+            visited[start] = true;
+            next[start] = start + 1;
+            stack.push((start, 0, 0));
+            while let Some(top) = stack.last_mut() {
+                let u = top.0;
+                let row = self.row(u);
+                let mut child = None;
+                while let Some(r) = row.get(top.1) {
+                    top.2 = top.2.max(r.start);
+                    if r.value >= 1.0 {
+                        let j = find(&mut next, top.2);
+                        if j < r.end {
+                            top.2 = j + 1;
+                            child = Some(j);
+                            break;
+                        }
+                    } else if !strict_only {
+                        while top.2 < r.end && child.is_none() {
+                            let j = top.2;
+                            top.2 += 1;
+                            if !visited[j] && j != u && r.value > self.get(j, u) {
+                                child = Some(j);
+                            }
+                        }
+                        if child.is_some() {
+                            break;
+                        }
+                    }
+                    top.1 += 1;
+                    top.2 = 0;
+                }
+                match child {
+                    Some(j) => {
+                        visited[j] = true;
+                        next[j] = j + 1;
+                        stack.push((j, 0, 0));
+                    }
+                    None => {
+                        order.push(u);
+                        stack.pop();
+                    }
+                }
+            }
+        }
+        order
     }
 }
 
@@ -384,6 +453,28 @@ mod tests {
             let p = Priority::from_dense(&d);
             assert_eq!(p.ranks(), dense_ranks(&d), "{d:?}");
         }
+    }
+
+    #[test]
+    fn a_chain_shuffled_against_the_declarations_ranks_in_one_pass() {
+        // `priority` lines `c0 > c1`, `c1 > c2`, … over tasks declared in a shuffled order: the
+        // sweeps in declaration order of before needed about n/2 passes here.
+        let n = 5000;
+        let mut chain: Vec<usize> = (0..n).collect();
+        let mut state = 7_u64;
+        for k in (1..n).rev() {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            chain.swap(k, (state >> 33) as usize % (k + 1));
+        }
+        let mut p = Priority::zeros(n);
+        for w in chain.windows(2) {
+            p.set(w[1], w[0], 1.0);
+        }
+        let ranks = p.ranks();
+        for (pos, &task) in chain.iter().enumerate() {
+            assert_eq!(ranks[task], pos + 1);
+        }
+        assert_eq!(p.above_first(true).len(), n);
     }
 
     #[test]
