@@ -547,6 +547,35 @@ mod tests {
     }
 
     #[test]
+    fn a_matrix_over_32_tasks_is_printed_as_runs() {
+        let mut src = String::from("use std::tiago\n");
+        for i in 0..=DENSE_PRIORITY_MAX {
+            src += &format!("task t{i}: joint.position {{ axes joints[arm_1_joint] }}\n");
+        }
+        // Declared t0 … t32; the chain runs t0 > t2 > t1 > t3 > … > t32.
+        let chain: Vec<String> = [0, 2, 1]
+            .into_iter()
+            .chain(3..=DENSE_PRIORITY_MAX)
+            .map(|i| format!("t{i}"))
+            .collect();
+        src += &format!("priority {}\npriority t1 ~ t2 : 0.5\n", chain.join(" > "));
+        let (program, diags) = crate::compile(0, &src);
+        assert!(diags.iter().all(|d| !d.is_error()), "{diags:?}");
+        let Some(program) = program else {
+            panic!("no program");
+        };
+        let text = print_ir(&program);
+        assert!(text.contains("priority matrix A (33×33, over 32 tasks: sparse;"), "{text}");
+        assert!(!text.contains("\n  [0] t0  "), "row t0 is empty: {text}");
+        assert!(text.contains("\n  [1] t1  [0] t0: 1, [2] t2: 1\n"), "{text}");
+        assert!(text.contains("\n  [2] t2  [0] t0: 1, [1] t1: 0.5\n"), "{text}");
+        assert!(text.contains("\n  [32] t32  [0] t0 … [31] t31: 1\n"), "{text}");
+        // Hierarchy order follows the chain, not the declarations.
+        let at = |name: &str| text.find(&format!("task {name}\n")).unwrap_or(usize::MAX);
+        assert!(at("[2] t2") < at("[1] t1"), "{text}");
+    }
+
+    #[test]
     fn expressions_keep_only_needed_parentheses() {
         let src = "use std::tiago\ntask a: cartesian.position { source fn(t) [0.6 + 0.1*sin(2*pi*t/5), (1 - t)^2 - (t - 1), -t^2] m }";
         let (program, diags) = crate::compile(0, src);
