@@ -95,7 +95,9 @@ fn ten_thousand_tasks_check_and_compile_in_linear_time_and_memory() {
     assert!(peak < MAX_PEAK_KB, "check or compile peaked at {peak} KB");
     assert!(ir.len() < 1000 * TASKS, "the IR is {} bytes", ir.len());
     let ir = String::from_utf8(ir).unwrap();
-    assert!(ir.contains(&format!("priority matrix A ({TASKS}×{TASKS}, over 32 tasks: sparse")));
+    assert!(ir.contains(&format!(
+        "priority matrix A ({TASKS}×{TASKS}, over 32 tasks: sparse"
+    )));
     // The chain's last task sees every task of the chain above it (one run), the next only its
     // neighbour, and t0 sees t1 at the soft level.
     let half = TASKS / 2;

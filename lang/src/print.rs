@@ -565,11 +565,23 @@ mod tests {
             panic!("no program");
         };
         let text = print_ir(&program);
-        assert!(text.contains("priority matrix A (33×33, over 32 tasks: sparse;"), "{text}");
+        assert!(
+            text.contains("priority matrix A (33×33, over 32 tasks: sparse;"),
+            "{text}"
+        );
         assert!(!text.contains("\n  [0] t0  "), "row t0 is empty: {text}");
-        assert!(text.contains("\n  [1] t1  [0] t0: 1, [2] t2: 1\n"), "{text}");
-        assert!(text.contains("\n  [2] t2  [0] t0: 1, [1] t1: 0.5\n"), "{text}");
-        assert!(text.contains("\n  [32] t32  [0] t0 … [31] t31: 1\n"), "{text}");
+        assert!(
+            text.contains("\n  [1] t1  [0] t0: 1, [2] t2: 1\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains("\n  [2] t2  [0] t0: 1, [1] t1: 0.5\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains("\n  [32] t32  [0] t0 … [31] t31: 1\n"),
+            "{text}"
+        );
         // Hierarchy order follows the chain, not the declarations.
         let at = |name: &str| text.find(&format!("task {name}\n")).unwrap_or(usize::MAX);
         assert!(at("[2] t2") < at("[1] t1"), "{text}");

@@ -463,7 +463,9 @@ mod tests {
         let mut chain: Vec<usize> = (0..n).collect();
         let mut state = 7_u64;
         for k in (1..n).rev() {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             chain.swap(k, (state >> 33) as usize % (k + 1));
         }
         let mut p = Priority::zeros(n);

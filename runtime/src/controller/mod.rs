@@ -35,10 +35,10 @@ mod tick;
 use nalgebra::{DMatrix, UnitQuaternion};
 use thiserror::Error;
 
-use crate::coupled::CoupledWorkspace;
+use crate::coupled::{CoupledWorkspace, priority_weights};
 use crate::kinematics::Kinematics;
 use crate::model::JointLimits;
-use crate::projector::{DEFAULT_EPSILON, ProjectorWorkspace};
+use crate::projector::{DEFAULT_EPSILON, ProjectorWorkspace, check_priority_entries};
 use crate::qp::{FailureKind, Qp, QpStatus};
 use crate::reference::RefSample;
 use crate::robot::RobotState;
@@ -228,6 +228,8 @@ pub struct Controller {
     singular_robust: Vec<bool>,
     /// The task velocities after [`crate::coupled::damp_singular_directions`].
     v_robust: Vec<f64>,
+    /// The coupled limit QP's metric weights, [`priority_weights`] of `priority`: computed
+    /// when the matrix is set (O(n_t²)), not per tick.
     weights: Vec<f64>,
     qd_prev: Vec<f64>,
     output: TickOutput,
@@ -269,6 +271,10 @@ impl Controller {
                 priority.nrows(),
                 priority.ncols()
             ));
+        }
+        // Checked once here and in `set_priority`, not per tick (the projector trusts it).
+        if let Err(e) = check_priority_entries(&priority) {
+            return setup(e.to_string());
         }
         for f in &frames {
             if f.kinematics.dof() != n {
@@ -432,7 +438,11 @@ impl Controller {
             physical_frames,
             tasks,
             buffers,
-            weights: vec![1.0; nt],
+            weights: {
+                let mut w = vec![1.0; nt];
+                priority_weights(&priority, &mut w);
+                w
+            },
             priority,
             j_aug: DMatrix::zeros(row, n),
             v_aug: vec![0.0; row],
@@ -493,6 +503,7 @@ impl Controller {
                 "priority entries must lie in [0, 1]".into(),
             ));
         }
+        priority_weights(&priority, &mut self.weights);
         self.priority = priority;
         Ok(())
     }

@@ -2,7 +2,7 @@
 //! one-block QP in q̇, and the joint and Cartesian limit bounds (Eq. 2.52–2.54).
 
 use super::{Controller, Objective};
-use crate::coupled::{SINGULAR_THRESHOLD, damp_singular_directions, priority_weights};
+use crate::coupled::{SINGULAR_THRESHOLD, damp_singular_directions};
 use crate::model::JointLimits;
 use crate::qp::{FailureKind, QpStatus};
 
@@ -59,7 +59,6 @@ impl Controller {
     /// [`CoupledWorkspace::solve`]: crate::coupled::CoupledWorkspace::solve
     pub(super) fn solve_coupled(&mut self) -> Option<QpStatus> {
         let n = self.n;
-        priority_weights(&self.priority, &mut self.weights);
         damp_singular_directions(
             &self.j_aug,
             &self.task_rows,

@@ -116,7 +116,7 @@ impl Controller {
         let projected = finite
             && self
                 .projector
-                .compute(
+                .compute_with_checked_priority(
                     &self.j_aug,
                     &self.priority,
                     Weighting::Identity,

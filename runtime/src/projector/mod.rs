@@ -285,6 +285,11 @@ pub struct ProjectorWorkspace {
     task_sizes: Vec<usize>,
     /// For every row of the stacked Jacobian, the task it belongs to.
     row_task: Vec<usize>,
+    /// Each task's first row in the stacked Jacobian.
+    task_start: Vec<usize>,
+    /// The tasks whose weight-1 rows the last projector computed took, in order (capacity
+    /// n_t: never reallocated).
+    used: Vec<usize>,
     /// `Lᵀ·Jᵀ`, `n × Σm`: column `k` is row `k` of `J`, weighted (unsorted).
     x: DMatrix<f64>,
     /// The priority of every row as seen by the task being computed.
@@ -315,10 +320,20 @@ impl ProjectorWorkspace {
             .enumerate()
             .flat_map(|(t, &m)| std::iter::repeat_n(t, m))
             .collect();
+        let task_start = task_sizes
+            .iter()
+            .scan(0, |start, &m| {
+                let s = *start;
+                *start += m;
+                Some(s)
+            })
+            .collect();
         Self {
             n,
             task_sizes: task_sizes.to_vec(),
             row_task,
+            task_start,
+            used: Vec::with_capacity(task_sizes.len()),
             x: DMatrix::zeros(n, total),
             weights: vec![0.0; total],
             order: (0..total).collect(),
@@ -370,9 +385,40 @@ impl ProjectorWorkspace {
         out: &mut DMatrix<f64>,
         ranks: &mut [usize],
     ) -> Result<(), ProjectorError> {
+        self.check_inputs(j_aug, priority, eps, out, ranks)?;
+        check_priority_entries(priority)?;
+        self.compute_checked(j_aug, priority, weighting, eps, out, ranks)
+    }
+
+    /// [`ProjectorWorkspace::compute`] for a priority matrix whose entries the caller has
+    /// checked once, when it set the matrix (with [`check_priority_entries`]): the O(n_t²) scan
+    /// of every entry is skipped, the rest is checked. The controller ticks through this, so a
+    /// tick of a mostly-strict hierarchy costs O(n_t) in the tasks, not O(n_t²). An entry
+    /// outside [0, 1] gives a meaningless projector, never a panic.
+    pub fn compute_with_checked_priority(
+        &mut self,
+        j_aug: &DMatrix<f64>,
+        priority: &DMatrix<f64>,
+        weighting: Weighting<'_>,
+        eps: f64,
+        out: &mut DMatrix<f64>,
+        ranks: &mut [usize],
+    ) -> Result<(), ProjectorError> {
+        self.check_inputs(j_aug, priority, eps, out, ranks)?;
+        self.compute_checked(j_aug, priority, weighting, eps, out, ranks)
+    }
+
+    fn compute_checked(
+        &mut self,
+        j_aug: &DMatrix<f64>,
+        priority: &DMatrix<f64>,
+        weighting: Weighting<'_>,
+        eps: f64,
+        out: &mut DMatrix<f64>,
+        ranks: &mut [usize],
+    ) -> Result<(), ProjectorError> {
         let n = self.n;
         let total = self.row_task.len();
-        self.check_inputs(j_aug, priority, eps, out, ranks)?;
         let weighted = match weighting {
             Weighting::Identity => false,
             Weighting::Matrix(w) => {
@@ -398,45 +444,62 @@ impl ProjectorWorkspace {
             }
         }
 
+        let n_t = self.task_sizes.len();
+        // Whether the previous task's directions all came from weight-1 rows (r = n without
+        // the general pass); `used` then holds the tasks whose rows it took.
+        let mut prev_full = false;
         for (i, rank) in ranks.iter_mut().enumerate() {
-            // Expand row i of A over the rows, and order the rows by it.
-            for row in 0..total {
-                self.weights[row] = priority[(i, self.row_task[row])];
-                self.order[row] = row;
-            }
-            stable_sort_descending(&mut self.order, &self.weights);
-
-            // Alg. 2: modified Gram–Schmidt (with one re-orthogonalization pass).
             let mut r = 0;
             *rank = 0;
-            for k in 0..total {
+            if prev_full && self.same_strict_prefix(priority, i) {
+                // The same rows in the same order give the same B, so P_i = P_{i−1}; task i's
+                // own rows come after the directions ran out: rank 0.
+                for c in 0..n {
+                    for k in 0..n {
+                        out[(k, i * n + c)] = out[(k, (i - 1) * n + c)];
+                    }
+                }
+                continue;
+            }
+            self.used.clear();
+            // The rows of weight 1 (the largest) come first in the stable order, in task order:
+            // take them task by task, without expanding the row. In a strict hierarchy the
+            // directions run out (r = n) after a few tasks above, and the rest of row i of A
+            // is never read: O(n) per task instead of O(Σm).
+            for j in 0..n_t {
                 if r == n {
                     break;
                 }
-                let row = self.order[k];
-                let a = self.weights[row];
-                let own = self.row_task[row] == i;
-                if a == 0.0 && !own {
-                    continue;
-                }
-                self.v.copy_from(&self.x.column(row));
-                for _pass in 0..2 {
-                    for kept in 0..r {
-                        let bk = self.b.column(kept);
-                        let c = bk.dot(&self.v);
-                        self.v.axpy(-c, &bk, 1.0);
+                if priority[(i, j)] == 1.0 {
+                    self.used.push(j);
+                    let start = self.task_start[j];
+                    for row in start..start + self.task_sizes[j] {
+                        if r == n {
+                            break;
+                        }
+                        self.keep(row, 1.0, j == i, eps, &mut r, rank);
                     }
                 }
-                let norm = self.v.norm();
-                if norm > eps {
-                    let mut col = self.b.column_mut(r);
-                    col.copy_from(&self.v);
-                    col.unscale_mut(norm);
-                    self.kept_a[r] = a;
-                    r += 1;
-                    if own {
-                        *rank += 1;
+            }
+            prev_full = r == n;
+            if r < n {
+                // The rest, as Alg. 1: expand row i of A over the rows, order the rows by it.
+                for row in 0..total {
+                    self.weights[row] = priority[(i, self.row_task[row])];
+                    self.order[row] = row;
+                }
+                stable_sort_descending(&mut self.order, &self.weights);
+                for k in 0..total {
+                    if r == n {
+                        break;
                     }
+                    let row = self.order[k];
+                    let a = self.weights[row];
+                    let own = self.row_task[row] == i;
+                    if a == 1.0 || (a == 0.0 && !own) {
+                        continue;
+                    }
+                    self.keep(row, a, own, eps, &mut r, rank);
                 }
             }
 
@@ -458,6 +521,49 @@ impl ProjectorWorkspace {
             }
         }
         Ok(())
+    }
+
+    /// Whether row `i` of A has weight 1 on exactly the tasks of `used` (in task order) up to
+    /// the last of them, and `i` is none of them: then task `i` takes the same rows as the task
+    /// before it, in the same order, before the directions run out. O(last of `used`).
+    fn same_strict_prefix(&self, priority: &DMatrix<f64>, i: usize) -> bool {
+        let mut k = 0;
+        let Some(&last) = self.used.last() else {
+            return false;
+        };
+        for j in 0..=last {
+            let strict = priority[(i, j)] == 1.0;
+            let was = self.used.get(k) == Some(&j);
+            if strict != was || (was && j == i) {
+                return false;
+            }
+            k += usize::from(was);
+        }
+        true
+    }
+
+    /// Alg. 2, one step of modified Gram–Schmidt (with one re-orthogonalization pass): keeps
+    /// row `row` of weight `a` as direction `r` when its residual exceeds `eps`.
+    fn keep(&mut self, row: usize, a: f64, own: bool, eps: f64, r: &mut usize, rank: &mut usize) {
+        self.v.copy_from(&self.x.column(row));
+        for _pass in 0..2 {
+            for kept in 0..*r {
+                let bk = self.b.column(kept);
+                let c = bk.dot(&self.v);
+                self.v.axpy(-c, &bk, 1.0);
+            }
+        }
+        let norm = self.v.norm();
+        if norm > eps {
+            let mut col = self.b.column_mut(*r);
+            col.copy_from(&self.v);
+            col.unscale_mut(norm);
+            self.kept_a[*r] = a;
+            *r += 1;
+            if own {
+                *rank += 1;
+            }
+        }
     }
 
     /// Checks every shape and entry (but the weighting's) before anything is written.
@@ -503,14 +609,6 @@ impl ProjectorWorkspace {
         }
         if !(eps.is_finite() && eps > 0.0) {
             return Err(ProjectorError::InvalidEpsilon { value: eps });
-        }
-        for row in 0..n_t {
-            for col in 0..n_t {
-                let value = priority[(row, col)];
-                if !(0.0..=1.0).contains(&value) {
-                    return Err(ProjectorError::PriorityEntry { row, col, value });
-                }
-            }
         }
         for row in 0..total {
             for col in 0..n {
@@ -597,6 +695,20 @@ impl ProjectorWorkspace {
             self.lib[(c, k)] = s / self.l[(c, c)];
         }
     }
+}
+
+/// Checks that every entry of the priority matrix lies in [0, 1] (O(n_t²)): the first one that
+/// does not is the error.
+pub fn check_priority_entries(priority: &DMatrix<f64>) -> Result<(), ProjectorError> {
+    for row in 0..priority.nrows() {
+        for col in 0..priority.ncols() {
+            let value = priority[(row, col)];
+            if !(0.0..=1.0).contains(&value) {
+                return Err(ProjectorError::PriorityEntry { row, col, value });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Stable insertion sort of `order` by `key[order[·]]`, largest first; allocation-free (the

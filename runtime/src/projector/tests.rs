@@ -598,3 +598,75 @@ fn empty_and_zero_size_tasks_are_handled() {
     let none = project(&DMatrix::zeros(0, N), &[], &DMatrix::zeros(0, 0));
     assert_eq!(none.p.shape(), (N, 0));
 }
+
+/// Alg. 1–2 as written, for the identity weighting: every row expanded, all rows sorted, no
+/// shortcut. The workspace takes the weight-1 rows task by task and reuses P_{i−1} when task i
+/// takes the same rows; it must give the same projectors and ranks.
+fn reference_projector(j: &DMatrix<f64>, sizes: &[usize], a: &DMatrix<f64>) -> Projectors {
+    let n = j.ncols();
+    let row_task: Vec<usize> = sizes
+        .iter()
+        .enumerate()
+        .flat_map(|(t, &m)| std::iter::repeat_n(t, m))
+        .collect();
+    let mut p = DMatrix::zeros(n, sizes.len() * n);
+    let mut ranks = vec![0; sizes.len()];
+    for i in 0..sizes.len() {
+        let w: Vec<f64> = row_task.iter().map(|&t| a[(i, t)]).collect();
+        let mut order: Vec<usize> = (0..row_task.len()).collect();
+        order.sort_by(|x, y| w[*y].total_cmp(&w[*x]));
+        let mut kept: Vec<(DVector<f64>, f64)> = Vec::new();
+        for row in order {
+            let own = row_task[row] == i;
+            if kept.len() == n || (w[row] == 0.0 && !own) {
+                continue;
+            }
+            let mut v = j.row(row).transpose();
+            for _ in 0..2 {
+                for (b, _) in &kept {
+                    v -= b * b.dot(&v);
+                }
+            }
+            let norm = v.norm();
+            if norm > DEFAULT_EPSILON {
+                kept.push((v / norm, w[row]));
+                ranks[i] += usize::from(own);
+            }
+        }
+        let mut block = DMatrix::identity(n, n);
+        for (b, a) in &kept {
+            block -= b * b.transpose() * *a;
+        }
+        p.columns_mut(i * n, n).copy_from(&block);
+    }
+    Projectors { p, ranks }
+}
+
+#[test]
+fn long_mostly_strict_hierarchies_match_the_algorithm_as_written() {
+    let mut rng = ChaCha8Rng::seed_from_u64(16);
+    for case in 0..40 {
+        let n = 2 + case % 5;
+        let n_t = 5 + rng.random_range(0..40);
+        let sizes: Vec<usize> = (0..n_t).map(|_| rng.random_range(0..3)).collect();
+        let total: usize = sizes.iter().sum();
+        let mut j = random_matrix(&mut rng, total, n);
+        if total > 1 && case % 3 == 0 {
+            // A repeated row: a dependent direction.
+            let first = j.row(0).into_owned();
+            j.row_mut(total - 1).copy_from(&first);
+        }
+        // A strict chain, with some soft entries, levels and reversed pairs mixed in.
+        let mut a = strict_chain(n_t);
+        // Half of them among the first tasks, where a row's directions come from.
+        for k in 0..rng.random_range(0..12) {
+            let r = rng.random_range(0..n_t);
+            let c = rng.random_range(0..if k % 2 == 0 { n_t } else { n_t.min(8) });
+            a[(r, c)] = [0.0, 0.5, 1.0][rng.random_range(0..3)];
+        }
+        let got = project(&j, &sizes, &a);
+        let want = reference_projector(&j, &sizes, &a);
+        assert_eq!(got.ranks, want.ranks, "case {case}");
+        assert_small(&(&got.p - &want.p), 1e-12, &format!("case {case}"));
+    }
+}
