@@ -38,7 +38,7 @@ use thiserror::Error;
 use crate::coupled::{CoupledWorkspace, priority_weights};
 use crate::kinematics::Kinematics;
 use crate::model::JointLimits;
-use crate::projector::{DEFAULT_EPSILON, ProjectorWorkspace, check_priority_entries};
+use crate::projector::{DEFAULT_EPSILON, ProjectorWorkspace};
 use crate::qp::{FailureKind, Qp, QpStatus};
 use crate::reference::RefSample;
 use crate::robot::RobotState;
@@ -272,10 +272,6 @@ impl Controller {
                 priority.ncols()
             ));
         }
-        // Checked once here and in `set_priority`, not per tick (the projector trusts it).
-        if let Err(e) = check_priority_entries(&priority) {
-            return setup(e.to_string());
-        }
         for f in &frames {
             if f.kinematics.dof() != n {
                 return setup(format!(
@@ -419,6 +415,12 @@ impl Controller {
                 })
                 .collect(),
         };
+        // The matrix is checked and its rows ordered once here (and in `set_priority`), not
+        // per tick.
+        let mut projector = ProjectorWorkspace::new(n, &sizes);
+        if let Err(e) = projector.set_priority(&priority) {
+            return setup(e.to_string());
+        }
         let task_rows = buffers.iter().map(|b| (b.row, b.m)).collect();
         let singular_robust = tasks
             .iter()
@@ -446,7 +448,7 @@ impl Controller {
             priority,
             j_aug: DMatrix::zeros(row, n),
             v_aug: vec![0.0; row],
-            projector: ProjectorWorkspace::new(n, &sizes),
+            projector,
             p: DMatrix::zeros(n, nt * n),
             ranks: vec![0; nt],
             qp: Qp::new(n, nt, n_rows, config.rho),
@@ -503,6 +505,9 @@ impl Controller {
                 "priority entries must lie in [0, 1]".into(),
             ));
         }
+        self.projector
+            .set_priority(&priority)
+            .map_err(|e| ControllerError::Setup(e.to_string()))?;
         priority_weights(&priority, &mut self.weights);
         self.priority = priority;
         Ok(())

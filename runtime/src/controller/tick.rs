@@ -116,9 +116,8 @@ impl Controller {
         let projected = finite
             && self
                 .projector
-                .compute_with_checked_priority(
+                .compute_prepared(
                     &self.j_aug,
-                    &self.priority,
                     Weighting::Identity,
                     self.config.epsilon,
                     &mut self.p,

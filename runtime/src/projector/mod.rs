@@ -95,6 +95,8 @@
 
 use nalgebra::{DMatrix, DMatrixView, DVector};
 
+mod order;
+
 /// The default Gram–Schmidt threshold `ε`: an **absolute** bound on the residual norm of a
 /// (weighted) Jacobian row after the directions kept before it are removed; the row counts as a
 /// new direction only if its residual is larger.
@@ -287,15 +289,15 @@ pub struct ProjectorWorkspace {
     row_task: Vec<usize>,
     /// Each task's first row in the stacked Jacobian.
     task_start: Vec<usize>,
-    /// The tasks whose weight-1 rows the last projector computed took, in order (capacity
-    /// n_t: never reallocated).
-    used: Vec<usize>,
+    /// The (task, weight) pairs the last projector computed took rows from, in order, up to
+    /// where the directions ran out (capacity n_t: never reallocated).
+    used: Vec<(usize, f64)>,
+    /// Row i of A as Alg. 1 orders it, for [`ProjectorWorkspace::compute`] (capacity n_t).
+    scratch: Vec<(usize, f64)>,
+    /// Every row of A in that order, from [`ProjectorWorkspace::set_priority`].
+    orders: order::RowOrders,
     /// `Lᵀ·Jᵀ`, `n × Σm`: column `k` is row `k` of `J`, weighted (unsorted).
     x: DMatrix<f64>,
-    /// The priority of every row as seen by the task being computed.
-    weights: Vec<f64>,
-    /// The rows of `J` in priority order (a permutation of `0..Σm`).
-    order: Vec<usize>,
     /// Orthonormal kept directions, `n × n` (only the first `r` columns are meaningful).
     b: DMatrix<f64>,
     /// The priority of each kept direction (first `r` entries).
@@ -334,9 +336,9 @@ impl ProjectorWorkspace {
             row_task,
             task_start,
             used: Vec::with_capacity(task_sizes.len()),
+            scratch: Vec::with_capacity(task_sizes.len()),
+            orders: order::RowOrders::default(),
             x: DMatrix::zeros(n, total),
-            weights: vec![0.0; total],
-            order: (0..total).collect(),
             b: DMatrix::zeros(n, n),
             kept_a: vec![0.0; n],
             v: DVector::zeros(n),
@@ -385,33 +387,59 @@ impl ProjectorWorkspace {
         out: &mut DMatrix<f64>,
         ranks: &mut [usize],
     ) -> Result<(), ProjectorError> {
-        self.check_inputs(j_aug, priority, eps, out, ranks)?;
+        self.check_inputs(j_aug, Some(priority), eps, out, ranks)?;
         check_priority_entries(priority)?;
-        self.compute_checked(j_aug, priority, weighting, eps, out, ranks)
+        self.compute_checked(j_aug, Some(priority), weighting, eps, out, ranks)
     }
 
-    /// [`ProjectorWorkspace::compute`] for a priority matrix whose entries the caller has
-    /// checked once, when it set the matrix (with [`check_priority_entries`]): the O(n_t²) scan
-    /// of every entry is skipped, the rest is checked. The controller ticks through this, so a
-    /// tick of a mostly-strict hierarchy costs O(n_t) in the tasks, not O(n_t²). An entry
-    /// outside [0, 1] gives a meaningless projector, never a panic.
-    pub fn compute_with_checked_priority(
+    /// [`ProjectorWorkspace::compute`] with the priority matrix of the last
+    /// [`ProjectorWorkspace::set_priority`]: its rows were ordered once there, so a task costs
+    /// what its ordered row holds up to where the directions run out, not a scan of n_t
+    /// entries. The controller ticks through this: a tick of a strict chain, or of tasks each
+    /// below a few others, is O(n_t) in the tasks. Allocates nothing.
+    pub fn compute_prepared(
         &mut self,
         j_aug: &DMatrix<f64>,
-        priority: &DMatrix<f64>,
         weighting: Weighting<'_>,
         eps: f64,
         out: &mut DMatrix<f64>,
         ranks: &mut [usize],
     ) -> Result<(), ProjectorError> {
-        self.check_inputs(j_aug, priority, eps, out, ranks)?;
-        self.compute_checked(j_aug, priority, weighting, eps, out, ranks)
+        let n_t = self.task_sizes.len();
+        if self.orders.len() != n_t {
+            return Err(ProjectorError::PriorityShape {
+                expected: n_t,
+                rows: self.orders.len(),
+                cols: self.orders.len(),
+            });
+        }
+        self.check_inputs(j_aug, None, eps, out, ranks)?;
+        self.compute_checked(j_aug, None, weighting, eps, out, ranks)
     }
 
+    /// Checks the priority matrix (shape, entries in [0, 1]) and orders its rows for
+    /// [`ProjectorWorkspace::compute_prepared`]. Allocates (O(n_t + non-zero entries)); call it
+    /// when the matrix changes, not per tick. On error the previous matrix stays.
+    pub fn set_priority(&mut self, priority: &DMatrix<f64>) -> Result<(), ProjectorError> {
+        let n_t = self.task_sizes.len();
+        if priority.nrows() != n_t || priority.ncols() != n_t {
+            return Err(ProjectorError::PriorityShape {
+                expected: n_t,
+                rows: priority.nrows(),
+                cols: priority.ncols(),
+            });
+        }
+        check_priority_entries(priority)?;
+        self.orders = order::RowOrders::new(priority);
+        Ok(())
+    }
+
+    /// The projectors, the inputs checked; row i of A from `dense` when given, else from the
+    /// prepared orders.
     fn compute_checked(
         &mut self,
         j_aug: &DMatrix<f64>,
-        priority: &DMatrix<f64>,
+        dense: Option<&DMatrix<f64>>,
         weighting: Weighting<'_>,
         eps: f64,
         out: &mut DMatrix<f64>,
@@ -444,16 +472,23 @@ impl ProjectorWorkspace {
             }
         }
 
-        let n_t = self.task_sizes.len();
-        // Whether the previous task's directions all came from weight-1 rows (r = n without
-        // the general pass); `used` then holds the tasks whose rows it took.
+        // The buffers leave `self` while their rows are walked (moves, no allocation).
+        let orders = std::mem::take(&mut self.orders);
+        let mut scratch = std::mem::take(&mut self.scratch);
+        // Whether the previous task's directions ran out (r = n) within `used`.
         let mut prev_full = false;
         for (i, rank) in ranks.iter_mut().enumerate() {
-            let mut r = 0;
+            let list: &[(usize, f64)] = match dense {
+                Some(a) => {
+                    order::dense_row(a, i, &mut scratch);
+                    &scratch
+                }
+                None => orders.row(i),
+            };
             *rank = 0;
-            if prev_full && self.same_strict_prefix(priority, i) {
-                // The same rows in the same order give the same B, so P_i = P_{i−1}; task i's
-                // own rows come after the directions ran out: rank 0.
+            if prev_full && self.same_prefix(list, i) {
+                // The same rows with the same weights in the same order give the same B, so
+                // P_i = P_{i−1}; task i's own rows come after the directions ran out: rank 0.
                 for c in 0..n {
                     for k in 0..n {
                         out[(k, i * n + c)] = out[(k, (i - 1) * n + c)];
@@ -461,47 +496,23 @@ impl ProjectorWorkspace {
                 }
                 continue;
             }
+            // Alg. 1–2 over the rows of the tasks in `list`, each task's rows in order.
             self.used.clear();
-            // The rows of weight 1 (the largest) come first in the stable order, in task order:
-            // take them task by task, without expanding the row. In a strict hierarchy the
-            // directions run out (r = n) after a few tasks above, and the rest of row i of A
-            // is never read: O(n) per task instead of O(Σm).
-            for j in 0..n_t {
+            let mut r = 0;
+            'tasks: for &(j, a) in list {
                 if r == n {
                     break;
                 }
-                if priority[(i, j)] == 1.0 {
-                    self.used.push(j);
-                    let start = self.task_start[j];
-                    for row in start..start + self.task_sizes[j] {
-                        if r == n {
-                            break;
-                        }
-                        self.keep(row, 1.0, j == i, eps, &mut r, rank);
+                self.used.push((j, a));
+                let start = self.task_start[j];
+                for row in start..start + self.task_sizes[j] {
+                    if r == n {
+                        break 'tasks;
                     }
+                    self.keep(row, a, j == i, eps, &mut r, rank);
                 }
             }
             prev_full = r == n;
-            if r < n {
-                // The rest, as Alg. 1: expand row i of A over the rows, order the rows by it.
-                for row in 0..total {
-                    self.weights[row] = priority[(i, self.row_task[row])];
-                    self.order[row] = row;
-                }
-                stable_sort_descending(&mut self.order, &self.weights);
-                for k in 0..total {
-                    if r == n {
-                        break;
-                    }
-                    let row = self.order[k];
-                    let a = self.weights[row];
-                    let own = self.row_task[row] == i;
-                    if a == 1.0 || (a == 0.0 && !own) {
-                        continue;
-                    }
-                    self.keep(row, a, own, eps, &mut r, rank);
-                }
-            }
 
             // P_i = L·(I − Σ a_k b_k b_kᵀ)·L⁻¹ = I − Σ a_k (L b_k)(L^{-T} b_k)ᵀ.
             let mut block = out.columns_mut(i * n, n);
@@ -520,26 +531,17 @@ impl ProjectorWorkspace {
                 }
             }
         }
+        self.orders = orders;
+        self.scratch = scratch;
         Ok(())
     }
 
-    /// Whether row `i` of A has weight 1 on exactly the tasks of `used` (in task order) up to
-    /// the last of them, and `i` is none of them: then task `i` takes the same rows as the task
-    /// before it, in the same order, before the directions run out. O(last of `used`).
-    fn same_strict_prefix(&self, priority: &DMatrix<f64>, i: usize) -> bool {
-        let mut k = 0;
-        let Some(&last) = self.used.last() else {
-            return false;
-        };
-        for j in 0..=last {
-            let strict = priority[(i, j)] == 1.0;
-            let was = self.used.get(k) == Some(&j);
-            if strict != was || (was && j == i) {
-                return false;
-            }
-            k += usize::from(was);
-        }
-        true
+    /// Whether `list` (task i's ordered row) starts with `used` (the previous task's, up to
+    /// where its directions ran out) and task `i` is not among them: then task `i` takes the
+    /// same rows with the same weights in the same order. O(len of `used`).
+    fn same_prefix(&self, list: &[(usize, f64)], i: usize) -> bool {
+        list.len() >= self.used.len()
+            && list.iter().zip(&self.used).all(|(l, u)| l == u && l.0 != i)
     }
 
     /// Alg. 2, one step of modified Gram–Schmidt (with one re-orthogonalization pass): keeps
@@ -570,7 +572,7 @@ impl ProjectorWorkspace {
     fn check_inputs(
         &self,
         j_aug: &DMatrix<f64>,
-        priority: &DMatrix<f64>,
+        priority: Option<&DMatrix<f64>>,
         eps: f64,
         out: &DMatrix<f64>,
         ranks: &[usize],
@@ -586,7 +588,9 @@ impl ProjectorWorkspace {
                 cols: j_aug.ncols(),
             });
         }
-        if priority.nrows() != n_t || priority.ncols() != n_t {
+        if let Some(priority) = priority
+            && (priority.nrows() != n_t || priority.ncols() != n_t)
+        {
             return Err(ProjectorError::PriorityShape {
                 expected: n_t,
                 rows: priority.nrows(),
@@ -709,22 +713,6 @@ pub fn check_priority_entries(priority: &DMatrix<f64>) -> Result<(), ProjectorEr
         }
     }
     Ok(())
-}
-
-/// Stable insertion sort of `order` by `key[order[·]]`, largest first; allocation-free (the
-/// standard library's stable sort may allocate a buffer). The row count is small.
-fn stable_sort_descending(order: &mut [usize], key: &[f64]) {
-    for i in 1..order.len() {
-        let cur = order[i];
-        let k = key[cur];
-        let mut j = i;
-        // Move left only past strictly smaller keys: equal keys keep their order.
-        while j > 0 && key[order[j - 1]] < k {
-            order[j] = order[j - 1];
-            j -= 1;
-        }
-        order[j] = cur;
-    }
 }
 
 /// The projectors of all tasks: the stacked Jacobian `j_aug` (`(Σm) × n`, task 0's rows first),

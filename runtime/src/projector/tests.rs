@@ -643,6 +643,28 @@ fn reference_projector(j: &DMatrix<f64>, sizes: &[usize], a: &DMatrix<f64>) -> P
 }
 
 #[test]
+fn compute_prepared_needs_a_matrix_set_first() {
+    let mut ws = ProjectorWorkspace::new(3, &[1, 1]);
+    let j = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+    let mut p = DMatrix::zeros(3, 6);
+    let mut ranks = [0; 2];
+    let err = ws.compute_prepared(&j, Weighting::Identity, DEFAULT_EPSILON, &mut p, &mut ranks);
+    assert!(
+        matches!(err, Err(ProjectorError::PriorityShape { .. })),
+        "{err:?}"
+    );
+    let bad = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 1.5, 0.0]);
+    assert!(matches!(
+        ws.set_priority(&bad),
+        Err(ProjectorError::PriorityEntry { row: 1, col: 0, .. })
+    ));
+    ws.set_priority(&strict_chain(2)).unwrap();
+    ws.compute_prepared(&j, Weighting::Identity, DEFAULT_EPSILON, &mut p, &mut ranks)
+        .unwrap();
+    assert_eq!(ranks, [1, 1]);
+}
+
+#[test]
 fn long_mostly_strict_hierarchies_match_the_algorithm_as_written() {
     let mut rng = ChaCha8Rng::seed_from_u64(16);
     for case in 0..40 {
@@ -656,8 +678,13 @@ fn long_mostly_strict_hierarchies_match_the_algorithm_as_written() {
             let first = j.row(0).into_owned();
             j.row_mut(total - 1).copy_from(&first);
         }
-        // A strict chain, with some soft entries, levels and reversed pairs mixed in.
-        let mut a = strict_chain(n_t);
+        // A strict chain (or, every other case, each task below its neighbour only), with
+        // some soft entries, levels and reversed pairs mixed in.
+        let mut a = if case % 2 == 0 {
+            strict_chain(n_t)
+        } else {
+            DMatrix::from_fn(n_t, n_t, |r, c| if c + 1 == r { 1.0 } else { 0.0 })
+        };
         // Half of them among the first tasks, where a row's directions come from.
         for k in 0..rng.random_range(0..12) {
             let r = rng.random_range(0..n_t);
@@ -668,5 +695,14 @@ fn long_mostly_strict_hierarchies_match_the_algorithm_as_written() {
         let want = reference_projector(&j, &sizes, &a);
         assert_eq!(got.ranks, want.ranks, "case {case}");
         assert_small(&(&got.p - &want.p), 1e-12, &format!("case {case}"));
+        // The controller's path: the rows ordered once, then computed.
+        let mut ws = ProjectorWorkspace::new(n, &sizes);
+        let mut p = DMatrix::zeros(n, n_t * n);
+        let mut ranks = vec![0; n_t];
+        ws.set_priority(&a).unwrap();
+        ws.compute_prepared(&j, Weighting::Identity, DEFAULT_EPSILON, &mut p, &mut ranks)
+            .unwrap();
+        assert_eq!(ranks, want.ranks, "case {case}, prepared");
+        assert_small(&(&p - &want.p), 1e-12, &format!("case {case}, prepared"));
     }
 }
