@@ -4,12 +4,12 @@
 //! --model kinematic` does.
 //!
 //! The spec: a Cartesian position task on top, then one-joint position tasks (joint `i mod 8`,
-//! a constant reference, `gains D 20, K 10`) in one strict chain in declaration order, the
-//! mostly-strict hierarchy of a large program; every objective composes them (`coupled`, the
-//! default, and `thesis`, the QP over q̇′ = [q̇′₁ … q̇′ₙₜ]).
+//! a constant reference, `gains D 20, K 10`), ordered as one strict chain in declaration order
+//! (`chain`) or by one `priority a > b` line per neighbour pair (`lines`); composed by the
+//! default objective (`coupled`) or the thesis's QP over q̇′ = [q̇′₁ … q̇′ₙₜ] (`thesis`).
 //!
-//! Groups: `synthesize/N` (IR → controller, the compile excluded) and `tick/OBJECTIVE/N` (one
-//! tick of a running controller). After criterion, a plain pass prints the per-tick median over
+//! Groups: `synthesize/N` (IR → controller, the compile excluded; the chain) and
+//! `tick/OBJECTIVE/SHAPE/N` (one tick of a running controller, as `Runner::step`). After criterion, a plain pass prints the per-tick median over
 //! 200 ticks per case, for `runtime/README.md`.
 //!
 //! `cargo bench -p taskc-runtime --bench scale`
@@ -26,8 +26,17 @@ use taskc_stdlib::tiago;
 
 const SIZES: [usize; 3] = [10, 100, 1000];
 
+/// How the tasks are ordered: one chain (`priority reach > t1 > t2 > …`: every task below all
+/// the tasks before it), or a `priority` line per neighbour pair (`reach > t1`, `t1 > t2`, …:
+/// every task below the one before it only).
+#[derive(Clone, Copy)]
+enum Shape {
+    Chain,
+    Lines,
+}
+
 /// The spec of `n` tasks, compiled.
-fn program(n: usize, objective: Objective) -> Program {
+fn program(n: usize, shape: Shape, objective: Objective) -> Program {
     let mut s = String::from("use std::tiago\n");
     s += "task reach: cartesian.position { axes world.xyz  source init  gains D 20, K 100 }\n";
     for i in 1..n {
@@ -36,6 +45,19 @@ fn program(n: usize, objective: Objective) -> Program {
             s,
             "task t{i}: joint.position {{ axes joints[{j}]  source 0.1 rad  gains D 20, K 10 }}"
         );
+    }
+    let names: Vec<String> = std::iter::once("reach".to_string())
+        .chain((1..n).map(|i| format!("t{i}")))
+        .collect();
+    match shape {
+        Shape::Chain => {
+            let _ = writeln!(s, "priority {}", names.join(" > "));
+        }
+        Shape::Lines => {
+            for w in names.windows(2) {
+                let _ = writeln!(s, "priority {} > {}", w[0], w[1]);
+            }
+        }
     }
     s += "run { rate 500 Hz }\n";
     let (program, diags) = taskc_lang::compile(0, &s);
@@ -73,26 +95,27 @@ fn runner(program: &Program) -> Runner<KinematicRobot> {
     r
 }
 
-const OBJECTIVES: [(&str, Objective); 2] = [
-    ("coupled", Objective::Coupled),
-    ("thesis", Objective::Thesis),
+const CASES: [(&str, Shape, Objective); 3] = [
+    ("coupled/chain", Shape::Chain, Objective::Coupled),
+    ("coupled/lines", Shape::Lines, Objective::Coupled),
+    ("thesis/chain", Shape::Chain, Objective::Thesis),
 ];
 
 fn scale(c: &mut Criterion) {
     let mut group = c.benchmark_group("synthesize");
     group.sample_size(10);
     for n in SIZES {
-        let p = program(n, Objective::Coupled);
+        let p = program(n, Shape::Chain, Objective::Coupled);
         group.bench_function(BenchmarkId::from_parameter(n), |b| {
             b.iter(|| synthesized(&p))
         });
     }
     group.finish();
-    for (name, objective) in OBJECTIVES {
+    for (name, shape, objective) in CASES {
         let mut group = c.benchmark_group(format!("tick/{name}"));
         group.sample_size(10);
         for n in SIZES {
-            let mut r = runner(&program(n, objective));
+            let mut r = runner(&program(n, shape, objective));
             group.bench_function(BenchmarkId::from_parameter(n), |b| {
                 b.iter(|| {
                     r.step().expect("tick");
@@ -104,11 +127,11 @@ fn scale(c: &mut Criterion) {
 
     println!("\nmedian of 200 ticks (synthesis: of 5 runs):");
     println!(
-        "{:>6} {:>14} {:>18} {:>18}",
-        "tasks", "synthesis ms", "coupled tick µs", "thesis tick µs"
+        "{:>6} {:>14} {:>16} {:>16} {:>16}",
+        "tasks", "synthesis ms", "coupled/chain µs", "coupled/lines µs", "thesis/chain µs"
     );
     for n in SIZES {
-        let p = program(n, Objective::Coupled);
+        let p = program(n, Shape::Chain, Objective::Coupled);
         let mut synth: Vec<f64> = (0..5)
             .map(|_| {
                 let t0 = Instant::now();
@@ -119,8 +142,8 @@ fn scale(c: &mut Criterion) {
             })
             .collect();
         synth.sort_by(f64::total_cmp);
-        let ticks = OBJECTIVES.map(|(_, objective)| {
-            let mut r = runner(&program(n, objective));
+        let ticks = CASES.map(|(_, shape, objective)| {
+            let mut r = runner(&program(n, shape, objective));
             let mut times: Vec<f64> = (0..200)
                 .map(|_| {
                     let t0 = Instant::now();
@@ -131,8 +154,11 @@ fn scale(c: &mut Criterion) {
             times.sort_by(f64::total_cmp);
             times[times.len() / 2]
         });
-        let [coupled, thesis] = ticks;
-        println!("{n:>6} {:>14.2} {coupled:>18.1} {thesis:>18.1}", synth[2]);
+        let [chain, lines, thesis] = ticks;
+        println!(
+            "{n:>6} {:>14.2} {chain:>16.1} {lines:>16.1} {thesis:>16.1}",
+            synth[2]
+        );
     }
 }
 
