@@ -53,11 +53,21 @@
 //! stays bounded however close `J` is to a singularity (no pseudo-inverse is formed); the
 //! threshold `ε` ([`DEFAULT_EPSILON`]) only decides when a direction counts as new.
 //!
+//! **Cost in the tasks.** Steps 1–2 are done per task, not per row: a task's rows share its
+//! weight, so the order is the tasks j with `A_ij > 0` by weight, ties in task order, task i
+//! itself included (`order.rs`). Step 4 stops when `r = n` directions are kept: later rows would
+//! all be dependent. And when task i's order starts with exactly the rows (and weights) task
+//! i−1 took before its directions ran out, B is the same and `P_i = P_{i−1}` is copied. A strict
+//! chain of n_t tasks thus costs O(n_t·n²) per call once its matrix is set
+//! ([`ProjectorWorkspace::set_priority`], which orders the rows once), not O(n_t·Σm). The results
+//! are those of Alg. 1–2 as written (`long_mostly_strict_hierarchies_match_the_algorithm_as_written`).
+//!
 //! # Use
 //!
 //! [`generalized_projector`] allocates its result; a control loop keeps a
 //! [`ProjectorWorkspace`], sized once, and calls [`ProjectorWorkspace::compute`], which
-//! allocates nothing.
+//! allocates nothing, or sets the matrix once ([`ProjectorWorkspace::set_priority`]) and calls
+//! [`ProjectorWorkspace::compute_prepared`] per tick, as the controller does.
 //!
 //! ```
 //! use nalgebra::{DMatrix, DVector};
