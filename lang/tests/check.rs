@@ -412,6 +412,19 @@ fn priority_cycle() {
     diag(src, "task::ir::priority_cycle");
     let src = "task a: cartesian.position {}\npriority a > a";
     diag(src, "task::ir::priority_cycle");
+    // Cycles are looked for once, then (only when there is one) statement by statement: every
+    // other diagnostic is still reported once, and the statement that closes it is named.
+    let src = "task a: cartesian.position {}\ntask b: cartesian.orientation {}\ntask c: joint.position {}\npriority a > b\npriority b > c\npriority c > zz\npriority c > a\npriority a ~ b : 2";
+    let (_, diags) = taskc_lang::compile(0, src);
+    let count = |code: &str| diags.iter().filter(|d| d.code == code).count();
+    assert_eq!(count("task::ir::priority_cycle"), 1, "{diags:?}");
+    assert_eq!(count("task::ir::unknown_name"), 1, "{diags:?}");
+    assert_eq!(count("task::ir::soft_level_out_of_range"), 1, "{diags:?}");
+    let d = diags
+        .iter()
+        .find(|d| d.code == "task::ir::priority_cycle")
+        .unwrap();
+    assert_eq!(text(src, d), "c > a");
 }
 
 #[test]

@@ -39,6 +39,9 @@ fn insert(set: &mut Vec<Range<usize>>, i: usize) {
 /// The strict "above" edges recorded so far, as adjacency lists (memory O(n + e)).
 struct Graph {
     above: Vec<Vec<usize>>,
+    /// Whether the statements are only recorded, cycles looked for once at the end
+    /// ([`Graph::is_acyclic`], O(n + e)); else each edge is checked as it is added.
+    deferred: bool,
     /// Per task, the search that last visited it (no clearing between searches).
     seen: Vec<u32>,
     search: u32,
@@ -46,13 +49,35 @@ struct Graph {
 }
 
 impl Graph {
-    fn new(n: usize) -> Self {
+    fn new(n: usize, deferred: bool) -> Self {
         Graph {
             above: vec![Vec::new(); n],
+            deferred,
             seen: vec![0; n],
             search: 0,
             stack: Vec::new(),
         }
+    }
+
+    /// Whether the edges form no cycle: Kahn's algorithm, O(n + e).
+    fn is_acyclic(&self) -> bool {
+        let n = self.above.len();
+        let mut incoming = vec![0usize; n];
+        for v in self.above.iter().flatten() {
+            incoming[*v] += 1;
+        }
+        let mut ready: Vec<usize> = (0..n).filter(|v| incoming[*v] == 0).collect();
+        let mut done = 0;
+        while let Some(u) = ready.pop() {
+            done += 1;
+            for &v in &self.above[u] {
+                incoming[v] -= 1;
+                if incoming[v] == 0 {
+                    ready.push(v);
+                }
+            }
+        }
+        done == n
     }
 
     /// Whether `from` is above `to` through the edges so far: O(n + e) at worst, O(1) when
@@ -97,7 +122,7 @@ impl Checker<'_> {
     /// Records "`hi` is above `lo`"; reports a cycle at `span` and returns false if `lo` is
     /// already above `hi`.
     fn above(&mut self, g: &mut Graph, hi: usize, lo: usize, span: Span) -> bool {
-        if hi == lo || g.reaches(lo, hi) {
+        if hi == lo || (!g.deferred && g.reaches(lo, hi)) {
             let (h, l) = (&self.task_names[hi], &self.task_names[lo]);
             let message = if hi == lo {
                 format!("the task `{h}` is put above itself")
@@ -118,6 +143,10 @@ impl Checker<'_> {
     }
 
     /// The priority matrix, `None` when a statement has an error.
+    ///
+    /// A first pass records the strict statements and looks for a cycle once, O(n + e); only
+    /// when there is one does a second pass check every statement as it comes, to report the
+    /// statement that closes it (a search per statement, O(n + e) each).
     pub(crate) fn priority(
         &mut self,
         stmts: &[&PriorityStmt],
@@ -125,6 +154,24 @@ impl Checker<'_> {
         dims: &[usize],
         levels: &[Option<f64>],
     ) -> Option<Priority> {
+        let mark = self.diags.len();
+        if let Some(done) = self.priority_pass(stmts, decls, dims, levels, true) {
+            return done;
+        }
+        self.diags.truncate(mark);
+        self.priority_pass(stmts, decls, dims, levels, false)
+            .flatten()
+    }
+
+    /// One pass over the statements; `None` when `deferred` and the strict order has a cycle.
+    fn priority_pass(
+        &mut self,
+        stmts: &[&PriorityStmt],
+        decls: &[&ast::TaskDecl],
+        dims: &[usize],
+        levels: &[Option<f64>],
+        deferred: bool,
+    ) -> Option<Option<Priority>> {
         let n = decls.len();
         let mut a = if stmts.is_empty() {
             Priority::strict_chain(n)
@@ -132,7 +179,7 @@ impl Checker<'_> {
             Priority::zeros(n)
         };
         let mut mentioned = vec![false; n];
-        let mut g = Graph::new(n);
+        let mut g = Graph::new(n, deferred);
         let mut ok = true;
         for s in stmts {
             match s {
@@ -225,6 +272,9 @@ impl Checker<'_> {
                 }
             }
         }
+        if deferred && !g.is_acyclic() {
+            return None;
+        }
         for (i, l) in levels.iter().enumerate() {
             if let Some(l) = l {
                 a.set(i, i, *l);
@@ -250,7 +300,7 @@ impl Checker<'_> {
         if ok {
             self.too_many_dof(&a, decls, dims);
         }
-        ok.then_some(a)
+        Some(ok.then_some(a))
     }
 
     /// Warns when the tasks of one strict priority level need more than the robot's DoF.
