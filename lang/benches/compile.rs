@@ -1,6 +1,8 @@
 #![allow(missing_docs, clippy::expect_used)]
 //! Compile time (parse + check to IR): every thesis example (target ≤ 1 ms each), and generated
-//! specs of 10, 100 and 1000 tasks (target ≤ 100 ms at 1000, growing linearly).
+//! specs of 10, 100, 1000 and 10 000 tasks in one chain (target ≤ 100 ms at 1000, growing
+//! linearly), each also printed as IR text (`print_ir/N`, linear too: the priority matrix is
+//! printed as its runs above 32 tasks).
 //!
 //! `cargo bench -p taskc-lang --bench compile`
 
@@ -56,7 +58,7 @@ fn bench(c: &mut Criterion) {
     group.finish();
     let mut group = c.benchmark_group("compile/generated");
     group.sample_size(20);
-    for n in [10, 100, 1000] {
+    for n in [10, 100, 1000, 10_000] {
         let src = generated(n);
         assert!(
             compile(0, &src)
@@ -67,6 +69,10 @@ fn bench(c: &mut Criterion) {
         );
         group.bench_with_input(BenchmarkId::from_parameter(n), &src, |b, src| {
             b.iter(|| compile(0, src))
+        });
+        let program = compile(0, &src).0.expect("program");
+        group.bench_with_input(BenchmarkId::new("print_ir", n), &program, |b, program| {
+            b.iter(|| taskc_lang::print::print_ir(program))
         });
     }
     group.finish();
