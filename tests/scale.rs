@@ -3,8 +3,8 @@
 //! neighbour pair, one soft entry) checks and compiles in a debug build in under 30 s with a
 //! peak resident size under 300 MB each, and its IR text is under 1 kB per task.
 //!
-//! Measured on the development machine (2 cores), debug: about 2 s and 55 MB each; release:
-//! 0.2–0.3 s and 50 MB. Before the priority matrix was stored sparsely, the release build took
+//! Measured on the development machine (2 cores, shared), debug: about 2 s and 55 MB each; release:
+//! 0.2–0.45 s and 50 MB. Before the priority matrix was stored sparsely, the release build took
 //! 7 s and 1.7 GB for `check`, and the IR held the dense 10 000 × 10 000 matrix (about 700 MB
 //! of text): the bounds leave a wide margin for a loaded machine and still fail on anything
 //! quadratic.
