@@ -99,7 +99,7 @@ fn the_example_lowers_to_the_ir() {
 
     // The matrix statement comes last and sets every row; `level 0.3` sets A_00.
     assert_eq!(
-        p.priority,
+        p.priority.to_dense(),
         vec![
             vec![0.3, 0.0, 0.0],
             vec![1.0, 0.0, 0.0],
@@ -183,7 +183,7 @@ fn defaults_are_filled() {
     assert_eq!(p.run.duration_law, DurationLaw::Constant);
     // No priority statement: declaration order is a strict chain.
     assert_eq!(
-        p.priority,
+        p.priority.to_dense(),
         vec![
             vec![0.0, 0.0, 0.0],
             vec![1.0, 0.0, 0.0],
@@ -226,7 +226,7 @@ fn chains_and_soft_priorities_build_the_matrix() {
         task rest: joint.position {}\n";
     let p = ok(&format!("{tasks}priority reach > align > rest"));
     assert_eq!(
-        p.priority,
+        p.priority.to_dense(),
         vec![
             vec![0.0, 0.0, 0.0],
             vec![1.0, 0.0, 0.0],
@@ -237,7 +237,7 @@ fn chains_and_soft_priorities_build_the_matrix() {
         "{tasks}priority reach > rest\npriority reach ~ align : 0.5\npriority align ~ rest : 0.25"
     ));
     assert_eq!(
-        p.priority,
+        p.priority.to_dense(),
         vec![
             vec![0.0, 0.0, 0.0],
             vec![0.5, 0.0, 0.0],
@@ -412,6 +412,19 @@ fn priority_cycle() {
     diag(src, "task::ir::priority_cycle");
     let src = "task a: cartesian.position {}\npriority a > a";
     diag(src, "task::ir::priority_cycle");
+    // Cycles are looked for once, then (only when there is one) statement by statement: every
+    // other diagnostic is still reported once, and the statement that closes it is named.
+    let src = "task a: cartesian.position {}\ntask b: cartesian.orientation {}\ntask c: joint.position {}\npriority a > b\npriority b > c\npriority c > zz\npriority c > a\npriority a ~ b : 2";
+    let (_, diags) = taskc_lang::compile(0, src);
+    let count = |code: &str| diags.iter().filter(|d| d.code == code).count();
+    assert_eq!(count("task::ir::priority_cycle"), 1, "{diags:?}");
+    assert_eq!(count("task::ir::unknown_name"), 1, "{diags:?}");
+    assert_eq!(count("task::ir::soft_level_out_of_range"), 1, "{diags:?}");
+    let d = diags
+        .iter()
+        .find(|d| d.code == "task::ir::priority_cycle")
+        .unwrap();
+    assert_eq!(text(src, d), "c > a");
 }
 
 #[test]
@@ -421,7 +434,10 @@ fn soft_priorities_may_point_both_ways() {
     let src = "use std::tiago\ntask a: cartesian.position {}\ntask b: cartesian.orientation {}\npriority a > b\npriority b ~ a : 0.9";
     let (p, diags) = taskc_lang::compile(0, src);
     assert!(diags.is_empty(), "{diags:?}");
-    assert_eq!(p.unwrap().priority, vec![vec![0.0, 0.9], vec![1.0, 0.0]]);
+    assert_eq!(
+        p.unwrap().priority.to_dense(),
+        vec![vec![0.0, 0.9], vec![1.0, 0.0]]
+    );
 }
 
 #[test]

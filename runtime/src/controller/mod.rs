@@ -35,7 +35,7 @@ mod tick;
 use nalgebra::{DMatrix, UnitQuaternion};
 use thiserror::Error;
 
-use crate::coupled::CoupledWorkspace;
+use crate::coupled::{CoupledWorkspace, priority_weights};
 use crate::kinematics::Kinematics;
 use crate::model::JointLimits;
 use crate::projector::{DEFAULT_EPSILON, ProjectorWorkspace};
@@ -228,6 +228,8 @@ pub struct Controller {
     singular_robust: Vec<bool>,
     /// The task velocities after [`crate::coupled::damp_singular_directions`].
     v_robust: Vec<f64>,
+    /// The coupled limit QP's metric weights, [`priority_weights`] of `priority`: computed
+    /// when the matrix is set (O(n_t²)), not per tick.
     weights: Vec<f64>,
     qd_prev: Vec<f64>,
     output: TickOutput,
@@ -413,6 +415,12 @@ impl Controller {
                 })
                 .collect(),
         };
+        // The matrix is checked and its rows ordered once here (and in `set_priority`), not
+        // per tick.
+        let mut projector = ProjectorWorkspace::new(n, &sizes);
+        if let Err(e) = projector.set_priority(&priority) {
+            return setup(e.to_string());
+        }
         let task_rows = buffers.iter().map(|b| (b.row, b.m)).collect();
         let singular_robust = tasks
             .iter()
@@ -432,11 +440,15 @@ impl Controller {
             physical_frames,
             tasks,
             buffers,
-            weights: vec![1.0; nt],
+            weights: {
+                let mut w = vec![1.0; nt];
+                priority_weights(&priority, &mut w);
+                w
+            },
             priority,
             j_aug: DMatrix::zeros(row, n),
             v_aug: vec![0.0; row],
-            projector: ProjectorWorkspace::new(n, &sizes),
+            projector,
             p: DMatrix::zeros(n, nt * n),
             ranks: vec![0; nt],
             qp: Qp::new(n, nt, n_rows, config.rho),
@@ -493,6 +505,10 @@ impl Controller {
                 "priority entries must lie in [0, 1]".into(),
             ));
         }
+        self.projector
+            .set_priority(&priority)
+            .map_err(|e| ControllerError::Setup(e.to_string()))?;
+        priority_weights(&priority, &mut self.weights);
         self.priority = priority;
         Ok(())
     }

@@ -53,11 +53,21 @@
 //! stays bounded however close `J` is to a singularity (no pseudo-inverse is formed); the
 //! threshold `ε` ([`DEFAULT_EPSILON`]) only decides when a direction counts as new.
 //!
+//! **Cost in the tasks.** Steps 1–2 are done per task, not per row: a task's rows share its
+//! weight, so the order is the tasks j with `A_ij > 0` by weight, ties in task order, task i
+//! itself included (`order.rs`). Step 4 stops when `r = n` directions are kept: later rows would
+//! all be dependent. And when task i's order starts with exactly the rows (and weights) task
+//! i−1 took before its directions ran out, B is the same and `P_i = P_{i−1}` is copied. A strict
+//! chain of n_t tasks thus costs O(n_t·n²) per call once its matrix is set
+//! ([`ProjectorWorkspace::set_priority`], which orders the rows once), not O(n_t·Σm). The results
+//! are those of Alg. 1–2 as written (`long_mostly_strict_hierarchies_match_the_algorithm_as_written`).
+//!
 //! # Use
 //!
 //! [`generalized_projector`] allocates its result; a control loop keeps a
 //! [`ProjectorWorkspace`], sized once, and calls [`ProjectorWorkspace::compute`], which
-//! allocates nothing.
+//! allocates nothing, or sets the matrix once ([`ProjectorWorkspace::set_priority`]) and calls
+//! [`ProjectorWorkspace::compute_prepared`] per tick, as the controller does.
 //!
 //! ```
 //! use nalgebra::{DMatrix, DVector};
@@ -94,6 +104,8 @@
 //! ```
 
 use nalgebra::{DMatrix, DMatrixView, DVector};
+
+mod order;
 
 /// The default Gram–Schmidt threshold `ε`: an **absolute** bound on the residual norm of a
 /// (weighted) Jacobian row after the directions kept before it are removed; the row counts as a
@@ -285,12 +297,17 @@ pub struct ProjectorWorkspace {
     task_sizes: Vec<usize>,
     /// For every row of the stacked Jacobian, the task it belongs to.
     row_task: Vec<usize>,
+    /// Each task's first row in the stacked Jacobian.
+    task_start: Vec<usize>,
+    /// The (task, weight) pairs the last projector computed took rows from, in order, up to
+    /// where the directions ran out (capacity n_t: never reallocated).
+    used: Vec<(usize, f64)>,
+    /// Row i of A as Alg. 1 orders it, for [`ProjectorWorkspace::compute`] (capacity n_t).
+    scratch: Vec<(usize, f64)>,
+    /// Every row of A in that order, from [`ProjectorWorkspace::set_priority`].
+    orders: order::RowOrders,
     /// `Lᵀ·Jᵀ`, `n × Σm`: column `k` is row `k` of `J`, weighted (unsorted).
     x: DMatrix<f64>,
-    /// The priority of every row as seen by the task being computed.
-    weights: Vec<f64>,
-    /// The rows of `J` in priority order (a permutation of `0..Σm`).
-    order: Vec<usize>,
     /// Orthonormal kept directions, `n × n` (only the first `r` columns are meaningful).
     b: DMatrix<f64>,
     /// The priority of each kept direction (first `r` entries).
@@ -315,13 +332,23 @@ impl ProjectorWorkspace {
             .enumerate()
             .flat_map(|(t, &m)| std::iter::repeat_n(t, m))
             .collect();
+        let task_start = task_sizes
+            .iter()
+            .scan(0, |start, &m| {
+                let s = *start;
+                *start += m;
+                Some(s)
+            })
+            .collect();
         Self {
             n,
             task_sizes: task_sizes.to_vec(),
             row_task,
+            task_start,
+            used: Vec::with_capacity(task_sizes.len()),
+            scratch: Vec::with_capacity(task_sizes.len()),
+            orders: order::RowOrders::default(),
             x: DMatrix::zeros(n, total),
-            weights: vec![0.0; total],
-            order: (0..total).collect(),
             b: DMatrix::zeros(n, n),
             kept_a: vec![0.0; n],
             v: DVector::zeros(n),
@@ -370,9 +397,66 @@ impl ProjectorWorkspace {
         out: &mut DMatrix<f64>,
         ranks: &mut [usize],
     ) -> Result<(), ProjectorError> {
+        self.check_inputs(j_aug, Some(priority), eps, out, ranks)?;
+        check_priority_entries(priority)?;
+        self.compute_checked(j_aug, Some(priority), weighting, eps, out, ranks)
+    }
+
+    /// [`ProjectorWorkspace::compute`] with the priority matrix of the last
+    /// [`ProjectorWorkspace::set_priority`]: its rows were ordered once there, so a task costs
+    /// what its ordered row holds up to where the directions run out, not a scan of n_t
+    /// entries. The controller ticks through this: a tick of a strict chain, or of tasks each
+    /// below a few others, is O(n_t) in the tasks. Allocates nothing.
+    pub fn compute_prepared(
+        &mut self,
+        j_aug: &DMatrix<f64>,
+        weighting: Weighting<'_>,
+        eps: f64,
+        out: &mut DMatrix<f64>,
+        ranks: &mut [usize],
+    ) -> Result<(), ProjectorError> {
+        let n_t = self.task_sizes.len();
+        if self.orders.len() != n_t {
+            return Err(ProjectorError::PriorityShape {
+                expected: n_t,
+                rows: self.orders.len(),
+                cols: self.orders.len(),
+            });
+        }
+        self.check_inputs(j_aug, None, eps, out, ranks)?;
+        self.compute_checked(j_aug, None, weighting, eps, out, ranks)
+    }
+
+    /// Checks the priority matrix (shape, entries in [0, 1]) and orders its rows for
+    /// [`ProjectorWorkspace::compute_prepared`]. Allocates (O(n_t + non-zero entries)); call it
+    /// when the matrix changes, not per tick. On error the previous matrix stays.
+    pub fn set_priority(&mut self, priority: &DMatrix<f64>) -> Result<(), ProjectorError> {
+        let n_t = self.task_sizes.len();
+        if priority.nrows() != n_t || priority.ncols() != n_t {
+            return Err(ProjectorError::PriorityShape {
+                expected: n_t,
+                rows: priority.nrows(),
+                cols: priority.ncols(),
+            });
+        }
+        check_priority_entries(priority)?;
+        self.orders = order::RowOrders::new(priority);
+        Ok(())
+    }
+
+    /// The projectors, the inputs checked; row i of A from `dense` when given, else from the
+    /// prepared orders.
+    fn compute_checked(
+        &mut self,
+        j_aug: &DMatrix<f64>,
+        dense: Option<&DMatrix<f64>>,
+        weighting: Weighting<'_>,
+        eps: f64,
+        out: &mut DMatrix<f64>,
+        ranks: &mut [usize],
+    ) -> Result<(), ProjectorError> {
         let n = self.n;
         let total = self.row_task.len();
-        self.check_inputs(j_aug, priority, eps, out, ranks)?;
         let weighted = match weighting {
             Weighting::Identity => false,
             Weighting::Matrix(w) => {
@@ -398,47 +482,47 @@ impl ProjectorWorkspace {
             }
         }
 
+        // The buffers leave `self` while their rows are walked (moves, no allocation).
+        let orders = std::mem::take(&mut self.orders);
+        let mut scratch = std::mem::take(&mut self.scratch);
+        // Whether the previous task's directions ran out (r = n) within `used`.
+        let mut prev_full = false;
         for (i, rank) in ranks.iter_mut().enumerate() {
-            // Expand row i of A over the rows, and order the rows by it.
-            for row in 0..total {
-                self.weights[row] = priority[(i, self.row_task[row])];
-                self.order[row] = row;
-            }
-            stable_sort_descending(&mut self.order, &self.weights);
-
-            // Alg. 2: modified Gram–Schmidt (with one re-orthogonalization pass).
-            let mut r = 0;
+            let list: &[(usize, f64)] = match dense {
+                Some(a) => {
+                    order::dense_row(a, i, &mut scratch);
+                    &scratch
+                }
+                None => orders.row(i),
+            };
             *rank = 0;
-            for k in 0..total {
+            if prev_full && self.same_prefix(list, i) {
+                // The same rows with the same weights in the same order give the same B, so
+                // P_i = P_{i−1}; task i's own rows come after the directions ran out: rank 0.
+                for c in 0..n {
+                    for k in 0..n {
+                        out[(k, i * n + c)] = out[(k, (i - 1) * n + c)];
+                    }
+                }
+                continue;
+            }
+            // Alg. 1–2 over the rows of the tasks in `list`, each task's rows in order.
+            self.used.clear();
+            let mut r = 0;
+            'tasks: for &(j, a) in list {
                 if r == n {
                     break;
                 }
-                let row = self.order[k];
-                let a = self.weights[row];
-                let own = self.row_task[row] == i;
-                if a == 0.0 && !own {
-                    continue;
-                }
-                self.v.copy_from(&self.x.column(row));
-                for _pass in 0..2 {
-                    for kept in 0..r {
-                        let bk = self.b.column(kept);
-                        let c = bk.dot(&self.v);
-                        self.v.axpy(-c, &bk, 1.0);
+                self.used.push((j, a));
+                let start = self.task_start[j];
+                for row in start..start + self.task_sizes[j] {
+                    if r == n {
+                        break 'tasks;
                     }
-                }
-                let norm = self.v.norm();
-                if norm > eps {
-                    let mut col = self.b.column_mut(r);
-                    col.copy_from(&self.v);
-                    col.unscale_mut(norm);
-                    self.kept_a[r] = a;
-                    r += 1;
-                    if own {
-                        *rank += 1;
-                    }
+                    self.keep(row, a, j == i, eps, &mut r, rank);
                 }
             }
+            prev_full = r == n;
 
             // P_i = L·(I − Σ a_k b_k b_kᵀ)·L⁻¹ = I − Σ a_k (L b_k)(L^{-T} b_k)ᵀ.
             let mut block = out.columns_mut(i * n, n);
@@ -457,14 +541,48 @@ impl ProjectorWorkspace {
                 }
             }
         }
+        self.orders = orders;
+        self.scratch = scratch;
         Ok(())
+    }
+
+    /// Whether `list` (task i's ordered row) starts with `used` (the previous task's, up to
+    /// where its directions ran out) and task `i` is not among them: then task `i` takes the
+    /// same rows with the same weights in the same order. O(len of `used`).
+    fn same_prefix(&self, list: &[(usize, f64)], i: usize) -> bool {
+        list.len() >= self.used.len()
+            && list.iter().zip(&self.used).all(|(l, u)| l == u && l.0 != i)
+    }
+
+    /// Alg. 2, one step of modified Gram–Schmidt (with one re-orthogonalization pass): keeps
+    /// row `row` of weight `a` as direction `r` when its residual exceeds `eps`.
+    fn keep(&mut self, row: usize, a: f64, own: bool, eps: f64, r: &mut usize, rank: &mut usize) {
+        self.v.copy_from(&self.x.column(row));
+        for _pass in 0..2 {
+            for kept in 0..*r {
+                let bk = self.b.column(kept);
+                let c = bk.dot(&self.v);
+                self.v.axpy(-c, &bk, 1.0);
+            }
+        }
+        let norm = self.v.norm();
+        if norm > eps {
+            let mut col = self.b.column_mut(*r);
+            col.copy_from(&self.v);
+            col.unscale_mut(norm);
+            self.kept_a[*r] = a;
+            *r += 1;
+            if own {
+                *rank += 1;
+            }
+        }
     }
 
     /// Checks every shape and entry (but the weighting's) before anything is written.
     fn check_inputs(
         &self,
         j_aug: &DMatrix<f64>,
-        priority: &DMatrix<f64>,
+        priority: Option<&DMatrix<f64>>,
         eps: f64,
         out: &DMatrix<f64>,
         ranks: &[usize],
@@ -480,7 +598,9 @@ impl ProjectorWorkspace {
                 cols: j_aug.ncols(),
             });
         }
-        if priority.nrows() != n_t || priority.ncols() != n_t {
+        if let Some(priority) = priority
+            && (priority.nrows() != n_t || priority.ncols() != n_t)
+        {
             return Err(ProjectorError::PriorityShape {
                 expected: n_t,
                 rows: priority.nrows(),
@@ -503,14 +623,6 @@ impl ProjectorWorkspace {
         }
         if !(eps.is_finite() && eps > 0.0) {
             return Err(ProjectorError::InvalidEpsilon { value: eps });
-        }
-        for row in 0..n_t {
-            for col in 0..n_t {
-                let value = priority[(row, col)];
-                if !(0.0..=1.0).contains(&value) {
-                    return Err(ProjectorError::PriorityEntry { row, col, value });
-                }
-            }
         }
         for row in 0..total {
             for col in 0..n {
@@ -599,20 +711,18 @@ impl ProjectorWorkspace {
     }
 }
 
-/// Stable insertion sort of `order` by `key[order[·]]`, largest first; allocation-free (the
-/// standard library's stable sort may allocate a buffer). The row count is small.
-fn stable_sort_descending(order: &mut [usize], key: &[f64]) {
-    for i in 1..order.len() {
-        let cur = order[i];
-        let k = key[cur];
-        let mut j = i;
-        // Move left only past strictly smaller keys: equal keys keep their order.
-        while j > 0 && key[order[j - 1]] < k {
-            order[j] = order[j - 1];
-            j -= 1;
+/// Checks that every entry of the priority matrix lies in [0, 1] (O(n_t²)): the first one that
+/// does not is the error.
+pub fn check_priority_entries(priority: &DMatrix<f64>) -> Result<(), ProjectorError> {
+    for row in 0..priority.nrows() {
+        for col in 0..priority.ncols() {
+            let value = priority[(row, col)];
+            if !(0.0..=1.0).contains(&value) {
+                return Err(ProjectorError::PriorityEntry { row, col, value });
+            }
         }
-        order[j] = cur;
     }
+    Ok(())
 }
 
 /// The projectors of all tasks: the stacked Jacobian `j_aug` (`(Σm) × n`, task 0's rows first),
