@@ -133,6 +133,15 @@ fn a_link_or_a_device_is_written_through_only_when_forced() {
         "{}",
         stderr(&out)
     );
+    // The temporary file of a killed fit (its process gone) is removed by the next fit.
+    let stale = dir.join(format!(".out.dmp.json.{}.0.1.tmp", u32::MAX));
+    std::fs::write(&stale, "half a file").unwrap();
+    let out = taskc_in(&dir, &["dmp", "fit", "demo.csv", "-o", "out.dmp.json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(dir.join("out.dmp.json").is_file());
+    if Path::new("/proc/self").exists() {
+        assert!(!stale.exists(), "the stale temporary file is gone");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -154,6 +163,9 @@ fn reads_refuse_fifos_devices_and_links_that_loop_at_once() {
     let mut cases: Vec<(Vec<String>, &str)> = Vec::new();
     std::fs::write(dir.join("loop.task"), spec("a.json")).unwrap();
     cases.push((vec!["check".into(), "loop.task".into()], "symbolic links"));
+    std::fs::create_dir_all(dir.join("folder.json")).unwrap();
+    std::fs::write(dir.join("dir.task"), spec("folder.json")).unwrap();
+    cases.push((vec!["check".into(), "dir.task".into()], "it is a directory"));
     if Path::new("/dev/zero").exists() {
         std::fs::write(dir.join("zero.task"), spec("/dev/zero")).unwrap();
         cases.push((
