@@ -39,12 +39,12 @@ pub fn failure() -> Option<String> {
     FAILED.lock().unwrap_or_else(|p| p.into_inner()).clone()
 }
 
-/// `print!` that a closed standard output cannot crash ([`write`]).
+/// `print!` that a closed standard output cannot crash ([`write`](fn@write)).
 macro_rules! out {
     ($($arg:tt)*) => { $crate::out::write(format_args!($($arg)*)) };
 }
 
-/// `println!` that a closed standard output cannot crash ([`write`]).
+/// `println!` that a closed standard output cannot crash ([`write`](fn@write)).
 macro_rules! outln {
     () => { $crate::out::write(format_args!("\n")) };
     ($($arg:tt)*) => { $crate::out::write(format_args!("{}\n", format_args!($($arg)*))) };
