@@ -51,9 +51,15 @@ pub struct Checked {
 /// the run-time checks of a file that checked clean so far (`taskc check`, `taskc run`).
 pub fn check_file(path: &Path, against: Option<&Against<'_>>) -> Result<Checked, String> {
     let source = crate::files::read_spec(path)?;
-    let (program, mut diagnostics) = taskc_lang::compile(0, &source);
+    Ok(check_source(path, &source, against))
+}
+
+/// [`check_file`] on `source`, the text of the file at `path` (its DMP and model paths are
+/// relative to `path`'s folder): `taskc repl` checks an edited spec this way before it runs.
+pub fn check_source(path: &Path, source: &str, against: Option<&Against<'_>>) -> Checked {
+    let (program, mut diagnostics) = taskc_lang::compile(0, source);
     // The DMP files from the `dmp` items themselves, whatever else is wrong with the file.
-    let (ast, _) = taskc_lang::parse(0, &source);
+    let (ast, _) = taskc_lang::parse(0, source);
     let (loaded, dmp_diags) = ast
         .as_ref()
         .map(|file| preflight::dmp_files(path, file))
@@ -72,16 +78,16 @@ pub fn check_file(path: &Path, against: Option<&Against<'_>>) -> Result<Checked,
         .count();
     let warnings = diagnostics.len() - errors;
     let name = path.display().to_string();
-    Ok(Checked {
+    Checked {
         program: if errors == 0 { program } else { None },
         rendered: if diagnostics.is_empty() {
             String::new()
         } else {
-            render(&diagnostics, &name, &source)
+            render(&diagnostics, &name, source)
         },
         errors,
         warnings,
-    })
+    }
 }
 
 /// Runs `taskc check`: exit status 0 when no file has an error (warnings are printed), 1 otherwise.

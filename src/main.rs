@@ -14,6 +14,7 @@ mod dmp;
 mod files;
 mod fmt;
 mod preflight;
+mod repl;
 mod run;
 mod sim;
 
@@ -60,6 +61,13 @@ enum Command {
     /// Format `.task` files in the canonical layout, comments kept: print one file, `--check`
     /// (list the files that would change; exit status 1 if any) or `--write` (rewrite in place).
     Fmt(fmt::FmtArgs),
+    /// Edit the task hierarchy while the robot moves: load a `.task` file, run it, and change
+    /// priorities, levels and properties (in `.task` syntax), add and remove tasks, undo, redo
+    /// and save; each edit is checked as `taskc check` checks a file and swapped in at a tick
+    /// boundary, a priority change blended over `--blend`. Commands are read from standard
+    /// input (scripted mode: each is echoed, `run` runs in simulated time); `help` lists them.
+    /// Exit status 1 if a command failed.
+    Repl(repl::ReplArgs),
 }
 
 /// How a command reports its result.
@@ -105,6 +113,11 @@ fn run(command: Command) -> ExitCode {
         Command::Run(args) => match run::run(&args) {
             Ok(0) => Ok(()),
             Ok(code) => return ExitCode::from(code),
+            Err(message) => Err(message),
+        },
+        Command::Repl(args) => match repl::run(&args) {
+            Ok(true) => Ok(()),
+            Ok(false) => return ExitCode::FAILURE,
             Err(message) => Err(message),
         },
         Command::Sim(args) => sim::run(&args),

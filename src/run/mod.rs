@@ -369,7 +369,7 @@ fn execute(
 
 /// Loads the program's DMPs (paths relative to the `.task` file's folder; `taskc check` has
 /// already reported missing or invalid files).
-fn load_dmps(task_file: &Path, program: &Program) -> Result<Vec<Primitive>, String> {
+pub(crate) fn load_dmps(task_file: &Path, program: &Program) -> Result<Vec<Primitive>, String> {
     let base = task_file.parent().unwrap_or_else(|| Path::new("."));
     program
         .dmps

@@ -1,0 +1,307 @@
+//! The REPL's commands: one typed line (an `add` block may span lines) in, the text to show
+//! out. Edits become new texts of the spec ([`super::edit`]) that the [`Session`] checks and
+//! swaps in; nothing here prints.
+
+use std::path::{Path, PathBuf};
+
+use taskc_lang::{Diagnostic, Span, render};
+
+use super::edit;
+use super::session::{Options, Session};
+use super::show;
+
+/// What a line gave.
+#[derive(Debug, Default)]
+pub struct Reply {
+    /// What to show (each line ends in a newline).
+    pub text: String,
+    /// The line was `quit`.
+    pub quit: bool,
+    /// The command failed (an edit refused, a bad argument).
+    pub failed: bool,
+}
+
+impl Reply {
+    pub(super) fn text(text: impl Into<String>) -> Reply {
+        let mut text = text.into();
+        if !text.is_empty() && !text.ends_with('\n') {
+            text.push('\n');
+        }
+        Reply {
+            text,
+            ..Reply::default()
+        }
+    }
+
+    pub(super) fn failed(text: impl Into<String>) -> Reply {
+        Reply {
+            failed: true,
+            ..Reply::text(text)
+        }
+    }
+}
+
+/// Every command, for `help`.
+pub const HELP: &str = "\
+load FILE            load a .task file and build its robot (replaces the session)
+reload               read the loaded file again and swap it in as an edit
+run [DURATION]       run for DURATION (e.g. 2s, 500ms; default the spec's run duration)
+pause                stop a background run (scripted mode runs synchronously)
+step [N]             run N ticks (default 1)
+reset                rebuild the robot at the start and the running spec's plan
+show tasks           the tasks, their types and levels
+show priorities      the priority matrix as it runs (mid-blend too)
+show ir              the running IR
+show status          time, each task's error and rank, active bounds and limits, tick time
+show task NAME       the task's declaration
+show spec            the running spec, formatted
+priority …           replace every priority statement (the language's syntax; `;` between)
+level TASK X         set the task's own level (0 full strength … 1 off)
+set TASK PROPERTY …  set a property in .task syntax, e.g. `set reach gains D 60`
+enable TASK          remove the task's level (full strength), blended
+disable TASK         set the task's level to 1 (off), blended
+add task …{…}        add a task block (lines are read until the braces balance)
+remove TASK          remove a task (and it from the priority chains)
+undo, redo           step back or forward through the edits
+save FILE            write the running spec, formatted
+log FILE             (not built yet)
+help                 this list
+quit                 end the session
+";
+
+/// A REPL: the options of the robot to build and the session, once a spec is loaded.
+pub struct Repl {
+    opts: Options,
+    pub(super) session: Option<Session>,
+}
+
+/// The words of `line` with their byte offsets.
+fn words(line: &str) -> Vec<(usize, &str)> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (i, c) in line.char_indices() {
+        match (c.is_whitespace(), start) {
+            (true, Some(s)) => {
+                out.push((s, &line[s..i]));
+                start = None;
+            }
+            (false, None) => start = Some(i),
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        out.push((s, &line[s..]));
+    }
+    out
+}
+
+/// The text of `line` after its first `n` words.
+fn rest(line: &str, n: usize) -> &str {
+    let w = words(line);
+    match w.get(n) {
+        Some(&(at, _)) => line[at..].trim_end(),
+        None => "",
+    }
+}
+
+impl Repl {
+    /// A REPL with nothing loaded.
+    pub fn new(opts: Options) -> Repl {
+        Repl {
+            opts,
+            session: None,
+        }
+    }
+
+    /// Loads the file at `path`.
+    pub fn load(&mut self, path: &Path) -> Reply {
+        let text = match crate::files::read_spec(path) {
+            Ok(t) => t,
+            Err(e) => return Reply::failed(format!("error: {e}")),
+        };
+        match Session::load(self.opts.clone(), path, &text) {
+            Ok((s, warnings)) => {
+                let message = format!(
+                    "{warnings}loaded {}: {} tasks, {} joints, {} Hz",
+                    path.display(),
+                    s.program().tasks.len(),
+                    s.program().dof,
+                    (1.0 / s.runner().controller().dt()).round()
+                );
+                self.session = Some(s);
+                Reply::text(message)
+            }
+            Err(e) => Reply::failed(e),
+        }
+    }
+
+    /// Runs one command (a whole `add` block for `add`).
+    pub fn execute(&mut self, line: &str) -> Reply {
+        let w = words(line);
+        let Some(&(_, command)) = w.first() else {
+            return Reply::default();
+        };
+        let arg = |i: usize| w.get(i).map(|x| x.1);
+        match command {
+            "help" => return Reply::text(HELP),
+            "quit" | "exit" => {
+                return Reply {
+                    quit: true,
+                    ..Reply::default()
+                };
+            }
+            "load" => {
+                return match arg(1) {
+                    Some(file) => self.load(&PathBuf::from(file)),
+                    None => Reply::failed("usage: load FILE"),
+                };
+            }
+            "log" => return Reply::failed("`log` is not built yet"),
+            _ => {}
+        }
+        let Some(s) = self.session.as_mut() else {
+            return Reply::failed("no spec is loaded: `load FILE` first");
+        };
+        match command {
+            "run" => {
+                let seconds = match arg(1) {
+                    Some(d) => crate::sim::parse_positive_duration(d),
+                    None => s.program().run.duration_s.ok_or_else(|| {
+                        "the spec has no `run { duration … }`: give `run DURATION`".to_string()
+                    }),
+                };
+                match seconds.and_then(|d| s.run_for(d)) {
+                    Ok(_) => Reply::text(format!("t = {:.3} s", s.time())),
+                    Err(e) => Reply::failed(format!("error: {e}")),
+                }
+            }
+            "step" => {
+                let n = match arg(1).map(str::parse::<u64>) {
+                    None => 1,
+                    Some(Ok(n)) => n,
+                    Some(Err(_)) => return Reply::failed("usage: step [N], N a whole number"),
+                };
+                for _ in 0..n {
+                    if let Err(e) = s.tick() {
+                        return Reply::failed(format!("error: {e}"));
+                    }
+                }
+                Reply::text(format!("t = {:.3} s", s.time()))
+            }
+            "pause" => Reply::text("nothing runs in the background (scripted mode)"),
+            "reset" => {
+                let (path, text) = (s.path.clone(), s.text.clone());
+                let (undo, redo) = (std::mem::take(&mut s.undo), std::mem::take(&mut s.redo));
+                match Session::load(self.opts.clone(), &path, &text) {
+                    Ok((mut fresh, _)) => {
+                        fresh.undo = undo;
+                        fresh.redo = redo;
+                        self.session = Some(fresh);
+                        Reply::text("reset to t = 0")
+                    }
+                    Err(e) => Reply::failed(e),
+                }
+            }
+            "show" => show::show(s, &w[1..].iter().map(|x| x.1).collect::<Vec<_>>()),
+            "undo" => done(s.undo()),
+            "redo" => done(s.redo()),
+            "reload" => match crate::files::read_spec(&s.path) {
+                Ok(text) => done(s.edit(&text)),
+                Err(e) => Reply::failed(format!("error: {e}")),
+            },
+            "save" => match arg(1) {
+                Some(file) => match std::fs::write(file, s.text()) {
+                    Ok(()) => Reply::text(format!("saved {file}")),
+                    Err(e) => Reply::failed(format!("error: {file}: cannot write: {e}")),
+                },
+                None => Reply::failed("usage: save FILE"),
+            },
+            _ => edit_command(s, line, &w),
+        }
+    }
+}
+
+/// The reply of an edit, undo or redo.
+fn done(result: Result<String, String>) -> Reply {
+    match result {
+        Ok(m) => Reply::text(m),
+        Err(e) => Reply::failed(e),
+    }
+}
+
+/// `no task NAME`, at the name in the line as typed.
+fn unknown_task(s: &Session, line: &str, at: usize, name: &str) -> Reply {
+    let (ast, _) = taskc_lang::parse(0, s.text());
+    let names = ast
+        .as_ref()
+        .map(|f| edit::task_names(f).join(", "))
+        .unwrap_or_default();
+    let d = Diagnostic::error(
+        "task::repl::unknown_task",
+        format!("the spec has no task `{name}`"),
+        Span::new(0, at as u32, (at + name.len()) as u32),
+    )
+    .with_label("not a task of the running spec")
+    .with_help(format!("its tasks are: {names}"));
+    Reply::failed(render(&[d], "<input>", line))
+}
+
+/// The commands that edit the spec.
+fn edit_command(s: &mut Session, line: &str, w: &[(usize, &str)]) -> Reply {
+    let command = w[0].1;
+    let Some(file) = taskc_lang::parse(0, s.text()).0 else {
+        return Reply::failed("internal: the running spec does not parse");
+    };
+    let text = s.text().to_string();
+    let usage = |u: &str| Reply::failed(format!("usage: {u}"));
+    let edited = match command {
+        // `priority a > b; priority b > rest`: every statement of the hierarchy, one line.
+        "priority" => edit::replace_priorities(&text, &file, &line.trim().replace(';', "\n")),
+        "add" => {
+            let item = rest(line, 1);
+            if item.is_empty() {
+                return usage("add task NAME: TYPE { … }");
+            }
+            edit::add_item(&text, &file, item)
+        }
+        "remove" | "set" | "level" | "enable" | "disable" => {
+            let Some(&(at, name)) = w.get(1) else {
+                return usage(&format!("{command} TASK …"));
+            };
+            let Some(task) = edit::task(&file, name) else {
+                return unknown_task(s, line, at, name);
+            };
+            match command {
+                "remove" => {
+                    if edit::task_names(&file).len() == 1 {
+                        return Reply::failed(format!(
+                            "error: `{name}` is the spec's last task; a spec needs one (add another first)"
+                        ));
+                    }
+                    edit::remove_task(&text, &file, name)
+                }
+                "set" => {
+                    let property = rest(line, 2);
+                    if property.is_empty() {
+                        return usage("set TASK PROPERTY …, e.g. `set reach gains D 60`");
+                    }
+                    edit::set_property(&text, task, &edit::key_of(property), Some(property))
+                }
+                "level" => {
+                    let Some(x) = w.get(2).map(|x| x.1) else {
+                        return usage("level TASK X");
+                    };
+                    edit::set_property(&text, task, "level", Some(&format!("level {x}")))
+                }
+                "disable" => edit::set_property(&text, task, "level", Some("level 1")),
+                _ => edit::set_property(&text, task, "level", None),
+            }
+        }
+        _ => {
+            return Reply::failed(format!(
+                "unknown command `{command}`: `help` lists the commands"
+            ));
+        }
+    };
+    done(s.edit(&edited))
+}

@@ -1,0 +1,112 @@
+//! `taskc repl [FILE]`: edit the task hierarchy while the robot moves. Commands are read line
+//! by line; in scripted mode (standard input not a terminal) each is echoed (`> cmd`) with its
+//! reply, and `run` runs synchronously in simulated time, so a transcript is deterministic.
+//!
+//! | file | job |
+//! |---|---|
+//! | `mod.rs` | arguments, the scripted driver (echo, multi-line `add`) |
+//! | `commands.rs` | one command in, its reply out ([`commands::Repl`]) |
+//! | `edit.rs` | edits as text edits of the spec |
+//! | `session.rs` | the session engine: text, IR, runner, undo/redo, blended priority swaps |
+//! | `show.rs` | `show …` |
+
+pub mod commands;
+pub mod edit;
+pub mod session;
+pub mod show;
+#[cfg(test)]
+mod tests;
+
+use std::io::{BufRead, IsTerminal as _};
+use std::path::PathBuf;
+
+use clap::Args;
+use taskc_sims::Scene;
+
+use commands::Repl;
+use session::Options;
+
+/// Arguments of `taskc repl`.
+#[derive(Debug, Args)]
+pub struct ReplArgs {
+    /// The `.task` file to load first (else `load FILE`).
+    #[arg(value_name = "FILE")]
+    file: Option<PathBuf>,
+
+    /// The physical robot, as `taskc run --model`.
+    #[arg(
+        long,
+        default_value = "bundled",
+        value_name = "bundled|menagerie|kinematic|PATH"
+    )]
+    model: String,
+
+    /// The scene, as `taskc run --scene`.
+    #[arg(long, default_value = "grasp", value_parser = crate::run::parse_scene)]
+    scene: Scene,
+
+    /// Seconds over which a priority change (and `enable`/`disable`) is blended; 0 at once.
+    #[arg(long, default_value_t = 0.5, value_parser = parse_blend)]
+    blend: f64,
+}
+
+fn parse_blend(text: &str) -> Result<f64, String> {
+    let seconds: f64 = text
+        .trim_end_matches('s')
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number of seconds"))?;
+    if (0.0..=60.0).contains(&seconds) {
+        Ok(seconds)
+    } else {
+        Err("the blend is 0 to 60 s".into())
+    }
+}
+
+/// Runs `taskc repl`: exit status 0 when every command succeeded, 1 when one failed.
+pub fn run(args: &ReplArgs) -> Result<bool, String> {
+    let stdin = std::io::stdin();
+    if stdin.is_terminal() {
+        return Err(
+            "the interactive `taskc repl` is not built yet; pipe commands in (`taskc repl FILE < session.repl`)"
+                .into(),
+        );
+    }
+    let mut repl = Repl::new(Options {
+        model: args.model.clone(),
+        scene: args.scene,
+        blend: args.blend,
+    });
+    Ok(scripted(&mut repl, args.file.as_ref(), stdin.lock()))
+}
+
+/// Reads commands from `input` until its end or `quit`, echoing each with its reply; an `add`
+/// goes on over lines until its braces balance. Whether every command succeeded.
+pub fn scripted(repl: &mut Repl, file: Option<&PathBuf>, input: impl BufRead) -> bool {
+    let mut ok = true;
+    if let Some(file) = file {
+        let reply = repl.load(file);
+        out!("{}", reply.text);
+        ok &= !reply.failed;
+    }
+    let mut pending = String::new();
+    for line in input.lines() {
+        let Ok(line) = line else { break };
+        if pending.is_empty() && (line.trim().is_empty() || line.trim_start().starts_with('#')) {
+            continue;
+        }
+        outln!("{} {line}", if pending.is_empty() { ">" } else { "." });
+        pending.push_str(&line);
+        pending.push('\n');
+        if pending.trim_start().starts_with("add") && !edit::balanced(&pending) {
+            continue;
+        }
+        let reply = repl.execute(pending.trim_end());
+        pending.clear();
+        out!("{}", reply.text);
+        ok &= !reply.failed;
+        if reply.quit {
+            break;
+        }
+    }
+    ok
+}
