@@ -92,6 +92,10 @@ pub fn set_property(src: &str, task: &TaskDecl, key: &str, property: Option<&str
         .collect();
     if let Some(property) = property {
         match edits.first_mut() {
+            // A property's span may take its line's end with it: keep the line break.
+            Some(first) if src[first.0..first.1].ends_with('\n') => {
+                first.2 = format!("{property}\n");
+            }
             Some(first) => first.2 = property.to_string(),
             None if task.body => {
                 let close = task.span.end as usize - 1;

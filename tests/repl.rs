@@ -1,0 +1,173 @@
+//! Golden transcripts of `taskc repl` in scripted mode: every `tests/repl/<name>.repl` is piped
+//! into `taskc repl --model kinematic --scene empty` run in a fresh folder holding copies of
+//! `examples/priorities/*.task` (so `load conflict.task` and `save FILE` stay there), and what
+//! it writes to standard output, then its exit status, is compared byte for byte with
+//! `tests/repl/<name>.out`. Times in µs (tick time, swap latency) are masked as `N`.
+//! `TASKC_BLESS=1 cargo test -p taskc --test repl` (re)writes the expected files; with
+//! `CI=true` nothing is written and a missing expected file fails.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::fs;
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn blessing() -> bool {
+    let ci = std::env::var("CI").is_ok_and(|v| v == "true" || v == "1");
+    !ci && std::env::var("TASKC_BLESS").is_ok_and(|v| v == "1")
+}
+
+/// Wall-clock numbers (on lines in µs) as `N`.
+fn mask(text: &str) -> String {
+    text.lines()
+        .map(|l| {
+            if !l.contains("µs") {
+                return l.to_string();
+            }
+            let mut out = String::new();
+            let mut in_number = false;
+            for c in l.chars() {
+                if c.is_ascii_digit() {
+                    if !in_number {
+                        out.push('N');
+                    }
+                    in_number = true;
+                } else {
+                    in_number = false;
+                    out.push(c);
+                }
+            }
+            out
+        })
+        .map(|l| l + "\n")
+        .collect()
+}
+
+/// Runs the case `name` in a fresh folder: the masked transcript and the exit status line.
+fn transcript(name: &str) -> String {
+    let script =
+        fs::read_to_string(root().join("tests/repl").join(format!("{name}.repl"))).unwrap();
+    let dir = std::env::temp_dir().join(format!("taskc-repl-{name}-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    for entry in fs::read_dir(root().join("examples/priorities")).unwrap() {
+        let path = entry.unwrap().path();
+        fs::copy(&path, dir.join(path.file_name().unwrap())).unwrap();
+    }
+    let mut child = Command::new(env!("CARGO_BIN_EXE_taskc"))
+        .args(["repl", "--model", "kinematic", "--scene", "empty"])
+        .current_dir(&dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(script.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    fs::remove_dir_all(&dir).unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.is_empty(), "{name}: standard error: {stderr}");
+    format!(
+        "{}exit status: {:?}\n",
+        mask(&String::from_utf8_lossy(&out.stdout)),
+        out.status.code()
+    )
+}
+
+fn check(name: &str) -> String {
+    let got = transcript(name);
+    let expected_path = root().join("tests/repl").join(format!("{name}.out"));
+    if blessing() {
+        fs::write(&expected_path, &got).unwrap();
+        return got;
+    }
+    let expected = fs::read_to_string(&expected_path).unwrap_or_else(|_| {
+        panic!(
+            "{name}: no {}; bless with TASKC_BLESS=1",
+            expected_path.display()
+        )
+    });
+    assert_eq!(
+        got, expected,
+        "{name}: the transcript differs (TASKC_BLESS=1 to accept)"
+    );
+    got
+}
+
+/// The output of the command `> cmd` (up to the next echoed line), each time it appears.
+fn replies<'a>(transcript: &'a str, cmd: &str) -> Vec<&'a str> {
+    let marker = format!("> {cmd}\n");
+    transcript
+        .match_indices(&marker)
+        .map(|(at, _)| {
+            let body = &transcript[at + marker.len()..];
+            let end = body.find("\n> ").map_or(body.len(), |e| e + 1);
+            &body[..end]
+        })
+        .collect()
+}
+
+#[test]
+fn a_session_loads_runs_swaps_undoes_saves_and_reloads() {
+    let t = check("session");
+    // The swap shows mid-blend, then the new order; the undo brings the old one back.
+    let p = replies(&t, "show priorities");
+    assert_eq!(p.len(), 3, "{t}");
+    assert!(
+        p[0].contains("(blending)") && !p[1].contains("(blending)"),
+        "{t}"
+    );
+    assert_ne!(p[1], p[2]);
+    assert!(t.contains("saved saved.task"));
+    assert!(t.ends_with("exit status: Some(0)\n"), "{t}");
+}
+
+#[test]
+fn a_session_of_bad_edits_ends_on_the_plan_it_started_with() {
+    let t = check("bad_edits");
+    let ir = replies(&t, "show ir");
+    assert_eq!(ir.len(), 2, "{t}");
+    assert_eq!(ir[0], ir[1], "the IR changed");
+    assert!(ir[0].contains("task"), "{}", ir[0]);
+    assert!(t.matches("error[").count() >= 12, "{t}");
+    assert!(t.ends_with("exit status: Some(1)\n"), "{t}");
+}
+
+/// The README's transcript is `tests/repl/readme.repl`'s, as run.
+#[test]
+fn the_readme_shows_a_session_as_it_runs() {
+    let t = check("readme");
+    let readme = fs::read_to_string(root().join("README.md")).unwrap();
+    let shown = t
+        .trim_end_matches(|c| c != '\n')
+        .lines()
+        .filter(|l| !l.starts_with("exit status"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(
+        readme.contains(&shown),
+        "README.md does not hold the transcript:\n{shown}"
+    );
+}
+
+#[test]
+fn a_terminal_is_not_served_yet_and_a_missing_file_fails() {
+    let out = Command::new(env!("CARGO_BIN_EXE_taskc"))
+        .args(["repl", "no/such.task", "--model", "kinematic"])
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("cannot read"), "{text}");
+}
