@@ -41,6 +41,8 @@ pub struct Checked {
     pub program: Option<Program>,
     /// Every diagnostic, rendered.
     pub rendered: String,
+    /// Every diagnostic, in source order.
+    pub diagnostics: Vec<taskc_lang::Diagnostic>,
     /// Errors.
     pub errors: usize,
     /// Warnings.
@@ -85,6 +87,7 @@ pub fn check_source(path: &Path, source: &str, against: Option<&Against<'_>>) ->
         } else {
             render(&diagnostics, &name, source)
         },
+        diagnostics,
         errors,
         warnings,
     }

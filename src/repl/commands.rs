@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use taskc_lang::{Diagnostic, Span, render};
 
 use super::edit;
-use super::session::{Options, Session};
+use super::session::{Options, Session, Typed};
 use super::show;
 
 /// What a line gave.
@@ -253,15 +253,23 @@ fn edit_command(s: &mut Session, line: &str, w: &[(usize, &str)]) -> Reply {
         return Reply::failed("internal: the running spec does not parse");
     };
     let text = s.text().to_string();
+    // Where the typed text is in the line: its offset and length.
+    let mut typed: Option<(usize, usize)> = None;
     let usage = |u: &str| Reply::failed(format!("usage: {u}"));
     let edited = match command {
         // `priority a > b; priority b > rest`: every statement of the hierarchy, one line.
-        "priority" => edit::replace_priorities(&text, &file, &line.trim().replace(';', "\n")),
+        "priority" => {
+            let statements = line.trim().replace(';', "\n");
+            let line_at = line.len() - line.trim_start().len();
+            typed = Some((line_at, statements.len()));
+            edit::replace_priorities(&text, &file, &statements)
+        }
         "add" => {
             let item = rest(line, 1);
             if item.is_empty() {
                 return usage("add task NAME: TYPE { … }");
             }
+            typed = Some((w[1].0, item.len()));
             edit::add_item(&text, &file, item)
         }
         "remove" | "set" | "level" | "enable" | "disable" => {
@@ -285,6 +293,7 @@ fn edit_command(s: &mut Session, line: &str, w: &[(usize, &str)]) -> Reply {
                     if property.is_empty() {
                         return usage("set TASK PROPERTY …, e.g. `set reach gains D 60`");
                     }
+                    typed = Some((w[2].0, property.len()));
                     edit::set_property(&text, task, &edit::key_of(property), Some(property))
                 }
                 "level" => {
@@ -303,5 +312,14 @@ fn edit_command(s: &mut Session, line: &str, w: &[(usize, &str)]) -> Reply {
             ));
         }
     };
-    done(s.edit(&edited))
+    let typed = match (typed, edited.typed_at) {
+        (Some((line_at, len)), Some(at)) => Some(Typed {
+            at,
+            len,
+            line: line.to_string(),
+            line_at,
+        }),
+        _ => None,
+    };
+    done(s.edit_typed(&edited.text, typed.as_ref()))
 }

@@ -6,14 +6,35 @@
 
 use taskc_lang::ast::{File, Item, PriorityStmt, TaskDecl};
 
-/// Replaces the byte ranges `edits` (start, end, replacement; not overlapping) of `src`.
-fn splice(src: &str, mut edits: Vec<(usize, usize, String)>) -> String {
+/// An edited spec, and where in it the typed text was put (so that a diagnostic inside it can
+/// be shown in the line as typed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Edited {
+    /// The whole edited text.
+    pub text: String,
+    /// Where the typed text starts in it, if it was put there verbatim.
+    pub typed_at: Option<usize>,
+}
+
+/// Replaces the byte ranges `edits` (start, end, replacement; not overlapping) of `src`; with
+/// `mark` (an index into `edits` and an offset into its replacement), where that offset ends up.
+fn splice(src: &str, edits: Vec<(usize, usize, String)>, mark: Option<(usize, usize)>) -> Edited {
+    let typed_at = mark.and_then(|(k, inner)| {
+        let (start, _, _) = edits.get(k)?;
+        let shift: isize = edits
+            .iter()
+            .filter(|e| e.0 < *start)
+            .map(|e| e.2.len() as isize - (e.1 - e.0) as isize)
+            .sum();
+        Some((*start as isize + shift) as usize + inner)
+    });
+    let mut edits = edits;
     edits.sort_by_key(|e| std::cmp::Reverse(e.0));
-    let mut out = src.to_string();
-    for (start, end, text) in edits {
-        out.replace_range(start..end, &text);
+    let mut text = src.to_string();
+    for (start, end, replacement) in edits {
+        text.replace_range(start..end, &replacement);
     }
-    out
+    Edited { text, typed_at }
 }
 
 /// The task declared as `name` in the spec's own text.
@@ -48,7 +69,7 @@ fn priorities(file: &File) -> Vec<(usize, usize)> {
 
 /// Replaces every priority statement by `statements` (one or more, as typed), where the first
 /// one was (else before `run`, else at the end).
-pub fn replace_priorities(src: &str, file: &File, statements: &str) -> String {
+pub fn replace_priorities(src: &str, file: &File, statements: &str) -> Edited {
     let spans = priorities(file);
     let at = spans.first().map(|s| s.0).unwrap_or_else(|| {
         file.items
@@ -59,11 +80,17 @@ pub fn replace_priorities(src: &str, file: &File, statements: &str) -> String {
     let mut edits: Vec<(usize, usize, String)> =
         spans.iter().map(|&(s, e)| (s, e, String::new())).collect();
     let text = format!("{statements}\n");
-    match edits.iter_mut().find(|e| e.0 == at) {
-        Some(first) => first.2 = text,
-        None => edits.push((at, at, format!("\n{text}\n"))),
-    }
-    splice(src, edits)
+    let mark = match edits.iter().position(|e| e.0 == at) {
+        Some(k) => {
+            edits[k].2 = text;
+            (k, 0)
+        }
+        None => {
+            edits.push((at, at, format!("\n{text}\n")));
+            (edits.len() - 1, 1)
+        }
+    };
+    splice(src, edits, Some(mark))
 }
 
 /// How a property is identified in a task body: its keyword, and for `bound` also what it
@@ -80,7 +107,7 @@ fn property_key(text: &str) -> String {
 /// Sets the property `property` (as typed, e.g. `gains D 60`) on `task`: it replaces the
 /// task's properties of the same key ([`property_key`]); an empty `property` with `key` given
 /// removes them.
-pub fn set_property(src: &str, task: &TaskDecl, key: &str, property: Option<&str>) -> String {
+pub fn set_property(src: &str, task: &TaskDecl, key: &str, property: Option<&str>) -> Edited {
     let mut edits: Vec<(usize, usize, String)> = task
         .props
         .iter()
@@ -90,24 +117,31 @@ pub fn set_property(src: &str, task: &TaskDecl, key: &str, property: Option<&str
         })
         .map(|p| (p.span.start as usize, p.span.end as usize, String::new()))
         .collect();
+    let mut mark = None;
     if let Some(property) = property {
         match edits.first_mut() {
             // A property's span may take its line's end with it: keep the line break.
             Some(first) if src[first.0..first.1].ends_with('\n') => {
                 first.2 = format!("{property}\n");
+                mark = Some((0, 0));
             }
-            Some(first) => first.2 = property.to_string(),
+            Some(first) => {
+                first.2 = property.to_string();
+                mark = Some((0, 0));
+            }
             None if task.body => {
                 let close = task.span.end as usize - 1;
                 edits.push((close, close, format!("\n    {property}\n")));
+                mark = Some((edits.len() - 1, 5));
             }
             None => {
                 let end = task.span.end as usize;
                 edits.push((end, end, format!(" {{\n    {property}\n}}")));
+                mark = Some((edits.len() - 1, 7));
             }
         }
     }
-    splice(src, edits)
+    splice(src, edits, mark)
 }
 
 /// The key of a typed property ([`property_key`]).
@@ -117,15 +151,15 @@ pub fn key_of(property: &str) -> String {
 
 /// Appends `item` (a task block, or any other item, as typed) before the priorities (else at
 /// the end).
-pub fn add_item(src: &str, file: &File, item: &str) -> String {
+pub fn add_item(src: &str, file: &File, item: &str) -> Edited {
     let at = priorities(file).first().map_or(src.len(), |s| s.0);
-    splice(src, vec![(at, at, format!("\n{item}\n\n"))])
+    splice(src, vec![(at, at, format!("\n{item}\n\n"))], Some((0, 1)))
 }
 
 /// Removes the task `name` and takes it out of the priority statements: a chain drops it (a
 /// chain left with one task goes), a soft priority naming it goes; a priority matrix is left
 /// for the check to report.
-pub fn remove_task(src: &str, file: &File, name: &str) -> String {
+pub fn remove_task(src: &str, file: &File, name: &str) -> Edited {
     let mut edits = Vec::new();
     for item in &file.items {
         match item {
@@ -159,7 +193,7 @@ pub fn remove_task(src: &str, file: &File, name: &str) -> String {
             _ => {}
         }
     }
-    splice(src, edits)
+    splice(src, edits, None)
 }
 
 /// Whether the braces of `text` are balanced (an `add` goes on reading lines until they are).
@@ -190,26 +224,40 @@ mod tests {
     #[test]
     fn a_property_replaces_the_one_of_its_key() {
         let f = file();
-        let out = set_property(SRC, task(&f, "a").unwrap(), "gains", Some("gains D 60"));
+        let e = set_property(SRC, task(&f, "a").unwrap(), "gains", Some("gains D 60"));
+        let out = &e.text;
         assert!(out.contains("gains D 60") && !out.contains("D 80"), "{out}");
-        let out = set_property(SRC, task(&f, "rest").unwrap(), "level", Some("level 1"));
         assert!(
-            out.contains("task rest: posture_damping {\n    level 1\n}"),
+            out[e.typed_at.unwrap()..].starts_with("gains D 60"),
             "{out}"
         );
-        assert!(taskc_lang::compile(0, &out).0.is_some(), "{out}");
+        // A task without a body gets one; one with a body gets the property before its `}`.
+        for (name, typed) in [("rest", "level 1"), ("a", "level 0.5")] {
+            let e = set_property(SRC, task(&f, name).unwrap(), "level", Some(typed));
+            let out = &e.text;
+            assert!(out[e.typed_at.unwrap()..].starts_with(typed), "{out}");
+            assert!(taskc_lang::compile(0, out).0.is_some(), "{out}");
+        }
+        let e = add_item(SRC, &f, "task c: posture_damping");
+        assert!(
+            e.text[e.typed_at.unwrap()..].starts_with("task c:"),
+            "{}",
+            e.text
+        );
     }
 
     #[test]
     fn priorities_are_replaced_where_they_were() {
-        let out = replace_priorities(SRC, &file(), "priority rest > a");
+        let e = replace_priorities(SRC, &file(), "priority rest > a");
+        let out = &e.text;
+        assert!(out[e.typed_at.unwrap()..].starts_with("priority rest > a"));
         assert!(out.contains("priority rest > a\n") && !out.contains("a > rest"));
         assert!(out.find("priority").unwrap() < out.find("run").unwrap());
     }
 
     #[test]
     fn a_removed_task_leaves_the_chains() {
-        let out = remove_task(SRC, &file(), "a");
+        let out = remove_task(SRC, &file(), "a").text;
         assert!(
             !out.contains("task a") && !out.contains("priority"),
             "{out}"

@@ -87,11 +87,25 @@ fn objects(scene: Scene) -> Vec<SceneObject> {
 /// What an edit or a load did not accept: the rendered diagnostics or a message.
 pub type Refused = String;
 
+/// Where the typed text of an edit is, in the edited spec and in the line as typed: a
+/// diagnostic that falls inside it is shown in the line.
+#[derive(Debug, Clone)]
+pub struct Typed {
+    /// Where it starts in the edited spec.
+    pub at: usize,
+    /// Its length.
+    pub len: usize,
+    /// The line (or `add` block) as typed.
+    pub line: String,
+    /// Where it starts in the line.
+    pub line_at: usize,
+}
+
 impl Session {
     /// Checks `text` (the file at `path`), builds the physical robot at the spec's start, and
     /// synthesizes its plan.
     pub fn load(opts: Options, path: &Path, text: &str) -> Result<(Session, String), Refused> {
-        let (program, text, warnings) = check(&opts, path, text)?;
+        let (program, text, warnings) = check(&opts, path, text, None)?;
         let physics =
             physical::physics(&program, &opts.model).map_err(|d| show(path, &text, &[d]))?;
         let start = program
@@ -204,8 +218,13 @@ impl Session {
     /// Applies a new text of the spec as an edit: on success the old text goes on the undo
     /// stack (the redo stack is cleared) and the message says what changed.
     pub fn edit(&mut self, text: &str) -> Result<String, Refused> {
+        self.edit_typed(text, None)
+    }
+
+    /// [`edit`](Session::edit), showing the diagnostics inside `typed` in the line as typed.
+    pub fn edit_typed(&mut self, text: &str, typed: Option<&Typed>) -> Result<String, Refused> {
         let old = self.text.clone();
-        let message = self.swap_to(text)?;
+        let message = self.swap_to(text, typed)?;
         self.undo.push(old);
         self.redo.clear();
         Ok(message)
@@ -217,7 +236,7 @@ impl Session {
             return Err("nothing to undo".into());
         };
         let current = self.text.clone();
-        match self.swap_to(&previous) {
+        match self.swap_to(&previous, None) {
             Ok(m) => {
                 self.redo.push(current);
                 Ok(m)
@@ -235,7 +254,7 @@ impl Session {
             return Err("nothing to redo".into());
         };
         let current = self.text.clone();
-        match self.swap_to(&next) {
+        match self.swap_to(&next, None) {
             Ok(m) => {
                 self.undo.push(current);
                 Ok(m)
@@ -249,9 +268,9 @@ impl Session {
 
     /// Checks, formats and synthesizes `text`, and swaps its plan in. A change of the priority
     /// matrix alone (the same tasks in the same order) is blended over `--blend`.
-    fn swap_to(&mut self, text: &str) -> Result<String, Refused> {
+    fn swap_to(&mut self, text: &str, typed: Option<&Typed>) -> Result<String, Refused> {
         let started = Instant::now();
-        let (program, text, warnings) = check(&self.opts, &self.path, text)?;
+        let (program, text, warnings) = check(&self.opts, &self.path, text, typed)?;
         let urdf = crate::preflight::robot_model(&self.path, &program)?;
         let dmps = crate::run::load_dmps(&self.path, &program)?;
         let objects = objects(self.opts.scene);
@@ -314,7 +333,12 @@ impl Session {
 
 /// Checks `text` as the file `path` (language and run-time pre-flight, as `taskc run` does)
 /// and formats it: the IR of the formatted text, the formatted text and the rendered warnings.
-fn check(opts: &Options, path: &Path, text: &str) -> Result<(Program, String, String), Refused> {
+fn check(
+    opts: &Options,
+    path: &Path,
+    text: &str,
+    typed: Option<&Typed>,
+) -> Result<(Program, String, String), Refused> {
     let against = Against {
         scene: Some(opts.scene),
         model: &opts.model,
@@ -322,7 +346,10 @@ fn check(opts: &Options, path: &Path, text: &str) -> Result<(Program, String, St
     };
     let checked = crate::check::check_source(path, text, Some(&against));
     if checked.program.is_none() {
-        return Err(checked.rendered);
+        return Err(match typed {
+            Some(typed) => show_typed(path, text, &checked.diagnostics, typed),
+            None => checked.rendered,
+        });
     }
     let formatted = taskc_lang::fmt::format(text).unwrap_or_else(|_| text.to_string());
     let (program, diags) = taskc_lang::compile(0, &formatted);
@@ -338,4 +365,26 @@ fn check(opts: &Options, path: &Path, text: &str) -> Result<(Program, String, St
 /// Renders `diags` into `text`, the file `path`.
 fn show(path: &Path, text: &str, diags: &[Diagnostic]) -> String {
     render(diags, &path.display().to_string(), text)
+}
+
+/// Renders `diags` of the edited spec `text`: those inside the typed text in the line as typed
+/// (`<input>`), the others in the spec.
+fn show_typed(path: &Path, text: &str, diags: &[Diagnostic], typed: &Typed) -> String {
+    let inside = |d: &Diagnostic| {
+        d.span.file == 0
+            && d.span.start as usize >= typed.at
+            && d.span.end as usize <= typed.at + typed.len
+    };
+    let mut parts = Vec::new();
+    for d in diags {
+        if inside(d) {
+            let mut d = d.clone();
+            let shift = |x: u32| (x as usize - typed.at + typed.line_at) as u32;
+            d.span = taskc_lang::Span::new(0, shift(d.span.start), shift(d.span.end));
+            parts.push(render(&[d], "<input>", &typed.line));
+        } else {
+            parts.push(show(path, text, std::slice::from_ref(d)));
+        }
+    }
+    parts.join("\n")
 }
