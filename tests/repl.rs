@@ -122,12 +122,16 @@ fn a_session_loads_runs_swaps_undoes_saves_and_reloads() {
     let t = check("session");
     // The swap shows mid-blend, then the new order; the undo brings the old one back.
     let p = replies(&t, "show priorities");
-    assert_eq!(p.len(), 3, "{t}");
+    assert_eq!(p.len(), 4, "{t}");
     assert!(
         p[0].contains("(blending)") && !p[1].contains("(blending)"),
         "{t}"
     );
     assert_ne!(p[1], p[2]);
+    // `disable a` ramps a's own level to 1 over the blend.
+    assert!(p[3].contains("a     1.00"), "{}", p[3]);
+    assert!(t.contains("task a: cartesian.position  (disabled)"));
+    assert!(t.contains("reset to t = 0"));
     assert!(t.contains("saved saved.task"));
     assert!(t.ends_with("exit status: Some(0)\n"), "{t}");
 }
@@ -170,4 +174,111 @@ fn a_terminal_is_not_served_yet_and_a_missing_file_fails() {
     assert_eq!(out.status.code(), Some(1));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("cannot read"), "{text}");
+}
+
+/// Seeded nonsense: command words, task names, property pieces and stray tokens in random
+/// lines. The REPL answers every line (exit status 0 or 1) and never panics.
+#[test]
+fn random_lines_get_answers_not_panics() {
+    use rand::{Rng as _, SeedableRng as _};
+    let words = [
+        "run",
+        "10ms",
+        "step",
+        "3",
+        "pause",
+        "reset",
+        "show",
+        "tasks",
+        "priorities",
+        "status",
+        "task",
+        "ir",
+        "priority",
+        ">",
+        "~",
+        ":",
+        "0.5",
+        "level",
+        "set",
+        "gains",
+        "D",
+        "-1",
+        "80",
+        "enable",
+        "disable",
+        "add",
+        "remove",
+        "undo",
+        "redo",
+        "a",
+        "b",
+        "rest",
+        "nosuch",
+        "{",
+        "}",
+        ";",
+        "1e999",
+        "NaN",
+        "axes",
+        "world.xyz",
+        "source",
+        "zero",
+        "bound",
+        "velocity",
+        "..",
+        "m/s",
+        "limits",
+        "joints",
+        "frame",
+        "ee",
+        "\"x\"",
+        "joint.position",
+        "posture_damping",
+        "matrix",
+        "[",
+        "]",
+        ",",
+        "save",
+        "log",
+    ];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+    let mut script = String::from("load conflict.task\n");
+    for _ in 0..400 {
+        let n = rng.random_range(1..7);
+        let line: Vec<&str> = (0..n)
+            .map(|_| words[rng.random_range(0..words.len())])
+            .collect();
+        script.push_str(&line.join(" "));
+        script.push('\n');
+    }
+    let dir = std::env::temp_dir().join(format!("taskc-repl-random-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    fs::copy(
+        root().join("examples/priorities/conflict.task"),
+        dir.join("conflict.task"),
+    )
+    .unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_taskc"))
+        .args(["repl", "--model", "kinematic", "--scene", "empty"])
+        .current_dir(&dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(script.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    fs::remove_dir_all(&dir).unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.is_empty(), "{stderr}");
+    assert!(matches!(out.status.code(), Some(0 | 1)), "{:?}", out.status);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.matches("\n> ").count() > 100, "{stdout}");
 }

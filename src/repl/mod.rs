@@ -105,8 +105,12 @@ pub fn scripted(repl: &mut Repl, file: Option<&PathBuf>, input: impl BufRead) ->
         out!("{}", reply.text);
         ok &= !reply.failed;
         if reply.quit {
-            break;
+            return ok;
         }
+    }
+    if !pending.is_empty() {
+        outln!("error: the input ends inside an `add` block (its braces do not balance)");
+        ok = false;
     }
     ok
 }
