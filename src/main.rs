@@ -64,8 +64,10 @@ enum Command {
     /// Edit the task hierarchy while the robot moves: load a `.task` file, run it, and change
     /// priorities, levels and properties (in `.task` syntax), add and remove tasks, undo, redo
     /// and save; each edit is checked as `taskc check` checks a file and swapped in at a tick
-    /// boundary, a priority change blended over `--blend`. Commands are read from standard
-    /// input (scripted mode: each is echoed, `run` runs in simulated time); `help` lists them.
+    /// boundary, a priority change blended over `--blend`. On a terminal, a prompt (history,
+    /// multi-line `add`) while `run` goes on in the background at `--speed` × real time
+    /// (Ctrl-C stops the run, Ctrl-D quits); from a pipe or file, scripted mode (each command is
+    /// echoed, `run` runs in simulated time). `help` lists the commands.
     /// Exit status 1 if a command failed.
     Repl(repl::ReplArgs),
 }

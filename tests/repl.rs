@@ -165,7 +165,7 @@ fn the_readme_shows_a_session_as_it_runs() {
 }
 
 #[test]
-fn a_terminal_is_not_served_yet_and_a_missing_file_fails() {
+fn a_missing_file_fails() {
     let out = Command::new(env!("CARGO_BIN_EXE_taskc"))
         .args(["repl", "no/such.task", "--model", "kinematic"])
         .stdin(Stdio::null())

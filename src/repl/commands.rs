@@ -135,6 +135,11 @@ impl Repl {
         }
     }
 
+    /// The session, once a spec is loaded.
+    pub(super) fn session_mut(&mut self) -> Option<&mut Session> {
+        self.session.as_mut()
+    }
+
     /// Runs one command (a whole `add` block for `add`).
     pub fn execute(&mut self, line: &str) -> Reply {
         let w = words(line);
@@ -163,18 +168,10 @@ impl Repl {
             return Reply::failed("no spec is loaded: `load FILE` first");
         };
         match command {
-            "run" => {
-                let seconds = match arg(1) {
-                    Some(d) => crate::sim::parse_positive_duration(d),
-                    None => s.program().run.duration_s.ok_or_else(|| {
-                        "the spec has no `run { duration … }`: give `run DURATION`".to_string()
-                    }),
-                };
-                match seconds.and_then(|d| s.run_for(d)) {
-                    Ok(_) => Reply::text(format!("t = {:.3} s", s.time())),
-                    Err(e) => Reply::failed(format!("error: {e}")),
-                }
-            }
+            "run" => match run_seconds(s, arg(1)).and_then(|d| s.run_for(d)) {
+                Ok(_) => Reply::text(format!("t = {:.3} s", s.time())),
+                Err(e) => Reply::failed(format!("error: {e}")),
+            },
             "step" => {
                 let n = match arg(1).map(str::parse::<u64>) {
                     None => 1,
@@ -217,6 +214,18 @@ impl Repl {
                 None => Reply::failed("usage: save FILE"),
             },
             _ => edit_command(s, line, &w),
+        }
+    }
+}
+
+/// How long `run [DURATION]` runs: DURATION, else the spec's `run { duration … }`.
+pub(super) fn run_seconds(s: &Session, duration: Option<&str>) -> Result<f64, String> {
+    match duration {
+        Some(d) => crate::sim::parse_positive_duration(d),
+        None => {
+            s.program().run.duration_s.ok_or_else(|| {
+                "the spec has no `run { duration … }`: give `run DURATION`".to_string()
+            })
         }
     }
 }

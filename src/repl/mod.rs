@@ -1,17 +1,20 @@
 //! `taskc repl [FILE]`: edit the task hierarchy while the robot moves. Commands are read line
 //! by line; in scripted mode (standard input not a terminal) each is echoed (`> cmd`) with its
-//! reply, and `run` runs synchronously in simulated time, so a transcript is deterministic.
+//! reply, and `run` runs synchronously in simulated time, so a transcript is deterministic; on a
+//! terminal the prompt is interactive ([`interactive`]) and `run` goes on in the background.
 //!
 //! | file | job |
 //! |---|---|
 //! | `mod.rs` | arguments, the scripted driver (echo, multi-line `add`) |
 //! | `commands.rs` | one command in, its reply out ([`commands::Repl`]) |
+//! | `interactive.rs` | the rustyline prompt, a background run paced to the wall clock |
 //! | `edit.rs` | edits as text edits of the spec |
 //! | `session.rs` | the session engine: text, IR, runner, undo/redo, blended priority swaps |
 //! | `show.rs` | `show …` |
 
 pub mod commands;
 pub mod edit;
+pub mod interactive;
 pub mod session;
 pub mod show;
 #[cfg(test)]
@@ -48,6 +51,21 @@ pub struct ReplArgs {
     /// Seconds over which a priority change (and `enable`/`disable`) is blended; 0 at once.
     #[arg(long, default_value_t = 0.5, value_parser = parse_blend)]
     blend: f64,
+
+    /// Interactive mode: a background `run` goes at this many times real time.
+    #[arg(long, default_value_t = 1.0, value_parser = parse_speed)]
+    speed: f64,
+
+    /// Interactive mode: the file of the prompt's history (default `$HOME/.taskc_history`).
+    #[arg(long, value_name = "FILE")]
+    history: Option<PathBuf>,
+}
+
+fn parse_speed(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(x) if x > 0.0 && x <= 1000.0 => Ok(x),
+        _ => Err(format!("`{text}` is not a speed in (0, 1000]")),
+    }
 }
 
 fn parse_blend(text: &str) -> Result<f64, String> {
@@ -65,18 +83,27 @@ fn parse_blend(text: &str) -> Result<f64, String> {
 /// Runs `taskc repl`: exit status 0 when every command succeeded, 1 when one failed.
 pub fn run(args: &ReplArgs) -> Result<bool, String> {
     let stdin = std::io::stdin();
-    if stdin.is_terminal() {
-        return Err(
-            "the interactive `taskc repl` is not built yet; pipe commands in (`taskc repl FILE < session.repl`)"
-                .into(),
-        );
-    }
     let mut repl = Repl::new(Options {
         model: args.model.clone(),
         scene: args.scene,
         blend: args.blend,
     });
-    Ok(scripted(&mut repl, args.file.as_ref(), stdin.lock()))
+    if !stdin.is_terminal() {
+        return Ok(scripted(&mut repl, args.file.as_ref(), stdin.lock()));
+    }
+    let mut ok = true;
+    if let Some(file) = &args.file {
+        let reply = repl.load(file);
+        out!("{}", reply.text);
+        ok &= !reply.failed;
+    }
+    let history = args.history.clone().unwrap_or_else(|| {
+        std::env::var_os("HOME")
+            .map(PathBuf::from)
+            .unwrap_or_default()
+            .join(".taskc_history")
+    });
+    Ok(interactive::run(&mut repl, args.speed, history)? && ok)
 }
 
 /// Reads commands from `input` until its end or `quit`, echoing each with its reply; an `add`

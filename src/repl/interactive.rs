@@ -1,0 +1,199 @@
+//! The interactive `taskc repl`: a rustyline prompt (history in a file, `add` blocks over
+//! lines) on a reader thread, and the control loop on this one. `run [DURATION]` runs in the
+//! background, paced to the wall clock × `--speed`, while the prompt takes commands, which run
+//! between two ticks; `pause` or Ctrl-C stops the run (not the REPL); Ctrl-D or `quit` ends it.
+//! Only the reader thread touches the terminal's line; what the run reports while a prompt is
+//! up goes through rustyline's external printer.
+
+use std::path::PathBuf;
+use std::sync::mpsc::{self, TryRecvError};
+use std::time::{Duration, Instant};
+
+use rustyline::error::ReadlineError;
+use rustyline::{DefaultEditor, ExternalPrinter as _};
+
+use super::commands::{Repl, run_seconds};
+use super::edit;
+
+/// What the reader thread read.
+enum Input {
+    /// A command (an `add` block whole).
+    Line(String),
+    /// Ctrl-C at the prompt.
+    Interrupt,
+    /// Ctrl-D, or the terminal is gone.
+    Eof,
+}
+
+/// A run in the background: from `start_tick` at `start`, to `until` ticks.
+struct Background {
+    start: Instant,
+    start_tick: u64,
+    until: u64,
+}
+
+/// The ticks due `elapsed` seconds of wall time into a run paced at `speed` × real time with
+/// period `dt`.
+pub fn due_ticks(elapsed: f64, speed: f64, dt: f64) -> u64 {
+    (elapsed * speed / dt).floor().max(0.0) as u64
+}
+
+/// Runs the interactive REPL until `quit` or Ctrl-D. Whether every command succeeded.
+pub fn run(repl: &mut Repl, speed: f64, history: PathBuf) -> Result<bool, String> {
+    let mut editor = DefaultEditor::new().map_err(|e| format!("cannot open the terminal: {e}"))?;
+    let _ = editor.load_history(&history);
+    let mut printer = editor
+        .create_external_printer()
+        .map_err(|e| format!("cannot print to the terminal: {e}"))?;
+    let (tx, rx) = mpsc::channel::<Input>();
+    let (ack, acked) = mpsc::channel::<()>();
+    let reader = std::thread::spawn(move || {
+        loop {
+            let mut block = String::new();
+            let input = loop {
+                let prompt = if block.is_empty() { "taskc> " } else { "...> " };
+                match editor.readline(prompt) {
+                    Ok(line) => {
+                        block.push_str(&line);
+                        block.push('\n');
+                        if block.trim_start().starts_with("add") && !edit::balanced(&block) {
+                            continue;
+                        }
+                        let _ = editor.add_history_entry(block.trim_end());
+                        let _ = editor.save_history(&history);
+                        break Input::Line(block.trim_end().to_string());
+                    }
+                    Err(ReadlineError::Interrupted) => break Input::Interrupt,
+                    Err(_) => break Input::Eof,
+                }
+            };
+            let eof = matches!(input, Input::Eof);
+            if tx.send(input).is_err() || eof || acked.recv().is_err() {
+                return;
+            }
+        }
+    });
+    let mut ok = true;
+    let mut background: Option<Background> = None;
+    loop {
+        // Between ticks of a run, look for a command without waiting long.
+        let input = match &background {
+            // Poll, and nap a fraction of a tick.
+            Some(_) => match rx.try_recv() {
+                Ok(i) => Some(i),
+                Err(TryRecvError::Empty) => {
+                    std::thread::sleep(Duration::from_micros(200));
+                    None
+                }
+                Err(TryRecvError::Disconnected) => break,
+            },
+            None => match rx.recv() {
+                Ok(i) => Some(i),
+                Err(_) => break,
+            },
+        };
+        if let Some(input) = input {
+            let quit = match input {
+                Input::Eof => true,
+                Input::Interrupt => {
+                    match background.take() {
+                        Some(_) => outln!("run stopped at t = {:.3} s", time(repl)),
+                        None => outln!("(Ctrl-D or `quit` ends the session)"),
+                    }
+                    false
+                }
+                Input::Line(line) => {
+                    let (quit, failed) = command(repl, &line, &mut background);
+                    ok &= !failed;
+                    quit
+                }
+            };
+            if quit {
+                break;
+            }
+            let _ = ack.send(());
+        }
+        if let Some(bg) = &background
+            && let Some(s) = repl.session_mut()
+        {
+            let dt = s.runner().controller().dt();
+            let due = bg.start_tick + due_ticks(bg.start.elapsed().as_secs_f64(), speed, dt);
+            let mut message = None;
+            while s.runner().ticks() < due.min(bg.until) {
+                if let Err(e) = s.tick() {
+                    message = Some(format!("error: {e}"));
+                    break;
+                }
+            }
+            if message.is_none() && s.runner().ticks() >= bg.until {
+                message = Some(format!("run done at t = {:.3} s", s.time()));
+            }
+            if let Some(m) = message {
+                background = None;
+                let _ = printer.print(format!("{m}\n"));
+            }
+        }
+    }
+    drop(ack);
+    let _ = reader.join();
+    Ok(ok)
+}
+
+/// The session's time, s (0 before a load).
+fn time(repl: &mut Repl) -> f64 {
+    repl.session_mut().map_or(0.0, |s| s.time())
+}
+
+/// One typed command: `run` and `pause` drive the background run, the others are the
+/// scripted mode's. Whether it was `quit`, and whether it failed.
+fn command(repl: &mut Repl, line: &str, background: &mut Option<Background>) -> (bool, bool) {
+    let mut words = line.split_whitespace();
+    match (words.next(), repl.session_mut()) {
+        (Some("run"), Some(s)) => match run_seconds(s, words.next()) {
+            Ok(seconds) => {
+                let dt = s.runner().controller().dt();
+                let start_tick = s.runner().ticks();
+                let until = start_tick + (seconds / dt).round() as u64;
+                *background = Some(Background {
+                    start: Instant::now(),
+                    start_tick,
+                    until,
+                });
+                outln!(
+                    "running to t = {:.3} s (`pause` or Ctrl-C stops it)",
+                    until as f64 * dt
+                );
+                (false, false)
+            }
+            Err(e) => {
+                outln!("error: {e}");
+                (false, true)
+            }
+        },
+        (Some("pause"), Some(s)) => {
+            match background.take() {
+                Some(_) => outln!("paused at t = {:.3} s", s.time()),
+                None => outln!("nothing is running"),
+            }
+            (false, false)
+        }
+        _ => {
+            let reply = repl.execute(line);
+            out!("{}", reply.text);
+            (reply.quit, reply.failed)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::due_ticks;
+
+    #[test]
+    fn a_run_is_paced_to_the_wall_clock_times_the_speed() {
+        assert_eq!(due_ticks(1.0, 1.0, 0.002), 500);
+        assert_eq!(due_ticks(1.0, 0.5, 0.002), 250);
+        assert_eq!(due_ticks(0.0011, 2.0, 0.002), 1);
+        assert_eq!(due_ticks(-1.0, 1.0, 0.002), 0);
+    }
+}
