@@ -64,7 +64,7 @@ add task …{…}        add a task block (lines are read until the braces balan
 remove TASK          remove a task (and it from the priority chains)
 undo, redo           step back or forward through the edits
 save FILE            write the running spec, formatted
-log FILE             (not built yet)
+log FILE, log off    start (or end) a CSV log of every tick, as `taskc run --log` writes
 help                 this list
 quit                 end the session
 ";
@@ -161,7 +161,6 @@ impl Repl {
                     None => Reply::failed("usage: load FILE"),
                 };
             }
-            "log" => return Reply::failed("`log` is not built yet"),
             _ => {}
         }
         let Some(s) = self.session.as_mut() else {
@@ -205,6 +204,17 @@ impl Repl {
             "reload" => match crate::files::read_spec(&s.path) {
                 Ok(text) => done(s.edit(&text)),
                 Err(e) => Reply::failed(format!("error: {e}")),
+            },
+            "log" => match arg(1) {
+                None | Some("off") => match s.log_stop() {
+                    Ok(Some(file)) => Reply::text(format!("the log {file} is written")),
+                    Ok(None) => Reply::text("no log is being written"),
+                    Err(e) => Reply::failed(format!("error: {e}")),
+                },
+                Some(file) => match s.log_start(Path::new(file)) {
+                    Ok(m) => Reply::text(m),
+                    Err(e) => Reply::failed(format!("error: {e}")),
+                },
             },
             "save" => match arg(1) {
                 Some(file) => match std::fs::write(file, s.text()) {

@@ -17,7 +17,11 @@ use taskc_runtime::synth::{self, Inputs, SceneObject};
 use taskc_sims::Scene;
 
 use crate::preflight::Against;
+use crate::run::log::CsvLog;
 use crate::run::physical::{self, Physical};
+use crate::run::record::RunMeta;
+use crate::run::{MetaOf, meta_of};
+use taskc_sims::Physics;
 
 /// How the session's robot is built and edits blend.
 #[derive(Debug, Clone)]
@@ -70,6 +74,24 @@ pub struct Session {
     edit_started: Option<Instant>,
     /// From the last edit to the end of the first tick under its plan, µs.
     pub(super) swap_latency_us: Option<f64>,
+    /// The physics of the robot (for the log's description of the run).
+    physics: Physics,
+    /// What the run is, as the log describes it (the running plan's).
+    meta: RunMeta,
+    /// The CSV log being written, and its file.
+    log: Option<(PathBuf, CsvLog)>,
+}
+
+/// Whether two plans log the same columns: the same tasks and axes, joints and frames.
+fn same_columns(a: &RunMeta, b: &RunMeta) -> bool {
+    let tasks = |m: &RunMeta| -> Vec<(String, Vec<String>)> {
+        m.tasks
+            .iter()
+            .map(|t| (t.name.clone(), t.axes.clone()))
+            .collect()
+    };
+    let joints = |m: &RunMeta| -> Vec<String> { m.joints.iter().map(|j| j.name.clone()).collect() };
+    tasks(a) == tasks(b) && joints(a) == joints(b)
 }
 
 /// The scene's objects, for synthesis.
@@ -133,6 +155,7 @@ impl Session {
             q0: &q0,
         };
         let s = synth::synthesize(&program, &inputs).map_err(|d| show(path, &text, &d))?;
+        let meta = meta_of(&meta_names(&opts, path), &program, &s, physics, &urdf);
         let runner = Runner::from_synthesized(s, robot).map_err(|e| format!("internal: {e}"))?;
         let session = Session {
             opts,
@@ -147,6 +170,9 @@ impl Session {
             times: TickTimes::default(),
             edit_started: None,
             swap_latency_us: None,
+            physics,
+            meta,
+            log: None,
         };
         Ok((session, warnings))
     }
@@ -192,6 +218,13 @@ impl Session {
             }
         }
         let record = self.runner.step().map_err(|e| e.to_string())?;
+        if let Some((file, log)) = &mut self.log
+            && let Err(e) = log.write(&self.meta, &record)
+        {
+            let file = file.display().to_string();
+            self.log = None;
+            return Err(format!("the log {file} stopped: {e}"));
+        }
         if let Some(started) = self.edit_started.take() {
             self.swap_latency_us = Some(started.elapsed().as_secs_f64() * 1e6);
         }
@@ -284,6 +317,13 @@ impl Session {
             .runner
             .synthesize_plan(&program, &inputs)
             .map_err(|d| show(&self.path, &text, &d))?;
+        let meta = meta_of(
+            &meta_names(&self.opts, &self.path),
+            &program,
+            &next,
+            self.physics,
+            &urdf,
+        );
         let from = self.runner.controller().priority().clone();
         let names = |p: &Program| p.tasks.iter().map(|t| t.name.clone()).collect::<Vec<_>>();
         let same_tasks = names(&self.program) == names(&program);
@@ -319,10 +359,43 @@ impl Session {
                 ));
             }
         }
+        if !same_columns(&self.meta, &meta)
+            && let Some(file) = self.log_stop()?
+        {
+            message.push_str(&format!(
+                "; the log {file} ends here (the new plan logs other columns)"
+            ));
+        }
+        self.meta = meta;
         self.program = program;
         self.text = text;
         self.edit_started = Some(started);
         Ok(message)
+    }
+
+    /// Starts a CSV log of every tick to `file` (as `taskc run --log` writes it; never over a
+    /// file the run reads), ending one being written.
+    pub fn log_start(&mut self, file: &Path) -> Result<String, String> {
+        let ended = self.log_stop()?;
+        let inputs = crate::files::run_inputs(&self.path, &self.program);
+        crate::files::check_output(file, &inputs, false, "the log")?;
+        let log = CsvLog::create(file, &self.meta, &self.program.robot.frames)?;
+        self.log = Some((file.to_path_buf(), log));
+        Ok(match ended {
+            Some(old) => format!("the log {old} ends; logging to {}", file.display()),
+            None => format!("logging to {}", file.display()),
+        })
+    }
+
+    /// Ends the log being written, if one is: its file.
+    pub fn log_stop(&mut self) -> Result<Option<String>, String> {
+        match self.log.take() {
+            Some((file, mut log)) => {
+                log.finish()?;
+                Ok(Some(file.display().to_string()))
+            }
+            None => Ok(None),
+        }
     }
 
     /// The controller's time, s.
@@ -387,4 +460,20 @@ fn show_typed(path: &Path, text: &str, diags: &[Diagnostic], typed: &Typed) -> S
         }
     }
     parts.join("\n")
+}
+
+/// How the log names the run.
+fn meta_names<'a>(opts: &'a Options, path: &Path) -> MetaOf<'a> {
+    MetaOf {
+        spec: path.display().to_string(),
+        model: &opts.model,
+        scene: opts.scene,
+    }
+}
+
+impl Drop for Session {
+    /// A log being written is finished (its last row whole).
+    fn drop(&mut self) {
+        let _ = self.log_stop();
+    }
 }

@@ -132,3 +132,43 @@ fn load_save_load_gives_the_same_ir() {
     assert!(ir.contains("D 60") || ir.contains("60"), "{ir}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_log_goes_on_through_swaps_of_the_same_columns_and_ends_at_other_columns() {
+    let dir = std::env::temp_dir().join(format!("taskc-repl-log-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("run.csv");
+    let mut repl = Repl::new(options(0.5));
+    assert!(!repl.load(&conflict()).failed);
+    let started = repl.execute(&format!("log {}", csv.display()));
+    assert!(!started.failed, "{}", started.text);
+    for line in [
+        "run 0.1s",
+        "priority b > a; priority a > rest; priority b > rest",
+        "run 0.1s",
+        "set a gains D 60",
+        "run 0.1s",
+    ] {
+        let r = repl.execute(line);
+        assert!(!r.failed && !r.text.contains("log"), "{line}: {}", r.text);
+    }
+    let removed = repl.execute("remove b");
+    assert!(removed.text.contains("ends here"), "{}", removed.text);
+    repl.execute("run 0.1s");
+    assert_eq!(repl.execute("log off").text, "no log is being written\n");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(
+        text.lines().count(),
+        1 + 150,
+        "header and the 150 ticks before `remove b`"
+    );
+    let header = text.lines().next().unwrap();
+    assert!(
+        header.starts_with("time,") && header.contains("b.x.ref"),
+        "{header}"
+    );
+    // The log may not overwrite what the run reads.
+    let refused = repl.execute(&format!("log {}", conflict().display()));
+    assert!(refused.failed, "{}", refused.text);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

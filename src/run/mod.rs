@@ -383,8 +383,32 @@ pub(crate) fn load_dmps(task_file: &Path, program: &Program) -> Result<Vec<Primi
         .collect()
 }
 
+/// What a run is, for its log, summary and figures: `spec`, `model` and `scene` as the run
+/// names them, and the program as synthesized.
+pub(crate) struct MetaOf<'a> {
+    pub spec: String,
+    pub model: &'a str,
+    pub scene: Scene,
+}
+
 fn run_meta(
     args: &RunArgs,
+    program: &Program,
+    s: &Synthesized,
+    physics: Physics,
+    urdf: &str,
+) -> RunMeta {
+    let of = MetaOf {
+        spec: args.file.display().to_string(),
+        model: &args.model,
+        scene: args.scene,
+    };
+    meta_of(&of, program, s, physics, urdf)
+}
+
+/// [`run_meta`] for another caller than `taskc run` (the REPL's log).
+pub(crate) fn meta_of(
+    of: &MetaOf<'_>,
     program: &Program,
     s: &Synthesized,
     physics: Physics,
@@ -474,9 +498,9 @@ fn run_meta(
         })
         .collect();
     RunMeta {
-        spec: args.file.display().to_string(),
-        model: args.model.clone(),
-        scene: args.scene.name().to_string(),
+        spec: of.spec.clone(),
+        model: of.model.to_string(),
+        scene: of.scene.name().to_string(),
         dt: s.dt,
         physics_timestep: physics.timestep,
         substeps: physics.substeps,
