@@ -80,6 +80,11 @@ fn a_background_run_takes_commands_and_ctrl_c_stops_it() {
     drop(stdin);
     let out = child.wait_with_output().unwrap();
     let text = plain(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if text.is_empty() && (stderr.contains("pseudo-terminal") || stderr.contains("openpty")) {
+        eprintln!("`script` cannot open a terminal here ({stderr}): skipped");
+        return;
+    }
     let history = std::fs::read_to_string(&history).unwrap_or_default();
     std::fs::remove_dir_all(&dir).ok();
     assert_eq!(
