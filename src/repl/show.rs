@@ -102,8 +102,9 @@ fn priorities(s: &Session) -> String {
     out
 }
 
-/// Time, each task's error (reference less physical state, Euclidean norm over its axes), its
-/// rank and an active bound, the joints at a limit, and the tick times since the last status.
+/// Time, each task's error (reference less physical state, Euclidean norm over its axes; of
+/// the rates for a velocity-controlled task), the directions the projector kept for it and an
+/// active bound, the joints at a limit, and the tick times since the last status.
 fn status(s: &mut Session) -> String {
     let mut out = format!(
         "t = {:.3} s, {} ticks, {} tasks{}\n",
@@ -118,18 +119,27 @@ fn status(s: &mut Session) -> String {
     };
     // The record is of the plan its tick ran; after a swap the names may differ.
     for (t, r) in s.program().tasks.iter().zip(&last.tasks) {
-        let error = r
-            .reference
+        // A velocity-controlled task (K = 0 on every axis: the joint damping) is judged on its
+        // velocity, as the run's summary judges it.
+        let by_rate = !t.gains.k.is_empty() && t.gains.k.iter().all(|k| *k == 0.0);
+        let (reference, state) = if by_rate {
+            (&r.reference_rate, &r.physical_rate)
+        } else {
+            (&r.reference, &r.physical_state)
+        };
+        let error = reference
             .iter()
-            .zip(&r.physical_state)
+            .zip(state)
             .map(|(a, b)| (a - b) * (a - b))
             .sum::<f64>()
             .sqrt();
         out.push_str(&format!(
-            "  {:12} error {}  rank {}{}\n",
+            "  {:12} {} {}  {} of {} directions kept{}\n",
             t.name,
+            if by_rate { "rate error" } else { "error     " },
             num(error),
             r.rank,
+            t.dim,
             if r.bound_active { "  bound active" } else { "" }
         ));
     }
