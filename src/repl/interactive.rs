@@ -2,15 +2,17 @@
 //! lines) on a reader thread, and the control loop on this one. `run [DURATION]` runs in the
 //! background, paced to the wall clock × `--speed`, while the prompt takes commands, which run
 //! between two ticks; `pause` or Ctrl-C stops the run (not the REPL); Ctrl-D or `quit` ends it.
-//! Only the reader thread touches the terminal's line; what the run reports while a prompt is
-//! up goes through rustyline's external printer.
+//! Only the reader thread edits the terminal's line. What the run reports while a prompt is up
+//! ("run done") is printed on a line of its own; the prompt is redrawn at the next key.
+//! (rustyline's external printer is not used: with it, keys that arrive together — a paste, a
+//! fast typist, `tmux send-keys` — were shown and acted on only at the next key.)
 
 use std::path::PathBuf;
 use std::sync::mpsc::{self, TryRecvError};
 use std::time::{Duration, Instant};
 
+use rustyline::DefaultEditor;
 use rustyline::error::ReadlineError;
-use rustyline::{DefaultEditor, ExternalPrinter as _};
 
 use super::commands::{Repl, run_seconds};
 use super::edit;
@@ -42,9 +44,6 @@ pub fn due_ticks(elapsed: f64, speed: f64, dt: f64) -> u64 {
 pub fn run(repl: &mut Repl, speed: f64, history: PathBuf) -> Result<bool, String> {
     let mut editor = DefaultEditor::new().map_err(|e| format!("cannot open the terminal: {e}"))?;
     let _ = editor.load_history(&history);
-    let mut printer = editor
-        .create_external_printer()
-        .map_err(|e| format!("cannot print to the terminal: {e}"))?;
     let (tx, rx) = mpsc::channel::<Input>();
     let (ack, acked) = mpsc::channel::<()>();
     let reader = std::thread::spawn(move || {
@@ -130,7 +129,9 @@ pub fn run(repl: &mut Repl, speed: f64, history: PathBuf) -> Result<bool, String
             }
             if let Some(m) = message {
                 background = None;
-                let _ = printer.print(format!("{m}\n"));
+                // On a line of its own, then the prompt again (rustyline redraws it at the
+                // next key).
+                outln!("\r{m}");
             }
         }
     }
