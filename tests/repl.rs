@@ -10,7 +10,7 @@
 
 use std::fs;
 use std::io::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 fn root() -> PathBuf {
@@ -48,20 +48,11 @@ fn mask(text: &str) -> String {
         .collect()
 }
 
-/// Runs the case `name` in a fresh folder: the masked transcript and the exit status line.
-fn transcript(name: &str) -> String {
-    let script =
-        fs::read_to_string(root().join("tests/repl").join(format!("{name}.repl"))).unwrap();
-    let dir = std::env::temp_dir().join(format!("taskc-repl-{name}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    for entry in fs::read_dir(root().join("examples/priorities")).unwrap() {
-        let path = entry.unwrap().path();
-        fs::copy(&path, dir.join(path.file_name().unwrap())).unwrap();
-    }
+/// `taskc repl --model kinematic --scene empty` in `dir`, with `script` on its standard input.
+fn scripted(dir: &Path, script: &str) -> std::process::Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_taskc"))
         .args(["repl", "--model", "kinematic", "--scene", "empty"])
-        .current_dir(&dir)
+        .current_dir(dir)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -73,7 +64,21 @@ fn transcript(name: &str) -> String {
         .unwrap()
         .write_all(script.as_bytes())
         .unwrap();
-    let out = child.wait_with_output().unwrap();
+    child.wait_with_output().unwrap()
+}
+
+/// Runs the case `name` in a fresh folder: the masked transcript and the exit status line.
+fn transcript(name: &str) -> String {
+    let script =
+        fs::read_to_string(root().join("tests/repl").join(format!("{name}.repl"))).unwrap();
+    let dir = std::env::temp_dir().join(format!("taskc-repl-{name}-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    for entry in fs::read_dir(root().join("examples/priorities")).unwrap() {
+        let path = entry.unwrap().path();
+        fs::copy(&path, dir.join(path.file_name().unwrap())).unwrap();
+    }
+    let out = scripted(&dir, &script);
     fs::remove_dir_all(&dir).unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.is_empty(), "{name}: standard error: {stderr}");
@@ -260,21 +265,7 @@ fn random_lines_get_answers_not_panics() {
         dir.join("conflict.task"),
     )
     .unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_taskc"))
-        .args(["repl", "--model", "kinematic", "--scene", "empty"])
-        .current_dir(&dir)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(script.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = scripted(&dir, &script);
     fs::remove_dir_all(&dir).unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.is_empty(), "{stderr}");
