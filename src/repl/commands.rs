@@ -135,6 +135,24 @@ impl Repl {
         }
     }
 
+    /// What tab completion offers now: the running spec's tasks and the scene's objects.
+    pub fn words(&self) -> super::complete::Words {
+        super::complete::Words {
+            tasks: self
+                .session
+                .iter()
+                .flat_map(|s| s.program().tasks.iter().map(|t| t.name.clone()))
+                .collect(),
+            objects: self
+                .opts
+                .scene
+                .cubes()
+                .into_iter()
+                .map(|(name, _)| name.to_string())
+                .collect(),
+        }
+    }
+
     /// The session, once a spec is loaded.
     pub(super) fn session_mut(&mut self) -> Option<&mut Session> {
         self.session.as_mut()

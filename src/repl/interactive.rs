@@ -9,12 +9,15 @@
 
 use std::path::PathBuf;
 use std::sync::mpsc::{self, TryRecvError};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use rustyline::DefaultEditor;
+use rustyline::Editor;
 use rustyline::error::ReadlineError;
+use rustyline::history::FileHistory;
 
 use super::commands::{Repl, run_seconds};
+use super::complete::{ReplHelper, Shared};
 use super::edit;
 
 /// What the reader thread read.
@@ -42,7 +45,10 @@ pub fn due_ticks(elapsed: f64, speed: f64, dt: f64) -> u64 {
 
 /// Runs the interactive REPL until `quit` or Ctrl-D. Whether every command succeeded.
 pub fn run(repl: &mut Repl, speed: f64, history: PathBuf) -> Result<bool, String> {
-    let mut editor = DefaultEditor::new().map_err(|e| format!("cannot open the terminal: {e}"))?;
+    let mut editor: Editor<ReplHelper, FileHistory> =
+        Editor::new().map_err(|e| format!("cannot open the terminal: {e}"))?;
+    let words: Shared = Arc::new(Mutex::new(repl.words()));
+    editor.set_helper(Some(ReplHelper::new(Arc::clone(&words))));
     let _ = editor.load_history(&history);
     let (tx, rx) = mpsc::channel::<Input>();
     let (ack, acked) = mpsc::channel::<()>();
@@ -110,6 +116,8 @@ pub fn run(repl: &mut Repl, speed: f64, history: PathBuf) -> Result<bool, String
             if quit {
                 break;
             }
+            // Tab completion offers the tasks of the spec now running.
+            *words.lock().unwrap_or_else(|p| p.into_inner()) = repl.words();
             let _ = ack.send(());
         }
         if let Some(bg) = &background

@@ -13,6 +13,7 @@
 //! | `show.rs` | `show …` |
 
 pub mod commands;
+pub mod complete;
 pub mod edit;
 pub mod interactive;
 pub mod session;

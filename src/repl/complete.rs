@@ -1,0 +1,232 @@
+//! Tab completion and hints of the interactive prompt: commands, `show` topics, the running
+//! spec's task names, task properties, source forms, the standard library's task templates and
+//! the scene's objects. The words come from the session after every command
+//! ([`Words::of`]); the prompt's thread reads them through a shared [`Shared`].
+
+use std::sync::{Arc, Mutex};
+
+use rustyline::completion::{Completer, FilenameCompleter, Pair};
+use rustyline::highlight::Highlighter;
+use rustyline::hint::Hinter;
+use rustyline::validate::Validator;
+use rustyline::{Context, Helper};
+use taskc_lang::ast::TASK_KEYWORDS;
+
+use super::commands::HELP;
+
+/// Every command word.
+const COMMANDS: [&str; 21] = [
+    "load", "reload", "run", "pause", "step", "reset", "show", "priority", "level", "set",
+    "enable", "disable", "add", "remove", "undo", "redo", "save", "log", "help", "quit", "exit",
+];
+/// What `show` shows.
+const TOPICS: [&str; 6] = ["tasks", "priorities", "ir", "status", "task", "spec"];
+/// The forms of a `source`.
+const SOURCES: [&str; 7] = [
+    "zero",
+    "init",
+    "dmp(",
+    "dmp_mpc(",
+    "object(",
+    "fn(t) ",
+    "position: ",
+];
+/// Task types, after `add task NAME:`.
+const KINDS: [&str; 6] = [
+    "joint.position",
+    "cartesian.position",
+    "cartesian.orientation",
+    "cartesian.pose",
+    "force.indirect",
+    "force.measured",
+];
+/// The standard library's task templates (`stdlib/std/tasks.task`).
+const TEMPLATES: [&str; 6] = [
+    "posture_damping",
+    "joint_limits",
+    "hold_pose",
+    "hold_position",
+    "hold_orientation",
+    "follow_push",
+];
+
+/// The words of the running session that completion offers.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Words {
+    /// The running spec's tasks.
+    pub tasks: Vec<String>,
+    /// The scene's objects.
+    pub objects: Vec<String>,
+}
+
+/// Words shared between the control thread (which updates them) and the prompt.
+pub type Shared = Arc<Mutex<Words>>;
+
+/// The prompt's helper.
+pub struct ReplHelper {
+    words: Shared,
+    files: FilenameCompleter,
+}
+
+impl ReplHelper {
+    /// A helper offering `words`.
+    pub fn new(words: Shared) -> Self {
+        ReplHelper {
+            words,
+            files: FilenameCompleter::new(),
+        }
+    }
+
+    fn words(&self) -> Words {
+        self.words.lock().unwrap_or_else(|p| p.into_inner()).clone()
+    }
+}
+
+/// The candidates for the word ending at `pos` of `line`: the word's start and the words.
+pub fn candidates(line: &str, pos: usize, words: &Words) -> (usize, Vec<String>) {
+    let before = &line[..pos];
+    let start = before
+        .rfind(|c: char| c.is_whitespace() || c == '(' || c == ',')
+        .map_or(0, |i| i + 1);
+    let partial = &before[start..];
+    let done: Vec<&str> = before[..start].split_whitespace().collect();
+    let tasks = || words.tasks.iter().map(String::as_str).collect::<Vec<_>>();
+    let pool: Vec<&str> = match done.as_slice() {
+        [] => COMMANDS.to_vec(),
+        ["show"] => TOPICS.to_vec(),
+        ["show", "task"]
+        | ["set" | "level" | "enable" | "disable" | "remove"]
+        | ["priority", ..] => tasks(),
+        ["set", _] => TASK_KEYWORDS.to_vec(),
+        ["set", _, "source", ..] if before.contains("object(") && !before.ends_with(')') => {
+            words.objects.iter().map(String::as_str).collect()
+        }
+        ["set", _, "source", ..] => SOURCES.to_vec(),
+        ["add", "task", name] if name.ends_with(':') => {
+            KINDS.iter().chain(&TEMPLATES).copied().collect()
+        }
+        _ => Vec::new(),
+    };
+    let found = pool
+        .into_iter()
+        .filter(|w| w.starts_with(partial) && *w != partial)
+        .map(str::to_string)
+        .collect();
+    (start, found)
+}
+
+/// The hint after `line`: the rest of a command's usage while its name is typed (`se` → `t TASK
+/// PROPERTY …`), its arguments once the name and a space are typed.
+pub fn hint(line: &str) -> Option<String> {
+    if line.is_empty() || line.contains('\n') {
+        return None;
+    }
+    let usage = |cmd: &str| {
+        HELP.lines()
+            .find(|l| l.split_whitespace().next() == Some(cmd))
+            .map(|l| l.split("  ").next().unwrap_or(l).trim_end().to_string())
+    };
+    let first = line.split_whitespace().next()?;
+    if !line.contains(' ') {
+        let matching: Vec<&&str> = COMMANDS.iter().filter(|c| c.starts_with(first)).collect();
+        return match matching.as_slice() {
+            [one] => usage(one).and_then(|u| u.strip_prefix(first).map(str::to_string)),
+            _ => None,
+        };
+    }
+    // The command and a space, nothing else yet: its arguments.
+    if line.trim_end() == first && line.ends_with(' ') {
+        let u = usage(first)?;
+        let args = u.strip_prefix(first)?.trim_start();
+        return (!args.is_empty()).then(|| args.to_string());
+    }
+    None
+}
+
+impl Completer for ReplHelper {
+    type Candidate = Pair;
+
+    fn complete(
+        &self,
+        line: &str,
+        pos: usize,
+        ctx: &Context<'_>,
+    ) -> rustyline::Result<(usize, Vec<Pair>)> {
+        let first = line.split_whitespace().next();
+        if matches!(first, Some("load" | "save" | "log")) && line[..pos].contains(' ') {
+            return self.files.complete(line, pos, ctx);
+        }
+        let (start, found) = candidates(line, pos, &self.words());
+        Ok((
+            start,
+            found
+                .into_iter()
+                .map(|w| Pair {
+                    display: w.clone(),
+                    replacement: w,
+                })
+                .collect(),
+        ))
+    }
+}
+
+impl Hinter for ReplHelper {
+    type Hint = String;
+
+    fn hint(&self, line: &str, pos: usize, _ctx: &Context<'_>) -> Option<String> {
+        if pos < line.len() {
+            return None;
+        }
+        hint(line)
+    }
+}
+
+impl Highlighter for ReplHelper {}
+impl Validator for ReplHelper {}
+impl Helper for ReplHelper {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn words() -> Words {
+        Words {
+            tasks: vec!["reach".into(), "rest".into(), "align".into()],
+            objects: vec!["cube_A".into()],
+        }
+    }
+
+    fn complete(line: &str) -> Vec<String> {
+        candidates(line, line.len(), &words()).1
+    }
+
+    #[test]
+    fn commands_topics_tasks_and_properties_complete() {
+        assert_eq!(complete("pr"), ["priority"]);
+        assert_eq!(complete("re"), ["reload", "reset", "remove", "redo"]);
+        assert_eq!(complete("show p"), ["priorities"]);
+        assert_eq!(complete("show task r"), ["reach", "rest"]);
+        assert_eq!(complete("set re"), ["reach", "rest"]);
+        assert_eq!(complete("set reach ga"), ["gains"]);
+        assert_eq!(complete("priority reach > al"), ["align"]);
+        assert_eq!(complete("set reach source dmp_"), ["dmp_mpc("]);
+        assert_eq!(complete("set reach source object(cu"), ["cube_A"]);
+        assert_eq!(
+            complete("add task t: hold_p"),
+            ["hold_pose", "hold_position"]
+        );
+        assert!(complete("undo x").is_empty());
+        // The word starts after the last space.
+        assert_eq!(candidates("set re", 6, &words()).0, 4);
+    }
+
+    #[test]
+    fn hints_show_the_usage() {
+        assert_eq!(hint("se").as_deref(), Some("t TASK PROPERTY …"));
+        assert_eq!(hint("set ").as_deref(), Some("TASK PROPERTY …"));
+        assert_eq!(hint("level ").as_deref(), Some("TASK X"));
+        assert_eq!(hint("re"), None, "several commands match");
+        assert_eq!(hint("set reach "), None);
+        assert_eq!(hint(""), None);
+    }
+}
