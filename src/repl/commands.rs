@@ -55,7 +55,7 @@ show ir              the running IR
 show status          time, each task's error and rank, active bounds and limits, tick time
 show task NAME       the task's declaration
 show spec            the running spec, formatted
-priority …           replace every priority statement (the language's syntax; `;` between)
+priority …           the whole hierarchy, replacing every priority statement (`;` between)
 level TASK X         set the task's own level (0 full strength … 1 off)
 set TASK PROPERTY …  set a property in .task syntax, e.g. `set reach gains D 60`
 enable TASK          remove the task's level (full strength), blended
