@@ -1,7 +1,7 @@
 //! Tab completion and hints of the interactive prompt: commands, `show` topics, the running
 //! spec's task names, task properties, source forms, the standard library's task templates and
 //! the scene's objects. The words come from the session after every command
-//! ([`Words::of`]); the prompt's thread reads them through a shared [`Shared`].
+//! ([`Repl::words`](super::commands::Repl::words)); the prompt's thread reads them through a shared [`Shared`].
 
 use std::sync::{Arc, Mutex};
 
