@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use taskc_lang::{Severity, ir::Program, render};
+use taskc_runtime::dmp::library::Primitive;
 use taskc_sims::Scene;
 
 use crate::preflight::{self, Against};
@@ -47,6 +48,11 @@ pub struct Checked {
     pub errors: usize,
     /// Warnings.
     pub warnings: usize,
+    /// The file's text.
+    pub source: String,
+    /// The DMP primitives, in the program's order, when the file has no error (what `taskc run`
+    /// runs: loaded once, by the check).
+    pub dmps: Vec<Primitive>,
 }
 
 /// Parses and checks one file: the language's checks and the DMP files, and with `against`
@@ -80,6 +86,11 @@ pub fn check_source(path: &Path, source: &str, against: Option<&Against<'_>>) ->
         .count();
     let warnings = diagnostics.len() - errors;
     let name = path.display().to_string();
+    let dmps = if errors == 0 {
+        loaded.into_iter().filter_map(|d| d.primitive).collect()
+    } else {
+        Vec::new()
+    };
     Checked {
         program: if errors == 0 { program } else { None },
         rendered: if diagnostics.is_empty() {
@@ -90,6 +101,8 @@ pub fn check_source(path: &Path, source: &str, against: Option<&Against<'_>>) ->
         diagnostics,
         errors,
         warnings,
+        source: source.to_string(),
+        dmps,
     }
 }
 

@@ -14,24 +14,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-const SPEC: &str = "use std::tiago
-task hold: cartesian.position {
-    axes    world.xyz
-    source  init
-    gains   D 20, K 100
-}
-task rest: joint.position {
-    axes    joints.all
-    source  zero
-    gains   D 20
-    limits  joints
-}
-priority hold > rest
-run {
-    rate      50 Hz
-    duration  10 s
-}
-";
+mod common;
 
 /// The largest peak resident size of the children waited for so far, KB.
 fn children_peak_kb() -> i64 {
@@ -62,7 +45,7 @@ fn ten_minutes_take_no_more_memory_than_ten_seconds() {
     let dir = std::env::temp_dir().join(format!("taskc-run-memory-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let spec = dir.join("hold.task");
-    std::fs::write(&spec, SPEC).unwrap();
+    std::fs::write(&spec, common::cheap_spec("10 s")).unwrap();
     let spec = spec.display().to_string();
     let log = dir.join("log.csv").display().to_string();
     let plots: PathBuf = dir.join("plots");

@@ -10,25 +10,12 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+
 /// A cheap hierarchy at 50 Hz that would run for 31 years (the longest `duration`, 1e9 s).
-const LONG: &str = "use std::tiago
-task hold: cartesian.position {
-    axes    world.xyz
-    source  init
-    gains   D 20, K 100
+fn long() -> String {
+    common::cheap_spec("1e9 s")
 }
-task rest: joint.position {
-    axes    joints.all
-    source  zero
-    gains   D 20
-    limits  joints
-}
-priority hold > rest
-run {
-    rate      50 Hz
-    duration  1e9 s
-}
-";
 
 fn temp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("taskc-run-stop-{}-{name}", std::process::id()));
@@ -63,7 +50,7 @@ fn whole_rows(log: &str) -> usize {
 
 fn interrupt(signal: &str, code: i32) {
     let dir = temp(signal);
-    let spec = write(&dir, "long.task", LONG);
+    let spec = write(&dir, "long.task", &long());
     let log = dir.join("log.csv").display().to_string();
     let child = Command::new(env!("CARGO_BIN_EXE_taskc"))
         .args(["run", &spec, "--model", "kinematic", "--settle", "0s"])
@@ -136,7 +123,7 @@ fn sighup_stops_the_run_and_exits_129() {
 #[test]
 fn a_log_over_the_file_size_limit_stops_the_run_with_its_summary_and_whole_rows() {
     let dir = temp("ulimit");
-    let spec = write(&dir, "long.task", LONG);
+    let spec = write(&dir, "long.task", &long());
     let log = dir.join("log.csv").display().to_string();
     // 200 blocks of 512 bytes: the limit falls inside the first 250 rows.
     let out = Command::new("sh")
@@ -169,7 +156,7 @@ fn a_log_on_a_full_disk_is_an_error_before_the_run() {
         return;
     }
     let dir = temp("full");
-    let spec = write(&dir, "long.task", LONG);
+    let spec = write(&dir, "long.task", &long());
     let out = Command::new(env!("CARGO_BIN_EXE_taskc"))
         .args(["run", &spec, "--model", "kinematic", "--log", "/dev/full"])
         .output()

@@ -9,7 +9,7 @@ use std::path::Path;
 use taskc_lang::ir::Program;
 use taskc_runtime::dmp::library::{self, Primitive};
 use taskc_runtime::runner::Runner;
-use taskc_runtime::synth::{Inputs, synthesize};
+use taskc_runtime::synth::{Inputs, SceneObject, synthesize};
 use taskc_runtime::{KinematicRobot, RobotModel};
 use taskc_stdlib::tiago;
 
@@ -62,6 +62,11 @@ fn dmps(program: &Program) -> Vec<Primitive> {
 }
 
 fn runner(src: &str) -> Runner<KinematicRobot> {
+    runner_among(src, &[])
+}
+
+/// [`runner`] in a scene of `objects`.
+fn runner_among(src: &str, objects: &[SceneObject]) -> Runner<KinematicRobot> {
     let program = program(src);
     let dmps = dmps(&program);
     let s = synthesize(
@@ -69,7 +74,7 @@ fn runner(src: &str) -> Runner<KinematicRobot> {
         &Inputs {
             urdf: tiago::URDF,
             dmps: &dmps,
-            objects: &[],
+            objects,
             q0: &tiago::HOME,
         },
     )
@@ -361,30 +366,21 @@ fn the_same_plan_written_elsewhere_in_the_file_keeps_every_task() {
         "step: 50 ms, goal: object(cube_A, offset: [0, 0, 0.1] m))",
     );
     assert!(src.contains("cube_A"));
-    let objects = [taskc_runtime::synth::SceneObject {
+    let objects = [SceneObject {
         name: "cube_A".into(),
         position: [0.6, 0.0, 0.8],
     }];
-    let program_of = |s: &str| program(s);
-    let p0 = program_of(&src);
-    let dmps = dmps(&p0);
+    let mut r = runner_among(&src, &objects);
+    let dmps = dmps(&program(&src));
     let inputs = Inputs {
         urdf: tiago::URDF,
         dmps: &dmps,
         objects: &objects,
         q0: &tiago::HOME,
     };
-    let s = synthesize(&p0, &inputs).unwrap();
-    let robot = KinematicRobot::new(
-        tiago::JOINTS.map(String::from).to_vec(),
-        &tiago::HOME,
-        0.002,
-    )
-    .unwrap();
-    let mut r = Runner::from_synthesized(s, robot).unwrap();
     q_after(&mut r, 20);
     // Every span moves: a comment and blank lines above, the tasks indented.
     let moved = format!("// edited\n\n\n{}", src.replace("\ntask ", "\n  task "));
-    let next = r.synthesize_plan(&program_of(&moved), &inputs).unwrap();
+    let next = r.synthesize_plan(&program(&moved), &inputs).unwrap();
     assert_eq!(r.swap_plan(next).unwrap(), [Some(0), Some(1), Some(2)]);
 }

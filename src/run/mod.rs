@@ -132,6 +132,12 @@ pub fn run(args: &RunArgs) -> Result<u8, String> {
     let Some(program) = checked.program else {
         return Ok(1);
     };
+    // What the run reads, read once (a sweep runs it many times).
+    let loaded = Loaded {
+        urdf: crate::preflight::robot_model(path, &program)?,
+        source: checked.source,
+        dmps: checked.dmps,
+    };
     // Nothing the run reads may be written over.
     let inputs = crate::files::run_inputs(path, &program);
     if let Some(log) = &args.log {
@@ -141,10 +147,10 @@ pub fn run(args: &RunArgs) -> Result<u8, String> {
         plot::prepare_dir(dir)?;
     }
     if let Some(pair) = &args.sweep {
-        return sweep::sweep(args, &program, pair).map(|ok| if ok { 0 } else { 1 });
+        return sweep::sweep(args, &program, &loaded, pair).map(|ok| if ok { 0 } else { 1 });
     }
     let signals = Signals::install()?;
-    let Some(done) = execute(args, &program, args.log.as_deref(), Some(&signals))? else {
+    let Some(done) = execute(args, &program, &loaded, args.log.as_deref(), Some(&signals))? else {
         return Ok(1);
     };
     let Executed {
@@ -224,15 +230,23 @@ struct Executed {
 /// Runs `program` (checked) as `args` say, streaming the log to `log`, stopping at a tick
 /// boundary when one of `signals` comes. `Ok(None)` when it cannot run as written (the
 /// diagnostics are printed).
+/// What a run reads from its files: the spec's text, its DMPs and its robot's model.
+struct Loaded {
+    source: String,
+    dmps: Vec<Primitive>,
+    urdf: String,
+}
+
 fn execute(
     args: &RunArgs,
     program: &Program,
+    loaded: &Loaded,
     log: Option<&Path>,
     signals: Option<&Signals>,
 ) -> Result<Option<Executed>, String> {
     let path = args.file.as_path();
-    let source = crate::files::read_spec(path)?;
-    let render_diags = |d: &[Diagnostic]| render(d, &path.display().to_string(), &source);
+    let Loaded { source, dmps, urdf } = loaded;
+    let render_diags = |d: &[Diagnostic]| render(d, &path.display().to_string(), source);
 
     let duration = match args.duration.or(program.run.duration_s) {
         Some(d) => d,
@@ -243,8 +257,6 @@ fn execute(
             ));
         }
     };
-    let dmps = load_dmps(path, program)?;
-    let urdf = crate::preflight::robot_model(path, program)?;
 
     // Where the run starts: `run { start … }`, else the robot's home.
     let start = program
@@ -289,8 +301,8 @@ fn execute(
     let synthesized = synth::synthesize(
         program,
         &Inputs {
-            urdf: &urdf,
-            dmps: &dmps,
+            urdf,
+            dmps,
             objects: &objects,
             q0: &q0,
         },
@@ -304,7 +316,7 @@ fn execute(
         }
     };
 
-    let meta = run_meta(args, program, &synthesized, physics, &urdf);
+    let meta = run_meta(args, program, &synthesized, physics, urdf);
     if let Some(dir) = args.plot.as_deref().filter(|_| args.sweep.is_none()) {
         let inputs = crate::files::run_inputs(path, program);
         for figure in plot::figure_files(&meta, dir) {

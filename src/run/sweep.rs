@@ -12,7 +12,7 @@ use plotters::prelude::*;
 use taskc_lang::ir::Program;
 
 use super::summary::Summary;
-use super::{Executed, RunArgs, execute};
+use super::{Executed, Loaded, RunArgs, execute};
 
 /// The priority lines of level `s` between `a` and `b`, as a user would write them.
 fn describe(a: &str, b: &str, s: f64) -> String {
@@ -52,7 +52,12 @@ struct Point {
 }
 
 /// Runs the sweep. `Ok(false)` when the spec or a level cannot run (printed).
-pub(super) fn sweep(args: &RunArgs, program: &Program, pair: &str) -> Result<bool, String> {
+pub(super) fn sweep(
+    args: &RunArgs,
+    program: &Program,
+    loaded: &Loaded,
+    pair: &str,
+) -> Result<bool, String> {
     let names: Vec<&str> = pair.split(',').map(str::trim).collect();
     let index = |n: &str| program.tasks.iter().position(|t| t.name == n);
     let all = || {
@@ -95,7 +100,7 @@ pub(super) fn sweep(args: &RunArgs, program: &Program, pair: &str) -> Result<boo
         p.priority.set(ia, ib, (-s).max(0.0));
         let Some(Executed {
             summary, stopped, ..
-        }) = execute(args, &p, None, None)?
+        }) = execute(args, &p, loaded, None, None)?
         else {
             return Ok(false);
         };

@@ -5,15 +5,7 @@ use taskc_stdlib::tiago;
 
 use super::*;
 
-fn program(src: &str) -> Program {
-    let (p, diags) = taskc_lang::compile(0, src);
-    assert!(
-        !diags.iter().any(|d| d.is_error()),
-        "{}",
-        taskc_lang::render(&diags, "test.task", src)
-    );
-    p.unwrap()
-}
+use super::tests::program;
 
 fn cube_a() -> Vec<SceneObject> {
     vec![SceneObject {

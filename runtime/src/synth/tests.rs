@@ -32,7 +32,8 @@ fn run(
     runner.into_parts().0
 }
 
-fn program(src: &str) -> Program {
+/// The IR of `src`, which must check clean (shared with the pre-flight's tests).
+pub(super) fn program(src: &str) -> Program {
     let (p, diags) = taskc_lang::compile(0, src);
     assert!(
         !diags.iter().any(|d| d.is_error()),
