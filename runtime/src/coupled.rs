@@ -168,14 +168,21 @@ impl CoupledWorkspace {
     }
 }
 
-/// The metric weights wᵢ of the limit QP: `wᵢ = 10^min(hᵢ, 3)` with `hᵢ = Σ_{j≠i} A_ji`, how
-/// many tasks see task `i` above them (soft entries count in part). Continuous in A, so a
-/// blended priority change moves the metric smoothly; capped so H stays well conditioned.
+/// The metric weights wᵢ of the limit QP: `wᵢ = 10^min(hᵢ, 3)` with
+/// `hᵢ = Σ_{j≠i} (1 − A_jj)·A_ji`, how many tasks see task `i` above them (soft entries count
+/// in part, and a task `j` counts by its own strength `1 − A_jj`: a task switched off by its
+/// level sees nothing), times task `i`'s own strength `1 − A_ii` (a task switched off does not
+/// shape the metric). Continuous in A, so a blended priority change moves the metric
+/// smoothly; capped so H stays well conditioned (the QP's ρ keeps it definite when every task
+/// is off).
 pub fn priority_weights(priority: &DMatrix<f64>, out: &mut [f64]) {
     let nt = priority.nrows();
     for (i, w) in out.iter_mut().enumerate().take(nt) {
-        let h: f64 = (0..nt).filter(|&j| j != i).map(|j| priority[(j, i)]).sum();
-        *w = 10f64.powf(h.min(3.0));
+        let h: f64 = (0..nt)
+            .filter(|&j| j != i)
+            .map(|j| (1.0 - priority[(j, j)]) * priority[(j, i)])
+            .sum();
+        *w = (1.0 - priority[(i, i)]) * 10f64.powf(h.min(3.0));
     }
 }
 

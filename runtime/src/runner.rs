@@ -31,6 +31,9 @@ use crate::task::FrameState;
 use crate::tick_times::TickTimes;
 use crate::wrench::MeasuredWrench;
 
+mod blend;
+pub use blend::{BlendedSwap, fade_in_matrix, fade_out_matrix};
+
 /// Why a run stopped early.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum RunError {
@@ -226,6 +229,10 @@ pub struct Runner<R> {
     ticks: u64,
     physics_steps: u64,
     stopped: Option<RunError>,
+    /// A blended swap's priority matrix in motion ([`Runner::swap_plan_blended`]).
+    blend: Option<blend::MatrixBlend>,
+    /// A plan waiting for the running plan's leaving tasks to fade out.
+    pending: Option<blend::Pending>,
 }
 
 impl<R: PhysicalRobot> Runner<R> {
@@ -254,6 +261,8 @@ impl<R: PhysicalRobot> Runner<R> {
             ticks: 0,
             physics_steps: 0,
             stopped: None,
+            blend: None,
+            pending: None,
         })
     }
 
@@ -376,7 +385,39 @@ impl<R: PhysicalRobot> Runner<R> {
     /// ([`PhaseClock::apply`](crate::reference::PhaseClock::apply)). Returns, per new task, the running task it
     /// kept. `next` must come from [`synthesize_plan`](Runner::synthesize_plan) (so its DMPs run
     /// on this run's clock); the loop's duration does not change.
+    /// A blended swap under way ([`swap_plan_blended`](Runner::swap_plan_blended)) ends first,
+    /// at once.
     pub fn swap_plan(&mut self, next: Synthesized) -> Result<Vec<Option<usize>>, RunError> {
+        self.finish_blend()?;
+        let reuse = self.reuse_of(&next);
+        self.swap_with(next, &reuse, &[], 0)?;
+        Ok(reuse)
+    }
+
+    /// Per task of `next`, the running task it keeps: the same task ([`same_task`]) built from
+    /// the same inputs.
+    fn reuse_of(&self, next: &Synthesized) -> Vec<Option<usize>> {
+        next.plan
+            .iter()
+            .zip(&next.plan_inputs)
+            .map(|(t, inputs)| {
+                self.plan
+                    .iter()
+                    .zip(&self.plan_inputs)
+                    .position(|(old, old_inputs)| same_task(old, t) && old_inputs == inputs)
+            })
+            .collect()
+    }
+
+    /// Swaps `next` in, keeping the running tasks `reuse` names and fading the ones `fade`
+    /// names into their successors over `fade_ticks`.
+    fn swap_with(
+        &mut self,
+        next: Synthesized,
+        reuse: &[Option<usize>],
+        fade: &[Option<usize>],
+        fade_ticks: u64,
+    ) -> Result<(), RunError> {
         let Synthesized {
             controller,
             clock,
@@ -393,17 +434,8 @@ impl<R: PhysicalRobot> Runner<R> {
                     .into(),
             )));
         }
-        let reuse: Vec<Option<usize>> = plan
-            .iter()
-            .zip(&plan_inputs)
-            .map(|(t, inputs)| {
-                self.plan
-                    .iter()
-                    .zip(&self.plan_inputs)
-                    .position(|(old, old_inputs)| same_task(old, t) && old_inputs == inputs)
-            })
-            .collect();
-        self.controller.swap_plan(controller, &reuse)?;
+        self.controller
+            .swap_plan_fading(controller, reuse, fade, fade_ticks)?;
         // The new plan's `run { phase … }` takes over the running clock, at its phase.
         if let Some(old) = self.clock_settings.replace(clock_settings)
             && old != clock_settings
@@ -419,7 +451,7 @@ impl<R: PhysicalRobot> Runner<R> {
         self.force_last = force_slots(&plan);
         self.plan = plan;
         self.plan_inputs = plan_inputs;
-        Ok(reuse)
+        Ok(())
     }
 
     /// One tick: the controller's tick on the robot's state, then the command and the physics
@@ -441,6 +473,10 @@ impl<R: PhysicalRobot> Runner<R> {
         // duration law sees every task's error of the last tick, whatever their order.
         if let Some(clock) = &self.clock {
             lock(clock).advance_to(self.controller.output().time);
+        }
+        if let Err(e) = self.advance_blend() {
+            self.stopped = Some(e.clone());
+            return Err(e);
         }
         let t0 = Instant::now();
         if let Err(e) = self.controller.tick(&state) {

@@ -233,6 +233,21 @@ pub struct Controller {
     weights: Vec<f64>,
     qd_prev: Vec<f64>,
     output: TickOutput,
+    /// Per task: the task it replaced in a plan swap, fading out ([`Controller::swap_plan_fading`]).
+    fades: Vec<Option<Fade>>,
+}
+
+/// A task replaced by a plan swap whose command fades into its successor's: over `ticks` ticks
+/// the successor's task-space command is `(1 − s)·v_old + s·v_new`, `s` rising linearly to 1,
+/// both computed on the same task state (the two have the same type, frame and axes).
+#[derive(Debug)]
+struct Fade {
+    /// The replaced task, its reference running on.
+    old: Task,
+    /// Its reference's sample, this tick.
+    sample: RefSample,
+    ticks: u64,
+    done: u64,
 }
 
 impl Controller {
@@ -456,6 +471,7 @@ impl Controller {
             qp_q: Qp::new(n, 1, n_rows, config.rho),
             qd_prev: vec![0.0; n],
             output,
+            fades: (0..nt).map(|_| None).collect(),
         })
     }
 

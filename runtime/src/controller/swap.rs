@@ -17,8 +17,25 @@ impl Controller {
     /// where the virtual robot is now). Takes effect at the next tick.
     pub fn swap_plan(
         &mut self,
+        next: Controller,
+        reuse: &[Option<usize>],
+    ) -> Result<(), ControllerError> {
+        self.swap_plan_fading(next, reuse, &[], 0)
+    }
+
+    /// [`swap_plan`](Controller::swap_plan), and a new task `i` that is not kept but replaces
+    /// this controller's task `fade_from[i] = Some(j)` (the same type, frame and axes, with
+    /// other gains or another source: the caller checks) fades in over `ticks` ticks: its
+    /// task-space command is `(1 − s)·v_j + s·v_i` with `s` rising linearly from 0 to 1, where
+    /// `v_j` is task `j`'s command (its reference running on) on the same task state. So a
+    /// change of gains or source does not step the command. `fade_from` is empty or one entry
+    /// per new task; with `ticks = 0` nothing fades. A kept task keeps its own fade.
+    pub fn swap_plan_fading(
+        &mut self,
         mut next: Controller,
         reuse: &[Option<usize>],
+        fade_from: &[Option<usize>],
+        ticks: u64,
     ) -> Result<(), ControllerError> {
         let setup = |s: String| Err(ControllerError::Setup(s));
         if next.n != self.n || next.config.dt != self.config.dt {
@@ -61,16 +78,48 @@ impl Controller {
                 ));
             }
         }
-        // The plan: the kept task objects move into the new controller.
+        if !fade_from.is_empty() && fade_from.len() != next.tasks.len() {
+            return setup(format!(
+                "{} fade entries for {} tasks",
+                fade_from.len(),
+                next.tasks.len()
+            ));
+        }
+        // The plan: the kept task objects move into the new controller, with their fades.
         let mut old: Vec<Option<Task>> = std::mem::take(&mut self.tasks)
             .into_iter()
             .map(Some)
             .collect();
         let mut kept = vec![false; next.tasks.len()];
         for (i, r) in reuse.iter().enumerate() {
-            if let Some(task) = r.and_then(|j| old[j].take()) {
+            if let Some(j) = *r
+                && let Some(task) = old[j].take()
+            {
                 next.tasks[i] = task;
+                next.fades[i] = self.fades.get_mut(j).and_then(Option::take);
                 kept[i] = true;
+            }
+        }
+        // Replaced tasks fade into their successors.
+        for (i, from) in fade_from.iter().enumerate() {
+            let (Some(j), false, true) = (*from, kept[i], ticks > 0) else {
+                continue;
+            };
+            let new = &next.tasks[i];
+            let fits = old.get(j).and_then(Option::as_ref).is_some_and(|o| {
+                o.full_dim(self.n) == new.full_dim(self.n)
+                    && o.axes == new.axes
+                    && o.model.frame() == new.model.frame()
+                    && o.model.name() == new.model.name()
+            });
+            if let (true, Some(task)) = (fits, old.get_mut(j).and_then(Option::take)) {
+                let full = task.full_dim(self.n);
+                next.fades[i] = Some(super::Fade {
+                    old: task,
+                    sample: crate::reference::RefSample::zeros(full),
+                    ticks,
+                    done: 0,
+                });
             }
         }
         // The state.

@@ -53,11 +53,12 @@ impl Controller {
             frames: &self.physical_frames,
             ..snapshot
         };
-        for ((task, buf), diag) in self
+        for (((task, buf), diag), fade) in self
             .tasks
             .iter_mut()
             .zip(&mut self.buffers)
             .zip(&mut self.output.tasks)
+            .zip(&mut self.fades)
         {
             task.model.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
             task.model
@@ -74,6 +75,13 @@ impl Controller {
                 });
             task.axes
                 .write_frame_matrix(&rotation, &mut buf.frame_matrix);
+            // A task this one replaced runs on, on the same state, while its command fades.
+            let fading = fade.as_mut().map(|f| {
+                f.old.reference.observe(&buf.xi);
+                f.old.reference.sample(snapshot.time, &mut f.sample);
+                f.done += 1;
+                (f.done as f64 / f.ticks as f64).min(1.0)
+            });
             // J̃ = Fᵀ·J into the augmented Jacobian. Eq. 2.36 on each selected axis c, with the
             // axis's gains (F is fixed within the tick, so for equal gains this is Fᵀ·ξ̇*):
             // v_c = Fᵀξ̇ + (M·Fᵀξ̈_r + D·Fᵀ(ξ̇_r − ξ̇) + K·Fᵀ(ξ_r − ξ))·Δt + Fᵀξ̇_comp.
@@ -97,7 +105,19 @@ impl Controller {
                     comp += f * buf.comp[row];
                 }
                 let gains = task.axis_gains.get(c).unwrap_or(&task.gains);
-                let v = gains.desired_velocity(dt, xi, xi_dot, rv, rd, rdd) + comp;
+                let mut v = gains.desired_velocity(dt, xi, xi_dot, rv, rd, rdd) + comp;
+                if let (Some(s), Some(f)) = (fading, fade.as_ref()) {
+                    let (mut ov, mut od, mut oa) = (0.0, 0.0, 0.0);
+                    for row in 0..buf.full {
+                        let w = buf.frame_matrix[(row, c)];
+                        ov += w * f.sample.value[row];
+                        od += w * f.sample.rate[row];
+                        oa += w * f.sample.accel[row];
+                    }
+                    let old_gains = f.old.axis_gains.get(c).unwrap_or(&f.old.gains);
+                    let v_old = old_gains.desired_velocity(dt, xi, xi_dot, ov, od, oa) + comp;
+                    v = (1.0 - s) * v_old + s * v;
+                }
                 self.v_aug[buf.row + c] = v;
                 diag.error[c] = rv - xi;
                 diag.reference[c] = rv;
@@ -107,6 +127,9 @@ impl Controller {
                 diag.physical_state[c] = xp;
                 diag.physical_rate[c] = xdp;
                 diag.desired_velocity[c] = v;
+            }
+            if fading.is_some_and(|s| s >= 1.0) {
+                *fade = None;
             }
         }
         finite &=
