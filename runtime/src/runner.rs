@@ -385,10 +385,10 @@ impl<R: PhysicalRobot> Runner<R> {
     /// ([`PhaseClock::apply`](crate::reference::PhaseClock::apply)). Returns, per new task, the running task it
     /// kept. `next` must come from [`synthesize_plan`](Runner::synthesize_plan) (so its DMPs run
     /// on this run's clock); the loop's duration does not change.
-    /// A blended swap under way ([`swap_plan_blended`](Runner::swap_plan_blended)) ends first,
-    /// at once.
+    /// A blended swap under way ([`swap_plan_blended`](Runner::swap_plan_blended)) is dropped.
     pub fn swap_plan(&mut self, next: Synthesized) -> Result<Vec<Option<usize>>, RunError> {
-        self.finish_blend()?;
+        self.blend = None;
+        self.pending = None;
         let reuse = self.reuse_of(&next);
         self.swap_with(next, &reuse, &[], 0)?;
         Ok(reuse)

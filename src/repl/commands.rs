@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use taskc_lang::{Diagnostic, Span, render};
 
 use super::edit;
-use super::session::{Options, Session, Typed};
+use super::session::{Job, Kind, Options, Prepared, Refused, Session, Typed};
 use super::show;
 
 /// What a line gave.
@@ -68,6 +68,15 @@ log FILE, log off    start (or end) a CSV log of every tick, as `taskc run --log
 help                 this list
 quit                 end the session
 ";
+
+/// What a line starts: a reply now, or an edit to check and synthesize ([`Job::prepare`], on
+/// any thread) and then [`Repl::finish`].
+pub enum Step {
+    /// The command is done.
+    Reply(Reply),
+    /// An edit (or undo, redo, reload) to prepare.
+    Job(Box<Job>),
+}
 
 /// A REPL: the options of the robot to build and the session, once a spec is loaded.
 pub struct Repl {
@@ -158,12 +167,57 @@ impl Repl {
         self.session.as_mut()
     }
 
-    /// Runs one command (a whole `add` block for `add`).
+    /// Runs one command (a whole `add` block for `add`) here and now: an edit is prepared on
+    /// this thread.
     pub fn execute(&mut self, line: &str) -> Reply {
+        match self.begin(line) {
+            Step::Reply(r) => r,
+            Step::Job(job) => self.finish(job.prepare()),
+        }
+    }
+
+    /// Swaps in an edit [`begin`](Repl::begin) started, once prepared.
+    pub fn finish(&mut self, prepared: Result<Prepared, Refused>) -> Reply {
+        match self.session.as_mut() {
+            Some(s) => done(s.commit(prepared)),
+            None => Reply::failed("internal: the edit's session is gone"),
+        }
+    }
+
+    /// Starts one command: commands that do not edit run now; an edit is checked and
+    /// synthesized by its [`Job`].
+    pub fn begin(&mut self, line: &str) -> Step {
         let w = words(line);
         let Some(&(_, command)) = w.first() else {
-            return Reply::default();
+            return Step::Reply(Reply::default());
         };
+        let job = |j: Result<Job, Refused>| match j {
+            Ok(j) => Step::Job(Box::new(j)),
+            Err(e) => Step::Reply(Reply::failed(e)),
+        };
+        if let Some(s) = self.session.as_mut() {
+            match command {
+                "undo" => return job(s.undo_job()),
+                "redo" => return job(s.redo_job()),
+                "reload" => {
+                    return job(crate::files::read_spec(&s.path)
+                        .map_err(|e| format!("error: {e}"))
+                        .map(|text| s.job(&text, None, Kind::Edit)));
+                }
+                "remove" | "set" | "level" | "enable" | "disable" | "priority" | "add" => {
+                    return match edit_job(s, line, &w) {
+                        Ok(j) => Step::Job(Box::new(j)),
+                        Err(r) => Step::Reply(r),
+                    };
+                }
+                _ => {}
+            }
+        }
+        Step::Reply(self.run_command(&w, command))
+    }
+
+    /// A command that does not edit the spec.
+    fn run_command(&mut self, w: &[(usize, &str)], command: &str) -> Reply {
         let arg = |i: usize| w.get(i).map(|x| x.1);
         match command {
             "help" => return Reply::text(HELP),
@@ -186,8 +240,8 @@ impl Repl {
         };
         match command {
             "run" => match run_seconds(s, arg(1)).and_then(|d| s.run_for(d)) {
-                Ok(_) => Reply::text(format!("t = {:.3} s", s.time())),
-                Err(e) => Reply::failed(format!("error: {e}")),
+                Ok(_) => Reply::text(with_notes(s, format!("t = {:.3} s", s.time()))),
+                Err(e) => Reply::failed(with_notes(s, format!("error: {e}"))),
             },
             "step" => {
                 let n = match arg(1).map(str::parse::<u64>) {
@@ -197,10 +251,10 @@ impl Repl {
                 };
                 for _ in 0..n {
                     if let Err(e) = s.tick() {
-                        return Reply::failed(format!("error: {e}"));
+                        return Reply::failed(with_notes(s, format!("error: {e}")));
                     }
                 }
-                Reply::text(format!("t = {:.3} s", s.time()))
+                Reply::text(with_notes(s, format!("t = {:.3} s", s.time())))
             }
             "pause" => Reply::text("nothing runs in the background (scripted mode)"),
             "reset" => {
@@ -217,12 +271,6 @@ impl Repl {
                 }
             }
             "show" => show::show(s, &w[1..].iter().map(|x| x.1).collect::<Vec<_>>()),
-            "undo" => done(s.undo()),
-            "redo" => done(s.redo()),
-            "reload" => match crate::files::read_spec(&s.path) {
-                Ok(text) => done(s.edit(&text)),
-                Err(e) => Reply::failed(format!("error: {e}")),
-            },
             "log" => match arg(1) {
                 None | Some("off") => match s.log_stop() {
                     Ok(Some(file)) => Reply::text(format!("the log {file} is written")),
@@ -241,7 +289,9 @@ impl Repl {
                 },
                 None => Reply::failed("usage: save FILE"),
             },
-            _ => edit_command(s, line, &w),
+            _ => Reply::failed(format!(
+                "unknown command `{command}`: `help` lists the commands"
+            )),
         }
     }
 }
@@ -256,6 +306,13 @@ pub(super) fn run_seconds(s: &Session, duration: Option<&str>) -> Result<f64, St
             })
         }
     }
+}
+
+/// `reply` after what happened during the ticks ([`Session::take_notes`]).
+fn with_notes(s: &mut Session, reply: String) -> String {
+    let mut notes = s.take_notes();
+    notes.push(reply);
+    notes.join("\n")
 }
 
 /// The reply of an edit, undo or redo.
@@ -283,16 +340,16 @@ fn unknown_task(s: &Session, line: &str, at: usize, name: &str) -> Reply {
     Reply::failed(render(&[d], "<input>", line))
 }
 
-/// The commands that edit the spec.
-fn edit_command(s: &mut Session, line: &str, w: &[(usize, &str)]) -> Reply {
+/// The job of a command that edits the spec, or why there is none.
+fn edit_job(s: &Session, line: &str, w: &[(usize, &str)]) -> Result<Job, Reply> {
     let command = w[0].1;
     let Some(file) = taskc_lang::parse(0, s.text()).0 else {
-        return Reply::failed("internal: the running spec does not parse");
+        return Err(Reply::failed("internal: the running spec does not parse"));
     };
     let text = s.text().to_string();
     // Where the typed text is in the line: its offset and length.
     let mut typed: Option<(usize, usize)> = None;
-    let usage = |u: &str| Reply::failed(format!("usage: {u}"));
+    let usage = |u: &str| Err(Reply::failed(format!("usage: {u}")));
     let edited = match command {
         // `priority a > b; priority b > rest`: every statement of the hierarchy, one line.
         "priority" => {
@@ -314,14 +371,14 @@ fn edit_command(s: &mut Session, line: &str, w: &[(usize, &str)]) -> Reply {
                 return usage(&format!("{command} TASK …"));
             };
             let Some(task) = edit::task(&file, name) else {
-                return unknown_task(s, line, at, name);
+                return Err(unknown_task(s, line, at, name));
             };
             match command {
                 "remove" => {
                     if edit::task_names(&file).len() == 1 {
-                        return Reply::failed(format!(
+                        return Err(Reply::failed(format!(
                             "error: `{name}` is the spec's last task; a spec needs one (add another first)"
-                        ));
+                        )));
                     }
                     edit::remove_task(&text, &file, name)
                 }
@@ -344,9 +401,9 @@ fn edit_command(s: &mut Session, line: &str, w: &[(usize, &str)]) -> Reply {
             }
         }
         _ => {
-            return Reply::failed(format!(
+            return Err(Reply::failed(format!(
                 "unknown command `{command}`: `help` lists the commands"
-            ));
+            )));
         }
     };
     let typed = match (typed, edited.typed_at) {
@@ -358,5 +415,5 @@ fn edit_command(s: &mut Session, line: &str, w: &[(usize, &str)]) -> Reply {
         }),
         _ => None,
     };
-    done(s.edit_typed(&edited.text, typed.as_ref()))
+    Ok(s.job(&edited.text, typed, Kind::Edit))
 }

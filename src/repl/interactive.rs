@@ -1,7 +1,9 @@
 //! The interactive `taskc repl`: a rustyline prompt (history in a file, `add` blocks over
 //! lines) on a reader thread, and the control loop on this one. `run [DURATION]` runs in the
 //! background, paced to the wall clock × `--speed`, while the prompt takes commands, which run
-//! between two ticks; `pause` or Ctrl-C stops the run (not the REPL); Ctrl-D or `quit` ends it.
+//! between two ticks; an edit is checked and synthesized on a worker thread while the robot
+//! moves on, and swapped in at the first tick boundary after it is ready. `pause` or Ctrl-C
+//! stops the run (not the REPL); Ctrl-D or `quit` ends it.
 //! Only the reader thread edits the terminal's line. What the run reports while a prompt is up
 //! ("run done") is printed on a line of its own; the prompt is redrawn at the next key.
 //! (rustyline's external printer is not used: with it, keys that arrive together — a paste, a
@@ -16,9 +18,10 @@ use rustyline::Editor;
 use rustyline::error::ReadlineError;
 use rustyline::history::FileHistory;
 
-use super::commands::{Repl, run_seconds};
+use super::commands::{Repl, Step, run_seconds};
 use super::complete::{ReplHelper, Shared};
 use super::edit;
+use super::session::{Prepared, Refused};
 
 /// What the reader thread read.
 enum Input {
@@ -80,9 +83,33 @@ pub fn run(repl: &mut Repl, speed: f64, history: PathBuf) -> Result<bool, String
     });
     let mut ok = true;
     let mut background: Option<Background> = None;
+    // An edit being prepared on a worker thread (the reader waits for it).
+    let mut job: Option<mpsc::Receiver<Result<Prepared, Refused>>> = None;
     loop {
+        if let Some(rx_job) = &job {
+            let prepared = match rx_job.try_recv() {
+                Ok(p) => Some(p),
+                Err(TryRecvError::Empty) => None,
+                Err(TryRecvError::Disconnected) => {
+                    Some(Err("internal: the edit's worker thread stopped".to_string()))
+                }
+            };
+            if let Some(prepared) = prepared {
+                job = None;
+                let reply = repl.finish(prepared);
+                out!("{}", reply.text);
+                ok &= !reply.failed;
+                *words.lock().unwrap_or_else(|p| p.into_inner()) = repl.words();
+                let _ = ack.send(());
+            }
+        }
         // Between ticks of a run, look for a command without waiting long.
         let input = match &background {
+            // An edit is being prepared: no command comes until it is in.
+            _ if job.is_some() => {
+                std::thread::sleep(Duration::from_micros(200));
+                None
+            }
             // Poll, and nap a fraction of a tick.
             Some(_) => match rx.try_recv() {
                 Ok(i) => Some(i),
@@ -107,14 +134,22 @@ pub fn run(repl: &mut Repl, speed: f64, history: PathBuf) -> Result<bool, String
                     }
                     false
                 }
-                Input::Line(line) => {
-                    let (quit, failed) = command(repl, &line, &mut background);
-                    ok &= !failed;
-                    quit
-                }
+                Input::Line(line) => match command(repl, &line, &mut background) {
+                    Outcome::Done { quit, failed } => {
+                        ok &= !failed;
+                        quit
+                    }
+                    Outcome::Preparing(rx_job) => {
+                        job = Some(rx_job);
+                        false
+                    }
+                },
             };
             if quit {
                 break;
+            }
+            if job.is_some() {
+                continue;
             }
             // Tab completion offers the tasks of the spec now running.
             *words.lock().unwrap_or_else(|p| p.into_inner()) = repl.words();
@@ -131,6 +166,9 @@ pub fn run(repl: &mut Repl, speed: f64, history: PathBuf) -> Result<bool, String
                     message = Some(format!("error: {e}"));
                     break;
                 }
+            }
+            for note in s.take_notes() {
+                outln!("\r{note}");
             }
             if message.is_none() && s.runner().ticks() >= bg.until {
                 message = Some(format!("run done at t = {:.3} s", s.time()));
@@ -153,9 +191,18 @@ fn time(repl: &mut Repl) -> f64 {
     repl.session_mut().map_or(0.0, |s| s.time())
 }
 
+/// What a typed command did.
+enum Outcome {
+    /// It is done: whether it was `quit`, and whether it failed.
+    Done { quit: bool, failed: bool },
+    /// An edit is being prepared on a worker thread, which sends it here.
+    Preparing(mpsc::Receiver<Result<Prepared, Refused>>),
+}
+
 /// One typed command: `run` and `pause` drive the background run, the others are the
-/// scripted mode's. Whether it was `quit`, and whether it failed.
-fn command(repl: &mut Repl, line: &str, background: &mut Option<Background>) -> (bool, bool) {
+/// scripted mode's; an edit during a background run is prepared on a worker thread.
+fn command(repl: &mut Repl, line: &str, background: &mut Option<Background>) -> Outcome {
+    let done = |quit, failed| Outcome::Done { quit, failed };
     let mut words = line.split_whitespace();
     match (words.next(), repl.session_mut()) {
         (Some("run"), Some(s)) => match run_seconds(s, words.next()) {
@@ -172,11 +219,11 @@ fn command(repl: &mut Repl, line: &str, background: &mut Option<Background>) -> 
                     "running to t = {:.3} s (`pause` or Ctrl-C stops it)",
                     until as f64 * dt
                 );
-                (false, false)
+                done(false, false)
             }
             Err(e) => {
                 outln!("error: {e}");
-                (false, true)
+                done(false, true)
             }
         },
         (Some("pause"), Some(s)) => {
@@ -184,13 +231,27 @@ fn command(repl: &mut Repl, line: &str, background: &mut Option<Background>) -> 
                 Some(_) => outln!("paused at t = {:.3} s", s.time()),
                 None => outln!("nothing is running"),
             }
-            (false, false)
+            done(false, false)
         }
-        _ => {
-            let reply = repl.execute(line);
-            out!("{}", reply.text);
-            (reply.quit, reply.failed)
-        }
+        _ => match repl.begin(line) {
+            Step::Reply(reply) => {
+                out!("{}", reply.text);
+                done(reply.quit, reply.failed)
+            }
+            // Nothing moves: the edit is prepared here.
+            Step::Job(job) if background.is_none() => {
+                let reply = repl.finish(job.prepare());
+                out!("{}", reply.text);
+                done(false, reply.failed)
+            }
+            Step::Job(job) => {
+                let (tx, rx) = mpsc::channel();
+                std::thread::spawn(move || {
+                    let _ = tx.send(job.prepare());
+                });
+                Outcome::Preparing(rx)
+            }
+        },
     }
 }
 

@@ -1,19 +1,21 @@
 //! The REPL's session engine, pure of terminal IO: the spec's text and IR, the [`Runner`] on
-//! the physical robot, the undo and redo stacks of the spec's texts, and a priority blend in
-//! progress. Every edit is a new text: it is checked as `taskc check --scene` checks a file
-//! (the language and the run-time pre-flight), formatted, synthesized on the running phase
-//! clock ([`Runner::synthesize_plan`]) and swapped in at a tick boundary
-//! ([`Runner::swap_plan`]); an edit that fails any of these leaves the running plan untouched.
+//! the physical robot, the undo and redo stacks of the spec's texts. Every edit is a new text:
+//! a [`Job`] taken from the session between two ticks checks it as `taskc check --scene` checks
+//! a file (the language and the run-time pre-flight), formats it and synthesizes its plan on
+//! the running phase clock, on any thread ([`Job::prepare`]); [`Session::commit`] then swaps it
+//! in at a tick boundary, blended over `--blend` ([`Runner::swap_plan_blended`]: priorities
+//! move, tasks fade in and out through their level, a changed gain or source fades the task's
+//! command). An edit that fails any of these leaves the running plan untouched.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use nalgebra::DMatrix;
 use taskc_lang::ir::Program;
 use taskc_lang::{Diagnostic, render};
 use taskc_runtime::PhysicalRobot;
-use taskc_runtime::runner::{Runner, TickRecord};
-use taskc_runtime::synth::{self, Inputs, SceneObject};
+use taskc_runtime::reference::SharedClock;
+use taskc_runtime::runner::{BlendedSwap, Runner, TickRecord};
+use taskc_runtime::synth::{self, Inputs, SceneObject, Synthesized};
 use taskc_sims::Scene;
 
 use crate::preflight::Against;
@@ -32,15 +34,6 @@ pub struct Options {
     pub scene: Scene,
     /// Seconds over which a priority change is blended (0: at once).
     pub blend: f64,
-}
-
-/// A priority matrix moving from `from` to `to` over `ticks` ticks.
-#[derive(Debug)]
-struct Blend {
-    from: DMatrix<f64>,
-    to: DMatrix<f64>,
-    ticks: u64,
-    done: u64,
 }
 
 /// Tick times of the ticks run since the last `show status`, µs.
@@ -66,7 +59,6 @@ pub struct Session {
     pub(super) runner: Runner<Box<dyn PhysicalRobot>>,
     pub(super) undo: Vec<String>,
     pub(super) redo: Vec<String>,
-    blend: Option<Blend>,
     /// The last tick's record.
     pub(super) last: Option<TickRecord>,
     pub(super) times: TickTimes,
@@ -78,6 +70,10 @@ pub struct Session {
     physics: Physics,
     /// What the run is, as the log describes it (the running plan's).
     meta: RunMeta,
+    /// The description of a plan the runner swaps in once its leaving tasks are out.
+    pending_meta: Option<RunMeta>,
+    /// What happened during ticks that the next reply says (a log ended at a swap).
+    notes: Vec<String>,
     /// The CSV log being written, and its file.
     log: Option<(PathBuf, CsvLog)>,
 }
@@ -123,6 +119,117 @@ pub struct Typed {
     pub line_at: usize,
 }
 
+/// Which stack an edit moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A new edit: the old text goes on the undo stack, the redo stack is cleared.
+    Edit,
+    /// Back to the top of the undo stack.
+    Undo,
+    /// Forward to the top of the redo stack.
+    Redo,
+}
+
+/// An edit to check and synthesize, with everything it needs from the session (taken between
+/// two ticks): it runs on any thread ([`Job::prepare`]) while the robot moves.
+pub struct Job {
+    opts: Options,
+    path: PathBuf,
+    physics: Physics,
+    text: String,
+    typed: Option<Typed>,
+    /// The virtual robot's position when the edit was typed (where new references start; the
+    /// swap starts them again from the state it swaps at).
+    q: Vec<f64>,
+    clock: Option<SharedClock>,
+    /// The session's text the edit was made on.
+    base: String,
+    kind: Kind,
+    started: Instant,
+}
+
+/// A checked and synthesized edit, to [`Session::commit`].
+pub struct Prepared {
+    base: String,
+    kind: Kind,
+    program: Program,
+    text: String,
+    warnings: String,
+    next: Synthesized,
+    meta: RunMeta,
+    started: Instant,
+}
+
+impl Job {
+    /// Checks, formats and synthesizes the edit on the running phase clock.
+    pub fn prepare(self) -> Result<Prepared, Refused> {
+        let (program, text, warnings) =
+            check(&self.opts, &self.path, &self.text, self.typed.as_ref())?;
+        let urdf = crate::preflight::robot_model(&self.path, &program)?;
+        let dmps = crate::run::load_dmps(&self.path, &program)?;
+        let objects = objects(self.opts.scene);
+        let inputs = Inputs {
+            urdf: &urdf,
+            dmps: &dmps,
+            objects: &objects,
+            q0: &self.q,
+        };
+        let next = synth::synthesize_on(&program, &inputs, self.clock.clone())
+            .map_err(|d| show(&self.path, &text, &d))?;
+        let meta = meta_of(
+            &meta_names(&self.opts, &self.path),
+            &program,
+            &next,
+            self.physics,
+            &urdf,
+        );
+        Ok(Prepared {
+            base: self.base,
+            kind: self.kind,
+            program,
+            text,
+            warnings,
+            next,
+            meta,
+            started: self.started,
+        })
+    }
+}
+
+/// What a blended swap did, for the reply.
+fn describe(r: &BlendedSwap, now: f64) -> String {
+    let kept = r.kept.iter().filter(|k| k.is_some()).count();
+    let names = |v: &[String]| {
+        v.iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut parts = Vec::new();
+    if !r.leaving.is_empty() {
+        parts.push(format!("{} fading out", names(&r.leaving)));
+    }
+    if !r.entering.is_empty() {
+        parts.push(format!("{} fading in", names(&r.entering)));
+    }
+    if !r.faded.is_empty() {
+        parts.push(format!("{} fading to the new command", names(&r.faded)));
+    }
+    if r.priorities {
+        parts.push("priorities blended".to_string());
+    }
+    let head = if r.leaving.is_empty() {
+        format!("swapped in at t = {now:.3} s")
+    } else {
+        format!("swapping in from t = {now:.3} s (the leaving tasks first)")
+    };
+    let mut out = format!("{head}: {kept} of {} tasks kept", r.kept.len());
+    if !parts.is_empty() {
+        out.push_str(&format!(", {} over {:.3} s", parts.join(", "), r.seconds));
+    }
+    out
+}
+
 impl Session {
     /// Checks `text` (the file at `path`), builds the physical robot at the spec's start, and
     /// synthesizes its plan.
@@ -165,13 +272,14 @@ impl Session {
             runner,
             undo: Vec::new(),
             redo: Vec::new(),
-            blend: None,
             last: None,
             times: TickTimes::default(),
             edit_started: None,
             swap_latency_us: None,
             physics,
             meta,
+            pending_meta: None,
+            notes: Vec::new(),
             log: None,
         };
         Ok((session, warnings))
@@ -197,27 +305,24 @@ impl Session {
         self.last.as_ref()
     }
 
-    /// Whether a priority blend is under way.
+    /// Whether a blended swap is under way.
     pub fn blending(&self) -> bool {
-        self.blend.is_some()
+        self.runner.blending()
     }
 
-    /// One tick: the blend's next matrix, then [`Runner::step`].
+    /// One tick ([`Runner::step`], which moves a blend on), logged.
     pub fn tick(&mut self) -> Result<(), String> {
-        if let Some(b) = &mut self.blend {
-            b.done += 1;
-            let s = (b.done as f64 / b.ticks as f64).min(1.0);
-            let a = &b.from * (1.0 - s) + &b.to * s;
-            let finished = b.done >= b.ticks;
-            self.runner
-                .controller_mut()
-                .set_priority(a)
-                .map_err(|e| format!("internal: {e}"))?;
-            if finished {
-                self.blend = None;
-            }
-        }
         let record = self.runner.step().map_err(|e| e.to_string())?;
+        // A plan that waited for its leaving tasks came in at this tick: the log follows it.
+        if !self.runner.swap_pending()
+            && let Some(meta) = self.pending_meta.take()
+            && let Some(note) = self.follow(meta)?
+        {
+            self.notes.push(format!(
+                "t = {:.3} s: the new plan is in; {note}",
+                record.time
+            ));
+        }
         if let Some((file, log)) = &mut self.log
             && let Err(e) = log.write(&self.meta, &record)
         {
@@ -239,6 +344,26 @@ impl Session {
         }
     }
 
+    /// What happened during the ticks since the last call (each a line).
+    pub fn take_notes(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.notes)
+    }
+
+    /// The running plan is now the one `meta` describes: a log of other columns ends. What
+    /// the reply says of it.
+    fn follow(&mut self, meta: RunMeta) -> Result<Option<String>, String> {
+        let mut note = None;
+        if !same_columns(&self.meta, &meta)
+            && let Some(file) = self.log_stop()?
+        {
+            note = Some(format!(
+                "the log {file} ends here (the new plan logs other columns)"
+            ));
+        }
+        self.meta = meta;
+        Ok(note)
+    }
+
     /// Runs `seconds` of simulated time (whole ticks).
     pub fn run_for(&mut self, seconds: f64) -> Result<u64, String> {
         let ticks = (seconds / self.runner.controller().dt()).round().max(0.0) as u64;
@@ -248,128 +373,90 @@ impl Session {
         Ok(ticks)
     }
 
-    /// Applies a new text of the spec as an edit: on success the old text goes on the undo
-    /// stack (the redo stack is cleared) and the message says what changed.
+    /// Applies a new text of the spec as an edit, here and now (a [`Job`] prepared on this
+    /// thread): on success the old text goes on the undo stack (the redo stack is cleared) and
+    /// the message says what changed.
+    #[cfg(test)]
     pub fn edit(&mut self, text: &str) -> Result<String, Refused> {
-        self.edit_typed(text, None)
+        let job = self.job(text, None, Kind::Edit);
+        self.commit(job.prepare())
     }
 
-    /// [`edit`](Session::edit), showing the diagnostics inside `typed` in the line as typed.
-    pub fn edit_typed(&mut self, text: &str, typed: Option<&Typed>) -> Result<String, Refused> {
-        let old = self.text.clone();
-        let message = self.swap_to(text, typed)?;
-        self.undo.push(old);
-        self.redo.clear();
-        Ok(message)
-    }
-
-    /// Goes back to the text before the last edit.
-    pub fn undo(&mut self) -> Result<String, Refused> {
-        let Some(previous) = self.undo.pop() else {
-            return Err("nothing to undo".into());
-        };
-        let current = self.text.clone();
-        match self.swap_to(&previous, None) {
-            Ok(m) => {
-                self.redo.push(current);
-                Ok(m)
-            }
-            Err(e) => {
-                self.undo.push(previous);
-                Err(e)
-            }
+    /// The job of an edit to `text`.
+    pub fn job(&self, text: &str, typed: Option<Typed>, kind: Kind) -> Job {
+        Job {
+            opts: self.opts.clone(),
+            path: self.path.clone(),
+            physics: self.physics,
+            text: text.to_string(),
+            typed,
+            q: self.runner.controller().output().q.clone(),
+            clock: self.runner.clock().cloned(),
+            base: self.text.clone(),
+            kind,
+            started: Instant::now(),
         }
     }
 
-    /// Goes forward to the text the last undo left.
-    pub fn redo(&mut self) -> Result<String, Refused> {
-        let Some(next) = self.redo.pop() else {
-            return Err("nothing to redo".into());
-        };
-        let current = self.text.clone();
-        match self.swap_to(&next, None) {
-            Ok(m) => {
-                self.undo.push(current);
-                Ok(m)
-            }
-            Err(e) => {
-                self.redo.push(next);
-                Err(e)
-            }
+    /// The job of going back to the text before the last edit.
+    pub fn undo_job(&self) -> Result<Job, Refused> {
+        match self.undo.last() {
+            Some(previous) => Ok(self.job(previous, None, Kind::Undo)),
+            None => Err("nothing to undo".into()),
         }
     }
 
-    /// Checks, formats and synthesizes `text`, and swaps its plan in. A change of the priority
-    /// matrix alone (the same tasks in the same order) is blended over `--blend`.
-    fn swap_to(&mut self, text: &str, typed: Option<&Typed>) -> Result<String, Refused> {
-        let started = Instant::now();
-        let (program, text, warnings) = check(&self.opts, &self.path, text, typed)?;
-        let urdf = crate::preflight::robot_model(&self.path, &program)?;
-        let dmps = crate::run::load_dmps(&self.path, &program)?;
-        let objects = objects(self.opts.scene);
-        let inputs = Inputs {
-            urdf: &urdf,
-            dmps: &dmps,
-            objects: &objects,
-            q0: &[],
-        };
-        let next = self
+    /// The job of going forward to the text the last undo left.
+    pub fn redo_job(&self) -> Result<Job, Refused> {
+        match self.redo.last() {
+            Some(next) => Ok(self.job(next, None, Kind::Redo)),
+            None => Err("nothing to redo".into()),
+        }
+    }
+
+    /// Swaps a prepared edit in at this tick boundary, blended over `--blend`, and moves the
+    /// undo and redo stacks; a refused one changes nothing. The message says what changed.
+    pub fn commit(&mut self, prepared: Result<Prepared, Refused>) -> Result<String, Refused> {
+        let p = prepared?;
+        if p.base != self.text {
+            return Err("the spec changed while the edit was checked: type it again".into());
+        }
+        let report = self
             .runner
-            .synthesize_plan(&program, &inputs)
-            .map_err(|d| show(&self.path, &text, &d))?;
-        let meta = meta_of(
-            &meta_names(&self.opts, &self.path),
-            &program,
-            &next,
-            self.physics,
-            &urdf,
-        );
-        let from = self.runner.controller().priority().clone();
-        let names = |p: &Program| p.tasks.iter().map(|t| t.name.clone()).collect::<Vec<_>>();
-        let same_tasks = names(&self.program) == names(&program);
-        let reuse = self
-            .runner
-            .swap_plan(next)
+            .swap_plan_blended(p.next, self.opts.blend)
             .map_err(|e| format!("the plan cannot be swapped in: {e}"))?;
-        let to = self.runner.controller().priority().clone();
-        let kept = reuse.iter().filter(|r| r.is_some()).count();
-        let mut message = format!(
-            "{}swapped in at t = {:.3} s: {kept} of {} tasks kept",
-            warnings,
-            self.time(),
-            reuse.len()
-        );
-        self.blend = None;
-        if same_tasks && from.shape() == to.shape() && from != to {
-            let ticks = (self.opts.blend / self.runner.controller().dt()).round() as u64;
-            if ticks > 0 {
-                self.runner
-                    .controller_mut()
-                    .set_priority(from.clone())
-                    .map_err(|e| format!("internal: {e}"))?;
-                self.blend = Some(Blend {
-                    from,
-                    to,
-                    ticks,
-                    done: 0,
-                });
-                message.push_str(&format!(
-                    ", priorities blended over {:.3} s",
-                    self.opts.blend
-                ));
+        let mut message = format!("{}{}", p.warnings, describe(&report, self.time()));
+        // A plan still waiting for an earlier edit's leaving tasks came in with this swap.
+        if let Some(earlier) = self.pending_meta.take()
+            && let Some(note) = self.follow(earlier)?
+        {
+            message.push_str(&format!("; {note}"));
+        }
+        if self.runner.swap_pending() {
+            if !same_columns(&self.meta, &p.meta) && self.log.is_some() {
+                message.push_str("; the log ends when the leaving tasks are out (the new plan logs other columns)");
+            }
+            self.pending_meta = Some(p.meta);
+        } else if let Some(note) = self.follow(p.meta)? {
+            message.push_str(&format!("; {note}"));
+        }
+        match p.kind {
+            Kind::Edit => {
+                self.undo.push(std::mem::take(&mut self.text));
+                self.redo.clear();
+            }
+            Kind::Undo => {
+                self.undo.pop();
+                self.redo.push(std::mem::take(&mut self.text));
+            }
+            Kind::Redo => {
+                self.redo.pop();
+                self.undo.push(std::mem::take(&mut self.text));
             }
         }
-        if !same_columns(&self.meta, &meta)
-            && let Some(file) = self.log_stop()?
-        {
-            message.push_str(&format!(
-                "; the log {file} ends here (the new plan logs other columns)"
-            ));
-        }
-        self.meta = meta;
-        self.program = program;
-        self.text = text;
-        self.edit_started = Some(started);
+        self.program = p.program;
+        self.text = p.text;
+        self.edit_started = Some(p.started);
         Ok(message)
     }
 

@@ -76,7 +76,8 @@ fn tasks(s: &Session) -> String {
 
 /// The priority matrix the controller runs, row i being task i's A_i.
 fn priorities(s: &Session) -> String {
-    let names: Vec<&str> = s.program().tasks.iter().map(|t| t.name.as_str()).collect();
+    // The running plan's tasks (a task fading out is still in it).
+    let names: Vec<&str> = s.runner().plan().iter().map(|t| t.name.as_str()).collect();
     let width = names.iter().map(|n| n.len()).max().unwrap_or(0);
     let column = |n: &str| n.len().max(4);
     let a = s.runner().controller().priority();
@@ -110,7 +111,7 @@ fn status(s: &mut Session) -> String {
         "t = {:.3} s, {} ticks, {} tasks{}\n",
         s.time(),
         s.runner().ticks(),
-        s.program().tasks.len(),
+        s.runner().plan().len(),
         if s.blending() { ", blending" } else { "" }
     );
     let Some(last) = s.last() else {
@@ -118,7 +119,7 @@ fn status(s: &mut Session) -> String {
         return out;
     };
     // The record is of the plan its tick ran; after a swap the names may differ.
-    for (t, r) in s.program().tasks.iter().zip(&last.tasks) {
+    for (t, r) in s.runner().plan().iter().zip(&last.tasks) {
         // A velocity-controlled task (K = 0 on every axis: the joint damping) is judged on its
         // velocity, as the run's summary judges it.
         let by_rate = !t.gains.k.is_empty() && t.gains.k.iter().all(|k| *k == 0.0);

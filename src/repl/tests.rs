@@ -99,6 +99,10 @@ fn refused_edits_leave_the_running_plan_and_its_ir() {
         last.text
     );
     let s = repl.session.as_ref().unwrap();
+    assert_eq!(s.program().tasks.len(), 1);
+    // The removed tasks fade out first, then leave the plan.
+    assert!(!repl.execute("run 1s").failed);
+    let s = repl.session.as_ref().unwrap();
     assert_eq!(s.runner().plan().len(), 1);
 }
 
@@ -153,14 +157,22 @@ fn the_log_goes_on_through_swaps_of_the_same_columns_and_ends_at_other_columns()
         assert!(!r.failed && !r.text.contains("log"), "{line}: {}", r.text);
     }
     let removed = repl.execute("remove b");
-    assert!(removed.text.contains("ends here"), "{}", removed.text);
-    repl.execute("run 0.1s");
+    assert!(
+        removed
+            .text
+            .contains("the log ends when the leaving tasks are out"),
+        "{}",
+        removed.text
+    );
+    // `b` fades out over the blend (0.5 s), then the new plan comes in and the log ends.
+    let ran = repl.execute("run 0.6s");
+    assert!(ran.text.contains("ends here"), "{}", ran.text);
     assert_eq!(repl.execute("log off").text, "no log is being written\n");
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(
         text.lines().count(),
-        1 + 150,
-        "header and the 150 ticks before `remove b`"
+        1 + 150 + 250,
+        "header, the 150 ticks before `remove b` and the 250 of its fade-out"
     );
     let header = text.lines().next().unwrap();
     assert!(

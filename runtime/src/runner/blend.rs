@@ -16,8 +16,11 @@
 //!   ([`Controller::swap_plan_fading`]).
 //!
 //! A swap that removes tasks therefore takes effect after one blend time (the fade-out), and
-//! one that also adds tasks takes two. A new swap while a fade-out is under way first swaps the
-//! waiting plan in at once.
+//! one that also adds tasks takes two. A new blended swap while one is under way starts from
+//! the plan and the matrix running at that tick (a plan waiting for a fade-out is dropped: the
+//! new one is built from the same edited spec, so its tasks leave again, from where they are).
+//! A task replaced while it fades into a successor starts a new fade from the successor, so
+//! what remained of the old one is a step.
 
 use nalgebra::DMatrix;
 use taskc_lang::ir;
@@ -167,7 +170,11 @@ impl<R: PhysicalRobot> Runner<R> {
         next: Synthesized,
         seconds: f64,
     ) -> Result<BlendedSwap, RunError> {
-        self.finish_blend()?;
+        // A blend under way stops where it is, and a plan waiting for its leaving tasks is
+        // dropped: `next` is taken over from the plan and the matrix running now (a task still
+        // fading out leaves `next` too, and goes on fading from where it is).
+        self.blend = None;
+        self.pending = None;
         let ticks = (seconds.max(0.0) / self.controller.dt()).round() as u64;
         let old = names(&self.plan);
         let new = names(&next.plan);
