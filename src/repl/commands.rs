@@ -65,6 +65,9 @@ remove TASK          remove a task (and it from the priority chains)
 undo, redo           step back or forward through the edits
 save FILE            write the running spec, formatted
 log FILE, log off    start (or end) a CSV log of every tick, as `taskc run --log` writes
+plot [TASK] [--dir DIR]
+                     write the figures of `taskc run --plot` (only TASK's, with TASK) of
+                     what ran since the last load or reset into DIR (taskc-repl-plots)
 help                 this list
 quit                 end the session
 ";
@@ -216,6 +219,7 @@ impl Repl {
                     Err(e) => Reply::failed(e),
                 }
             }
+            "plot" => super::plot::command(s, line, &w),
             "show" => show::show(s, &w[1..].iter().map(|x| x.1).collect::<Vec<_>>()),
             "undo" => done(s.undo()),
             "redo" => done(s.redo()),
@@ -267,7 +271,7 @@ fn done(result: Result<String, String>) -> Reply {
 }
 
 /// `no task NAME`, at the name in the line as typed.
-fn unknown_task(s: &Session, line: &str, at: usize, name: &str) -> Reply {
+pub(super) fn unknown_task(s: &Session, line: &str, at: usize, name: &str) -> Reply {
     let (ast, _) = taskc_lang::parse(0, s.text());
     let names = ast
         .as_ref()

@@ -15,9 +15,10 @@ use taskc_lang::ast::TASK_KEYWORDS;
 use super::commands::HELP;
 
 /// Every command word.
-const COMMANDS: [&str; 21] = [
+const COMMANDS: [&str; 22] = [
     "load", "reload", "run", "pause", "step", "reset", "show", "priority", "level", "set",
-    "enable", "disable", "add", "remove", "undo", "redo", "save", "log", "help", "quit", "exit",
+    "enable", "disable", "add", "remove", "undo", "redo", "save", "log", "plot", "help", "quit",
+    "exit",
 ];
 /// What `show` shows.
 const TOPICS: [&str; 6] = ["tasks", "priorities", "ir", "status", "task", "spec"];
@@ -97,6 +98,8 @@ pub fn candidates(line: &str, pos: usize, words: &Words) -> (usize, Vec<String>)
         ["show", "task"]
         | ["set" | "level" | "enable" | "disable" | "remove"]
         | ["priority", ..] => tasks(),
+        ["plot"] | ["plot", "--dir", _] => tasks().into_iter().chain(["--dir"]).collect(),
+        ["plot", t] if *t != "--dir" => vec!["--dir"],
         ["set", _] => TASK_KEYWORDS.to_vec(),
         ["set", _, "source", ..] if before.contains("object(") && !before.ends_with(')') => {
             words.objects.iter().map(String::as_str).collect()
@@ -154,6 +157,13 @@ impl Completer for ReplHelper {
     ) -> rustyline::Result<(usize, Vec<Pair>)> {
         let first = line.split_whitespace().next();
         if matches!(first, Some("load" | "save" | "log")) && line[..pos].contains(' ') {
+            return self.files.complete(line, pos, ctx);
+        }
+        // `plot … --dir DIR`: the folder.
+        let before: Vec<&str> = line[..pos].split_whitespace().collect();
+        let typing = !line[..pos].ends_with(char::is_whitespace);
+        let dir_at = before.len().saturating_sub(usize::from(typing) + 1);
+        if first == Some("plot") && before.get(dir_at) == Some(&"--dir") && dir_at > 0 {
             return self.files.complete(line, pos, ctx);
         }
         let (start, found) = candidates(line, pos, &self.words());
@@ -216,6 +226,10 @@ mod tests {
             ["hold_pose", "hold_position"]
         );
         assert!(complete("undo x").is_empty());
+        assert_eq!(complete("plot r"), ["reach", "rest"]);
+        assert_eq!(complete("plot -"), ["--dir"]);
+        assert_eq!(complete("plot reach "), ["--dir"]);
+        assert!(complete("plot --dir ").is_empty());
         // The word starts after the last space.
         assert_eq!(candidates("set re", 6, &words()).0, 4);
     }
@@ -225,6 +239,8 @@ mod tests {
         assert_eq!(hint("se").as_deref(), Some("t TASK PROPERTY …"));
         assert_eq!(hint("set ").as_deref(), Some("TASK PROPERTY …"));
         assert_eq!(hint("level ").as_deref(), Some("TASK X"));
+        assert_eq!(hint("pl").as_deref(), Some("ot [TASK] [--dir DIR]"));
+        assert_eq!(hint("plot ").as_deref(), Some("[TASK] [--dir DIR]"));
         assert_eq!(hint("re"), None, "several commands match");
         assert_eq!(hint("set reach "), None);
         assert_eq!(hint(""), None);

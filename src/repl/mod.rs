@@ -11,11 +11,13 @@
 //! | `edit.rs` | edits as text edits of the spec |
 //! | `session.rs` | the session engine: text, IR, runner, undo/redo, blended priority swaps |
 //! | `show.rs` | `show …` |
+//! | `plot.rs` | `plot …`: the figures of what ran since the last `load` or `reset` |
 
 pub mod commands;
 pub mod complete;
 pub mod edit;
 pub mod interactive;
+pub mod plot;
 pub mod session;
 pub mod show;
 #[cfg(test)]

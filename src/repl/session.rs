@@ -21,6 +21,8 @@ use crate::run::log::CsvLog;
 use crate::run::physical::{self, Physical};
 use crate::run::record::RunMeta;
 use crate::run::{MetaOf, meta_of};
+
+use super::plot::Plots;
 use taskc_sims::Physics;
 
 /// How the session's robot is built and edits blend.
@@ -80,6 +82,8 @@ pub struct Session {
     meta: RunMeta,
     /// The CSV log being written, and its file.
     log: Option<(PathBuf, CsvLog)>,
+    /// What ran since the load, for `plot`.
+    plots: Plots,
 }
 
 /// Whether two plans log the same columns: the same tasks and axes, joints and frames.
@@ -171,6 +175,7 @@ impl Session {
             edit_started: None,
             swap_latency_us: None,
             physics,
+            plots: Plots::new(&meta),
             meta,
             log: None,
         };
@@ -197,6 +202,11 @@ impl Session {
         self.last.as_ref()
     }
 
+    /// What ran since the load, for `plot`.
+    pub fn plots(&self) -> &Plots {
+        &self.plots
+    }
+
     /// Whether a priority blend is under way.
     pub fn blending(&self) -> bool {
         self.blend.is_some()
@@ -218,6 +228,8 @@ impl Session {
             }
         }
         let record = self.runner.step().map_err(|e| e.to_string())?;
+        self.plots
+            .add(&self.meta, &record, self.edit_started.is_some());
         if let Some((file, log)) = &mut self.log
             && let Err(e) = log.write(&self.meta, &record)
         {

@@ -24,6 +24,8 @@ const VIRTUAL: RGBColor = RGBColor(31, 119, 180);
 const PHYSICAL: RGBColor = RGBColor(255, 127, 14);
 const BOUND: RGBColor = RGBColor(214, 39, 40);
 const PERIOD: RGBColor = RGBColor(110, 110, 110);
+/// The REPL's edits on the time axes.
+const MARK: RGBColor = RGBColor(44, 160, 44);
 
 /// What a curve is; decides its style and its legend entry.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -92,6 +94,25 @@ pub fn prepare_dir(dir: &Path) -> Result<(), String> {
 /// Writes the figures of a run into `dir` (created if needed), each as PNG and SVG:
 /// `task_<name>`, `joints`, `joint_velocities` and `tick_time`. Returns the files written.
 pub fn write_plots(meta: &RunMeta, h: &History, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    write_figures(meta, h, dir, Select::default())
+}
+
+/// Which of a run's figures [`write_figures`] draws, and what it marks on their time axes.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Select<'a> {
+    /// Only the figure of the task of this name (else every figure).
+    pub task: Option<&'a str>,
+    /// Times drawn as vertical lines on every time axis (the REPL's edits), s.
+    pub marks: &'a [f64],
+}
+
+/// [`write_plots`] of the figures `select` picks, its marks drawn.
+pub fn write_figures(
+    meta: &RunMeta,
+    h: &History,
+    dir: &Path,
+    select: Select<'_>,
+) -> Result<Vec<PathBuf>, String> {
     if h.is_empty() {
         return Err(format!(
             "{}: nothing to plot, the run recorded no ticks",
@@ -104,18 +125,27 @@ pub fn write_plots(meta: &RunMeta, h: &History, dir: &Path) -> Result<Vec<PathBu
         .tasks
         .iter()
         .enumerate()
+        .filter(|(_, task)| select.task.is_none_or(|name| task.name == name))
         .map(|(k, task)| task_figure(k, task, h))
         .collect();
-    if !meta.joints.is_empty() {
-        figures.push(joint_figure(meta, h, false));
-        figures.push(joint_figure(meta, h, true));
+    if select.task.is_none() {
+        if !meta.joints.is_empty() {
+            figures.push(joint_figure(meta, h, false));
+            figures.push(joint_figure(meta, h, true));
+        }
+        figures.push(tick_figure(meta, h));
     }
-    figures.push(tick_figure(meta, h));
+    let marks: Vec<f64> = select
+        .marks
+        .iter()
+        .copied()
+        .filter(|t| t.is_finite() && (span.0..=span.1).contains(t))
+        .collect();
     let mut written = Vec::new();
     for fig in &figures {
         for ext in ["png", "svg"] {
             let path = dir.join(format!("{}.{ext}", fig.stem));
-            render(&path, fig, span)?;
+            render(&path, fig, span, &marks)?;
             written.push(path);
         }
     }
@@ -125,15 +155,23 @@ pub fn write_plots(meta: &RunMeta, h: &History, dir: &Path) -> Result<Vec<PathBu
 /// The files [`write_plots`] writes into `dir` for a run described by `meta` (so that they can
 /// be checked before the run).
 pub fn figure_files(meta: &RunMeta, dir: &Path) -> Vec<PathBuf> {
+    figure_files_of(meta, dir, None)
+}
+
+/// The files [`write_figures`] writes into `dir` with [`Select::task`] `task`.
+pub fn figure_files_of(meta: &RunMeta, dir: &Path, task: Option<&str>) -> Vec<PathBuf> {
     let mut stems: Vec<String> = meta
         .tasks
         .iter()
+        .filter(|t| task.is_none_or(|name| t.name == name))
         .map(|t| format!("task_{}", file_stem(&t.name)))
         .collect();
-    if !meta.joints.is_empty() {
-        stems.extend(["joints".into(), "joint_velocities".into()]);
+    if task.is_none() {
+        if !meta.joints.is_empty() {
+            stems.extend(["joints".into(), "joint_velocities".into()]);
+        }
+        stems.push("tick_time".into());
     }
-    stems.push("tick_time".into());
     stems
         .iter()
         .flat_map(|s| ["png", "svg"].map(|ext| dir.join(format!("{s}.{ext}"))))
@@ -347,7 +385,7 @@ fn file_stem(name: &str) -> String {
         .collect()
 }
 
-fn render(path: &Path, fig: &Figure, span: (f64, f64)) -> Result<(), String> {
+fn render(path: &Path, fig: &Figure, span: (f64, f64), marks: &[f64]) -> Result<(), String> {
     let rows = fig.panels.len().div_ceil(fig.cols).max(1) as u32;
     let cols = fig.cols as u32;
     let width = if cols == 1 { 1000 } else { cols * PANEL.0 };
@@ -358,6 +396,7 @@ fn render(path: &Path, fig: &Figure, span: (f64, f64)) -> Result<(), String> {
             BitMapBackend::new(path, size).into_drawing_area(),
             fig,
             span,
+            marks,
             true,
         )
         .map_err(|e| e.to_string())
@@ -366,6 +405,7 @@ fn render(path: &Path, fig: &Figure, span: (f64, f64)) -> Result<(), String> {
             SVGBackend::new(path, size).into_drawing_area(),
             fig,
             span,
+            marks,
             false,
         )
         .map_err(|e| e.to_string())
@@ -383,6 +423,7 @@ fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     fig: &Figure,
     span: (f64, f64),
+    marks: &[f64],
     bitmap: bool,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
@@ -393,11 +434,11 @@ fn draw<DB: DrawingBackend>(
         (16, 10),
         ("sans-serif", 24).into_font().color(&BLACK),
     ))?;
-    draw_legend(&legend, fig)?;
+    draw_legend(&legend, fig, !marks.is_empty())?;
     let rows = fig.panels.len().div_ceil(fig.cols).max(1);
     for (area, panel) in grid.split_evenly((rows, fig.cols)).iter().zip(&fig.panels) {
         if let Some(panel) = panel {
-            draw_panel(area, panel, fig, span, bitmap)?;
+            draw_panel(area, panel, fig, span, marks, bitmap)?;
         }
     }
     root.present()
@@ -406,6 +447,7 @@ fn draw<DB: DrawingBackend>(
 fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     fig: &Figure,
+    marked: bool,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let panels = || fig.panels.iter().flatten();
     let mut lines: Vec<Line> = Vec::new();
@@ -451,6 +493,13 @@ fn draw_legend<DB: DrawingBackend>(
         ))?;
         label(&mut x, fig.active_label)?;
     }
+    if marked {
+        area.draw(&PathElement::new(
+            vec![(x + 14, y - 10), (x + 14, y + 10)],
+            MARK.stroke_width(2),
+        ))?;
+        label(&mut x, "edit")?;
+    }
     Ok(())
 }
 
@@ -471,6 +520,7 @@ fn draw_panel<DB: DrawingBackend>(
     panel: &Panel,
     fig: &Figure,
     (t0, t1): (f64, f64),
+    marks: &[f64],
     bitmap: bool,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let range = y_range(panel);
@@ -519,6 +569,12 @@ fn draw_panel<DB: DrawingBackend>(
         chart.draw_series(std::iter::once(Rectangle::new(
             [(a, lo), (b, hi)],
             shade().filled(),
+        )))?;
+    }
+    for &t in marks {
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(t, lo), (t, hi)],
+            MARK.mix(0.7).stroke_width(2),
         )))?;
     }
     for &b in &range.shown {

@@ -1,0 +1,410 @@
+//! `plot [TASK] [--dir DIR]`: the figures of `taskc run --plot` ([`crate::run::plot`]) of what
+//! ran since the last `load` or `reset`.
+//!
+//! The session keeps a [`Plots`]: the run as a short sequence of segments, one per set of logged
+//! columns (tasks, their axes, joints), each a [`History`] (at most 1,024 buckets) with its
+//! [`RunMeta`]. Every tick goes into the last segment. The first tick under a new plan (an edit,
+//! `undo`, `redo`, `reload`) is marked; a plan of the same columns (a priority swap, new gains)
+//! only replaces the segment's description (the figures' titles show the plan running now),
+//! one of other columns (a task added or removed, other axes) starts a new segment. At most
+//! [`MAX_SEGMENTS`] are kept: the oldest two are merged into one when there would be more, so the
+//! memory is bounded (a few [`History`]s) however long the session and however many its edits.
+//!
+//! `plot` draws the session as one run: every task by name over the whole time (a task's
+//! curves have gaps where it was not in the plan), the joints and the tick time, with the times
+//! of the edits as vertical lines. Segments are merged for it as for the bound: their buckets
+//! (min and max of each curve, in time order) are fed to a fresh [`History`] of the union of
+//! their columns as ticks of two rows, which keeps every extreme.
+
+use std::path::{Path, PathBuf};
+
+use crate::run::plot::{self, History, Select};
+use crate::run::record::{RunMeta, TaskRow, TickRow};
+
+use super::commands::Reply;
+use super::session::Session;
+
+/// At most this many segments (sets of columns) are kept; more merge the oldest two.
+pub const MAX_SEGMENTS: usize = 4;
+/// At most this many edit times are kept (the latest).
+pub const MAX_MARKS: usize = 256;
+/// Where `plot` writes without `--dir` (relative to the working folder).
+pub const DEFAULT_DIR: &str = "taskc-repl-plots";
+/// The command's usage.
+pub const USAGE: &str = "usage: plot [TASK] [--dir DIR]";
+
+/// The ticks of one set of columns, and the running plan's description of them.
+#[derive(Debug, Clone)]
+struct Segment {
+    meta: RunMeta,
+    history: History,
+}
+
+/// What ran since the last `load` or `reset`, for the figures (see the [module](self)).
+#[derive(Debug, Clone)]
+pub struct Plots {
+    segments: Vec<Segment>,
+    /// Times of the first ticks under a new plan, s.
+    marks: Vec<f64>,
+}
+
+/// Whether two plans log the same columns (what [`History`] keeps per tick).
+fn same_columns(a: &RunMeta, b: &RunMeta) -> bool {
+    a.tasks.len() == b.tasks.len()
+        && a.tasks
+            .iter()
+            .zip(&b.tasks)
+            .all(|(x, y)| x.name == y.name && x.axes == y.axes)
+        && a.joints.len() == b.joints.len()
+        && a.joints
+            .iter()
+            .zip(&b.joints)
+            .all(|(x, y)| x.name == y.name)
+}
+
+impl Plots {
+    /// Nothing run yet under the plan `meta`.
+    pub fn new(meta: &RunMeta) -> Plots {
+        Plots {
+            segments: vec![Segment {
+                meta: meta.clone(),
+                history: History::new(meta),
+            }],
+            marks: Vec::new(),
+        }
+    }
+
+    /// Adds a tick run under the plan `meta`; `edited`: the first tick under a new plan.
+    pub fn add(&mut self, meta: &RunMeta, row: &TickRow, edited: bool) {
+        if edited {
+            self.swapped(meta, row.time);
+        }
+        if let Some(last) = self.segments.last_mut() {
+            last.history.add(&last.meta, row);
+        }
+    }
+
+    /// The plan `meta` runs from `time` on.
+    fn swapped(&mut self, meta: &RunMeta, time: f64) {
+        if self.is_empty() {
+            // Nothing ran under the plans before: the new one is the whole story.
+            *self = Plots::new(meta);
+            return;
+        }
+        if self.marks.len() == MAX_MARKS {
+            self.marks.remove(0);
+        }
+        self.marks.push(time);
+        match self.segments.last_mut() {
+            Some(last) if last.history.is_empty() => {
+                *last = Segment {
+                    meta: meta.clone(),
+                    history: History::new(meta),
+                }
+            }
+            Some(last) if same_columns(&last.meta, meta) => last.meta = meta.clone(),
+            _ => {
+                self.segments.push(Segment {
+                    meta: meta.clone(),
+                    history: History::new(meta),
+                });
+                if self.segments.len() > MAX_SEGMENTS {
+                    let merged = merge(&self.segments[..2]);
+                    self.segments.splice(..2, [merged]);
+                }
+            }
+        }
+    }
+
+    /// Whether no tick ran.
+    pub fn is_empty(&self) -> bool {
+        self.segments.iter().all(|s| s.history.is_empty())
+    }
+
+    /// How many segments (sets of columns) there are.
+    pub fn segments(&self) -> usize {
+        self.segments.len()
+    }
+
+    /// The times of the edits, s.
+    pub fn marks(&self) -> &[f64] {
+        &self.marks
+    }
+
+    /// The whole session as one run: the union of the segments' columns and their ticks.
+    fn whole(&self) -> Segment {
+        let ran: Vec<Segment> = self
+            .segments
+            .iter()
+            .filter(|s| !s.history.is_empty())
+            .cloned()
+            .collect();
+        match ran.as_slice() {
+            [one] => one.clone(),
+            _ => merge(&ran),
+        }
+    }
+
+    /// Every task that ran, by name.
+    pub fn task_names(&self) -> Vec<String> {
+        union(&self.segments)
+            .tasks
+            .into_iter()
+            .map(|t| t.name)
+            .collect()
+    }
+
+    /// Writes the figures (all, or `task`'s) into `dir`, never over one of `inputs`: the files.
+    pub fn write(
+        &self,
+        dir: &Path,
+        task: Option<&str>,
+        inputs: &[PathBuf],
+    ) -> Result<Vec<PathBuf>, String> {
+        let whole = self.whole();
+        for file in plot::figure_files_of(&whole.meta, dir, task) {
+            crate::files::check_output(&file, inputs, false, "a figure")?;
+        }
+        std::fs::create_dir_all(dir).map_err(|e| {
+            format!(
+                "{}: the folder cannot be created or written to: {e}",
+                dir.display()
+            )
+        })?;
+        plot::write_figures(
+            &whole.meta,
+            &whole.history,
+            dir,
+            Select {
+                task,
+                marks: &self.marks,
+            },
+        )
+    }
+}
+
+/// The columns of all `segments`: the tasks of the latest, then those only in earlier ones
+/// (latest first); a task's axes and the joints likewise, by name. A task's description is
+/// its latest.
+fn union(segments: &[Segment]) -> RunMeta {
+    let mut metas = segments.iter().rev().map(|s| &s.meta);
+    let Some(latest) = metas.next() else {
+        return RunMeta {
+            spec: String::new(),
+            model: String::new(),
+            scene: String::new(),
+            dt: 0.0,
+            physics_timestep: 0.0,
+            substeps: 0,
+            objective: "",
+            tasks: Vec::new(),
+            joints: Vec::new(),
+        };
+    };
+    let mut out = latest.clone();
+    for meta in metas {
+        for task in &meta.tasks {
+            let Some(have) = out.tasks.iter_mut().find(|t| t.name == task.name) else {
+                out.tasks.push(task.clone());
+                continue;
+            };
+            for (a, axis) in task.axes.iter().enumerate() {
+                if have.axes.contains(axis) {
+                    continue;
+                }
+                have.axes.push(axis.clone());
+                have.units.push(task.units.get(a).copied().unwrap_or("?"));
+                have.position_bounds
+                    .push(task.position_bounds.get(a).copied().flatten());
+                have.velocity_bounds
+                    .push(task.velocity_bounds.get(a).copied().flatten());
+                have.velocity_controlled
+                    .push(task.velocity_controlled.get(a).copied().unwrap_or(false));
+            }
+        }
+        for joint in &meta.joints {
+            if !out.joints.iter().any(|j| j.name == joint.name) {
+                out.joints.push(joint.clone());
+            }
+        }
+    }
+    out
+}
+
+/// `segments` (in time order) as one: a [`History`] of the union of their columns, fed each
+/// bucket's points as ticks (the first and the last tick's time), NaN where a segment has no
+/// such column.
+fn merge(segments: &[Segment]) -> Segment {
+    let meta = union(segments);
+    let mut history = History::new(&meta);
+    for s in segments {
+        replay(s, &meta, &mut history);
+    }
+    Segment { meta, history }
+}
+
+/// Feeds the points of `s` to `into`, a history of `meta` (a superset of its columns).
+fn replay(s: &Segment, meta: &RunMeta, into: &mut History) {
+    let h = &s.history;
+    let n_tasks = s.meta.tasks.len();
+    // Per union task: its index in `s` and per union axis its curves there.
+    let tasks: Vec<(Option<usize>, Vec<Option<[Vec<f64>; 6]>>)> = meta
+        .tasks
+        .iter()
+        .map(|t| {
+            let k = s.meta.tasks.iter().position(|x| x.name == t.name);
+            let axes = t
+                .axes
+                .iter()
+                .map(|axis| {
+                    let k = k?;
+                    let a = s.meta.tasks[k].axes.iter().position(|x| x == axis)?;
+                    Some(std::array::from_fn(|v| h.task_curve(k, a, v)))
+                })
+                .collect();
+            (k, axes)
+        })
+        .collect();
+    let bound: Vec<Option<Vec<bool>>> = tasks
+        .iter()
+        .map(|(k, _)| k.map(|k| h.bound_active(k)))
+        .collect();
+    let joints: Vec<Option<([Vec<f64>; 4], Vec<bool>)>> = meta
+        .joints
+        .iter()
+        .map(|j| {
+            let i = s.meta.joints.iter().position(|x| x.name == j.name)?;
+            Some((
+                std::array::from_fn(|v| h.joint_curve(i, v)),
+                h.limit_active(i, n_tasks),
+            ))
+        })
+        .collect();
+    let at = |c: &[f64], p: usize| c.get(p).copied().unwrap_or(f64::NAN);
+    let mut p = 0;
+    for (i, b) in h.buckets().iter().enumerate() {
+        let points = if b.ticks > 1 { 2 } else { 1 };
+        for second in 0..points {
+            let task_rows = tasks
+                .iter()
+                .zip(&bound)
+                .map(|((_, axes), bound)| {
+                    let value = |v: usize| -> Vec<f64> {
+                        axes.iter()
+                            .map(|c| c.as_ref().map_or(f64::NAN, |c| at(&c[v], p)))
+                            .collect()
+                    };
+                    TaskRow {
+                        reference: value(0),
+                        virtual_state: value(1),
+                        physical_state: value(2),
+                        reference_rate: value(3),
+                        virtual_rate: value(4),
+                        physical_rate: value(5),
+                        bound_active: bound
+                            .as_ref()
+                            .is_some_and(|f| f.get(i).copied().unwrap_or(false)),
+                        rank: 0,
+                    }
+                })
+                .collect();
+            let joint = |v: usize| -> Vec<f64> {
+                joints
+                    .iter()
+                    .map(|j| j.as_ref().map_or(f64::NAN, |(c, _)| at(&c[v], p)))
+                    .collect()
+            };
+            let row = TickRow {
+                time: if second == 0 { b.first } else { b.last },
+                tasks: task_rows,
+                q_physical: joint(0),
+                q_virtual: joint(1),
+                qd_physical: joint(2),
+                qd_virtual: joint(3),
+                limit_active: joints
+                    .iter()
+                    .map(|j| {
+                        j.as_ref()
+                            .is_some_and(|(_, f)| f.get(i).copied().unwrap_or(false))
+                    })
+                    .collect(),
+                tick_us: if second == 0 { b.tick_us } else { f64::NAN },
+                ..TickRow::default()
+            };
+            into.add(meta, &row);
+            p += 1;
+        }
+    }
+}
+
+/// `plot [TASK] [--dir DIR]` on the session `s` (its running plan is not touched).
+pub fn command(s: &Session, line: &str, w: &[(usize, &str)]) -> Reply {
+    let mut dir: Option<&str> = None;
+    let mut task: Option<(usize, &str)> = None;
+    let mut args = w.iter().skip(1);
+    while let Some(&(at, word)) = args.next() {
+        match word {
+            "--dir" => match args.next() {
+                Some(&(_, d)) if dir.is_none() => dir = Some(d),
+                _ => return Reply::failed(USAGE),
+            },
+            _ if word.starts_with("--") => {
+                return Reply::failed(format!("`{word}` is not an option of plot; {USAGE}"));
+            }
+            _ if task.is_none() => task = Some((at, word)),
+            _ => return Reply::failed(USAGE),
+        }
+    }
+    let plots = s.plots();
+    if let Some((at, name)) = task
+        && !plots.task_names().iter().any(|t| t == name)
+    {
+        return super::commands::unknown_task(s, line, at, name);
+    }
+    if plots.is_empty() {
+        return Reply::failed(
+            "nothing ran since the last load or reset: `run` or `step` first, then `plot`",
+        );
+    }
+    let dir = PathBuf::from(dir.unwrap_or(DEFAULT_DIR));
+    let inputs = crate::files::run_inputs(&s.path, s.program());
+    match plots.write(&dir, task.map(|t| t.1), &inputs) {
+        Ok(files) => Reply::text(written(plots, &dir, &files)),
+        Err(e) => Reply::failed(format!("error: {e}")),
+    }
+}
+
+/// The reply: what the figures show and the files.
+fn written(plots: &Plots, dir: &Path, files: &[PathBuf]) -> String {
+    let marks = plots.marks();
+    let edits = match marks {
+        [] => String::new(),
+        [t] => format!("; the edit at t = {t:.3} s is marked"),
+        _ => format!(
+            "; the {} edits at t = {} s are marked",
+            marks.len(),
+            marks
+                .iter()
+                .map(|t| format!("{t:.3}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    };
+    let plans = match plots.segments() {
+        1 => String::new(),
+        n => format!(" ({n} sets of tasks, each task drawn where it ran)"),
+    };
+    let names: Vec<String> = files
+        .iter()
+        .map(|f| {
+            f.file_name()
+                .map_or_else(|| f.display().to_string(), |n| n.to_string_lossy().into())
+        })
+        .collect();
+    format!(
+        "wrote {} figures to {}: the session since the last load or reset{plans}{edits}\n  {}",
+        files.len(),
+        dir.display(),
+        names.join(" ")
+    )
+}
