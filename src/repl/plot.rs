@@ -126,6 +126,16 @@ impl Plots {
         self.segments.len()
     }
 
+    /// The first and the last tick's time, s.
+    pub fn span(&self) -> (f64, f64) {
+        self.segments
+            .iter()
+            .map(|s| s.history.span())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (a, b)| {
+                (lo.min(a), hi.max(b))
+            })
+    }
+
     /// The times of the edits, s.
     pub fn marks(&self) -> &[f64] {
         &self.marks
@@ -379,9 +389,9 @@ fn written(plots: &Plots, dir: &Path, files: &[PathBuf]) -> String {
     let marks = plots.marks();
     let edits = match marks {
         [] => String::new(),
-        [t] => format!("; the edit at t = {t:.3} s is marked"),
+        [t] => format!("; the edit at t = {t:.3} s marked"),
         _ => format!(
-            "; the {} edits at t = {} s are marked",
+            "; the {} edits at t = {} s marked",
             marks.len(),
             marks
                 .iter()
@@ -392,7 +402,7 @@ fn written(plots: &Plots, dir: &Path, files: &[PathBuf]) -> String {
     };
     let plans = match plots.segments() {
         1 => String::new(),
-        n => format!(" ({n} sets of tasks, each task drawn where it ran)"),
+        n => format!(" ({n} sets of tasks: each task drawn where it ran)"),
     };
     let names: Vec<String> = files
         .iter()
@@ -401,8 +411,9 @@ fn written(plots: &Plots, dir: &Path, files: &[PathBuf]) -> String {
                 .map_or_else(|| f.display().to_string(), |n| n.to_string_lossy().into())
         })
         .collect();
+    let (t0, t1) = plots.span();
     format!(
-        "wrote {} figures to {}: the session since the last load or reset{plans}{edits}\n  {}",
+        "wrote {} figures of t = {t0:.3} to {t1:.3} s to {}{plans}{edits}:\n  {}",
         files.len(),
         dir.display(),
         names.join(" ")

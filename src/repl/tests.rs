@@ -172,3 +172,161 @@ fn the_log_goes_on_through_swaps_of_the_same_columns_and_ends_at_other_columns()
     assert!(refused.failed, "{}", refused.text);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The figures in `dir`, by file name.
+fn figures(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn plot_draws_the_session_across_swaps_and_reset_clears_it() {
+    let dir = std::env::temp_dir().join(format!("taskc-repl-plot-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut repl = Repl::new(options(0.5));
+    assert!(!repl.load(&conflict()).failed);
+    let nothing = repl.execute(&format!("plot --dir {}", dir.display()));
+    assert!(
+        nothing.failed && nothing.text.contains("nothing ran"),
+        "{}",
+        nothing.text
+    );
+    assert!(!dir.exists(), "nothing written before a run");
+    let ir = |r: &Repl| taskc_lang::print::print_ir(r.session.as_ref().unwrap().program());
+    for line in [
+        "run 0.5s",
+        "priority b > a; priority a > rest; priority b > rest",
+        "run 0.5s",
+    ] {
+        let r = repl.execute(line);
+        assert!(!r.failed, "{line}: {}", r.text);
+    }
+    let before = ir(&repl);
+    let all = dir.join("all");
+    let r = repl.execute(&format!("plot --dir {}", all.display()));
+    assert!(!r.failed, "{}", r.text);
+    assert!(
+        r.text.contains("wrote 12 figures") && r.text.contains("edit at t = 0.500 s"),
+        "{}",
+        r.text
+    );
+    let stems = [
+        "joint_velocities",
+        "joints",
+        "task_a",
+        "task_b",
+        "task_rest",
+        "tick_time",
+    ];
+    let mut expected: Vec<String> = stems
+        .iter()
+        .flat_map(|s| [format!("{s}.png"), format!("{s}.svg")])
+        .collect();
+    expected.sort();
+    assert_eq!(figures(&all), expected);
+    for name in &expected {
+        let len = std::fs::metadata(all.join(name)).unwrap().len();
+        assert!(len > 1000, "{name}: {len} bytes");
+    }
+    // The plot leaves the plan and its time.
+    assert_eq!(ir(&repl), before);
+    assert!((repl.session.as_ref().unwrap().time() - 1.0).abs() < 1e-9);
+    // The swap shows in the history: one edit, at the first tick of the new plan.
+    let plots = repl.session.as_ref().unwrap().plots();
+    assert!(
+        plots.marks().len() == 1 && (plots.marks()[0] - 0.5).abs() < 1e-9,
+        "{:?}",
+        plots.marks()
+    );
+    assert_eq!(plots.segments(), 1, "a priority swap keeps the columns");
+
+    // One task: its figure only; an unknown task is the other commands' diagnostic.
+    let one = dir.join("one");
+    let r = repl.execute(&format!("plot a --dir {}", one.display()));
+    assert!(!r.failed, "{}", r.text);
+    assert_eq!(figures(&one), ["task_a.png", "task_a.svg"]);
+    let r = repl.execute("plot nosuch");
+    assert!(
+        r.failed && r.text.contains("task::repl::unknown_task"),
+        "{}",
+        r.text
+    );
+    for bad in [
+        "plot a b",
+        "plot --dir",
+        "plot --frob",
+        "plot --dir x --dir y",
+    ] {
+        let r = repl.execute(bad);
+        assert!(
+            r.failed && r.text.contains("usage: plot"),
+            "{bad}: {}",
+            r.text
+        );
+    }
+    // A folder that is a file is refused, not a panic.
+    let r = repl.execute(&format!("plot --dir {}", conflict().display()));
+    assert!(r.failed, "{}", r.text);
+
+    // A task added, then one removed: other columns, and every task still drawn.
+    let add = repl.execute("add task c: hold_position { frame wrist_ft } priority b > c");
+    assert!(!add.failed, "{}", add.text);
+    assert!(!repl.execute("run 0.2s").failed);
+    let removed = repl.execute("remove a");
+    assert!(!removed.failed, "{}", removed.text);
+    assert!(!repl.execute("run 0.2s").failed);
+    let plots = repl.session.as_ref().unwrap().plots();
+    assert_eq!(plots.segments(), 3);
+    assert_eq!(plots.marks().len(), 3);
+    let swapped = dir.join("swapped");
+    let r = repl.execute(&format!("plot --dir {}", swapped.display()));
+    assert!(!r.failed, "{}", r.text);
+    let names = figures(&swapped);
+    for stem in [
+        "task_a",
+        "task_b",
+        "task_c",
+        "task_rest",
+        "joints",
+        "tick_time",
+    ] {
+        assert!(names.contains(&format!("{stem}.png")), "{stem}: {names:?}");
+    }
+    // The removed task is plotted by name; its history is not the running plan's.
+    let r = repl.execute(&format!("plot a --dir {}", dir.join("a").display()));
+    assert!(!r.failed, "{}", r.text);
+    assert_eq!(figures(&dir.join("a")), ["task_a.png", "task_a.svg"]);
+
+    // `reset` clears it.
+    assert!(!repl.execute("reset").failed);
+    let r = repl.execute(&format!("plot --dir {}", dir.join("after").display()));
+    assert!(r.failed && r.text.contains("nothing ran"), "{}", r.text);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_plot_history_stays_bounded_over_many_swaps_of_other_columns() {
+    let mut repl = Repl::new(options(0.0));
+    assert!(!repl.load(&conflict()).failed);
+    assert!(!repl.execute("step 20").failed);
+    for i in 0..(super::plot::MAX_SEGMENTS + 3) {
+        let line = if i % 2 == 0 { "remove b" } else { "undo" };
+        let r = repl.execute(line);
+        assert!(!r.failed, "{line}: {}", r.text);
+        assert!(!repl.execute("step 20").failed);
+    }
+    let s = repl.session.as_ref().unwrap();
+    let plots = s.plots();
+    assert_eq!(plots.segments(), super::plot::MAX_SEGMENTS);
+    assert_eq!(plots.marks().len(), super::plot::MAX_SEGMENTS + 3);
+    let (t0, t1) = plots.span();
+    assert!(t0 == 0.0 && (t1 - (s.time() - s.runner().controller().dt())).abs() < 1e-9);
+    // Merged, every task is still there.
+    let mut names = plots.task_names();
+    names.sort();
+    assert_eq!(names, ["a", "b", "rest"]);
+}
