@@ -157,13 +157,22 @@ fn plot_writes_the_figures_of_the_session_across_swaps() {
     let t = check("plot");
     let p = replies(&t, "plot");
     assert_eq!(p.len(), 3, "{t}");
-    assert!(p[0].contains("nothing ran") && p[2].contains("nothing ran"), "{t}");
+    assert!(
+        p[0].contains("nothing ran") && p[2].contains("nothing ran"),
+        "{t}"
+    );
     assert!(p[1].starts_with("wrote 12 figures"), "{}", p[1]);
     let one = replies(&t, "plot a --dir figures");
     assert!(one[0].contains("task_a.png task_a.svg\n"), "{}", one[0]);
-    assert!(replies(&t, "plot nosuch")[0].contains("unknown_task"), "{t}");
+    assert!(
+        replies(&t, "plot nosuch")[0].contains("unknown_task"),
+        "{t}"
+    );
     let all = replies(&t, "plot --dir figures");
-    assert!(all[0].contains("task_c.png") && all[0].contains("task_a.png"), "{t}");
+    assert!(
+        all[0].contains("task_c.png") && all[0].contains("task_a.png"),
+        "{t}"
+    );
     assert!(t.ends_with("exit status: Some(1)\n"), "{t}");
 }
 

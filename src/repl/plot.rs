@@ -18,6 +18,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::run::plot::history::{JOINT_SERIES, TASK_SERIES};
 use crate::run::plot::{self, History, Select};
 use crate::run::record::{RunMeta, TaskRow, TickRow};
 
@@ -253,12 +254,19 @@ fn merge(segments: &[Segment]) -> Segment {
     Segment { meta, history }
 }
 
+/// A segment's curves of one task axis of the union (reference, virtual, physical and their
+/// rates), if it has the axis.
+type AxisCurves = Option<[Vec<f64>; TASK_SERIES]>;
+/// A segment's curves of one joint of the union, and per bucket whether its limit row was
+/// active, if it has the joint.
+type JointCurves = Option<([Vec<f64>; JOINT_SERIES], Vec<bool>)>;
+
 /// Feeds the points of `s` to `into`, a history of `meta` (a superset of its columns).
 fn replay(s: &Segment, meta: &RunMeta, into: &mut History) {
     let h = &s.history;
     let n_tasks = s.meta.tasks.len();
     // Per union task: its index in `s` and per union axis its curves there.
-    let tasks: Vec<(Option<usize>, Vec<Option<[Vec<f64>; 6]>>)> = meta
+    let tasks: Vec<(Option<usize>, Vec<AxisCurves>)> = meta
         .tasks
         .iter()
         .map(|t| {
@@ -279,7 +287,7 @@ fn replay(s: &Segment, meta: &RunMeta, into: &mut History) {
         .iter()
         .map(|(k, _)| k.map(|k| h.bound_active(k)))
         .collect();
-    let joints: Vec<Option<([Vec<f64>; 4], Vec<bool>)>> = meta
+    let joints: Vec<JointCurves> = meta
         .joints
         .iter()
         .map(|j| {
