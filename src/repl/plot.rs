@@ -427,3 +427,85 @@ fn written(plots: &Plots, dir: &Path, files: &[PathBuf]) -> String {
         names.join(" ")
     )
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+
+    use std::path::PathBuf;
+
+    use taskc_sims::Scene;
+
+    use super::super::session::{Options, Session};
+    use super::*;
+
+    fn extremes(curves: impl IntoIterator<Item = Vec<f64>>) -> (f64, f64) {
+        curves
+            .into_iter()
+            .flatten()
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            })
+    }
+
+    /// Segments merged (for `plot` or for the bound) keep every curve's extremes and the span,
+    /// and a task only in one segment has no values in the others.
+    #[test]
+    fn merged_segments_keep_the_extremes_of_every_curve() {
+        let path =
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/priorities/conflict.task");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let opts = Options {
+            model: "kinematic".into(),
+            scene: Scene::Empty,
+            blend: 0.0,
+        };
+        let (mut s, _) = Session::load(opts, &path, &text).unwrap();
+        // 3000 ticks: the first segment is decimated (buckets of several ticks).
+        s.run_for(6.0).unwrap();
+        let removed = text
+            .replace("priority a ~ b : 0.5\n", "")
+            .replace("priority b > rest\n", "");
+        let removed = removed.split("task b:").next().unwrap().to_string()
+            + "task rest: posture_damping\n\npriority a > rest\n\nrun {\n    rate      500 Hz\n    duration  6 s\n}\n";
+        s.edit(&removed).unwrap();
+        s.run_for(0.5).unwrap();
+        let plots = s.plots();
+        assert_eq!(plots.segments(), 2);
+        let whole = plots.whole();
+        assert_eq!(whole.history.span(), plots.span());
+        assert!(whole.history.buckets().len() <= crate::run::plot::history::MAX_BUCKETS);
+        for (j, joint) in whole.meta.joints.iter().enumerate() {
+            for v in 0..JOINT_SERIES {
+                let parts = plots.segments.iter().map(|seg| {
+                    let i = seg
+                        .meta
+                        .joints
+                        .iter()
+                        .position(|x| x.name == joint.name)
+                        .unwrap();
+                    seg.history.joint_curve(i, v)
+                });
+                assert_eq!(
+                    extremes([whole.history.joint_curve(j, v)]),
+                    extremes(parts),
+                    "{} {v}",
+                    joint.name
+                );
+            }
+        }
+        let b = whole.meta.tasks.iter().position(|t| t.name == "b").unwrap();
+        let first = &plots.segments[0];
+        let k = first.meta.tasks.iter().position(|t| t.name == "b").unwrap();
+        assert_eq!(
+            extremes([whole.history.task_curve(b, 2, 1)]),
+            extremes([first.history.task_curve(k, 2, 1)])
+        );
+        // After the swap b has no values: its curve ends.
+        let times = whole.history.times();
+        let curve = whole.history.task_curve(b, 2, 1);
+        let after = times.iter().zip(&curve).filter(|(t, _)| **t > 6.0);
+        assert!(after.clone().count() > 0 && after.clone().all(|(_, v)| v.is_nan()));
+    }
+}
