@@ -5,8 +5,8 @@
 //! columns (tasks, their axes, joints), each a [`History`] (at most 1,024 buckets) with its
 //! [`RunMeta`]. Every tick goes into the last segment. The first tick under a new plan (an edit,
 //! `undo`, `redo`, `reload`) is marked; a plan of the same columns (a priority swap, new gains)
-//! only replaces the segment's description (the figures' titles show the plan running now),
-//! one of other columns (a task added or removed, other axes) starts a new segment. At most
+//! only replaces the segment's description (a task's figure's title gives its priorities as
+//! they changed, `2 → 1`), one of other columns (a task added or removed, other axes) starts a new segment. At most
 //! [`MAX_SEGMENTS`] are kept: the oldest two are merged into one when there would be more, so the
 //! memory is bounded (a few [`History`]s) however long the session and however many its edits.
 //!
@@ -16,6 +16,7 @@
 //! (min and max of each curve, in time order) are fed to a fresh [`History`] of the union of
 //! their columns as ticks of two rows, which keeps every extreme.
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 use crate::run::plot::history::{JOINT_SERIES, TASK_SERIES};
@@ -29,6 +30,10 @@ use super::session::Session;
 pub const MAX_SEGMENTS: usize = 4;
 /// At most this many edit times are kept (the latest).
 pub const MAX_MARKS: usize = 256;
+/// At most this many tasks are drawn: those of the running plan, then those that ran last.
+pub const MAX_TASKS: usize = 32;
+/// A task's title shows at most this many of its priorities (the latest).
+const MAX_RANKS: usize = 6;
 /// Where `plot` writes without `--dir` (relative to the working folder).
 pub const DEFAULT_DIR: &str = "taskc-repl-plots";
 /// The command's usage.
@@ -47,6 +52,9 @@ pub struct Plots {
     segments: Vec<Segment>,
     /// Times of the first ticks under a new plan, s.
     marks: Vec<f64>,
+    /// Per task name, its ranks as they changed (the latest [`MAX_RANKS`]), and whether
+    /// older ones were dropped.
+    ranks: Vec<(String, Vec<usize>, bool)>,
 }
 
 /// Whether two plans log the same columns (what [`History`] keeps per tick).
@@ -66,13 +74,52 @@ fn same_columns(a: &RunMeta, b: &RunMeta) -> bool {
 impl Plots {
     /// Nothing run yet under the plan `meta`.
     pub fn new(meta: &RunMeta) -> Plots {
-        Plots {
+        let mut plots = Plots {
             segments: vec![Segment {
                 meta: meta.clone(),
                 history: History::new(meta),
             }],
             marks: Vec::new(),
+            ranks: Vec::new(),
+        };
+        plots.rank(meta);
+        plots
+    }
+
+    /// Notes the ranks of the tasks of `meta`.
+    fn rank(&mut self, meta: &RunMeta) {
+        for t in &meta.tasks {
+            let at = match self.ranks.iter().position(|(n, _, _)| *n == t.name) {
+                Some(at) => at,
+                None => {
+                    if self.ranks.len() == MAX_TASKS {
+                        self.ranks.remove(0);
+                    }
+                    self.ranks.push((t.name.clone(), Vec::new(), false));
+                    self.ranks.len() - 1
+                }
+            };
+            let (_, ranks, dropped) = &mut self.ranks[at];
+            if ranks.last() != Some(&t.rank) {
+                if ranks.len() == MAX_RANKS {
+                    ranks.remove(0);
+                    *dropped = true;
+                }
+                ranks.push(t.rank);
+            }
         }
+    }
+
+    /// Per task, its priorities as its figure's title shows them: `2 → 1` after a swap.
+    fn priorities(&self) -> Vec<(String, String)> {
+        self.ranks
+            .iter()
+            .map(|(name, ranks, dropped)| {
+                let list: Vec<String> = ranks.iter().map(usize::to_string).collect();
+                let more = if *dropped { "… → " } else { "" };
+                (name.clone(), format!("{more}{}", list.join(" → ")))
+            })
+            .collect()
     }
 
     /// Adds a tick run under the plan `meta`; `edited`: the first tick under a new plan.
@@ -96,6 +143,7 @@ impl Plots {
             self.marks.remove(0);
         }
         self.marks.push(time);
+        self.rank(meta);
         match self.segments.last_mut() {
             Some(last) if last.history.is_empty() => {
                 *last = Segment {
@@ -143,16 +191,10 @@ impl Plots {
     }
 
     /// The whole session as one run: the union of the segments' columns and their ticks.
-    fn whole(&self) -> Segment {
-        let ran: Vec<Segment> = self
-            .segments
-            .iter()
-            .filter(|s| !s.history.is_empty())
-            .cloned()
-            .collect();
-        match ran.as_slice() {
-            [one] => one.clone(),
-            _ => merge(&ran),
+    fn whole(&self) -> Cow<'_, Segment> {
+        match self.segments.as_slice() {
+            [one] => Cow::Borrowed(one),
+            all => Cow::Owned(merge(all)),
         }
     }
 
@@ -189,14 +231,15 @@ impl Plots {
             Select {
                 task,
                 marks: &self.marks,
+                priorities: &self.priorities(),
             },
         )
     }
 }
 
 /// The columns of all `segments`: the tasks of the latest, then those only in earlier ones
-/// (latest first); a task's axes and the joints likewise, by name. A task's description is
-/// its latest.
+/// (latest first; at most [`MAX_TASKS`] in all, so that merged segments stay bounded); a task's
+/// axes and the joints likewise, by name. A task's description is its latest.
 fn union(segments: &[Segment]) -> RunMeta {
     let mut metas = segments.iter().rev().map(|s| &s.meta);
     let Some(latest) = metas.next() else {
@@ -239,6 +282,7 @@ fn union(segments: &[Segment]) -> RunMeta {
             }
         }
     }
+    out.tasks.truncate(MAX_TASKS.max(latest.tasks.len()));
     out
 }
 

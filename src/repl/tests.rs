@@ -243,6 +243,8 @@ fn plot_draws_the_session_across_swaps_and_reset_clears_it() {
         plots.marks()
     );
     assert_eq!(plots.segments(), 1, "a priority swap keeps the columns");
+    let svg = std::fs::read_to_string(all.join("task_b.svg")).unwrap();
+    assert!(svg.contains("priority 2 → 1"), "the swap in b's title");
 
     // One task: its figure only; an unknown task is the other commands' diagnostic.
     let one = dir.join("one");

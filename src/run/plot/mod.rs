@@ -104,6 +104,9 @@ pub struct Select<'a> {
     pub task: Option<&'a str>,
     /// Times drawn as vertical lines on every time axis (the REPL's edits), s.
     pub marks: &'a [f64],
+    /// Per task name, its priority as a task figure's title shows it (e.g. `2 → 1` after the
+    /// REPL's swaps); a task not in it shows its rank.
+    pub priorities: &'a [(String, String)],
 }
 
 /// [`write_plots`] of the figures `select` picks, its marks drawn.
@@ -126,7 +129,14 @@ pub fn write_figures(
         .iter()
         .enumerate()
         .filter(|(_, task)| select.task.is_none_or(|name| task.name == name))
-        .map(|(k, task)| task_figure(k, task, h))
+        .map(|(k, task)| {
+            let priority = select
+                .priorities
+                .iter()
+                .find(|(name, _)| *name == task.name)
+                .map_or_else(|| task.rank.to_string(), |(_, p)| p.clone());
+            task_figure(k, task, h, &priority)
+        })
         .collect();
     if select.task.is_none() {
         if !meta.joints.is_empty() {
@@ -225,7 +235,8 @@ fn pair(b: Option<(f64, f64)>) -> Vec<f64> {
     b.map_or_else(Vec::new, |(lo, hi)| vec![lo, hi])
 }
 
-fn task_figure(k: usize, task: &TaskMeta, h: &History) -> Figure {
+/// Task `k`'s figure; `priority` is its title's.
+fn task_figure(k: usize, task: &TaskMeta, h: &History, priority: &str) -> Figure {
     let n = task.axes.len();
     let blocks = n.div_ceil(MAX_COLS).max(1);
     let cols = n.div_ceil(blocks).max(1);
@@ -281,10 +292,9 @@ fn task_figure(k: usize, task: &TaskMeta, h: &History) -> Figure {
     Figure {
         stem: format!("task_{}", file_stem(&task.name)),
         title: format!(
-            "task {} ({}, priority {})",
+            "task {} ({}, priority {priority})",
             task.name,
             task.kind.as_str(),
-            task.rank
         ),
         times: h.times(),
         cols,

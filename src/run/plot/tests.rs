@@ -321,7 +321,7 @@ fn velocity_controlled_axes_have_no_position_reference() {
     let (meta, rows) = run(100, 0.9);
     let history = History::of_rows(&meta, &rows);
     let lines = |k: usize| -> Vec<Vec<Line>> {
-        let fig = task_figure(k, &meta.tasks[k], &history);
+        let fig = task_figure(k, &meta.tasks[k], &history, "1");
         fig.panels
             .iter()
             .flatten()
