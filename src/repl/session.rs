@@ -21,9 +21,9 @@ use crate::run::log::CsvLog;
 use crate::run::physical::{self, Physical};
 use crate::run::record::RunMeta;
 use crate::run::{MetaOf, meta_of};
+use taskc_sims::Physics;
 
 use super::plot::Plots;
-use taskc_sims::Physics;
 
 /// How the session's robot is built and edits blend.
 #[derive(Debug, Clone)]
