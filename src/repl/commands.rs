@@ -65,6 +65,9 @@ remove TASK          remove a task (and it from the priority chains)
 undo, redo           step back or forward through the edits
 save FILE            write the running spec, formatted
 log FILE, log off    start (or end) a CSV log of every tick, as `taskc run --log` writes
+plot [TASK] [--dir DIR]
+                     write the figures of `taskc run --plot` (only TASK's, with TASK) of
+                     what ran since the last load or reset into DIR (taskc-repl-plots)
 help                 this list
 quit                 end the session
 ";
@@ -213,11 +216,11 @@ impl Repl {
                 _ => {}
             }
         }
-        Step::Reply(self.run_command(&w, command))
+        Step::Reply(self.run_command(line, &w, command))
     }
 
     /// A command that does not edit the spec.
-    fn run_command(&mut self, w: &[(usize, &str)], command: &str) -> Reply {
+    fn run_command(&mut self, line: &str, w: &[(usize, &str)], command: &str) -> Reply {
         let arg = |i: usize| w.get(i).map(|x| x.1);
         match command {
             "help" => return Reply::text(HELP),
@@ -270,6 +273,7 @@ impl Repl {
                     Err(e) => Reply::failed(e),
                 }
             }
+            "plot" => super::plot::command(s, line, &w),
             "show" => show::show(s, &w[1..].iter().map(|x| x.1).collect::<Vec<_>>()),
             "log" => match arg(1) {
                 None | Some("off") => match s.log_stop() {
@@ -324,7 +328,7 @@ fn done(result: Result<String, String>) -> Reply {
 }
 
 /// `no task NAME`, at the name in the line as typed.
-fn unknown_task(s: &Session, line: &str, at: usize, name: &str) -> Reply {
+pub(super) fn unknown_task(s: &Session, line: &str, at: usize, name: &str) -> Reply {
     let (ast, _) = taskc_lang::parse(0, s.text());
     let names = ast
         .as_ref()

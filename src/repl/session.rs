@@ -25,6 +25,8 @@ use crate::run::record::RunMeta;
 use crate::run::{MetaOf, meta_of};
 use taskc_sims::Physics;
 
+use super::plot::Plots;
+
 /// How the session's robot is built and edits blend.
 #[derive(Debug, Clone)]
 pub struct Options {
@@ -76,6 +78,8 @@ pub struct Session {
     notes: Vec<String>,
     /// The CSV log being written, and its file.
     log: Option<(PathBuf, CsvLog)>,
+    /// What ran since the load, for `plot`.
+    plots: Plots,
 }
 
 /// Whether two plans log the same columns: the same tasks and axes, joints and frames.
@@ -277,6 +281,7 @@ impl Session {
             edit_started: None,
             swap_latency_us: None,
             physics,
+            plots: Plots::new(&meta),
             meta,
             pending_meta: None,
             notes: Vec::new(),
@@ -305,6 +310,11 @@ impl Session {
         self.last.as_ref()
     }
 
+    /// What ran since the load, for `plot`.
+    pub fn plots(&self) -> &Plots {
+        &self.plots
+    }
+
     /// Whether a blended swap is under way.
     pub fn blending(&self) -> bool {
         self.runner.blending()
@@ -314,15 +324,20 @@ impl Session {
     pub fn tick(&mut self) -> Result<(), String> {
         let record = self.runner.step().map_err(|e| e.to_string())?;
         // A plan that waited for its leaving tasks came in at this tick: the log follows it.
+        let mut replanned = false;
         if !self.runner.swap_pending()
             && let Some(meta) = self.pending_meta.take()
-            && let Some(note) = self.follow(meta)?
         {
-            self.notes.push(format!(
-                "t = {:.3} s: the new plan is in; {note}",
-                record.time
-            ));
+            replanned = true;
+            if let Some(note) = self.follow(meta)? {
+                self.notes.push(format!(
+                    "t = {:.3} s: the new plan is in; {note}",
+                    record.time
+                ));
+            }
         }
+        self.plots
+            .add(&self.meta, &record, self.edit_started.is_some(), replanned);
         if let Some((file, log)) = &mut self.log
             && let Err(e) = log.write(&self.meta, &record)
         {
