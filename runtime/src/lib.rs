@@ -17,15 +17,17 @@
 //! | [`runner`] | the control loop ([`runner::Runner`]): controller + physical robot at the control rate, one typed record per tick, plan swaps |
 //! | [`tick_times`] | tick-time quantiles from a fixed histogram (bounded memory, ≤ 0.5 % error) |
 //! | [`wrench`] | the wrist F/T wrench in the world frame, tared at the first tick |
+//! | [`ft`] | the F/T signal path: a real sensor's model (noise, offset, drift, saturation) and the Butterworth low-pass |
 //! | [`robot`] | the robot boundary: [`PhysicalRobot`], its state, and the pure-Rust [`KinematicRobot`] |
 //! | [`hold`] | holding a posture for a time and measuring the drift (`taskc sim`) |
 //!
-//! Filters and admittance come next (see ARCHITECTURE.md at the repository root). Benchmarks and their numbers: `runtime/README.md`.
+//! Admittance comes next (see ARCHITECTURE.md at the repository root). Benchmarks and their numbers: `runtime/README.md`.
 
 pub mod controller;
 pub mod coupled;
 pub mod dmp;
 pub mod files;
+pub mod ft;
 pub mod hold;
 pub mod kinematics;
 pub mod model;
