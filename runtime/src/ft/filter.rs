@@ -24,10 +24,14 @@
 //! polynomial of Eq. 2.61 ([`Butterworth::transfer_function`], for comparison only) loses
 //! digits fast with the order at low fc/fs.
 //!
-//! **Start.** The first sample (or [`LowPass::reset_to`]) sets every section's state to its
-//! steady state for that input: with unity DC gain each section's input and output are the
-//! sample x, so s₁ = (1 − b₀)·x and s₂ = (b₂ − a₂)·x. A constant input then gives that constant
-//! out from the first tick, with no start transient.
+//! **Start.** The first sample x₀ (or [`LowPass::reset_to`]) puts every section in its
+//! steady state for the constant input x₀, so a constant input gives that constant out from the
+//! first tick, with no start transient. The filter keeps that steady state exact: it runs the
+//! sections on the deviation x − x₀ from a zero state and adds x₀ back. By linearity and unity
+//! DC gain this is the same filter as one whose section states start at their steady state for
+//! x₀ (for transposed direct form II, s₁ = (1 − b₀)·x₀, s₂ = (b₂ − a₂)·x₀), but a constant x₀
+//! comes out bit for bit, where those states would drift by the sections' rounded DC gain
+//! (1 + a₁ + a₂ = 4K²/a₀ cancels: a relative error of about ε/K², 10⁻¹² at fc/fs = 1/250).
 //!
 //! Written here rather than taken from a crate: the crates that design Butterworth filters
 //! (`iir_filters`, `butterworth`, `numeris`) filter one scalar channel from a zero state, and
@@ -236,8 +240,11 @@ fn poly_mul(p: &[f64], q: &[f64]) -> Vec<f64> {
 pub struct LowPass {
     design: Butterworth,
     channels: usize,
-    /// Per channel, per section: the two states of transposed direct form II.
+    /// Per channel, per section: the two states of transposed direct form II, of the deviation
+    /// from `origin`.
     state: Vec<[f64; 2]>,
+    /// Per channel: the sample the state started at (x₀ of the module doc).
+    origin: Vec<f64>,
     started: bool,
 }
 
@@ -252,6 +259,7 @@ impl LowPass {
             design,
             channels,
             state,
+            origin: vec![0.0; channels],
             started: false,
         })
     }
@@ -280,17 +288,8 @@ impl LowPass {
     /// filtering `sample` again returns it.
     pub fn reset_to(&mut self, sample: &[f64]) -> Result<(), FilterError> {
         self.check(sample)?;
-        let n = self.design.sections.len();
-        for (c, &x) in sample.iter().enumerate() {
-            for (s, st) in self
-                .design
-                .sections
-                .iter()
-                .zip(&mut self.state[c * n..(c + 1) * n])
-            {
-                *st = [(1.0 - s.b[0]) * x, (s.b[2] - s.a[1]) * x];
-            }
-        }
+        self.origin.copy_from_slice(sample);
+        self.state.fill([0.0; 2]);
         self.started = true;
         Ok(())
     }
@@ -317,18 +316,20 @@ impl LowPass {
             self.reset_to(samples)?;
         }
         let n = self.design.sections.len();
-        for (c, x) in samples.iter_mut().enumerate() {
+        for (c, (x, &x0)) in samples.iter_mut().zip(&self.origin).enumerate() {
+            let mut v = *x - x0;
             for (s, st) in self
                 .design
                 .sections
                 .iter()
                 .zip(&mut self.state[c * n..(c + 1) * n])
             {
-                let w = s.b[0] * *x + st[0];
-                st[0] = s.b[1] * *x - s.a[0] * w + st[1];
-                st[1] = s.b[2] * *x - s.a[1] * w;
-                *x = w;
+                let w = s.b[0] * v + st[0];
+                st[0] = s.b[1] * v - s.a[0] * w + st[1];
+                st[1] = s.b[2] * v - s.a[1] * w;
+                v = w;
             }
+            *x = x0 + v;
         }
         Ok(())
     }
