@@ -1,6 +1,8 @@
 //! The Butterworth low-pass of `runtime::ft`: its design against scipy, its frequency response
 //! against the analog prototype, its start at the first sample, and its errors.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
+// The reference values are scipy's digits as printed, one of them −1/√2.
+#![allow(clippy::approx_constant)]
 
 use std::f64::consts::PI;
 

@@ -268,15 +268,13 @@ impl SensorModel {
         ];
         let mut y = [0.0; 6];
         for k in 0..6 {
-            let s = &self.settings;
-            if s.drift_rate[k] > 0.0 {
-                let step = s.drift_rate[k] * self.sqrt_dt * self.normal();
-                let b = self.settings.drift_bound[k];
-                self.drift[k] = (self.drift[k] + step).clamp(-b, b);
+            let (sigma, offset) = (self.settings.noise_sigma[k], self.settings.offset[k]);
+            let (rate, bound) = (self.settings.drift_rate[k], self.settings.drift_bound[k]);
+            if rate > 0.0 {
+                let step = rate * self.sqrt_dt * self.normal();
+                self.drift[k] = (self.drift[k] + step).clamp(-bound, bound);
             }
-            let s = &self.settings;
-            let sigma = s.noise_sigma[k];
-            let mut v = w[k] + s.offset[k] + self.drift[k];
+            let mut v = w[k] + offset + self.drift[k];
             if sigma > 0.0 {
                 v += sigma * self.normal();
             }
