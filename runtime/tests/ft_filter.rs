@@ -668,3 +668,35 @@ fn bad_samples_are_errors_and_change_nothing() {
         assert_eq!(lp, before, "state unchanged by {bad}");
     }
 }
+
+/// The module doc's claim: running the deviation from x₀ is the filter whose sections start in
+/// their steady state for x₀ (transposed direct form II, s₁ = (1 − b₀)x₀, s₂ = (b₂ − a₂)x₀).
+#[test]
+fn the_deviation_form_is_the_steady_state_start() {
+    let d = Butterworth::new(5, 8.0, 500.0).unwrap();
+    let x0 = 12.5;
+    let mut states: Vec<[f64; 2]> = d
+        .sections()
+        .iter()
+        .map(|s| [(1.0 - s.b[0]) * x0, (s.b[2] - s.a[1]) * x0])
+        .collect();
+    let mut lp = LowPass::new(d.clone(), 1).unwrap();
+    for i in 0..3000 {
+        let t = i as f64 / 500.0;
+        let x = if i == 0 {
+            x0
+        } else {
+            x0 + 3.0 * (2.0 * PI * 3.0 * t).sin() + (2.0 * PI * 60.0 * t).cos() - 0.5 * t
+        };
+        let mut v = x;
+        for (s, st) in d.sections().iter().zip(&mut states) {
+            let w = s.b[0] * v + st[0];
+            st[0] = s.b[1] * v - s.a[0] * w + st[1];
+            st[1] = s.b[2] * v - s.a[1] * w;
+            v = w;
+        }
+        let mut y = [x];
+        lp.filter_in_place(&mut y).unwrap();
+        assert!((y[0] - v).abs() < 1e-9, "tick {i}: {} vs {v}", y[0]);
+    }
+}

@@ -33,10 +33,11 @@
 //! comes out bit for bit, where those states would drift by the sections' rounded DC gain
 //! (1 + a₁ + a₂ = 4K²/a₀ cancels: a relative error of about ε/K², 10⁻¹² at fc/fs = 1/250).
 //!
-//! Written here rather than taken from a crate: the crates that design Butterworth filters
-//! (`iir_filters`, `butterworth`, `numeris`) filter one scalar channel from a zero state, and
-//! none sets the steady state per section for a multi-channel signal, which the design's
-//! thirty lines do not justify depending on.
+//! Written here rather than taken from a crate: the Butterworth crates found (`iir_filters`
+//! 0.1.3, last released in 2023; `butterworth` 0.1, transfer-function form and zero-phase
+//! filtering of a recorded signal; `numeris`' control module, a general numerics library) filter
+//! one scalar channel at a time, and their documentation shows no start in the first sample's
+//! steady state, which is the part that matters here; the design itself is thirty lines.
 
 use std::f64::consts::PI;
 

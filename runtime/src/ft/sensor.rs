@@ -108,7 +108,11 @@ impl SensorModelSettings {
 
     /// An ATI Mini45 (SI-290-10), the class of TIAGo's optional wrist F/T sensor.
     ///
-    /// - range: ±290, ±290, ±580 N; ±10 N·m (the SI-290-10 calibration, see `MINI45_RANGE`);
+    /// - range: ±290, ±290, ±580 N (Fx, Fy, Fz) and ±10 N·m (the SI-290-10 calibration; its name,
+    ///   SI-force-torque, gives the torque range, taken for all three torque axes). Source:
+    ///   ATI's Mini45 calibrations as quoted in a public project's hardware notes (SI-145-5:
+    ///   ±145/290 N, 1/16 N; SI-290-10: ±290/580 N, 1/8 N); ATI's own datasheet was not
+    ///   reachable from here, and no torque resolution was found;
     /// - noise σ: 1/8 N, the calibration's force resolution, taken as the noise level (our
     ///   assumption: the resolution ATI quotes is what noise lets one tell apart); torque σ the
     ///   same figure scaled by the torque-to-force range ratio, 1/8 · 10/290 ≈ 0.0043 N·m
