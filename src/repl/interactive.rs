@@ -12,9 +12,9 @@ use std::sync::mpsc::{self, TryRecvError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use rustyline::Editor;
 use rustyline::error::ReadlineError;
 use rustyline::history::FileHistory;
+use rustyline::{CompletionType, Config, Editor};
 
 use super::commands::{Repl, run_seconds};
 use super::complete::{ReplHelper, Shared};
@@ -45,8 +45,12 @@ pub fn due_ticks(elapsed: f64, speed: f64, dt: f64) -> u64 {
 
 /// Runs the interactive REPL until `quit` or Ctrl-D. Whether every command succeeded.
 pub fn run(repl: &mut Repl, speed: f64, history: PathBuf) -> Result<bool, String> {
+    // Tab completes the common prefix; a second Tab lists the candidates.
+    let config = Config::builder()
+        .completion_type(CompletionType::List)
+        .build();
     let mut editor: Editor<ReplHelper, FileHistory> =
-        Editor::new().map_err(|e| format!("cannot open the terminal: {e}"))?;
+        Editor::with_config(config).map_err(|e| format!("cannot open the terminal: {e}"))?;
     let words: Shared = Arc::new(Mutex::new(repl.words()));
     editor.set_helper(Some(ReplHelper::new(Arc::clone(&words))));
     let _ = editor.load_history(&history);
