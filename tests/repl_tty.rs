@@ -248,7 +248,8 @@ fn a_background_run_takes_commands_ctrl_c_stops_it_and_ctrl_d_ends() {
     assert!(status.starts_with(&format!("t = {at} s")), "{status}");
     assert!(status.contains("a            error"), "{status}");
 
-    // A block is read until its braces balance, then swapped in as one edit.
+    // A block is read until its braces balance, then swapped in as one edit (a task in no
+    // priority is refused, so its last line puts it in the hierarchy too).
     term.keys("add task c: posture_damping {\r");
     term.expect(MORE);
     term.keys("level 1\r");
