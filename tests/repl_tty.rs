@@ -478,7 +478,8 @@ fn a_load_during_a_run_starts_the_new_robot_at_zero() {
 
 #[test]
 #[ignore = "bug: keys typed ahead of a prompt (a pasted `add` block) are lost: rustyline is \
-            built without its `buffer-redux` feature, so each line's read-ahead is dropped"]
+            built without its `buffer-redux` feature, so each line's read-ahead is dropped \
+            (with the feature on, this passes)"]
 fn a_pasted_add_block_is_read_whole() {
     let mut term = Term::start("paste");
     term.keys("add task c: posture_damping {\rlevel 1\r} priority c > rest\r");
