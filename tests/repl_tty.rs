@@ -40,7 +40,8 @@ const PROMPT: &str = "\n\rtaskc> ";
 /// The prompt of an `add` block's next line.
 const MORE: &str = "\n\r...> ";
 
-/// A `taskc repl` on a pseudo-terminal, and what its terminal showed.
+/// A `taskc repl` on a pseudo-terminal, and what its terminal showed; its directory goes when
+/// it is dropped (a failed test's too).
 struct Term {
     session: PtySession,
     dir: PathBuf,
@@ -118,7 +119,7 @@ impl Term {
     }
 
     /// Waits for the REPL to end; its exit status.
-    fn exit_status(mut self) -> i32 {
+    fn exit_status(&mut self) -> i32 {
         if let Err(e) = self.session.exp_eof() {
             panic!("the REPL did not end: {e}\n{}", self.seen);
         }
@@ -126,6 +127,12 @@ impl Term {
             WaitStatus::Exited(_, code) => code,
             other => panic!("the REPL ended with {other:?}\n{}", self.seen),
         }
+    }
+}
+
+impl Drop for Term {
+    fn drop(&mut self) {
+        std::fs::remove_dir_all(&self.dir).ok();
     }
 }
 
@@ -283,7 +290,6 @@ fn a_background_run_takes_commands_ctrl_c_stops_it_and_ctrl_d_ends() {
             "{line:?} not in the history:\n{history}"
         );
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -353,7 +359,6 @@ fn priorities_swapped_while_running_blend_undo_and_the_saved_file_loads_the_same
     );
     let saved = std::fs::read_to_string(dir.join("out.task")).unwrap();
     assert!(saved.contains("priority a ~ b : 0.5"), "{saved}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -403,10 +408,8 @@ fn bad_edits_while_running_are_errors_and_change_nothing() {
     let reply = term.command("pause");
     assert!(reply.contains("paused at t = "), "{reply}");
     term.keys("quit\r");
-    let dir = term.dir.clone();
     // A command failed: exit status 1.
     assert_eq!(term.exit_status(), 1);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -453,9 +456,7 @@ fn tab_completes_a_command_and_lists_the_candidates() {
         );
     }
     term.keys("quit\r");
-    let dir = term.dir.clone();
     assert_eq!(term.exit_status(), 0);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -471,9 +472,7 @@ fn a_load_during_a_run_starts_the_new_robot_at_zero() {
     let t = time(&term.command("show status"));
     assert!(t < 0.5, "the new robot is at t = {t} s just after its load");
     term.keys("quit\r");
-    let dir = term.dir.clone();
     assert_eq!(term.exit_status(), 0);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -491,7 +490,5 @@ fn a_pasted_add_block_is_read_whole() {
         "{tasks}"
     );
     term.keys("quit\r");
-    let dir = term.dir.clone();
     assert_eq!(term.exit_status(), 0);
-    std::fs::remove_dir_all(&dir).ok();
 }
