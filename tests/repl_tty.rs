@@ -310,9 +310,19 @@ fn priorities_swapped_while_running_blend_undo_and_the_saved_file_loads_the_same
     let reply = term.command("priority b ~ a : 0.5; priority a > rest; priority b > rest");
     assert!(reply.contains("swapped in at t = "), "{reply}");
     assert!(reply.contains("priorities blended over 0.500 s"), "{reply}");
-    let (moving, _) = matrix(&term.command("show priorities"));
-    assert!(entry(&moving, "a", "b") > 0.0, "{moving:?}");
-    assert!(entry(&moving, "b", "a") < 0.5, "{moving:?}");
+    // Mid-blend, the matrix is between the two (the blend's logistic path leaves 0 slowly, so
+    // poll until the two-decimal print shows it).
+    let start = Instant::now();
+    loop {
+        let (moving, blending) = matrix(&term.command("show priorities"));
+        assert!(blending, "the blend ended unseen: {moving:?}\n{}", term.seen);
+        if entry(&moving, "a", "b") > 0.0 {
+            assert!(entry(&moving, "b", "a") < 0.5, "{moving:?}");
+            break;
+        }
+        assert!(start.elapsed() < POLL, "{moving:?}\n{}", term.seen);
+        std::thread::sleep(Duration::from_millis(20));
+    }
     let swapped = priorities_until(&mut term, |m| entry(m, "a", "b") == 0.5);
     assert_eq!(entry(&swapped, "b", "a"), 0.0);
     let t1 = time_past(&mut term, t0);
@@ -460,25 +470,31 @@ fn tab_completes_a_command_and_lists_the_candidates() {
 }
 
 #[test]
-#[ignore = "bug: a `load` during a background run keeps the run's tick count, so the new robot \
-            runs at once to the tick the old run was due at"]
 fn a_load_during_a_run_starts_the_new_robot_at_zero() {
     let mut term = Term::start("load");
     let reply = term.command("run 10s");
     assert!(reply.contains("running to t = 10.000 s"), "{reply}");
     time_past(&mut term, 1.0);
     let reply = term.command("load conflict.task");
-    assert!(reply.contains("loaded conflict.task"), "{reply}");
+    assert!(
+        reply.contains("the run stops for the new robot") && reply.contains("loaded conflict.task"),
+        "{reply}"
+    );
     let t = time(&term.command("show status"));
     assert!(t < 0.5, "the new robot is at t = {t} s just after its load");
+    // So does `reset`.
+    let reply = term.command("run 10s");
+    assert!(reply.contains("running to t = 10.000 s"), "{reply}");
+    time_past(&mut term, 1.0);
+    let reply = term.command("reset");
+    assert!(reply.contains("the run stops for the new robot"), "{reply}");
+    let t = time(&term.command("show status"));
+    assert!(t < 0.5, "the robot is at t = {t} s just after its reset");
     term.keys("quit\r");
     assert_eq!(term.exit_status(), 0);
 }
 
 #[test]
-#[ignore = "bug: keys typed ahead of a prompt (a pasted `add` block) are lost: rustyline is \
-            built without its `buffer-redux` feature, so each line's read-ahead is dropped \
-            (with the feature on, this passes)"]
 fn a_pasted_add_block_is_read_whole() {
     let mut term = Term::start("paste");
     term.keys("add task c: posture_damping {\rlevel 1\r} priority c > rest\r");

@@ -120,13 +120,12 @@ pub fn set_property(src: &str, task: &TaskDecl, key: &str, property: Option<&str
     let mut mark = None;
     if let Some(property) = property {
         match edits.first_mut() {
-            // A property's span may take its line's end with it: keep the line break.
-            Some(first) if src[first.0..first.1].ends_with('\n') => {
-                first.2 = format!("{property}\n");
-                mark = Some((0, 0));
-            }
+            // A property's span may take the whitespace after it (its line's end, the next
+            // line's indent) with it: keep that whitespace.
             Some(first) => {
-                first.2 = property.to_string();
+                let old = &src[first.0..first.1];
+                let trailing = &old[old.trim_end().len()..];
+                first.2 = format!("{property}{trailing}");
                 mark = Some((0, 0));
             }
             None if task.body => {
@@ -244,6 +243,24 @@ mod tests {
             "{}",
             e.text
         );
+    }
+
+    #[test]
+    fn a_property_keeps_the_line_break_after_it() {
+        let f = file();
+        for (key, typed) in [
+            ("axes", "axes world.z"),
+            ("source", "source [0.1, 0.2, 0.3] m"),
+        ] {
+            let e = set_property(SRC, task(&f, "a").unwrap(), key, Some(typed));
+            let (p, diags) = taskc_lang::compile(0, &e.text);
+            assert!(
+                p.is_some() && !diags.iter().any(|d| d.is_error()),
+                "{}",
+                e.text
+            );
+            assert!(e.text.contains(&format!("{typed}\n")), "{}", e.text);
+        }
     }
 
     #[test]

@@ -237,6 +237,13 @@ fn command(repl: &mut Repl, line: &str, background: &mut Option<Background>) -> 
             }
             done(false, false)
         }
+        // A new robot (`load`, `reset`) stops the run on the old one; it starts paused.
+        (Some("load" | "reset"), _) if background.is_some() => {
+            *background = None;
+            let reply = repl.execute(line);
+            out!("the run stops for the new robot\n{}", reply.text);
+            done(reply.quit, reply.failed)
+        }
         _ => match repl.begin(line) {
             Step::Reply(reply) => {
                 out!("{}", reply.text);
