@@ -315,7 +315,11 @@ fn priorities_swapped_while_running_blend_undo_and_the_saved_file_loads_the_same
     let start = Instant::now();
     loop {
         let (moving, blending) = matrix(&term.command("show priorities"));
-        assert!(blending, "the blend ended unseen: {moving:?}\n{}", term.seen);
+        assert!(
+            blending,
+            "the blend ended unseen: {moving:?}\n{}",
+            term.seen
+        );
         if entry(&moving, "a", "b") > 0.0 {
             assert!(entry(&moving, "b", "a") < 0.5, "{moving:?}");
             break;

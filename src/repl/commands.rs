@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use taskc_lang::ast::Item;
 use taskc_lang::{Diagnostic, Span, render};
 
 use super::edit;
@@ -273,7 +274,7 @@ impl Repl {
                     Err(e) => Reply::failed(e),
                 }
             }
-            "plot" => super::plot::command(s, line, &w),
+            "plot" => super::plot::command(s, line, w),
             "show" => show::show(s, &w[1..].iter().map(|x| x.1).collect::<Vec<_>>()),
             "log" => match arg(1) {
                 None | Some("off") => match s.log_stop() {
@@ -353,6 +354,8 @@ fn edit_job(s: &Session, line: &str, w: &[(usize, &str)]) -> Result<Job, Reply> 
     let text = s.text().to_string();
     // Where the typed text is in the line: its offset and length.
     let mut typed: Option<(usize, usize)> = None;
+    // Where the typed text starts in the text put in the spec.
+    let mut shift = 0;
     let usage = |u: &str| Err(Reply::failed(format!("usage: {u}")));
     let edited = match command {
         // `priority a > b; priority b > rest`: every statement of the hierarchy, one line.
@@ -395,9 +398,12 @@ fn edit_job(s: &Session, line: &str, w: &[(usize, &str)]) -> Result<Job, Reply> 
                     edit::set_property(&text, task, &edit::key_of(property), Some(property))
                 }
                 "level" => {
-                    let Some(x) = w.get(2).map(|x| x.1) else {
+                    let Some(&(x_at, x)) = w.get(2) else {
                         return usage("level TASK X");
                     };
+                    // The typed X is the value of the `level X` put in the spec.
+                    typed = Some((x_at, x.len()));
+                    shift = "level ".len();
                     edit::set_property(&text, task, "level", Some(&format!("level {x}")))
                 }
                 "disable" => edit::set_property(&text, task, "level", Some("level 1")),
@@ -412,12 +418,44 @@ fn edit_job(s: &Session, line: &str, w: &[(usize, &str)]) -> Result<Job, Reply> 
     };
     let typed = match (typed, edited.typed_at) {
         (Some((line_at, len)), Some(at)) => Some(Typed {
-            at,
+            at: at + shift,
             len,
             line: line.to_string(),
             line_at,
         }),
         _ => None,
     };
-    Ok(s.job(&edited.text, typed, Kind::Edit))
+    let job = s.job(&edited.text, typed, Kind::Edit);
+    // `priority …` gives the whole hierarchy: say what runs now, to build on.
+    if command == "priority" {
+        let running: Vec<&str> = file
+            .items
+            .iter()
+            .filter_map(|i| match i {
+                Item::Priority(p) => Some(&text[p.span().start as usize..p.span().end as usize]),
+                _ => None,
+            })
+            .map(str::trim)
+            .collect();
+        let running = if running.is_empty() {
+            "none (the tasks form a strict chain in declaration order)".to_string()
+        } else {
+            running.join("; ")
+        };
+        return Ok(job.with_hint(
+            "task::ir::unprioritized_task",
+            format!("hint: `priority` replaces the whole hierarchy, every task in some statement (`;` between them); the running one is: {running}"),
+        ));
+    }
+    // A task added to a spec with priority statements needs one naming it, in the same `add`.
+    let name = (command == "add")
+        .then(|| w.get(2).map(|x| x.1.trim_end_matches(':')))
+        .flatten();
+    let prioritized = file.items.iter().any(|i| matches!(i, Item::Priority(_)));
+    match name {
+        Some(name) if prioritized && !rest(line, 1).contains("priority") => Ok(job.with_hint("task::ir::unprioritized_task", format!(
+            "hint: the spec orders its tasks with `priority` statements, so a new task needs one: put it after the block, in the same `add`, e.g. `add task {name}: … {{ … }} priority {name} > …`"
+        ))),
+        _ => Ok(job),
+    }
 }

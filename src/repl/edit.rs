@@ -156,9 +156,10 @@ pub fn add_item(src: &str, file: &File, item: &str) -> Edited {
 }
 
 /// Removes the task `name` and takes it out of the priority statements: a chain drops it (a
-/// chain left with one task goes), a soft priority naming it goes; a priority matrix is left
-/// for the check to report.
+/// chain left with one task goes), a soft priority naming it goes, a priority matrix loses its
+/// row and its column (the entry at its place in declaration order in every other row).
 pub fn remove_task(src: &str, file: &File, name: &str) -> Edited {
+    let column = task_names(file).iter().position(|t| *t == name);
     let mut edits = Vec::new();
     for item in &file.items {
         match item {
@@ -187,6 +188,29 @@ pub fn remove_task(src: &str, file: &File, name: &str) -> Edited {
                     p.span().start as usize,
                     p.span().end as usize,
                     String::new(),
+                ));
+            }
+            Item::Priority(p @ PriorityStmt::Matrix { rows, .. }) => {
+                let text = |span: taskc_lang::Span| &src[span.start as usize..span.end as usize];
+                let kept: Vec<String> = rows
+                    .iter()
+                    .filter(|r| r.task.name != name)
+                    .map(|r| {
+                        let entries: Vec<&str> = r
+                            .entries
+                            .elements
+                            .iter()
+                            .enumerate()
+                            .filter(|(k, _)| Some(*k) != column)
+                            .map(|(_, e)| text(e.span))
+                            .collect();
+                        format!("    {}: [{}]", r.task.name, entries.join(", "))
+                    })
+                    .collect();
+                edits.push((
+                    p.span().start as usize,
+                    p.span().end as usize,
+                    format!("priority matrix {{\n{}\n}}", kept.join("\n")),
                 ));
             }
             _ => {}
@@ -270,6 +294,23 @@ mod tests {
         assert!(out[e.typed_at.unwrap()..].starts_with("priority rest > a"));
         assert!(out.contains("priority rest > a\n") && !out.contains("a > rest"));
         assert!(out.find("priority").unwrap() < out.find("run").unwrap());
+    }
+
+    #[test]
+    fn a_removed_task_leaves_a_priority_matrix_row_and_column() {
+        let src = SRC.replace(
+            "priority a > rest",
+            "task b: posture_damping\npriority matrix {\n    a: [0, 0, 0]\n    rest: [1, 0, 0.5]\n    b: [1, 0.25, 0]\n}",
+        );
+        let f = taskc_lang::parse(0, &src).0.unwrap();
+        let out = remove_task(&src, &f, "rest").text;
+        assert!(
+            out.contains("a: [0, 0]") && out.contains("b: [1, 0]"),
+            "{out}"
+        );
+        assert!(!out.contains("rest"), "{out}");
+        let (p, diags) = taskc_lang::compile(0, &out);
+        assert!(p.is_some() && !diags.iter().any(|d| d.is_error()), "{out}");
     }
 
     #[test]

@@ -150,6 +150,8 @@ pub struct Job {
     base: String,
     kind: Kind,
     started: Instant,
+    /// What to add to the diagnostics when the edit is refused with this code.
+    hint: Option<(&'static str, String)>,
 }
 
 /// A checked and synthesized edit, to [`Session::commit`].
@@ -165,8 +167,22 @@ pub struct Prepared {
 }
 
 impl Job {
+    /// The job, with `hint` after the diagnostics if it is refused with the diagnostic `code`.
+    pub fn with_hint(mut self, code: &'static str, hint: impl Into<String>) -> Job {
+        self.hint = Some((code, hint.into()));
+        self
+    }
+
     /// Checks, formats and synthesizes the edit on the running phase clock.
     pub fn prepare(self) -> Result<Prepared, Refused> {
+        let hint = self.hint.clone();
+        self.prepare_inner().map_err(|e| match hint {
+            Some((code, h)) if e.contains(code) => format!("{}\n{h}", e.trim_end()),
+            _ => e,
+        })
+    }
+
+    fn prepare_inner(self) -> Result<Prepared, Refused> {
         let (program, text, warnings) =
             check(&self.opts, &self.path, &self.text, self.typed.as_ref())?;
         let urdf = crate::preflight::robot_model(&self.path, &program)?;
@@ -322,7 +338,10 @@ impl Session {
 
     /// One tick ([`Runner::step`], which moves a blend on), logged.
     pub fn tick(&mut self) -> Result<(), String> {
-        let record = self.runner.step().map_err(|e| e.to_string())?;
+        let record = self
+            .runner
+            .step()
+            .map_err(|e| stopped_message(&e.to_string()))?;
         // A plan that waited for its leaving tasks came in at this tick: the log follows it.
         let mut replanned = false;
         if !self.runner.swap_pending()
@@ -354,7 +373,7 @@ impl Session {
         let stopped = self.runner.stopped().map(|e| e.to_string());
         self.last = Some(record);
         match stopped {
-            Some(why) => Err(format!("the run stopped: {why}")),
+            Some(why) => Err(stopped_message(&why)),
             None => Ok(()),
         }
     }
@@ -410,6 +429,7 @@ impl Session {
             base: self.text.clone(),
             kind,
             started: Instant::now(),
+            hint: None,
         }
     }
 
@@ -562,6 +582,11 @@ fn show_typed(path: &Path, text: &str, diags: &[Diagnostic], typed: &Typed) -> S
         }
     }
     parts.join("\n")
+}
+
+/// Why the run stopped, and what to do.
+fn stopped_message(why: &str) -> String {
+    format!("the run stopped: {why} (`reset` builds the robot again; the log keeps every tick run)")
 }
 
 /// How the log names the run.

@@ -345,3 +345,56 @@ fn the_plot_history_stays_bounded_over_many_swaps_of_other_columns() {
     names.sort();
     assert_eq!(names, ["a", "b", "rest"]);
 }
+
+#[test]
+fn an_unstable_simulation_stops_the_run_and_keeps_the_repl_and_the_log() {
+    let dir = std::env::temp_dir().join(format!("taskc-repl-unstable-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("run.csv");
+    let mut repl = Repl::new(options(0.5));
+    assert!(!repl.load(&conflict()).failed);
+    assert!(!repl.execute(&format!("log {}", csv.display())).failed);
+    {
+        let s = repl.session.as_mut().unwrap();
+        let robot = s.runner.robot_mut();
+        let inner = std::mem::replace(
+            robot,
+            Box::new(taskc_runtime::KinematicRobot::new(vec![], &[], 0.002).unwrap()),
+        );
+        // The kinematic robot steps once a tick: the 101st tick's step fails.
+        *robot = Box::new(taskc_runtime::FailingRobot::new(inner, 101));
+    }
+    let ran = repl.execute("run 1s");
+    assert!(
+        ran.failed && ran.text.contains("became unstable") && ran.text.contains("reset"),
+        "{}",
+        ran.text
+    );
+    // The REPL goes on: status answers, a new run is refused with the reason, edits check.
+    let status = repl.execute("show status");
+    assert!(
+        !status.failed && status.text.contains("t = 0.202 s"),
+        "{}",
+        status.text
+    );
+    let again = repl.execute("run 1s");
+    assert!(
+        again.failed && again.text.contains("reset"),
+        "{}",
+        again.text
+    );
+    // The log holds every tick up to the failure, each row whole.
+    assert!(!repl.execute("log off").failed);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let width = text.lines().next().unwrap().split(',').count();
+    assert_eq!(
+        text.lines().count(),
+        1 + 101,
+        "header and the 101 ticks, the failing one too"
+    );
+    assert!(text.lines().all(|l| l.split(',').count() == width));
+    // `reset` builds the robot again and it runs.
+    assert!(!repl.execute("reset").failed);
+    assert!(!repl.execute("run 0.1s").failed);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -161,7 +161,11 @@ impl Checker<'_> {
                 n.span,
             )
             .with_label("not in [0, 1]")
-            .with_help("a priority level runs from 0 (no priority) to 1 (strict priority)"),
+            .with_help(if what == "`level`" {
+                "a task's own level runs from 0 (full strength) to 1 (off)"
+            } else {
+                "a priority entry runs from 0 (no priority) to 1 (strict priority)"
+            }),
         );
         false
     }
