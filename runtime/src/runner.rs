@@ -31,7 +31,7 @@ use crate::task::FrameState;
 use crate::tick_times::TickTimes;
 use crate::wrench::MeasuredWrench;
 
-mod blend;
+pub mod blend;
 pub use blend::{BlendedSwap, fade_in_matrix, fade_out_matrix};
 
 /// Why a run stopped early.

@@ -13,7 +13,7 @@
 //!   written relations.
 //! - **A task whose gains or source change** (the same type, frame and axes) fades its
 //!   task-space command from the old task's to the new one's
-//!   ([`Controller::swap_plan_fading`]).
+//!   ([`Controller::swap_plan_fading`](crate::controller::Controller::swap_plan_fading)).
 //!
 //! A swap that removes tasks therefore takes effect after one blend time (the fade-out), and
 //! one that also adds tasks takes two. A new blended swap while one is under way starts from
@@ -163,7 +163,7 @@ impl<R: PhysicalRobot> Runner<R> {
     /// [`swap_plan`](Runner::swap_plan) without a step in the command: over `seconds` the
     /// priority matrix moves to the new plan's, tasks leave and enter through their level, and a
     /// task with other gains or another source fades into its successor (see [the
-    /// module](self)). `seconds = 0` is `swap_plan`. A swap that removes tasks runs the old plan
+    /// module](crate::runner::blend)). `seconds = 0` is `swap_plan`. A swap that removes tasks runs the old plan
     /// until they are out: [`swap_pending`](Runner::swap_pending) says so.
     pub fn swap_plan_blended(
         &mut self,
