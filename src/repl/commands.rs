@@ -56,6 +56,7 @@ show ir              the running IR
 show status          time, each task's error and rank, active bounds and limits, tick time
 show task NAME       the task's declaration
 show spec            the running spec, formatted
+watch [PERIOD]       a line of each task's error every PERIOD of the run (default 0.5s); `watch off`
 priority …           the whole hierarchy, replacing every priority statement (`;` between)
 level TASK X         set the task's own level (0 full strength … 1 off)
 set TASK PROPERTY …  set a property in .task syntax, e.g. `set reach gains D 60`
@@ -276,6 +277,24 @@ impl Repl {
             }
             "plot" => super::plot::command(s, line, w),
             "show" => show::show(s, &w[1..].iter().map(|x| x.1).collect::<Vec<_>>()),
+            "watch" => match arg(1) {
+                Some("off") => {
+                    s.set_watch(None);
+                    Reply::text("watch off")
+                }
+                period => match period.map_or(Ok(0.5), crate::sim::parse_positive_duration) {
+                    Ok(p) if p >= s.runner().controller().dt() => {
+                        s.set_watch(Some(p));
+                        Reply::text(format!(
+                            "a line of errors every {p:.3} s of the run (`'` a rate error); `watch off` ends it"
+                        ))
+                    }
+                    Ok(_) => {
+                        Reply::failed("usage: watch [PERIOD], at least one tick, or `watch off`")
+                    }
+                    Err(e) => Reply::failed(format!("usage: watch [PERIOD] or `watch off`: {e}")),
+                },
+            },
             "log" => match arg(1) {
                 None | Some("off") => match s.log_stop() {
                     Ok(Some(file)) => Reply::text(format!("the log {file} is written")),

@@ -15,8 +15,8 @@ use taskc_lang::ast::TASK_KEYWORDS;
 use super::commands::HELP;
 
 /// Every command word.
-const COMMANDS: [&str; 22] = [
-    "load", "reload", "run", "pause", "step", "reset", "show", "priority", "level", "set",
+const COMMANDS: [&str; 23] = [
+    "load", "reload", "run", "pause", "step", "reset", "show", "watch", "priority", "level", "set",
     "enable", "disable", "add", "remove", "undo", "redo", "save", "log", "plot", "help", "quit",
     "exit",
 ];

@@ -74,8 +74,11 @@ pub struct Session {
     meta: RunMeta,
     /// The description of a plan the runner swaps in once its leaving tasks are out.
     pending_meta: Option<RunMeta>,
-    /// What happened during ticks that the next reply says (a log ended at a swap).
+    /// What happened during ticks that the next reply says (a log ended at a swap, `watch`).
     notes: Vec<String>,
+    /// `watch PERIOD`: a line of errors every this many seconds of the run, and when the next
+    /// is due.
+    watch: Option<(f64, f64)>,
     /// The CSV log being written, and its file.
     log: Option<(PathBuf, CsvLog)>,
     /// What ran since the load, for `plot`.
@@ -301,6 +304,7 @@ impl Session {
             meta,
             pending_meta: None,
             notes: Vec::new(),
+            watch: None,
             log: None,
         };
         Ok((session, warnings))
@@ -371,11 +375,26 @@ impl Session {
         self.times.sum += record.tick_us;
         self.times.max = self.times.max.max(record.tick_us);
         let stopped = self.runner.stopped().map(|e| e.to_string());
+        if let Some((period, next)) = &mut self.watch
+            && record.time + 1e-9 >= *next
+        {
+            *next += *period * ((record.time - *next) / *period + 1.0).floor().max(1.0);
+            self.notes.push(super::show::watch_line(
+                self.runner.plan(),
+                &record,
+                record.time,
+            ));
+        }
         self.last = Some(record);
         match stopped {
             Some(why) => Err(stopped_message(&why)),
             None => Ok(()),
         }
+    }
+
+    /// `watch PERIOD` (seconds of the run between lines) or `watch off` (`None`).
+    pub fn set_watch(&mut self, period: Option<f64>) {
+        self.watch = period.map(|p| (p, self.time()));
     }
 
     /// What happened during the ticks since the last call (each a line).

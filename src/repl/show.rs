@@ -4,6 +4,7 @@
 use super::commands::Reply;
 use super::edit;
 use super::session::{Session, TickTimes};
+use taskc_runtime::runner::{TaskRecord, TickRecord};
 
 /// A number as the transcript prints it.
 fn num(x: f64) -> String {
@@ -103,6 +104,46 @@ fn priorities(s: &Session) -> String {
     out
 }
 
+/// Per task of the running `plan`, its record in `last`, whether it is judged on its rate,
+/// and its error: the reference less the physical state (Euclidean norm over its axes), of the
+/// rates for a velocity-controlled task (K = 0 on every axis: the joint damping), as the run's
+/// summary judges it.
+pub fn task_errors<'a>(
+    plan: &'a [taskc_lang::ir::Task],
+    last: &'a TickRecord,
+) -> Vec<(&'a taskc_lang::ir::Task, &'a TaskRecord, bool, f64)> {
+    // The record is of the plan its tick ran; the plan is the runner's, so they agree.
+    plan.iter()
+        .zip(&last.tasks)
+        .map(|(t, r)| {
+            let by_rate = !t.gains.k.is_empty() && t.gains.k.iter().all(|k| *k == 0.0);
+            let (reference, state) = if by_rate {
+                (&r.reference_rate, &r.physical_rate)
+            } else {
+                (&r.reference, &r.physical_state)
+            };
+            let error = reference
+                .iter()
+                .zip(state)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt();
+            (t, r, by_rate, error)
+        })
+        .collect()
+}
+
+/// One line: the time and each task's error (`'` after a rate error), for `watch`.
+pub fn watch_line(plan: &[taskc_lang::ir::Task], last: &TickRecord, time: f64) -> String {
+    let errors: Vec<String> = task_errors(plan, last)
+        .into_iter()
+        .map(|(t, _, by_rate, e)| {
+            format!("{} {}{}", t.name, num(e), if by_rate { "'" } else { "" })
+        })
+        .collect();
+    format!("t = {time:.3} s  {}", errors.join("  "))
+}
+
 /// Time, each task's error (reference less physical state, Euclidean norm over its axes; of
 /// the rates for a velocity-controlled task), the directions the projector kept for it and an
 /// active bound, the joints at a limit, and the tick times since the last status.
@@ -118,22 +159,7 @@ fn status(s: &mut Session) -> String {
         out.push_str("  no tick run yet\n");
         return out;
     };
-    // The record is of the plan its tick ran; after a swap the names may differ.
-    for (t, r) in s.runner().plan().iter().zip(&last.tasks) {
-        // A velocity-controlled task (K = 0 on every axis: the joint damping) is judged on its
-        // velocity, as the run's summary judges it.
-        let by_rate = !t.gains.k.is_empty() && t.gains.k.iter().all(|k| *k == 0.0);
-        let (reference, state) = if by_rate {
-            (&r.reference_rate, &r.physical_rate)
-        } else {
-            (&r.reference, &r.physical_state)
-        };
-        let error = reference
-            .iter()
-            .zip(state)
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum::<f64>()
-            .sqrt();
+    for (t, r, by_rate, error) in task_errors(s.runner().plan(), last) {
         out.push_str(&format!(
             "  {:12} {} {}  {} of {} directions kept{}\n",
             t.name,
