@@ -165,6 +165,9 @@ pub fn run(repl: &mut Repl, speed: f64, history: PathBuf) -> Result<bool, String
             let dt = s.runner().controller().dt();
             let due = bg.start_tick + due_ticks(bg.start.elapsed().as_secs_f64(), speed, dt);
             let mut message = None;
+            // How far the loop is behind the wall clock (× speed), in simulated seconds.
+            let behind = due.min(bg.until).saturating_sub(s.runner().ticks());
+            s.note_lag(behind.saturating_sub(1) as f64 * dt / speed);
             while s.runner().ticks() < due.min(bg.until) {
                 if let Err(e) = s.tick() {
                     message = Some(format!("error: {e}"));

@@ -64,6 +64,9 @@ pub struct Session {
     /// The last tick's record.
     pub(super) last: Option<TickRecord>,
     pub(super) times: TickTimes,
+    /// Interactive mode: the longest the background run was behind the wall clock since the
+    /// last status, s (beyond the tick due).
+    pub(super) lag_max: Option<f64>,
     /// When the last edit was typed, until the first tick under its plan.
     edit_started: Option<Instant>,
     /// From the last edit to the end of the first tick under its plan, µs.
@@ -297,6 +300,7 @@ impl Session {
             redo: Vec::new(),
             last: None,
             times: TickTimes::default(),
+            lag_max: None,
             edit_started: None,
             swap_latency_us: None,
             physics,
@@ -390,6 +394,11 @@ impl Session {
             Some(why) => Err(stopped_message(&why)),
             None => Ok(()),
         }
+    }
+
+    /// Interactive mode: the background run is `seconds` of wall time behind its pace.
+    pub fn note_lag(&mut self, seconds: f64) {
+        self.lag_max = Some(self.lag_max.map_or(seconds, |m| m.max(seconds)));
     }
 
     /// `watch PERIOD` (seconds of the run between lines) or `watch off` (`None`).

@@ -195,6 +195,12 @@ fn status(s: &mut Session) -> String {
             max
         ));
     }
+    if let Some(lag) = s.lag_max.take() {
+        out.push_str(&format!(
+            "  pacing: at most {:.1} ms behind the wall clock\n",
+            lag * 1e3
+        ));
+    }
     if let Some(us) = s.swap_latency_us {
         out.push_str(&format!(
             "  last swap: {us:.0} µs from the edit to the end of its first tick\n"
