@@ -390,7 +390,8 @@ fn edit_job(s: &Session, line: &str, w: &[(usize, &str)]) -> Result<Job, Reply> 
                 return usage("add task NAME: TYPE { … }");
             }
             typed = Some((w[1].0, item.len()));
-            edit::add_item(&text, &file, item)
+            // `;` separates items on one line, as in `priority` (the language has no `;`).
+            edit::add_item(&text, &file, &item.replace(';', "\n"))
         }
         "remove" | "set" | "level" | "enable" | "disable" => {
             let Some(&(at, name)) = w.get(1) else {
