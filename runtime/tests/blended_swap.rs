@@ -66,6 +66,20 @@ fn runner(src: &str) -> Runner<KinematicRobot> {
     Runner::from_synthesized(s, robot).unwrap()
 }
 
+/// `src` synthesized as the next plan of `r`.
+fn next_plan(r: &Runner<KinematicRobot>, src: &str) -> taskc_runtime::synth::Synthesized {
+    r.synthesize_plan(
+        &program(src),
+        &Inputs {
+            urdf: tiago::URDF,
+            dmps: &[],
+            objects: &[],
+            q0: &[],
+        },
+    )
+    .unwrap()
+}
+
 /// Runs `src` for `at` ticks, swaps in `next` over `seconds`, runs 1.5 s more: the largest
 /// tick-to-tick change of q̇ (any joint) from the tick before the swap on.
 fn largest_step(src: &str, next: &str, at: usize, seconds: f64) -> f64 {
@@ -74,17 +88,7 @@ fn largest_step(src: &str, next: &str, at: usize, seconds: f64) -> f64 {
     for _ in 0..at {
         last = r.step().unwrap().qd_virtual;
     }
-    let next = r
-        .synthesize_plan(
-            &program(next),
-            &Inputs {
-                urdf: tiago::URDF,
-                dmps: &[],
-                objects: &[],
-                q0: &[],
-            },
-        )
-        .unwrap();
+    let next = next_plan(&r, next);
     r.swap_plan_blended(next, seconds).unwrap();
     let mut worst: f64 = 0.0;
     for _ in 0..750 {
@@ -188,17 +192,7 @@ fn after_the_blend_the_plan_is_the_new_one() {
         "",
     );
     let next_src = next_src.replace("priority b > a > rest", "priority b > rest");
-    let next = r
-        .synthesize_plan(
-            &program(&next_src),
-            &Inputs {
-                urdf: tiago::URDF,
-                dmps: &[],
-                objects: &[],
-                q0: &[],
-            },
-        )
-        .unwrap();
+    let next = next_plan(&r, &next_src);
     let expected = next.controller.priority().clone();
     let report = r.swap_plan_blended(next, 0.5).unwrap();
     assert_eq!(report.leaving, vec!["a"]);
