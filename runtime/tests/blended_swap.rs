@@ -106,12 +106,14 @@ fn largest_step(src: &str, next: &str, at: usize, seconds: f64) -> f64 {
 /// 0.5 s and at once: every blended swap stays below [`BOUND`], and the largest instant one
 /// exceeds it (the test would not see a step otherwise).
 fn check_swap(what: &str, src: &str, next: &str) {
-    let mut instant: f64 = 0.0;
+    let (mut blended_max, mut instant): (f64, f64) = (0.0, 0.0);
     for at in [50, 150, 500] {
         let blended = largest_step(src, next, at, 0.5);
         assert!(blended < BOUND, "{what} at tick {at}: blended {blended}");
+        blended_max = blended_max.max(blended);
         instant = instant.max(largest_step(src, next, at, 0.0));
     }
+    eprintln!("{what}: largest step blended {blended_max:.4}, at once {instant:.4} rad/s");
     assert!(instant > BOUND, "{what}: instant {instant}");
 }
 
