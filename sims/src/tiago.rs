@@ -6,12 +6,14 @@
 //! 1. the robot's floating base, if any, is removed: its base is welded to the world (free
 //!    objects of the model's own scene stay free);
 //! 2. keyframes are dropped (their sizes no longer fit once the base is fixed);
-//! 3. the wrist F/T site and the end-effector site are added where missing, with a MuJoCo
+//! 3. a model whose wrist link carries the gripper (Menagerie's) is split at the sensor
+//!    ([`wrist`]): what hangs beyond it becomes a welded child body, [`tiago::FT_LINK`];
+//! 4. the wrist F/T site and the end-effector site are added where missing, with a MuJoCo
 //!    `force` and `torque` sensor on the F/T site;
-//! 4. each of the 8 controlled joints gets a position actuator if it has none, with Menagerie's
+//! 5. each of the 8 controlled joints gets a position actuator if it has none, with Menagerie's
 //!    gains; every other hinge or slide joint without an actuator gets a weak position actuator
 //!    that holds it where it starts;
-//! 5. the physics timestep given (2 ms, [`TIMESTEP`], unless the control rate asks for a
+//! 6. the physics timestep given (2 ms, [`TIMESTEP`], unless the control rate asks for a
 //!    shorter one: [`crate::rate`]), `implicitfast` integrator, gravity on.
 
 use mujoco_rs::prelude::*;
@@ -21,6 +23,8 @@ use mujoco_rs::wrappers::mj_model::{MjtJoint, MjtObjBase, MjtSensor, MjtTrn};
 use taskc_stdlib::tiago;
 
 use crate::error::SimError;
+
+pub mod wrist;
 
 /// Site at the wrist F/T sensor's measuring frame.
 pub const FT_SITE: &str = "wrist_ft";
@@ -137,6 +141,7 @@ pub fn prepare(
             });
         }
     }
+    wrist::split_wrist(spec, model_name)?;
     add_sites(spec, model_name)?;
     add_sensors(spec);
     add_servos(spec)?;
@@ -201,9 +206,12 @@ fn add_sites(spec: &mut MjSpec, model_name: &str) -> Result<(), SimError> {
         if spec.site(site).is_some() {
             continue;
         }
-        // The bundled URDF has the frame as a link; Menagerie has only the wrist link.
+        // The bundled URDF has the frame as a link; Menagerie, split at the wrist, has the F/T
+        // link and carries the end effector on it, beyond the sensor.
         let (body, pos) = if spec.body(frame_link).is_some() {
             (frame_link, [0.0, 0.0, 0.0])
+        } else if spec.body(tiago::FT_LINK).is_some() {
+            (tiago::FT_LINK, [0.0, 0.0, offset - tiago::FT_OFFSET_Z])
         } else {
             (tiago::WRIST_LINK, [0.0, 0.0, offset])
         };
