@@ -6,12 +6,14 @@
 //! | [`tiago`] | fix-ups every source gets: fixed base, F/T and end-effector sites, sensors, servos |
 //! | [`rate`] | the physics of a control rate: substeps per tick and their timestep (≤ 2 ms) |
 //! | [`scene`] | floor, table and the cubes of the thesis's experiments (`--scene`) |
+//! | [`operator`] | the simulated person of kinesthetic teaching: a spring-damper hand on the gripper, scripted ([`operator::script`]) |
 //! | [`robot`] | [`Simulation`]: MuJoCo model + data, stepping, joint state, wrist wrench, site poses |
 //! | [`error`] | what can go wrong setting a simulation up |
 //!
 //! MuJoCo 3.17.0 comes from the official `mujoco` wheel on PyPI, fetched by `build.rs`.
 
 pub mod error;
+pub mod operator;
 pub mod rate;
 pub mod robot;
 pub mod scene;
@@ -19,6 +21,7 @@ pub mod source;
 pub mod tiago;
 
 pub use error::SimError;
+pub use operator::{AppliedWrench, HandGains, Operator, OperatorError};
 pub use rate::{Physics, RateError};
 pub use robot::{Pose, Simulation, load_model};
 pub use scene::Scene;

@@ -6,6 +6,7 @@ use taskc_runtime::{PhysicalRobot, RobotError, RobotState, Wrench, robot::check_
 use taskc_stdlib::tiago;
 
 use crate::error::SimError;
+use crate::operator::{AppliedWrench, GripperState, Operator, OperatorError, cross};
 use crate::scene::Scene;
 use crate::source::ModelSource;
 use crate::tiago::{EE_SITE, FORCE_SENSOR, FT_SITE, TIMESTEP, TORQUE_SENSOR, prepare};
@@ -35,6 +36,14 @@ pub struct Simulation {
     state: RobotState,
     /// Per geom: scene object, moving robot part, or still robot part.
     geom_roles: Vec<GeomRole>,
+    /// The simulated person's hand, applied every physics step.
+    operator: Option<Operator>,
+    /// Simulated time when the operator was attached, s (its script's zero).
+    operator_start: f64,
+    /// The body the hand pushes: the one holding the F/T site, beyond the sensor.
+    hand_body: usize,
+    /// The operator's wrench of the last step.
+    operator_wrench: Option<AppliedWrench>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -117,6 +126,7 @@ impl Simulation {
         };
         let ee_site = site(EE_SITE)?;
         let ft_site = site(FT_SITE)?;
+        let hand_body = usize::try_from(model.site_bodyid()[ft_site]).unwrap_or(0);
 
         let first_joint = model
             .name_to_id(MjtObjBase::mjOBJ_JOINT, tiago::JOINTS[0])
@@ -137,6 +147,10 @@ impl Simulation {
             ft_site,
             state: RobotState::at_rest(&tiago::HOME),
             geom_roles,
+            operator: None,
+            operator_start: 0.0,
+            hand_body,
+            operator_wrench: None,
         };
         sim.hold_other_joints_where_they_are();
         sim.set_joint_positions(&tiago::HOME);
@@ -243,6 +257,93 @@ impl Simulation {
         self.site_pose(self.ft_site)
     }
 
+    /// Attaches a simulated operator (or, with `None`, removes it and clears the force it
+    /// applied). Its script's time zero is now. Every physics step from here on applies its
+    /// wrench before `mj_step` (see [`crate::operator`]). A script that names an object the
+    /// model lacks is refused, naming its line.
+    pub fn set_operator(&mut self, mut operator: Option<Operator>) -> Result<(), OperatorError> {
+        if let Some(op) = operator.as_mut() {
+            let data = &self.data;
+            let object = |name: &str| {
+                data.model()
+                    .name_to_id(MjtObjBase::mjOBJ_BODY, name)
+                    .map(|b| data.xpos()[b])
+            };
+            let scene = self.scene;
+            op.bind(&object).map_err(|mut e| {
+                e.message = format!("{} (scene `{}`)", e.message, scene.name());
+                e.help = format!(
+                    "the scene's objects are: {}; run the script in the scene it was written for, or give a point [x, y, z] m",
+                    object_list(scene)
+                );
+                e
+            })?;
+        }
+        self.data.xfrc_applied_mut()[self.hand_body] = [0.0; 6];
+        self.operator = operator;
+        self.operator_start = self.data.time();
+        self.operator_wrench = None;
+        Ok(())
+    }
+
+    /// The attached operator, if any.
+    pub fn operator(&self) -> Option<&Operator> {
+        self.operator.as_ref()
+    }
+
+    /// The operator's wrench of the last physics step: at the grasp point (`ee` site), world
+    /// frame. `None` without an operator or before its first step.
+    pub fn operator_wrench(&self) -> Option<&AppliedWrench> {
+        self.operator_wrench.as_ref()
+    }
+
+    /// The index of the body the operator pushes (the one holding the F/T site).
+    pub fn hand_body(&self) -> usize {
+        self.hand_body
+    }
+
+    /// What `xfrc_applied` holds for the hand's body now: force (N) and torque about the body's
+    /// centre of mass (N·m), world frame.
+    pub fn hand_xfrc(&self) -> [f64; 6] {
+        self.data.xfrc_applied()[self.hand_body]
+    }
+
+    /// Applies the operator's wrench for the coming step through `xfrc_applied`, from the
+    /// kinematics `mj_step1` just computed.
+    fn apply_operator(&mut self) {
+        let Some(op) = self.operator.as_mut() else {
+            return;
+        };
+        let data = &self.data;
+        let ee = self.ee_site;
+        let [wx, wy, wz, vx, vy, vz] = data
+            .try_object_velocity(MjtObjBase::mjOBJ_SITE, ee, false)
+            .unwrap_or([0.0; 6]);
+        let gripper = GripperState {
+            pos: data.site_xpos()[ee],
+            rot: data.site_xmat()[ee],
+            vel: [vx, vy, vz],
+            omega: [wx, wy, wz],
+        };
+        let w = op.wrench(data.time() - self.operator_start, &gripper);
+        let com = data.xipos()[self.hand_body];
+        let arm = [
+            gripper.pos[0] - com[0],
+            gripper.pos[1] - com[1],
+            gripper.pos[2] - com[2],
+        ];
+        let moment = cross(arm, w.force);
+        self.data.xfrc_applied_mut()[self.hand_body] = [
+            w.force[0],
+            w.force[1],
+            w.force[2],
+            w.torque[0] + moment[0],
+            w.torque[1] + moment[1],
+            w.torque[2] + moment[2],
+        ];
+        self.operator_wrench = Some(w);
+    }
+
     fn read_state(&mut self) {
         let qpos = self.data.qpos();
         let qvel = self.data.qvel();
@@ -302,6 +403,16 @@ impl Simulation {
     }
 }
 
+/// The scene's object names, for messages.
+fn object_list(scene: Scene) -> String {
+    let names: Vec<&str> = scene.cubes().iter().map(|(n, _)| *n).collect();
+    if names.is_empty() {
+        "none".to_owned()
+    } else {
+        names.join(", ")
+    }
+}
+
 /// Whether actuator `a` is a position servo: force = kp·(ctrl − q) − kv·q̇, i.e. gain kp > 0 and
 /// bias[1] = −kp.
 fn is_position_servo(model: &MjModel, a: usize) -> bool {
@@ -344,7 +455,15 @@ impl PhysicalRobot for Simulation {
     }
 
     fn step(&mut self) -> Result<(), RobotError> {
-        self.data.step();
+        if self.operator.is_some() {
+            // The hand feels the current state: kinematics and velocities first (mj_step1),
+            // then its wrench, then dynamics and integration (mj_step2).
+            self.data.step1();
+            self.apply_operator();
+            self.data.step2();
+        } else {
+            self.data.step();
+        }
         self.check_stable()?;
         self.read_state();
         Ok(())
