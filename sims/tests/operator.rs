@@ -232,7 +232,20 @@ fn bad_csv_rows_are_errors_naming_the_csv_line() {
 
 #[test]
 fn under_a_move_the_applied_force_is_the_clamped_spring_damper_and_the_sensor_sees_it() {
-    let mut sim = settled(Scene::Empty);
+    spring_damper_force_seen_by_the_sensor(ModelSource::Bundled);
+    if std::env::var_os(taskc_sims::MENAGERIE_VAR).is_some() {
+        spring_damper_force_seen_by_the_sensor(ModelSource::Menagerie);
+    } else {
+        eprintln!(
+            "Menagerie skipped: {} is not set",
+            taskc_sims::MENAGERIE_VAR
+        );
+    }
+}
+
+fn spring_damper_force_seen_by_the_sensor(source: ModelSource) {
+    let mut sim = Simulation::load(&source, Scene::Empty).unwrap();
+    hold_posture(&mut sim, &tiago::HOME, 1.0).unwrap();
     let baseline = sensor_force_world(&sim);
     let p0 = sim.ee_pose().pos;
     // Up 5 cm (15 N at the end), then 15 cm left: 45 N, clamped to 25 N. The servos hold the
@@ -303,7 +316,7 @@ fn under_a_move_the_applied_force_is_the_clamped_spring_damper_and_the_sensor_se
         clamped_steps > 100,
         "the clamp was tested: {clamped_steps} steps"
     );
-    eprintln!("sensor vs −applied force: worst relative error {max_sensor_error:.2e}");
+    eprintln!("{source}: sensor vs −applied force: worst relative error {max_sensor_error:.2e}");
     assert!(max_sensor_error < 0.03, "{max_sensor_error}");
     // The gripper moved toward the target, a little (the servos hold).
     let p1 = sim.ee_pose().pos;
@@ -450,4 +463,32 @@ fn ready_made_operators_run_in_their_scenes_and_end_released_at_rest() {
         assert!(speed < 0.01, "{file}: at rest at the end, |q̇| ≤ {speed}");
         eprintln!("{file}: {end} s, peak hand force {peak:.1} N");
     }
+}
+
+#[test]
+fn a_wrench_acts_at_the_grasp_point_as_the_wrist_torque_sensor_shows() {
+    let mut sim = settled(Scene::Empty);
+    let world = |sim: &Simulation, v: [f64; 3]| {
+        let r = sim.ft_pose().rot;
+        [0, 1, 2].map(|i| r[3 * i] * v[0] + r[3 * i + 1] * v[1] + r[3 * i + 2] * v[2])
+    };
+    let torque0 = world(&sim, sim.state().wrench.unwrap().torque);
+    let (force, torque) = ([0.0, 15.0, 5.0], [0.0, 0.0, 0.3]);
+    sim.set_operator(Some(operator(&format!(
+        "at 0 s wrench {force:?} N, {torque:?} N·m for 5 s\n"
+    ))))
+    .unwrap();
+    for _ in 0..1000 {
+        sim.step().unwrap();
+    }
+    // At rest: the sensor carries the pushed wrench moved to its own origin, negated.
+    let lever = diff(sim.ee_pose().pos, sim.ft_pose().pos);
+    let moment = taskc_sims::operator::cross(lever, force);
+    let expected = [0, 1, 2].map(|a| -(moment[a] + torque[a]));
+    let delta = diff(world(&sim, sim.state().wrench.unwrap().torque), torque0);
+    let err = norm(diff(delta, expected));
+    eprintln!(
+        "torque at the sensor: Δτ = {delta:?} N·m, −(r × F + τ) = {expected:?} N·m, |error| {err:.2e}"
+    );
+    assert!(err < 0.02 * norm(expected), "{delta:?} vs {expected:?}");
 }
