@@ -9,6 +9,7 @@
 //! ```
 //!
 //! world frame, `log` the rotation vector (axis·angle), `v_ee`, `ω_ee` the site's velocity.
+//! The target orientation is the gripper's when the hand takes it; `turn by` rotates it.
 //! On top of the hand come wrenches applied as given ([`script::WrenchSegment`],
 //! [`script::WrenchTable`]). The target moves along minimum-jerk paths, the way people move a
 //! hand from point to point (Flash & Hogan 1985): s(τ) = 10τ³ − 15τ⁴ + 6τ⁵.
@@ -122,6 +123,8 @@ enum Grip {
         start: f64,
         duration: f64,
         rot: [f64; 9],
+        /// Rotation vector (world frame) the target orientation turns by over the move.
+        turn: [f64; 3],
         gains: HandGains,
     },
 }
@@ -201,7 +204,10 @@ impl Operator {
             }
             let (target, rot) = match self.grip {
                 Grip::Released => (g.pos, g.rot),
-                _ => (self.target_at(step.at).unwrap_or(g.pos), self.target_rot(g)),
+                _ => (
+                    self.target_at(step.at).unwrap_or(g.pos),
+                    self.target_rot_at(step.at, g),
+                ),
             };
             self.grip = match &step.command {
                 HandCommand::Release => Grip::Released,
@@ -219,6 +225,7 @@ impl Operator {
                     start: step.at,
                     duration: *duration,
                     rot,
+                    turn: [0.0; 3],
                     gains: step.gains,
                 },
                 HandCommand::MoveBy { delta, duration } => Grip::Moving {
@@ -227,6 +234,16 @@ impl Operator {
                     start: step.at,
                     duration: *duration,
                     rot,
+                    turn: [0.0; 3],
+                    gains: step.gains,
+                },
+                HandCommand::TurnBy { rotation, duration } => Grip::Moving {
+                    from: target,
+                    to: target,
+                    start: step.at,
+                    duration: *duration,
+                    rot,
+                    turn: *rotation,
                     gains: step.gains,
                 },
             };
@@ -239,7 +256,7 @@ impl Operator {
             ..AppliedWrench::default()
         };
         if let (Some(target), Some(gains)) = (self.target_at(t), self.gains()) {
-            let rot = self.target_rot(g);
+            let rot = self.target_rot_at(t, g);
             let f = sub(scale(sub(target, g.pos), gains.k), scale(g.vel, gains.d));
             let err = rotation_vector(&mat_mul_t(&rot, &g.rot));
             let tau = sub(scale(err, gains.k_rot), scale(g.omega, gains.d_rot));
@@ -260,10 +277,21 @@ impl Operator {
         }
     }
 
-    fn target_rot(&self, g: &GripperState) -> [f64; 9] {
+    /// The hand's target orientation at `t` (the gripper's own when released).
+    pub fn target_rot_at(&self, t: f64, g: &GripperState) -> [f64; 9] {
         match self.grip {
             Grip::Released => g.rot,
-            Grip::Holding { rot, .. } | Grip::Moving { rot, .. } => rot,
+            Grip::Holding { rot, .. } => rot,
+            Grip::Moving {
+                start,
+                duration,
+                rot,
+                turn,
+                ..
+            } => mat_mul(
+                &rotation_exp(scale(turn, progress(t, start, duration))),
+                &rot,
+            ),
         }
     }
 
@@ -278,11 +306,10 @@ impl Operator {
                 start,
                 duration,
                 ..
-            } => {
-                let tau = ((t - start) / duration).clamp(0.0, 1.0);
-                let s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-                Some(add(from, scale(sub(to, from), s)))
-            }
+            } => Some(add(
+                from,
+                scale(sub(to, from), progress(t, start, duration)),
+            )),
         }
     }
 
@@ -349,6 +376,45 @@ pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     ]
 }
 
+/// The minimum-jerk progress, 0 → 1, of a move that starts at `start` and lasts `duration`.
+fn progress(t: f64, start: f64, duration: f64) -> f64 {
+    let tau = ((t - start) / duration).clamp(0.0, 1.0);
+    tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau)
+}
+
+/// A·B of row-major 3×3 matrices.
+fn mat_mul(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
+    let mut out = [0.0; 9];
+    for r in 0..3 {
+        for c in 0..3 {
+            out[3 * r + c] = (0..3).map(|k| a[3 * r + k] * b[3 * k + c]).sum();
+        }
+    }
+    out
+}
+
+/// The rotation matrix (row-major) of a rotation vector (Rodrigues' formula).
+pub fn rotation_exp(v: [f64; 3]) -> [f64; 9] {
+    let theta = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if theta < 1e-12 {
+        return [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    }
+    let [x, y, z] = scale(v, 1.0 / theta);
+    let (s, c) = theta.sin_cos();
+    let k = 1.0 - c;
+    [
+        c + x * x * k,
+        x * y * k - z * s,
+        x * z * k + y * s,
+        y * x * k + z * s,
+        c + y * y * k,
+        y * z * k - x * s,
+        z * x * k - y * s,
+        z * y * k + x * s,
+        c + z * z * k,
+    ]
+}
+
 /// A·Bᵀ of row-major 3×3 matrices.
 fn mat_mul_t(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
     let mut out = [0.0; 9];
@@ -389,4 +455,37 @@ pub fn rotation_vector(m: &[f64; 9]) -> [f64; 3] {
         return scale(v, 2.0);
     }
     scale(v, 2.0 * n.atan2(w) / n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_vector_inverts_rotation_exp_up_to_a_half_turn() {
+        for v in [
+            [0.0, 0.0, 0.0],
+            [1e-9, 0.0, 0.0],
+            [0.3, -0.2, 0.1],
+            [0.0, 2.0, 0.0],
+            [-1.0, 1.5, 1.0],
+            [0.0, 0.0, 3.1],
+        ] {
+            let back = rotation_vector(&rotation_exp(v));
+            let err = sub(back, v).iter().map(|x| x.abs()).fold(0.0, f64::max);
+            assert!(err < 1e-9, "{v:?} → {back:?}");
+        }
+    }
+
+    #[test]
+    fn a_minimum_jerk_move_starts_and_ends_at_rest() {
+        assert_eq!(progress(-1.0, 0.0, 2.0), 0.0);
+        assert_eq!(progress(1.0, 0.0, 2.0), 0.5);
+        assert_eq!(progress(3.0, 0.0, 2.0), 1.0);
+        let h = 1e-6;
+        for t in [0.0, 2.0] {
+            let slope = (progress(t + h, 0.0, 2.0) - progress(t - h, 0.0, 2.0)) / (2.0 * h);
+            assert!(slope.abs() < 1e-5, "{t}: {slope}");
+        }
+    }
 }

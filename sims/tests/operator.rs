@@ -58,6 +58,7 @@ at 1.0 s  move to [0.55, 0.0, 0.85] m over 2 s
 at 3.0 s  move by [0, 0, -0.10] m over 1.5 s
 at 4.5 s  move to cube_A + [0, 0, 1e-1] m over 1 s
 at 5.5 s  move to cube_B over 1 s
+at 6.5 s  turn by [0, 0, 0.5] rad over 0.5 s
 at 7.0 s  release
 at 0.5 s  wrench [0, 0, -5] N, [0, 0.1, 0] N·m for 1 s
 at 2 s    wrench [1, 2, 3] N for 0.25 s
@@ -69,7 +70,7 @@ at 8 s csv \"push.csv\"
         Ok("time,fx,fy,fz,tx,ty,tz\n0,0,0,0,0,0,0\n0.5,0,0,-10,0,0,0\n".to_owned())
     };
     let s = parse(text, "all.op", &mut read).unwrap();
-    assert_eq!(s.hand.len(), 6);
+    assert_eq!(s.hand.len(), 7);
     let gains = HandGains {
         k: 250.0,
         d: 20.0,
@@ -105,7 +106,14 @@ at 8 s csv \"push.csv\"
             duration: 1.0
         }
     );
-    assert_eq!(s.hand[5].command, HandCommand::Release);
+    assert_eq!(
+        s.hand[5].command,
+        HandCommand::TurnBy {
+            rotation: [0.0, 0.0, 0.5],
+            duration: 0.5
+        }
+    );
+    assert_eq!(s.hand[6].command, HandCommand::Release);
     assert_eq!(s.wrenches.len(), 2);
     assert_eq!(s.wrenches[0].force, [0.0, 0.0, -5.0]);
     assert_eq!(s.wrenches[0].torque, [0.0, 0.1, 0.0]);
@@ -155,7 +163,20 @@ fn every_kind_of_bad_line_is_an_error_naming_its_line() {
         ("at -1 s hold", "outside 0–3600 s"),
         ("at 1e6 s hold", "outside 0–3600 s"),
         ("at 1 s hold now", "unexpected `now`"),
-        ("at 1 s wave", "expected hold, release, move, wrench or csv"),
+        (
+            "at 1 s wave",
+            "expected hold, release, move, turn, wrench or csv",
+        ),
+        (
+            "at 3 s turn by [0, 0, 4] rad over 1 s",
+            "more than half a turn",
+        ),
+        (
+            "at 3 s turn by [0, 0, 90] deg over 1 s",
+            "expected the unit `rad`",
+        ),
+        ("at 3 s turn [0, 0, 1] rad over 1 s", "expected `by`"),
+        ("at 3 s turn by [0, 0, 1] rad", "expected `over`"),
         (
             "at 1 s wrench [0, 0, -10000] N for 1 s",
             "more than a person applies",
@@ -491,4 +512,64 @@ fn a_wrench_acts_at_the_grasp_point_as_the_wrist_torque_sensor_shows() {
         "torque at the sensor: Δτ = {delta:?} N·m, −(r × F + τ) = {expected:?} N·m, |error| {err:.2e}"
     );
     assert!(err < 0.02 * norm(expected), "{delta:?} vs {expected:?}");
+}
+
+#[test]
+fn under_a_turn_the_applied_torque_is_the_clamped_rotational_spring_damper() {
+    use taskc_sims::operator::{rotation_exp, rotation_vector};
+    let mut sim = settled(Scene::Empty);
+    let (kr, dr, max) = (4.0, 0.2, 1.5);
+    let turn = [0.0, 0.0, 0.5];
+    sim.set_operator(Some(operator(&format!(
+        "gains Kr {kr} N·m/rad, Dr {dr} N·m·s/rad, max {max} N·m\n\
+         at 0 s hold\n\
+         at 0.2 s turn by {turn:?} rad over 1 s\n\
+         at 2 s release\n"
+    ))))
+    .unwrap();
+    let mat_mul = |a: &[f64; 9], b: &[f64; 9], bt: bool| {
+        let mut out = [0.0; 9];
+        for r in 0..3 {
+            for c in 0..3 {
+                out[3 * r + c] = (0..3)
+                    .map(|k| a[3 * r + k] * if bt { b[3 * c + k] } else { b[3 * k + c] })
+                    .sum();
+            }
+        }
+        out
+    };
+    let mut r0 = None;
+    let mut clamped = 0;
+    let mut peak: f64 = 0.0;
+    for _ in 0..1000 {
+        let qd = sim.state().qd.clone();
+        sim.step().unwrap();
+        let w = *sim.operator_wrench().unwrap();
+        let rot = sim.ee_pose().rot;
+        let r0 = *r0.get_or_insert(rot); // the hold at 0 s takes the gripper's orientation
+        let t = w.time;
+        if t >= 2.0 {
+            assert_eq!(w.hand_torque, [0.0; 3]);
+            continue;
+        }
+        let jac = sim.site_jacobian(sim.ee_site());
+        let omega = [3, 4, 5].map(|r| (0..tiago::DOF).map(|j| jac[r][j] * qd[j]).sum::<f64>());
+        let s = ((t - 0.2) / 1.0).clamp(0.0, 1.0);
+        let s = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+        let target = mat_mul(&rotation_exp(turn.map(|x| x * s)), &r0, false);
+        let err = rotation_vector(&mat_mul(&target, &rot, true));
+        let spring = [0, 1, 2].map(|a| kr * err[a] - dr * omega[a]);
+        if norm(spring) > max {
+            clamped += 1;
+        }
+        let expected = clamp(spring, max);
+        assert!(
+            norm(diff(w.hand_torque, expected)) < 1e-6 * (1.0 + norm(expected)),
+            "t = {t}: {:?} vs {expected:?}",
+            w.hand_torque
+        );
+        peak = peak.max(norm(w.hand_torque));
+    }
+    assert!(clamped > 50, "the clamp was tested: {clamped} steps");
+    assert!((peak - max).abs() < 1e-9, "{peak}");
 }

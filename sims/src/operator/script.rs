@@ -8,6 +8,7 @@
 //! at 0 s hold
 //! at 1 s move to cube_A + [0, 0, 0.10] m over 2 s
 //! at 3 s move by [0, 0, -0.05] m over 1.5 s
+//! at 4.5 s turn by [0, 0, 0.5] rad over 0.5 s
 //! at 5 s release
 //! at 6 s wrench [0, 0, -5] N, [0, 0, 0] N·m for 1 s
 //! at 8 s csv "push.csv"
@@ -114,6 +115,14 @@ pub enum HandCommand {
         /// Duration, s.
         duration: f64,
     },
+    /// Turn the target orientation by a rotation vector (world frame, rad) along a
+    /// minimum-jerk path, the target position staying put.
+    TurnBy {
+        /// Axis · angle, rad.
+        rotation: [f64; 3],
+        /// Duration, s.
+        duration: f64,
+    },
     /// Let go: no force from the hand.
     Release,
 }
@@ -187,9 +196,9 @@ impl Script {
     /// When the last statement ends, s.
     pub fn duration(&self) -> f64 {
         let hand = self.hand.iter().map(|h| match &h.command {
-            HandCommand::MoveTo { duration, .. } | HandCommand::MoveBy { duration, .. } => {
-                h.at + duration
-            }
+            HandCommand::MoveTo { duration, .. }
+            | HandCommand::MoveBy { duration, .. }
+            | HandCommand::TurnBy { duration, .. } => h.at + duration,
             _ => h.at,
         });
         let wrenches = self.wrenches.iter().map(|w| w.at + w.duration);
@@ -265,9 +274,9 @@ pub fn parse(
                     ));
                 }
                 let end = match &command {
-                    HandCommand::MoveTo { duration, .. } | HandCommand::MoveBy { duration, .. } => {
-                        at + duration
-                    }
+                    HandCommand::MoveTo { duration, .. }
+                    | HandCommand::MoveBy { duration, .. }
+                    | HandCommand::TurnBy { duration, .. } => at + duration,
                     _ => at,
                 };
                 busy_until = (end, line);

@@ -85,7 +85,7 @@ pub(super) struct Parser<'a> {
     pub(super) line: usize,
 }
 
-const STATEMENTS: &str = "a line is `gains …`, `at T s hold`, `at T s release`, `at T s move to [x, y, z] m over D s`, `at T s move to cube_A + [dx, dy, dz] m over D s`, `at T s move by [dx, dy, dz] m over D s`, `at T s wrench [fx, fy, fz] N, [tx, ty, tz] N·m for D s`, or `at T s csv \"file.csv\"`";
+const STATEMENTS: &str = "a line is `gains …`, `at T s hold`, `at T s release`, `at T s move to [x, y, z] m over D s`, `at T s move to cube_A + [dx, dy, dz] m over D s`, `at T s move by [dx, dy, dz] m over D s`, `at T s turn by [rx, ry, rz] rad over D s`, `at T s wrench [fx, fy, fz] N, [tx, ty, tz] N·m for D s`, or `at T s csv \"file.csv\"`";
 
 impl Parser<'_> {
     pub(super) fn error(&self, message: impl Into<String>, help: &str) -> OperatorError {
@@ -148,7 +148,7 @@ impl Parser<'_> {
             Some(w) if unit_is(&w, unit) => Ok(()),
             _ => Err(self.error(
                 format!("expected the unit `{unit}`, found {found}"),
-                "every number carries its unit: m, s, N, N·m, N/m, N·s/m, N·m/rad, N·m·s/rad",
+                "every number carries its unit: m, s, rad, N, N·m, N/m, N·s/m, N·m/rad, N·m·s/rad",
             )),
         }
     }
@@ -242,12 +242,13 @@ impl Parser<'_> {
             Some("hold") => Statement::Hand(at, HandCommand::Hold),
             Some("release") => Statement::Hand(at, HandCommand::Release),
             Some("move") => Statement::Hand(at, self.movement()?),
+            Some("turn") => Statement::Hand(at, self.turn()?),
             Some("wrench") => Statement::Wrench(self.wrench(at)?),
             Some("csv") => return self.csv(at),
             _ => {
                 return Err(self.error(
                     format!(
-                        "expected hold, release, move, wrench or csv after the time, found {found}"
+                        "expected hold, release, move, turn, wrench or csv after the time, found {found}"
                     ),
                     STATEMENTS,
                 ));
@@ -307,6 +308,27 @@ impl Parser<'_> {
             }
         };
         Ok(command)
+    }
+
+    fn turn(&mut self) -> Result<HandCommand, OperatorError> {
+        self.keyword(
+            "by",
+            "`turn by [rx, ry, rz] rad over D s`: a rotation vector, world frame",
+        )?;
+        let rotation = self.vector("a rotation component")?;
+        self.unit("rad")?;
+        let angle = rotation.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if angle > std::f64::consts::PI {
+            return Err(self.error(
+                format!("a turn of {angle:.3} rad is more than half a turn"),
+                "turn at most π rad in one statement; split a larger turn in two",
+            ));
+        }
+        self.keyword("over", "a turn ends with its duration: `over 1 s`")?;
+        Ok(HandCommand::TurnBy {
+            rotation,
+            duration: self.duration()?,
+        })
     }
 
     fn wrench(&mut self, at: f64) -> Result<WrenchSegment, OperatorError> {
