@@ -12,15 +12,20 @@
 //! The target orientation is the gripper's when the hand takes it; `turn by` rotates it.
 //! On top of the hand come wrenches applied as given ([`script::WrenchSegment`],
 //! [`script::WrenchTable`]). The target moves along minimum-jerk paths, the way people move a
-//! hand from point to point (Flash & Hogan 1985): s(τ) = 10τ³ − 15τ⁴ + 6τ⁵.
+//! hand from point to point (Flash & Hogan 1985, J. Neurosci. 5(7)): s(τ) = 10τ³ − 15τ⁴ + 6τ⁵.
+//!
+//! The robot's position servos are stiff: while the controller holds its posture, the gripper
+//! gives only millimetres (the wrist joints, whose servos saturate at 3–6.6 N·m, more) and the
+//! hand's force grows toward its clamp. The gripper follows the hand once admittance turns the
+//! sensed wrench into motion (thesis Alg. 4), which is not this module's job.
 //!
 //! **Defaults** ([`HandGains::default`]), a choice, stated as such:
 //!
 //! | gain | default | why |
 //! |---|---|---|
-//! | K | 300 N/m | a human arm's endpoint stiffness is a few hundred N/m (Mussa-Ivaldi, Hogan & Bizzi 1985 measured postural hand stiffness of that order); guidance uses the low end |
+//! | K | 300 N/m | a human arm's endpoint stiffness in posture is of the order of a few hundred N/m (Mussa-Ivaldi, Hogan & Bizzi 1985, J. Neurosci. 5(10)); a guiding hand is compliant, so 300 N/m is a choice at that order's low end |
 //! | D | 30 N·s/m | a choice: time constant D/K = 0.1 s, a hand that follows without ringing |
-//! | max force | 40 N | a person guiding a robot by hand pushes up to about 50 N; 40 N stays under it |
+//! | max force | 40 N | a choice under the ~50 N a person applies guiding a robot by the wrist (issue 13's figure) |
 //! | Kr | 2 N·m/rad | a choice: a loose grip on the wrist that resists turning |
 //! | Dr | 0.2 N·m·s/rad | a choice: the same 0.1 s time constant |
 //! | max torque | 3 N·m | a choice under the wrist servos' 3–6.6 N·m limits (Menagerie's `forcerange`) |
