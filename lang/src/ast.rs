@@ -404,8 +404,9 @@ pub enum SourceKind {
     Zero,
     /// `init`: hold the value the task had at start.
     Init,
-    /// `ft_sensor`: admittance from the wrist F/T sensor (Table 3.1, Alg. 4).
-    FtSensor,
+    /// `ft_sensor`, `ft_sensor(force_deadband: 2 N, level: acceleration, …)`: admittance from
+    /// the wrist F/T sensor (Table 3.1, Alg. 4; Sec. 4.1), with its settings in written order.
+    FtSensor(Vec<FtArg>),
     /// A constant: `-1 N`, `[0.5, 0, 0.8] m`.
     Constant(Quantity),
     /// `dmp(grasp.orientation)`: a taught DMP rolled out on the run's phase.
@@ -430,6 +431,26 @@ pub enum SourceKind {
     /// `position: fn(t) [...] m, orientation: init`: one source per block of a pose task
     /// (Table 3.5).
     Blocks(Vec<BlockSource>),
+}
+
+/// One setting of `ft_sensor(…)`: `force_deadband: 2 N` or `level: acceleration`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FtArg {
+    /// The key.
+    pub key: Ident,
+    /// The value.
+    pub value: FtValue,
+    /// From the key to the end of the value.
+    pub span: Span,
+}
+
+/// The value of an [`FtArg`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum FtValue {
+    /// A quantity: `2 N`, `0.02 m/Ns`.
+    Quantity(Quantity),
+    /// A word: `velocity`, `acceleration`.
+    Word(Ident),
 }
 
 /// A reference to a declared DMP and optionally one of its parts: `grasp`, `grasp.position`,

@@ -167,6 +167,54 @@ pub enum DmpPart {
     Orientation,
 }
 
+/// The settings of an `ft_sensor` source, SI, with every default filled: admittance from the
+/// external wrench on the end-effector (world frame), thesis Alg. 4 (velocity level) and
+/// Sec. 4.1 (acceleration level). Index 0 is the force part, 1 the torque part.
+#[derive(Debug, Clone, Copy, serde::Serialize, PartialEq)]
+pub struct Admittance {
+    /// Where the wrench enters the reference.
+    pub level: AdmittanceLevel,
+    /// The dead-bands f_threshold (N) and τ_threshold (N·m) on the force's and torque's norms.
+    pub deadband: [f64; 2],
+    /// Velocity level: A_force (m/(N·s)) and A_torque (rad/(N·m·s)).
+    pub admittance: [f64; 2],
+    /// Acceleration level: the apparent mass (kg) and rotational inertia (kg·m²), M.
+    pub inertia: [f64; 2],
+    /// Acceleration level: the apparent damping D, N·s/m and N·m·s/rad.
+    pub damping: [f64; 2],
+}
+
+impl Admittance {
+    /// The defaults (LANGUAGE.md, "`ft_sensor`"). The thesis gives no values; the dead-bands
+    /// sit above the estimate's error in contact-free motion (Sec. 3.3.1: force errors of
+    /// several newtons, torque errors negligible), the admittances make a 10 N push move the
+    /// hand at 0.14 m/s and a 1.3 N·m twist turn it at 0.2 rad/s, and the acceleration level's
+    /// damping is their inverse (the same steady rate) with M/D = 0.1 s.
+    pub const DEFAULT: Admittance = Admittance {
+        level: AdmittanceLevel::Velocity,
+        deadband: [3.0, 0.3],
+        admittance: [0.02, 0.2],
+        inertia: [5.0, 0.5],
+        damping: [50.0, 5.0],
+    };
+}
+
+impl Default for Admittance {
+    fn default() -> Self {
+        Admittance::DEFAULT
+    }
+}
+
+/// Where an `ft_sensor`'s wrench enters the reference.
+#[derive(Debug, Clone, Copy, serde::Serialize, PartialEq, Eq, Hash)]
+#[serde(rename_all = "snake_case")]
+pub enum AdmittanceLevel {
+    /// Alg. 4: the dead-banded wrench times the admittance is the reference rate.
+    Velocity,
+    /// Sec. 4.1: ẍ_ref = M⁻¹·(W − D·ẋ_ref), an apparent inertia and damping.
+    Acceleration,
+}
+
 /// A reference source, values in SI.
 #[derive(Debug, Clone, serde::Serialize, PartialEq)]
 #[serde(rename_all = "snake_case")]
@@ -175,8 +223,8 @@ pub enum Source {
     Zero,
     /// Hold the value at start.
     Init,
-    /// Admittance from the F/T sensor.
-    FtSensor,
+    /// Admittance from the F/T sensor, every setting filled.
+    FtSensor(Admittance),
     /// A constant, one SI value per selected axis (length `dim`).
     Constant(Vec<f64>),
     /// A DMP rolled out on the phase.
@@ -256,7 +304,7 @@ impl Source {
             }
             Source::Zero
             | Source::Init
-            | Source::FtSensor
+            | Source::FtSensor(_)
             | Source::Constant(_)
             | Source::Function { .. } => {}
         }

@@ -209,7 +209,24 @@ fn source_text(source: &Source, program: &Program) -> String {
     match source {
         Source::Zero => "zero".to_string(),
         Source::Init => "init".to_string(),
-        Source::FtSensor => "ft_sensor".to_string(),
+        Source::FtSensor(a) => match a.level {
+            crate::ir::AdmittanceLevel::Velocity => format!(
+                "ft_sensor(level: velocity, deadband: {} N {} N·m, admittance: {} m/(N·s) {} rad/(N·m·s))",
+                num(a.deadband[0]),
+                num(a.deadband[1]),
+                num(a.admittance[0]),
+                num(a.admittance[1])
+            ),
+            crate::ir::AdmittanceLevel::Acceleration => format!(
+                "ft_sensor(level: acceleration, deadband: {} N {} N·m, inertia: {} kg {} kg·m², damping: {} N·s/m {} N·m·s/rad)",
+                num(a.deadband[0]),
+                num(a.deadband[1]),
+                num(a.inertia[0]),
+                num(a.inertia[1]),
+                num(a.damping[0]),
+                num(a.damping[1])
+            ),
+        },
         Source::Constant(v) => format!("constant {}", list(v)),
         Source::Dmp {
             dmp, part, goal, ..

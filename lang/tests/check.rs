@@ -700,3 +700,64 @@ fn other_codes() {
     let d = diag(src, "task::ir::unknown_name");
     assert_eq!(text(src, &d), "x");
 }
+
+#[test]
+fn ft_sensor_settings_default_and_convert() {
+    use taskc_lang::ir::{Admittance, AdmittanceLevel};
+    let p = ok("task a: cartesian.pose { source ft_sensor  gains D 80 }
+        task b: cartesian.position { source ft_sensor(force_deadband: 2 N, torque_deadband: 0.2 Nm, force_admittance: 0.05 m/Ns, torque_admittance: 0.3 rad/Nms, level: velocity) gains D 80 }
+        task c: cartesian.orientation { source ft_sensor(level: acceleration, mass: 2 kg, inertia: 0.05 kgm^2, force_damping: 20 Ns/m, torque_damping: 1 Nms/rad) gains D 80 }
+        task d: cartesian.pose { source position: ft_sensor(force_deadband: 0 N), orientation: init  gains D 80 }");
+    assert_eq!(p.tasks[0].source, Source::FtSensor(Admittance::DEFAULT));
+    let Source::FtSensor(b) = &p.tasks[1].source else {
+        panic!("{:?}", p.tasks[1].source)
+    };
+    assert_eq!(b.level, AdmittanceLevel::Velocity);
+    assert_eq!(b.deadband, [2.0, 0.2]);
+    assert_eq!(b.admittance, [0.05, 0.3]);
+    assert_eq!(b.inertia, Admittance::DEFAULT.inertia);
+    let Source::FtSensor(c) = &p.tasks[2].source else {
+        panic!("{:?}", p.tasks[2].source)
+    };
+    assert_eq!(c.level, AdmittanceLevel::Acceleration);
+    assert_eq!(c.inertia, [2.0, 0.05]);
+    assert_eq!(c.damping, [20.0, 1.0]);
+    assert_eq!(c.deadband, Admittance::DEFAULT.deadband);
+    let Source::Blocks { position, .. } = &p.tasks[3].source else {
+        panic!("{:?}", p.tasks[3].source)
+    };
+    let Source::FtSensor(d) = position.as_ref() else {
+        panic!("{position:?}")
+    };
+    assert_eq!(d.deadband[0], 0.0);
+}
+
+#[test]
+fn ft_sensor_rejects_bad_settings() {
+    let d = diag(
+        "task a: cartesian.pose { source ft_sensor(force_deadband: 2 N, force_deadband: 3 N) }",
+        "task::ir::duplicate_property",
+    );
+    assert!(d.message.contains("force_deadband"), "{}", d.message);
+    let d = diag(
+        "task a: cartesian.pose { source ft_sensor(force_admittance: 0.02) }",
+        "task::ir::missing_unit",
+    );
+    assert!(d.help.contains("m/Ns"), "{}", d.help);
+    diag(
+        "task a: cartesian.pose { source ft_sensor(torque_damping: 1 Nms/rad) }",
+        "task::ir::ft_sensor_level",
+    );
+    diag(
+        "task a: cartesian.pose { source ft_sensor(level: 2 N) }",
+        "task::ir::wrong_unit",
+    );
+    diag(
+        "task a: cartesian.pose { source ft_sensor(mass: heavy) }",
+        "task::ir::missing_unit",
+    );
+    diag(
+        "task a: force.indirect { axes world.z  source ft_sensor }",
+        "task::ir::source_does_not_fit",
+    );
+}

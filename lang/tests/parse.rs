@@ -321,7 +321,7 @@ run { phase second_order(alpha: 25, tau: 6 s)  duration_law constant }\n";
         })
         .collect();
     assert_eq!(sources.len(), 7);
-    assert_eq!(sources[0], &SourceKind::FtSensor);
+    assert_eq!(sources[0], &SourceKind::FtSensor(Vec::new()));
     let SourceKind::Constant(c) = sources[1] else {
         panic!("constant")
     };

@@ -13,6 +13,7 @@
 //! | `gains.rs` | a task's gains: plain `gains`, `gains.linear` / `gains.angular` overriding |
 //! | `stability.rs` | gains against the control rate: unstable or chattering discrete loops |
 //! | `sources.rs` | a task's reference source |
+//! | `ft_sensor.rs` | the settings of an `ft_sensor` source (admittance) |
 //! | `priority.rs` | the priority matrix, cycles, DoF warnings |
 //!
 //! Decisions: a constant or function source gives one value per *selected* axis (a scalar
@@ -20,6 +21,7 @@
 //! their block (3, or one per selected joint). Unitless values are taken as SI, except where a
 //! unit is required (durations, rates, `tau`, `step`).
 
+mod ft_sensor;
 mod gains;
 mod modules;
 mod names;

@@ -32,6 +32,22 @@ pub const MAX_MPC_POINTS: f64 = 2000.0;
 /// 500 Hz, 59 points, takes 0.1 ms on average; 109 points 5 ms (60 ms at worst); 509 points
 /// 43 ms. A plan runs inside the tick at which it is due, so a slower one delays that tick.
 pub const MAX_REALTIME_MPC_POINTS: f64 = 100.0;
+/// The largest `ft_sensor` force dead-band, N: a hand pushes with tens of newtons; a dead-band
+/// above this would never let the robot move.
+pub const MAX_FORCE_DEADBAND_N: f64 = 100.0;
+/// The largest `ft_sensor` torque dead-band, N·m.
+pub const MAX_TORQUE_DEADBAND_NM: f64 = 10.0;
+/// The largest force admittance, m/(N·s): 1 N would push the hand at 1 m/s, beyond the arm's
+/// Cartesian speed.
+pub const MAX_FORCE_ADMITTANCE: f64 = 1.0;
+/// The largest torque admittance, rad/(N·m·s): 1 N·m would turn the hand at 10 rad/s.
+pub const MAX_TORQUE_ADMITTANCE: f64 = 10.0;
+/// The largest apparent mass, kg, and rotational inertia, kg·m², of `ft_sensor(level:
+/// acceleration)`: beyond them a push barely moves the hand.
+pub const MAX_APPARENT_INERTIA: [f64; 2] = [1000.0, 100.0];
+/// The largest apparent damping, N·s/m and N·m·s/rad.
+pub const MAX_APPARENT_DAMPING: [f64; 2] = [10_000.0, 1000.0];
+
 /// The largest second-order phase gain α.
 pub const MAX_ALPHA: f64 = 100.0;
 /// The semi-implicit Euler step of the second-order phase (`runtime/src/phase.rs`) converges

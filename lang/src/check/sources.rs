@@ -66,6 +66,29 @@ impl Checker<'_> {
             value_dims(kind, 0)
         };
         let lowered = self.simple(src, dims, axes.dim());
+        if matches!(lowered, ir::Source::FtSensor(_))
+            && !matches!(
+                kind,
+                TaskKind::CartesianPose
+                    | TaskKind::CartesianPosition
+                    | TaskKind::CartesianOrientation
+            )
+        {
+            self.push(
+                Diagnostic::error(
+                    "task::ir::source_does_not_fit",
+                    format!(
+                        "`ft_sensor` moves a Cartesian frame, which a `{}` task does not have",
+                        kind.as_str()
+                    ),
+                    src.span,
+                )
+                .with_label("admittance from the wrist F/T sensor")
+                .with_help(
+                    "put `ft_sensor` on a `cartesian.pose`, `cartesian.position` (its force) or `cartesian.orientation` (its torque) task",
+                ),
+            );
+        }
         if !matches!(kind, TaskKind::CartesianPosition | TaskKind::CartesianPose) {
             self.object_needs_position(&lowered, &format!("a `{}` task", kind.as_str()), src.span);
         }
@@ -110,7 +133,7 @@ impl Checker<'_> {
         match &src.kind {
             SourceKind::Zero => ir::Source::Zero,
             SourceKind::Init => ir::Source::Init,
-            SourceKind::FtSensor => ir::Source::FtSensor,
+            SourceKind::FtSensor(args) => ir::Source::FtSensor(self.ft_sensor(args)),
             SourceKind::Constant(q) => {
                 let slot = Slot {
                     what: "the constant source",

@@ -22,6 +22,12 @@ pub(crate) enum Dim {
     AngAcc,
     ForceRate,
     TorqueRate,
+    Mass,
+    RotInertia,
+    LinDamping,
+    AngDamping,
+    LinAdmittance,
+    AngAdmittance,
 }
 
 impl Dim {
@@ -41,6 +47,12 @@ impl Dim {
             Dim::AngAcc => "an angular acceleration",
             Dim::ForceRate => "a force rate",
             Dim::TorqueRate => "a torque rate",
+            Dim::Mass => "a mass",
+            Dim::RotInertia => "a moment of inertia",
+            Dim::LinDamping => "a linear damping (force per velocity)",
+            Dim::AngDamping => "an angular damping (torque per angular velocity)",
+            Dim::LinAdmittance => "a linear admittance (velocity per force)",
+            Dim::AngAdmittance => "an angular admittance (angular velocity per torque)",
         }
     }
 }
@@ -68,6 +80,12 @@ pub(crate) const UNITS: &[(&str, Dim, f64)] = &[
     ("1/s", Dim::PerTime, 1.0),
     ("1/s^2", Dim::PerTime2, 1.0),
     ("1/ms", Dim::PerTime, 1e3),
+    ("kg", Dim::Mass, 1.0),
+    ("kgm^2", Dim::RotInertia, 1.0),
+    ("Ns/m", Dim::LinDamping, 1.0),
+    ("Nms/rad", Dim::AngDamping, 1.0),
+    ("m/Ns", Dim::LinAdmittance, 1.0),
+    ("rad/Nms", Dim::AngAdmittance, 1.0),
 ];
 
 /// The dimension and SI factor of a unit, `None` for a unit the table does not know (the
@@ -209,7 +227,7 @@ mod tests {
         assert_eq!(d, Dim::AngVel);
         assert!((f * 180.0 - std::f64::consts::PI).abs() < 1e-12);
         assert_eq!(lookup("furlong"), None);
-        assert_eq!(UNITS.len(), 19);
+        assert_eq!(UNITS.len(), 25);
     }
 
     #[test]

@@ -295,7 +295,19 @@ impl Printer<'_> {
         match kind {
             SourceKind::Zero => "zero".into(),
             SourceKind::Init => "init".into(),
-            SourceKind::FtSensor => "ft_sensor".into(),
+            SourceKind::FtSensor(args) if args.is_empty() => "ft_sensor".into(),
+            SourceKind::FtSensor(args) => {
+                let args: Vec<String> = args
+                    .iter()
+                    .map(|a| match &a.value {
+                        ast::FtValue::Quantity(q) => {
+                            format!("{}: {}", a.key.name, self.quantity(q))
+                        }
+                        ast::FtValue::Word(w) => format!("{}: {}", a.key.name, w.name),
+                    })
+                    .collect();
+                format!("ft_sensor({})", args.join(", "))
+            }
             SourceKind::Constant(q) => self.quantity(q),
             SourceKind::Dmp(r) => format!("dmp({}{})", dmp_ref(r), self.goals(r)),
             SourceKind::DmpMpc { dmp, args } => format!(

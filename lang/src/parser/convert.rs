@@ -19,9 +19,10 @@ use crate::ast::*;
 use crate::diagnostic::Diagnostic;
 
 /// The units the language knows (checking converts them to SI).
-pub(crate) const KNOWN_UNITS: [&str; 19] = [
+pub(crate) const KNOWN_UNITS: [&str; 25] = [
     "m", "rad", "deg", "s", "ms", "Hz", "N", "Nm", "m/s", "m/s^2", "rad/s", "rad/s^2", "deg/s",
-    "deg/s^2", "N/s", "Nm/s", "1/s", "1/s^2", "1/ms",
+    "deg/s^2", "N/s", "Nm/s", "1/s", "1/s^2", "1/ms", "kg", "kgm^2", "Ns/m", "Nms/rad", "m/Ns",
+    "rad/Nms",
 ];
 
 /// The item could not be built; its diagnostic is already recorded.

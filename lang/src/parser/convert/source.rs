@@ -3,7 +3,9 @@
 use pest::iterators::Pair;
 
 use super::{Conv, Converter, kids};
-use crate::ast::{Block, BlockSource, DmpRef, FnBody, FnSource, ObjectGoal, Source, SourceKind};
+use crate::ast::{
+    Block, BlockSource, DmpRef, FnBody, FnSource, FtArg, FtValue, ObjectGoal, Source, SourceKind,
+};
 use crate::parser::Rule;
 
 impl Converter<'_> {
@@ -43,7 +45,10 @@ impl Converter<'_> {
         let kind = match inner.as_rule() {
             Rule::src_zero => SourceKind::Zero,
             Rule::src_init => SourceKind::Init,
-            Rule::src_ft_sensor => SourceKind::FtSensor,
+            Rule::src_ft_sensor => {
+                self.next(&mut it, Rule::kw_ft_sensor, &inner)?;
+                SourceKind::FtSensor(it.map(|p| self.ft_arg(&p)).collect::<Conv<_>>()?)
+            }
             Rule::quantity => SourceKind::Constant(self.quantity(&inner)?),
             Rule::src_dmp => {
                 self.next(&mut it, Rule::kw_dmp, &inner)?;
@@ -80,6 +85,27 @@ impl Converter<'_> {
         };
         Ok(Source {
             kind,
+            span: self.span(&inner),
+        })
+    }
+
+    /// One `ft_sensor(…)` setting: `key: quantity` or `key: word`.
+    fn ft_arg(&mut self, pair: &Pair<'_, Rule>) -> Conv<FtArg> {
+        let inner = self.only(pair)?;
+        if inner.as_rule() == Rule::arg {
+            let a = self.arg(&inner)?;
+            return Ok(FtArg {
+                key: a.key,
+                value: FtValue::Quantity(a.value),
+                span: a.span,
+            });
+        }
+        let mut it = kids(&inner);
+        let key = self.next(&mut it, Rule::ident, &inner)?;
+        let word = self.next(&mut it, Rule::ident, &inner)?;
+        Ok(FtArg {
+            key: self.ident(&key),
+            value: FtValue::Word(self.ident(&word)),
             span: self.span(&inner),
         })
     }
