@@ -113,7 +113,6 @@ pub fn run(args: &CheckArgs) -> Result<bool, String> {
         let against = Against {
             scene: args.scene,
             model: &args.model,
-            run: false,
         };
         match check_file(path, Some(&against)) {
             Ok(checked) => {

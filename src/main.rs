@@ -31,7 +31,7 @@ struct Cli {
 enum Command {
     /// Check `.task` files: syntax, names, units, dimensions, priorities, DMP files, and what
     /// would stop `taskc run` (model and frames, start posture, scene objects, DMP parts,
-    /// unsupported combinations, the rate; `ft_sensor`, the source of teaching, is accepted).
+    /// unsupported combinations, the rate).
     /// Prints every diagnostic; exit status 1 if any file has an error.
     Check(check::CheckArgs),
     /// Check a `.task` file and print its IR (`--emit ir`, stable text with matrices) or JSON.

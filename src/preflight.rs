@@ -22,9 +22,6 @@ pub struct Against<'a> {
     pub scene: Option<Scene>,
     /// The `--model` of the run (the rate check and, for a URDF, its joint limits depend on it).
     pub model: &'a str,
-    /// `taskc run` (an `ft_sensor` source cannot run) rather than `taskc check` (it is
-    /// `taskc teach`'s source, accepted).
-    pub run: bool,
 }
 
 /// A `dmp` item's file, loaded: the span of its path literal and the primitive, if it loaded.
@@ -126,7 +123,6 @@ pub fn run_checks(
             dmps: &dmps,
             objects: &objects,
             every_scene: against.scene.is_none(),
-            ft_sensor: !against.run,
         },
     ));
     if let Err(d) = physical::physics(program, against.model) {

@@ -25,11 +25,12 @@ use thiserror::Error;
 use crate::controller::{Controller, ControllerError, Event};
 use crate::qp::QpStatus;
 use crate::reference::{ClockSettings, SharedClock, lock};
+use crate::reference::{SharedWrench, lock_wrench};
 use crate::robot::{PhysicalRobot, RobotError};
-use crate::synth::{Inputs, Synthesized, TaskInputs, synthesize_on};
+use crate::synth::{Inputs, Running, Synthesized, TaskInputs, synthesize_running};
 use crate::task::FrameState;
 use crate::tick_times::TickTimes;
-use crate::wrench::MeasuredWrench;
+use crate::wrench::{MeasuredWrench, external_wrench_estimate};
 
 mod blend;
 pub use blend::{BlendedSwap, fade_in_matrix, fade_out_matrix};
@@ -221,6 +222,10 @@ pub struct Runner<R> {
     /// Per task of `plan`: the DMPs and object positions it was built from (for swaps).
     plan_inputs: Vec<TaskInputs>,
     wrench: MeasuredWrench,
+    /// The slot the plan's `ft_sensor` sources read (state: a swap keeps it).
+    wrench_slot: Option<SharedWrench>,
+    /// Whether a task of the plan reads `wrench_slot` (it is written each tick only then).
+    reads_wrench: bool,
     /// Per task: whether it is a force task, and its physical value at the last tick (from
     /// which its physical rate is differenced).
     force_last: Vec<Option<Option<Vec<f64>>>>,
@@ -255,6 +260,8 @@ impl<R: PhysicalRobot> Runner<R> {
             plan: Vec::new(),
             plan_inputs: Vec::new(),
             wrench: MeasuredWrench::default(),
+            wrench_slot: None,
+            reads_wrench: false,
             force_last: Vec::new(),
             substeps: per_tick as usize,
             max_ticks: None,
@@ -272,6 +279,7 @@ impl<R: PhysicalRobot> Runner<R> {
         let Synthesized {
             controller,
             clock,
+            wrench,
             duration,
             plan,
             plan_inputs,
@@ -286,6 +294,8 @@ impl<R: PhysicalRobot> Runner<R> {
         );
         runner.clock = Some(clock);
         runner.clock_settings = Some(clock_settings);
+        runner.wrench_slot = Some(wrench);
+        runner.reads_wrench = reads_wrench(&plan);
         runner.force_last = force_slots(&plan);
         runner.plan = plan;
         runner.plan_inputs = plan_inputs;
@@ -356,13 +366,29 @@ impl<R: PhysicalRobot> Runner<R> {
         self.stopped.is_some() || self.max_ticks.is_some_and(|m| self.ticks >= m)
     }
 
+    /// The slot the plan's `ft_sensor` sources read the external wrench from, if the plan came
+    /// from a program. A test or a teaching front end may write it between two steps when the
+    /// plan reads no sensor; while it does, [`step`](Runner::step) overwrites it each tick.
+    pub fn wrench_slot(&self) -> Option<&SharedWrench> {
+        self.wrench_slot.as_ref()
+    }
+
+    /// What a new plan shares with this run (its phase clock and wrench slot), for
+    /// [`crate::synth::synthesize_running`] on an editor's thread.
+    pub fn running(&self) -> Running {
+        Running {
+            clock: self.clock.clone(),
+            wrench: self.wrench_slot.clone(),
+        }
+    }
+
     /// The controller, the robot and the clock.
     pub fn into_parts(self) -> (Controller, R, Option<SharedClock>) {
         (self.controller, self.robot, self.clock)
     }
 
     /// Synthesizes `program` as the next plan of this run: its DMPs on this run's phase clock,
-    /// its references started at the virtual robot's current positions (`inputs.q0` is
+    /// its `ft_sensor` sources on this run's wrench slot, its references started at the virtual robot's current positions (`inputs.q0` is
     /// ignored). Then [`swap_plan`](Runner::swap_plan) it.
     pub fn synthesize_plan(
         &self,
@@ -371,7 +397,7 @@ impl<R: PhysicalRobot> Runner<R> {
     ) -> Result<Synthesized, Vec<Diagnostic>> {
         let q = self.controller.output().q.clone();
         let inputs = Inputs { q0: &q, ..*inputs };
-        synthesize_on(program, &inputs, self.clock.clone())
+        synthesize_running(program, &inputs, self.running())
     }
 
     /// Swaps in the plan `next` between two ticks and keeps the run's state: time, the virtual
@@ -421,6 +447,7 @@ impl<R: PhysicalRobot> Runner<R> {
         let Synthesized {
             controller,
             clock,
+            wrench,
             plan,
             plan_inputs,
             clock_settings,
@@ -431,6 +458,19 @@ impl<R: PhysicalRobot> Runner<R> {
         {
             return Err(RunError::Controller(ControllerError::Setup(
                 "the new plan runs on another phase clock; synthesize it with Runner::synthesize_plan"
+                    .into(),
+            )));
+        }
+        // The wrench slot is the run's: a new plan's admittance reads it. A plan built on
+        // another slot is taken only when no running task reads the run's.
+        let next_reads = reads_wrench(&plan);
+        let other_slot = self
+            .wrench_slot
+            .as_ref()
+            .is_some_and(|own| !std::sync::Arc::ptr_eq(own, &wrench));
+        if next_reads && other_slot && self.reads_wrench {
+            return Err(RunError::Controller(ControllerError::Setup(
+                "the new plan reads another wrench slot; synthesize it with Runner::synthesize_plan"
                     .into(),
             )));
         }
@@ -448,6 +488,17 @@ impl<R: PhysicalRobot> Runner<R> {
             &kinds(&plan),
         );
         self.clock.get_or_insert(clock);
+        if next_reads && (other_slot || self.wrench_slot.is_none()) {
+            self.wrench_slot = Some(wrench);
+        }
+        // A task leaving (or fading out) sees no push any more.
+        if self.reads_wrench
+            && !next_reads
+            && let Some(slot) = &self.wrench_slot
+        {
+            lock_wrench(slot).wrench = [0.0; 6];
+        }
+        self.reads_wrench = next_reads;
         self.force_last = force_slots(&plan);
         self.plan = plan;
         self.plan_inputs = plan_inputs;
@@ -473,6 +524,18 @@ impl<R: PhysicalRobot> Runner<R> {
         // duration law sees every task's error of the last tick, whatever their order.
         if let Some(clock) = &self.clock {
             lock(clock).advance_to(self.controller.output().time);
+        }
+        // The admittance sources read the external wrench of this tick's state (the sensor
+        // frame's orientation of the last tick's physical frames: one tick old).
+        if self.reads_wrench
+            && let Some(slot) = &self.wrench_slot
+        {
+            let w = external_wrench_estimate(
+                &mut self.wrench,
+                &state,
+                self.controller.physical_frames(),
+            );
+            lock_wrench(slot).wrench = w;
         }
         if let Err(e) = self.advance_blend() {
             self.stopped = Some(e.clone());
@@ -614,6 +677,21 @@ fn force_slots(plan: &[ir::Task]) -> Vec<Option<Option<Vec<f64>>>> {
             .then_some(None)
         })
         .collect()
+}
+
+/// Whether a task of `plan` has an `ft_sensor` source (alone or in a block).
+fn reads_wrench(plan: &[ir::Task]) -> bool {
+    fn reads(s: &ir::Source) -> bool {
+        match s {
+            ir::Source::FtSensor(_) => true,
+            ir::Source::Blocks {
+                position,
+                orientation,
+            } => reads(position) || reads(orientation),
+            _ => false,
+        }
+    }
+    plan.iter().any(|t| reads(&t.source))
 }
 
 fn kinds(plan: &[ir::Task]) -> Vec<ir::TaskKind> {

@@ -65,6 +65,12 @@ impl MeasuredWrench {
         if !self.shown() {
             return None;
         }
+        self.tared(state, frames)
+    }
+
+    /// The sensor's wrench in the world frame less the first call's (which this call records
+    /// when it is the first), whether or not a task shows it; `None` without a sensor.
+    pub fn tared(&mut self, state: &RobotState, frames: &[FrameState]) -> Option<[f64; 6]> {
         let w = state.wrench?;
         let r = frames.get(self.frame?)?.pose.rotation.to_rotation_matrix();
         let m = r.matrix();
@@ -88,6 +94,27 @@ impl MeasuredWrench {
         let components = self.components.get(task)?.as_ref()?;
         let w = wrench?;
         Some(components.iter().map(|&k| w[k]).collect())
+    }
+}
+
+/// The external wrench on the end-effector that `ft_sensor` sources read (world frame,
+/// `[fx fy fz τx τy τz]`, the wrench a person applies on the gripper: pushing it down is −z),
+/// zero without a sensor.
+///
+/// For now it is the sensor's tared world-frame wrench ([`MeasuredWrench::tared`]) with its sign
+/// turned: the sensor reports what the wrist exerts on the gripper (+11.8 N up at rest), so a
+/// push down on the gripper makes the wrist hold up harder (the sensor's z grows) and a push
+/// along +x reads −x. The tare removes the gripper's weight at the first tick but neither its
+/// change with orientation nor the motion's inertial part: gravity and motion compensation
+/// (thesis Alg. 5, `runtime/src/ft/compensation.rs`) will replace the tare here.
+pub fn external_wrench_estimate(
+    measured: &mut MeasuredWrench,
+    state: &RobotState,
+    frames: &[FrameState],
+) -> [f64; 6] {
+    match measured.tared(state, frames) {
+        Some(w) => w.map(|v| -v),
+        None => [0.0; 6],
     }
 }
 

@@ -13,7 +13,6 @@ use std::time::Instant;
 use taskc_lang::ir::Program;
 use taskc_lang::{Diagnostic, render};
 use taskc_runtime::PhysicalRobot;
-use taskc_runtime::reference::SharedClock;
 use taskc_runtime::runner::{BlendedSwap, Runner, TickRecord};
 use taskc_runtime::synth::{self, Inputs, SceneObject, Synthesized};
 use taskc_sims::Scene;
@@ -145,7 +144,8 @@ pub struct Job {
     /// The virtual robot's position when the edit was typed (where new references start; the
     /// swap starts them again from the state it swaps at).
     q: Vec<f64>,
-    clock: Option<SharedClock>,
+    /// The running phase clock and wrench slot the edit is synthesized on.
+    running: synth::Running,
     /// The session's text the edit was made on.
     base: String,
     kind: Kind,
@@ -178,7 +178,7 @@ impl Job {
             objects: &objects,
             q0: &self.q,
         };
-        let next = synth::synthesize_on(&program, &inputs, self.clock.clone())
+        let next = synth::synthesize_running(&program, &inputs, self.running.clone())
             .map_err(|d| show(&self.path, &text, &d))?;
         let meta = meta_of(
             &meta_names(&self.opts, &self.path),
@@ -406,7 +406,7 @@ impl Session {
             text: text.to_string(),
             typed,
             q: self.runner.controller().output().q.clone(),
-            clock: self.runner.clock().cloned(),
+            running: self.runner.running(),
             base: self.text.clone(),
             kind,
             started: Instant::now(),
@@ -517,7 +517,6 @@ fn check(
     let against = Against {
         scene: Some(opts.scene),
         model: &opts.model,
-        run: true,
     };
     let checked = crate::check::check_source(path, text, Some(&against));
     if checked.program.is_none() {

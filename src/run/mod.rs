@@ -125,7 +125,6 @@ pub fn run(args: &RunArgs) -> Result<u8, String> {
     let against = crate::preflight::Against {
         scene: Some(args.scene),
         model: &args.model,
-        run: true,
     };
     let checked = crate::check::check_file(path, Some(&against))?;
     eprint!("{}", checked.rendered);

@@ -9,18 +9,24 @@
 //! | `expr.rs` | the interpreter of `fn(t)` bodies, with exact first and second derivatives |
 //! | `clock.rs` | the [`PhaseClock`] every DMP of a hierarchy runs on, and its [`ClockSettings`] |
 //! | `dmp.rs` | [`DmpSource`], [`DmpMpcSource`], [`PoseDmpSource`] on the shared clock |
+//! | `admittance.rs` | [`Admittance`] (`ft_sensor`): the external wrench in the [`SharedWrench`] slot, dead-banded, as a velocity (Alg. 4) or through an apparent mass and damping (Sec. 4.1) |
 
 use std::fmt::Debug;
 
 use nalgebra::UnitQuaternion;
 
 mod adapt;
+mod admittance;
 mod basic;
 mod clock;
 mod dmp;
 pub mod expr;
 
 pub use adapt::{Blocks, Function, PositionGoal, Scatter};
+pub use admittance::{
+    Admittance, AdmittanceLevel, AdmittanceSettings, SharedWrench, WrenchEstimate, deadband,
+    lock_wrench, shared_wrench,
+};
 pub use basic::{Constant, FnReference, Init, PoseGoal, RefFn};
 pub use clock::{ClockSettings, PhaseClock, SharedClock, lock, shared_clock};
 pub use dmp::{DmpMpcSource, DmpSource, PoseDmpSource};

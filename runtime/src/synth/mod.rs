@@ -16,6 +16,7 @@
 //! | `init` | the task's state at start ([`Init`]) |
 //! | `dmp(d)`, `dmp(d.position)`, `dmp(d.orientation)` | [`DmpSource`] / [`PoseDmpSource`] on the run's phase clock |
 //! | `dmp_mpc(d.position, …)` | [`DmpMpcSource`], the task's bounds as the MPC's hard limits; of a pose DMP the MPC plans the position and the orientation follows the DMP |
+//! | `ft_sensor(…)` | [`Admittance`](crate::reference::Admittance) on the plan's wrench slot ([`Synthesized::wrench`]) |
 //! | `object(o, offset: …)`, `goal: object(…)` | the object's position plus the offset |
 //! | `position: …, orientation: …` | [`Blocks`](crate::reference::Blocks) |
 //! | `bound position` / `bound velocity` | Cartesian bounds in the QP (and the MPC's limits) |
@@ -45,7 +46,7 @@ use crate::model::{JointLimits, RobotModel};
 use crate::phase::{Canonical, DurationLaw};
 use crate::reference::{
     ClockSettings, Constant, DmpMpcSource, DmpSource, Init, PhaseClock, PoseDmpSource, Reference,
-    SharedClock,
+    SharedClock, SharedWrench, shared_wrench,
 };
 use crate::task::{
     Axes, AxisBlock, CartesianBounds, CartesianPose, Expressed, Gains, IndirectForce,
@@ -90,6 +91,9 @@ pub struct Synthesized {
     pub controller: Controller,
     /// The phase clock every DMP of the program runs on.
     pub clock: SharedClock,
+    /// The slot the `ft_sensor` sources read the external wrench from (the runner writes it
+    /// each tick; a plan synthesized on a running plan's [`Running`] shares its slot).
+    pub wrench: SharedWrench,
     /// The control period, s.
     pub dt: f64,
     /// The run's duration, if the program gives one.
@@ -124,15 +128,42 @@ pub fn synthesize_on(
     inputs: &Inputs<'_>,
     clock: Option<SharedClock>,
 ) -> Result<Synthesized, Vec<Diagnostic>> {
+    synthesize_running(
+        program,
+        inputs,
+        Running {
+            clock,
+            wrench: None,
+        },
+    )
+}
+
+/// What a running plan shares with the next one: its phase clock and its wrench slot
+/// ([`crate::runner::Runner::running`]). `None` parts are made new.
+#[derive(Debug, Clone, Default)]
+pub struct Running {
+    /// The phase clock the program's DMPs run on.
+    pub clock: Option<SharedClock>,
+    /// The slot the program's `ft_sensor` sources read.
+    pub wrench: Option<SharedWrench>,
+}
+
+/// [`synthesize`] on a running plan's shared state (what [`crate::runner::Runner::synthesize_plan`]
+/// and an editor on another thread call): the DMPs on its clock, the `ft_sensor` sources on its
+/// wrench slot.
+pub fn synthesize_running(
+    program: &Program,
+    inputs: &Inputs<'_>,
+    running: Running,
+) -> Result<Synthesized, Vec<Diagnostic>> {
     let given = Given {
         urdf: Some(inputs.urdf),
         dmps: inputs.dmps.iter().map(Some).collect(),
         objects: inputs.objects,
         every_scene: false,
-        ft_sensor: false,
         q0: inputs.q0,
     };
-    match build(program, given, clock, true)? {
+    match build(program, given, running, true)? {
         Some(s) => Ok(s),
         None => Err(vec![
             Diagnostic::error(
@@ -157,9 +188,6 @@ struct Given<'a> {
     objects: &'a [SceneObject],
     /// Whether `objects` are every scene's (no scene chosen) rather than one scene's.
     every_scene: bool,
-    /// Whether an `ft_sensor` source is accepted (the pre-flight of `taskc check`; it then
-    /// stands in as `init`: the controller built is never run).
-    ft_sensor: bool,
     /// The joint positions at start.
     q0: &'a [f64],
 }
@@ -172,14 +200,17 @@ struct Given<'a> {
 fn build(
     program: &Program,
     given: Given<'_>,
-    clock: Option<SharedClock>,
+    running: Running,
     controller: bool,
 ) -> Result<Option<Synthesized>, Vec<Diagnostic>> {
+    let Running { clock, wrench } = running;
+    let wrench = wrench.unwrap_or_else(shared_wrench);
     let mut s = Synth {
         program,
         inputs: given,
         diags: Vec::new(),
         clock: None,
+        wrench: wrench.clone(),
     };
     let robot = s.robot();
     // A running plan's clock when one is given (its phase carries over a swap; a swap applies
@@ -231,6 +262,7 @@ fn build(
     Ok(Some(Synthesized {
         controller,
         clock,
+        wrench,
         dt: program.run.dt_s,
         duration: program.run.duration_s,
         limits,
@@ -275,6 +307,8 @@ struct Synth<'a> {
     inputs: Given<'a>,
     diags: Vec<Diagnostic>,
     clock: Option<SharedClock>,
+    /// The slot `ft_sensor` sources read.
+    wrench: SharedWrench,
 }
 
 impl Synth<'_> {

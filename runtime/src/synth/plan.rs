@@ -59,7 +59,7 @@ fn collect(source: &Source, inputs: &Available<'_>, used: &mut TaskInputs) {
         }
         Source::Zero
         | Source::Init
-        | Source::FtSensor
+        | Source::FtSensor(_)
         | Source::Constant(_)
         | Source::Function { .. } => {}
     }

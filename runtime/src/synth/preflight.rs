@@ -24,10 +24,6 @@ pub struct PreflightInputs<'a> {
     /// Whether `objects` are the union of every scene's (no scene chosen): an unknown object
     /// is then "in no scene".
     pub every_scene: bool,
-    /// Whether an `ft_sensor` source is accepted. It is the source of kinesthetic teaching
-    /// (`taskc teach`, not built yet), which `taskc run` cannot run (`task::run::unsupported`);
-    /// `taskc check`, which checks a program for every command, accepts it.
-    pub ft_sensor: bool,
 }
 
 /// Every problem [`synthesize`] would report for `program` started at its written start
@@ -45,10 +41,9 @@ pub fn preflight(program: &Program, inputs: &PreflightInputs<'_>) -> Vec<Diagnos
         dmps: inputs.dmps.iter().map(Option::as_ref).collect(),
         objects: inputs.objects,
         every_scene: inputs.every_scene,
-        ft_sensor: inputs.ft_sensor,
         q0: &q0,
     };
-    match build(program, given, None, false) {
+    match build(program, given, Running::default(), false) {
         Ok(_) => Vec::new(),
         Err(diags) => diags,
     }

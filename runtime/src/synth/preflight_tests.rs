@@ -22,7 +22,6 @@ fn check(program: &Program, objects: &[SceneObject]) -> Vec<Diagnostic> {
             dmps: &[],
             objects,
             every_scene: false,
-            ft_sensor: false,
         },
     )
 }
@@ -100,7 +99,6 @@ fn model_problems_point_at_the_use_item_of_a_standard_library_robot() {
             dmps: &[],
             objects: &[],
             every_scene: false,
-            ft_sensor: false,
         },
     );
     assert!(!found.is_empty());
@@ -122,22 +120,11 @@ fn a_reference_that_does_not_fit_its_axes_is_a_dimension_error() {
 }
 
 #[test]
-fn ft_sensor_is_accepted_only_when_asked() {
+fn ft_sensor_runs_at_both_levels() {
     let p = program(
-        "use std::tiago\ntask follow: cartesian.pose { axes world.xyz, world.rxryrz source ft_sensor gains D 80 }\n",
+        "use std::tiago\ntask follow: cartesian.pose { axes world.xyz, world.rxryrz source ft_sensor gains D 80 }\ntask up: cartesian.position { axes world.xyz source ft_sensor(level: acceleration, mass: 2 kg) gains D 80 }\n",
     );
-    assert_eq!(codes(&check(&p, &[])), ["task::run::unsupported"]);
-    let accepted = preflight(
-        &p,
-        &PreflightInputs {
-            urdf: Some(tiago::URDF),
-            dmps: &[],
-            objects: &[],
-            every_scene: false,
-            ft_sensor: true,
-        },
-    );
-    assert_eq!(accepted, Vec::new());
+    assert_eq!(check(&p, &[]), Vec::new());
 }
 
 #[test]
@@ -150,7 +137,6 @@ fn an_object_in_no_scene_lists_every_scenes_names() {
             dmps: &[],
             objects: &cube_a(),
             every_scene: true,
-            ft_sensor: false,
         },
     );
     assert!(found[0].message.contains("no scene has an object `cube_Z`"));

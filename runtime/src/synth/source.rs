@@ -1,5 +1,6 @@
-//! A task's reference sources: constants, `init`, `fn(t)`, scene objects, DMPs and DMP-MPC on
-//! the program's phase clock (the part of [`Synth`] that maps `ir::Source`).
+//! A task's reference sources: constants, `init`, `fn(t)`, scene objects, admittance from the
+//! wrench slot, DMPs and DMP-MPC on the program's phase clock (the part of [`Synth`] that maps
+//! `ir::Source`).
 
 use super::*;
 use crate::reference;
@@ -89,19 +90,10 @@ impl Synth<'_> {
                 let o = self.source(t, orientation, full, Which::Angular);
                 Some(Box::new(reference::Blocks::new(p?, o?)))
             }
-            Source::FtSensor if self.inputs.ft_sensor => Some(Box::new(Init::default())),
-            Source::FtSensor => {
-                self.error(
-                    "task::run::unsupported",
-                    format!(
-                        "task `{}`: `ft_sensor` (admittance from the wrist F/T sensor, Alg. 4) cannot run in `taskc run` yet",
-                        t.name
-                    ),
-                    t.span,
-                    "kinesthetic teaching with admittance comes with `taskc teach`; use another source here",
-                );
-                None
-            }
+            Source::FtSensor(a) => Some(Box::new(reference::Admittance::new(
+                admittance_settings(a),
+                self.wrench.clone(),
+            ))),
             Source::Dmp {
                 dmp,
                 part,
@@ -424,4 +416,18 @@ struct DmpUse<'a> {
     mpc: Option<(usize, f64)>,
     /// The source as written.
     span: Span,
+}
+
+/// The runtime's admittance settings of an IR `ft_sensor`.
+fn admittance_settings(a: &ir::Admittance) -> reference::AdmittanceSettings {
+    reference::AdmittanceSettings {
+        level: match a.level {
+            ir::AdmittanceLevel::Velocity => reference::AdmittanceLevel::Velocity,
+            ir::AdmittanceLevel::Acceleration => reference::AdmittanceLevel::Acceleration,
+        },
+        deadband: a.deadband,
+        admittance: a.admittance,
+        inertia: a.inertia,
+        damping: a.damping,
+    }
 }

@@ -294,13 +294,6 @@ fn codes(e: Vec<Diagnostic>) -> Vec<&'static str> {
 #[test]
 fn what_cannot_run_is_an_error_with_its_code() {
     let rest = "task rest: joint.position { axes joints.all  source zero  gains D 80 }\n";
-    let ft = format!(
-        "use std::tiago\ntask f: cartesian.pose {{ axes world.xyz, world.rxryrz  source ft_sensor  gains D 80 }}\n{rest}priority f > rest\n"
-    );
-    assert_eq!(
-        codes(synth(&ft, &[], &[]).unwrap_err()),
-        ["task::run::unsupported"]
-    );
 
     let obj = format!(
         "use std::tiago\ntask r: cartesian.position {{ axes world.xyz  source object(cube_Z)  gains K 10 }}\n{rest}priority r > rest\n"
@@ -355,7 +348,7 @@ fn what_cannot_run_is_an_error_with_its_code() {
 
     // Several problems are all reported.
     let both = format!(
-        "use std::tiago\ntask f: cartesian.pose {{ axes world.xyz, world.rxryrz  source ft_sensor  gains D 80 }}\ntask r: cartesian.position {{ axes world.xyz  source object(nowhere)  gains K 10 }}\n{rest}priority f > r > rest\n"
+        "use std::tiago\ntask f: cartesian.position {{ axes frame.z  source 0.1 m  gains K 10 }}\ntask r: cartesian.position {{ axes world.xyz  source object(nowhere)  gains K 10 }}\n{rest}priority f > r > rest\n"
     );
     assert_eq!(
         codes(synth(&both, &[], &[]).unwrap_err()),
