@@ -110,19 +110,26 @@ fn a_spec_with_errors_is_reported_and_not_run() {
 
 #[test]
 fn what_cannot_run_is_an_error_at_the_task() {
-    // Table 3.1 is kinesthetic teaching (admittance from the F/T sensor): not `taskc run`'s job.
-    let out = taskc(&["run", "examples/table_3_1.task", "--duration", "1s"]);
+    // A constant on task-frame axes cannot run yet.
+    let dir = temp("frame-axes");
+    let spec = write(
+        &dir,
+        "frame.task",
+        "use std::tiago\nuse std::tasks\ntask c: cartesian.position { axes frame.z  source 0.1 m  gains K 10 }\ntask rest: posture_damping\npriority c > rest\n",
+    );
+    let out = taskc(&["run", &spec, "--duration", "1s"]);
     assert_eq!(out.status.code(), Some(1));
     let e = stderr(&out);
     assert!(e.contains("error[task::run::unsupported]"), "{e}");
-    assert!(e.contains("table_3_1.task:6:1"), "{e}");
+    assert!(e.contains("frame.task:3:1"), "{e}");
     // Without a duration, it is the first thing reported: the run checks come first.
-    let out = taskc(&["run", "examples/table_3_1.task"]);
+    let out = taskc(&["run", &spec]);
     assert!(
         stderr(&out).contains("error[task::run::unsupported]"),
         "{}",
         stderr(&out)
     );
+    std::fs::remove_dir_all(&dir).unwrap();
     // A spec that runs but has no duration.
     let dir = temp("no-duration");
     let spec = write(

@@ -1,6 +1,7 @@
 //! Every example, and every controller case of `tests/cases/controller/`, runs for 1 s on the
 //! kinematic robot: no panic, exit 0, no QP fallback, every command inside the robot's limits.
-//! (What cannot run yet — Table 3.1's `ft_sensor` — must be a diagnostic with its code.)
+//! Table 3.1 and `admittance.task` (`ft_sensor`) run too: the kinematic robot has no F/T
+//! sensor, so the external wrench is zero and the hand holds still.
 
 #![allow(clippy::expect_used, clippy::unwrap_used)]
 
@@ -50,11 +51,6 @@ fn every_example_and_controller_case_runs_a_second_on_the_kinematic_robot() {
             f.display()
         );
         let name = f.file_name().unwrap().to_string_lossy();
-        if name == "table_3_1.task" {
-            assert_eq!(out.status.code(), Some(1), "{name}: {stderr}");
-            assert!(stderr.contains("task::run::unsupported"), "{stderr}");
-            continue;
-        }
         assert!(out.status.success(), "{}: {stderr}", f.display());
         let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(json["qp_fallbacks"], 0, "{name}: {json}");

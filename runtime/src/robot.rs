@@ -143,7 +143,8 @@ pub fn check_command(joints: &[String], q: &[f64]) -> Result<(), RobotError> {
 /// A robot without dynamics: each step it is exactly at the commanded positions.
 ///
 /// It is the physical robot of kinematic-only runs and of tests of everything above the robot
-/// boundary. It has no force/torque sensor.
+/// boundary. It has no force/torque sensor, unless a test gives it a reading
+/// ([`KinematicRobot::set_wrench`]).
 #[derive(Debug, Clone)]
 pub struct KinematicRobot {
     joints: Vec<String>,
@@ -162,6 +163,13 @@ impl KinematicRobot {
             target: q0.to_vec(),
             state: RobotState::at_rest(q0),
         })
+    }
+
+    /// Gives the robot a wrist F/T reading (sensor frame, [`Wrench`]'s convention) until the
+    /// next call: the kinematic robot has no sensor (`None`, the default), but a test of
+    /// admittance pushes it by hand.
+    pub fn set_wrench(&mut self, wrench: Option<Wrench>) {
+        self.state.wrench = wrench;
     }
 }
 
