@@ -53,10 +53,10 @@ fn every_example_parses_cleanly() {
         assert!(program.tasks.len() >= 2, "{name}");
         count += 1;
     }
-    // Tables 2.1, 3.1–3.5 and B.1–B.6, the soft-priority variant of Table 3.4, and the grasp
-    // generalized to a scene object.
+    // Tables 2.1, 3.1–3.5 and B.1–B.6, the soft-priority variant of Table 3.4, the grasp
+    // generalized to a scene object, and Table 3.1's admittance at the acceleration level.
     assert_eq!(
-        count, 14,
-        "expected one example per thesis table, table_3_4_soft and grasp_object"
+        count, 15,
+        "expected one example per thesis table, table_3_4_soft, grasp_object and admittance"
     );
 }

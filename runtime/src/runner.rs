@@ -15,6 +15,12 @@
 //! too), and the duration law sees the tracking errors every DMP task reported at the last
 //! tick. (A controller ticked without a runner still steps it from its first DMP source,
 //! [`crate::reference`].)
+//!
+//! The wrench slot of the plan's `ft_sensor` sources ([`SharedWrench`]) is state too: a swap
+//! keeps it. When a task of the plan reads it, the runner writes the external wrench estimate
+//! into it each tick before the controller's tick
+//! ([`external_wrench_estimate`](crate::wrench::external_wrench_estimate)); a swap to a plan
+//! without such a task zeroes it (a task fading out sees no push).
 
 use std::ops::ControlFlow;
 use std::time::Instant;

@@ -224,3 +224,31 @@ fn without_a_sensor_the_hand_holds() {
         [0.0; 6]
     );
 }
+
+#[test]
+fn a_plan_swap_keeps_the_wrench_slot() {
+    let mut r = runner(VELOCITY);
+    steps(&mut r, [0.0; 6], 5);
+    let slot = r.wrench_slot().unwrap().clone();
+    // The admittance halved: a new task object, on the run's slot.
+    let src = spec(&VELOCITY.replace("0.01 m/Ns", "0.005 m/Ns"));
+    let (p, _) = taskc_lang::compile(0, &src);
+    let next = r
+        .synthesize_plan(
+            &p.unwrap(),
+            &Inputs {
+                urdf: tiago::URDF,
+                dmps: &[],
+                objects: &[],
+                q0: &tiago::HOME,
+            },
+        )
+        .unwrap();
+    assert!(std::sync::Arc::ptr_eq(&slot, &next.wrench));
+    let reuse = r.swap_plan(next).unwrap();
+    assert_eq!(reuse, [None, Some(1)]);
+    assert!(std::sync::Arc::ptr_eq(&slot, r.wrench_slot().unwrap()));
+    let recs = steps(&mut r, [10.0, 0.0, 0.0, 0.0, 0.0, 0.0], 250);
+    let v = rate(recs.last().unwrap());
+    assert!((v[0] - 0.04).abs() < 0.04 * 0.01, "vx {}", v[0]);
+}
