@@ -19,7 +19,7 @@
 //! The wrench slot of the plan's `ft_sensor` sources ([`SharedWrench`]) is state too: a swap
 //! keeps it. When a task of the plan reads it, the runner writes the external wrench estimate
 //! into it each tick before the controller's tick
-//! ([`external_wrench_estimate`](crate::wrench::external_wrench_estimate)); a swap to a plan
+//! ([`crate::wrench::external_wrench_estimate`]); a swap to a plan
 //! without such a task zeroes it (a task fading out sees no push).
 
 use std::ops::ControlFlow;

@@ -108,8 +108,8 @@ fn a_push_moves_the_hand_at_admittance_times_the_excess_and_release_stops_it() {
     // A·(10 − 2) = 0.08 m/s; the task's D = 80/s has settled after 0.5 s (e^-40).
     eprintln!("steady rate {v:?}");
     assert!((v[0] - 0.08).abs() < 0.08 * 0.01, "vx {}", v[0]);
-    for k in 1..6 {
-        assert!(v[k].abs() < 1e-3, "axis {k}: {}", v[k]);
+    for (k, x) in v.iter().enumerate().skip(1) {
+        assert!(x.abs() < 1e-3, "axis {k}: {x}");
     }
     assert!((last.tasks[0].reference_rate[0] - 0.08).abs() < 1e-9);
     let moved = position(last)[0] - position(&recs[0])[0];
@@ -148,8 +148,8 @@ fn a_torque_turns_the_hand_about_its_axis() {
     // A_τ·(1.2 − 0.2) = 0.1 rad/s about world z (η̇ = ω along η's own axis).
     eprintln!("turning {v:?}");
     assert!((v[5] - 0.1).abs() < 0.1 * 0.01, "wz {}", v[5]);
-    for k in 0..5 {
-        assert!(v[k].abs() < 1e-3, "axis {k}: {}", v[k]);
+    for (k, x) in v.iter().enumerate().take(5) {
+        assert!(x.abs() < 1e-3, "axis {k}: {x}");
     }
 }
 

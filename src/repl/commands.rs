@@ -273,7 +273,7 @@ impl Repl {
                     Err(e) => Reply::failed(e),
                 }
             }
-            "plot" => super::plot::command(s, line, &w),
+            "plot" => super::plot::command(s, line, w),
             "show" => show::show(s, &w[1..].iter().map(|x| x.1).collect::<Vec<_>>()),
             "log" => match arg(1) {
                 None | Some("off") => match s.log_stop() {

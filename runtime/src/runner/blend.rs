@@ -162,8 +162,8 @@ fn fades_into(a: &ir::Task, b: &ir::Task) -> bool {
 impl<R: PhysicalRobot> Runner<R> {
     /// [`swap_plan`](Runner::swap_plan) without a step in the command: over `seconds` the
     /// priority matrix moves to the new plan's, tasks leave and enter through their level, and a
-    /// task with other gains or another source fades into its successor (see [the
-    /// module](self)). `seconds = 0` is `swap_plan`. A swap that removes tasks runs the old plan
+    /// task with other gains or another source fades into its successor (see the
+    /// module `runner/blend.rs`). `seconds = 0` is `swap_plan`. A swap that removes tasks runs the old plan
     /// until they are out: [`swap_pending`](Runner::swap_pending) says so.
     pub fn swap_plan_blended(
         &mut self,
