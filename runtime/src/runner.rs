@@ -30,15 +30,16 @@ use thiserror::Error;
 
 use crate::controller::{Controller, ControllerError, Event};
 use crate::qp::QpStatus;
+use crate::reference::SharedWrench;
 use crate::reference::{ClockSettings, SharedClock, lock};
-use crate::reference::{SharedWrench, lock_wrench};
 use crate::robot::{PhysicalRobot, RobotError};
 use crate::synth::{Inputs, Running, Synthesized, TaskInputs, synthesize_running};
 use crate::task::FrameState;
 use crate::tick_times::TickTimes;
-use crate::wrench::{MeasuredWrench, external_wrench_estimate};
+use crate::wrench::MeasuredWrench;
 
 mod blend;
+mod wrench_slot;
 pub use blend::{BlendedSwap, fade_in_matrix, fade_out_matrix};
 
 /// Why a run stopped early.
@@ -229,9 +230,7 @@ pub struct Runner<R> {
     plan_inputs: Vec<TaskInputs>,
     wrench: MeasuredWrench,
     /// The slot the plan's `ft_sensor` sources read (state: a swap keeps it).
-    wrench_slot: Option<SharedWrench>,
-    /// Whether a task of the plan reads `wrench_slot` (it is written each tick only then).
-    reads_wrench: bool,
+    wrench_slot: wrench_slot::WrenchSlot,
     /// Per task: whether it is a force task, and its physical value at the last tick (from
     /// which its physical rate is differenced).
     force_last: Vec<Option<Option<Vec<f64>>>>,
@@ -266,8 +265,7 @@ impl<R: PhysicalRobot> Runner<R> {
             plan: Vec::new(),
             plan_inputs: Vec::new(),
             wrench: MeasuredWrench::default(),
-            wrench_slot: None,
-            reads_wrench: false,
+            wrench_slot: wrench_slot::WrenchSlot::default(),
             force_last: Vec::new(),
             substeps: per_tick as usize,
             max_ticks: None,
@@ -300,8 +298,7 @@ impl<R: PhysicalRobot> Runner<R> {
         );
         runner.clock = Some(clock);
         runner.clock_settings = Some(clock_settings);
-        runner.wrench_slot = Some(wrench);
-        runner.reads_wrench = reads_wrench(&plan);
+        runner.wrench_slot = wrench_slot::WrenchSlot::of_plan(wrench, &plan);
         runner.force_last = force_slots(&plan);
         runner.plan = plan;
         runner.plan_inputs = plan_inputs;
@@ -376,7 +373,7 @@ impl<R: PhysicalRobot> Runner<R> {
     /// from a program. A test or a teaching front end may write it between two steps when the
     /// plan reads no sensor; while it does, [`step`](Runner::step) overwrites it each tick.
     pub fn wrench_slot(&self) -> Option<&SharedWrench> {
-        self.wrench_slot.as_ref()
+        self.wrench_slot.slot()
     }
 
     /// What a new plan shares with this run (its phase clock and wrench slot), for
@@ -384,7 +381,7 @@ impl<R: PhysicalRobot> Runner<R> {
     pub fn running(&self) -> Running {
         Running {
             clock: self.clock.clone(),
-            wrench: self.wrench_slot.clone(),
+            wrench: self.wrench_slot.slot().cloned(),
         }
     }
 
@@ -467,19 +464,8 @@ impl<R: PhysicalRobot> Runner<R> {
                     .into(),
             )));
         }
-        // The wrench slot is the run's: a new plan's admittance reads it. A plan built on
-        // another slot is taken only when no running task reads the run's.
-        let next_reads = reads_wrench(&plan);
-        let other_slot = self
-            .wrench_slot
-            .as_ref()
-            .is_some_and(|own| !std::sync::Arc::ptr_eq(own, &wrench));
-        if next_reads && other_slot && self.reads_wrench {
-            return Err(RunError::Controller(ControllerError::Setup(
-                "the new plan reads another wrench slot; synthesize it with Runner::synthesize_plan"
-                    .into(),
-            )));
-        }
+        // The wrench slot is the run's: a new plan's admittance reads it.
+        let next_reads = self.wrench_slot.check_swap(&wrench, &plan)?;
         self.controller
             .swap_plan_fading(controller, reuse, fade, fade_ticks)?;
         // The new plan's `run { phase … }` takes over the running clock, at its phase.
@@ -494,17 +480,7 @@ impl<R: PhysicalRobot> Runner<R> {
             &kinds(&plan),
         );
         self.clock.get_or_insert(clock);
-        if next_reads && (other_slot || self.wrench_slot.is_none()) {
-            self.wrench_slot = Some(wrench);
-        }
-        // A task leaving (or fading out) sees no push any more.
-        if self.reads_wrench
-            && !next_reads
-            && let Some(slot) = &self.wrench_slot
-        {
-            lock_wrench(slot).wrench = [0.0; 6];
-        }
-        self.reads_wrench = next_reads;
+        self.wrench_slot.swap(wrench, next_reads);
         self.force_last = force_slots(&plan);
         self.plan = plan;
         self.plan_inputs = plan_inputs;
@@ -533,16 +509,8 @@ impl<R: PhysicalRobot> Runner<R> {
         }
         // The admittance sources read the external wrench of this tick's state (the sensor
         // frame's orientation of the last tick's physical frames: one tick old).
-        if self.reads_wrench
-            && let Some(slot) = &self.wrench_slot
-        {
-            let w = external_wrench_estimate(
-                &mut self.wrench,
-                &state,
-                self.controller.physical_frames(),
-            );
-            lock_wrench(slot).wrench = w;
-        }
+        self.wrench_slot
+            .write(&mut self.wrench, &state, self.controller.physical_frames());
         if let Err(e) = self.advance_blend() {
             self.stopped = Some(e.clone());
             return Err(e);
@@ -683,21 +651,6 @@ fn force_slots(plan: &[ir::Task]) -> Vec<Option<Option<Vec<f64>>>> {
             .then_some(None)
         })
         .collect()
-}
-
-/// Whether a task of `plan` has an `ft_sensor` source (alone or in a block).
-fn reads_wrench(plan: &[ir::Task]) -> bool {
-    fn reads(s: &ir::Source) -> bool {
-        match s {
-            ir::Source::FtSensor(_) => true,
-            ir::Source::Blocks {
-                position,
-                orientation,
-            } => reads(position) || reads(orientation),
-            _ => false,
-        }
-    }
-    plan.iter().any(|t| reads(&t.source))
 }
 
 fn kinds(plan: &[ir::Task]) -> Vec<ir::TaskKind> {

@@ -108,7 +108,8 @@ fn ticks_allocate_nothing() {
 
 /// Controllers synthesized from specs allocate nothing per tick either: Table 3.3 with the taught
 /// grasp DMP (DMP-MPC position replanned every 50 ms, DMP orientation), the soft variant of 3.4
-/// (projected objective), and Table 3.5 (indirect force, a function of time, per-block sources).
+/// (projected objective), Table 3.5 (indirect force, a function of time, per-block sources), and
+/// admittance at the acceleration level (`ft_sensor`, pushed gently through its wrench slot).
 #[test]
 fn ticks_of_a_synthesized_spec_allocate_nothing() {
     let _alone = ALONE.lock().unwrap_or_else(|e| e.into_inner());
@@ -116,6 +117,7 @@ fn ticks_of_a_synthesized_spec_allocate_nothing() {
         "examples/table_3_3.task",
         "examples/table_3_4_soft.task",
         "examples/table_3_5.task",
+        "examples/admittance.task",
     ] {
         assert_eq!(count(spec), 0, "{spec}: allocations in 2000 ticks");
     }
@@ -147,6 +149,8 @@ fn count(spec: &str) -> usize {
         },
     )
     .unwrap();
+    // A push just past the default dead-bands (read by `ft_sensor` sources only).
+    taskc_runtime::reference::lock_wrench(&s.wrench).wrench = [2.5, 0.0, 0.0, 0.0, 0.0, 0.35];
     let mut robot = KinematicRobot::new(
         tiago::JOINTS.map(String::from).to_vec(),
         &tiago::HOME,
