@@ -15,6 +15,12 @@
 //! too), and the duration law sees the tracking errors every DMP task reported at the last
 //! tick. (A controller ticked without a runner still steps it from its first DMP source,
 //! [`crate::reference`].)
+//!
+//! The wrench slot of the plan's `ft_sensor` sources ([`SharedWrench`]) is state too: a swap
+//! keeps it. When a task of the plan reads it, the runner writes the external wrench estimate
+//! into it each tick before the controller's tick
+//! ([`crate::wrench::external_wrench_estimate`]); a swap to a plan
+//! without such a task zeroes it (a task fading out sees no push).
 
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -24,14 +30,16 @@ use thiserror::Error;
 
 use crate::controller::{Controller, ControllerError, Event};
 use crate::qp::QpStatus;
+use crate::reference::SharedWrench;
 use crate::reference::{ClockSettings, SharedClock, lock};
 use crate::robot::{PhysicalRobot, RobotError};
-use crate::synth::{Inputs, Synthesized, TaskInputs, synthesize_on};
+use crate::synth::{Inputs, Running, Synthesized, TaskInputs, synthesize_running};
 use crate::task::FrameState;
 use crate::tick_times::TickTimes;
 use crate::wrench::MeasuredWrench;
 
 pub mod blend;
+mod wrench_slot;
 pub use blend::{BlendedSwap, fade_in_matrix, fade_out_matrix};
 
 /// Why a run stopped early.
@@ -221,6 +229,8 @@ pub struct Runner<R> {
     /// Per task of `plan`: the DMPs and object positions it was built from (for swaps).
     plan_inputs: Vec<TaskInputs>,
     wrench: MeasuredWrench,
+    /// The slot the plan's `ft_sensor` sources read (state: a swap keeps it).
+    wrench_slot: wrench_slot::WrenchSlot,
     /// Per task: whether it is a force task, and its physical value at the last tick (from
     /// which its physical rate is differenced).
     force_last: Vec<Option<Option<Vec<f64>>>>,
@@ -255,6 +265,7 @@ impl<R: PhysicalRobot> Runner<R> {
             plan: Vec::new(),
             plan_inputs: Vec::new(),
             wrench: MeasuredWrench::default(),
+            wrench_slot: wrench_slot::WrenchSlot::default(),
             force_last: Vec::new(),
             substeps: per_tick as usize,
             max_ticks: None,
@@ -272,6 +283,7 @@ impl<R: PhysicalRobot> Runner<R> {
         let Synthesized {
             controller,
             clock,
+            wrench,
             duration,
             plan,
             plan_inputs,
@@ -286,6 +298,7 @@ impl<R: PhysicalRobot> Runner<R> {
         );
         runner.clock = Some(clock);
         runner.clock_settings = Some(clock_settings);
+        runner.wrench_slot = wrench_slot::WrenchSlot::of_plan(wrench, &plan);
         runner.force_last = force_slots(&plan);
         runner.plan = plan;
         runner.plan_inputs = plan_inputs;
@@ -356,13 +369,29 @@ impl<R: PhysicalRobot> Runner<R> {
         self.stopped.is_some() || self.max_ticks.is_some_and(|m| self.ticks >= m)
     }
 
+    /// The slot the plan's `ft_sensor` sources read the external wrench from, if the plan came
+    /// from a program. A test or a teaching front end may write it between two steps when the
+    /// plan reads no sensor; while it does, [`step`](Runner::step) overwrites it each tick.
+    pub fn wrench_slot(&self) -> Option<&SharedWrench> {
+        self.wrench_slot.slot()
+    }
+
+    /// What a new plan shares with this run (its phase clock and wrench slot), for
+    /// [`crate::synth::synthesize_running`] on an editor's thread.
+    pub fn running(&self) -> Running {
+        Running {
+            clock: self.clock.clone(),
+            wrench: self.wrench_slot.slot().cloned(),
+        }
+    }
+
     /// The controller, the robot and the clock.
     pub fn into_parts(self) -> (Controller, R, Option<SharedClock>) {
         (self.controller, self.robot, self.clock)
     }
 
     /// Synthesizes `program` as the next plan of this run: its DMPs on this run's phase clock,
-    /// its references started at the virtual robot's current positions (`inputs.q0` is
+    /// its `ft_sensor` sources on this run's wrench slot, its references started at the virtual robot's current positions (`inputs.q0` is
     /// ignored). Then [`swap_plan`](Runner::swap_plan) it.
     pub fn synthesize_plan(
         &self,
@@ -371,7 +400,7 @@ impl<R: PhysicalRobot> Runner<R> {
     ) -> Result<Synthesized, Vec<Diagnostic>> {
         let q = self.controller.output().q.clone();
         let inputs = Inputs { q0: &q, ..*inputs };
-        synthesize_on(program, &inputs, self.clock.clone())
+        synthesize_running(program, &inputs, self.running())
     }
 
     /// Swaps in the plan `next` between two ticks and keeps the run's state: time, the virtual
@@ -421,6 +450,7 @@ impl<R: PhysicalRobot> Runner<R> {
         let Synthesized {
             controller,
             clock,
+            wrench,
             plan,
             plan_inputs,
             clock_settings,
@@ -434,6 +464,8 @@ impl<R: PhysicalRobot> Runner<R> {
                     .into(),
             )));
         }
+        // The wrench slot is the run's: a new plan's admittance reads it.
+        let next_reads = self.wrench_slot.check_swap(&wrench, &plan)?;
         self.controller
             .swap_plan_fading(controller, reuse, fade, fade_ticks)?;
         // The new plan's `run { phase … }` takes over the running clock, at its phase.
@@ -448,6 +480,7 @@ impl<R: PhysicalRobot> Runner<R> {
             &kinds(&plan),
         );
         self.clock.get_or_insert(clock);
+        self.wrench_slot.swap(wrench, next_reads);
         self.force_last = force_slots(&plan);
         self.plan = plan;
         self.plan_inputs = plan_inputs;
@@ -474,6 +507,10 @@ impl<R: PhysicalRobot> Runner<R> {
         if let Some(clock) = &self.clock {
             lock(clock).advance_to(self.controller.output().time);
         }
+        // The admittance sources read the external wrench of this tick's state (the sensor
+        // frame's orientation of the last tick's physical frames: one tick old).
+        self.wrench_slot
+            .write(&mut self.wrench, &state, self.controller.physical_frames());
         if let Err(e) = self.advance_blend() {
             self.stopped = Some(e.clone());
             return Err(e);

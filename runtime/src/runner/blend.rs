@@ -1,6 +1,6 @@
 //! Blended plan swaps ([`Runner::swap_plan_blended`]): a new plan taken over without a step in
-//! the command. The priority matrix moves linearly between two matrices over the blend, one
-//! tick at a time, which the generalized projector turns into a continuous command (thesis
+//! the command. The priority matrix moves between two matrices over the blend, one tick at a
+//! time, each entry on a logistic path ([`blend_entry`]), which the generalized projector turns into a continuous command (thesis
 //! Sec. 2.4.1: "continuous priority modulation … as well as task insertion and deletion as the
 //! task can be projected onto its own null space"):
 //!
@@ -163,7 +163,8 @@ impl<R: PhysicalRobot> Runner<R> {
     /// [`swap_plan`](Runner::swap_plan) without a step in the command: over `seconds` the
     /// priority matrix moves to the new plan's, tasks leave and enter through their level, and a
     /// task with other gains or another source fades into its successor (see [the
-    /// module](crate::runner::blend)). `seconds = 0` is `swap_plan`. A swap that removes tasks runs the old plan
+    /// module](crate::runner::blend)). `seconds = 0` is `swap_plan`. A swap that removes tasks
+    /// runs the old plan
     /// until they are out: [`swap_pending`](Runner::swap_pending) says so.
     pub fn swap_plan_blended(
         &mut self,
