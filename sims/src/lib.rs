@@ -7,10 +7,12 @@
 //! | [`rate`] | the physics of a control rate: substeps per tick and their timestep (≤ 2 ms) |
 //! | [`scene`] | floor, table and the cubes of the thesis's experiments (`--scene`) |
 //! | [`robot`] | [`Simulation`]: MuJoCo model + data, stepping, joint state, wrist wrench, site poses |
+//! | [`calibrate`] | the wrist F/T calibration's static poses, the sensor read through a `SensorModel`, the model's true payload |
 //! | [`error`] | what can go wrong setting a simulation up |
 //!
 //! MuJoCo 3.17.0 comes from the official `mujoco` wheel on PyPI, fetched by `build.rs`.
 
+pub mod calibrate;
 pub mod error;
 pub mod rate;
 pub mod robot;
