@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 #[macro_use]
 mod out;
 
+mod calibrate;
 mod check;
 mod compile;
 mod dmp;
@@ -70,6 +71,11 @@ enum Command {
     /// echoed, `run` runs in simulated time). `help` lists the commands.
     /// Exit status 1 if a command failed.
     Repl(repl::ReplArgs),
+    /// Calibrate the wrist F/T sensor of the simulated TIAGo: drive the wrist through static
+    /// poses, read the sensor (an ATI Mini45's noise and drift unless --ideal-sensor), fit the
+    /// mass and centre of mass beyond it and its offsets by least squares, and write them to a
+    /// versioned JSON file; prints the fit and the model's true payload with the error.
+    Calibrate(calibrate::CalibrateArgs),
 }
 
 /// How a command reports its result.
@@ -123,6 +129,7 @@ fn run(command: Command) -> ExitCode {
             Err(message) => Err(message),
         },
         Command::Sim(args) => sim::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
         Command::Dmp(args) => dmp::run(&args),
     };
     match result {
