@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use clap::Args;
 use nalgebra::Vector3;
 use taskc_runtime::ft::{
-    CalibrationFile, STANDARD_GRAVITY, SensorModelSettings, StaticSample, fit,
+    CalibrationFile, STANDARD_GRAVITY, SensorModelSettings, StaticSample, fit_robust,
 };
 use taskc_runtime::wrench::SENSOR_FRAME;
 use taskc_sims::calibrate::{CalibrationSettings, collect, payload_bodies, true_payload};
@@ -74,7 +74,7 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
     };
     let (measured, _) = collect(&mut sim, &settings).map_err(|e| e.to_string())?;
     let samples: Vec<StaticSample> = measured.iter().map(|m| m.sample.clone()).collect();
-    let fitted = fit(&samples, STANDARD_GRAVITY).map_err(|e| e.to_string())?;
+    let (fitted, dropped) = fit_robust(&samples, STANDARD_GRAVITY).map_err(|e| e.to_string())?;
     let payload = true_payload(&sim);
 
     let mut file = CalibrationFile::from_fit(&fitted, SENSOR_FRAME);
@@ -100,9 +100,21 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
     };
     let com_error = (Vector3::from(cal.com_sensor_m) - Vector3::from(payload.com_sensor_m)).norm();
     outln!(
-        "taskc calibrate: model {source}, {} poses, {sensor_name}",
-        fitted.poses
+        "taskc calibrate: model {source}, {} poses fitted of {}, {sensor_name}",
+        fitted.poses,
+        measured.len()
     );
+    for &(i, residual) in &dropped {
+        let q = measured.get(i).map(|m| m.q).unwrap_or_default();
+        outln!(
+            "  dropped pose {} (arm_5..7 at {:.2}, {:.2}, {:.2} rad): its force is {residual:.2} N \
+             off the fit of the others (a contact?)",
+            i + 1,
+            q[5],
+            q[6],
+            q[7]
+        );
+    }
     outln!("  mass             {:.4} kg", cal.mass_kg);
     outln!(
         "  centre of mass   {} in {SENSOR_FRAME}",

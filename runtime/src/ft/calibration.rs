@@ -232,6 +232,75 @@ pub fn fit(samples: &[StaticSample], gravity: [f64; 3]) -> Result<Fit, Calibrati
     })
 }
 
+/// A pose whose force residual (against the fit of the others) exceeds this many times the
+/// median pose's is an outlier for [`fit_robust`].
+pub const OUTLIER_FACTOR: f64 = 3.0;
+
+/// …and exceeds this, N (below it a pose is within what noise and drift explain).
+pub const OUTLIER_FLOOR_N: f64 = 1.0;
+
+/// The force residual ‖F_fit − F‖ of each pose, N.
+pub fn pose_residuals(fit: &Fit, samples: &[StaticSample]) -> Vec<f64> {
+    samples
+        .iter()
+        .map(|s| {
+            let predicted = fit.calibration.static_reading(&s.rotation_matrix());
+            (Vector3::from(predicted.force) - Vector3::from(s.wrench.force)).norm()
+        })
+        .collect()
+}
+
+/// [`fit`], then, while the worst pose's force residual against the fit of the other poses
+/// is more than [`OUTLIER_FACTOR`] times
+/// the median pose's and more than [`OUTLIER_FLOOR_N`], drops it and fits again (a pose where the hand
+/// touches something — a cable, the robot's own arm — reads a force the model has no term
+/// for). Drops at most a quarter of the poses and never below a well-conditioned set. Returns
+/// the fit and the dropped poses (indices into `samples`, with their residual, N).
+pub fn fit_robust(
+    samples: &[StaticSample],
+    gravity: [f64; 3],
+) -> Result<(Fit, Vec<(usize, f64)>), CalibrationError> {
+    let mut kept: Vec<usize> = (0..samples.len()).collect();
+    let mut dropped = Vec::new();
+    let subset = |kept: &[usize]| kept.iter().map(|&i| samples[i].clone()).collect::<Vec<_>>();
+    let mut current = fit(samples, gravity)?;
+    while dropped.len() < samples.len() / 4 {
+        // Each pose against the fit of the others (leave one out): an outlier cannot pull the
+        // fit it is judged by.
+        let residuals: Vec<f64> = (0..kept.len())
+            .map(|j| {
+                let others: Vec<usize> = kept.iter().copied().filter(|&i| i != kept[j]).collect();
+                match fit(&subset(&others), gravity) {
+                    Ok(f) => pose_residuals(&f, std::slice::from_ref(&samples[kept[j]]))[0],
+                    Err(_) => 0.0,
+                }
+            })
+            .collect();
+        let mut sorted = residuals.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = sorted[sorted.len() / 2];
+        let Some((worst, &r)) = residuals
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+        else {
+            break;
+        };
+        if !(r > OUTLIER_FACTOR * median && r > OUTLIER_FLOOR_N) {
+            break;
+        }
+        let mut next = kept.clone();
+        next.remove(worst);
+        let Ok(refit) = fit(&subset(&next), gravity) else {
+            break;
+        };
+        dropped.push((kept[worst], r));
+        kept = next;
+        current = refit;
+    }
+    Ok((current, dropped))
+}
+
 /// The error for poses that leave the unknown combination `v` (unscaled) unseen.
 fn degenerate(
     poses: usize,

@@ -321,3 +321,25 @@ fn bad_files_are_errors() {
     assert!(matches!(e, CalibrationFileError::Read { .. }), "{e}");
     let _ = fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_pose_with_a_contact_is_dropped() {
+    let cal = truth();
+    let mut samples = noiseless(&spread_rotations(16), &cal);
+    // Pose 5 touches something: 8 N more along the sensor's z.
+    samples[5].wrench.force[2] += 8.0;
+    let plain = fit(&samples, STANDARD_GRAVITY).unwrap();
+    assert!(
+        (plain.calibration.mass_kg - cal.mass_kg).abs() > 1e-3,
+        "{plain:?}"
+    );
+    let (robust, dropped) = fit_robust(&samples, STANDARD_GRAVITY).unwrap();
+    assert_eq!(dropped.len(), 1, "{dropped:?}");
+    assert_eq!(dropped[0].0, 5);
+    assert!((dropped[0].1 - 8.0).abs() < 1.0, "{dropped:?}");
+    assert!((robust.calibration.mass_kg - cal.mass_kg).abs() < 1e-12);
+    assert_eq!(robust.poses, 15);
+    // Clean poses lose nothing.
+    let (_, none) = fit_robust(&noiseless(&spread_rotations(16), &cal), STANDARD_GRAVITY).unwrap();
+    assert!(none.is_empty());
+}

@@ -19,6 +19,7 @@ pub mod sensor;
 
 pub use calibration::{
     CalibrationError, CalibrationFile, CalibrationFileError, Fit, FitRecord, StaticSample, fit,
+    fit_robust, pose_residuals,
 };
 pub use compensation::{Calibration, CompensationError, Compensator, STANDARD_GRAVITY};
 pub use filter::{Butterworth, DEFAULT_ORDER, FilterError, LowPass, MAX_ORDER, Section};
