@@ -1,6 +1,8 @@
 //! The wrist F/T calibration on the simulated TIAGo: the sign convention against MuJoCo, the
 //! fit against the model's own payload, and the compensation at rest with the fit.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use nalgebra::{Matrix3, Vector3};
 use taskc_runtime::ft::{Compensator, STANDARD_GRAVITY, SensorModelSettings, StaticSample, fit};
 use taskc_sims::calibrate::{CalibrationSettings, collect, measure, true_payload};

@@ -13,8 +13,8 @@
 //! ```
 //!
 //! is linear in the ten unknowns x = (m, m·p_CoM, F_off, T_off): A·x = b with, per pose, the
-//! rows [−u, 0, I, 0] and [0, [u]×, 0, I]. The columns are scaled to unit length and the system
-//! solved by SVD; p_CoM = (m·p_CoM)/m. The scaled matrix's condition number says whether the
+//! rows `[−u, 0, I, 0]` and `[0, [u]×, 0, I]`. The columns are scaled to unit length and the
+//! system solved by SVD; p_CoM = (m·p_CoM)/m. The scaled matrix's condition number says whether the
 //! poses excite every unknown: one gravity direction in the sensor frame leaves the mass and the
 //! offsets inseparable, two leave the centre of mass along their difference unseen; three or
 //! more distinct directions determine everything, the better the farther apart they are. A
@@ -187,7 +187,7 @@ pub fn fit(samples: &[StaticSample], gravity: [f64; 3]) -> Result<Fit, Calibrati
     } else {
         f64::INFINITY
     };
-    if !(condition <= MAX_CONDITION) {
+    if condition.is_nan() || condition > MAX_CONDITION {
         let weakest = sv.imin();
         let v: Vec<f64> = match &svd.v_t {
             Some(vt) => (0..10).map(|j| vt[(weakest, j)] * scale[j]).collect(),
@@ -286,7 +286,7 @@ pub fn fit_robust(
         else {
             break;
         };
-        if !(r > OUTLIER_FACTOR * median && r > OUTLIER_FLOOR_N) {
+        if r <= OUTLIER_FACTOR * median || r <= OUTLIER_FLOOR_N || r.is_nan() {
             break;
         }
         let mut next = kept.clone();

@@ -31,9 +31,9 @@
 //! ```
 //!
 //! At rest the reading is −m·Rᵀg (support) and c^s × it, so W_ext = 0. The thesis starts
-//! ṗ_CoM[k−1] at zero, which makes the first tick of a robot already moving see a spike of
+//! `ṗ_CoM[k−1]` at zero, which makes the first tick of a robot already moving see a spike of
 //! m·ṗ_CoM/Δt; here the first tick (and the first after [`Compensator::reset`]) takes
-//! ṗ_CoM[k−1] = ṗ_CoM[k], zero acceleration.
+//! `ṗ_CoM[k−1] = ṗ_CoM[k]`, zero acceleration.
 //!
 //! A tick does not allocate.
 
