@@ -138,3 +138,57 @@ fn calibration_recovers_the_models_payload_and_compensates_at_rest() {
     assert!(worst_f < 0.1, "{worst_f} N");
     assert!(worst_t < 0.01, "{worst_t} N·m");
 }
+
+/// Moving: the wrist swings (0.5 rad at 1 Hz on arm joints 5–7, and the elbow) and Alg. 5's
+/// motion term, fed the F/T site's twist J·q̇, removes most of what gravity compensation alone
+/// leaves. What stays (≈ 2 N RMS against ≈ 9 N) is the hand's rotational inertia, which the
+/// thesis neglects, and the backward difference's lag at these accelerations.
+#[test]
+fn motion_is_compensated_in_mujoco() {
+    let mut sim = bundled();
+    let settings = CalibrationSettings {
+        poses: 8,
+        sensor: SensorModelSettings::ideal(),
+        ..CalibrationSettings::default()
+    };
+    let (measured, _) = collect(&mut sim, &settings).unwrap();
+    let samples: Vec<StaticSample> = measured.iter().map(|m| m.sample.clone()).collect();
+    let cal = fit(&samples, STANDARD_GRAVITY).unwrap().calibration;
+    let dt = sim.model().opt().timestep;
+    let mut moving = Compensator::new(cal.clone(), dt).unwrap();
+    let mut static_only = Compensator::new(cal, dt).unwrap();
+    let start = measured.last().unwrap().q;
+    let (mut ss_moving, mut ss_static, mut n) = (0.0, 0.0, 0.0);
+    let (mut ts_moving, mut ts_static) = (0.0, 0.0);
+    for k in 0..1500 {
+        let t = f64::from(k) * dt;
+        let s = (2.0 * std::f64::consts::PI * t).sin();
+        let ramp = (t / 0.25).min(1.0);
+        let mut q = start;
+        q[4] += 0.3 * ramp * s;
+        for j in 5..8 {
+            q[j] += 0.5 * ramp * s;
+        }
+        taskc_runtime::PhysicalRobot::command_positions(&mut sim, &q).unwrap();
+        taskc_runtime::PhysicalRobot::step(&mut sim).unwrap();
+        let reading = taskc_runtime::PhysicalRobot::state(&sim).wrench.unwrap();
+        let r = Matrix3::from_row_slice(&sim.ft_pose().rot);
+        let twist = taskc_sims::calibrate::sensor_twist(&sim);
+        let w = moving.external(&reading, &r, &twist);
+        let g = static_only.external(&reading, &r, &[0.0; 6]);
+        if t > 0.3 {
+            ss_moving += Vector3::new(w[0], w[1], w[2]).norm_squared();
+            ss_static += Vector3::new(g[0], g[1], g[2]).norm_squared();
+            ts_moving += Vector3::new(w[3], w[4], w[5]).norm_squared();
+            ts_static += Vector3::new(g[3], g[4], g[5]).norm_squared();
+            n += 1.0;
+        }
+    }
+    let (f_moving, f_static) = ((ss_moving / n).sqrt(), (ss_static / n).sqrt());
+    let (t_moving, t_static) = ((ts_moving / n).sqrt(), (ts_static / n).sqrt());
+    eprintln!(
+        "moving: RMS |F_ext| {f_moving:.3} N with Alg. 5's motion term, {f_static:.3} N with \
+         gravity only; |T_ext| {t_moving:.4} vs {t_static:.4} N·m"
+    );
+    assert!(f_moving < 0.5 * f_static, "{f_moving} vs {f_static}");
+}
