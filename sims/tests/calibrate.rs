@@ -166,8 +166,8 @@ fn motion_is_compensated_in_mujoco() {
         let ramp = (t / 0.25).min(1.0);
         let mut q = start;
         q[4] += 0.3 * ramp * s;
-        for j in 5..8 {
-            q[j] += 0.5 * ramp * s;
+        for qj in &mut q[5..8] {
+            *qj += 0.5 * ramp * s;
         }
         taskc_runtime::PhysicalRobot::command_positions(&mut sim, &q).unwrap();
         taskc_runtime::PhysicalRobot::step(&mut sim).unwrap();
