@@ -1,6 +1,8 @@
 use super::*;
 use crate::ft::{STANDARD_GRAVITY, SensorModel, SensorModelSettings};
 use nalgebra::{Rotation3, UnitQuaternion};
+use std::fs;
+use std::path::{Path, PathBuf};
 
 fn truth() -> Calibration {
     Calibration {
