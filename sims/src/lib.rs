@@ -8,10 +8,12 @@
 //! | [`scene`] | floor, table and the cubes of the thesis's experiments (`--scene`) |
 //! | [`operator`] | the simulated person of kinesthetic teaching: a spring-damper hand on the gripper, scripted ([`operator::script`]) |
 //! | [`robot`] | [`Simulation`]: MuJoCo model + data, stepping, joint state, wrist wrench, site poses |
+//! | [`calibrate`] | the wrist F/T calibration's static poses, the sensor read through a `SensorModel`, the model's true payload |
 //! | [`error`] | what can go wrong setting a simulation up |
 //!
 //! MuJoCo 3.17.0 comes from the official `mujoco` wheel on PyPI, fetched by `build.rs`.
 
+pub mod calibrate;
 pub mod error;
 pub mod operator;
 pub mod rate;
