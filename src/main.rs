@@ -14,6 +14,7 @@ mod compile;
 mod dmp;
 mod files;
 mod fmt;
+mod ft_args;
 mod preflight;
 mod repl;
 mod run;

@@ -29,6 +29,7 @@ use taskc_lang::{Diagnostic, ir};
 use thiserror::Error;
 
 use crate::controller::{Controller, ControllerError, Event};
+use crate::ft::{FtError, FtPipeline, FtSettings};
 use crate::qp::QpStatus;
 use crate::reference::SharedWrench;
 use crate::reference::{ClockSettings, SharedClock, lock};
@@ -243,6 +244,8 @@ pub struct Runner<R> {
     blend: Option<blend::MatrixBlend>,
     /// A plan waiting for the running plan's leaving tasks to fade out.
     pending: Option<blend::Pending>,
+    /// The wrist F/T signal path ([`Runner::set_ft`]), and the index of the sensor's frame.
+    ft: Option<(FtPipeline, usize)>,
 }
 
 impl<R: PhysicalRobot> Runner<R> {
@@ -274,6 +277,7 @@ impl<R: PhysicalRobot> Runner<R> {
             stopped: None,
             blend: None,
             pending: None,
+            ft: None,
         })
     }
 
@@ -332,6 +336,32 @@ impl<R: PhysicalRobot> Runner<R> {
     /// The physical robot, for changes between ticks.
     pub fn robot_mut(&mut self) -> &mut R {
         &mut self.robot
+    }
+
+    /// Reads the wrist F/T sensor through `settings`' signal path from the next tick on
+    /// ([`FtPipeline`]: the sensor model, the low-pass, and gravity and motion compensation or
+    /// the tare): `ft_sensor` sources read its external wrench, `force.measured` tasks its
+    /// compensated reading, and the record's wrench is the compensated one (untared). Without
+    /// it the sensor is read as the robot gives it, tared at the first tick. A robot without a
+    /// `wrist_ft` frame has nothing to read: the settings are checked and kept aside.
+    pub fn set_ft(&mut self, settings: FtSettings) -> Result<(), FtError> {
+        let n = self.controller.output().q.len();
+        let pipeline = FtPipeline::new(settings, self.controller.dt(), n)?;
+        let frame = self
+            .controller
+            .frames()
+            .iter()
+            .position(|f| f.name == crate::wrench::SENSOR_FRAME);
+        self.ft = frame.map(|k| (pipeline, k));
+        if self.ft.is_some() {
+            self.wrench.untared();
+        }
+        Ok(())
+    }
+
+    /// The wrist F/T signal path, once [`set_ft`](Runner::set_ft) set one.
+    pub fn ft(&self) -> Option<&FtPipeline> {
+        self.ft.as_ref().map(|(p, _)| p)
     }
 
     /// The phase clock of the plan's DMPs, if the plan came from a program.
@@ -496,7 +526,21 @@ impl<R: PhysicalRobot> Runner<R> {
         if let Some(e) = &self.stopped {
             return Err(e.clone());
         }
-        let state = self.robot.state().clone();
+        let mut state = self.robot.state().clone();
+        // The wrist sensor through its signal path: the controller's `force.measured` tasks see
+        // the compensated reading, the `ft_sensor` sources the external wrench.
+        let external = match &mut self.ft {
+            Some((ft, k)) => {
+                let estimate = self
+                    .controller
+                    .frames()
+                    .get(*k)
+                    .and_then(|f| ft.process(&state, f));
+                state.wrench = estimate.map(|e| e.compensated);
+                Some(estimate.map_or([0.0; 6], |e| e.external))
+            }
+            None => None,
+        };
         let contacts = self.robot.scene_contacts();
         // The record describes the instant the tick starts from: the virtual robot's position
         // before this tick's command, like the frames and task states the tick computes.
@@ -509,8 +553,12 @@ impl<R: PhysicalRobot> Runner<R> {
         }
         // The admittance sources read the external wrench of this tick's state (the sensor
         // frame's orientation of the last tick's physical frames: one tick old).
-        self.wrench_slot
-            .write(&mut self.wrench, &state, self.controller.physical_frames());
+        self.wrench_slot.write(
+            &mut self.wrench,
+            &state,
+            self.controller.physical_frames(),
+            external,
+        );
         if let Err(e) = self.advance_blend() {
             self.stopped = Some(e.clone());
             return Err(e);

@@ -54,6 +54,11 @@ impl MeasuredWrench {
             .collect();
     }
 
+    /// No tare: the wrench is read as it is (the F/T signal path compensates it instead).
+    pub fn untared(&mut self) {
+        self.bias = Some([0.0; 6]);
+    }
+
     /// Whether any task shows the sensor.
     pub fn shown(&self) -> bool {
         self.components.iter().any(Option::is_some)

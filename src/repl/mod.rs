@@ -62,6 +62,9 @@ pub struct ReplArgs {
     /// Interactive mode: the file of the prompt's history (default `$HOME/.taskc_history`).
     #[arg(long, value_name = "FILE")]
     history: Option<PathBuf>,
+
+    #[command(flatten)]
+    ft: crate::ft_args::FtArgs,
 }
 
 fn parse_speed(text: &str) -> Result<f64, String> {
@@ -90,6 +93,7 @@ pub fn run(args: &ReplArgs) -> Result<bool, String> {
         model: args.model.clone(),
         scene: args.scene,
         blend: args.blend,
+        ft: args.ft.settings()?,
     });
     if !stdin.is_terminal() {
         return Ok(scripted(&mut repl, args.file.as_ref(), stdin.lock()));

@@ -508,6 +508,7 @@ mod tests {
             model: "kinematic".into(),
             scene: Scene::Empty,
             blend: 0.0,
+            ft: taskc_runtime::ft::FtSettings::ideal(),
         };
         let (mut s, _) = Session::load(opts, &path, &text).unwrap();
         // 3000 ticks: the first segment is decimated (buckets of several ticks).

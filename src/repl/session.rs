@@ -35,6 +35,8 @@ pub struct Options {
     pub scene: Scene,
     /// Seconds over which a priority change is blended (0: at once).
     pub blend: f64,
+    /// How a simulated robot's wrist F/T sensor is read (`--ft-sensor`, `--calibration`, …).
+    pub ft: taskc_runtime::ft::FtSettings,
 }
 
 /// Tick times of the ticks run since the last `show status`, µs.
@@ -273,6 +275,7 @@ impl Session {
                 physical::LoadError::Robot(d) => show(path, &text, &[*d]),
                 physical::LoadError::Other(m) => m,
             })?;
+        let simulated = matches!(physical, Physical::Sim(_));
         let robot: Box<dyn PhysicalRobot> = match physical {
             Physical::Sim(s) => s,
             Physical::Kinematic(k) => Box::new(k),
@@ -289,7 +292,11 @@ impl Session {
         };
         let s = synth::synthesize(&program, &inputs).map_err(|d| show(path, &text, &d))?;
         let meta = meta_of(&meta_names(&opts, path), &program, &s, physics, &urdf);
-        let runner = Runner::from_synthesized(s, robot).map_err(|e| format!("internal: {e}"))?;
+        let mut runner =
+            Runner::from_synthesized(s, robot).map_err(|e| format!("internal: {e}"))?;
+        if simulated {
+            runner.set_ft(opts.ft.clone()).map_err(|e| e.to_string())?;
+        }
         let session = Session {
             opts,
             path: path.to_path_buf(),

@@ -23,6 +23,7 @@ fn options(blend: f64) -> Options {
         model: "kinematic".into(),
         scene: Scene::Empty,
         blend,
+        ft: taskc_runtime::ft::FtSettings::ideal(),
     }
 }
 

@@ -109,6 +109,9 @@ pub struct RunArgs {
     /// object (on standard output).
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
     summary: SummaryFormat,
+
+    #[command(flatten)]
+    ft: crate::ft_args::FtArgs,
 }
 
 /// `--scene` of `taskc run` and `taskc sim`.
@@ -330,10 +333,16 @@ fn execute(
     let planned = (duration / meta.dt).round().max(0.0) as u64;
     let plot = args.plot.is_some() && args.sweep.is_none();
     let mut sink = Sink::new(&meta, Some(planned), plot);
+    // The simulated wrist sensor is read through the F/T signal path (the kinematic robot has
+    // no sensor).
+    let ft = match &physical {
+        physical::Physical::Sim(_) => Some(args.ft.settings()?),
+        physical::Physical::Kinematic(_) => None,
+    };
     let outcome = control_loop(
         synthesized,
         physical.robot(),
-        duration,
+        LoopSettings { duration, ft },
         &meta,
         csv.as_mut(),
         &mut sink,
@@ -583,22 +592,33 @@ struct Looped {
     ended: Ended,
 }
 
+/// How long the loop runs, and how it reads the wrist F/T sensor (`None`: as the robot gives
+/// it).
+struct LoopSettings {
+    duration: f64,
+    ft: Option<taskc_runtime::ft::FtSettings>,
+}
+
 /// The loop ([`Runner`]) with the progress line and the CSV log: every tick goes to `sink` and
 /// the log; an error (instability, a refused command, a non-finite value) stops it after that
 /// tick, and so do a signal and a log that cannot be written. Nothing here grows with the run.
 fn control_loop(
     s: Synthesized,
     robot: &mut dyn PhysicalRobot,
-    duration: f64,
+    how: LoopSettings,
     meta: &RunMeta,
     mut csv: Option<&mut CsvLog>,
     sink: &mut Sink,
     signals: Option<&Signals>,
 ) -> Result<Looped, String> {
+    let LoopSettings { duration, ft } = how;
     let dt = s.dt;
     let mut runner = Runner::from_synthesized(s, robot)
         .map_err(|e| format!("internal: {e}"))?
         .with_duration(duration);
+    if let Some(ft) = ft {
+        runner.set_ft(ft).map_err(|e| e.to_string())?;
+    }
     // `physical::physics` chose the robot's timestep to divide the period; check it was used.
     if runner.substeps() != meta.substeps {
         return Err(format!(
@@ -669,6 +689,12 @@ mod tests {
             sweep: None,
             levels: 11,
             summary: SummaryFormat::Json,
+            ft: crate::ft_args::FtArgs {
+                calibration: None,
+                ft_sensor: crate::ft_args::SensorKind::Ideal,
+                ft_seed: 0,
+                ft_cutoff: crate::ft_args::Cutoff::Off,
+            },
         };
         let physics = Physics {
             substeps: 1,
@@ -695,8 +721,19 @@ mod tests {
             101,
         );
         let mut sink = Sink::new(&meta, Some(500), false);
-        let Looped { stopped, .. } =
-            control_loop(s, &mut robot, 1.0, &meta, Some(&mut csv), &mut sink, None).unwrap();
+        let Looped { stopped, .. } = control_loop(
+            s,
+            &mut robot,
+            LoopSettings {
+                duration: 1.0,
+                ft: None,
+            },
+            &meta,
+            Some(&mut csv),
+            &mut sink,
+            None,
+        )
+        .unwrap();
         csv.finish().unwrap();
         assert_eq!(
             sink.summary.ticks(),

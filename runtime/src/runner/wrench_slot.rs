@@ -68,17 +68,19 @@ impl WrenchSlot {
         self.reads = next_reads;
     }
 
-    /// Writes this tick's external wrench estimate, when a task reads it.
+    /// Writes this tick's external wrench estimate, when a task reads it: `external`, the F/T
+    /// signal path's ([`crate::ft::FtPipeline`]), else [`external_wrench_estimate`] of the state.
     pub(super) fn write(
         &self,
         measured: &mut MeasuredWrench,
         state: &RobotState,
         frames: &[FrameState],
+        external: Option<[f64; 6]>,
     ) {
         if self.reads
             && let Some(slot) = &self.slot
         {
-            let w = external_wrench_estimate(measured, state, frames);
+            let w = external.unwrap_or_else(|| external_wrench_estimate(measured, state, frames));
             lock_wrench(slot).wrench = w;
         }
     }

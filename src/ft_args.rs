@@ -1,0 +1,89 @@
+//! The wrist F/T sensor's options of `taskc run`, `taskc repl` and `taskc teach`: how the
+//! simulated sensor is read ([`taskc_runtime::ft::FtSettings`], the signal path of Alg. 4–5).
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use taskc_runtime::ft::{
+    CalibrationFile, DEFAULT_CUTOFF_HZ, FilterSettings, FtSettings, SensorModelSettings,
+};
+
+/// The sensor model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SensorKind {
+    /// An ATI Mini45-like wrist sensor: noise, bounded drift, saturation (runtime::ft::sensor).
+    Mini45,
+    /// MuJoCo's wrench exactly.
+    Ideal,
+}
+
+/// Options of the wrist F/T sensor (simulated robots only; the kinematic robot has none).
+#[derive(Debug, Clone, Args)]
+pub struct FtArgs {
+    /// The F/T calibration (`taskc calibrate -o FILE`): gravity and motion compensation of the
+    /// wrist wrench with its mass, centre of mass and offsets. Without it the wrench is tared at
+    /// the first tick.
+    #[arg(long, value_name = "FILE.ftcal.json")]
+    pub calibration: Option<PathBuf>,
+
+    /// The sensor model the simulated wrench is read through.
+    #[arg(long, value_enum, default_value_t = SensorKind::Mini45)]
+    pub ft_sensor: SensorKind,
+
+    /// The seed of the sensor model's noise and drift.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub ft_seed: u64,
+
+    /// The cutoff of the 5th-order Butterworth low-pass on the wrench, q and q̇ (Alg. 5), in Hz,
+    /// or `off`.
+    #[arg(long, default_value = "50", value_name = "HZ|off", value_parser = parse_cutoff)]
+    pub ft_cutoff: Cutoff,
+}
+
+/// `--ft-cutoff`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cutoff {
+    /// A cutoff, Hz.
+    Hz(f64),
+    /// No low-pass.
+    Off,
+}
+
+fn parse_cutoff(text: &str) -> Result<Cutoff, String> {
+    if text == "off" {
+        return Ok(Cutoff::Off);
+    }
+    match text.trim_end_matches("Hz").trim().parse::<f64>() {
+        Ok(hz) if hz > 0.0 && hz.is_finite() => Ok(Cutoff::Hz(hz)),
+        _ => Err(format!(
+            "`{text}` is not a cutoff: a positive number of Hz below half the control rate (e.g. {DEFAULT_CUTOFF_HZ}), or `off`"
+        )),
+    }
+}
+
+impl FtArgs {
+    /// The signal path these options ask for; the calibration file is read here. An error
+    /// names the file and what is wrong with it.
+    pub fn settings(&self) -> Result<FtSettings, String> {
+        let mut settings = FtSettings {
+            sensor: match self.ft_sensor {
+                SensorKind::Mini45 => SensorModelSettings::mini45(),
+                SensorKind::Ideal => SensorModelSettings::ideal(),
+            },
+            seed: self.ft_seed,
+            filter: match self.ft_cutoff {
+                Cutoff::Hz(cutoff_hz) => Some(FilterSettings {
+                    cutoff_hz,
+                    ..FilterSettings::default()
+                }),
+                Cutoff::Off => None,
+            },
+            calibration: None,
+        };
+        if let Some(path) = &self.calibration {
+            let file = CalibrationFile::load(path).map_err(|e| format!("--calibration: {e}"))?;
+            settings = settings.with_calibration_file(&file);
+        }
+        Ok(settings)
+    }
+}
