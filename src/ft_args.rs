@@ -35,14 +35,16 @@ pub struct FtArgs {
     pub ft_seed: u64,
 
     /// The cutoff of the 5th-order Butterworth low-pass on the wrench, q and q̇ (Alg. 5), in Hz,
-    /// or `off`.
-    #[arg(long, default_value = "50", value_name = "HZ|off", value_parser = parse_cutoff)]
+    /// or `off`; by default 50 Hz, or a quarter of the control rate when that is lower.
+    #[arg(long, default_value = "auto", value_name = "HZ|off", value_parser = parse_cutoff)]
     pub ft_cutoff: Cutoff,
 }
 
 /// `--ft-cutoff`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Cutoff {
+    /// 50 Hz, or a quarter of the control rate.
+    Auto,
     /// A cutoff, Hz.
     Hz(f64),
     /// No low-pass.
@@ -50,8 +52,10 @@ pub enum Cutoff {
 }
 
 fn parse_cutoff(text: &str) -> Result<Cutoff, String> {
-    if text == "off" {
-        return Ok(Cutoff::Off);
+    match text {
+        "off" => return Ok(Cutoff::Off),
+        "auto" => return Ok(Cutoff::Auto),
+        _ => {}
     }
     match text.trim_end_matches("Hz").trim().parse::<f64>() {
         Ok(hz) if hz > 0.0 && hz.is_finite() => Ok(Cutoff::Hz(hz)),
@@ -72,8 +76,9 @@ impl FtArgs {
             },
             seed: self.ft_seed,
             filter: match self.ft_cutoff {
+                Cutoff::Auto => Some(FilterSettings::default()),
                 Cutoff::Hz(cutoff_hz) => Some(FilterSettings {
-                    cutoff_hz,
+                    cutoff_hz: Some(cutoff_hz),
                     ..FilterSettings::default()
                 }),
                 Cutoff::Off => None,

@@ -133,6 +133,9 @@ pub struct TickRecord {
     pub physical_frames: Vec<FramePose>,
     /// The wrist wrench in the world frame less the first tick's, when a task shows it.
     pub wrench: Option<[f64; 6]>,
+    /// The external wrench on the hand the F/T signal path estimated this tick (world frame,
+    /// `[fx fy fz τx τy τz]`), when the run has one ([`Runner::set_ft`]).
+    pub external: Option<[f64; 6]>,
 }
 
 impl Default for TickRecord {
@@ -152,6 +155,7 @@ impl Default for TickRecord {
             virtual_frames: Vec::new(),
             physical_frames: Vec::new(),
             wrench: None,
+            external: None,
         }
     }
 }
@@ -625,6 +629,7 @@ impl<R: PhysicalRobot> Runner<R> {
             virtual_frames: c.virtual_frames().iter().map(pose_of).collect(),
             physical_frames: c.physical_frames().iter().map(pose_of).collect(),
             wrench,
+            external,
         };
         self.ticks += 1;
         // A non-finite task value: the controller held the robot (its safe command); the loop

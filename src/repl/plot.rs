@@ -257,6 +257,7 @@ fn union(segments: &[Segment]) -> RunMeta {
             objective: "",
             tasks: Vec::new(),
             joints: Vec::new(),
+            ft: None,
         };
     };
     let mut out = latest.clone();

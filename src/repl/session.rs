@@ -291,7 +291,8 @@ impl Session {
             q0: &q0,
         };
         let s = synth::synthesize(&program, &inputs).map_err(|d| show(path, &text, &d))?;
-        let meta = meta_of(&meta_names(&opts, path), &program, &s, physics, &urdf);
+        let mut meta = meta_of(&meta_names(&opts, path), &program, &s, physics, &urdf);
+        meta.ft = simulated.then(|| opts.ft.describe());
         let mut runner =
             Runner::from_synthesized(s, robot).map_err(|e| format!("internal: {e}"))?;
         if simulated {
@@ -487,7 +488,9 @@ impl Session {
     /// Swaps a prepared edit in at this tick boundary, blended over `--blend`, and moves the
     /// undo and redo stacks; a refused one changes nothing. The message says what changed.
     pub fn commit(&mut self, prepared: Result<Prepared, Refused>) -> Result<String, Refused> {
-        let p = prepared?;
+        let mut p = prepared?;
+        // The run reads its sensor as it did: the log keeps its F/T columns.
+        p.meta.ft = self.meta.ft.clone();
         if p.base != self.text {
             return Err("the spec changed while the edit was checked: type it again".into());
         }

@@ -102,6 +102,11 @@ impl CsvLog {
         h.push("qp".into());
         h.push("tick_us".into());
         h.push("contacts".into());
+        if meta.ft.is_some() {
+            for c in ["fx", "fy", "fz", "tx", "ty", "tz"] {
+                h.push(format!("wrist.external.{c}"));
+            }
+        }
         log.line = h.join(",");
         log.line.push('\n');
         log.push_line();
@@ -157,13 +162,24 @@ impl CsvLog {
                 u8::from(row.limit_active[j])
             );
         }
-        let _ = writeln!(
+        let _ = write!(
             l,
             ",{},{:.3},{}",
             qp_code(&row.qp),
             row.tick_us,
             row.contacts.len()
         );
+        if meta.ft.is_some() {
+            match &row.external {
+                Some(w) => {
+                    for v in w {
+                        let _ = write!(l, ",{v}");
+                    }
+                }
+                None => l.push_str(",,,,,,"),
+            }
+        }
+        l.push('\n');
         self.push_line();
         // Written every FLUSH_ROWS rows: a run killed from outside (SIGKILL) keeps its log up
         // to the last write; SIGINT, SIGTERM and SIGHUP stop the run and write all of it.

@@ -318,7 +318,14 @@ fn execute(
         }
     };
 
-    let meta = run_meta(args, program, &synthesized, physics, urdf);
+    // The simulated wrist sensor is read through the F/T signal path (the kinematic robot has
+    // no sensor).
+    let ft = match &physical {
+        physical::Physical::Sim(_) => Some(args.ft.settings()?),
+        physical::Physical::Kinematic(_) => None,
+    };
+    let mut meta = run_meta(args, program, &synthesized, physics, urdf);
+    meta.ft = ft.as_ref().map(|f| f.describe());
     if let Some(dir) = args.plot.as_deref().filter(|_| args.sweep.is_none()) {
         let inputs = crate::files::run_inputs(path, program);
         for figure in plot::figure_files(&meta, dir) {
@@ -333,12 +340,6 @@ fn execute(
     let planned = (duration / meta.dt).round().max(0.0) as u64;
     let plot = args.plot.is_some() && args.sweep.is_none();
     let mut sink = Sink::new(&meta, Some(planned), plot);
-    // The simulated wrist sensor is read through the F/T signal path (the kinematic robot has
-    // no sensor).
-    let ft = match &physical {
-        physical::Physical::Sim(_) => Some(args.ft.settings()?),
-        physical::Physical::Kinematic(_) => None,
-    };
     let outcome = control_loop(
         synthesized,
         physical.robot(),
@@ -531,6 +532,7 @@ pub(crate) fn meta_of(
         },
         tasks,
         joints,
+        ft: None,
     }
 }
 

@@ -198,6 +198,7 @@ mod tests {
             objective: "thesis",
             tasks: Vec::new(),
             joints: Vec::new(),
+            ft: None,
         }
     }
 

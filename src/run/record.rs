@@ -72,6 +72,10 @@ pub struct RunMeta {
     pub tasks: Vec<TaskMeta>,
     /// The joints, in the order of q.
     pub joints: Vec<JointMeta>,
+    /// The wrist F/T signal path, described, when the run reads the sensor through one
+    /// (`taskc_runtime::ft::FtSettings::describe`): the log then has the external wrench's
+    /// columns.
+    pub ft: Option<String>,
 }
 
 /// One task at one tick: the library's record ([`taskc_runtime::runner::TaskRecord`]).

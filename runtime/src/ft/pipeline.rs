@@ -32,16 +32,25 @@ pub const DEFAULT_CUTOFF_HZ: f64 = 50.0;
 pub struct FilterSettings {
     /// Butterworth order (the thesis: 5).
     pub order: usize,
-    /// Cutoff, Hz.
-    pub cutoff_hz: f64,
+    /// Cutoff, Hz; `None`: [`DEFAULT_CUTOFF_HZ`], or a quarter of the control rate when that is
+    /// lower (a slow loop cannot filter at 50 Hz).
+    pub cutoff_hz: Option<f64>,
 }
 
 impl Default for FilterSettings {
     fn default() -> Self {
         FilterSettings {
             order: super::DEFAULT_ORDER,
-            cutoff_hz: DEFAULT_CUTOFF_HZ,
+            cutoff_hz: None,
         }
+    }
+}
+
+impl FilterSettings {
+    /// The cutoff at a control rate of `rate_hz`.
+    pub fn cutoff_at(&self, rate_hz: f64) -> f64 {
+        self.cutoff_hz
+            .unwrap_or_else(|| DEFAULT_CUTOFF_HZ.min(rate_hz / 4.0))
     }
 }
 
@@ -96,10 +105,16 @@ impl FtSettings {
             format!("custom sensor model (seed {})", self.seed)
         };
         let filter = match self.filter {
-            Some(f) => format!(
-                "order-{} Butterworth at {} Hz on wrench, q and q̇",
-                f.order, f.cutoff_hz
-            ),
+            Some(f) => match f.cutoff_hz {
+                Some(hz) => format!(
+                    "order-{} Butterworth at {hz} Hz on wrench, q and q̇",
+                    f.order
+                ),
+                None => format!(
+                    "order-{} Butterworth at {DEFAULT_CUTOFF_HZ} Hz (at most a quarter of the rate) on wrench, q and q̇",
+                    f.order
+                ),
+            },
             None => "unfiltered".into(),
         };
         let compensation = match &self.calibration {
@@ -169,7 +184,7 @@ impl FtPipeline {
         let lp = |channels: usize| -> Result<Option<LowPass>, FtError> {
             match settings.filter {
                 Some(f) => {
-                    let design = Butterworth::new(f.order, f.cutoff_hz, 1.0 / dt)?;
+                    let design = Butterworth::new(f.order, f.cutoff_at(1.0 / dt), 1.0 / dt)?;
                     Ok(Some(LowPass::new(design, channels)?))
                 }
                 None => Ok(None),
