@@ -52,6 +52,7 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
         objective: "coupled",
         tasks: vec![cart, posture],
         joints,
+        ft: None,
     };
     let rows = (0..n)
         .map(|i| {

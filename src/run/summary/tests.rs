@@ -39,6 +39,7 @@ fn meta() -> RunMeta {
             joint("j1", Some(5.0)),
             joint("j2", None),
         ],
+        ft: None,
     }
 }
 
