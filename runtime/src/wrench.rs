@@ -54,6 +54,12 @@ impl MeasuredWrench {
             .collect();
     }
 
+    /// The sensor frame's origin in `frames` (world frame), if the robot has the frame.
+    pub fn sensor_position(&self, frames: &[FrameState]) -> Option<[f64; 3]> {
+        let p = frames.get(self.frame?)?.pose.translation.vector;
+        Some([p.x, p.y, p.z])
+    }
+
     /// No tare: the wrench is read as it is (the F/T signal path compensates it instead).
     pub fn untared(&mut self) {
         self.bias = Some([0.0; 6]);

@@ -59,18 +59,20 @@ fn runner(source: &str) -> Runner<KinematicRobot> {
 }
 
 /// Sets the robot's sensor reading to what a person's `push` on the gripper (world frame,
-/// `[f; τ]`) makes it read: the wrist's wrench on the gripper balances it, −push, in the sensor
-/// frame (the runner's rotation, from the last tick's physical frames).
+/// `[f; τ]`, applied at the grasp point `ee`, the torque about it) makes it read: the wrist's
+/// wrench on the gripper balances it, −push, in the sensor frame, the torque about the
+/// sensor's origin (the runner's rotation, from the last tick's physical frames).
 fn push(r: &mut Runner<KinematicRobot>, push: [f64; 6]) {
     let c = r.controller();
-    let k = c
-        .frames()
-        .iter()
-        .position(|f| f.name == "wrist_ft")
-        .unwrap();
-    let rot = c.physical_frames()[k].pose.rotation;
-    let f = rot.inverse() * -Vector3::new(push[0], push[1], push[2]);
-    let t = rot.inverse() * -Vector3::new(push[3], push[4], push[5]);
+    let at = |name: &str| c.frames().iter().position(|f| f.name == name).unwrap();
+    let (k, e) = (at("wrist_ft"), at("ee"));
+    let sensor = &c.physical_frames()[k].pose;
+    let lever = c.physical_frames()[e].pose.translation.vector - sensor.translation.vector;
+    let rot = sensor.rotation;
+    let force = Vector3::new(push[0], push[1], push[2]);
+    let about_sensor = Vector3::new(push[3], push[4], push[5]) + lever.cross(&force);
+    let f = rot.inverse() * -force;
+    let t = rot.inverse() * -about_sensor;
     r.robot_mut().set_wrench(Some(Wrench {
         force: [f.x, f.y, f.z],
         torque: [t.x, t.y, t.z],

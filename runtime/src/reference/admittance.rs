@@ -30,11 +30,17 @@ use nalgebra::{UnitQuaternion, Vector3};
 use super::{RefSample, Reference};
 use crate::quat;
 
-/// The external wrench on the end-effector, world frame: `[fx fy fz τx τy τz]`, N and N·m.
+/// The external wrench on the end-effector, world frame: `[fx fy fz τx τy τz]`, N and N·m,
+/// the torque about `point`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct WrenchEstimate {
     /// Force then torque.
     pub wrench: [f64; 6],
+    /// The point the torque is taken about (world frame, m): the F/T sensor's origin. An
+    /// admittance moves it to its task frame's origin, `τ_frame = τ + (point − p_frame) × f`,
+    /// so a push at the grasp point is a force there and not a twist (a 10 N push 18 cm beyond
+    /// the sensor would read as 1.8 N·m about it).
+    pub point: [f64; 3],
 }
 
 /// The slot the runner writes the external wrench estimate into and admittance references read
@@ -101,6 +107,8 @@ pub struct Admittance {
     omega_dot: Vector3<f64>,
     /// The frame's orientation origin Q₀.
     origin: UnitQuaternion<f64>,
+    /// The task frame's origin at the last tick (world frame; the virtual robot's).
+    frame: Option<Vector3<f64>>,
     last_t: Option<f64>,
 }
 
@@ -117,6 +125,7 @@ impl Admittance {
             omega: Vector3::zeros(),
             omega_dot: Vector3::zeros(),
             origin: UnitQuaternion::identity(),
+            frame: None,
             last_t: None,
         }
     }
@@ -153,6 +162,13 @@ struct Step {
 }
 
 impl Reference for Admittance {
+    fn observe(&mut self, xi: &[f64]) {
+        // A Cartesian task's state is [p; η]: p is its frame's origin.
+        if let [x, y, z, ..] = xi {
+            self.frame = Some(Vector3::new(*x, *y, *z));
+        }
+    }
+
     fn start(&mut self, xi0: &[f64], orientation0: Option<&UnitQuaternion<f64>>) {
         let at = |k: usize| xi0.get(k).copied().unwrap_or(0.0);
         self.position = Vector3::new(at(0), at(1), at(2));
@@ -175,9 +191,14 @@ impl Reference for Admittance {
         };
         if self.last_t.is_none_or(|last| t > last) {
             self.last_t = Some(t);
-            let w = lock_wrench(&self.wrench).wrench;
-            let force = deadband(&Vector3::new(w[0], w[1], w[2]), self.settings.deadband[0]);
-            let torque = deadband(&Vector3::new(w[3], w[4], w[5]), self.settings.deadband[1]);
+            let WrenchEstimate { wrench: w, point } = *lock_wrench(&self.wrench);
+            let f = Vector3::new(w[0], w[1], w[2]);
+            let mut tau = Vector3::new(w[3], w[4], w[5]);
+            if let Some(frame) = self.frame {
+                tau += (Vector3::from(point) - frame).cross(&f);
+            }
+            let force = deadband(&f, self.settings.deadband[0]);
+            let torque = deadband(&tau, self.settings.deadband[1]);
             let lin = self.step_part(0, &force, &self.velocity, dt);
             let ang = self.step_part(1, &torque, &self.omega, dt);
             if lin.rate.iter().chain(&ang.rate).all(|v| v.is_finite()) {

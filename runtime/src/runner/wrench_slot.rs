@@ -81,7 +81,10 @@ impl WrenchSlot {
             && let Some(slot) = &self.slot
         {
             let w = external.unwrap_or_else(|| external_wrench_estimate(measured, state, frames));
-            lock_wrench(slot).wrench = w;
+            let point = measured.sensor_position(frames).unwrap_or([0.0; 3]);
+            let mut slot = lock_wrench(slot);
+            slot.wrench = w;
+            slot.point = point;
         }
     }
 
