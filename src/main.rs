@@ -18,6 +18,7 @@ mod preflight;
 mod repl;
 mod run;
 mod sim;
+mod teach;
 
 /// taskc: program a robot by priorities. A declarative language for task hierarchies, its
 /// compiler, and an interpreter that runs it on the PAL TIAGo simulated in MuJoCo.
@@ -76,6 +77,13 @@ enum Command {
     /// mass and centre of mass beyond it and its offsets by least squares, and write them to a
     /// versioned JSON file; prints the fit and the model's true payload with the error.
     Calibrate(calibrate::CalibrateArgs),
+    /// Teach a DMP kinesthetically in simulation: run a teaching spec (an `ft_sensor` pose
+    /// task, as Table 3.1) while a simulated operator (`--operator`, a `.op` script) guides the
+    /// gripper, record the end-effector's pose, trim it to rest-to-rest, fit a pose DMP and
+    /// write it atomically (`-o`); prints the fit, its duration, start and goal, and how close
+    /// the end-effector came to the operator's targets.
+    /// Exit status 1 if the spec has errors, or the teaching or the fit failed.
+    Teach(teach::TeachArgs),
 }
 
 /// How a command reports its result.
@@ -126,6 +134,11 @@ fn run(command: Command) -> ExitCode {
         Command::Repl(args) => match repl::run(&args) {
             Ok(true) => Ok(()),
             Ok(false) => return ExitCode::FAILURE,
+            Err(message) => Err(message),
+        },
+        Command::Teach(args) => match teach::run(&args) {
+            Ok(0) => Ok(()),
+            Ok(code) => return ExitCode::from(code),
             Err(message) => Err(message),
         },
         Command::Sim(args) => sim::run(&args),
