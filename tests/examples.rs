@@ -54,9 +54,11 @@ fn every_example_parses_cleanly() {
         count += 1;
     }
     // Tables 2.1, 3.1–3.5 and B.1–B.6, the soft-priority variant of Table 3.4, the grasp
-    // generalized to a scene object, and Table 3.1's admittance at the acceleration level.
+    // generalized to a scene object, Table 3.1's admittance at the acceleration level, and the
+    // teaching spec of `taskc teach` (teach.task).
     assert_eq!(
-        count, 15,
-        "expected one example per thesis table, table_3_4_soft, grasp_object and admittance"
+        count, 16,
+        "expected one example per thesis table, table_3_4_soft, grasp_object, admittance and \
+         teach"
     );
 }

@@ -244,6 +244,7 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
     let mut wrenches: Vec<plot::WrenchRow> = Vec::new();
     let mut rest_since: Option<f64> = None;
     let mut stopped: Option<String> = None;
+    let mut contacts: Vec<(String, String, f64)> = Vec::new();
     let deadband = match &program.tasks[follow].source {
         Source::FtSensor(a) => a.deadband,
         Source::Blocks { position, .. } => match position.as_ref() {
@@ -261,6 +262,11 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
             }
         };
         sink.add(&meta, &row);
+        for (body, object) in &row.contacts {
+            if !contacts.iter().any(|(b, o, _)| b == body && o == object) {
+                contacts.push((body.clone(), object.clone(), row.time));
+            }
+        }
         if let Some(c) = csv.as_mut() {
             c.write(&meta, &row)?;
         }
@@ -455,6 +461,13 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
             "  the DMP's goal is {:.1} mm from the operator's last target",
             demo::dist(last.position, r.target) * 1e3
         );
+    }
+    if !contacts.is_empty() {
+        let list: Vec<String> = contacts
+            .iter()
+            .map(|(b, o, t)| format!("{b}–{o} from {t:.2} s"))
+            .collect();
+        outln!("  contacts with the scene: {}", list.join(", "));
     }
     if let Some(log) = &args.log {
         eprintln!("taskc teach: log written to {}", log.display());

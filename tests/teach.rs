@@ -1,0 +1,192 @@
+//! `taskc teach` as a user runs it: a taught demonstration is reproduced, and what cannot be
+//! taught is refused with a message that says where and how to fix it.
+//!
+//! The reproduction re-teaches `examples/demos/nudge.dmp.json` (taught by `taskc teach
+//! examples/teach.task --operator examples/operators/nudge.op`, a 3 s guided motion in
+//! free space; the ready-made grasp, stack and rectangle operators lead the wrist into the
+//! table, see the README) and compares the two DMPs by their rolled-out paths: at 200 phases
+//! from start to goal, position within 1 cm and orientation within 0.02 rad, and durations
+//! within 2 %.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use taskc_runtime::dmp::Sample;
+use taskc_runtime::dmp::library::{self, Primitive};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn taskc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_taskc"))
+        .args(args)
+        .current_dir(root())
+        .env_remove("TASKC_MENAGERIE")
+        .output()
+        .expect("taskc runs")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("taskc-teach-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// Position and orientation of a pose primitive at `n` phases from its start to its goal.
+fn rollout(p: &Primitive, n: usize) -> Vec<([f64; 3], nalgebra::UnitQuaternion<f64>)> {
+    let (mut pos, mut ori) = (
+        p.position().unwrap().clone(),
+        p.orientation().unwrap().clone(),
+    );
+    let tau = p.tau();
+    let mut s = Sample::zeros(3);
+    (0..n)
+        .map(|k| {
+            let x = k as f64 / (n - 1) as f64;
+            pos.eval(x, 1.0 / tau, 0.0, &mut s);
+            ([s.y[0], s.y[1], s.y[2]], ori.eval(x, 1.0 / tau, 0.0).q)
+        })
+        .collect()
+}
+
+fn teach(out: &Path, extra: &[&str]) -> Output {
+    let out = out.display().to_string();
+    let mut args = vec![
+        "teach",
+        "examples/teach.task",
+        "--operator",
+        "examples/operators/nudge.op",
+        "-o",
+        &out,
+    ];
+    args.extend_from_slice(extra);
+    taskc(&args)
+}
+
+#[test]
+fn re_teaching_reproduces_the_committed_demonstration() {
+    let dir = temp("again");
+    let out = dir.join("nudge.dmp.json");
+    let o = teach(&out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+    // The end-effector came to rest near the operator's target.
+    let goal_mm: f64 = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("  the DMP's goal is "))
+        .and_then(|l| l.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no goal line in\n{stdout}"));
+    assert!(goal_mm < 6.0, "the goal is {goal_mm} mm from the target");
+
+    let (_, fresh) = library::load_taught(&out).unwrap();
+    let (_, committed) =
+        library::load_taught(&root().join("examples/demos/nudge.dmp.json")).unwrap();
+    let (a, b) = (fresh.primitive(), committed.primitive());
+    assert!(
+        (a.tau() - b.tau()).abs() < 0.02 * b.tau(),
+        "τ {} s against {} s",
+        a.tau(),
+        b.tau()
+    );
+    let (ra, rb) = (rollout(a, 200), rollout(b, 200));
+    let mut worst = (0.0f64, 0.0f64);
+    for ((pa, qa), (pb, qb)) in ra.iter().zip(&rb) {
+        let d = (0..3).map(|i| (pa[i] - pb[i]).powi(2)).sum::<f64>().sqrt();
+        worst = (worst.0.max(d), worst.1.max(qa.angle_to(qb)));
+    }
+    assert!(worst.0 < 0.01, "paths {} m apart", worst.0);
+    assert!(worst.1 < 0.02, "orientations {} rad apart", worst.1);
+    // The taught motion is the operator's: about 15 cm forward, 10 cm right, 5 cm up.
+    let (start, goal) = (ra[0].0, ra[ra.len() - 1].0);
+    let moved = [goal[0] - start[0], goal[1] - start[1], goal[2] - start[2]];
+    for (m, want) in moved.iter().zip([0.15, -0.10, 0.05]) {
+        assert!((m - want).abs() < 0.01, "moved {moved:?}");
+    }
+
+    // Over an existing file only with --force; without, the file is kept as it was.
+    let before = std::fs::read(&out).unwrap();
+    let o = teach(&out, &[]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&out).unwrap(), before);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_bad_operator_script_is_an_error_at_its_line() {
+    let dir = temp("bad-op");
+    let op = dir.join("bad.op");
+    std::fs::write(&op, "# a hand\nat 0 s hold\nat 1 s fly to [0, 0, 1] m\n").unwrap();
+    let out = dir.join("x.dmp.json").display().to_string();
+    let o = taskc(&[
+        "teach",
+        "examples/teach.task",
+        "--operator",
+        &op.display().to_string(),
+        "-o",
+        &out,
+    ]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("bad.op:3:"), "{e}");
+    assert!(!Path::new(&out).exists());
+    // A script written for another scene names the line of the object it lacks.
+    let o = taskc(&[
+        "teach",
+        "examples/teach.task",
+        "--operator",
+        "examples/operators/stack_trace.op",
+        "-o",
+        &out,
+    ]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("stack_trace.op:8:") && e.contains("cube_B"),
+        "{e}"
+    );
+    assert!(!Path::new(&out).exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn what_cannot_be_taught_is_refused() {
+    let dir = temp("refused");
+    let spec = dir.join("hold.task");
+    std::fs::write(
+        &spec,
+        "use std::tiago\ntask hold: cartesian.pose {\n    axes world.xyz, world.rxryrz\n    source init\n    gains D 80\n}\ntask rest: joint.position {\n    axes joints.all\n    source zero\n    gains D 80\n}\npriority hold > rest\n",
+    )
+    .unwrap();
+    let out = dir.join("x.dmp.json").display().to_string();
+    let args = |spec: &str, model: &str| -> Output {
+        taskc(&[
+            "teach",
+            spec,
+            "--operator",
+            "examples/operators/nudge.op",
+            "-o",
+            &out,
+            "--model",
+            model,
+        ])
+    };
+    let o = args(&spec.display().to_string(), "bundled");
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("task::teach::no_follow_task"), "{e}");
+    assert!(e.contains("ft_sensor"), "{e}");
+    let o = args("examples/table_3_1.task", "kinematic");
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("nothing can push it"), "{}", stderr(&o));
+    assert!(!Path::new(&out).exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
