@@ -68,7 +68,7 @@ struct Panel {
     marks: Vec<f64>,
 }
 
-/// The files [`write`] writes into `dir`.
+/// The files [`write()`] writes into `dir`.
 pub fn figure_files(dir: &Path) -> Vec<PathBuf> {
     STEMS
         .iter()
