@@ -184,6 +184,31 @@ fn what_cannot_be_taught_is_refused() {
     let e = stderr(&o);
     assert!(e.contains("task::teach::no_follow_task"), "{e}");
     assert!(e.contains("ft_sensor"), "{e}");
+    // Two tasks that follow the hand: which one is the demonstration?
+    let two = dir.join("two.task");
+    std::fs::write(
+        &two,
+        "use std::tiago\ntask a: cartesian.position {\n    axes world.xyz\n    source ft_sensor\n    gains D 80\n}\ntask b: cartesian.pose {\n    axes world.xyz, world.rxryrz\n    source ft_sensor\n    gains D 80\n}\ntask rest: joint.position {\n    axes joints.all\n    source zero\n    gains D 80\n}\npriority a > b > rest\n",
+    )
+    .unwrap();
+    let o = args(&two.display().to_string(), "bundled");
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("task::teach::two_follow_tasks"), "{e}");
+    // A hand that only holds: nothing to fit.
+    let still = dir.join("still.op");
+    std::fs::write(&still, "at 0 s hold\nat 0.5 s release\n").unwrap();
+    let o = taskc(&[
+        "teach",
+        "examples/teach.task",
+        "--operator",
+        &still.display().to_string(),
+        "-o",
+        &out,
+    ]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("never moved"), "{e}");
     let o = args("examples/table_3_1.task", "kinematic");
     assert!(!o.status.success());
     assert!(stderr(&o).contains("nothing can push it"), "{}", stderr(&o));

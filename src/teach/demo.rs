@@ -35,14 +35,7 @@ pub const MIN_DURATION: f64 = 0.3;
 pub fn speeds(a: &Sample, b: &Sample) -> (f64, f64) {
     let dt = (b.time - a.time).max(1e-12);
     let d = dist(a.position, b.position);
-    let dot: f64 = a
-        .orientation
-        .iter()
-        .zip(&b.orientation)
-        .map(|(x, y)| x * y)
-        .sum();
-    let angle = 2.0 * dot.abs().min(1.0).acos();
-    (d / dt, angle / dt)
+    (d / dt, angle(&a.orientation, &b.orientation) / dt)
 }
 
 /// Distance between two points, m.
@@ -50,13 +43,21 @@ pub fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
+/// A stretch of motion counts only if it takes the end-effector this far from where the
+/// stretch began, m (the arm's sag as the run starts, about 4 mm, is no demonstration)…
+pub const MIN_TRAVEL: f64 = 0.01;
+/// … or turns it this far, rad.
+pub const MIN_TURN: f64 = 0.05;
+
 /// Why a demonstration cannot be fitted.
 #[derive(Debug, Clone, PartialEq)]
 pub enum TrimError {
-    /// The end-effector never moved faster than the thresholds for long enough.
+    /// No stretch of motion took the end-effector [`MIN_TRAVEL`] or [`MIN_TURN`] away.
     NeverMoved {
         /// The fastest it went, m/s.
         max_speed: f64,
+        /// The farthest it got from where it was at the start, m.
+        farthest: f64,
         /// Seconds recorded.
         recorded: f64,
     },
@@ -72,15 +73,19 @@ impl std::fmt::Display for TrimError {
         match self {
             TrimError::NeverMoved {
                 max_speed,
+                farthest,
                 recorded,
             } => write!(
                 f,
-                "the end-effector never moved: in {recorded:.2} s its speed stayed under {} mm/s \
-                 (and {ANGULAR_SPEED} rad/s) for {MOVING_TICKS} ticks in a row (fastest \
-                 {:.2} mm/s); check that the operator's script moves the hand and that the spec's \
-                 `ft_sensor` dead-bands are below the operator's push",
+                "the end-effector never moved: in {recorded:.2} s no stretch of motion (faster \
+                 than {} mm/s or {ANGULAR_SPEED} rad/s for {MOVING_TICKS} ticks in a row) took it \
+                 {} mm or {MIN_TURN} rad from where it began (fastest {:.1} mm/s, farthest \
+                 {:.1} mm from the start); check that the operator's script moves the hand and \
+                 that the spec's `ft_sensor` dead-bands are below the operator's push",
                 LINEAR_SPEED * 1e3,
-                max_speed * 1e3
+                MIN_TRAVEL * 1e3,
+                max_speed * 1e3,
+                farthest * 1e3
             ),
             TrimError::TooShort { duration } => write!(
                 f,
@@ -91,10 +96,19 @@ impl std::fmt::Display for TrimError {
     }
 }
 
-/// The samples of the motion from rest to rest: from the first tick of [`MOVING_TICKS`]
-/// consecutive ticks above a speed threshold to the last such tick, widened by [`PADDING`] on
-/// each side (within the recording). Returns the index range.
+/// The angle between two unit quaternions `[w, x, y, z]`, rad.
+fn angle(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    let dot: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+    2.0 * dot.abs().min(1.0).acos()
+}
+
+/// The samples of the motion from rest to rest, as an index range. A stretch of motion is a
+/// run of at least [`MOVING_TICKS`] consecutive ticks above a speed threshold
+/// ([`LINEAR_SPEED`], [`ANGULAR_SPEED`]); it counts if it takes the end-effector [`MIN_TRAVEL`]
+/// or [`MIN_TURN`] from where it began. The demonstration runs from the first such stretch's
+/// start to the last one's end, widened by [`PADDING`] on each side (within the recording).
 pub fn trim(samples: &[Sample]) -> Result<std::ops::Range<usize>, TrimError> {
+    // moving[k]: from sample k to k + 1.
     let moving: Vec<bool> = samples
         .windows(2)
         .map(|w| {
@@ -102,26 +116,50 @@ pub fn trim(samples: &[Sample]) -> Result<std::ops::Range<usize>, TrimError> {
             v > LINEAR_SPEED || w > ANGULAR_SPEED
         })
         .collect();
-    // moving[k]: from sample k to k + 1.
-    let runs = |k: usize| {
-        k + MOVING_TICKS <= moving.len() && moving[k..k + MOVING_TICKS].iter().all(|m| *m)
-    };
-    let first = (0..moving.len()).find(|k| runs(*k));
-    let last = (0..moving.len())
-        .rev()
-        .find(|k| runs(*k))
-        .map(|k| k + MOVING_TICKS);
+    let mut first: Option<usize> = None;
+    let mut last: Option<usize> = None;
+    let mut k = 0;
+    while k < moving.len() {
+        if !moving[k] {
+            k += 1;
+            continue;
+        }
+        let mut end = k;
+        while end < moving.len() && moving[end] {
+            end += 1;
+        }
+        // Samples k..=end.
+        if end - k >= MOVING_TICKS {
+            let from = &samples[k];
+            let significant = samples[k..=end].iter().any(|s| {
+                dist(s.position, from.position) >= MIN_TRAVEL
+                    || angle(&s.orientation, &from.orientation) >= MIN_TURN
+            });
+            if significant {
+                first.get_or_insert(k);
+                last = Some(end);
+            }
+        }
+        k = end;
+    }
     let (Some(first), Some(last)) = (first, last) else {
         let max_speed = samples
             .windows(2)
             .map(|w| speeds(&w[0], &w[1]).0)
             .fold(0.0, f64::max);
+        let farthest = samples.first().map_or(0.0, |a| {
+            samples
+                .iter()
+                .map(|s| dist(s.position, a.position))
+                .fold(0.0, f64::max)
+        });
         let recorded = match (samples.first(), samples.last()) {
             (Some(a), Some(b)) => b.time - a.time,
             _ => 0.0,
         };
         return Err(TrimError::NeverMoved {
             max_speed,
+            farthest,
             recorded,
         });
     };
@@ -258,6 +296,20 @@ mod tests {
         let mut s: Vec<Sample> = (0..500).map(|k| at(k as f64 * 0.002, 0.0)).collect();
         s[100].position[0] = 0.001;
         assert!(matches!(trim(&s), Err(TrimError::NeverMoved { .. })));
+    }
+
+    #[test]
+    fn a_sag_before_the_motion_is_not_the_demonstration() {
+        // 4 mm down over the first 0.2 s, rest, then the 10 cm move from 1 s.
+        let mut s = rest_move_rest();
+        for x in &mut s {
+            x.position[2] = -0.004 * (x.time / 0.2).clamp(0.0, 1.0);
+        }
+        let r = trim(&s).unwrap();
+        assert!((s[r.start].time - 0.9).abs() < 0.005, "{}", s[r.start].time);
+        // The sag alone is no demonstration.
+        let sag: Vec<Sample> = s.iter().copied().filter(|x| x.time < 0.8).collect();
+        assert!(matches!(trim(&sag), Err(TrimError::NeverMoved { .. })));
     }
 
     #[test]

@@ -391,8 +391,8 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
     let last = kept.last().copied().unwrap_or(samples[0]);
     outln!(
         "taught {} from {} ({} scene, {}): recorded {:.3} s, trimmed to {:.3} s from t = {:.3} s \
-         to {:.3} s (moving: faster than {} mm/s or {} rad/s for {} ticks; {} s of rest kept on \
-         each side)",
+         to {:.3} s (moving: faster than {} mm/s or {} rad/s for {} ticks, in stretches that \
+         go {} mm or {} rad; {} s of rest kept on each side)",
         args.output.display(),
         args.operator.display(),
         args.scene.name(),
@@ -404,6 +404,8 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
         demo::LINEAR_SPEED * 1e3,
         demo::ANGULAR_SPEED,
         demo::MOVING_TICKS,
+        demo::MIN_TRAVEL * 1e3,
+        demo::MIN_TURN,
         demo::PADDING
     );
     outln!(
