@@ -39,7 +39,8 @@ use demo::Sample;
 #[derive(Debug, Args)]
 pub struct TeachArgs {
     /// The teaching spec: exactly one `cartesian.pose` or `cartesian.position` task with
-    /// `source ft_sensor` (the task that follows the hand), e.g. `examples/table_3_1.task`.
+    /// `source ft_sensor` (the task that follows the hand), e.g. `examples/teach.task` (Table
+    /// 3.1 tuned for the simulation) or `examples/table_3_1.task`.
     #[arg(value_name = "SPEC")]
     spec: PathBuf,
 
