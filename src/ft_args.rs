@@ -35,7 +35,7 @@ pub struct FtArgs {
     pub ft_seed: u64,
 
     /// The cutoff of the 5th-order Butterworth low-pass on the wrench, q and q̇ (Alg. 5), in Hz,
-    /// or `off`; by default 50 Hz, or a quarter of the control rate when that is lower.
+    /// or `off`; by default 100 Hz, or a quarter of the control rate when that is lower.
     #[arg(long, default_value = "auto", value_name = "HZ|off", value_parser = parse_cutoff)]
     pub ft_cutoff: Cutoff,
 }
@@ -43,7 +43,7 @@ pub struct FtArgs {
 /// `--ft-cutoff`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Cutoff {
-    /// 50 Hz, or a quarter of the control rate.
+    /// 100 Hz, or a quarter of the control rate.
     Auto,
     /// A cutoff, Hz.
     Hz(f64),

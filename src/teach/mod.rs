@@ -93,6 +93,9 @@ pub struct TeachArgs {
     /// link (never over a file the command reads).
     #[arg(long)]
     force: bool,
+
+    #[command(flatten)]
+    ft: crate::ft_args::FtArgs,
 }
 
 /// The end-effector at rest for this long after the script's end ends the teaching, s.
@@ -206,7 +209,9 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
         model: &args.model,
         scene: args.scene,
     };
-    let meta = meta_of(&of, &program, &synthesized, physics, &urdf);
+    let ft = args.ft.settings()?;
+    let mut meta = meta_of(&of, &program, &synthesized, physics, &urdf);
+    meta.ft = Some(ft.describe());
     if let Some(dir) = &args.plot {
         for figure in crate::run::plot::figure_files(&meta, dir)
             .into_iter()
@@ -241,6 +246,9 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
 
     let mut runner =
         Runner::from_synthesized(synthesized, &mut *sim).map_err(|e| format!("internal: {e}"))?;
+    // The wrist sensor through the F/T signal path (sensor model, low-pass, compensation with
+    // --calibration), as `taskc run` reads it.
+    runner.set_ft(ft).map_err(|e| e.to_string())?;
     let mut samples: Vec<Sample> = Vec::new();
     let mut wrenches: Vec<plot::WrenchRow> = Vec::new();
     let mut rest_since: Option<f64> = None;

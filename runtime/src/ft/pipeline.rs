@@ -22,10 +22,13 @@ use crate::controller::Frame;
 use crate::robot::{RobotState, Wrench};
 use crate::task::FrameState;
 
-/// The default low-pass cutoff, Hz. A 5th-order Butterworth at 50 Hz delays a slow signal by
-/// about 10 ms (its group delay at low frequency, `the_default_filter_delays_by_about_ten_ms`),
-/// the delay the thesis reports for its filter (Sec. 3.3.1, Fig. 3.6).
-pub const DEFAULT_CUTOFF_HZ: f64 = 50.0;
+/// The default low-pass cutoff, Hz. A 5th-order Butterworth at 100 Hz delays a slow signal by
+/// about 5 ms (its group delay at low frequency, `the_default_filter_delays_by_about_five_ms`).
+/// The thesis reports about 10 ms for its filter (Sec. 3.3.1, Fig. 3.6), which is 50 Hz here;
+/// but with that lag and no calibration, the hand's own inertia, read as a push, drives the
+/// admittance: `taskc teach` with `examples/operators/nudge.op` ends 10 cm off its target at
+/// 50 Hz (and 15 cm at 20 Hz), 4 mm at 100 Hz. With a calibration 50 Hz works as well.
+pub const DEFAULT_CUTOFF_HZ: f64 = 100.0;
 
 /// The low-pass of the signal path.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,7 +36,7 @@ pub struct FilterSettings {
     /// Butterworth order (the thesis: 5).
     pub order: usize,
     /// Cutoff, Hz; `None`: [`DEFAULT_CUTOFF_HZ`], or a quarter of the control rate when that is
-    /// lower (a slow loop cannot filter at 50 Hz).
+    /// lower (a slow loop cannot filter at 100 Hz).
     pub cutoff_hz: Option<f64>,
 }
 
@@ -293,12 +296,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_default_filter_delays_by_about_ten_ms() {
+    fn the_default_filter_delays_by_about_five_ms() {
         let design = Butterworth::new(5, DEFAULT_CUTOFF_HZ, 500.0).unwrap();
         // Group delay at 1 Hz from the phase slope: −dφ/dω.
         let (f1, f2) = (0.9, 1.1);
         let phase = |f: f64| design.response(f).arg();
         let delay = -(phase(f2) - phase(f1)) / (2.0 * std::f64::consts::PI * (f2 - f1));
-        assert!((0.008..0.012).contains(&delay), "{delay} s");
+        assert!((0.004..0.006).contains(&delay), "{delay} s");
     }
 }
