@@ -619,7 +619,9 @@ fn control_loop(
         .map_err(|e| format!("internal: {e}"))?
         .with_duration(duration);
     if let Some(ft) = ft {
-        runner.set_ft(ft).map_err(|e| e.to_string())?;
+        runner
+            .set_ft(ft)
+            .map_err(|e| format!("{e} (see --ft-cutoff and --ft-sensor)"))?;
     }
     // `physical::physics` chose the robot's timestep to divide the period; check it was used.
     if runner.substeps() != meta.substeps {

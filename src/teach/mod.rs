@@ -248,7 +248,9 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
         Runner::from_synthesized(synthesized, &mut *sim).map_err(|e| format!("internal: {e}"))?;
     // The wrist sensor through the F/T signal path (sensor model, low-pass, compensation with
     // --calibration), as `taskc run` reads it.
-    runner.set_ft(ft).map_err(|e| e.to_string())?;
+    runner
+        .set_ft(ft)
+        .map_err(|e| format!("{e} (see --ft-cutoff and --ft-sensor)"))?;
     let mut samples: Vec<Sample> = Vec::new();
     let mut wrenches: Vec<plot::WrenchRow> = Vec::new();
     let mut rest_since: Option<f64> = None;
