@@ -319,10 +319,23 @@ pub enum PropKind {
     Limits(Limits),
     /// `level 0.3`: the task's own priority level A_ii (smooth enable/disable; default 0).
     Level(Number),
+    /// `stiffness 1000 N/m, 50 Nm/rad`: the contact stiffness a `force.measured` task assumes.
+    Stiffness(Stiffness),
+    /// `spring 1000 N/m`: the spring of a `force.indirect` task (Eq. 3.4).
+    Spring(Stiffness),
+}
+
+/// The values of a `stiffness` or `spring` property as written, comma separated: one per
+/// block, its unit saying which (`N/m` the force rows, `Nm/rad` the torque rows).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stiffness {
+    /// The values in written order.
+    pub values: Vec<Quantity>,
 }
 
 impl PropKind {
-    /// The property's keyword: `frame`, `axes`, `source`, `gains`, `bound`, `limits`, `level`.
+    /// The property's keyword: `frame`, `axes`, `source`, `gains`, `bound`, `limits`, `level`,
+    /// `stiffness`, `spring`.
     pub fn keyword(&self) -> &'static str {
         match self {
             PropKind::Frame(_) => "frame",
@@ -332,6 +345,8 @@ impl PropKind {
             PropKind::Bound(_) => "bound",
             PropKind::Limits(_) => "limits",
             PropKind::Level(_) => "level",
+            PropKind::Stiffness(_) => "stiffness",
+            PropKind::Spring(_) => "spring",
         }
     }
 }

@@ -91,6 +91,59 @@ pub struct Task {
     pub joint_limits: bool,
     /// The task's own priority level A_ii (default 0).
     pub level: f64,
+    /// The stiffness of a force task's model, defaults filled; `None` for motion tasks. For
+    /// `force.indirect` the spring between the virtual and the physical frame (`spring`,
+    /// Eq. 3.4), for `force.measured` the contact stiffness its Jacobian assumes (`stiffness`).
+    pub stiffness: Option<Stiffness>,
+}
+
+/// A force task's stiffness in SI: the force rows' in N/m, the torque rows' in N·m/rad.
+#[derive(Debug, Clone, Copy, serde::Serialize, PartialEq)]
+pub struct Stiffness {
+    /// The force rows (x y z), N/m.
+    pub force: f64,
+    /// The torque rows (rx ry rz), N·m/rad.
+    pub torque: f64,
+}
+
+impl Stiffness {
+    /// The default spring of `force.indirect` (LANGUAGE.md, "The six task types"). The thesis
+    /// leaves it open (Eq. 3.4: K ∈ ℝ⁺); 1000 N/m makes a 1 N reference (Table 3.5 asks for
+    /// −1 N) a 1 mm offset between the virtual and the physical frame, and 1000 N·m/rad a
+    /// 1 N·m reference 1 mrad.
+    pub const SPRING: Stiffness = Stiffness {
+        force: 1000.0,
+        torque: 1000.0,
+    };
+    /// The default contact stiffness `force.measured` assumes (ξ̇ ≈ K_c·J·q̇). The thesis has
+    /// no measured-force task to take it from; it equals [`Stiffness::SPRING`], so a
+    /// measured-force task expects what the indirect one models.
+    pub const CONTACT: Stiffness = Stiffness {
+        force: 1000.0,
+        torque: 1000.0,
+    };
+
+    /// The default of a task kind: [`Stiffness::SPRING`] for `force.indirect`,
+    /// [`Stiffness::CONTACT`] for `force.measured`, `None` for a motion task.
+    pub fn default_for(kind: TaskKind) -> Option<Stiffness> {
+        match kind {
+            TaskKind::ForceIndirect => Some(Stiffness::SPRING),
+            TaskKind::ForceMeasured => Some(Stiffness::CONTACT),
+            _ => None,
+        }
+    }
+
+    /// The six per-row values, `[force; 3]` then `[torque; 3]`.
+    pub fn rows(&self) -> [f64; 6] {
+        [
+            self.force,
+            self.force,
+            self.force,
+            self.torque,
+            self.torque,
+            self.torque,
+        ]
+    }
 }
 
 /// Which frame an axis block is expressed in.

@@ -38,7 +38,9 @@ use std::fmt::Write as _;
 
 use crate::RobotProfile;
 use crate::expr::ir_text;
-use crate::ir::{Axes, AxisBlock, Bound, DmpPart, Expressed, FnBody, Program, Source, Task};
+use crate::ir::{
+    Axes, AxisBlock, Bound, DmpPart, Expressed, FnBody, Program, Source, Task, TaskKind,
+};
 
 pub use crate::num::num;
 
@@ -413,6 +415,19 @@ fn print_task(
     let limits = if task.joint_limits { "joints" } else { "none" };
     let _ = writeln!(out, "  limits      {limits}");
     let _ = writeln!(out, "  level       {}", num(task.level));
+    if let Some(k) = task.stiffness {
+        let keyword = if task.kind == TaskKind::ForceIndirect {
+            "spring"
+        } else {
+            "stiffness"
+        };
+        let _ = writeln!(
+            out,
+            "  {keyword:<10}  {} N/m, {} N·m/rad",
+            num(k.force),
+            num(k.torque)
+        );
+    }
 }
 
 /// `, goal: object(cube_A, offset: [0, 0, 0.1] m)`, or nothing for the demonstrated goal.

@@ -46,8 +46,16 @@ impl super::File {
 }
 
 /// The keywords of a task body.
-pub const TASK_KEYWORDS: [&str; 7] = [
-    "frame", "axes", "source", "gains", "bound", "limits", "level",
+pub const TASK_KEYWORDS: [&str; 9] = [
+    "frame",
+    "axes",
+    "source",
+    "gains",
+    "bound",
+    "limits",
+    "level",
+    "stiffness",
+    "spring",
 ];
 /// The keywords of a robot body.
 pub const ROBOT_KEYWORDS: [&str; 5] = ["model", "base", "joints", "frame", "home"];

@@ -14,6 +14,7 @@
 //! | `stability.rs` | gains against the control rate: unstable or chattering discrete loops |
 //! | `sources.rs` | a task's reference source |
 //! | `ft_sensor.rs` | the settings of an `ft_sensor` source (admittance) |
+//! | `stiffness.rs` | a force task's `stiffness` (`force.measured`) or `spring` (`force.indirect`) |
 //! | `priority.rs` | the priority matrix, cycles, DoF warnings |
 //!
 //! Decisions: a constant or function source gives one value per *selected* axis (a scalar
@@ -32,12 +33,14 @@ mod ranges;
 pub mod limits {
     pub use super::ranges::{
         MAX_ALPHA, MAX_ALPHA_DT_PER_TAU, MAX_HORIZON, MAX_LENGTH_M, MAX_LOOKAHEAD_S,
-        MAX_MPC_POINTS, MAX_RATE_HZ, MAX_REALTIME_MPC_POINTS, MAX_TIME_S, MIN_RATE_HZ,
+        MAX_MPC_POINTS, MAX_RATE_HZ, MAX_REALTIME_MPC_POINTS, MAX_STIFFNESS, MAX_TIME_S,
+        MIN_RATE_HZ, MIN_STIFFNESS,
     };
 }
 mod robot;
 mod sources;
 mod stability;
+mod stiffness;
 mod tasks;
 mod templates;
 mod units;

@@ -48,6 +48,16 @@ pub const MAX_APPARENT_INERTIA: [f64; 2] = [1000.0, 100.0];
 /// The largest apparent damping, N·s/m and N·m·s/rad.
 pub const MAX_APPARENT_DAMPING: [f64; 2] = [10_000.0, 1000.0];
 
+/// The softest `stiffness` / `spring`, N/m (force rows) and N·m/rad (torque rows): below it a
+/// 1 N reference is more than a metre between the virtual and the physical frame (1 N·m more
+/// than a radian), beyond the arm's reach; zero would make the task's Jacobian K·J vanish.
+pub const MIN_STIFFNESS: f64 = 1.0;
+/// The stiffest `stiffness` / `spring`, N/m and N·m/rad: ten times a robot arm's own
+/// structure (10⁵–10⁶ N/m), where 1 N is 0.1 µm of offset, far below what a position servo
+/// resolves; the Jacobian K·J enters the coupled composition's metric squared, and 10¹⁴
+/// against its unit regularization already spends 14 of a double's 16 digits.
+pub const MAX_STIFFNESS: f64 = 1e7;
+
 /// The largest second-order phase gain α.
 pub const MAX_ALPHA: f64 = 100.0;
 /// The semi-implicit Euler step of the second-order phase (`runtime/src/phase.rs`) converges

@@ -1,4 +1,5 @@
-//! One task, its base resolved (`templates.rs`): frame, axes, gains, bounds, limits and level.
+//! One task, its base resolved (`templates.rs`): frame, axes, gains, bounds, limits, level and
+//! stiffness (`stiffness.rs`).
 
 use super::Checker;
 use super::names;
@@ -53,6 +54,8 @@ struct Props<'t> {
     bounds: [Option<&'t ast::Bound>; 3],
     limits: bool,
     level: Option<&'t ast::Number>,
+    stiffness: Option<&'t ast::Prop>,
+    spring: Option<&'t ast::Prop>,
 }
 
 impl Checker<'_> {
@@ -74,6 +77,8 @@ impl Checker<'_> {
                 PropKind::Bound(b) => p.bounds[b.kind as usize].replace(b).is_some(),
                 PropKind::Limits(_) => std::mem::replace(&mut p.limits, true),
                 PropKind::Level(n) => p.level.replace(n).is_some(),
+                PropKind::Stiffness(_) => p.stiffness.replace(prop).is_some(),
+                PropKind::Spring(_) => p.spring.replace(prop).is_some(),
             };
             if dup {
                 self.duplicate(prop.kind.keyword(), prop.keyword_span);
@@ -108,6 +113,7 @@ impl Checker<'_> {
         if let Some(n) = p.level {
             self.unit_interval(n, "`level`");
         }
+        let stiffness = self.stiffness(kind, p.stiffness, p.spring);
         self.forget_follow_ons(t, first);
         let now = self.diags.iter().filter(|d| d.is_error()).count();
         (now == errors).then(|| ir::Task {
@@ -122,6 +128,7 @@ impl Checker<'_> {
             bounds,
             joint_limits: p.limits,
             level,
+            stiffness,
         })
     }
 

@@ -250,4 +250,42 @@ mod tests {
         );
         assert_eq!(task.gains.d, vec![1.0; 3]);
     }
+
+    #[test]
+    fn a_tasks_spring_replaces_its_templates_and_keeps_the_rest() {
+        let press = task_of(
+            modules::MODULE_FILE,
+            "task press: force.indirect { axes world.z  spring 2000 N/m, 50 Nm/rad  gains D 80 }",
+        );
+        let templates = [Template {
+            module: "std::test",
+            decl: press,
+        }];
+        let robot = RobotProfile::tiago();
+        let mut c = Checker {
+            robot: &robot,
+            robot_known: true,
+            templates: &templates,
+            dmps: Vec::new(),
+            task_names: Vec::new(),
+            task_index: std::collections::HashMap::new(),
+            rate_hz: Some(500.0),
+            dropped: &[],
+            diags: Vec::new(),
+        };
+        let inherits = task_of(0, "task a: press");
+        let r = c.resolve(inherits).expect("resolved");
+        let task = c.task(inherits, &r).expect("lowered");
+        let k = task.stiffness.expect("a force task's stiffness");
+        assert_eq!((k.force, k.torque), (2000.0, 50.0));
+        // The task's own `spring` replaces the template's as a whole: its torque rows are
+        // the default again.
+        let own = task_of(0, "task b: press { spring 300 N/m }");
+        let r = c.resolve(own).expect("resolved");
+        let task = c.task(own, &r).expect("lowered");
+        assert!(c.diags.is_empty(), "{:?}", c.diags);
+        let k = task.stiffness.expect("a force task's stiffness");
+        assert_eq!((k.force, k.torque), (300.0, ir::Stiffness::SPRING.torque));
+        assert_eq!(task.gains.d, vec![80.0]);
+    }
 }

@@ -28,6 +28,8 @@ pub(crate) enum Dim {
     AngDamping,
     LinAdmittance,
     AngAdmittance,
+    LinStiffness,
+    AngStiffness,
 }
 
 impl Dim {
@@ -53,6 +55,8 @@ impl Dim {
             Dim::AngDamping => "an angular damping (torque per angular velocity)",
             Dim::LinAdmittance => "a linear admittance (velocity per force)",
             Dim::AngAdmittance => "an angular admittance (angular velocity per torque)",
+            Dim::LinStiffness => "a linear stiffness (force per length)",
+            Dim::AngStiffness => "an angular stiffness (torque per angle)",
         }
     }
 }
@@ -86,6 +90,8 @@ pub(crate) const UNITS: &[(&str, Dim, f64)] = &[
     ("Nms/rad", Dim::AngDamping, 1.0),
     ("m/Ns", Dim::LinAdmittance, 1.0),
     ("rad/Nms", Dim::AngAdmittance, 1.0),
+    ("N/m", Dim::LinStiffness, 1.0),
+    ("Nm/rad", Dim::AngStiffness, 1.0),
 ];
 
 /// The dimension and SI factor of a unit, `None` for a unit the table does not know (the
@@ -227,7 +233,7 @@ mod tests {
         assert_eq!(d, Dim::AngVel);
         assert!((f * 180.0 - std::f64::consts::PI).abs() < 1e-12);
         assert_eq!(lookup("furlong"), None);
-        assert_eq!(UNITS.len(), 25);
+        assert_eq!(UNITS.len(), 27);
     }
 
     #[test]

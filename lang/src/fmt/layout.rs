@@ -199,6 +199,10 @@ impl Printer<'_> {
             }
             PropKind::Limits(_) => ("limits".into(), vec!["joints".into()]),
             PropKind::Level(n) => ("level".into(), vec![self.text(n.span).to_string()]),
+            PropKind::Stiffness(k) | PropKind::Spring(k) => {
+                let values: Vec<String> = k.values.iter().map(|q| self.quantity(q)).collect();
+                (kind.keyword().into(), vec![values.join(", ")])
+            }
         };
         let width = if keyword.len() + 2 > PROP_COLUMN {
             LONG_PROP_COLUMN

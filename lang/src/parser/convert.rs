@@ -19,10 +19,10 @@ use crate::ast::*;
 use crate::diagnostic::Diagnostic;
 
 /// The units the language knows (checking converts them to SI).
-pub(crate) const KNOWN_UNITS: [&str; 25] = [
+pub(crate) const KNOWN_UNITS: [&str; 27] = [
     "m", "rad", "deg", "s", "ms", "Hz", "N", "Nm", "m/s", "m/s^2", "rad/s", "rad/s^2", "deg/s",
     "deg/s^2", "N/s", "Nm/s", "1/s", "1/s^2", "1/ms", "kg", "kgm^2", "Ns/m", "Nms/rad", "m/Ns",
-    "rad/Nms",
+    "rad/Nms", "N/m", "Nm/rad",
 ];
 
 /// The item could not be built; its diagnostic is already recorded.
@@ -325,6 +325,15 @@ impl<'d> Converter<'d> {
             Rule::level_prop => {
                 let n = self.next(&mut it, Rule::number, &inner)?;
                 PropKind::Level(self.number(&n))
+            }
+            Rule::stiffness_prop | Rule::spring_prop => {
+                let values = it.map(|q| self.quantity(&q)).collect::<Conv<Vec<_>>>()?;
+                let s = Stiffness { values };
+                if inner.as_rule() == Rule::spring_prop {
+                    PropKind::Spring(s)
+                } else {
+                    PropKind::Stiffness(s)
+                }
             }
             _ => return Err(self.unexpected(&inner)),
         };

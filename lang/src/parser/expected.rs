@@ -42,6 +42,8 @@ fn phrase(rule: Rule) -> &'static str {
         Rule::kw_bound => "`bound`",
         Rule::kw_limits => "`limits`",
         Rule::kw_level => "`level`",
+        Rule::kw_stiffness => "`stiffness`",
+        Rule::kw_spring => "`spring`",
         Rule::kw_joints => "`joints`",
         Rule::kw_all => "`all`",
         Rule::kw_rate => "`rate`",
@@ -81,7 +83,7 @@ fn phrase(rule: Rule) -> &'static str {
             "a task type such as `cartesian.pose` or `joint.position` (or a template)"
         }
         Rule::prop => {
-            "a property (`frame`, `axes`, `source`, `gains`, `bound`, `limits` or `level`)"
+            "a property (`frame`, `axes`, `source`, `gains`, `bound`, `limits`, `level`, `stiffness` or `spring`)"
         }
         Rule::frame_prop => "a `frame` property",
         Rule::axes_prop => "an `axes` property",
@@ -90,6 +92,8 @@ fn phrase(rule: Rule) -> &'static str {
         Rule::bound_prop => "a `bound` property",
         Rule::limits_prop => "a `limits` property",
         Rule::level_prop => "a `level` property",
+        Rule::stiffness_prop => "a `stiffness` property",
+        Rule::spring_prop => "a `spring` property",
         Rule::axes_block | Rule::joints_block | Rule::cartesian_block => {
             "axes such as `world.xyz`, `frame.rz` or `joints.all`"
         }

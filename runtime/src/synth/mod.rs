@@ -10,8 +10,8 @@
 //! |---|---|
 //! | `joint.position` | [`JointPosition`] on the selected joints |
 //! | `cartesian.position` / `.orientation` / `.pose` | [`CartesianPose`] with the selected axes |
-//! | `force.indirect` | [`IndirectForce`], a spring of [`SPRING_STIFFNESS`] between the robots (Eq. 3.4) |
-//! | `force.measured` | [`MeasuredForce`] with an assumed contact stiffness [`CONTACT_STIFFNESS`] |
+//! | `force.indirect` | [`IndirectForce`], a spring between the robots (Eq. 3.4) of the task's `spring` ([`ir::Task::stiffness`], default [`ir::Stiffness::SPRING`]) |
+//! | `force.measured` | [`MeasuredForce`] with the assumed contact stiffness of the task's `stiffness` (default [`ir::Stiffness::CONTACT`]) |
 //! | `zero`, constant, `fn(t)` | values on the selected axes ([`Scatter`](crate::reference::Scatter), [`Function`](crate::reference::Function)) |
 //! | `init` | the task's state at start ([`Init`]) |
 //! | `dmp(d)`, `dmp(d.position)`, `dmp(d.orientation)` | [`DmpSource`] / [`PoseDmpSource`] on the run's phase clock |
@@ -53,14 +53,6 @@ use crate::task::{
     JointPosition, MeasuredForce, Task, TaskModel,
 };
 pub use preflight::{PreflightInputs, preflight};
-
-/// Stiffness K of the spring between the virtual and the physical frame of a `force.indirect`
-/// task (Eq. 3.4), N/m on the linear rows and N·m/rad on the angular ones. The thesis leaves K
-/// open; 1000 N/m makes a 1 N reference a 1 mm offset between the two robots.
-pub const SPRING_STIFFNESS: f64 = 1000.0;
-
-/// Assumed contact stiffness of a `force.measured` task's Jacobian (ξ̇ ≈ K_c·J·q̇), per row.
-pub const CONTACT_STIFFNESS: f64 = 1000.0;
 
 /// A named object of the scene with its position (world frame, m).
 #[derive(Debug, Clone, PartialEq)]
@@ -377,13 +369,14 @@ impl Synth<'_> {
             ir::TaskKind::CartesianPosition
             | ir::TaskKind::CartesianOrientation
             | ir::TaskKind::CartesianPose => Box::new(CartesianPose { frame }),
+            // The checker fills the stiffness of every force task; the defaults are its own.
             ir::TaskKind::ForceIndirect => Box::new(IndirectForce {
                 frame,
-                stiffness: [SPRING_STIFFNESS; 6],
+                stiffness: t.stiffness.unwrap_or(ir::Stiffness::SPRING).rows(),
             }),
             ir::TaskKind::ForceMeasured => Box::new(MeasuredForce {
                 frame,
-                contact_stiffness: [CONTACT_STIFFNESS; 6],
+                contact_stiffness: t.stiffness.unwrap_or(ir::Stiffness::CONTACT).rows(),
             }),
         };
         let full = match t.axes {
