@@ -536,3 +536,6 @@ mod tests;
 
 #[cfg(test)]
 mod preflight_tests;
+
+#[cfg(test)]
+mod stiffness_tests;
