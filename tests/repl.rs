@@ -297,3 +297,49 @@ fn random_lines_get_answers_not_panics() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.matches("\n> ").count() > 100, "{stdout}");
 }
+
+#[test]
+fn a_stiffness_edit_rebuilds_only_its_task() {
+    let t = check("stiffness");
+    let set = replies(&t, "set feel stiffness 500 N/m");
+    assert_eq!(set.len(), 1, "{t}");
+    assert!(set[0].contains("3 of 4 tasks kept"), "{}", set[0]);
+    let shown = replies(&t, "show task feel");
+    assert_eq!(shown.len(), 3, "{t}");
+    let stiffness = |shown: &str| {
+        shown
+            .lines()
+            .find(|l| l.trim_start().starts_with("stiffness"))
+            .map(|l| l.split_whitespace().skip(1).collect::<Vec<_>>().join(" "))
+    };
+    assert_eq!(
+        stiffness(shown[0]).as_deref(),
+        Some("500 N/m"),
+        "{}",
+        shown[0]
+    );
+    assert_eq!(
+        stiffness(shown[1]).as_deref(),
+        Some("500 N/m, 20 Nm/rad"),
+        "{}",
+        shown[1]
+    );
+    assert_eq!(
+        stiffness(shown[2]).as_deref(),
+        Some("500 N/m"),
+        "undo: {}",
+        shown[2]
+    );
+    let refused = replies(&t, "set feel spring 500 N/m");
+    assert!(
+        refused[0].contains("task::ir::property_does_not_fit"),
+        "{}",
+        refused[0]
+    );
+    let refused = replies(&t, "set feel stiffness 0 N/m");
+    assert!(
+        refused[0].contains("task::ir::out_of_range"),
+        "{}",
+        refused[0]
+    );
+}
