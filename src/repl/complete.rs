@@ -218,6 +218,8 @@ mod tests {
         assert_eq!(complete("show task r"), ["reach", "rest"]);
         assert_eq!(complete("set re"), ["reach", "rest"]);
         assert_eq!(complete("set reach ga"), ["gains"]);
+        assert_eq!(complete("set reach st"), ["stiffness"]);
+        assert_eq!(complete("set reach sp"), ["spring"]);
         assert_eq!(complete("priority reach > al"), ["align"]);
         assert_eq!(complete("set reach source dmp_"), ["dmp_mpc("]);
         assert_eq!(complete("set reach source object(cu"), ["cube_A"]);
