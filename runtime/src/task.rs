@@ -209,7 +209,8 @@ impl TaskModel for CartesianPose {
 pub struct IndirectForce {
     /// The frame.
     pub frame: FrameId,
-    /// Spring stiffness per row, N/m (linear) and N·m/rad (angular).
+    /// Spring stiffness per row, N/m (linear) and N·m/rad (angular): the task's `spring`
+    /// (`taskc_lang::ir::Task::stiffness`, default 1000 on every row).
     pub stiffness: [f64; 6],
 }
 
@@ -255,7 +256,8 @@ impl TaskModel for IndirectForce {
 pub struct MeasuredForce {
     /// The sensor frame.
     pub frame: FrameId,
-    /// Assumed contact stiffness per row.
+    /// Assumed contact stiffness per row, N/m (force rows) and N·m/rad (torque rows): the task's
+    /// `stiffness` (`taskc_lang::ir::Task::stiffness`, default 1000 on every row).
     pub contact_stiffness: [f64; 6],
 }
 
