@@ -55,10 +55,10 @@ fn every_example_parses_cleanly() {
     }
     // Tables 2.1, 3.1–3.5 and B.1–B.6, the soft-priority variant of Table 3.4, the grasp
     // generalized to a scene object, Table 3.1's admittance at the acceleration level, and the
-    // teaching spec of `taskc teach` (teach.task).
+    // teaching specs of `taskc teach` (teach.task: position; teach_pose.task: the full pose).
     assert_eq!(
-        count, 16,
-        "expected one example per thesis table, table_3_4_soft, grasp_object, admittance and \
-         teach"
+        count, 17,
+        "expected one example per thesis table, table_3_4_soft, grasp_object, admittance, teach \
+         and teach_pose"
     );
 }

@@ -362,7 +362,7 @@ fn the_grasp_demonstration_reproduces_its_dmp() {
         serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
     };
     let fresh = read(Path::new(&dmp));
-    let committed = read(&root().join("examples/demos/grasp.dmp.json"));
+    let committed = read(&root().join("examples/demos/grasp_scripted.dmp.json"));
     let numbers = |v: &serde_json::Value| -> Vec<f64> {
         let mut out = Vec::new();
         for part in ["position", "orientation"] {
