@@ -329,6 +329,9 @@ fn the_taught_grasp_is_reproduced_and_table_3_3_ends_at_the_operators_grasp_pose
         at("ee.physical.qz"),
     ));
     let turn_off = q.angle_to(&q1);
-    assert!(turn_off < 0.02, "{turn_off} rad from the taught orientation");
+    assert!(
+        turn_off < 0.02,
+        "{turn_off} rad from the taught orientation"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -366,7 +366,10 @@ fn the_physical_robot_touches_nothing_unless_the_orientation_wanders() {
     // finger brushes cube A. The summary says which link touches what.
     for (name, r) in [("3.2", t32()), ("3.4", t34())] {
         let s = &r.summary;
-        assert!(s["contact_ticks"].as_u64().unwrap() > 0, "{name}: no contact");
+        assert!(
+            s["contact_ticks"].as_u64().unwrap() > 0,
+            "{name}: no contact"
+        );
         let contacts = s["contacts"].as_array().unwrap();
         assert!(
             contacts
