@@ -14,12 +14,13 @@ use taskc_runtime::{KinematicRobot, RobotModel};
 use taskc_stdlib::tiago;
 
 /// Table 3.2's reach under DMP-MPC (warm plans, the phase clock) above a pose task toward a
-/// constant target, then the joint damping.
+/// constant target, then the joint damping. The DMP is the scripted grasp, which starts at home
+/// as these runners do.
 fn spec(target: &str, priority: &str) -> String {
     format!(
         r#"
 use std::tiago
-dmp grasp from "demos/grasp.dmp.json"
+dmp grasp from "demos/grasp_scripted.dmp.json"
 task reach: cartesian.position {{
     axes    world.xyz
     source  dmp_mpc(grasp.position, horizon: 10, step: 50 ms)
