@@ -7,12 +7,14 @@
 //! | [`rate`] | the physics of a control rate: substeps per tick and their timestep (≤ 2 ms) |
 //! | [`scene`] | floor, table and the cubes of the thesis's experiments (`--scene`) |
 //! | [`robot`] | [`Simulation`]: MuJoCo model + data, stepping, joint state, wrist wrench, site poses |
+//! | [`render`] | pictures: MuJoCo's offscreen renderer (EGL) on a mirror of the simulation, overlay markers |
 //! | [`error`] | what can go wrong setting a simulation up |
 //!
 //! MuJoCo 3.17.0 comes from the official `mujoco` wheel on PyPI, fetched by `build.rs`.
 
 pub mod error;
 pub mod rate;
+pub mod render;
 pub mod robot;
 pub mod scene;
 pub mod source;

@@ -179,6 +179,11 @@ impl Simulation {
         self.data.model()
     }
 
+    /// MuJoCo's data, read-only: what [`crate::render`] mirrors into its own copy.
+    pub(crate) fn data(&self) -> &MjData<Box<MjModel>> {
+        &self.data
+    }
+
     /// Places the controlled joints at `q` (at rest) and recomputes the kinematics, without
     /// stepping the physics. For setting up a run and for kinematic comparisons.
     pub fn set_joint_positions(&mut self, q: &[f64]) {

@@ -15,6 +15,7 @@
 //! | `signals.rs` | SIGINT, SIGTERM, SIGHUP stop the run at a tick boundary |
 //! | `reach.rs` | the arm's shoulder and span from the model (evidence of "out of reach") |
 //! | `plot/` | figures in the thesis's style (PNG and SVG); its tests in `plot/tests.rs` |
+//! | `video.rs` | `--video` and `--storyboard`: frames rendered offscreen, overlays, encoders |
 
 pub mod log;
 pub mod outcome;
@@ -25,6 +26,7 @@ pub mod record;
 pub mod signals;
 pub mod summary;
 mod sweep;
+pub mod video;
 
 use std::io::IsTerminal as _;
 use std::ops::ControlFlow;
@@ -109,6 +111,9 @@ pub struct RunArgs {
     /// object (on standard output).
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
     summary: SummaryFormat,
+
+    #[command(flatten)]
+    pictures: video::PictureArgs,
 }
 
 /// `--scene` of `taskc run` and `taskc sim`.
@@ -146,6 +151,7 @@ pub fn run(args: &RunArgs) -> Result<u8, String> {
     if let Some(dir) = &args.plot {
         plot::prepare_dir(dir)?;
     }
+    video::check(args, &inputs)?;
     if let Some(pair) = &args.sweep {
         return sweep::sweep(args, &program, &loaded, pair).map(|ok| if ok { 0 } else { 1 });
     }
@@ -193,7 +199,9 @@ pub fn run(args: &RunArgs) -> Result<u8, String> {
             );
             Ok(outcome::signal_exit(sig))
         }
-        Ended::LogFailed(e) => Err(format!("the run stopped at t = {at:.3} s: {e}")),
+        Ended::LogFailed(e) | Ended::Failed(e) => {
+            Err(format!("the run stopped at t = {at:.3} s: {e}"))
+        }
         Ended::Done => match stopped {
             Some(why) => Err(format!("the run stopped early at {at:.3} s: {why}")),
             None => match sink.held.failure(summary.ticks) {
@@ -216,6 +224,8 @@ enum Ended {
     Signal(i32),
     /// The log could not be written.
     LogFailed(String),
+    /// The pictures could not be drawn or written.
+    Failed(String),
 }
 
 /// What one run of a program gives.
@@ -331,15 +341,29 @@ fn execute(
     let planned = (duration / meta.dt).round().max(0.0) as u64;
     let plot = args.plot.is_some() && args.sweep.is_none();
     let mut sink = Sink::new(&meta, Some(planned), plot);
-    let outcome = control_loop(
-        synthesized,
-        physical.robot(),
-        duration,
-        &meta,
-        csv.as_mut(),
-        &mut sink,
-        signals,
-    );
+    let mut film = video::film(&args.pictures, &mut physical, program, duration)?;
+    let outcome = match (&mut physical, film.as_mut()) {
+        (physical::Physical::Sim(sim), Some(film)) => control_loop(
+            synthesized,
+            &mut film.tap(sim),
+            duration,
+            &meta,
+            csv.as_mut(),
+            &mut sink,
+            signals,
+            Some(film),
+        ),
+        _ => control_loop(
+            synthesized,
+            physical.robot(),
+            duration,
+            &meta,
+            csv.as_mut(),
+            &mut sink,
+            signals,
+            None,
+        ),
+    };
     let Looped {
         wall,
         physics_steps,
@@ -353,6 +377,13 @@ fn execute(
     {
         ended = Ended::LogFailed(e);
     }
+    if let (Some(film), physical::Physical::Sim(sim)) = (film, &physical) {
+        match film.finish(sim, &meta) {
+            Ok(lines) => lines.iter().for_each(|l| eprintln!("taskc run: {l}")),
+            Err(e) if ended == Ended::Done => ended = Ended::Failed(e),
+            Err(e) => eprintln!("error: {e}"),
+        }
+    }
     let stopped = match &ended {
         Ended::Done => stopped,
         Ended::Signal(sig) => Some(format!(
@@ -360,7 +391,7 @@ fn execute(
             sink.summary.ticks() as f64 * meta.dt,
             signals::name(*sig)
         )),
-        Ended::LogFailed(e) => Some(e.clone()),
+        Ended::LogFailed(e) | Ended::Failed(e) => Some(e.clone()),
     };
     // The summary first: a failing plot must not cost the user the run's numbers.
     let physics_run = summary::PhysicsRun {
@@ -545,7 +576,7 @@ impl Progress {
         }
     }
 
-    fn show(&mut self, t: f64) {
+    fn show(&mut self, t: f64, frames_left: Option<usize>) {
         if !self.on || self.last.elapsed().as_secs_f64() < 0.1 {
             return;
         }
@@ -561,11 +592,14 @@ impl Progress {
             self.total,
             t / wall
         );
+        if let Some(n) = frames_left {
+            eprint!(" {n} frames left ");
+        }
     }
 
     fn clear(&self) {
         if self.on {
-            eprint!("\r{}\r", " ".repeat(70));
+            eprint!("\r{}\r", " ".repeat(90));
         }
     }
 }
@@ -587,6 +621,8 @@ struct Looped {
 /// The loop ([`Runner`]) with the progress line and the CSV log: every tick goes to `sink` and
 /// the log; an error (instability, a refused command, a non-finite value) stops it after that
 /// tick, and so do a signal and a log that cannot be written. Nothing here grows with the run.
+/// With a `film`, the frames its tap took are drawn after each tick.
+#[allow(clippy::too_many_arguments)]
 fn control_loop(
     s: Synthesized,
     robot: &mut dyn PhysicalRobot,
@@ -595,6 +631,7 @@ fn control_loop(
     mut csv: Option<&mut CsvLog>,
     sink: &mut Sink,
     signals: Option<&Signals>,
+    mut film: Option<&mut video::Film>,
 ) -> Result<Looped, String> {
     let dt = s.dt;
     let mut runner = Runner::from_synthesized(s, robot)
@@ -622,7 +659,16 @@ fn control_loop(
             ended = Ended::Signal(sig);
             return ControlFlow::Break(());
         }
-        progress.show(sink.summary.ticks() as f64 * dt);
+        if let Some(f) = film.as_deref_mut()
+            && let Err(e) = f.tick(meta, row)
+        {
+            ended = Ended::Failed(e);
+            return ControlFlow::Break(());
+        }
+        progress.show(
+            sink.summary.ticks() as f64 * dt,
+            film.as_deref().map(video::Film::left),
+        );
         ControlFlow::Continue(())
     });
     progress.clear();
@@ -670,6 +716,7 @@ mod tests {
             sweep: None,
             levels: 11,
             summary: SummaryFormat::Json,
+            pictures: Default::default(),
         };
         let physics = Physics {
             substeps: 1,
@@ -696,8 +743,17 @@ mod tests {
             101,
         );
         let mut sink = Sink::new(&meta, Some(500), false);
-        let Looped { stopped, .. } =
-            control_loop(s, &mut robot, 1.0, &meta, Some(&mut csv), &mut sink, None).unwrap();
+        let Looped { stopped, .. } = control_loop(
+            s,
+            &mut robot,
+            1.0,
+            &meta,
+            Some(&mut csv),
+            &mut sink,
+            None,
+            None,
+        )
+        .unwrap();
         csv.finish().unwrap();
         assert_eq!(
             sink.summary.ticks(),
