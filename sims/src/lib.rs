@@ -8,6 +8,7 @@
 //! | [`scene`] | floor, table and the cubes of the thesis's experiments (`--scene`) |
 //! | [`robot`] | [`Simulation`]: MuJoCo model + data, stepping, joint state, wrist wrench, site poses |
 //! | [`render`] | pictures: MuJoCo's offscreen renderer (EGL) on a mirror of the simulation, overlay markers |
+//! | [`view`] | MuJoCo's interactive viewer on the mirror, at wall-clock pace (feature `viewer`) |
 //! | [`error`] | what can go wrong setting a simulation up |
 //!
 //! MuJoCo 3.17.0 comes from the official `mujoco` wheel on PyPI, fetched by `build.rs`.
@@ -19,6 +20,7 @@ pub mod robot;
 pub mod scene;
 pub mod source;
 pub mod tiago;
+pub mod view;
 
 pub use error::SimError;
 pub use rate::{Physics, RateError};

@@ -394,18 +394,21 @@ fn describe(e: &dyn std::error::Error) -> String {
 /// Times at which to take pictures, and the snapshots taken (shared with whoever draws them).
 #[derive(Debug, Default)]
 pub struct Shots {
-    /// Due times, s, ascending.
+    /// Due times, s, ascending, from the simulation's time when the [`Tap`] was put on.
     due: Vec<f64>,
+    /// The simulation's time when the [`Tap`] was put on (settling runs the clock before).
+    origin: Option<f64>,
     next: usize,
     /// Taken and not yet drawn: (index of the due time, snapshot).
     pub taken: Vec<(usize, Snapshot)>,
 }
 
 impl Shots {
-    /// Pictures at `due` (s, ascending).
+    /// Pictures at `due` (s, ascending, from when the [`Tap`] is put on).
     pub fn at(due: Vec<f64>) -> Rc<RefCell<Shots>> {
         Rc::new(RefCell::new(Shots {
             due,
+            origin: None,
             next: 0,
             taken: Vec::new(),
         }))
@@ -428,7 +431,7 @@ impl Shots {
 
     /// Takes the pictures due by `sim`'s time (within half a physics step).
     fn take(&mut self, sim: &Simulation) {
-        let now = sim.data().time();
+        let now = sim.data().time() - *self.origin.get_or_insert(sim.data().time());
         let slack = 0.5 * sim.model().opt().timestep;
         let mut snap = None;
         while self.next < self.due.len() && self.due[self.next] <= now + slack {

@@ -659,11 +659,19 @@ fn control_loop(
             ended = Ended::Signal(sig);
             return ControlFlow::Break(());
         }
-        if let Some(f) = film.as_deref_mut()
-            && let Err(e) = f.tick(meta, row)
-        {
-            ended = Ended::Failed(e);
-            return ControlFlow::Break(());
+        match film.as_deref_mut().map(|f| f.tick(meta, row)) {
+            Some(Err(e)) => {
+                ended = Ended::Failed(e);
+                return ControlFlow::Break(());
+            }
+            Some(Ok(false)) => {
+                eprintln!(
+                    "\ntaskc run: the viewer was closed at t = {:.3} s",
+                    row.time
+                );
+                return ControlFlow::Break(());
+            }
+            _ => {}
         }
         progress.show(
             sink.summary.ticks() as f64 * dt,

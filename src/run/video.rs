@@ -20,6 +20,7 @@ use taskc_lang::ir::{self, Program};
 use taskc_runtime::runner::TickRecord;
 use taskc_sims::Simulation;
 use taskc_sims::render::{Marker, Renderer, Shots, Tap, View};
+use taskc_sims::view::{VIEW_FPS, Window};
 
 use super::RunArgs;
 use super::physical::Physical;
@@ -33,12 +34,12 @@ pub fn check(args: &RunArgs, inputs: &[PathBuf]) -> Result<(), String> {
         return Ok(());
     }
     if args.sweep.is_some() {
-        return Err("--video and --storyboard draw one run, not a --sweep".into());
+        return Err("--video, --storyboard and --view show one run, not a --sweep".into());
     }
     if args.model == super::physical::KINEMATIC {
         return Err(
-            "--video and --storyboard draw the simulated robot: run with a MuJoCo --model \
-             (bundled, menagerie or a file), not kinematic"
+            "--video, --storyboard and --view show the simulated robot: run with a MuJoCo \
+             --model (bundled, menagerie or a file), not kinematic"
                 .into(),
         );
     }
@@ -105,11 +106,22 @@ pub struct PictureArgs {
     /// Frames of --storyboard (2 to 32).
     #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u32).range(2..=32))]
     pub frames: u32,
+
+    /// Show the run in MuJoCo's interactive viewer, at wall-clock pace, with the task frames,
+    /// their references and active Cartesian bounds drawn; closing the window ends the run
+    /// (the log is kept). Needs a display and a taskc built with `--features viewer`.
+    #[arg(long)]
+    pub view: bool,
 }
 
 impl PictureArgs {
     /// Whether any picture is asked for.
     pub fn any(&self) -> bool {
+        self.video.is_some() || self.storyboard.is_some() || self.view
+    }
+
+    /// Whether frames are rendered offscreen.
+    fn offscreen(&self) -> bool {
         self.video.is_some() || self.storyboard.is_some()
     }
 }
@@ -202,13 +214,15 @@ fn find_on_path(program: &str) -> Option<PathBuf> {
 #[derive(Debug, Clone, Copy, Default)]
 struct Use {
     video: bool,
+    view: bool,
     story: Option<usize>,
     time: f64,
 }
 
 /// The pictures of one run: the renderer, the shots the [`Tap`] takes, and where they go.
 pub struct Film {
-    renderer: Renderer,
+    renderer: Option<Renderer>,
+    window: Option<Window>,
     shots: Rc<RefCell<Shots>>,
     uses: Vec<Use>,
     video: Option<(PathBuf, Encoder)>,
@@ -239,15 +253,38 @@ impl Film {
     ) -> Result<Film, String> {
         let view: View = args.camera.parse()?;
         let Size { width, height } = args.size;
-        let renderer = Renderer::new(sim, width, height, &view).map_err(|e| e.to_string())?;
+        let renderer = match args.offscreen() {
+            true => Some(Renderer::new(sim, width, height, &view).map_err(|e| e.to_string())?),
+            false => None,
+        };
+        let window = match args.view {
+            true => Some(Window::open(sim).map_err(|e| e.to_string())?),
+            false => None,
+        };
         let mut uses: Vec<Use> = Vec::new();
+        let mut every = |fps: f64, video: bool, view: bool| {
+            let n = (duration * fps + 1e-9).floor() as usize;
+            for k in 0..=n {
+                let time = k as f64 / fps;
+                match uses.iter_mut().find(|u| (u.time - time).abs() < 1e-9) {
+                    Some(u) => {
+                        u.video |= video;
+                        u.view |= view;
+                    }
+                    None => uses.push(Use {
+                        video,
+                        view,
+                        story: None,
+                        time,
+                    }),
+                }
+            }
+        };
         if args.video.is_some() {
-            let n = (duration * f64::from(args.fps) + 1e-9).floor() as usize;
-            uses.extend((0..=n).map(|k| Use {
-                video: true,
-                story: None,
-                time: k as f64 / f64::from(args.fps),
-            }));
+            every(f64::from(args.fps), true, false);
+        }
+        if args.view {
+            every(VIEW_FPS, false, true);
         }
         if args.storyboard.is_some() {
             let n = args.frames as usize;
@@ -257,6 +294,7 @@ impl Film {
                     Some(u) => u.story = Some(i),
                     None => uses.push(Use {
                         video: false,
+                        view: false,
                         story: Some(i),
                         time,
                     }),
@@ -290,6 +328,7 @@ impl Film {
         let shots = Shots::at(uses.iter().map(|u| u.time).collect());
         Ok(Film {
             renderer,
+            window,
             shots,
             uses,
             video,
@@ -313,8 +352,9 @@ impl Film {
         self.shots.borrow().left()
     }
 
-    /// Draws the shots taken since the last call, with `row`'s errors and markers.
-    pub fn tick(&mut self, meta: &RunMeta, row: &TickRecord) -> Result<(), String> {
+    /// Draws the shots taken since the last call, with `row`'s errors and markers. `Ok(false)`
+    /// when the viewer's window was closed: the run should end.
+    pub fn tick(&mut self, meta: &RunMeta, row: &TickRecord) -> Result<bool, String> {
         match &mut self.last {
             Some(last) => last.clone_from(row),
             None => self.last = Some(row.clone()),
@@ -322,23 +362,32 @@ impl Film {
         self.draw(meta, row)
     }
 
-    fn draw(&mut self, meta: &RunMeta, row: &TickRecord) -> Result<(), String> {
+    fn draw(&mut self, meta: &RunMeta, row: &TickRecord) -> Result<bool, String> {
         let taken = std::mem::take(&mut self.shots.borrow_mut().taken);
         if taken.is_empty() {
-            return Ok(());
+            return Ok(true);
         }
         let marks = markers(&self.tasks, meta, row);
         let lines = overlay_lines(meta, row);
         for (index, snap) in taken {
             let u = self.uses.get(index).copied().unwrap_or_default();
+            if let (true, Some(window)) = (u.view, self.window.as_mut())
+                && !window.show(&snap, &marks)
+            {
+                self.window = None;
+                return Ok(false);
+            }
+            let Some(renderer) = self.renderer.as_mut() else {
+                continue;
+            };
+            if !u.video && u.story.is_none() {
+                continue;
+            }
             let start = std::time::Instant::now();
-            let rgb = self
-                .renderer
-                .render(&snap, &marks)
-                .map_err(|e| e.to_string())?;
+            let rgb = renderer.render(&snap, &marks).map_err(|e| e.to_string())?;
             self.frame.clear();
             self.frame.extend_from_slice(rgb);
-            let (w, h) = (self.renderer.width(), self.renderer.height());
+            let (w, h) = (renderer.width(), renderer.height());
             if let (Some(_), Some((_, tiles))) = (u.story, self.story.as_mut()) {
                 tiles.push((u.time, half(&self.frame, w, h)));
             }
@@ -356,7 +405,7 @@ impl Film {
             }
             self.encode_s += start.elapsed().as_secs_f64();
         }
-        Ok(())
+        Ok(true)
     }
 
     /// After the run: the frames still due (a run that stopped early) show its last state;
@@ -364,6 +413,8 @@ impl Film {
     pub fn finish(mut self, sim: &Simulation, meta: &RunMeta) -> Result<Vec<String>, String> {
         self.shots.borrow_mut().finish(sim);
         let row = self.last.take().unwrap_or_default();
+        // The viewer shows no more frames once the run is over.
+        self.window = None;
         self.draw(meta, &row)?;
         let mut said = Vec::new();
         let per_frame = |s: f64, n: usize| 1e3 * s / n.max(1) as f64;
@@ -375,8 +426,11 @@ impl Film {
             self.encode_s += start.elapsed().as_secs_f64();
             said.push(format!("video ({n} frames) written to {}", path.display()));
         }
+        let Some(renderer) = self.renderer.as_ref() else {
+            return Ok(said);
+        };
         if let Some((path, tiles)) = self.story.take() {
-            let (w, h) = (self.renderer.width() / 2, self.renderer.height() / 2);
+            let (w, h) = (renderer.width() / 2, renderer.height() / 2);
             write_storyboard(&path, &tiles, w, h)?;
             said.push(format!(
                 "storyboard ({} frames) written to {}",
@@ -389,8 +443,8 @@ impl Film {
             per_frame(self.render_s, self.rendered),
             per_frame(self.encode_s, self.rendered),
             self.rendered,
-            self.renderer.width(),
-            self.renderer.height()
+            renderer.width(),
+            renderer.height()
         ));
         Ok(said)
     }
