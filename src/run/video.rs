@@ -219,6 +219,9 @@ struct Use {
     time: f64,
 }
 
+/// A storyboard frame: its time, s, and its pixels (RGB, half the frame size).
+type Tile = (f64, Vec<u8>);
+
 /// The pictures of one run: the renderer, the shots the [`Tap`] takes, and where they go.
 pub struct Film {
     renderer: Option<Renderer>,
@@ -226,7 +229,7 @@ pub struct Film {
     shots: Rc<RefCell<Shots>>,
     uses: Vec<Use>,
     video: Option<(PathBuf, Encoder)>,
-    story: Option<(PathBuf, Vec<(f64, Vec<u8>)>)>,
+    story: Option<(PathBuf, Vec<Tile>)>,
     frame: Vec<u8>,
     /// Wall time spent rendering (MuJoCo, overlay) and encoding, s.
     render_s: f64,
@@ -618,7 +621,7 @@ fn draw_text(rgb: &mut [u8], w: u32, h: u32, lines: &[String]) -> Result<(), Str
 }
 
 /// One PNG of the tiles (half-size frames) in a grid, each labelled with its time.
-fn write_storyboard(path: &Path, tiles: &[(f64, Vec<u8>)], w: u32, h: u32) -> Result<(), String> {
+fn write_storyboard(path: &Path, tiles: &[Tile], w: u32, h: u32) -> Result<(), String> {
     let n = tiles.len().max(1) as u32;
     let cols = match n {
         0..=3 => n.max(1),
