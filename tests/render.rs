@@ -273,3 +273,17 @@ fn bad_picture_arguments_are_one_clear_error() {
     let _ = std::fs::remove_file(root().join("b.png"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_mp4_needs_ffmpeg_and_says_so() {
+    let out = Command::new(env!("CARGO_BIN_EXE_taskc"))
+        .args(["run", SPEC, "--duration", "0.1s", "--video", "run.mp4"])
+        .current_dir(root())
+        .env("PATH", "/nonexistent")
+        .output()
+        .expect("taskc runs");
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(err.contains("needs `ffmpeg` on PATH"), "{err}");
+    assert!(!root().join("run.mp4").exists(), "nothing is written");
+}

@@ -504,3 +504,56 @@ impl PhysicalRobot for Tap<'_> {
         self.sim.scene_contacts()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+    use super::*;
+    use crate::{ModelSource, Scene};
+
+    #[test]
+    fn shots_are_timed_from_the_tap_and_leave_the_simulation_as_it_is() {
+        let mut sim = Simulation::load(&ModelSource::Bundled, Scene::Grasp).unwrap();
+        let mut twin = Simulation::load(&ModelSource::Bundled, Scene::Grasp).unwrap();
+        // Settling runs the clock before the tap is put on.
+        for _ in 0..50 {
+            sim.step().unwrap();
+            twin.step().unwrap();
+        }
+        let start = sim.state().time;
+        let shots = Shots::at(vec![0.0, 0.01, 0.025]);
+        {
+            let mut tap = Tap::new(&mut sim, Rc::clone(&shots));
+            for _ in 0..10 {
+                tap.step().unwrap();
+            }
+        }
+        for _ in 0..10 {
+            twin.step().unwrap();
+        }
+        let taken: Vec<f64> = shots.borrow().taken.iter().map(|(_, s)| s.time).collect();
+        assert_eq!(taken.len(), 2, "0 and 10 ms are due after 10 steps of 2 ms");
+        assert!((taken[0] - start).abs() < 1e-12);
+        assert!(
+            (taken[1] - start - 0.01).abs() < 1e-9,
+            "{taken:?} from {start}"
+        );
+        assert_eq!(shots.borrow().left(), 1);
+        assert_eq!(
+            sim.snapshot(),
+            twin.snapshot(),
+            "the tap changed the simulation"
+        );
+        shots.borrow_mut().finish(&sim);
+        assert_eq!(shots.borrow().left(), 0);
+        assert_eq!(shots.borrow().taken.len(), 3);
+    }
+
+    #[test]
+    fn views_parse() {
+        assert_eq!("default".parse::<View>().unwrap(), View::Default);
+        assert_eq!("track".parse::<View>().unwrap(), View::Track);
+        assert_eq!("head".parse::<View>().unwrap(), View::Named("head".into()));
+        assert!("".parse::<View>().is_err());
+    }
+}
