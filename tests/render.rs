@@ -287,3 +287,24 @@ fn an_mp4_needs_ffmpeg_and_says_so() {
     assert!(err.contains("needs `ffmpeg` on PATH"), "{err}");
     assert!(!root().join("run.mp4").exists(), "nothing is written");
 }
+
+#[test]
+fn view_without_a_display_or_the_feature_names_the_fix() {
+    let out = Command::new(env!("CARGO_BIN_EXE_taskc"))
+        .args(["run", SPEC, "--duration", "0.1s", "--view"])
+        .current_dir(root())
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("taskc runs");
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    let want = if cfg!(feature = "viewer") {
+        "there is no display"
+    } else {
+        "--features viewer"
+    };
+    assert!(err.contains(want), "{err}");
+    assert!(err.contains("--video"), "the fix names --video: {err}");
+    assert_eq!(err.trim().lines().count(), 1, "one sentence: {err}");
+}
