@@ -1,5 +1,5 @@
 //! MuJoCo's interactive viewer (mujoco-rs's Rust-native `MjViewer`, a winit window) on a
-//! [`Mirror`] of the simulation, paced to the wall clock. Built with the cargo feature
+//! [`Mirror`](crate::render::Mirror) of the simulation, paced to the wall clock. Built with the cargo feature
 //! `viewer`; without it [`Window::open`] says how to build it.
 //!
 //! Like [`crate::render`], it draws snapshots into its own copy of the model and data: what the
