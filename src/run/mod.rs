@@ -15,7 +15,7 @@
 //! | `signals.rs` | SIGINT, SIGTERM, SIGHUP stop the run at a tick boundary |
 //! | `reach.rs` | the arm's shoulder and span from the model (evidence of "out of reach") |
 //! | `plot/` | figures in the thesis's style (PNG and SVG); its tests in `plot/tests.rs` |
-//! | `video.rs` | `--video` and `--storyboard`: frames rendered offscreen, overlays, encoders |
+//! | `video/` | `--video`, `--storyboard`, `--view`: frames rendered offscreen or shown, overlays, encoders |
 
 pub mod log;
 pub mod outcome;

@@ -6,25 +6,34 @@
 //! frame times (every 1/fps of simulated time, not every tick); the run's observer draws them
 //! with the tick's record: the overlay text (time, each task's error) goes into the frame with
 //! plotters, the task frames, references and active bounds are scene markers ([`markers`]).
+//!
+//! | file | job |
+//! |---|---|
+//! | `mod.rs` | the arguments, their checks, the [`Film`] of a run (which frames are due, drawing them) |
+//! | `overlay.rs` | the overlay text and the markers of a tick |
+//! | `encode.rs` | the GIF, animated PNG and ffmpeg encoders; the storyboard's grid |
+
+mod encode;
+mod overlay;
 
 use std::cell::RefCell;
 use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 use std::rc::Rc;
 
 use clap::Args;
-use plotters::prelude::*;
-use taskc_lang::ir::{self, Program};
+use taskc_lang::ir::Program;
 use taskc_runtime::runner::TickRecord;
 use taskc_sims::Simulation;
-use taskc_sims::render::{Marker, Renderer, Shots, Tap, View};
+use taskc_sims::render::{Renderer, Shots, Tap, View};
 use taskc_sims::view::{VIEW_FPS, Window};
 
 use super::RunArgs;
 use super::physical::Physical;
 use super::record::RunMeta;
+use encode::{Encoder, half, write_storyboard};
+use overlay::draw_text;
+pub use overlay::{TaskMarks, markers, overlay_lines, task_marks};
 
 /// Before anything runs: the pictures' files may be written, their formats can be written, and
 /// there is a simulation to draw.
@@ -464,395 +473,11 @@ fn check_png(path: &Path) -> Result<(), String> {
     }
 }
 
-/// A video being written.
-enum Encoder {
-    Gif(gif::Encoder<BufWriter<File>>, u16, (u16, u16)),
-    Apng(png::Writer<BufWriter<File>>),
-    Mp4(Child),
-}
-
-impl Encoder {
-    fn create(
-        path: &Path,
-        format: Format,
-        size: Size,
-        fps: u32,
-        frames: u32,
-    ) -> Result<Self, String> {
-        let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-        let (w, h) = (size.width, size.height);
-        Ok(match format {
-            Format::Gif => {
-                let file = BufWriter::new(File::create(path).map_err(|e| at(&e))?);
-                let (w16, h16) = (
-                    u16::try_from(w).map_err(|_| at(&"a GIF is at most 65535 px wide"))?,
-                    u16::try_from(h).map_err(|_| at(&"a GIF is at most 65535 px high"))?,
-                );
-                let mut enc = gif::Encoder::new(file, w16, h16, &[]).map_err(|e| at(&e))?;
-                enc.set_repeat(gif::Repeat::Infinite).map_err(|e| at(&e))?;
-                // GIF delays are in hundredths of a second.
-                let delay = (100.0 / f64::from(fps)).round().max(1.0) as u16;
-                Encoder::Gif(enc, delay, (w16, h16))
-            }
-            Format::Apng => {
-                let file = BufWriter::new(File::create(path).map_err(|e| at(&e))?);
-                let mut enc = png::Encoder::new(file, w, h);
-                enc.set_color(png::ColorType::Rgb);
-                enc.set_depth(png::BitDepth::Eight);
-                enc.set_compression(png::Compression::Fast);
-                enc.set_animated(frames, 0).map_err(|e| at(&e))?;
-                enc.set_frame_delay(1, fps as u16).map_err(|e| at(&e))?;
-                Encoder::Apng(enc.write_header().map_err(|e| at(&e))?)
-            }
-            Format::Mp4 => {
-                // Fail now, not after the run, when the file cannot be written.
-                File::create(path).map_err(|e| at(&e))?;
-                let child = Command::new("ffmpeg")
-                    .args([
-                        "-loglevel",
-                        "error",
-                        "-y",
-                        "-f",
-                        "rawvideo",
-                        "-pix_fmt",
-                        "rgb24",
-                    ])
-                    .args(["-s", &format!("{w}x{h}"), "-r", &fps.to_string(), "-i", "-"])
-                    .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
-                    .args(["-c:v", "libx264", "-pix_fmt", "yuv420p"])
-                    .arg(path)
-                    .stdin(Stdio::piped())
-                    .stdout(Stdio::null())
-                    .stderr(Stdio::piped())
-                    .spawn()
-                    .map_err(|e| at(&format!("cannot start ffmpeg: {e}")))?;
-                Encoder::Mp4(child)
-            }
-        })
-    }
-
-    fn frame(&mut self, rgb: &[u8]) -> Result<(), String> {
-        match self {
-            Encoder::Gif(enc, delay, (w, h)) => {
-                let (w, h) = (*w, *h);
-                let mut frame = gif::Frame::from_rgb_speed(w, h, rgb, 10);
-                frame.delay = *delay;
-                enc.write_frame(&frame).map_err(|e| e.to_string())
-            }
-            Encoder::Apng(w) => w.write_image_data(rgb).map_err(|e| e.to_string()),
-            Encoder::Mp4(child) => match child.stdin.as_mut() {
-                Some(stdin) => stdin
-                    .write_all(rgb)
-                    .map_err(|e| format!("ffmpeg stopped reading frames: {e}")),
-                None => Err("ffmpeg has no input".into()),
-            },
-        }
-    }
-
-    fn finish(self) -> Result<(), String> {
-        match self {
-            Encoder::Gif(enc, _, _) => {
-                let mut file = enc.into_inner().map_err(|e| e.to_string())?;
-                file.flush().map_err(|e| e.to_string())
-            }
-            Encoder::Apng(w) => w.finish().map_err(|e| e.to_string()),
-            Encoder::Mp4(mut child) => {
-                drop(child.stdin.take());
-                let out = child.wait_with_output().map_err(|e| e.to_string())?;
-                if out.status.success() {
-                    Ok(())
-                } else {
-                    Err(format!(
-                        "ffmpeg failed: {}",
-                        String::from_utf8_lossy(&out.stderr).trim()
-                    ))
-                }
-            }
-        }
-    }
-}
-
-/// The frame at half its size (2×2 box filter).
-fn half(rgb: &[u8], w: u32, h: u32) -> Vec<u8> {
-    let (w, h) = (w as usize, h as usize);
-    let (hw, hh) = (w / 2, h / 2);
-    let mut out = vec![0u8; hw * hh * 3];
-    for y in 0..hh {
-        for x in 0..hw {
-            for c in 0..3 {
-                let at =
-                    |dx: usize, dy: usize| u32::from(rgb[((2 * y + dy) * w + 2 * x + dx) * 3 + c]);
-                let sum = at(0, 0) + at(1, 0) + at(0, 1) + at(1, 1);
-                out[(y * hw + x) * 3 + c] = ((sum + 2) / 4) as u8;
-            }
-        }
-    }
-    out
-}
-
-/// Text in the top left corner of an RGB frame, on a dark band.
-fn draw_text(rgb: &mut [u8], w: u32, h: u32, lines: &[String]) -> Result<(), String> {
-    let px = (h as f64 / 480.0 * 15.0).round().max(9.0) as u32;
-    let area = BitMapBackend::with_buffer(rgb, (w, h)).into_drawing_area();
-    let font = ("sans-serif", px).into_font().color(&WHITE);
-    let fail = |e: &dyn std::fmt::Display| {
-        format!(
-            "cannot draw the overlay: {e} (text needs a sans-serif font, e.g. Debian's fonts-dejavu-core)"
-        )
-    };
-    let widest = lines
-        .iter()
-        .filter_map(|l| area.estimate_text_size(l, &font).ok())
-        .map(|(tw, _)| tw)
-        .max()
-        .unwrap_or(0);
-    let band = (
-        widest as i32 + 12,
-        (lines.len() as u32 * (px + 3) + 8) as i32,
-    );
-    area.draw(&Rectangle::new([(0, 0), band], BLACK.mix(0.45).filled()))
-        .map_err(|e| fail(&e))?;
-    for (i, line) in lines.iter().enumerate() {
-        let y = 5 + i as i32 * (px as i32 + 3);
-        area.draw(&Text::new(line.clone(), (6, y), font.clone()))
-            .map_err(|e| fail(&e))?;
-    }
-    area.present().map_err(|e| fail(&e))
-}
-
-/// One PNG of the tiles (half-size frames) in a grid, each labelled with its time.
-fn write_storyboard(path: &Path, tiles: &[Tile], w: u32, h: u32) -> Result<(), String> {
-    let n = tiles.len().max(1) as u32;
-    let cols = match n {
-        0..=3 => n.max(1),
-        4 => 2,
-        5..=9 => 3,
-        _ => 4,
-    };
-    let rows = n.div_ceil(cols);
-    let gap = 4;
-    let (cw, ch) = (cols * w + (cols + 1) * gap, rows * h + (rows + 1) * gap);
-    let mut canvas = vec![255u8; (cw * ch * 3) as usize];
-    for (i, (_, tile)) in tiles.iter().enumerate() {
-        let (c, r) = (i as u32 % cols, i as u32 / cols);
-        let (x0, y0) = (gap + c * (w + gap), gap + r * (h + gap));
-        for y in 0..h {
-            let src = (y * w * 3) as usize;
-            let dst = (((y0 + y) * cw + x0) * 3) as usize;
-            if let (Some(s), Some(d)) = (
-                tile.get(src..src + (w * 3) as usize),
-                canvas.get_mut(dst..dst + (w * 3) as usize),
-            ) {
-                d.copy_from_slice(s);
-            }
-        }
-    }
-    {
-        let px = (h as f64 / 240.0 * 15.0).round().max(9.0) as u32;
-        let area = BitMapBackend::with_buffer(&mut canvas, (cw, ch)).into_drawing_area();
-        let font = ("sans-serif", px).into_font().color(&WHITE);
-        let fail =
-            |e: &dyn std::fmt::Display| format!("{}: cannot draw a label: {e}", path.display());
-        for (i, (t, _)) in tiles.iter().enumerate() {
-            let (c, r) = (i as u32 % cols, i as u32 / cols);
-            let (x0, y0) = ((gap + c * (w + gap)) as i32, (gap + r * (h + gap)) as i32);
-            let label = format!("t = {t:.1} s");
-            let tw = area
-                .estimate_text_size(&label, &font)
-                .map(|s| s.0 as i32)
-                .unwrap_or(60);
-            area.draw(&Rectangle::new(
-                [(x0, y0), (x0 + tw + 10, y0 + px as i32 + 8)],
-                BLACK.mix(0.5).filled(),
-            ))
-            .map_err(|e| fail(&e))?;
-            area.draw(&Text::new(label, (x0 + 5, y0 + 4), font.clone()))
-                .map_err(|e| fail(&e))?;
-        }
-        area.present().map_err(|e| fail(&e))?;
-    }
-    let file = File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut enc = png::Encoder::new(BufWriter::new(file), cw, ch);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::High);
-    let mut writer = enc
-        .write_header()
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    writer
-        .write_image_data(&canvas)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    writer
-        .finish()
-        .map_err(|e| format!("{}: {e}", path.display()))
-}
-
-/// A line per task: its name and error, per unit (the Euclidean norm over its axes of that
-/// unit), of the physical robot; a velocity-controlled axis's error is of its rate.
-pub fn overlay_lines(meta: &RunMeta, row: &TickRecord) -> Vec<String> {
-    meta.tasks
-        .iter()
-        .zip(&row.tasks)
-        .map(|(t, r)| {
-            let mut groups: Vec<(String, f64)> = Vec::new();
-            for (k, unit) in t.units.iter().enumerate() {
-                let rate = t.velocity_controlled.get(k).copied().unwrap_or(false);
-                let e = if rate {
-                    r.reference_rate.get(k).zip(r.physical_rate.get(k))
-                } else {
-                    r.reference.get(k).zip(r.physical_state.get(k))
-                }
-                .map_or(0.0, |(a, b)| a - b);
-                let unit = if rate {
-                    format!("{unit}/s")
-                } else {
-                    unit.to_string()
-                };
-                match groups.iter_mut().find(|(u, _)| *u == unit) {
-                    Some((_, sq)) => *sq += e * e,
-                    None => groups.push((unit, e * e)),
-                }
-            }
-            let errors: Vec<String> = groups
-                .iter()
-                .map(|(unit, sq)| quantity(sq.sqrt(), unit))
-                .collect();
-            let bound = if r.bound_active { "  [bound]" } else { "" };
-            format!("{}: {}{bound}", t.name, errors.join(", "))
-        })
-        .collect()
-}
-
-/// `value` in `unit` with an SI prefix that keeps 1–999.
-fn quantity(value: f64, unit: &str) -> String {
-    let (scaled, prefix) = if value == 0.0 || value >= 1.0 {
-        (value, "")
-    } else if value >= 1e-3 {
-        (value * 1e3, "m")
-    } else {
-        (value * 1e6, "µ")
-    };
-    format!("{scaled:.1} {prefix}{unit}")
-}
-
-/// What a task shows: its frame, and which world axes its reference sets.
-#[derive(Debug, Clone)]
-pub struct TaskMarks {
-    frame: Option<usize>,
-    /// Per selected axis in record order: the world position axis it sets (0–2), if any.
-    position_axes: Vec<Option<usize>>,
-}
-
-/// The markers of each task of `program`.
-pub fn task_marks(program: &Program) -> Vec<TaskMarks> {
-    program
-        .tasks
-        .iter()
-        .map(|t| {
-            let mut position_axes = Vec::new();
-            let force = matches!(
-                t.kind,
-                ir::TaskKind::ForceIndirect | ir::TaskKind::ForceMeasured
-            );
-            match &t.axes {
-                ir::Axes::Joints(js) => position_axes.extend(js.iter().map(|_| None)),
-                ir::Axes::Cartesian { linear, angular } => {
-                    let world = linear.expressed == ir::Expressed::World && !force;
-                    for k in 0..3 {
-                        if linear.select[k] {
-                            position_axes.push(world.then_some(k));
-                        }
-                    }
-                    for k in 0..3 {
-                        if angular.select[k] {
-                            position_axes.push(None);
-                        }
-                    }
-                }
-            }
-            let cartesian = matches!(t.axes, ir::Axes::Cartesian { .. });
-            TaskMarks {
-                frame: t.frame.filter(|_| cartesian),
-                position_axes,
-            }
-        })
-        .collect()
-}
-
-/// The markers of a tick: each Cartesian task's frame as axes at its physical pose, its
-/// reference position as an orange sphere (the axes it does not set taken from the frame), and
-/// its position bounds as a red box while one is active.
-pub fn markers(tasks: &[TaskMarks], meta: &RunMeta, row: &TickRecord) -> Vec<Marker> {
-    let mut out = Vec::new();
-    for (i, (marks, rec)) in tasks.iter().zip(&row.tasks).enumerate() {
-        let Some(pose) = marks.frame.and_then(|f| row.physical_frames.get(f)) else {
-            continue;
-        };
-        let pos = [pose[0], pose[1], pose[2]];
-        out.push(Marker::Axes {
-            pos,
-            rot: rotation(&[pose[3], pose[4], pose[5], pose[6]]),
-            length: 0.08,
-        });
-        let mut target = pos;
-        let mut sets = false;
-        for (k, axis) in marks.position_axes.iter().enumerate() {
-            if let (Some(a), Some(v)) = (axis, rec.reference.get(k)) {
-                target[*a] = *v;
-                sets = true;
-            }
-        }
-        if sets {
-            out.push(Marker::Sphere {
-                pos: target,
-                radius: 0.018,
-                rgba: [1.0, 0.55, 0.0, 0.9],
-            });
-        }
-        if rec.bound_active
-            && let Some(meta) = meta.tasks.get(i)
-        {
-            let (mut lower, mut upper) = ([-10.0; 3], [10.0; 3]);
-            let mut any = false;
-            for (k, axis) in marks.position_axes.iter().enumerate() {
-                if let (Some(a), Some(Some((lo, hi)))) = (axis, meta.position_bounds.get(k)) {
-                    lower[*a] = *lo;
-                    upper[*a] = *hi;
-                    any = true;
-                }
-            }
-            if any {
-                out.push(Marker::Box {
-                    lower,
-                    upper,
-                    rgba: [1.0, 0.1, 0.1, 0.12],
-                });
-            }
-        }
-    }
-    out
-}
-
-/// The row-major rotation matrix of a unit quaternion `[w, x, y, z]`.
-fn rotation(q: &[f64; 4]) -> [f64; 9] {
-    let [w, x, y, z] = *q;
-    [
-        1.0 - 2.0 * (y * y + z * z),
-        2.0 * (x * y - w * z),
-        2.0 * (x * z + w * y),
-        2.0 * (x * y + w * z),
-        1.0 - 2.0 * (x * x + z * z),
-        2.0 * (y * z - w * x),
-        2.0 * (x * z - w * y),
-        2.0 * (y * z + w * x),
-        1.0 - 2.0 * (x * x + y * y),
-    ]
-}
-
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used)]
     use super::*;
+    use overlay::rotation;
 
     #[test]
     fn sizes_parse_and_bad_ones_say_why() {
