@@ -290,21 +290,26 @@ fn an_mp4_needs_ffmpeg_and_says_so() {
 
 #[test]
 fn view_without_a_display_or_the_feature_names_the_fix() {
-    let out = Command::new(env!("CARGO_BIN_EXE_taskc"))
-        .args(["run", SPEC, "--duration", "0.1s", "--view"])
-        .current_dir(root())
-        .env_remove("DISPLAY")
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .expect("taskc runs");
-    assert!(!out.status.success());
-    let err = stderr(&out);
-    let want = if cfg!(feature = "viewer") {
-        "there is no display"
-    } else {
-        "--features viewer"
-    };
-    assert!(err.contains(want), "{err}");
-    assert!(err.contains("--video"), "the fix names --video: {err}");
-    assert_eq!(err.trim().lines().count(), 1, "one sentence: {err}");
+    let run: &[&str] = &["run", SPEC, "--duration", "0.1s", "--view"];
+    let repl: &[&str] = &["repl", SPEC, "--view"];
+    for args in [run, repl] {
+        let out = Command::new(env!("CARGO_BIN_EXE_taskc"))
+            .args(args)
+            .current_dir(root())
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .stdin(std::process::Stdio::null())
+            .output()
+            .expect("taskc runs");
+        assert!(!out.status.success(), "{args:?}");
+        let err = stderr(&out);
+        let want = if cfg!(feature = "viewer") {
+            "there is no display"
+        } else {
+            "--features viewer"
+        };
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert!(err.contains("--video"), "the fix names --video: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "one sentence: {err}");
+    }
 }

@@ -11,6 +11,7 @@
 //! spheres and axes, active Cartesian bounds as translucent boxes. The viewer
 //! (`crate::view`, feature `viewer`) draws the same markers.
 
+use std::borrow::{Borrow, BorrowMut};
 use std::cell::RefCell;
 use std::rc::Rc;
 
@@ -401,6 +402,8 @@ pub struct Shots {
     next: usize,
     /// Taken and not yet drawn: (index of the due time, snapshot).
     pub taken: Vec<(usize, Snapshot)>,
+    /// Besides `due`, one every this many seconds without end (the REPL's viewer).
+    period: Option<f64>,
 }
 
 impl Shots {
@@ -408,9 +411,15 @@ impl Shots {
     pub fn at(due: Vec<f64>) -> Rc<RefCell<Shots>> {
         Rc::new(RefCell::new(Shots {
             due,
-            origin: None,
-            next: 0,
-            taken: Vec::new(),
+            ..Shots::default()
+        }))
+    }
+
+    /// A picture every `period` seconds, without end; only the latest one is kept.
+    pub fn every(period: f64) -> Rc<RefCell<Shots>> {
+        Rc::new(RefCell::new(Shots {
+            period: Some(period),
+            ..Shots::default()
         }))
     }
 
@@ -433,6 +442,14 @@ impl Shots {
     fn take(&mut self, sim: &Simulation) {
         let now = sim.data().time() - *self.origin.get_or_insert(sim.data().time());
         let slack = 0.5 * sim.model().opt().timestep;
+        if let Some(p) = self.period {
+            if self.next as f64 * p <= now + slack {
+                self.next = (now / p).floor() as usize + 1;
+                self.taken.clear();
+                self.taken.push((0, sim.snapshot()));
+            }
+            return;
+        }
         let mut snap = None;
         while self.next < self.due.len() && self.due[self.next] <= now + slack {
             let s = snap.get_or_insert_with(|| sim.snapshot()).clone();
@@ -451,57 +468,61 @@ impl Shots {
     }
 }
 
-/// A simulation behind [`PhysicalRobot`] that takes [`Shots`] as its physics steps pass their
-/// times; it changes nothing in the simulation.
-pub struct Tap<'a> {
-    sim: &'a mut Simulation,
+/// A simulation (`&mut Simulation` or `Box<Simulation>`) behind [`PhysicalRobot`] that takes
+/// [`Shots`] as its physics steps pass their times; it changes nothing in the simulation.
+pub struct Tap<S> {
+    sim: S,
     shots: Rc<RefCell<Shots>>,
 }
 
-impl std::fmt::Debug for Tap<'_> {
+impl<S> std::fmt::Debug for Tap<S> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Tap").finish_non_exhaustive()
     }
 }
 
-impl<'a> Tap<'a> {
+impl<S: BorrowMut<Simulation>> Tap<S> {
     /// Taps `sim` for `shots` (the ones due now are taken at once).
-    pub fn new(sim: &'a mut Simulation, shots: Rc<RefCell<Shots>>) -> Self {
-        shots.borrow_mut().take(sim);
+    pub fn new(sim: S, shots: Rc<RefCell<Shots>>) -> Self {
+        RefCell::borrow_mut(&shots).take(Borrow::borrow(&sim));
         Tap { sim, shots }
     }
 
     /// The simulation.
     pub fn sim(&self) -> &Simulation {
-        self.sim
+        Borrow::borrow(&self.sim)
+    }
+
+    fn sim_mut(&mut self) -> &mut Simulation {
+        BorrowMut::borrow_mut(&mut self.sim)
     }
 }
 
-impl PhysicalRobot for Tap<'_> {
+impl<S: BorrowMut<Simulation>> PhysicalRobot for Tap<S> {
     fn joint_names(&self) -> &[String] {
-        self.sim.joint_names()
+        self.sim().joint_names()
     }
 
     fn timestep(&self) -> f64 {
-        self.sim.timestep()
+        self.sim().timestep()
     }
 
     fn command_positions(&mut self, q: &[f64]) -> Result<(), RobotError> {
-        self.sim.command_positions(q)
+        self.sim_mut().command_positions(q)
     }
 
     fn step(&mut self) -> Result<(), RobotError> {
-        let stepped = self.sim.step();
-        self.shots.borrow_mut().take(self.sim);
+        let stepped = self.sim_mut().step();
+        RefCell::borrow_mut(&self.shots).take(Borrow::borrow(&self.sim));
         stepped
     }
 
     fn state(&self) -> &RobotState {
-        self.sim.state()
+        self.sim().state()
     }
 
     fn scene_contacts(&self) -> Vec<(String, String)> {
-        self.sim.scene_contacts()
+        self.sim().scene_contacts()
     }
 }
 
@@ -531,22 +552,26 @@ mod tests {
         for _ in 0..10 {
             twin.step().unwrap();
         }
-        let taken: Vec<f64> = shots.borrow().taken.iter().map(|(_, s)| s.time).collect();
+        let taken: Vec<f64> = RefCell::borrow(&shots)
+            .taken
+            .iter()
+            .map(|(_, s)| s.time)
+            .collect();
         assert_eq!(taken.len(), 2, "0 and 10 ms are due after 10 steps of 2 ms");
         assert!((taken[0] - start).abs() < 1e-12);
         assert!(
             (taken[1] - start - 0.01).abs() < 1e-9,
             "{taken:?} from {start}"
         );
-        assert_eq!(shots.borrow().left(), 1);
+        assert_eq!(RefCell::borrow(&shots).left(), 1);
         assert_eq!(
             sim.snapshot(),
             twin.snapshot(),
             "the tap changed the simulation"
         );
-        shots.borrow_mut().finish(&sim);
-        assert_eq!(shots.borrow().left(), 0);
-        assert_eq!(shots.borrow().taken.len(), 3);
+        RefCell::borrow_mut(&shots).finish(&sim);
+        assert_eq!(RefCell::borrow(&shots).left(), 0);
+        assert_eq!(RefCell::borrow(&shots).taken.len(), 3);
     }
 
     #[test]

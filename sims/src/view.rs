@@ -39,6 +39,18 @@ fn have_display() -> bool {
         .any(|v| std::env::var_os(v).is_some_and(|d| !d.is_empty()))
 }
 
+/// Whether a window could open here: the feature is built and a display is named. The same
+/// checks as [`Window::open`], before there is a simulation.
+pub fn available() -> Result<(), ViewError> {
+    if !cfg!(feature = "viewer") {
+        return Err(ViewError::NotBuilt);
+    }
+    if !have_display() {
+        return Err(ViewError::NoDisplay);
+    }
+    Ok(())
+}
+
 /// Frames a second the viewer is sent (of simulated time, shown at wall-clock pace).
 pub const VIEW_FPS: f64 = 60.0;
 
@@ -64,12 +76,7 @@ impl Window {
     /// Opens the viewer on `sim`'s model. Fails, with the fix in the message, where there is no
     /// display or the feature is not built.
     pub fn open(sim: &Simulation) -> Result<Window, ViewError> {
-        if !cfg!(feature = "viewer") {
-            return Err(ViewError::NotBuilt);
-        }
-        if !have_display() {
-            return Err(ViewError::NoDisplay);
-        }
+        available()?;
         Window::open_built(sim)
     }
 
@@ -123,6 +130,17 @@ impl Window {
                     return true;
                 }
             }
+        }
+        self.drawn = Some(Instant::now());
+        self.draw(snap, markers)
+    }
+
+    /// Shows `snap` with `markers` at once, unless a frame was drawn less than 1/60 s ago (the
+    /// REPL paces its runs itself). `false` when the window was closed.
+    pub fn show_now(&mut self, snap: &Snapshot, markers: &[Marker]) -> bool {
+        let frame = Duration::from_secs_f64(1.0 / VIEW_FPS);
+        if self.drawn.is_some_and(|d| d.elapsed() < frame) {
+            return true;
         }
         self.drawn = Some(Instant::now());
         self.draw(snap, markers)

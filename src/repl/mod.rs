@@ -12,6 +12,7 @@
 //! | `session.rs` | the session engine: text, IR, runner, undo/redo, blended priority swaps |
 //! | `show.rs` | `show …` |
 //! | `plot.rs` | `plot …`: the figures of what ran since the last `load` or `reset` |
+//! | `view.rs` | `--view`: MuJoCo's viewer on the session's simulation, one window for every load |
 
 pub mod commands;
 pub mod complete;
@@ -22,6 +23,7 @@ pub mod session;
 pub mod show;
 #[cfg(test)]
 mod tests;
+pub mod view;
 
 use std::io::{BufRead, IsTerminal as _};
 use std::path::PathBuf;
@@ -62,6 +64,11 @@ pub struct ReplArgs {
     /// Interactive mode: the file of the prompt's history (default `$HOME/.taskc_history`).
     #[arg(long, value_name = "FILE")]
     history: Option<PathBuf>,
+
+    /// Show the simulated robot in MuJoCo's viewer while runs go, with the task frames and
+    /// references drawn. Needs a display and a taskc built with `--features viewer`.
+    #[arg(long)]
+    view: bool,
 }
 
 fn parse_speed(text: &str) -> Result<f64, String> {
@@ -86,6 +93,14 @@ fn parse_blend(text: &str) -> Result<f64, String> {
 /// Runs `taskc repl`: exit status 0 when every command succeeded, 1 when one failed.
 pub fn run(args: &ReplArgs) -> Result<bool, String> {
     let stdin = std::io::stdin();
+    if args.view {
+        if args.model == crate::run::physical::KINEMATIC {
+            return Err(
+                "--view shows the simulated robot: use a MuJoCo --model, not kinematic".into(),
+            );
+        }
+        view::want()?;
+    }
     let mut repl = Repl::new(Options {
         model: args.model.clone(),
         scene: args.scene,

@@ -20,7 +20,7 @@ use taskc_sims::Scene;
 
 use crate::preflight::Against;
 use crate::run::log::CsvLog;
-use crate::run::physical::{self, Physical};
+use crate::run::physical;
 use crate::run::record::RunMeta;
 use crate::run::{MetaOf, meta_of};
 use taskc_sims::Physics;
@@ -273,10 +273,7 @@ impl Session {
                 physical::LoadError::Robot(d) => show(path, &text, &[*d]),
                 physical::LoadError::Other(m) => m,
             })?;
-        let robot: Box<dyn PhysicalRobot> = match physical {
-            Physical::Sim(s) => s,
-            Physical::Kinematic(k) => Box::new(k),
-        };
+        let robot: Box<dyn PhysicalRobot> = super::view::robot(physical)?;
         let urdf = crate::preflight::robot_model(path, &program)?;
         let dmps = crate::run::load_dmps(path, &program)?;
         let objects = objects(opts.scene);
@@ -388,6 +385,9 @@ impl Session {
                 &record,
                 record.time,
             ));
+        }
+        if let Some(note) = super::view::show(&self.program, &self.meta, &record) {
+            self.notes.push(note);
         }
         self.last = Some(record);
         match stopped {

@@ -355,7 +355,7 @@ impl Film {
     }
 
     /// The simulation, tapped for this film's shots.
-    pub fn tap<'a>(&self, sim: &'a mut Simulation) -> Tap<'a> {
+    pub fn tap<'a>(&self, sim: &'a mut Simulation) -> Tap<&'a mut Simulation> {
         Tap::new(sim, Rc::clone(&self.shots))
     }
 
