@@ -9,6 +9,8 @@
 //! | [`operator`] | the simulated person of kinesthetic teaching: a spring-damper hand on the gripper, scripted ([`operator::script`]) |
 //! | [`robot`] | [`Simulation`]: MuJoCo model + data, stepping, joint state, wrist wrench, site poses |
 //! | [`calibrate`] | the wrist F/T calibration's static poses, the sensor read through a `SensorModel`, the model's true payload |
+//! | [`render`] | pictures: MuJoCo's offscreen renderer (EGL) on a mirror of the simulation, overlay markers |
+//! | [`view`] | MuJoCo's interactive viewer on the mirror, at wall-clock pace (feature `viewer`) |
 //! | [`error`] | what can go wrong setting a simulation up |
 //!
 //! MuJoCo 3.17.0 comes from the official `mujoco` wheel on PyPI, fetched by `build.rs`.
@@ -17,10 +19,12 @@ pub mod calibrate;
 pub mod error;
 pub mod operator;
 pub mod rate;
+pub mod render;
 pub mod robot;
 pub mod scene;
 pub mod source;
 pub mod tiago;
+pub mod view;
 
 pub use error::SimError;
 pub use operator::{AppliedWrench, HandGains, Operator, OperatorError};

@@ -19,7 +19,7 @@ use taskc_sims::Scene;
 
 use crate::preflight::Against;
 use crate::run::log::CsvLog;
-use crate::run::physical::{self, Physical};
+use crate::run::physical;
 use crate::run::record::RunMeta;
 use crate::run::{MetaOf, meta_of};
 use taskc_sims::Physics;
@@ -275,11 +275,8 @@ impl Session {
                 physical::LoadError::Robot(d) => show(path, &text, &[*d]),
                 physical::LoadError::Other(m) => m,
             })?;
-        let simulated = matches!(physical, Physical::Sim(_));
-        let robot: Box<dyn PhysicalRobot> = match physical {
-            Physical::Sim(s) => s,
-            Physical::Kinematic(k) => Box::new(k),
-        };
+        let simulated = matches!(physical, physical::Physical::Sim(_));
+        let robot: Box<dyn PhysicalRobot> = super::view::robot(physical)?;
         let urdf = crate::preflight::robot_model(path, &program)?;
         let dmps = crate::run::load_dmps(path, &program)?;
         let objects = objects(opts.scene);
@@ -396,6 +393,9 @@ impl Session {
                 &record,
                 record.time,
             ));
+        }
+        if let Some(note) = super::view::show(&self.program, &self.meta, &record) {
+            self.notes.push(note);
         }
         self.last = Some(record);
         match stopped {

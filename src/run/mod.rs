@@ -15,6 +15,7 @@
 //! | `signals.rs` | SIGINT, SIGTERM, SIGHUP stop the run at a tick boundary |
 //! | `reach.rs` | the arm's shoulder and span from the model (evidence of "out of reach") |
 //! | `plot/` | figures in the thesis's style (PNG and SVG); its tests in `plot/tests.rs` |
+//! | `video/` | `--video`, `--storyboard`, `--view`: frames rendered offscreen or shown, overlays, encoders |
 
 pub mod log;
 pub mod outcome;
@@ -25,6 +26,7 @@ pub mod record;
 pub mod signals;
 pub mod summary;
 mod sweep;
+pub mod video;
 
 use std::io::IsTerminal as _;
 use std::ops::ControlFlow;
@@ -112,6 +114,9 @@ pub struct RunArgs {
 
     #[command(flatten)]
     ft: crate::ft_args::FtArgs,
+
+    #[command(flatten)]
+    pictures: video::PictureArgs,
 }
 
 /// `--scene` of `taskc run` and `taskc sim`.
@@ -148,6 +153,7 @@ pub fn run(args: &RunArgs) -> Result<u8, String> {
     if let Some(dir) = &args.plot {
         plot::prepare_dir(dir)?;
     }
+    video::check(args, &inputs)?;
     if let Some(pair) = &args.sweep {
         return sweep::sweep(args, &program, &loaded, pair).map(|ok| if ok { 0 } else { 1 });
     }
@@ -195,7 +201,9 @@ pub fn run(args: &RunArgs) -> Result<u8, String> {
             );
             Ok(outcome::signal_exit(sig))
         }
-        Ended::LogFailed(e) => Err(format!("the run stopped at t = {at:.3} s: {e}")),
+        Ended::LogFailed(e) | Ended::Failed(e) => {
+            Err(format!("the run stopped at t = {at:.3} s: {e}"))
+        }
         Ended::Done => match stopped {
             Some(why) => Err(format!("the run stopped early at {at:.3} s: {why}")),
             None => match sink.held.failure(summary.ticks) {
@@ -218,6 +226,8 @@ enum Ended {
     Signal(i32),
     /// The log could not be written.
     LogFailed(String),
+    /// The pictures could not be drawn or written.
+    Failed(String),
 }
 
 /// What one run of a program gives.
@@ -340,15 +350,35 @@ fn execute(
     let planned = (duration / meta.dt).round().max(0.0) as u64;
     let plot = args.plot.is_some() && args.sweep.is_none();
     let mut sink = Sink::new(&meta, Some(planned), plot);
-    let outcome = control_loop(
-        synthesized,
-        physical.robot(),
-        LoopSettings { duration, ft },
-        &meta,
-        csv.as_mut(),
-        &mut sink,
-        signals,
-    );
+    let mut film = video::film(&args.pictures, &mut physical, program, duration)?;
+    let outcome = match (&mut physical, film.as_mut()) {
+        (physical::Physical::Sim(sim), Some(film)) => control_loop(
+            synthesized,
+            &mut film.tap(sim),
+            LoopSettings {
+                duration,
+                ft,
+                film: Some(film),
+            },
+            &meta,
+            csv.as_mut(),
+            &mut sink,
+            signals,
+        ),
+        _ => control_loop(
+            synthesized,
+            physical.robot(),
+            LoopSettings {
+                duration,
+                ft,
+                film: None,
+            },
+            &meta,
+            csv.as_mut(),
+            &mut sink,
+            signals,
+        ),
+    };
     let Looped {
         wall,
         physics_steps,
@@ -362,6 +392,13 @@ fn execute(
     {
         ended = Ended::LogFailed(e);
     }
+    if let (Some(film), physical::Physical::Sim(sim)) = (film, &physical) {
+        match film.finish(sim, &meta) {
+            Ok(lines) => lines.iter().for_each(|l| eprintln!("taskc run: {l}")),
+            Err(e) if ended == Ended::Done => ended = Ended::Failed(e),
+            Err(e) => eprintln!("error: {e}"),
+        }
+    }
     let stopped = match &ended {
         Ended::Done => stopped,
         Ended::Signal(sig) => Some(format!(
@@ -369,7 +406,7 @@ fn execute(
             sink.summary.ticks() as f64 * meta.dt,
             signals::name(*sig)
         )),
-        Ended::LogFailed(e) => Some(e.clone()),
+        Ended::LogFailed(e) | Ended::Failed(e) => Some(e.clone()),
     };
     // The summary first: a failing plot must not cost the user the run's numbers.
     let physics_run = summary::PhysicsRun {
@@ -555,7 +592,7 @@ impl Progress {
         }
     }
 
-    fn show(&mut self, t: f64) {
+    fn show(&mut self, t: f64, frames_left: Option<usize>) {
         if !self.on || self.last.elapsed().as_secs_f64() < 0.1 {
             return;
         }
@@ -571,11 +608,14 @@ impl Progress {
             self.total,
             t / wall
         );
+        if let Some(n) = frames_left {
+            eprint!(" {n} frames left ");
+        }
     }
 
     fn clear(&self) {
         if self.on {
-            eprint!("\r{}\r", " ".repeat(70));
+            eprint!("\r{}\r", " ".repeat(90));
         }
     }
 }
@@ -594,26 +634,32 @@ struct Looped {
     ended: Ended,
 }
 
-/// How long the loop runs, and how it reads the wrist F/T sensor (`None`: as the robot gives
-/// it).
-struct LoopSettings {
+/// How long the loop runs, how it reads the wrist F/T sensor (`None`: as the robot gives it),
+/// and the film the frames its tap took are drawn into after each tick.
+struct LoopSettings<'f> {
     duration: f64,
     ft: Option<taskc_runtime::ft::FtSettings>,
+    film: Option<&'f mut video::Film>,
 }
 
 /// The loop ([`Runner`]) with the progress line and the CSV log: every tick goes to `sink` and
 /// the log; an error (instability, a refused command, a non-finite value) stops it after that
 /// tick, and so do a signal and a log that cannot be written. Nothing here grows with the run.
+/// With a `film`, the frames its tap took are drawn after each tick.
 fn control_loop(
     s: Synthesized,
     robot: &mut dyn PhysicalRobot,
-    how: LoopSettings,
+    how: LoopSettings<'_>,
     meta: &RunMeta,
     mut csv: Option<&mut CsvLog>,
     sink: &mut Sink,
     signals: Option<&Signals>,
 ) -> Result<Looped, String> {
-    let LoopSettings { duration, ft } = how;
+    let LoopSettings {
+        duration,
+        ft,
+        mut film,
+    } = how;
     let dt = s.dt;
     let mut runner = Runner::from_synthesized(s, robot)
         .map_err(|e| format!("internal: {e}"))?
@@ -645,7 +691,24 @@ fn control_loop(
             ended = Ended::Signal(sig);
             return ControlFlow::Break(());
         }
-        progress.show(sink.summary.ticks() as f64 * dt);
+        match film.as_deref_mut().map(|f| f.tick(meta, row)) {
+            Some(Err(e)) => {
+                ended = Ended::Failed(e);
+                return ControlFlow::Break(());
+            }
+            Some(Ok(false)) => {
+                eprintln!(
+                    "\ntaskc run: the viewer was closed at t = {:.3} s",
+                    row.time
+                );
+                return ControlFlow::Break(());
+            }
+            _ => {}
+        }
+        progress.show(
+            sink.summary.ticks() as f64 * dt,
+            film.as_deref().map(video::Film::left),
+        );
         ControlFlow::Continue(())
     });
     progress.clear();
@@ -699,6 +762,7 @@ mod tests {
                 ft_seed: 0,
                 ft_cutoff: crate::ft_args::Cutoff::Off,
             },
+            pictures: Default::default(),
         };
         let physics = Physics {
             substeps: 1,
@@ -731,6 +795,7 @@ mod tests {
             LoopSettings {
                 duration: 1.0,
                 ft: None,
+                film: None,
             },
             &meta,
             Some(&mut csv),
