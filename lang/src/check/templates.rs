@@ -194,6 +194,21 @@ mod tests {
         }
     }
 
+    /// A checker of TIAGo at 500 Hz with `templates`.
+    fn checker<'a>(robot: &'a RobotProfile, templates: &'a [Template]) -> Checker<'a> {
+        Checker {
+            robot,
+            robot_known: true,
+            templates,
+            dmps: Vec::new(),
+            task_names: Vec::new(),
+            task_index: std::collections::HashMap::new(),
+            rate_hz: Some(500.0),
+            dropped: &[],
+            diags: Vec::new(),
+        }
+    }
+
     #[test]
     fn what_a_template_causes_points_at_the_task_built_on_it() {
         let bad = task_of(
@@ -215,17 +230,7 @@ mod tests {
             },
         ];
         let robot = RobotProfile::tiago();
-        let mut c = Checker {
-            robot: &robot,
-            robot_known: true,
-            templates: &templates,
-            dmps: Vec::new(),
-            task_names: Vec::new(),
-            task_index: std::collections::HashMap::new(),
-            rate_hz: Some(500.0),
-            dropped: &[],
-            diags: Vec::new(),
-        };
+        let mut c = checker(&robot, &templates);
         let mine = task_of(0, "task mine: bad");
         let r = c.resolve(mine).expect("resolved");
         assert!(c.task(mine, &r).is_none());
@@ -262,17 +267,7 @@ mod tests {
             decl: press,
         }];
         let robot = RobotProfile::tiago();
-        let mut c = Checker {
-            robot: &robot,
-            robot_known: true,
-            templates: &templates,
-            dmps: Vec::new(),
-            task_names: Vec::new(),
-            task_index: std::collections::HashMap::new(),
-            rate_hz: Some(500.0),
-            dropped: &[],
-            diags: Vec::new(),
-        };
+        let mut c = checker(&robot, &templates);
         let inherits = task_of(0, "task a: press");
         let r = c.resolve(inherits).expect("resolved");
         let task = c.task(inherits, &r).expect("lowered");
