@@ -3,18 +3,44 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use taskc_runtime::ft::{
     CalibrationFile, DEFAULT_CUTOFF_HZ, FilterSettings, FtSettings, SensorModelSettings,
 };
 
-/// The sensor model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+/// The sensor model: `mini45`, `ideal`, or a JSON file of `SensorModelSettings`.
+#[derive(Debug, Clone, PartialEq)]
 pub enum SensorKind {
     /// An ATI Mini45-like wrist sensor: noise, bounded drift, saturation (runtime::ft::sensor).
     Mini45,
     /// MuJoCo's wrench exactly.
     Ideal,
+    /// The settings of a JSON file.
+    File(PathBuf),
+}
+
+fn parse_sensor(text: &str) -> Result<SensorKind, String> {
+    Ok(match text {
+        "mini45" => SensorKind::Mini45,
+        "ideal" => SensorKind::Ideal,
+        path => SensorKind::File(PathBuf::from(path)),
+    })
+}
+
+/// The settings of a sensor-model file, checked.
+fn sensor_file(path: &std::path::Path) -> Result<SensorModelSettings, String> {
+    let shown = path.display();
+    let text = taskc_runtime::files::read_text(path, 1 << 20, "the sensor model")
+        .map_err(|e| format!("--ft-sensor: {shown}: {e}"))?;
+    let settings: SensorModelSettings = serde_json::from_str(&text).map_err(|e| {
+        format!(
+            "--ft-sensor: {shown}: {e}; a sensor model is a JSON object with noise_sigma, offset, drift_rate, drift_bound (six numbers each, Fx Fy Fz Tx Ty Tz in N and N·m) and range (six numbers, or null)"
+        )
+    })?;
+    settings
+        .validate()
+        .map_err(|e| format!("--ft-sensor: {shown}: {e}"))?;
+    Ok(settings)
 }
 
 /// Options of the wrist F/T sensor (simulated robots only; the kinematic robot has none).
@@ -26,8 +52,11 @@ pub struct FtArgs {
     #[arg(long, value_name = "FILE.ftcal.json")]
     pub calibration: Option<PathBuf>,
 
-    /// The sensor model the simulated wrench is read through.
-    #[arg(long, value_enum, default_value_t = SensorKind::Mini45)]
+    /// The sensor model the simulated wrench is read through: `mini45` (an ATI Mini45's noise,
+    /// drift and ranges), `ideal` (MuJoCo's wrench as it is), or a JSON file with noise_sigma,
+    /// offset, drift_rate, drift_bound and range (six numbers each, Fx Fy Fz Tx Ty Tz, N and N·m;
+    /// range null for none).
+    #[arg(long, default_value = "mini45", value_name = "mini45|ideal|FILE.json", value_parser = parse_sensor)]
     pub ft_sensor: SensorKind,
 
     /// The seed of the sensor model's noise and drift.
@@ -70,9 +99,10 @@ impl FtArgs {
     /// names the file and what is wrong with it.
     pub fn settings(&self) -> Result<FtSettings, String> {
         let mut settings = FtSettings {
-            sensor: match self.ft_sensor {
+            sensor: match &self.ft_sensor {
                 SensorKind::Mini45 => SensorModelSettings::mini45(),
                 SensorKind::Ideal => SensorModelSettings::ideal(),
+                SensorKind::File(path) => sensor_file(path)?,
             },
             seed: self.ft_seed,
             filter: match self.ft_cutoff {

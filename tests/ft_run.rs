@@ -182,3 +182,58 @@ fn a_zero_force_reference_in_free_space_does_nothing() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn a_sensor_model_file_is_read_and_a_bad_one_is_an_error_naming_it() {
+    let d = dir("sensor");
+    let spec = d.join("press.task");
+    std::fs::write(&spec, FORCE_ZERO).unwrap();
+    let run = |sensor: &std::path::Path| {
+        Command::new(env!("CARGO_BIN_EXE_taskc"))
+            .arg("run")
+            .arg(&spec)
+            .args(["--scene", "empty", "--duration", "0.2s", "--ft-sensor"])
+            .arg(sensor)
+            .output()
+            .unwrap()
+    };
+    let good = d.join("noisy.json");
+    std::fs::write(
+        &good,
+        r#"{ "noise_sigma": [0.5, 0.5, 0.5, 0.01, 0.01, 0.01], "offset": [0, 0, 1, 0, 0, 0],
+             "drift_rate": [0, 0, 0, 0, 0, 0], "drift_bound": [0, 0, 0, 0, 0, 0], "range": null }"#,
+    )
+    .unwrap();
+    let out = run(&good);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for (name, text, says) in [
+        (
+            "short.json",
+            r#"{ "noise_sigma": [1] }"#,
+            "expected an array of length 6",
+        ),
+        (
+            "negative.json",
+            r#"{ "noise_sigma": [-0.5, 0, 0, 0, 0, 0], "offset": [0, 0, 0, 0, 0, 0],
+                 "drift_rate": [0, 0, 0, 0, 0, 0], "drift_bound": [0, 0, 0, 0, 0, 0], "range": null }"#,
+            "must be zero (none) or positive",
+        ),
+        (
+            "typo.json",
+            r#"{ "noise": [0, 0, 0, 0, 0, 0] }"#,
+            "unknown field",
+        ),
+    ] {
+        let bad = d.join(name);
+        std::fs::write(&bad, text).unwrap();
+        let out = run(&bad);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{name} was accepted");
+        assert!(err.contains(name) && err.contains(says), "{name}: {err}");
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}

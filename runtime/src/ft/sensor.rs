@@ -79,8 +79,11 @@ pub enum SensorError {
     SamplePeriod(f64),
 }
 
-/// The sensor's imperfections, per axis (see the module doc for the model).
-#[derive(Debug, Clone, PartialEq)]
+/// The sensor's imperfections, per axis (see the module doc for the model). As JSON (`taskc run
+/// --ft-sensor FILE.json`): the five keys below, each six numbers in the order Fx Fy Fz Tx Ty Tz
+/// (N, N·m), `range` `null` for no saturation.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SensorModelSettings {
     /// σₖ: the standard deviation of the white noise on each reading (N, N·m).
     pub noise_sigma: PerAxis,
