@@ -26,12 +26,14 @@ use taskc_runtime::quat;
 use taskc_runtime::reference::lock_wrench;
 use taskc_runtime::runner::Runner;
 use taskc_runtime::synth::{self, Inputs, SceneObject};
+use taskc_sims::render::{Shots, Tap};
 use taskc_sims::{Operator, Scene};
 
 use crate::run::log::CsvLog;
 use crate::run::outcome::Sink;
 use crate::run::physical::{self, LoadError, Physical};
 use crate::run::signals::{self, Signals};
+use crate::run::video::{self, Film, PictureArgs};
 use crate::run::{MetaOf, meta_of};
 use demo::Sample;
 
@@ -96,6 +98,9 @@ pub struct TeachArgs {
 
     #[command(flatten)]
     ft: crate::ft_args::FtArgs,
+
+    #[command(flatten)]
+    pictures: PictureArgs,
 }
 
 /// The end-effector at rest for this long after the script's end ends the teaching, s.
@@ -147,6 +152,18 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
     }
     if let Some(dir) = &args.plot {
         crate::run::plot::prepare_dir(dir)?;
+    }
+    video::check_pictures(&args.pictures, &args.model, &inputs, args.force)?;
+    for picture in [&args.pictures.video, &args.pictures.storyboard]
+        .into_iter()
+        .flatten()
+    {
+        if picture == &args.output || args.log.as_ref() == Some(picture) {
+            return Err(format!(
+                "{}: the pictures need a file of their own (it is also the DMP file or the log)",
+                picture.display()
+            ));
+        }
     }
 
     let urdf = crate::preflight::robot_model(path, &program)?;
@@ -243,9 +260,20 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
     let planned = (limit / meta.dt).round().max(0.0) as u64;
     let mut sink = Sink::new(&meta, Some(planned), args.plot.is_some());
     let signals = Signals::install()?;
+    // The pictures (after the robot has loaded and settled): frames are snapshots a tap takes
+    // as the physics passes their times, so the teaching is the same with and without them.
+    // Without pictures the tap takes none.
+    let mut film = match args.pictures.any() {
+        true => Some(Film::open_ended(&args.pictures, &sim, &program, limit)?),
+        false => None,
+    };
+    let tapped = match &film {
+        Some(f) => f.tap(&mut sim),
+        None => Tap::new(&mut *sim, Shots::at(Vec::new())),
+    };
 
     let mut runner =
-        Runner::from_synthesized(synthesized, &mut *sim).map_err(|e| format!("internal: {e}"))?;
+        Runner::from_synthesized(synthesized, tapped).map_err(|e| format!("internal: {e}"))?;
     // The wrist sensor through the F/T signal path (sensor model, low-pass, compensation with
     // --calibration), as `taskc run` reads it.
     runner
@@ -255,6 +283,9 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
     let mut wrenches: Vec<plot::WrenchRow> = Vec::new();
     let mut rest_since: Option<f64> = None;
     let mut stopped: Option<String> = None;
+    // When the viewer's window was closed (it ends the teaching), s; a signal's message.
+    let mut closed: Option<f64> = None;
+    let mut interrupted: Option<String> = None;
     let mut contacts: Vec<(String, String, f64)> = Vec::new();
     let deadband = match &program.tasks[follow].source {
         Source::FtSensor(a) => a.deadband,
@@ -285,7 +316,7 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
             .wrench_slot()
             .map(|slot| lock_wrench(slot).wrench)
             .unwrap_or_default();
-        let applied = runner.robot().operator_wrench().copied();
+        let applied = runner.robot().sim().operator_wrench().copied();
         let pose = row.physical_frames.get(frame).copied().unwrap_or_default();
         let sample = Sample {
             time: row.time,
@@ -317,26 +348,55 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
             };
         }
         samples.push(sample);
+        match film.as_mut().map(|f| f.tick(&meta, &row)) {
+            Some(Err(e)) => {
+                stopped = Some(e);
+                break;
+            }
+            Some(Ok(false)) => {
+                eprintln!("taskc teach: the viewer was closed at t = {:.3} s", row.time);
+                closed = Some(row.time);
+                break;
+            }
+            _ => {}
+        }
         if let Some(why) = runner.stopped() {
             stopped = Some(why.to_string());
             break;
         }
+
         let t = row.time + meta.dt;
         let at_rest = rest_since.is_some_and(|r| t - r >= REST_TO_STOP);
         if (t >= script_end && at_rest) || t >= limit - 1e-9 {
             break;
         }
         if let Some(sig) = signals.received() {
-            return Err(format!(
+            interrupted = Some(format!(
                 "interrupted by {} at t = {t:.3} s; nothing was written to {}",
                 signals::name(sig),
                 args.output.display()
             ));
+            break;
         }
     }
     drop(runner);
     if let Some(c) = csv.as_mut() {
         c.finish()?;
+    }
+    // The pictures, also of a teaching that stopped (they show how far it came).
+    if let Some(film) = film {
+        let lines = film.finish(&sim, &meta)?;
+        lines.iter().for_each(|l| eprintln!("taskc teach: {l}"));
+    }
+    if let Some(message) = interrupted {
+        return Err(message);
+    }
+    if let Some(t) = closed.filter(|t| t + meta.dt < script_end) {
+        return Err(format!(
+            "the viewer was closed at t = {t:.3} s, before the operator's script ended (at \
+             {script_end:.3} s); nothing was written to {}",
+            args.output.display()
+        ));
     }
     if let Some(why) = stopped {
         return Err(format!(

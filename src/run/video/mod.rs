@@ -45,7 +45,22 @@ pub fn check(args: &RunArgs, inputs: &[PathBuf]) -> Result<(), String> {
     if args.sweep.is_some() {
         return Err("--video, --storyboard and --view show one run, not a --sweep".into());
     }
-    if args.model == super::physical::KINEMATIC {
+    check_pictures(p, &args.model, inputs, args.force)
+}
+
+/// The checks of [`check`] that do not depend on the command (`taskc run` and `taskc teach`):
+/// a simulated `model`, a `--camera`, formats that can be written, files that are not `inputs` (and
+/// exist only with `force`), two different files.
+pub fn check_pictures(
+    p: &PictureArgs,
+    model: &str,
+    inputs: &[PathBuf],
+    force: bool,
+) -> Result<(), String> {
+    if !p.any() {
+        return Ok(());
+    }
+    if model == super::physical::KINEMATIC {
         return Err(
             "--video, --storyboard and --view show the simulated robot: run with a MuJoCo \
              --model (bundled, menagerie or a file), not kinematic"
@@ -55,11 +70,11 @@ pub fn check(args: &RunArgs, inputs: &[PathBuf]) -> Result<(), String> {
     p.camera.parse::<View>()?;
     if let Some(path) = &p.video {
         format_of(path)?;
-        crate::files::check_output(path, inputs, args.force, "the video")?;
+        crate::files::check_output(path, inputs, force, "the video")?;
     }
     if let Some(path) = &p.storyboard {
         check_png(path)?;
-        crate::files::check_output(path, inputs, args.force, "the storyboard")?;
+        crate::files::check_output(path, inputs, force, "the storyboard")?;
     }
     if let (Some(a), Some(b)) = (&p.video, &p.storyboard)
         && a == b
@@ -85,7 +100,7 @@ pub fn film(
     }
 }
 
-/// The pictures' arguments of `taskc run`.
+/// The pictures' arguments of `taskc run` and `taskc teach`.
 #[derive(Debug, Args, Clone, Default)]
 pub struct PictureArgs {
     /// Render the run offscreen (EGL) into a video: `.gif`, `.png` (animated PNG) or `.mp4`
@@ -246,7 +261,19 @@ pub struct Film {
     rendered: usize,
     tasks: Vec<TaskMarks>,
     last: Option<TickRecord>,
+    /// The run may end before its duration (`taskc teach`): the storyboard's candidates are
+    /// taken [`OPEN_STORY_FPS`] times a second and its frames chosen from them at the end.
+    open: bool,
+    /// Frames of the storyboard (of an open-ended film: chosen at the end).
+    story_frames: usize,
+    /// The run is over: storyboard candidates due after it are not drawn.
+    over: bool,
 }
+
+/// Storyboard candidates a second of a run that may end early ([`Film::open_ended`])...
+const OPEN_STORY_FPS: f64 = 10.0;
+/// ... and at most this many spaces between them (a long limit spaces them wider).
+const OPEN_STORY_MAX: f64 = 240.0;
 
 impl std::fmt::Debug for Film {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -339,6 +366,9 @@ impl Film {
         };
         let shots = Shots::at(uses.iter().map(|u| u.time).collect());
         Ok(Film {
+            story_frames: args.frames as usize,
+            open: false,
+            over: false,
             renderer,
             window,
             shots,
@@ -352,6 +382,27 @@ impl Film {
             tasks: task_marks(program),
             last: None,
         })
+    }
+
+    /// As [`Film::new`], for a run that may end before `limit` seconds (`taskc teach`): the
+    /// storyboard's frames are evenly spaced over the time it ran, the last at its end, each
+    /// the nearest of frames taken every 0.1 s (every `limit`/240 s past a 24 s limit). A
+    /// video keeps its frames to `limit`, those after the end showing the last state.
+    pub fn open_ended(
+        args: &PictureArgs,
+        sim: &Simulation,
+        program: &Program,
+        limit: f64,
+    ) -> Result<Film, String> {
+        let frames = (limit * OPEN_STORY_FPS + 1e-9).floor().min(OPEN_STORY_MAX) as u32 + 1;
+        let dense = PictureArgs {
+            frames: frames.max(2),
+            ..args.clone()
+        };
+        let mut film = Film::new(&dense, sim, program, limit)?;
+        film.open = true;
+        film.story_frames = args.frames as usize;
+        Ok(film)
     }
 
     /// The simulation, tapped for this film's shots.
@@ -392,7 +443,7 @@ impl Film {
             let Some(renderer) = self.renderer.as_mut() else {
                 continue;
             };
-            if !u.video && u.story.is_none() {
+            if !u.video && (u.story.is_none() || self.over) {
                 continue;
             }
             let start = std::time::Instant::now();
@@ -424,10 +475,15 @@ impl Film {
     /// then the files are finished. Returns a line saying what was written.
     pub fn finish(mut self, sim: &Simulation, meta: &RunMeta) -> Result<Vec<String>, String> {
         self.shots.borrow_mut().finish(sim);
+        let ticked = self.last.is_some();
         let row = self.last.take().unwrap_or_default();
         // The viewer shows no more frames once the run is over.
         self.window = None;
+        self.over = self.open;
         self.draw(meta, &row)?;
+        if self.open {
+            self.choose_story(sim, meta, &row, ticked)?;
+        }
         let mut said = Vec::new();
         let per_frame = |s: f64, n: usize| 1e3 * s / n.max(1) as f64;
         if let Some((path, enc)) = self.video.take() {
@@ -459,6 +515,56 @@ impl Film {
             renderer.height()
         ));
         Ok(said)
+    }
+}
+
+impl Film {
+    /// The storyboard of an open-ended film: the candidates taken before the end and the state
+    /// at the end, of which `story_frames` evenly spaced over the time the run took.
+    fn choose_story(
+        &mut self,
+        sim: &Simulation,
+        meta: &RunMeta,
+        row: &TickRecord,
+        ticked: bool,
+    ) -> Result<(), String> {
+        let (Some(renderer), Some((_, tiles))) = (self.renderer.as_mut(), self.story.as_mut())
+        else {
+            return Ok(());
+        };
+        // The state after the last tick.
+        let end = if ticked { row.time + meta.dt } else { 0.0 };
+        tiles.retain(|(t, _)| *t < end - 1e-9);
+        let start = std::time::Instant::now();
+        let marks = markers(&self.tasks, meta, row);
+        let (w, h) = (renderer.width(), renderer.height());
+        let rgb = renderer
+            .render(&sim.snapshot(), &marks)
+            .map_err(|e| e.to_string())?;
+        tiles.push((end, half(rgb, w, h)));
+        self.render_s += start.elapsed().as_secs_f64();
+        self.rendered += 1;
+        let n = self.story_frames.max(2);
+        let mut chosen: Vec<usize> = Vec::with_capacity(n);
+        for k in 0..n {
+            let want = end * k as f64 / (n - 1) as f64;
+            let nearest = (0..tiles.len()).min_by(|&a, &b| {
+                (tiles[a].0 - want)
+                    .abs()
+                    .total_cmp(&(tiles[b].0 - want).abs())
+            });
+            if let Some(i) = nearest
+                && !chosen.contains(&i)
+            {
+                chosen.push(i);
+            }
+        }
+        let mut kept: Vec<Tile> = Vec::with_capacity(chosen.len());
+        for i in chosen {
+            kept.push(std::mem::take(&mut tiles[i]));
+        }
+        *tiles = kept;
+        Ok(())
     }
 }
 
