@@ -292,7 +292,17 @@ fn an_mp4_needs_ffmpeg_and_says_so() {
 fn view_without_a_display_or_the_feature_names_the_fix() {
     let run: &[&str] = &["run", SPEC, "--duration", "0.1s", "--view"];
     let repl: &[&str] = &["repl", SPEC, "--view"];
-    for args in [run, repl] {
+    let dmp = temp("teach-view").join("never.dmp.json");
+    let teach: &[&str] = &[
+        "teach",
+        "examples/teach.task",
+        "--operator",
+        "examples/operators/nudge.op",
+        "-o",
+        dmp.to_str().unwrap(),
+        "--view",
+    ];
+    for args in [run, repl, teach] {
         let out = Command::new(env!("CARGO_BIN_EXE_taskc"))
             .args(args)
             .current_dir(root())
@@ -312,4 +322,100 @@ fn view_without_a_display_or_the_feature_names_the_fix() {
         assert!(err.contains("--video"), "the fix names --video: {err}");
         assert_eq!(err.trim().lines().count(), 1, "one sentence: {err}");
     }
+    assert!(
+        !dmp.exists(),
+        "teach --view without a display writes nothing"
+    );
+}
+
+/// The DMP file's text without its `date` line.
+fn undated(path: &Path) -> String {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("\"date\""))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn teach_storyboard_shows_the_teaching_and_leaves_the_demonstration_as_it_is() {
+    let dir = temp("teach");
+    let (with, without, board) = (
+        dir.join("with.dmp.json"),
+        dir.join("without.dmp.json"),
+        dir.join("teach.png"),
+    );
+    let teach = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "teach",
+            "examples/teach.task",
+            "--operator",
+            "examples/operators/nudge.op",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        taskc(&args)
+    };
+    let out = teach(
+        &with,
+        &["--storyboard", board.to_str().unwrap(), "--size", "320x240"],
+    );
+    if no_render(&out) {
+        return;
+    }
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("storyboard (6 frames) written"),
+        "{}",
+        stderr(&out)
+    );
+    let plain = teach(&without, &[]);
+    assert!(plain.status.success(), "{}", stderr(&plain));
+    assert_eq!(
+        undated(&with),
+        undated(&without),
+        "the pictures changed the demonstration"
+    );
+
+    // Six half-size frames (160x120) in 3 columns and 2 rows, 4 px apart.
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(&board).unwrap(),
+    ));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (3 * 160 + 16, 2 * 120 + 12));
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    let w = info.width;
+    let tile = |i: u32| -> Vec<u8> {
+        let (x0, y0) = (4 + (i % 3) * 164, 4 + (i / 3) * 124);
+        (y0..y0 + 120)
+            .flat_map(|y| {
+                let at = ((y * w + x0) * 3) as usize;
+                buf[at..at + 160 * 3].to_vec()
+            })
+            .collect()
+    };
+    for i in 0..6 {
+        let t = tile(i);
+        let mut colours: Vec<&[u8]> = t.chunks(3).collect();
+        colours.sort_unstable();
+        colours.dedup();
+        assert!(colours.len() > 50, "frame {i}: {} colours", colours.len());
+        let bright = t.chunks(3).filter(|p| p.iter().any(|&c| c > 60)).count();
+        assert!(bright > 160 * 120 / 4, "frame {i} is dark");
+    }
+    // The operator moved the arm: the first and the last frame differ (below their labels).
+    let (first, last) = (tile(0), tile(5));
+    let changed = first[160 * 3 * 30..]
+        .chunks(3)
+        .zip(last[160 * 3 * 30..].chunks(3))
+        .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 30))
+        .count();
+    assert!(
+        changed > 20,
+        "{changed} pixels changed between the first and the last frame"
+    );
 }

@@ -354,7 +354,10 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
                 break;
             }
             Some(Ok(false)) => {
-                eprintln!("taskc teach: the viewer was closed at t = {:.3} s", row.time);
+                eprintln!(
+                    "taskc teach: the viewer was closed at t = {:.3} s",
+                    row.time
+                );
                 closed = Some(row.time);
                 break;
             }
