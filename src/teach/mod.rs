@@ -4,6 +4,8 @@
 //! `ft_sensor` task turns the sensed push into motion (admittance, Alg. 4). The end-effector's
 //! physical pose is recorded every tick, trimmed to rest-to-rest ([`demo::trim`]), fitted as a
 //! pose DMP (position and quaternion, Eq. 2.27) and written atomically to the DMP library file.
+//! With `--video`, `--storyboard` or `--view` the teaching is drawn as `taskc run` draws a run
+//! ([`crate::run::video`]), from snapshots a tap takes, so the demonstration is the same.
 //!
 //! | file | job |
 //! |---|---|
