@@ -9,27 +9,11 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn taskc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_taskc"))
-        .args(args)
-        .current_dir(root())
-        .env_remove("TASKC_MENAGERIE")
-        .output()
-        .expect("taskc runs")
-}
+mod common;
+use common::{root, stderr, taskc};
 
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("taskc-render-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
+    common::temp("render", name)
 }
 
 /// Whether the run failed for want of EGL: then the test passes, saying so, unless rendering is

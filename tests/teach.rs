@@ -14,32 +14,16 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+mod common;
+use common::{root, stderr, taskc};
 
 use taskc_runtime::dmp::Sample;
 use taskc_runtime::dmp::library::{self, Primitive};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn taskc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_taskc"))
-        .args(args)
-        .current_dir(root())
-        .env_remove("TASKC_MENAGERIE")
-        .output()
-        .expect("taskc runs")
-}
-
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("taskc-teach-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
+    common::temp("teach", name)
 }
 
 /// Position and orientation of a pose primitive at `n` phases from its start to its goal.
