@@ -34,6 +34,59 @@ pub struct CheckArgs {
         value_name = "bundled|menagerie|kinematic|PATH"
     )]
     model: String,
+
+    /// How to report: `text` (rendered, on standard error) or `json` (one JSON object per line
+    /// on standard output, as `cargo --message-format json`: each diagnostic, then a summary).
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+}
+
+/// `taskc check --format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// Rendered diagnostics on standard error.
+    Text,
+    /// One JSON object per line on standard output.
+    Json,
+}
+
+/// 1-based line and column (in characters) of byte `at` of `source`.
+fn line_column(source: &str, at: usize) -> (usize, usize) {
+    let at = at.min(source.len());
+    let before = source.get(..at).unwrap_or(source);
+    let line = before.matches('\n').count() + 1;
+    let start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, before[start..].chars().count() + 1)
+}
+
+/// One diagnostic of `file` as a JSON line: code, severity, message, the span in bytes and in
+/// lines and columns, label, help and the rendered text.
+pub fn diagnostic_json(file: &str, source: &str, d: &taskc_lang::Diagnostic) -> String {
+    let (start, end) = (d.span.start as usize, d.span.end as usize);
+    let (line_start, column_start) = line_column(source, start);
+    let (line_end, column_end) = line_column(source, end);
+    serde_json::json!({
+        "type": "diagnostic",
+        "code": d.code,
+        "severity": match d.severity {
+            Severity::Error => "error",
+            _ => "warning",
+        },
+        "message": d.message,
+        "file": file,
+        "span": {
+            "byte_start": start,
+            "byte_end": end,
+            "line_start": line_start,
+            "column_start": column_start,
+            "line_end": line_end,
+            "column_end": column_end,
+        },
+        "label": d.label,
+        "help": d.help,
+        "rendered": render(std::slice::from_ref(d), file, source),
+    })
+    .to_string()
 }
 
 /// The outcome of checking one file.
@@ -114,19 +167,56 @@ pub fn run(args: &CheckArgs) -> Result<bool, String> {
             scene: args.scene,
             model: &args.model,
         };
-        match check_file(path, Some(&against)) {
-            Ok(checked) => {
+        let file = path.display().to_string();
+        match (check_file(path, Some(&against)), args.format) {
+            (Ok(checked), Format::Text) => {
                 eprint!("{}", checked.rendered);
                 errors += checked.errors;
                 warnings += checked.warnings;
             }
-            Err(message) => {
+            (Ok(checked), Format::Json) => {
+                for d in &checked.diagnostics {
+                    outln!("{}", diagnostic_json(&file, &checked.source, d));
+                }
+                errors += checked.errors;
+                warnings += checked.warnings;
+            }
+            (Err(message), Format::Text) => {
                 eprintln!("error: {message}");
+                errors += 1;
+            }
+            (Err(message), Format::Json) => {
+                outln!(
+                    "{}",
+                    serde_json::json!({
+                        "type": "diagnostic",
+                        "code": "task::io::read",
+                        "severity": "error",
+                        "message": message,
+                        "file": file,
+                        "span": null,
+                        "label": "",
+                        "help": "",
+                        "rendered": format!("error: {message}\n"),
+                    })
+                );
                 errors += 1;
             }
         }
     }
     let files = args.files.len();
+    if args.format == Format::Json {
+        outln!(
+            "{}",
+            serde_json::json!({
+                "type": "summary",
+                "files": files,
+                "errors": errors,
+                "warnings": warnings,
+            })
+        );
+        return Ok(errors == 0);
+    }
     let plural = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
     eprintln!(
         "checked {}: {}, {}",

@@ -85,6 +85,13 @@ enum Command {
     /// the end-effector came to the operator's targets.
     /// Exit status 1 if the spec has errors, or the teaching or the fit failed.
     Teach(teach::TeachArgs),
+    /// Print the completion script of a shell for taskc's commands and options, e.g.
+    /// `taskc completions bash > ~/.local/share/bash-completion/completions/taskc`.
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
 }
 
 /// How a command reports its result.
@@ -145,6 +152,14 @@ fn run(command: Command) -> ExitCode {
         Command::Sim(args) => sim::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Dmp(args) => dmp::run(&args),
+        Command::Completions { shell } => {
+            use clap::CommandFactory as _;
+            let mut cmd = Cli::command();
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut cmd, "taskc", &mut script);
+            out!("{}", String::from_utf8_lossy(&script));
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

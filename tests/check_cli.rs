@@ -238,3 +238,44 @@ fn the_robot_comes_from_the_file() {
         "{ir}"
     );
 }
+
+/// `taskc check --format json`: one JSON object per line on standard output (each diagnostic,
+/// with its byte and line/column span, label, help and rendered text; a file that cannot be
+/// read; then the summary), pinned as a golden file (`TASKC_BLESS=1` rewrites it, except in CI).
+#[test]
+fn check_format_json_prints_one_diagnostic_per_line() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = Command::new(env!("CARGO_BIN_EXE_taskc"))
+        .args([
+            "check",
+            "--format",
+            "json",
+            "tests/check_json/mistakes.task",
+            "tests/check_json/missing.task",
+        ])
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    // Every line is one JSON object.
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert!(
+            v["type"] == "diagnostic" || v["type"] == "summary",
+            "{line}"
+        );
+    }
+    let golden = root.join("tests/check_json/mistakes.jsonl");
+    let ci = std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "false");
+    if !ci && std::env::var("TASKC_BLESS").is_ok_and(|v| v == "1") {
+        std::fs::write(&golden, &text).unwrap();
+    }
+    let expected = std::fs::read_to_string(&golden).unwrap_or_default();
+    assert_eq!(text, expected, "TASKC_BLESS=1 to accept");
+}

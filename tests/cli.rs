@@ -123,3 +123,27 @@ fn sim_refuses_the_kinematic_robot_and_says_it_is_for_run() {
         "{err}"
     );
 }
+
+/// `taskc completions SHELL` prints a script that knows the subcommands and their options; an
+/// unknown shell is a usage error naming the ones there are.
+#[test]
+fn completions_know_the_commands_and_options() {
+    for shell in ["bash", "zsh", "fish"] {
+        let out = taskc(&["completions", shell]);
+        assert!(out.status.success(), "{shell}");
+        let script = String::from_utf8_lossy(&out.stdout);
+        for word in [
+            "repl",
+            "teach",
+            "calibrate",
+            "ft-cutoff",
+            "storyboard",
+            "format",
+        ] {
+            assert!(script.contains(word), "{shell}: no `{word}`");
+        }
+    }
+    let out = taskc(&["completions", "tcsh"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("bash"));
+}
