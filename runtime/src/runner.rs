@@ -30,18 +30,18 @@ use thiserror::Error;
 
 use crate::controller::{Controller, ControllerError, Event};
 use crate::ft::{FtError, FtPipeline, FtSettings};
-use crate::qp::QpStatus;
 use crate::reference::SharedWrench;
 use crate::reference::{ClockSettings, SharedClock, lock};
 use crate::robot::{PhysicalRobot, RobotError};
 use crate::synth::{Inputs, Running, Synthesized, TaskInputs, synthesize_running};
 use crate::task::FrameState;
-use crate::tick_times::TickTimes;
 use crate::wrench::MeasuredWrench;
 
 pub mod blend;
+mod record;
 mod wrench_slot;
 pub use blend::{BlendedSwap, fade_in_matrix, fade_out_matrix};
+pub use record::{FramePose, RunStats, TaskRecord, TickRecord, quantile};
 
 /// Why a run stopped early.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -71,152 +71,6 @@ pub enum RunError {
         /// Robot timestep, s.
         robot: f64,
     },
-}
-
-/// A frame's pose at one tick: position (m) and unit quaternion w, x, y, z (world frame).
-pub type FramePose = [f64; 7];
-
-/// One task at one tick; every vector has one entry per selected axis.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct TaskRecord {
-    /// The reference Fᵀ·ξ_r.
-    pub reference: Vec<f64>,
-    /// The virtual robot's task state Fᵀ·ξ_v.
-    pub virtual_state: Vec<f64>,
-    /// The physical robot's task state Fᵀ·ξ_p; for an indirect force, the wrist F/T sensor's
-    /// force (world axes) less its value at the first tick ([`crate::wrench`]).
-    pub physical_state: Vec<f64>,
-    /// The reference rate Fᵀ·ξ̇_r.
-    pub reference_rate: Vec<f64>,
-    /// The virtual task velocity this tick commands, J̃·q̇_cmd (what the QP's bounds hold).
-    pub virtual_rate: Vec<f64>,
-    /// The physical task velocity Fᵀ·ξ̇_p; for a force task, its physical value differenced over
-    /// the tick, (f_k − f_{k−1})/Δt (0 at the first tick): the controller's own physical rate of
-    /// a force is no measurement (an indirect force's is 0 by definition).
-    pub physical_rate: Vec<f64>,
-    /// Whether one of the task's Cartesian bounds is active.
-    pub bound_active: bool,
-    /// Directions of the task the projector kept (below the task's dimension when tasks above
-    /// it, or a singular posture, took the others).
-    pub rank: usize,
-}
-
-/// One control tick.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TickRecord {
-    /// Controller time at the start of the tick, s.
-    pub time: f64,
-    /// Per task, in hierarchy (declaration) order.
-    pub tasks: Vec<TaskRecord>,
-    /// Virtual joint positions at the start of the tick (the previous tick's command), where
-    /// the tick's virtual frames and task states are.
-    pub q_virtual: Vec<f64>,
-    /// Physical joint positions.
-    pub q_physical: Vec<f64>,
-    /// Virtual joint velocities: the commanded q̇.
-    pub qd_virtual: Vec<f64>,
-    /// Physical joint velocities.
-    pub qd_physical: Vec<f64>,
-    /// Per joint: whether its limit row (Eq. 2.54) is active.
-    pub limit_active: Vec<bool>,
-    /// How the QP was solved.
-    pub qp: QpStatus,
-    /// What happened at the tick (empty when all went well).
-    pub events: Vec<Event>,
-    /// Wall time of the controller tick, µs.
-    pub tick_us: f64,
-    /// The physical robot's contacts with the scene at the tick's state: (robot body, object).
-    pub contacts: Vec<(String, String)>,
-    /// The virtual robot's frames (in the controller's frame order).
-    pub virtual_frames: Vec<FramePose>,
-    /// The physical robot's frames.
-    pub physical_frames: Vec<FramePose>,
-    /// The wrist wrench in the world frame less the first tick's, when a task shows it.
-    pub wrench: Option<[f64; 6]>,
-    /// The external wrench on the hand the F/T signal path estimated this tick (world frame,
-    /// `[fx fy fz τx τy τz]`), when the run has one ([`Runner::set_ft`]).
-    pub external: Option<[f64; 6]>,
-}
-
-impl Default for TickRecord {
-    fn default() -> Self {
-        TickRecord {
-            time: 0.0,
-            tasks: Vec::new(),
-            q_virtual: Vec::new(),
-            q_physical: Vec::new(),
-            qd_virtual: Vec::new(),
-            qd_physical: Vec::new(),
-            limit_active: Vec::new(),
-            qp: QpStatus::Unconstrained,
-            events: Vec::new(),
-            tick_us: 0.0,
-            contacts: Vec::new(),
-            virtual_frames: Vec::new(),
-            physical_frames: Vec::new(),
-            wrench: None,
-            external: None,
-        }
-    }
-}
-
-impl TickRecord {
-    /// Whether the tick ended in the safe hold (QP failed, non-finite data, projector error).
-    pub fn fell_back(&self) -> bool {
-        self.events.iter().any(|e| {
-            matches!(
-                e,
-                Event::QpFailed(_) | Event::NonFinite | Event::ProjectorFailed
-            )
-        })
-    }
-}
-
-/// What a run measured.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct RunStats {
-    /// Control ticks recorded.
-    pub ticks: u64,
-    /// The physical robot's clock over the run, s.
-    pub sim_time: f64,
-    /// Wall time, s.
-    pub wall_time: f64,
-    /// Physics steps taken.
-    pub physics_steps: u64,
-    /// Wall time of each controller tick alone, µs, as a fixed-size histogram (its quantiles
-    /// are within 0.5 % of the exact ones: [`TickTimes`]).
-    pub tick_times: TickTimes,
-    /// Ticks that ended in the safe hold (QP failed, non-finite data, projector error).
-    pub fallbacks: u64,
-    /// Why the run stopped early, if it did.
-    pub stopped: Option<RunError>,
-}
-
-impl RunStats {
-    /// Simulated over wall time.
-    pub fn real_time_factor(&self) -> f64 {
-        if self.wall_time > 0.0 {
-            self.sim_time / self.wall_time
-        } else {
-            f64::INFINITY
-        }
-    }
-
-    /// The p-quantile (0..=1) of the tick times, µs (within 0.5 % of the exact one).
-    pub fn tick_quantile(&self, p: f64) -> f64 {
-        self.tick_times.quantile(p)
-    }
-}
-
-/// The p-quantile (0..=1, clamped) of `values`: the sorted value nearest rank `(n − 1)·p`;
-/// 0 when there is none.
-pub fn quantile(values: &[f64], p: f64) -> f64 {
-    let mut v = values.to_vec();
-    if v.is_empty() {
-        return 0.0;
-    }
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * p.clamp(0.0, 1.0)).round() as usize]
 }
 
 /// The control loop around one controller and one physical robot.
@@ -717,113 +571,4 @@ fn pose_of(f: &FrameState) -> FramePose {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::controller::ControllerConfig;
-    use crate::robot::{FailingRobot, KinematicRobot};
-    use crate::specs::{Table, tiago_controller};
-    use nalgebra::{UnitQuaternion, Vector3};
-    use taskc_stdlib::tiago;
-
-    fn controller() -> Controller {
-        tiago_controller(
-            Table::T3_2,
-            &tiago::HOME,
-            Vector3::new(0.3, 0.0, 0.8),
-            UnitQuaternion::identity(),
-            ControllerConfig::default(),
-        )
-        .unwrap()
-    }
-
-    fn kinematic(dt: f64) -> KinematicRobot {
-        KinematicRobot::new(tiago::JOINTS.map(String::from).to_vec(), &tiago::HOME, dt).unwrap()
-    }
-
-    #[test]
-    fn runs_for_the_duration_and_observes_every_tick() {
-        let mut r = Runner::new(controller(), kinematic(0.001))
-            .unwrap()
-            .with_duration(0.5);
-        assert_eq!(r.substeps(), 2);
-        let mut seen = 0;
-        let stats = r.run(|_| {
-            seen += 1;
-            ControlFlow::Continue(())
-        });
-        assert_eq!((stats.ticks, seen), (250, 250));
-        assert_eq!(stats.physics_steps, 500);
-        assert!(
-            (stats.sim_time - 0.5).abs() < 1e-9,
-            "two robot steps per tick"
-        );
-        assert_eq!(stats.fallbacks, 0);
-        assert_eq!(stats.stopped, None);
-        assert!(stats.tick_quantile(0.5) > 0.0);
-        assert!(r.done());
-    }
-
-    #[test]
-    fn quantile_takes_the_nearest_rank_of_the_sorted_values() {
-        let v = [4.0, 1.0, 3.0, 2.0, 5.0];
-        assert_eq!(super::quantile(&v, 0.5), 3.0);
-        assert_eq!(super::quantile(&v, 0.0), 1.0);
-        assert_eq!(super::quantile(&v, 1.0), 5.0);
-        assert_eq!(super::quantile(&v, 0.99), 5.0);
-        assert_eq!(super::quantile(&v, 7.0), 5.0, "p is clamped");
-        assert_eq!(super::quantile(&[], 0.5), 0.0);
-    }
-
-    #[test]
-    fn mismatched_rates_are_an_error() {
-        assert!(matches!(
-            Runner::new(controller(), kinematic(0.0015)),
-            Err(RunError::Rates { .. })
-        ));
-    }
-
-    #[test]
-    fn a_failed_step_is_recorded_and_stops_the_loop() {
-        let robot = FailingRobot::new(kinematic(0.002), 101);
-        let mut r = Runner::new(controller(), robot).unwrap().with_duration(1.0);
-        let mut seen = 0;
-        let stats = r.run(|_| {
-            seen += 1;
-            ControlFlow::Continue(())
-        });
-        assert_eq!(
-            (stats.ticks, seen),
-            (101, 101),
-            "the failing tick is recorded"
-        );
-        assert!(
-            matches!(
-                &stats.stopped,
-                Some(RunError::Robot(RobotError::Unstable { .. }))
-            ),
-            "{:?}",
-            stats.stopped
-        );
-        assert!(r.step().is_err(), "a stopped runner does not tick again");
-    }
-
-    #[test]
-    fn a_record_holds_the_tick_as_the_controller_saw_it() {
-        let mut r = Runner::new(controller(), kinematic(0.002)).unwrap();
-        let first = r.step().unwrap();
-        let second = r.step().unwrap();
-        assert_eq!(first.time, 0.0);
-        assert!((second.time - 0.002).abs() < 1e-15);
-        assert_eq!(first.q_virtual, first.q_physical, "both start at home");
-        assert_eq!(
-            second.q_virtual, second.q_physical,
-            "the kinematic robot follows; a record is the tick's start"
-        );
-        assert_eq!(first.tasks.len(), 2);
-        assert_eq!(first.virtual_frames.len(), r.controller().frames().len());
-        assert_eq!(first.wrench, None, "no task shows the sensor");
-        let out = r.controller().output();
-        assert_eq!(second.qd_virtual, out.qd);
-        assert_eq!(second.qp, out.qp);
-    }
-}
+mod tests;
