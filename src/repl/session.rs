@@ -103,14 +103,7 @@ fn same_columns(a: &RunMeta, b: &RunMeta) -> bool {
 
 /// The scene's objects, for synthesis.
 fn objects(scene: Scene) -> Vec<SceneObject> {
-    scene
-        .cubes()
-        .into_iter()
-        .map(|(name, position)| SceneObject {
-            name: name.to_string(),
-            position,
-        })
-        .collect()
+    crate::preflight::scene_objects(Some(scene))
 }
 
 /// What an edit or a load did not accept: the rendered diagnostics or a message.

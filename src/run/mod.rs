@@ -39,7 +39,7 @@ use taskc_lang::{Diagnostic, render};
 use taskc_runtime::PhysicalRobot;
 use taskc_runtime::dmp::library::{self, Primitive};
 use taskc_runtime::runner::Runner;
-use taskc_runtime::synth::{self, Inputs, SceneObject, Synthesized};
+use taskc_runtime::synth::{self, Inputs, Synthesized};
 use taskc_sims::{Physics, Scene};
 
 use crate::SummaryFormat;
@@ -300,15 +300,7 @@ fn execute(
         Err(physical::LoadError::Other(message)) => return Err(message),
     };
     let robot = physical.robot();
-    let objects: Vec<SceneObject> = args
-        .scene
-        .cubes()
-        .into_iter()
-        .map(|(name, position)| SceneObject {
-            name: name.to_string(),
-            position,
-        })
-        .collect();
+    let objects = crate::preflight::scene_objects(Some(args.scene));
     let q0 = robot.state().q.clone();
     let synthesized = synth::synthesize(
         program,

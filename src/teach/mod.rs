@@ -27,7 +27,7 @@ use taskc_runtime::dmp::library::{self, Demonstration, DmpFile, FitRecord, Train
 use taskc_runtime::quat;
 use taskc_runtime::reference::lock_wrench;
 use taskc_runtime::runner::Runner;
-use taskc_runtime::synth::{self, Inputs, SceneObject};
+use taskc_runtime::synth::{self, Inputs};
 use taskc_sims::render::{Shots, Tap};
 use taskc_sims::{Operator, Scene};
 
@@ -198,15 +198,7 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
         }
         Err(LoadError::Other(message)) => return Err(message),
     };
-    let objects: Vec<SceneObject> = args
-        .scene
-        .cubes()
-        .into_iter()
-        .map(|(name, position)| SceneObject {
-            name: name.to_string(),
-            position,
-        })
-        .collect();
+    let objects = crate::preflight::scene_objects(Some(args.scene));
     let q0 = sim.state().q.clone();
     let synthesized = match synth::synthesize(
         &program,
