@@ -1,5 +1,6 @@
 //! A control tick allocates nothing: counted with a global allocator over 1000 ticks of the
-//! Table 3.4 hierarchy (3 tasks, joint limits, Cartesian bounds), after the controller is built.
+//! Table 3.4 hierarchy (3 tasks, joint limits, Cartesian bounds), after the controller is built,
+//! and a gravity and motion compensation tick of the wrist F/T path.
 //! (The clarabel fallback may allocate inside clarabel; these ticks do not reach it, which the
 //! test checks too.)
 
@@ -183,4 +184,54 @@ fn count(spec: &str) -> usize {
         eprintln!("{spec}: first allocation at tick {worst_tick}");
     }
     allocations
+}
+
+/// A compensation tick (`Compensator::external`, `external_at`) allocates nothing either, over
+/// 1000 ticks.
+#[test]
+fn compensation_ticks_allocate_nothing() {
+    let _alone = ALONE.lock().unwrap_or_else(|e| e.into_inner());
+    let cal = taskc_runtime::ft::Calibration {
+        mass_kg: 1.2,
+        com_sensor_m: [0.0, 0.0, 0.06],
+        ..taskc_runtime::ft::Calibration::default()
+    };
+    let mut comp = taskc_runtime::ft::Compensator::new(cal, 0.002).unwrap();
+    let mut frame = taskc_runtime::task::FrameState::new(8);
+    frame.twist[0] = 0.1;
+    frame.twist[5] = 0.3;
+    let reading = taskc_runtime::Wrench {
+        force: [0.1, -0.2, 11.8],
+        torque: [0.01, 0.0, -0.02],
+    };
+    // The counter itself works.
+    ALLOCATIONS.store(0, Ordering::Relaxed);
+    COUNTING.store(true, Ordering::Relaxed);
+    let v: Vec<u8> = std::hint::black_box(Vec::with_capacity(16));
+    COUNTING.store(false, Ordering::Relaxed);
+    drop(v);
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 1);
+
+    ALLOCATIONS.store(0, Ordering::Relaxed);
+    let mut sum = 0.0;
+    COUNTING.store(true, Ordering::Relaxed);
+    for k in 0..1000 {
+        let angle = f64::from(k) * 1e-3;
+        let r: nalgebra::Matrix3<f64> =
+            *nalgebra::Rotation3::from_euler_angles(angle, 0.2, 0.0).matrix();
+        let w = comp.external(&reading, &r, &[0.0, 0.0, 0.01, 0.0, 0.5, 0.0]);
+        frame.pose = nalgebra::Isometry3::from_parts(
+            nalgebra::Vector3::zeros().into(),
+            UnitQuaternion::from_euler_angles(0.0, angle, 0.0),
+        );
+        let v = comp.external_at(&reading, &frame);
+        sum += w[2] + v[2];
+    }
+    COUNTING.store(false, Ordering::Relaxed);
+    assert!(sum.is_finite());
+    assert_eq!(
+        ALLOCATIONS.load(Ordering::Relaxed),
+        0,
+        "allocations in 1000 ticks"
+    );
 }
