@@ -67,7 +67,7 @@ pub struct TickRecord {
     /// The wrist wrench in the world frame less the first tick's, when a task shows it.
     pub wrench: Option<[f64; 6]>,
     /// The external wrench on the hand the F/T signal path estimated this tick (world frame,
-    /// `[fx fy fz τx τy τz]`), when the run has one ([`Runner::set_ft`]).
+    /// `[fx fy fz τx τy τz]`), when the run has one ([`Runner::set_ft`](super::Runner::set_ft)).
     pub external: Option<[f64; 6]>,
 }
 
