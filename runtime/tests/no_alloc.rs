@@ -8,7 +8,8 @@
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::UnitQuaternion;
 use taskc_runtime::controller::ControllerConfig;
@@ -18,13 +19,27 @@ use taskc_stdlib::tiago;
 
 struct Counting;
 
-static COUNTING: AtomicBool = AtomicBool::new(false);
+thread_local! {
+    /// Whether this thread's allocations are counted: only the test's own thread counts, so the
+    /// harness's other threads (a test finishing, its output captured) do not.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+/// Counts this thread's allocations from now (`true`) or no more (`false`).
+fn counting(on: bool) {
+    COUNTING.with(|c| c.set(on));
+}
+
+/// Whether this thread's allocations are counted (not during the thread's teardown).
+fn counted() -> bool {
+    COUNTING.try_with(Cell::get).unwrap_or(false)
+}
 
 // SAFETY: forwards every call to the system allocator unchanged; only counts.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counted() {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: same contract as the caller's.
@@ -35,7 +50,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counted() {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: same contract as the caller's.
@@ -54,9 +69,9 @@ fn ticks_allocate_nothing() {
     let _alone = ALONE.lock().unwrap_or_else(|e| e.into_inner());
     // The counter itself works.
     ALLOCATIONS.store(0, Ordering::Relaxed);
-    COUNTING.store(true, Ordering::Relaxed);
+    counting(true);
     let v: Vec<u8> = std::hint::black_box(Vec::with_capacity(16));
-    COUNTING.store(false, Ordering::Relaxed);
+    counting(false);
     drop(v);
     assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 1);
 
@@ -84,9 +99,9 @@ fn ticks_allocate_nothing() {
     let mut allocations = 0;
     for _ in 0..1000 {
         ALLOCATIONS.store(0, Ordering::Relaxed);
-        COUNTING.store(true, Ordering::Relaxed);
+        counting(true);
         let out = controller.tick(robot.state()).unwrap();
-        COUNTING.store(false, Ordering::Relaxed);
+        counting(false);
         allocations += ALLOCATIONS.load(Ordering::Relaxed);
         if !matches!(out.qp, taskc_runtime::qp::QpStatus::Unconstrained) {
             constrained += 1;
@@ -168,9 +183,9 @@ fn count(spec: &str) -> usize {
     let mut worst_tick = 0;
     for k in 0..2000 {
         ALLOCATIONS.store(0, Ordering::Relaxed);
-        COUNTING.store(true, Ordering::Relaxed);
+        counting(true);
         let out = s.controller.tick(robot.state()).unwrap();
-        COUNTING.store(false, Ordering::Relaxed);
+        counting(false);
         let n = ALLOCATIONS.load(Ordering::Relaxed);
         if n > 0 && allocations == 0 {
             worst_tick = k;
@@ -206,15 +221,15 @@ fn compensation_ticks_allocate_nothing() {
     };
     // The counter itself works.
     ALLOCATIONS.store(0, Ordering::Relaxed);
-    COUNTING.store(true, Ordering::Relaxed);
+    counting(true);
     let v: Vec<u8> = std::hint::black_box(Vec::with_capacity(16));
-    COUNTING.store(false, Ordering::Relaxed);
+    counting(false);
     drop(v);
     assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 1);
 
     ALLOCATIONS.store(0, Ordering::Relaxed);
     let mut sum = 0.0;
-    COUNTING.store(true, Ordering::Relaxed);
+    counting(true);
     for k in 0..1000 {
         let angle = f64::from(k) * 1e-3;
         let r: nalgebra::Matrix3<f64> =
@@ -227,7 +242,7 @@ fn compensation_ticks_allocate_nothing() {
         let v = comp.external_at(&reading, &frame);
         sum += w[2] + v[2];
     }
-    COUNTING.store(false, Ordering::Relaxed);
+    counting(false);
     assert!(sum.is_finite());
     assert_eq!(
         ALLOCATIONS.load(Ordering::Relaxed),
