@@ -55,10 +55,11 @@ fn every_example_parses_cleanly() {
     }
     // Tables 2.1, 3.1–3.5 and B.1–B.6, the soft-priority variant of Table 3.4, the grasp
     // generalized to a scene object, Table 3.1's admittance at the acceleration level, and the
-    // teaching specs of `taskc teach` (teach.task: position; teach_pose.task: the full pose).
+    // teaching specs of `taskc teach` (teach.task: position; teach_pose.task: the full pose),
+    // and wiping on the measured force (wipe_measured.task).
     assert_eq!(
-        count, 17,
-        "expected one example per thesis table, table_3_4_soft, grasp_object, admittance, teach \
-         and teach_pose"
+        count, 18,
+        "expected one example per thesis table, table_3_4_soft, grasp_object, admittance, teach, \
+         teach_pose and wipe_measured"
     );
 }

@@ -93,6 +93,15 @@ pub trait PhysicalRobot {
     fn scene_contacts(&self) -> Vec<(String, String)> {
         Vec::new()
     }
+
+    /// The force the scene exerts on the parts beyond the wrist F/T sensor (the hand, its
+    /// fingers, what they hold) after the last step: world frame, N, from the simulator's
+    /// contact solver. It is what a perfect sensor with a perfect payload compensation would
+    /// read as the external force, so it checks the sensor's signal path independently. `None`
+    /// for a backend without contacts (the kinematic robot).
+    fn hand_contact_force(&self) -> Option<[f64; 3]> {
+        None
+    }
 }
 
 macro_rules! forward_physical_robot {
@@ -115,6 +124,9 @@ macro_rules! forward_physical_robot {
             }
             fn scene_contacts(&self) -> Vec<(String, String)> {
                 (**self).scene_contacts()
+            }
+            fn hand_contact_force(&self) -> Option<[f64; 3]> {
+                (**self).hand_contact_force()
             }
         }
     )*};

@@ -400,6 +400,7 @@ impl<R: PhysicalRobot> Runner<R> {
             None => None,
         };
         let contacts = self.robot.scene_contacts();
+        let contact_force = self.robot.hand_contact_force();
         // The record describes the instant the tick starts from: the virtual robot's position
         // before this tick's command, like the frames and task states the tick computes.
         let q_virtual = self.controller.output().q.clone();
@@ -484,6 +485,7 @@ impl<R: PhysicalRobot> Runner<R> {
             physical_frames: c.physical_frames().iter().map(pose_of).collect(),
             wrench,
             external,
+            contact_force,
         };
         self.ticks += 1;
         // A non-finite task value: the controller held the robot (its safe command); the loop

@@ -56,6 +56,9 @@ pub enum SimError {
         /// The element that clashes.
         what: String,
     },
+    /// A scene parameter out of its range ([`crate::scene::SceneParams::check`]).
+    #[error("{0}")]
+    SceneParams(String),
     /// An unknown scene name.
     #[error("unknown scene `{name}`; the scenes are: {known}")]
     UnknownScene {

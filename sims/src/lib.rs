@@ -30,5 +30,5 @@ pub use error::SimError;
 pub use operator::{AppliedWrench, HandGains, Operator, OperatorError};
 pub use rate::{Physics, RateError};
 pub use robot::{Pose, Simulation, load_model};
-pub use scene::Scene;
+pub use scene::{Scene, SceneParams};
 pub use source::{MENAGERIE_VAR, ModelSource};

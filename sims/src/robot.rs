@@ -7,7 +7,7 @@ use taskc_stdlib::tiago;
 
 use crate::error::SimError;
 use crate::operator::{AppliedWrench, GripperState, Operator, OperatorError, cross};
-use crate::scene::Scene;
+use crate::scene::{Scene, SceneParams};
 use crate::source::ModelSource;
 use crate::tiago::{EE_SITE, FORCE_SENSOR, FT_SITE, TIMESTEP, TORQUE_SENSOR, prepare};
 
@@ -36,6 +36,8 @@ pub struct Simulation {
     state: RobotState,
     /// Per geom: scene object, moving robot part, or still robot part.
     geom_roles: Vec<GeomRole>,
+    /// Per geom: whether it is beyond the wrist sensor (on the hand's subtree).
+    beyond_sensor: Vec<bool>,
     /// The simulated person's hand, applied every physics step.
     operator: Option<Operator>,
     /// Simulated time when the operator was attached, s (its script's zero).
@@ -71,7 +73,17 @@ impl Simulation {
         scene: Scene,
         timestep: f64,
     ) -> Result<Self, SimError> {
-        let model = load_model(source, scene, timestep)?;
+        Simulation::load_scene(source, scene, &SceneParams::default(), timestep)
+    }
+
+    /// As [`Simulation::load_with_timestep`], with the table's height and friction of `params`.
+    pub fn load_scene(
+        source: &ModelSource,
+        scene: Scene,
+        params: &SceneParams,
+        timestep: f64,
+    ) -> Result<Self, SimError> {
+        let model = load_model(source, scene, params, timestep)?;
         Simulation::from_model(model, source.clone(), scene)
     }
 
@@ -132,6 +144,7 @@ impl Simulation {
             .name_to_id(MjtObjBase::mjOBJ_JOINT, tiago::JOINTS[0])
             .unwrap_or(0);
         let geom_roles = geom_roles(&model, scene, first_joint);
+        let beyond_sensor = subtree_geoms(&model, hand_body);
         let data = MjData::new(Box::new(model));
         let mut sim = Simulation {
             data,
@@ -147,6 +160,7 @@ impl Simulation {
             ft_site,
             state: RobotState::at_rest(&tiago::HOME),
             geom_roles,
+            beyond_sensor,
             operator: None,
             operator_start: 0.0,
             hand_body,
@@ -428,7 +442,12 @@ fn is_position_servo(model: &MjModel, a: usize) -> bool {
 
 /// Loads and fixes up the model of `source`, with `scene` around it and a physics step of
 /// `timestep` seconds.
-pub fn load_model(source: &ModelSource, scene: Scene, timestep: f64) -> Result<MjModel, SimError> {
+pub fn load_model(
+    source: &ModelSource,
+    scene: Scene,
+    params: &SceneParams,
+    timestep: f64,
+) -> Result<MjModel, SimError> {
     let path = source.resolve()?;
     let name = source.to_string();
     let mujoco_error = |e: MjEditError| SimError::Mujoco {
@@ -438,7 +457,7 @@ pub fn load_model(source: &ModelSource, scene: Scene, timestep: f64) -> Result<M
     let mut spec = MjSpec::from_xml(&path).map_err(mujoco_error)?;
     let from_urdf = path.extension().is_some_and(|e| e == "urdf");
     prepare(&mut spec, &name, from_urdf, timestep)?;
-    scene.add_to(&mut spec)?;
+    scene.add_with(&mut spec, params)?;
     spec.compile().map_err(mujoco_error)
 }
 
@@ -504,6 +523,49 @@ impl PhysicalRobot for Simulation {
         }
         pairs
     }
+
+    fn hand_contact_force(&self) -> Option<[f64; 3]> {
+        let mut total = [0.0; 3];
+        for (i, c) in self.data.contact().iter().enumerate() {
+            let [a, b] = c.geom.map(|g| usize::try_from(g).ok());
+            let (Some(a), Some(b)) = (a, b) else { continue };
+            let hand = |g: usize| self.beyond_sensor.get(g).copied().unwrap_or(false);
+            let scene = |g: usize| matches!(self.geom_roles.get(g), Some(GeomRole::Scene(_)));
+            // MuJoCo's contact force, in the contact frame (normal first), is the one geom 1
+            // exerts on geom 2... see the sign test in tests/simulation.rs.
+            let sign = match (hand(a) && scene(b), scene(a) && hand(b)) {
+                (true, _) => -1.0,
+                (_, true) => 1.0,
+                _ => continue,
+            };
+            let Ok(f) = self.data.try_contact_force(i) else {
+                continue;
+            };
+            // The frame's rows are the contact's axes in the world: world = frameᵀ · f.
+            for (k, t) in total.iter_mut().enumerate() {
+                *t += sign * (0..3).map(|r| c.frame[3 * r + k] * f[r]).sum::<f64>();
+            }
+        }
+        Some(total)
+    }
+}
+
+/// Per geom: whether its body is `root` or below it.
+fn subtree_geoms(model: &MjModel, root: usize) -> Vec<bool> {
+    let parent = model.body_parentid();
+    let below = |b: i32| {
+        let mut b = b;
+        // Bodies form a tree: at most as many steps up as there are bodies.
+        for _ in 0..=parent.len() {
+            match usize::try_from(b) {
+                Ok(i) if i == root => return true,
+                Ok(i) if i > 0 => b = parent.get(i).copied().unwrap_or(0),
+                _ => return false,
+            }
+        }
+        false
+    };
+    model.geom_bodyid().iter().map(|&b| below(b)).collect()
 }
 
 /// What a geom is, for contact reports.

@@ -31,6 +31,68 @@ pub const TABLE_HALF: [f64; 2] = [0.30, 0.50];
 /// Thickness of the table top, m.
 const TABLE_TOP: f64 = 0.04;
 
+/// What a run may change of a scene (`taskc run --table-height`, `--table-friction`): the
+/// robustness cases of the wiping experiment. The defaults are the scene as documented above.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SceneParams {
+    /// Height of the table top above the floor, m. Cubes rest on it.
+    pub table_height: f64,
+    /// Sliding friction coefficient of every contact with the table (the table's geom has
+    /// priority over the robot's and the cubes', so its coefficient is the contact's; MuJoCo's
+    /// default is 1).
+    pub table_friction: f64,
+    /// Time constant of every contact with the table, s: MuJoCo's `solref[0]` (damping ratio 1),
+    /// 0.02 by default; larger is softer (a mat, a sponge under the hand).
+    pub table_softness: f64,
+}
+
+impl Default for SceneParams {
+    fn default() -> Self {
+        SceneParams {
+            table_height: TABLE_HEIGHT,
+            table_friction: DEFAULT_FRICTION,
+            table_softness: DEFAULT_SOFTNESS,
+        }
+    }
+}
+
+impl SceneParams {
+    /// Checks the values: a table height in 0.2–1.5 m (the arm's reach), a friction coefficient
+    /// in (0, 10]. The error says what is wrong in the command line's terms.
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.table_height.is_finite() && (0.2..=1.5).contains(&self.table_height)) {
+            return Err(format!(
+                "the table height must be 0.2–1.5 m, not {} m",
+                self.table_height
+            ));
+        }
+        if !(self.table_friction.is_finite()
+            && self.table_friction > 0.0
+            && self.table_friction <= 10.0)
+        {
+            return Err(format!(
+                "the table's friction coefficient must be in (0, 10], not {}",
+                self.table_friction
+            ));
+        }
+        if !(self.table_softness.is_finite() && (0.004..=1.0).contains(&self.table_softness)) {
+            return Err(format!(
+                "the table's contact time constant must be 0.004–1 s (at least twice the 2 ms \
+                 physics step), not {} s",
+                self.table_softness
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// MuJoCo's default contact time constant (`solref[0]`), s.
+pub const DEFAULT_SOFTNESS: f64 = 0.02;
+/// MuJoCo's default sliding friction coefficient.
+pub const DEFAULT_FRICTION: f64 = 1.0;
+/// Torsional and rolling friction of the table (MuJoCo's defaults).
+const TABLE_SPIN_ROLL: [f64; 2] = [0.005, 0.0001];
+
 /// The scenes there are.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Scene {
@@ -70,7 +132,12 @@ impl Scene {
 
     /// The cubes of the scene: name and centre in the world (= base) frame.
     pub fn cubes(self) -> Vec<(&'static str, [f64; 3])> {
-        let on_table = TABLE_HEIGHT + CUBE_SIZE / 2.0;
+        self.cubes_on(TABLE_HEIGHT)
+    }
+
+    /// As [`Scene::cubes`], on a table top `table_height` above the floor.
+    pub fn cubes_on(self, table_height: f64) -> Vec<(&'static str, [f64; 3])> {
+        let on_table = table_height + CUBE_SIZE / 2.0;
         let [cx, cy] = [TABLE_CENTRE[0] - 0.15, TABLE_CENTRE[1]];
         match self {
             Scene::Grasp => vec![("cube_A", [cx, cy, on_table])],
@@ -91,6 +158,14 @@ impl Scene {
     /// Adds floor, table and cubes to a spec. A model that has a geom named `floor` keeps its
     /// own floor; one that already has a body or geom of the scene's names is refused.
     pub fn add_to(self, spec: &mut MjSpec) -> Result<(), SimError> {
+        self.add_with(spec, &SceneParams::default())
+    }
+
+    /// As [`Scene::add_to`], with the table's height and friction of `params` (checked by
+    /// [`SceneParams::check`]: an invalid one is [`SimError::SceneParams`]).
+    pub fn add_with(self, spec: &mut MjSpec, params: &SceneParams) -> Result<(), SimError> {
+        params.check().map_err(SimError::SceneParams)?;
+        let height = params.table_height;
         let clash = |what: &str, name: &str| SimError::SceneClash {
             scene: self.name(),
             what: format!("{what} `{name}`"),
@@ -128,15 +203,18 @@ impl Scene {
             .with_name("table")
             .with_type(MjtGeomBase::mjGEOM_BOX)
             .with_size([TABLE_HALF[0], TABLE_HALF[1], TABLE_TOP / 2.0])
-            .with_pos([
-                TABLE_CENTRE[0],
-                TABLE_CENTRE[1],
-                TABLE_HEIGHT - TABLE_TOP / 2.0,
-            ])
+            .with_pos([TABLE_CENTRE[0], TABLE_CENTRE[1], height - TABLE_TOP / 2.0])
             .with_rgba([0.6, 0.45, 0.3, 1.0]);
         table.set_contype(SCENE_COLLISION.0);
         table.set_conaffinity(SCENE_COLLISION.1);
-        let leg_half = (TABLE_HEIGHT - TABLE_TOP) / 2.0;
+        *table.friction_mut() = [
+            params.table_friction,
+            TABLE_SPIN_ROLL[0],
+            TABLE_SPIN_ROLL[1],
+        ];
+        table.set_priority(1);
+        *table.solref_mut() = [params.table_softness, 1.0];
+        let leg_half = (height - TABLE_TOP) / 2.0;
         for (k, (sx, sy)) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
             .into_iter()
             .enumerate()
@@ -155,7 +233,7 @@ impl Scene {
             leg.set_contype(SCENE_COLLISION.0);
             leg.set_conaffinity(SCENE_COLLISION.1);
         }
-        for (i, (name, pos)) in self.cubes().into_iter().enumerate() {
+        for (i, (name, pos)) in self.cubes_on(height).into_iter().enumerate() {
             // Solid cube: I = m·a²/6 about every axis through the centre. Given explicitly, since
             // the bundled model compiles with inertiafromgeom off.
             let inertia = CUBE_MASS * CUBE_SIZE * CUBE_SIZE / 6.0;

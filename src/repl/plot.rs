@@ -258,6 +258,7 @@ fn union(segments: &[Segment]) -> RunMeta {
             tasks: Vec::new(),
             joints: Vec::new(),
             ft: None,
+            contact: false,
         };
     };
     let mut out = latest.clone();

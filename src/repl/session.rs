@@ -263,11 +263,19 @@ impl Session {
             .start
             .clone()
             .unwrap_or_else(|| program.robot.home.clone());
-        let physical = physical::load(&opts.model, opts.scene, &program, physics, &start, 0.5)
-            .map_err(|e| match e {
-                physical::LoadError::Robot(d) => show(path, &text, &[*d]),
-                physical::LoadError::Other(m) => m,
-            })?;
+        let physical = physical::load(
+            &opts.model,
+            opts.scene,
+            &taskc_sims::SceneParams::default(),
+            &program,
+            physics,
+            &start,
+            0.5,
+        )
+        .map_err(|e| match e {
+            physical::LoadError::Robot(d) => show(path, &text, &[*d]),
+            physical::LoadError::Other(m) => m,
+        })?;
         let simulated = matches!(physical, physical::Physical::Sim(_));
         let robot: Box<dyn PhysicalRobot> = super::view::robot(physical)?;
         let urdf = crate::preflight::robot_model(path, &program)?;

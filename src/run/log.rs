@@ -8,7 +8,10 @@
 //! --orientation ee.physical.qw,…` teaches a DMP from a run); per joint `<joint>.{q_virtual,
 //! q_physical,qd_virtual,qd_physical,lower,upper,limit_active}`; then `qp` (how the QP was
 //! solved: 0 unconstrained, 1 active set, 2 clarabel, 3 failed → hold), `tick_us`, and
-//! `contacts` (how many robot-body/object pairs touch: the floor, the table, a cube).
+//! `contacts` (how many robot-body/object pairs touch: the floor, the table, a cube); with the
+//! F/T signal path, `wrist.external.{fx,fy,fz,tx,ty,tz}` (its estimate of the external wrench,
+//! world frame); on a simulated robot, `contact.hand.{fx,fy,fz}` (the force the scene exerts on
+//! the hand by MuJoCo's contact solver, world frame: what a perfect sensor would read).
 //!
 //! Rows are buffered and written every [`FLUSH_ROWS`] rows (and at the end). When a write
 //! fails (disk full, the file-size limit), the file is cut back to the end of its last whole
@@ -107,6 +110,11 @@ impl CsvLog {
                 h.push(format!("wrist.external.{c}"));
             }
         }
+        if meta.contact {
+            for c in ["fx", "fy", "fz"] {
+                h.push(format!("contact.hand.{c}"));
+            }
+        }
         log.line = h.join(",");
         log.line.push('\n');
         log.push_line();
@@ -177,6 +185,16 @@ impl CsvLog {
                     }
                 }
                 None => l.push_str(",,,,,,"),
+            }
+        }
+        if meta.contact {
+            match &row.contact_force {
+                Some(f) => {
+                    for v in f {
+                        let _ = write!(l, ",{v}");
+                    }
+                }
+                None => l.push_str(",,,"),
             }
         }
         l.push('\n');

@@ -40,7 +40,7 @@ use taskc_runtime::PhysicalRobot;
 use taskc_runtime::dmp::library::{self, Primitive};
 use taskc_runtime::runner::Runner;
 use taskc_runtime::synth::{self, Inputs, Synthesized};
-use taskc_sims::{Physics, Scene};
+use taskc_sims::{Physics, Scene, SceneParams};
 
 use crate::SummaryFormat;
 use log::CsvLog;
@@ -69,6 +69,20 @@ pub struct RunArgs {
     /// (cube A), stack (A on B), rectangle (A-D), table (the table alone), empty (floor only).
     #[arg(long, default_value = "grasp", value_parser = parse_scene)]
     scene: Scene,
+
+    /// Height of the table top above the floor in m (0.2–1.5; default 0.60): the scene differs
+    /// from what the spec assumes (the wiping robustness cases, README "Wiping").
+    #[arg(long, value_name = "M")]
+    table_height: Option<f64>,
+
+    /// Sliding friction coefficient of every contact with the table (default 1, MuJoCo's).
+    #[arg(long, value_name = "MU")]
+    table_friction: Option<f64>,
+
+    /// Time constant of the table's contacts in s (MuJoCo's solref; default 0.02; larger is
+    /// softer, like a mat on the table).
+    #[arg(long, value_name = "S")]
+    table_softness: Option<f64>,
 
     /// How long to run, e.g. `10s` or `500ms` (positive); overrides the spec's
     /// `run { duration … }`.
@@ -284,9 +298,21 @@ fn execute(
             return Ok(None);
         }
     };
+    let defaults = SceneParams::default();
+    let params = SceneParams {
+        table_height: args.table_height.unwrap_or(defaults.table_height),
+        table_friction: args.table_friction.unwrap_or(defaults.table_friction),
+        table_softness: args.table_softness.unwrap_or(defaults.table_softness),
+    };
+    if let Err(e) = params.check() {
+        return Err(format!(
+            "--table-height, --table-friction, --table-softness: {e}"
+        ));
+    }
     let mut physical = match physical::load(
         &args.model,
         args.scene,
+        &params,
         program,
         physics,
         &start,
@@ -562,6 +588,7 @@ pub(crate) fn meta_of(
         tasks,
         joints,
         ft: None,
+        contact: of.model != crate::run::physical::KINEMATIC,
     }
 }
 

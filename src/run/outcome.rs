@@ -199,6 +199,7 @@ mod tests {
             tasks: Vec::new(),
             joints: Vec::new(),
             ft: None,
+            contact: false,
         }
     }
 

@@ -7,7 +7,7 @@ use taskc_lang::Diagnostic;
 use taskc_lang::ir::Program;
 use taskc_runtime::{KinematicRobot, PhysicalRobot};
 use taskc_sims::rate::{MAX_RATE_HZ, MIN_RATE_HZ};
-use taskc_sims::{ModelSource, Physics, RateError, Scene, Simulation};
+use taskc_sims::{ModelSource, Physics, RateError, Scene, SceneParams, Simulation};
 use taskc_stdlib::tiago;
 
 /// The `--model` of the robot without physics.
@@ -81,6 +81,7 @@ impl From<String> for LoadError {
 pub fn load(
     model: &str,
     scene: Scene,
+    params: &SceneParams,
     program: &Program,
     physics: Physics,
     start: &[f64],
@@ -93,7 +94,7 @@ pub fn load(
     }
     let source = ModelSource::parse(model);
     model_limits(model, program)?;
-    let mut sim = Simulation::load_with_timestep(&source, scene, physics.timestep)
+    let mut sim = Simulation::load_scene(&source, scene, params, physics.timestep)
         .map_err(|e| e.to_string())?;
     let simulated = sim.joint_names();
     if simulated != program.robot.joints.as_slice() {

@@ -76,6 +76,9 @@ pub struct RunMeta {
     /// (`taskc_runtime::ft::FtSettings::describe`): the log then has the external wrench's
     /// columns.
     pub ft: Option<String>,
+    /// Whether the physical robot reports the contact force on the hand (a simulation, not the
+    /// kinematic robot): the log then has the `contact.hand.{fx,fy,fz}` columns.
+    pub contact: bool,
 }
 
 /// One task at one tick: the library's record ([`taskc_runtime::runner::TaskRecord`]).

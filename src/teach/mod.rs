@@ -184,6 +184,7 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
     let loaded = physical::load(
         &args.model,
         args.scene,
+        &taskc_sims::SceneParams::default(),
         &program,
         physics,
         &start,

@@ -69,6 +69,10 @@ pub struct TickRecord {
     /// The external wrench on the hand the F/T signal path estimated this tick (world frame,
     /// `[fx fy fz τx τy τz]`), when the run has one ([`Runner::set_ft`](super::Runner::set_ft)).
     pub external: Option<[f64; 6]>,
+    /// The force the scene exerted on the hand at the tick's state, world frame, N, from the
+    /// simulator's contact solver ([`PhysicalRobot::hand_contact_force`]
+    /// (crate::PhysicalRobot::hand_contact_force)): independent of the F/T sensor.
+    pub contact_force: Option<[f64; 3]>,
 }
 
 impl Default for TickRecord {
@@ -89,6 +93,7 @@ impl Default for TickRecord {
             physical_frames: Vec::new(),
             wrench: None,
             external: None,
+            contact_force: None,
         }
     }
 }

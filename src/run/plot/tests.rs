@@ -53,6 +53,7 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
         tasks: vec![cart, posture],
         joints,
         ft: None,
+        contact: false,
     };
     let rows = (0..n)
         .map(|i| {

@@ -40,6 +40,7 @@ fn meta() -> RunMeta {
             joint("j2", None),
         ],
         ft: None,
+        contact: false,
     }
 }
 
