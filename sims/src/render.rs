@@ -524,6 +524,10 @@ impl<S: BorrowMut<Simulation>> PhysicalRobot for Tap<S> {
     fn scene_contacts(&self) -> Vec<(String, String)> {
         self.sim().scene_contacts()
     }
+
+    fn hand_contact_force(&self) -> Option<[f64; 3]> {
+        self.sim().hand_contact_force()
+    }
 }
 
 #[cfg(test)]

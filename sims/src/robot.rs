@@ -38,6 +38,9 @@ pub struct Simulation {
     geom_roles: Vec<GeomRole>,
     /// Per geom: whether it is beyond the wrist sensor (on the hand's subtree).
     beyond_sensor: Vec<bool>,
+    /// The scene's force on the hand after the last step (world frame, N), read right after it
+    /// (rendering runs MuJoCo's forward pass on the same data, which would change it).
+    hand_contact: [f64; 3],
     /// The simulated person's hand, applied every physics step.
     operator: Option<Operator>,
     /// Simulated time when the operator was attached, s (its script's zero).
@@ -161,6 +164,7 @@ impl Simulation {
             state: RobotState::at_rest(&tiago::HOME),
             geom_roles,
             beyond_sensor,
+            hand_contact: [0.0; 3],
             operator: None,
             operator_start: 0.0,
             hand_body,
@@ -378,6 +382,34 @@ impl Simulation {
             torque: [s[t], s[t + 1], s[t + 2]],
         });
         self.state.time = self.data.time();
+        self.hand_contact = self.contact_force_on_hand();
+    }
+
+    /// The force the scene's contacts exert on the geoms beyond the sensor, world frame, N.
+    fn contact_force_on_hand(&self) -> [f64; 3] {
+        let mut total = [0.0; 3];
+        for (i, c) in self.data.contact().iter().enumerate() {
+            let [a, b] = c.geom.map(|g| usize::try_from(g).ok());
+            let (Some(a), Some(b)) = (a, b) else { continue };
+            let hand = |g: usize| self.beyond_sensor.get(g).copied().unwrap_or(false);
+            let scene = |g: usize| matches!(self.geom_roles.get(g), Some(GeomRole::Scene(_)));
+            // MuJoCo's contact force (contact frame, normal first, the normal pointing from
+            // geom 1 to geom 2) is the force geom 1 exerts on geom 2: the hand as geom 2 takes
+            // it as it is, as geom 1 its opposite. `tests/wipe.rs` checks it against the sensor.
+            let sign = match (scene(a) && hand(b), hand(a) && scene(b)) {
+                (true, _) => 1.0,
+                (_, true) => -1.0,
+                _ => continue,
+            };
+            let Ok(f) = self.data.try_contact_force(i) else {
+                continue;
+            };
+            // The frame's rows are the contact's axes in the world: world = frameᵀ · f.
+            for (k, t) in total.iter_mut().enumerate() {
+                *t += sign * (0..3).map(|r| c.frame[3 * r + k] * f[r]).sum::<f64>();
+            }
+        }
+        total
     }
 
     fn check_stable(&self) -> Result<(), RobotError> {
@@ -525,28 +557,7 @@ impl PhysicalRobot for Simulation {
     }
 
     fn hand_contact_force(&self) -> Option<[f64; 3]> {
-        let mut total = [0.0; 3];
-        for (i, c) in self.data.contact().iter().enumerate() {
-            let [a, b] = c.geom.map(|g| usize::try_from(g).ok());
-            let (Some(a), Some(b)) = (a, b) else { continue };
-            let hand = |g: usize| self.beyond_sensor.get(g).copied().unwrap_or(false);
-            let scene = |g: usize| matches!(self.geom_roles.get(g), Some(GeomRole::Scene(_)));
-            // MuJoCo's contact force, in the contact frame (normal first), is the one geom 1
-            // exerts on geom 2... see the sign test in tests/simulation.rs.
-            let sign = match (hand(a) && scene(b), scene(a) && hand(b)) {
-                (true, _) => -1.0,
-                (_, true) => 1.0,
-                _ => continue,
-            };
-            let Ok(f) = self.data.try_contact_force(i) else {
-                continue;
-            };
-            // The frame's rows are the contact's axes in the world: world = frameᵀ · f.
-            for (k, t) in total.iter_mut().enumerate() {
-                *t += sign * (0..3).map(|r| c.frame[3 * r + k] * f[r]).sum::<f64>();
-            }
-        }
-        Some(total)
+        Some(self.hand_contact)
     }
 }
 
