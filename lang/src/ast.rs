@@ -323,6 +323,27 @@ pub enum PropKind {
     Stiffness(Stiffness),
     /// `spring 1000 N/m`: the spring of a `force.indirect` task (Eq. 3.4).
     Spring(Stiffness),
+    /// `feedback physical`: which robot the task's error is read from (default `virtual`).
+    Feedback(Feedback),
+}
+
+/// `feedback physical` or `feedback virtual`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Feedback {
+    /// Which robot.
+    pub kind: FeedbackKind,
+    /// Where the kind is written.
+    pub kind_span: Span,
+}
+
+/// Which robot a motion task's error is read from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FeedbackKind {
+    /// The virtual robot (the controller's own integration of its command): the thesis's
+    /// scheme, and the default.
+    Virtual,
+    /// The physical robot: the forward kinematics of its measured joint positions.
+    Physical,
 }
 
 /// The values of a `stiffness` or `spring` property as written, comma separated: one per
@@ -335,7 +356,7 @@ pub struct Stiffness {
 
 impl PropKind {
     /// The property's keyword: `frame`, `axes`, `source`, `gains`, `bound`, `limits`, `level`,
-    /// `stiffness`, `spring`.
+    /// `stiffness`, `spring`, `feedback`.
     pub fn keyword(&self) -> &'static str {
         match self {
             PropKind::Frame(_) => "frame",
@@ -347,6 +368,7 @@ impl PropKind {
             PropKind::Level(_) => "level",
             PropKind::Stiffness(_) => "stiffness",
             PropKind::Spring(_) => "spring",
+            PropKind::Feedback(_) => "feedback",
         }
     }
 }

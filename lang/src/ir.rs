@@ -95,6 +95,31 @@ pub struct Task {
     /// `force.indirect` the spring between the virtual and the physical frame (`spring`,
     /// Eq. 3.4), for `force.measured` the contact stiffness its Jacobian assumes (`stiffness`).
     pub stiffness: Option<Stiffness>,
+    /// Which robot the task's error is read from (`feedback`; [`Feedback::Virtual`] unless
+    /// written, and then left out of the JSON).
+    #[serde(skip_serializing_if = "Feedback::is_virtual")]
+    pub feedback: Feedback,
+}
+
+/// Which robot a motion task's error is read from (`feedback physical`).
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Feedback {
+    /// The virtual robot, the controller's own integration of its command (the thesis's
+    /// scheme): the error is the model's, and the physical robot follows through its servos.
+    #[default]
+    Virtual,
+    /// The physical robot: the error is read from the forward kinematics of its measured joint
+    /// positions, so an offset the servos leave (friction, a load, lag) is corrected too. The
+    /// rate term of Eq. 2.36 stays the virtual robot's (the commanded motion).
+    Physical,
+}
+
+impl Feedback {
+    /// Whether it is the default.
+    pub fn is_virtual(&self) -> bool {
+        *self == Feedback::Virtual
+    }
 }
 
 /// A force task's stiffness in SI: the force rows' in N/m, the torque rows' in N·m/rad.

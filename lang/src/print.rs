@@ -415,6 +415,10 @@ fn print_task(
     let limits = if task.joint_limits { "joints" } else { "none" };
     let _ = writeln!(out, "  limits      {limits}");
     let _ = writeln!(out, "  level       {}", num(task.level));
+    // Only when written: the IR of every spec without it stays as it was.
+    if task.feedback == crate::ir::Feedback::Physical {
+        let _ = writeln!(out, "  feedback    physical");
+    }
     if let Some(k) = task.stiffness {
         let keyword = if task.kind == TaskKind::ForceIndirect {
             "spring"

@@ -175,6 +175,27 @@ impl TaskModel for JointPosition {
     }
 }
 
+/// [`JointPosition`] with its error read from the physical robot (`feedback physical`): ξ is
+/// the measured joint positions, ξ̇ the virtual robot's (the command), the Jacobian I.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PhysicalJointPosition;
+
+impl TaskModel for PhysicalJointPosition {
+    fn name(&self) -> &'static str {
+        "joint.position"
+    }
+    fn space(&self) -> TaskSpace {
+        TaskSpace::Joint
+    }
+    fn state(&self, s: &Snapshot<'_>, xi: &mut [f64], xi_dot: &mut [f64]) {
+        xi.copy_from_slice(&s.physical.q);
+        xi_dot.copy_from_slice(s.qd);
+    }
+    fn jacobian(&self, _s: &Snapshot<'_>, out: &mut DMatrix<f64>) {
+        out.fill_with_identity();
+    }
+}
+
 /// The pose of a frame in log space, `[p; η]`: position, orientation or pose by its axes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct CartesianPose {
@@ -196,6 +217,39 @@ impl TaskModel for CartesianPose {
         let f = &s.frames[self.frame];
         xi.copy_from_slice(f.log_pose().as_slice());
         xi_dot.copy_from_slice(f.log_pose_rate().as_slice());
+    }
+    fn jacobian(&self, s: &Snapshot<'_>, out: &mut DMatrix<f64>) {
+        out.copy_from(&s.frames[self.frame].log_jacobian);
+    }
+}
+
+/// [`CartesianPose`] with its error read from the physical robot (`feedback physical`): ξ is the
+/// physical frame's `[p; η]`, η taken against the virtual frame's Q₀ (the references' origin),
+/// ξ̇ and the Jacobian the virtual robot's, so Eq. 2.36 drives the virtual robot until the
+/// physical frame is where the reference is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PhysicalCartesianPose {
+    /// The frame.
+    pub frame: FrameId,
+}
+
+impl TaskModel for PhysicalCartesianPose {
+    fn name(&self) -> &'static str {
+        "cartesian.pose"
+    }
+    fn space(&self) -> TaskSpace {
+        TaskSpace::Cartesian
+    }
+    fn frame(&self) -> Option<FrameId> {
+        Some(self.frame)
+    }
+    fn state(&self, s: &Snapshot<'_>, xi: &mut [f64], xi_dot: &mut [f64]) {
+        let (v, p) = (&s.frames[self.frame], &s.physical_frames[self.frame]);
+        let position = p.pose.translation.vector;
+        let eta = quat::log(&(p.pose.rotation * v.orientation0.inverse()));
+        xi[..3].copy_from_slice(position.as_slice());
+        xi[3..].copy_from_slice(eta.as_slice());
+        xi_dot.copy_from_slice(v.log_pose_rate().as_slice());
     }
     fn jacobian(&self, s: &Snapshot<'_>, out: &mut DMatrix<f64>) {
         out.copy_from(&s.frames[self.frame].log_jacobian);

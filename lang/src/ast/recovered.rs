@@ -46,7 +46,7 @@ impl super::File {
 }
 
 /// The keywords of a task body.
-pub const TASK_KEYWORDS: [&str; 9] = [
+pub const TASK_KEYWORDS: [&str; 10] = [
     "frame",
     "axes",
     "source",
@@ -56,6 +56,7 @@ pub const TASK_KEYWORDS: [&str; 9] = [
     "level",
     "stiffness",
     "spring",
+    "feedback",
 ];
 /// The keywords of a robot body.
 pub const ROBOT_KEYWORDS: [&str; 5] = ["model", "base", "joints", "frame", "home"];

@@ -56,6 +56,7 @@ struct Props<'t> {
     level: Option<&'t ast::Number>,
     stiffness: Option<&'t ast::Prop>,
     spring: Option<&'t ast::Prop>,
+    feedback: Option<&'t ast::Feedback>,
 }
 
 impl Checker<'_> {
@@ -79,6 +80,7 @@ impl Checker<'_> {
                 PropKind::Level(n) => p.level.replace(n).is_some(),
                 PropKind::Stiffness(_) => p.stiffness.replace(prop).is_some(),
                 PropKind::Spring(_) => p.spring.replace(prop).is_some(),
+                PropKind::Feedback(f) => p.feedback.replace(f).is_some(),
             };
             if dup {
                 self.duplicate(prop.kind.keyword(), prop.keyword_span);
@@ -114,6 +116,7 @@ impl Checker<'_> {
             self.unit_interval(n, "`level`");
         }
         let stiffness = self.stiffness(kind, p.stiffness, p.spring);
+        let feedback = self.feedback(kind, p.feedback);
         self.forget_follow_ons(t, first);
         let now = self.diags.iter().filter(|d| d.is_error()).count();
         (now == errors).then(|| ir::Task {
@@ -129,7 +132,37 @@ impl Checker<'_> {
             joint_limits: p.limits,
             level,
             stiffness,
+            feedback,
         })
+    }
+
+    /// A task's `feedback`: any motion task may read its error from the physical robot; a force
+    /// task's state is fixed by its type (`force.measured` reads the sensor, `force.indirect`
+    /// both robots), so `feedback` there is `task::ir::property_does_not_fit`.
+    fn feedback(&mut self, kind: TaskKind, f: Option<&ast::Feedback>) -> ir::Feedback {
+        let Some(f) = f else {
+            return ir::Feedback::Virtual;
+        };
+        if matches!(kind, TaskKind::ForceIndirect | TaskKind::ForceMeasured) {
+            self.push(
+                Diagnostic::error(
+                    "task::ir::property_does_not_fit",
+                    format!("a `{}` task has no `feedback`", kind.as_str()),
+                    f.kind_span,
+                )
+                .with_label("not for a force task")
+                .with_help(
+                    "`force.measured` reads the wrist sensor and `force.indirect` the spring \
+                     between the virtual and the physical robot; `feedback` is for joint and \
+                     Cartesian tasks",
+                ),
+            );
+            return ir::Feedback::Virtual;
+        }
+        match f.kind {
+            ast::FeedbackKind::Virtual => ir::Feedback::Virtual,
+            ast::FeedbackKind::Physical => ir::Feedback::Physical,
+        }
     }
 
     /// Drops the diagnostics from the `first`th on that a property of `t` the parser left out

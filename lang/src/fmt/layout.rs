@@ -199,6 +199,13 @@ impl Printer<'_> {
             }
             PropKind::Limits(_) => ("limits".into(), vec!["joints".into()]),
             PropKind::Level(n) => ("level".into(), vec![self.text(n.span).to_string()]),
+            PropKind::Feedback(fb) => {
+                let kind = match fb.kind {
+                    ast::FeedbackKind::Physical => "physical",
+                    ast::FeedbackKind::Virtual => "virtual",
+                };
+                ("feedback".into(), vec![kind.into()])
+            }
             PropKind::Stiffness(k) | PropKind::Spring(k) => {
                 let values: Vec<String> = k.values.iter().map(|q| self.quantity(q)).collect();
                 (kind.keyword().into(), vec![values.join(", ")])

@@ -326,6 +326,17 @@ impl<'d> Converter<'d> {
                 let n = self.next(&mut it, Rule::number, &inner)?;
                 PropKind::Level(self.number(&n))
             }
+            Rule::feedback_prop => {
+                let kind = self.next(&mut it, Rule::feedback_kind, &inner)?;
+                PropKind::Feedback(Feedback {
+                    kind: if kind.as_str() == "physical" {
+                        FeedbackKind::Physical
+                    } else {
+                        FeedbackKind::Virtual
+                    },
+                    kind_span: self.span(&kind),
+                })
+            }
             Rule::stiffness_prop | Rule::spring_prop => {
                 let values = it.map(|q| self.quantity(&q)).collect::<Conv<Vec<_>>>()?;
                 let s = Stiffness { values };

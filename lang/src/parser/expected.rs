@@ -41,6 +41,7 @@ fn phrase(rule: Rule) -> &'static str {
         Rule::kw_gains => "`gains`",
         Rule::kw_bound => "`bound`",
         Rule::kw_limits => "`limits`",
+        Rule::kw_feedback => "`feedback`",
         Rule::kw_level => "`level`",
         Rule::kw_stiffness => "`stiffness`",
         Rule::kw_spring => "`spring`",
@@ -83,7 +84,7 @@ fn phrase(rule: Rule) -> &'static str {
             "a task type such as `cartesian.pose` or `joint.position` (or a template)"
         }
         Rule::prop => {
-            "a property (`frame`, `axes`, `source`, `gains`, `bound`, `limits`, `level`, `stiffness` or `spring`)"
+            "a property (`frame`, `axes`, `source`, `gains`, `bound`, `limits`, `level`, `stiffness`, `spring` or `feedback`)"
         }
         Rule::frame_prop => "a `frame` property",
         Rule::axes_prop => "an `axes` property",
@@ -91,6 +92,7 @@ fn phrase(rule: Rule) -> &'static str {
         Rule::gains_prop => "a `gains` property",
         Rule::bound_prop => "a `bound` property",
         Rule::limits_prop => "a `limits` property",
+        Rule::feedback_prop => "a `feedback` property",
         Rule::level_prop => "a `level` property",
         Rule::stiffness_prop => "a `stiffness` property",
         Rule::spring_prop => "a `spring` property",
@@ -121,6 +123,7 @@ fn phrase(rule: Rule) -> &'static str {
         Rule::gain | Rule::gain_name => "a gain (`M`, `D` or `K`) with its value",
         Rule::bound_kind => "`position`, `velocity` or `acceleration`",
         Rule::limit_kind => "`joints`",
+        Rule::feedback_kind => "`physical` or `virtual`",
         Rule::priority_decl => "a `priority` item",
         Rule::priority_matrix => "`matrix {`",
         Rule::matrix_row => "a matrix row such as `reach: [0, 0, 0]`",
@@ -184,6 +187,10 @@ fn hint(rule: Rule) -> Option<&'static str> {
             "write a bound as `bound KIND LOW .. HIGH`, e.g. `bound velocity -0.5 m/s .. 0.5 m/s`"
         }
         Rule::limit_kind => "the only limits are the joint limits: `limits joints`",
+        Rule::feedback_kind => {
+            "`feedback physical` reads the task's error from the physical robot; `feedback \
+             virtual` (the default) from the virtual one"
+        }
         Rule::gain_block | Rule::gain_block_name => "write `gains.linear …` or `gains.angular …`",
         Rule::prop => {
             "a task body lists properties such as `axes world.xyz`, `source zero` or `gains D 80`, \

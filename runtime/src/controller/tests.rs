@@ -118,6 +118,62 @@ fn indirect_force_compensation_removes_the_physical_motion() {
 }
 
 #[test]
+fn physical_feedback_reads_the_physical_robot_and_keeps_the_virtual_rate_and_jacobian() {
+    use crate::task::{CartesianPose, PhysicalCartesianPose, PhysicalJointPosition};
+    let c = indirect_force_controller();
+    let kin = &c.frames()[0].kinematics;
+    let n = 8;
+    let mut frames_v = vec![FrameState::new(n)];
+    let mut frames_p = vec![FrameState::new(n)];
+    let qd_v = [0.01, 0.2, -0.1, 0.3, 0.1, -0.2, 0.1, 0.05];
+    let mut q_p = tiago::HOME;
+    q_p[2] += 0.05;
+    q_p[6] -= 0.1;
+    let qd_p = [0.0, -0.3, 0.2, 0.1, 0.0, 0.1, -0.1, 0.2];
+    frames_v[0].pose = kin
+        .pose_and_jacobian(&tiago::HOME, &mut frames_v[0].jacobian)
+        .unwrap();
+    frames_v[0].orientation0 = frames_v[0].pose.rotation;
+    frames_v[0].update_derived(&qd_v);
+    frames_p[0].pose = kin
+        .pose_and_jacobian(&q_p, &mut frames_p[0].jacobian)
+        .unwrap();
+    // The physical frame's own Q₀ differs: the error is still taken against the virtual one's.
+    frames_p[0].orientation0 = frames_p[0].pose.rotation;
+    frames_p[0].update_derived(&qd_p);
+    let mut physical = RobotState::at_rest(&q_p);
+    physical.qd = qd_p.to_vec();
+    let snapshot = Snapshot {
+        dt: 0.002,
+        time: 0.0,
+        q: &tiago::HOME,
+        qd: &qd_v,
+        frames: &frames_v,
+        physical: &physical,
+        physical_frames: &frames_p,
+    };
+    let (mut xi, mut xi_dot) = ([0.0; 6], [0.0; 6]);
+    PhysicalCartesianPose { frame: 0 }.state(&snapshot, &mut xi, &mut xi_dot);
+    let p = frames_p[0].pose.translation.vector;
+    let eta = crate::quat::log(&(frames_p[0].pose.rotation * frames_v[0].orientation0.inverse()));
+    let expected = [p.x, p.y, p.z, eta.x, eta.y, eta.z];
+    let rate = frames_v[0].log_pose_rate();
+    for r in 0..6 {
+        assert!((xi[r] - expected[r]).abs() < 1e-12, "row {r}");
+        assert!((xi_dot[r] - rate[r]).abs() < 1e-12, "row {r}");
+    }
+    assert!(eta.norm() > 0.05, "the two robots differ: {eta}");
+    let (mut jp, mut jv) = (DMatrix::zeros(6, n), DMatrix::zeros(6, n));
+    PhysicalCartesianPose { frame: 0 }.jacobian(&snapshot, &mut jp);
+    CartesianPose { frame: 0 }.jacobian(&snapshot, &mut jv);
+    assert_eq!(jp, jv);
+    let (mut xi, mut xi_dot) = ([0.0; 8], [0.0; 8]);
+    PhysicalJointPosition.state(&snapshot, &mut xi, &mut xi_dot);
+    assert_eq!(xi, q_p);
+    assert_eq!(xi_dot, qd_v);
+}
+
+#[test]
 fn a_strictly_higher_task_moves_as_if_it_were_alone() {
     let goal_p = |c: &Controller| {
         c.virtual_frames()[0].pose.translation.vector + Vector3::new(0.05, 0.02, -0.03)

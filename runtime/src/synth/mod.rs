@@ -8,8 +8,8 @@
 //!
 //! | IR | runtime |
 //! |---|---|
-//! | `joint.position` | [`JointPosition`] on the selected joints |
-//! | `cartesian.position` / `.orientation` / `.pose` | [`CartesianPose`] with the selected axes |
+//! | `joint.position` | [`JointPosition`] on the selected joints; with `feedback physical`, [`PhysicalJointPosition`] |
+//! | `cartesian.position` / `.orientation` / `.pose` | [`CartesianPose`] with the selected axes; with `feedback physical`, [`PhysicalCartesianPose`] |
 //! | `force.indirect` | [`IndirectForce`], a spring between the robots (Eq. 3.4) of the task's `spring` ([`ir::Task::stiffness`], default [`ir::Stiffness::SPRING`]) |
 //! | `force.measured` | [`MeasuredForce`] with the assumed contact stiffness of the task's `stiffness` (default [`ir::Stiffness::CONTACT`]) |
 //! | `zero`, constant, `fn(t)` | values on the selected axes ([`Scatter`](crate::reference::Scatter), [`Function`](crate::reference::Function)) |
@@ -50,7 +50,7 @@ use crate::reference::{
 };
 use crate::task::{
     Axes, AxisBlock, CartesianBounds, CartesianPose, Expressed, Gains, IndirectForce,
-    JointPosition, MeasuredForce, Task, TaskModel,
+    JointPosition, MeasuredForce, PhysicalCartesianPose, PhysicalJointPosition, Task, TaskModel,
 };
 pub use preflight::{PreflightInputs, preflight};
 
@@ -364,8 +364,17 @@ impl Synth<'_> {
             },
         };
         let frame = t.frame.unwrap_or(0);
+        let physical = t.feedback == ir::Feedback::Physical;
         let kind: Box<dyn TaskModel> = match t.kind {
+            ir::TaskKind::JointPosition if physical => Box::new(PhysicalJointPosition),
             ir::TaskKind::JointPosition => Box::new(JointPosition),
+            ir::TaskKind::CartesianPosition
+            | ir::TaskKind::CartesianOrientation
+            | ir::TaskKind::CartesianPose
+                if physical =>
+            {
+                Box::new(PhysicalCartesianPose { frame })
+            }
             ir::TaskKind::CartesianPosition
             | ir::TaskKind::CartesianOrientation
             | ir::TaskKind::CartesianPose => Box::new(CartesianPose { frame }),
