@@ -501,8 +501,8 @@ pub(crate) fn meta_of(
                 t.kind,
                 ir::TaskKind::ForceIndirect | ir::TaskKind::ForceMeasured
             );
-            let (mut axes, mut units, mut pb, mut vb) =
-                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            let (mut axes, mut units, mut pb, mut vb, mut world_axes) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
             match &t.axes {
                 ir::Axes::Joints(js) => {
                     for &j in js {
@@ -514,6 +514,7 @@ pub(crate) fn meta_of(
                         });
                         pb.push(None);
                         vb.push(None);
+                        world_axes.push(false);
                     }
                 }
                 ir::Axes::Cartesian { linear, angular } => {
@@ -530,6 +531,7 @@ pub(crate) fn meta_of(
                                 (false, _) => "rad",
                             });
                             let world = block.expressed == ir::Expressed::World;
+                            world_axes.push(world);
                             let bound = |b: &Option<ir::Bound>| {
                                 b.as_ref()
                                     .filter(|_| offset == 0 && world && !force)
@@ -550,6 +552,7 @@ pub(crate) fn meta_of(
                 position_bounds: pb,
                 velocity_bounds: vb,
                 velocity_controlled: t.gains.k.iter().map(|k| *k == 0.0).collect(),
+                world: world_axes,
                 reach: reach::of_task(program, t, model.as_ref()),
             }
         })

@@ -28,6 +28,8 @@ pub struct TaskMeta {
     /// Per axis: whether it is velocity-controlled (K = 0, as the joint damping task of Tables
     /// 3.2–3.5 or the circle of Table 3.5): its tracking is judged on velocity, not position.
     pub velocity_controlled: Vec<bool>,
+    /// Per axis: whether it is expressed in the world frame (`world.…`; joint axes are not).
+    pub world: Vec<bool>,
     /// For a Cartesian position or pose task on world axes: how far its frame reaches from the
     /// arm's shoulder (the evidence of "out of reach").
     pub reach: Option<ArmReach>,

@@ -7,6 +7,7 @@
 
 pub mod causes;
 pub mod chatter;
+pub mod contact;
 pub mod late;
 pub mod limits;
 pub mod stream;
@@ -17,6 +18,7 @@ use serde::Serialize;
 
 use causes::Cause;
 use chatter::Chatter;
+use contact::{ForceBand, HandContact};
 use limits::{JointLimits, Worst};
 pub use stream::Summarizer;
 
@@ -71,6 +73,9 @@ pub struct TaskSummary {
     /// (joint limits, its bounds, tasks above it or a singular posture, out of reach), each with
     /// its evidence. Empty otherwise.
     pub causes: Vec<Cause>,
+    /// A force task's force after the hand's first contact has settled ([`contact`]): `None`
+    /// for other tasks, a robot that reports no contact force, or no contact.
+    pub force_band: Option<ForceBand>,
 }
 
 /// The run's summary.
@@ -134,6 +139,9 @@ pub struct Summary {
     pub contacts: Vec<(String, String)>,
     /// The same pairs with their timing.
     pub contact_pairs: Vec<ContactPair>,
+    /// The hand's contact from MuJoCo's contact solver: when it first touched and whether it
+    /// stayed (`None` for the kinematic robot).
+    pub hand_contact: Option<HandContact>,
     /// Why the run stopped early, if it did.
     pub stopped: Option<String>,
 }
@@ -280,6 +288,24 @@ pub fn text(s: &Summary) -> String {
                 let _ = writeln!(out, "        - {}", causes::describe(c));
             }
         }
+        if let Some(b) = &t.force_band {
+            let solver = match (b.solver_rms_n, b.solver_peak_n, b.solver_within_percent) {
+                (Some(rms), Some(peak), Some(within)) => format!(
+                    "; contact solver: RMS {rms:.3} N, peak {peak:.3} N, within {within:.1} %"
+                ),
+                _ => String::new(),
+            };
+            let _ = writeln!(
+                out,
+                "      force from {:.3} s (first contact + {} s): RMS error {:.3} N, peak {:.3} N, within ±{} N {:.1} %{solver}",
+                b.from_s,
+                contact::SETTLE_S,
+                b.rms_n,
+                b.peak_n,
+                b.band_n,
+                b.within_percent
+            );
+        }
     }
     if let Some(first) = s.first_contact_s {
         let pairs: Vec<String> = s.contacts.iter().map(|(r, o)| format!("{r}/{o}")).collect();
@@ -289,6 +315,21 @@ pub fn text(s: &Summary) -> String {
             s.contact_ticks,
             s.contact_ticks as f64 * s.dt_s,
             pairs.join(", ")
+        );
+    }
+    if let Some(h) = &s.hand_contact
+        && let Some(first) = h.first_s
+    {
+        let lost = match h.first_lost_s {
+            Some(at) => format!(
+                "lost in {} ticks after it (first at {at:.3} s, longest gap {} ticks)",
+                h.lost_ticks, h.longest_gap_ticks
+            ),
+            None => "never lost after it".to_string(),
+        };
+        let _ = writeln!(
+            out,
+            "  hand contact (MuJoCo's contact solver): first at {first:.3} s, {lost}"
         );
     }
     if let Some(why) = &s.stopped {

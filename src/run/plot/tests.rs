@@ -29,6 +29,7 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
         position_bounds: vec![Some((0.4, 0.56)), None, Some((-far, far))],
         velocity_bounds: vec![Some((-0.05, 0.05)), None, None],
         velocity_controlled: Vec::new(),
+        world: Vec::new(),
         reach: None,
     };
     let posture = TaskMeta {
@@ -40,6 +41,7 @@ fn run(n: usize, far: f64) -> (RunMeta, Vec<TickRow>) {
         position_bounds: vec![None; 8],
         velocity_bounds: vec![None; 8],
         velocity_controlled: vec![true; 8],
+        world: Vec::new(),
         reach: None,
     };
     let meta = RunMeta {
@@ -271,6 +273,7 @@ fn odd_data_is_drawn_without_a_panic() {
         ],
         velocity_bounds: Vec::new(),
         velocity_controlled: Vec::new(),
+        world: Vec::new(),
         reach: None,
     };
     meta.tasks.push(pose);
@@ -283,6 +286,7 @@ fn odd_data_is_drawn_without_a_panic() {
         position_bounds: Vec::new(),
         velocity_bounds: Vec::new(),
         velocity_controlled: Vec::new(),
+        world: Vec::new(),
         reach: None,
     });
     meta.joints[3].lower = f64::NEG_INFINITY;

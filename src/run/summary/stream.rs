@@ -12,6 +12,7 @@ use taskc_runtime::tick_times::TickTimes;
 use super::super::record::{RunMeta, TickRow};
 use super::causes::{self, LastTick};
 use super::chatter::ChatterCount;
+use super::contact::ContactCount;
 use super::late::Late;
 use super::limits::LimitsCount;
 use super::{ContactPair, PhysicsRun, Summary, TaskSummary, Tracking, rate_unit};
@@ -53,6 +54,7 @@ pub struct Summarizer {
     contact_ticks: u64,
     first_contact_s: Option<f64>,
     contact_pairs: Vec<ContactPair>,
+    hand: ContactCount,
 }
 
 impl Summarizer {
@@ -106,6 +108,7 @@ impl Summarizer {
             contact_ticks: 0,
             first_contact_s: None,
             contact_pairs: Vec::new(),
+            hand: ContactCount::new(meta),
         }
     }
 
@@ -170,6 +173,7 @@ impl Summarizer {
         self.tick_times.add(r.tick_us);
         self.qp_fallbacks += u64::from(matches!(r.qp, QpStatus::Failed { .. }));
         self.qp_clarabel += u64::from(matches!(r.qp, QpStatus::Solved { .. }));
+        self.hand.add(r);
         if !r.contacts.is_empty() {
             self.contact_ticks += 1;
             self.first_contact_s.get_or_insert(r.time);
@@ -251,6 +255,7 @@ impl Summarizer {
                 max_bound_violation_velocity: count.violation_velocity,
                 bound_active_ticks: count.bound_active,
                 causes,
+                force_band: self.hand.band(i),
             });
         }
         let joint_limits = self.limits.finish();
@@ -300,6 +305,7 @@ impl Summarizer {
                 .map(|p| (p.body.clone(), p.object.clone()))
                 .collect(),
             contact_pairs,
+            hand_contact: self.hand.hand(),
             stopped,
         }
     }

@@ -32,6 +32,7 @@ fn meta() -> RunMeta {
             position_bounds: vec![None],
             velocity_bounds: vec![None],
             velocity_controlled: vec![false],
+            world: Vec::new(),
             reach: None,
         }],
         joints: vec![
@@ -259,4 +260,76 @@ fn a_run_that_ends_early_has_its_late_window_exact_to_1024_ticks_then_within_a_b
     }
     assert_eq!(late.window().ticks, 2000);
     assert!((late.window().first_time - r[18_000].time).abs() < 1e-12);
+}
+
+/// A press on world z at 100 Hz: the hand touches at 0.5 s, loses contact for two ticks at
+/// 1.0 s and for one at 3.0 s; from 2.0 s (first contact + 1.5 s) the force the task reads is
+/// 0.5 N off its −5 N reference, 1.5 N off on 10 of the 200 ticks, and the solver's force is
+/// the reference exactly. Counted by hand.
+#[test]
+fn contact_lost_ticks_and_the_force_band_are_counted_from_the_first_touch() {
+    let mut m = meta();
+    m.contact = true;
+    m.tasks = vec![TaskMeta {
+        name: "press".into(),
+        kind: taskc_lang::ir::TaskKind::ForceMeasured,
+        rank: 1,
+        axes: vec!["z".into()],
+        units: vec!["N"],
+        position_bounds: vec![None],
+        velocity_bounds: vec![None],
+        velocity_controlled: vec![false],
+        world: vec![true],
+        reach: None,
+    }];
+    let rows: Vec<TickRow> = (0..400)
+        .map(|i| {
+            let t = i as f64 * 0.01;
+            let touching = i >= 50 && !matches!(i, 100 | 101 | 300);
+            let off = if (250..260).contains(&i) { 1.5 } else { 0.5 };
+            TickRow {
+                time: t,
+                tasks: vec![TaskRow {
+                    reference: vec![-5.0],
+                    virtual_state: vec![-5.0],
+                    physical_state: vec![-5.0 + off],
+                    reference_rate: vec![0.0],
+                    virtual_rate: vec![0.0],
+                    physical_rate: vec![0.0],
+                    bound_active: false,
+                    rank: 1,
+                }],
+                q_virtual: vec![0.0; 3],
+                q_physical: vec![0.0; 3],
+                qd_virtual: vec![0.0; 3],
+                qd_physical: vec![0.0; 3],
+                limit_active: vec![false; 3],
+                qp: taskc_runtime::qp::QpStatus::Unconstrained,
+                // The scene's force on the hand: up, 5 N, while touching.
+                contact_force: Some(if touching { [0.0, 0.0, 5.0] } else { [0.0; 3] }),
+                ..TickRow::default()
+            }
+        })
+        .collect();
+    let s = summarize(&m, &rows, 1.0, PhysicsRun::default(), None);
+    let h = s.hand_contact.as_ref().unwrap();
+    assert_eq!(h.first_s, Some(0.5));
+    assert_eq!((h.lost_ticks, h.longest_gap_ticks), (3, 2));
+    assert_eq!(h.first_lost_s, Some(1.0));
+    let b = s.tasks[0].force_band.as_ref().unwrap();
+    assert!((b.from_s - 2.0).abs() < 1e-12);
+    assert_eq!(b.ticks, 200);
+    let rms = ((190.0 * 0.25 + 10.0 * 2.25) / 200.0f64).sqrt();
+    assert!((b.rms_n - rms).abs() < 1e-12, "{}", b.rms_n);
+    assert!((b.peak_n - 1.5).abs() < 1e-12);
+    assert!((b.within_percent - 95.0).abs() < 1e-12);
+    // The tick at 3.0 s had no contact force: the solver's force is 5 N off there.
+    assert!((b.solver_peak_n.unwrap() - 5.0).abs() < 1e-12);
+    assert!((b.solver_within_percent.unwrap() - 99.5).abs() < 1e-12);
+    let text = text(&s);
+    assert!(text.contains("first at 0.500 s, lost in 3 ticks"), "{text}");
+    assert!(text.contains("within ±1 N 95.0 %"), "{text}");
+    // The kinematic robot reports no contact force: no hand contact, no band.
+    let s = summarize(&meta(), &rows, 1.0, PhysicsRun::default(), None);
+    assert!(s.hand_contact.is_none() && s.tasks[0].force_band.is_none());
 }
