@@ -125,7 +125,7 @@ pub fn run_checks(
             every_scene: against.scene.is_none(),
         },
     ));
-    if let Err(d) = physical::physics(program, against.model) {
+    if let Err(d) = physical::physics(program, against.model, None) {
         diags.push(d);
     }
     // A `--model` URDF's joint limits (a file that cannot be read is the run's to report).

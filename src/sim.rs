@@ -133,6 +133,18 @@ pub fn parse_settle(text: &str) -> Result<f64, String> {
     Ok(seconds)
 }
 
+/// `--physics-step` of `taskc run`: 0.1–2 ms.
+pub fn parse_physics_step(text: &str) -> Result<f64, String> {
+    let seconds = parse_seconds(text)?;
+    if !(taskc_sims::rate::MIN_PHYSICS_STEP..=taskc_sims::tiago::TIMESTEP).contains(&seconds) {
+        return Err(format!(
+            "physics step `{}` must be 0.1–2 ms (MuJoCo's default 2 ms is the longest), e.g. 0.25ms",
+            text.trim()
+        ));
+    }
+    Ok(seconds)
+}
+
 /// A duration that must be positive, as `run { duration … }` must: `--duration` of `taskc run`.
 pub fn parse_positive_duration(text: &str) -> Result<f64, String> {
     let seconds = parse_seconds(text)?;

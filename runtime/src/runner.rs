@@ -104,6 +104,9 @@ pub struct Runner<R> {
     pending: Option<blend::Pending>,
     /// The wrist F/T signal path ([`Runner::set_ft`]), and the index of the sensor's frame.
     ft: Option<(FtPipeline, usize)>,
+    /// The hand's contact force averaged over the last tick's physics steps (`None` before the
+    /// first, or for a robot that reports none).
+    contact_mean: Option<[f64; 3]>,
 }
 
 impl<R: PhysicalRobot> Runner<R> {
@@ -132,6 +135,7 @@ impl<R: PhysicalRobot> Runner<R> {
             max_ticks: None,
             ticks: 0,
             physics_steps: 0,
+            contact_mean: None,
             stopped: None,
             blend: None,
             pending: None,
@@ -400,7 +404,12 @@ impl<R: PhysicalRobot> Runner<R> {
             None => None,
         };
         let contacts = self.robot.scene_contacts();
-        let contact_force = self.robot.hand_contact_force();
+        // Over the steps that led here (they may be several per tick), or at this state before
+        // the first tick.
+        let contact_force = self
+            .contact_mean
+            .take()
+            .or_else(|| self.robot.hand_contact_force());
         // The record describes the instant the tick starts from: the virtual robot's position
         // before this tick's command, like the frames and task states the tick computes.
         let q_virtual = self.controller.output().q.clone();
@@ -507,13 +516,23 @@ impl<R: PhysicalRobot> Runner<R> {
             self.stopped = Some(e.into());
             return Ok(record);
         }
+        let mut contact: Option<[f64; 3]> = None;
+        let mut steps = 0.0;
         for _ in 0..self.substeps {
             if let Err(e) = self.robot.step() {
                 self.stopped = Some(e.into());
                 break;
             }
             self.physics_steps += 1;
+            if let Some(f) = self.robot.hand_contact_force() {
+                let sum = contact.get_or_insert([0.0; 3]);
+                for (s, f) in sum.iter_mut().zip(f) {
+                    *s += f;
+                }
+                steps += 1.0;
+            }
         }
+        self.contact_mean = contact.map(|sum| sum.map(|s| s / steps));
         Ok(record)
     }
 

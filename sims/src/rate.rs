@@ -16,6 +16,12 @@
 //! the model's inertia, not from the step; with `implicitfast` the servos hold and follow their
 //! targets alike at every step from 2 ms down to 0.1 ms (`sims/tests/simulation.rs`).
 //!
+//! A finer physics step can be asked for (`taskc run --physics-step`, [`Physics::with_step`]):
+//! k = ⌈Δt / step⌉ steps of Δt / k, the step between [`MIN_PHYSICS_STEP`] and 2 ms. Contact
+//! that slides needs it: a finger dragged over the table at 2 ms steps hops and sticks in ways
+//! that change with the friction coefficient, which a 0.25 ms step resolves (the wiping spec,
+//! README "Wiping").
+//!
 //! What a simulated run accepts is [`MIN_RATE_HZ`] ≤ rate ≤ [`MAX_RATE_HZ`]: below 1 Hz a tick
 //! takes more than 500 physics steps during which the servos' targets stand still (the command
 //! is a staircase of whole seconds); above 10 kHz the physics step falls under 0.1 ms, and a
@@ -30,6 +36,9 @@ use crate::tiago::TIMESTEP;
 pub const MIN_RATE_HZ: f64 = 1.0;
 /// The fastest control rate a simulated run accepts, Hz.
 pub const MAX_RATE_HZ: f64 = 10_000.0;
+
+/// The finest physics step [`Physics::with_step`] accepts, s (as the fastest rate's).
+pub const MIN_PHYSICS_STEP: f64 = 1e-4;
 
 /// The physics of one control tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,6 +72,14 @@ pub enum RateError {
         /// The physics step it would need, µs.
         step_us: f64,
     },
+    /// A physics step outside [`MIN_PHYSICS_STEP`]–2 ms.
+    #[error(
+        "a physics step of {step_ms} ms is outside 0.1–2 ms (MuJoCo's default 2 ms is the longest; 0.1 ms the shortest)"
+    )]
+    Step {
+        /// The step asked for, ms.
+        step_ms: f64,
+    },
     /// Not a positive finite number (the checker refuses those first).
     #[error("a control rate of {rate_hz} Hz is not a positive number")]
     NotPositive {
@@ -80,6 +97,27 @@ impl Physics {
     /// The physics of `rate_hz`, whose period is `1 / rate_hz` (as the IR's `dt_s`).
     pub fn for_rate(rate_hz: f64) -> Result<Physics, RateError> {
         Physics::new(rate_hz, 1.0 / rate_hz)
+    }
+
+    /// The physics of `rate_hz` with steps of at most `max_step` s: k = ⌈Δt / max_step⌉ steps of
+    /// Δt / k (module docs). A `max_step` of 2 ms is [`Physics::for_rate`] exactly.
+    pub fn with_step(rate_hz: f64, max_step: f64) -> Result<Physics, RateError> {
+        let base = Physics::for_rate(rate_hz)?;
+        if !(max_step.is_finite() && (MIN_PHYSICS_STEP..=TIMESTEP).contains(&max_step)) {
+            return Err(RateError::Step {
+                step_ms: max_step * 1e3,
+            });
+        }
+        if base.timestep <= max_step {
+            return Ok(base);
+        }
+        let dt = 1.0 / rate_hz;
+        // A step that divides Δt up to rounding is that many steps, not one more.
+        let substeps = (dt / max_step * (1.0 - 1e-12)).ceil().max(1.0);
+        Ok(Physics {
+            substeps: substeps as usize,
+            timestep: dt / substeps,
+        })
     }
 
     fn new(rate_hz: f64, dt: f64) -> Result<Physics, RateError> {
@@ -118,6 +156,31 @@ impl Physics {
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
+
+    #[test]
+    fn a_finer_step_divides_the_period_and_two_ms_is_the_default_rule() {
+        use super::*;
+        let p = Physics::with_step(500.0, 0.25e-3).unwrap();
+        assert_eq!(p.substeps, 8);
+        assert!((p.timestep - 0.25e-3).abs() < 1e-15);
+        let p = Physics::with_step(500.0, 0.3e-3).unwrap();
+        assert_eq!(p.substeps, 7);
+        assert!(p.timestep <= 0.3e-3);
+        for rate in [500.0, 300.0, 100.0, 1000.0] {
+            assert_eq!(
+                Physics::with_step(rate, TIMESTEP).unwrap(),
+                Physics::for_rate(rate).unwrap()
+            );
+        }
+        // A step longer than the period is the period.
+        assert_eq!(Physics::with_step(5000.0, 1e-3).unwrap().substeps, 1);
+        for bad in [0.0, 5e-5, 3e-3, f64::NAN] {
+            assert!(matches!(
+                Physics::with_step(500.0, bad),
+                Err(RateError::Step { .. })
+            ));
+        }
+    }
 
     use super::*;
 

@@ -257,7 +257,7 @@ impl Session {
     pub fn load(opts: Options, path: &Path, text: &str) -> Result<(Session, String), Refused> {
         let (program, text, warnings) = check(&opts, path, text, None)?;
         let physics =
-            physical::physics(&program, &opts.model).map_err(|d| show(path, &text, &[d]))?;
+            physical::physics(&program, &opts.model, None).map_err(|d| show(path, &text, &[d]))?;
         let start = program
             .run
             .start

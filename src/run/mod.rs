@@ -84,6 +84,12 @@ pub struct RunArgs {
     #[arg(long, value_name = "S")]
     table_softness: Option<f64>,
 
+    /// The longest physics step, e.g. `0.25ms` (0.1–2 ms; default: 2 ms, or less where the control
+    /// period needs it): each tick then takes ⌈Δt / step⌉ MuJoCo steps of equal length. Contact
+    /// that slides (wiping) needs a finer step than free motion.
+    #[arg(long, value_name = "TIME", value_parser = crate::sim::parse_physics_step)]
+    physics_step: Option<f64>,
+
     /// How long to run, e.g. `10s` or `500ms` (positive); overrides the spec's
     /// `run { duration … }`.
     #[arg(long, value_parser = crate::sim::parse_positive_duration)]
@@ -291,7 +297,7 @@ fn execute(
         .clone()
         .unwrap_or_else(|| program.robot.home.clone());
     // The physics follows the control rate: steps of at most 2 ms that divide the period.
-    let physics = match physical::physics(program, &args.model) {
+    let physics = match physical::physics(program, &args.model, args.physics_step) {
         Ok(p) => p,
         Err(d) => {
             eprint!("{}", render_diags(&[d]));

@@ -31,9 +31,14 @@ impl Physical {
     }
 }
 
-/// The physics of `program`'s control rate on `model`. A rate the simulator cannot follow is a
-/// `task::run::rate` diagnostic at the program's `rate` setting.
-pub fn physics(program: &Program, model: &str) -> Result<Physics, Diagnostic> {
+/// The physics of `program`'s control rate on `model`, with steps of at most `max_step` s
+/// (`--physics-step`; `None`: the default rule of `taskc_sims::rate`). A rate the simulator
+/// cannot follow is a `task::run::rate` diagnostic at the program's `rate` setting.
+pub fn physics(
+    program: &Program,
+    model: &str,
+    max_step: Option<f64>,
+) -> Result<Physics, Diagnostic> {
     let run = &program.run;
     if model == KINEMATIC {
         return Ok(Physics {
@@ -41,10 +46,15 @@ pub fn physics(program: &Program, model: &str) -> Result<Physics, Diagnostic> {
             timestep: run.dt_s,
         });
     }
-    Physics::for_rate(run.rate_hz).map_err(|e| {
+    match max_step {
+        Some(step) => Physics::with_step(run.rate_hz, step),
+        None => Physics::for_rate(run.rate_hz),
+    }
+    .map_err(|e| {
         let label = match &e {
             RateError::TooSlow { .. } => "too slow to simulate",
             RateError::TooFast { .. } => "too fast to simulate",
+            RateError::Step { .. } => "with this --physics-step",
             RateError::NotPositive { .. } => "not a rate",
         };
         Diagnostic::error(

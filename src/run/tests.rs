@@ -28,6 +28,7 @@ fn setup() -> (Synthesized, RunMeta) {
         table_height: None,
         table_friction: None,
         table_softness: None,
+        physics_step: None,
         duration: None,
         settle: 0.0,
         log: None,

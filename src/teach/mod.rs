@@ -174,7 +174,7 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
         .start
         .clone()
         .unwrap_or_else(|| program.robot.home.clone());
-    let physics = match physical::physics(&program, &args.model) {
+    let physics = match physical::physics(&program, &args.model, None) {
         Ok(p) => p,
         Err(d) => {
             eprint!("{}", render(&[d], &shown, &checked.source));

@@ -69,9 +69,11 @@ pub struct TickRecord {
     /// The external wrench on the hand the F/T signal path estimated this tick (world frame,
     /// `[fx fy fz τx τy τz]`), when the run has one ([`Runner::set_ft`](super::Runner::set_ft)).
     pub external: Option<[f64; 6]>,
-    /// The force the scene exerted on the hand at the tick's state, world frame, N, from the
-    /// simulator's contact solver ([`PhysicalRobot::hand_contact_force`]
-    /// (crate::PhysicalRobot::hand_contact_force)): independent of the F/T sensor.
+    /// The force the scene exerted on the hand, world frame, N, from the simulator's contact
+    /// solver ([`PhysicalRobot::hand_contact_force`](crate::PhysicalRobot::hand_contact_force)):
+    /// independent of the F/T sensor. The mean over the physics steps that led to the tick's
+    /// state (all of the last tick's; at the first tick, the state's own), so it is zero only
+    /// when the hand touched nothing during the whole last tick.
     pub contact_force: Option<[f64; 3]>,
 }
 

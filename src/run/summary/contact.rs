@@ -166,7 +166,7 @@ impl ContactCount {
 
     /// The hand's contact, when the robot reports it.
     pub fn hand(&self) -> Option<HandContact> {
-        self.reported.then(|| HandContact {
+        self.reported.then_some(HandContact {
             first_s: self.first,
             lost_ticks: self.lost,
             longest_gap_ticks: self.longest_gap,
