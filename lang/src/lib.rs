@@ -37,7 +37,7 @@ mod robot;
 mod scan;
 mod span;
 
-pub use check::limits;
+pub use check::{limits, vocab};
 pub use diagnostic::{Diagnostic, Severity};
 pub use render::{line_col, render};
 pub use robot::RobotProfile;

@@ -25,7 +25,7 @@ use crate::ast::{FtArg, FtValue};
 use crate::ir::{Admittance, AdmittanceLevel};
 
 /// The keys `ft_sensor(…)` takes.
-const KEYS: [&str; 9] = [
+pub const KEYS: [&str; 9] = [
     "level",
     "force_deadband",
     "torque_deadband",

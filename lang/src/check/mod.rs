@@ -37,6 +37,38 @@ pub mod limits {
         MIN_RATE_HZ, MIN_STIFFNESS,
     };
 }
+
+/// What the language knows by name, for editors (completion and hover in `taskc lsp`): the
+/// units with their SI factors, the phase and duration laws with their arguments, the
+/// settings of the sources. The checker reads the same tables.
+pub mod vocab {
+    pub use super::ft_sensor::KEYS as FT_SENSOR_KEYS;
+    pub use super::{DURATION_LAWS, PHASE_LAWS};
+
+    /// The values of `objective` in `run`.
+    pub const OBJECTIVES: [&str; 3] = ["coupled", "thesis", "projected"];
+    /// The arguments of `dmp_mpc(…)` after the DMP.
+    pub const DMP_MPC_ARGS: [&str; 2] = ["horizon", "step"];
+    /// The arguments of `object(…)` after the name.
+    pub const OBJECT_ARGS: [&str; 1] = ["offset"];
+
+    /// A unit as written (`ms`): its factor to SI, the SI unit of its dimension as written
+    /// and the dimension in words (`0.001`, `s`, "a time"); `None` for a unit the language
+    /// does not know.
+    pub fn unit(text: &str) -> Option<(f64, &'static str, &'static str)> {
+        let (dim, factor) = super::units::lookup(text)?;
+        let si = super::units::UNITS
+            .iter()
+            .find(|(_, d, f)| *d == dim && *f == 1.0)
+            .map_or("", |(t, _, _)| *t);
+        Some((factor, si, dim.name()))
+    }
+
+    /// Every unit, as written, in the table's order.
+    pub fn units() -> impl Iterator<Item = &'static str> {
+        super::units::UNITS.iter().map(|(text, _, _)| *text)
+    }
+}
 mod robot;
 mod sources;
 mod stability;
@@ -53,7 +85,7 @@ use units::{Dim, Slot, qspan};
 const DEFAULT_RATE_HZ: f64 = 500.0;
 
 /// The canonical systems (`phase`) and their arguments.
-const PHASE_LAWS: &[(&str, &[&str])] = &[
+pub const PHASE_LAWS: &[(&str, &[&str])] = &[
     ("linear", &["tau"]),
     ("reverse", &["tau"]),
     ("at_goal", &[]),
@@ -62,7 +94,7 @@ const PHASE_LAWS: &[(&str, &[&str])] = &[
 ];
 
 /// The duration systems (`duration_law`) and their arguments.
-const DURATION_LAWS: &[(&str, &[&str])] = &[
+pub const DURATION_LAWS: &[(&str, &[&str])] = &[
     ("constant", &[]),
     ("stretch", &["gain", "threshold", "relax", "max_factor"]),
 ];
@@ -541,11 +573,7 @@ impl Checker<'_> {
                     "thesis" => objective = ir::Objective::Thesis,
                     "projected" => objective = ir::Objective::Projected,
                     _ => {
-                        self.push(names::unknown(
-                            "objective",
-                            name,
-                            &["coupled", "thesis", "projected"],
-                        ));
+                        self.push(names::unknown("objective", name, &vocab::OBJECTIVES));
                         ok = false;
                     }
                 },

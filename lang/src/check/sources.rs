@@ -199,7 +199,11 @@ impl Checker<'_> {
                                 step_span = Some(qspan(&a.value));
                             }
                         }
-                        _ => self.push(names::unknown("argument", &a.key, &["horizon", "step"])),
+                        _ => self.push(names::unknown(
+                            "argument",
+                            &a.key,
+                            &super::vocab::DMP_MPC_ARGS,
+                        )),
                     }
                 }
                 self.mpc_plan_size(horizon, step_s, horizon_span, step_span, src.span);
@@ -239,7 +243,11 @@ impl Checker<'_> {
         let mut seen = false;
         for a in args {
             if a.key.name != "offset" {
-                self.push(names::unknown("argument", &a.key, &["offset"]));
+                self.push(names::unknown(
+                    "argument",
+                    &a.key,
+                    &super::vocab::OBJECT_ARGS,
+                ));
                 continue;
             }
             if std::mem::replace(&mut seen, true) {
