@@ -1,6 +1,6 @@
 //! Tab completion and hints of the interactive prompt: commands, `show` topics, the running
 //! spec's task names, task properties, source forms, the standard library's task templates and
-//! the scene's objects. The words come from the session after every command
+//! the scene's objects (the language's words from [`crate::words`], shared with `taskc lsp`). The words come from the session after every command
 //! ([`Repl::words`](super::commands::Repl::words)); the prompt's thread reads them through a shared [`Shared`].
 
 use std::sync::{Arc, Mutex};
@@ -13,6 +13,7 @@ use rustyline::{Context, Helper};
 use taskc_lang::ast::TASK_KEYWORDS;
 
 use super::commands::HELP;
+use crate::words;
 
 /// Every command word.
 const COMMANDS: [&str; 23] = [
@@ -22,35 +23,6 @@ const COMMANDS: [&str; 23] = [
 ];
 /// What `show` shows.
 const TOPICS: [&str; 6] = ["tasks", "priorities", "ir", "status", "task", "spec"];
-/// The forms of a `source`.
-const SOURCES: [&str; 7] = [
-    "zero",
-    "init",
-    "dmp(",
-    "dmp_mpc(",
-    "object(",
-    "fn(t) ",
-    "position: ",
-];
-/// Task types, after `add task NAME:`.
-const KINDS: [&str; 6] = [
-    "joint.position",
-    "cartesian.position",
-    "cartesian.orientation",
-    "cartesian.pose",
-    "force.indirect",
-    "force.measured",
-];
-/// The standard library's task templates (`stdlib/std/tasks.task`).
-const TEMPLATES: [&str; 6] = [
-    "posture_damping",
-    "joint_limits",
-    "hold_pose",
-    "hold_position",
-    "hold_orientation",
-    "follow_push",
-];
-
 /// The words of the running session that completion offers.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Words {
@@ -86,9 +58,8 @@ impl ReplHelper {
 /// The candidates for the word ending at `pos` of `line`: the word's start and the words.
 pub fn candidates(line: &str, pos: usize, words: &Words) -> (usize, Vec<String>) {
     let before = &line[..pos];
-    let start = before
-        .rfind(|c: char| c.is_whitespace() || c == '(' || c == ',')
-        .map_or(0, |i| i + 1);
+    // After the last separator, whatever its width in bytes (a non-ASCII space).
+    let start = words::after_last(before, |c| c.is_whitespace() || c == '(' || c == ',');
     let partial = &before[start..];
     let done: Vec<&str> = before[..start].split_whitespace().collect();
     let tasks = || words.tasks.iter().map(String::as_str).collect::<Vec<_>>();
@@ -104,10 +75,8 @@ pub fn candidates(line: &str, pos: usize, words: &Words) -> (usize, Vec<String>)
         ["set", _, "source", ..] if before.contains("object(") && !before.ends_with(')') => {
             words.objects.iter().map(String::as_str).collect()
         }
-        ["set", _, "source", ..] => SOURCES.to_vec(),
-        ["add", "task", name] if name.ends_with(':') => {
-            KINDS.iter().chain(&TEMPLATES).copied().collect()
-        }
+        ["set", _, "source", ..] => words::SOURCES.to_vec(),
+        ["add", "task", name] if name.ends_with(':') => words::task_bases(),
         _ => Vec::new(),
     };
     let found = pool
