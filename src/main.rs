@@ -15,11 +15,13 @@ mod dmp;
 mod files;
 mod fmt;
 mod ft_args;
+mod lsp;
 mod preflight;
 mod repl;
 mod run;
 mod sim;
 mod teach;
+mod words;
 
 /// taskc: program a robot by priorities. A declarative language for task hierarchies, its
 /// compiler, and an interpreter that runs it on the PAL TIAGo simulated in MuJoCo.
@@ -85,6 +87,11 @@ enum Command {
     /// the end-effector came to the operator's targets.
     /// Exit status 1 if the spec has errors, or the teaching or the fit failed.
     Teach(teach::TeachArgs),
+    /// Serve the Language Server Protocol on standard input and output for editors: diagnostics
+    /// (those of `taskc check`), hover, completion, go to definition, references, formatting
+    /// (`taskc fmt`'s), document symbols and inlay hints. Exit status 0 after `shutdown` and
+    /// `exit`, 1 on `exit` without `shutdown`.
+    Lsp(lsp::LspArgs),
     /// Print the completion script of a shell for taskc's commands and options, e.g.
     /// `taskc completions bash > ~/.local/share/bash-completion/completions/taskc`.
     Completions {
@@ -147,6 +154,11 @@ fn run(command: Command) -> ExitCode {
         Command::Teach(args) => match teach::run(&args) {
             Ok(0) => Ok(()),
             Ok(code) => return ExitCode::from(code),
+            Err(message) => Err(message),
+        },
+        Command::Lsp(args) => match lsp::run(&args) {
+            Ok(true) => Ok(()),
+            Ok(false) => return ExitCode::FAILURE,
             Err(message) => Err(message),
         },
         Command::Sim(args) => sim::run(&args),
