@@ -3,7 +3,8 @@
 //!
 //! - `a_session_checks_hovers_completes_navigates_formats_and_exits_cleanly`: every feature
 //!   once, with a non-ASCII comment before the error (UTF-16 columns).
-//! - `related_information_points_at_the_declarations`, `exit_without_shutdown_is_status_1`.
+//! - `related_information_points_at_the_declarations`,
+//!   `malformed_requests_get_errors_and_exit_without_shutdown_is_status_1`.
 //! - `mutants_never_kill_the_server`: seeded mutations of the examples (the number, unit and
 //!   line mutations of `run_fuzz.rs`, plus cuts and stray characters) through didChange, with
 //!   hover, completion, definition, references at many positions, formatting, symbols and
@@ -277,6 +278,15 @@ fn a_session_checks_hovers_completes_navigates_formats_and_exits_cleanly() {
         json!({"line": 0, "character": 0})
     );
 
+    // Closing the document clears its diagnostics.
+    c.change(&uri, 4, BROKEN);
+    assert!(!c.diagnostics(&uri, 4).is_empty());
+    c.notify(
+        "textDocument/didClose",
+        json!({"textDocument": {"uri": uri}}),
+    );
+    assert_eq!(c.diagnostics_at(&uri, Value::Null), Vec::<Value>::new());
+
     let status = c.shutdown();
     assert_eq!(status.code(), Some(0));
 }
@@ -327,9 +337,20 @@ fn related_information_points_at_the_declarations() {
 }
 
 #[test]
-fn exit_without_shutdown_is_status_1() {
+fn malformed_requests_get_errors_and_exit_without_shutdown_is_status_1() {
     let dir = common::temp("lsp", "exit");
     let (mut c, _) = Client::start(&binary(), &dir, Value::Null);
+    // Parameters of the wrong shape: InvalidParams; an unknown method: MethodNotFound; a
+    // document never opened: null.
+    let r = c.request_raw("textDocument/hover", json!({"textDocument": 3}));
+    assert_eq!(r["error"]["code"], -32602, "{r}");
+    let r = c.request_raw("textDocument/rename", json!({}));
+    assert_eq!(r["error"]["code"], -32601, "{r}");
+    let r = c.request_raw(
+        "textDocument/hover",
+        at("file:///nowhere.task", json!({"line": 0, "character": 0})),
+    );
+    assert_eq!(r["result"], Value::Null, "{r}");
     c.notify("exit", Value::Null);
     assert_eq!(c.wait().code(), Some(1));
 }

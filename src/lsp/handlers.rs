@@ -157,7 +157,8 @@ fn located<'a>(
 }
 
 /// Handles one notification; malformed parameters are ignored (a notification has no answer).
-pub fn notification(server: &mut Server, n: &Notification) {
+/// Returns the URI of the document `didClose` closed.
+pub fn notification(server: &mut Server, n: &Notification) -> Option<Uri> {
     match n.method.as_str() {
         "textDocument/didOpen" => {
             if let Ok(p) = params::<DidOpenTextDocumentParams>(&n.params) {
@@ -191,8 +192,10 @@ pub fn notification(server: &mut Server, n: &Notification) {
         "textDocument/didClose" => {
             if let Ok(p) = params::<DidCloseTextDocumentParams>(&n.params) {
                 server.docs.remove(&p.text_document.uri);
+                return Some(p.text_document.uri);
             }
         }
         _ => {}
     }
+    None
 }

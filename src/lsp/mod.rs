@@ -132,7 +132,16 @@ pub fn serve(connection: &Connection) -> Result<bool, String> {
                 send(connection, response);
             }
             Message::Notification(n) if n.method == "exit" => return Ok(shutting_down),
-            Message::Notification(n) => server.notify(n),
+            Message::Notification(n) => {
+                if let Some(uri) = server.notify(n) {
+                    // A closed document's diagnostics are cleared.
+                    let params = serde_json::json!({"uri": uri, "diagnostics": []});
+                    send(
+                        connection,
+                        Notification::new("textDocument/publishDiagnostics".into(), params),
+                    );
+                }
+            }
             Message::Response(_) => {}
         }
         if connection.receiver.is_empty() {
@@ -171,9 +180,14 @@ impl Server {
     }
 
     /// Handles one notification (open, change, close); a panic is caught as for requests.
-    fn notify(&mut self, n: Notification) {
-        if catch_unwind(AssertUnwindSafe(|| handlers::notification(self, &n))).is_err() {
-            self.forget_analyses();
+    /// Returns the URI of a document it closed.
+    fn notify(&mut self, n: Notification) -> Option<Uri> {
+        match catch_unwind(AssertUnwindSafe(|| handlers::notification(self, &n))) {
+            Ok(closed) => closed,
+            Err(_) => {
+                self.forget_analyses();
+                None
+            }
         }
     }
 

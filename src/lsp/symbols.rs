@@ -1,6 +1,8 @@
 //! Document symbols (the outline: tasks with their type, DMPs, priority statements, the robot
 //! and the run block) and inlay hints (each task's priority rank after its name).
 
+use std::collections::HashMap;
+
 use lsp_types::{DocumentSymbol, InlayHint, InlayHintKind, InlayHintLabel, SymbolKind};
 use taskc_lang::ast::{self, Item, PriorityStmt};
 
@@ -85,6 +87,13 @@ pub fn inlay_hints(text: &str, analysis: &Analysis, range: (usize, usize)) -> Ve
         return Vec::new();
     };
     let ranks = program.priority.ranks();
+    // The IR holds each name once, in declaration order.
+    let by_name: HashMap<&str, usize> = program
+        .tasks
+        .iter()
+        .enumerate()
+        .map(|(i, t)| (t.name.as_str(), i))
+        .collect();
     let decls = file.items.iter().filter_map(|i| match i {
         Item::Task(t) => Some(t),
         _ => None,
@@ -94,8 +103,7 @@ pub fn inlay_hints(text: &str, analysis: &Analysis, range: (usize, usize)) -> Ve
             (t.name.span.end as usize) >= range.0 && (t.name.span.start as usize) <= range.1
         })
         .filter_map(|t| {
-            // The IR holds each name once, in declaration order.
-            let i = program.tasks.iter().position(|p| p.name == t.name.name)?;
+            let i = *by_name.get(t.name.name.as_str())?;
             let level = program.tasks[i].level;
             let mut label = format!("priority {}", ranks.get(i).copied().unwrap_or(0));
             if level != 0.0 {

@@ -116,6 +116,12 @@ impl Client {
 
     /// Waits for the `publishDiagnostics` of `uri` at `version`; returns its diagnostics.
     pub fn diagnostics(&mut self, uri: &str, version: i64) -> Vec<Value> {
+        self.diagnostics_at(uri, json!(version))
+    }
+
+    /// Waits for the `publishDiagnostics` of `uri` whose `version` is `version` (`null`: a
+    /// closed document's); returns its diagnostics.
+    pub fn diagnostics_at(&mut self, uri: &str, version: Value) -> Vec<Value> {
         let deadline = Instant::now() + TIMEOUT;
         let matches = |m: &Value| {
             m["method"] == "textDocument/publishDiagnostics"
