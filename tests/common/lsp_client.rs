@@ -244,7 +244,8 @@ fn read_message(reader: &mut impl BufRead) -> Option<Value> {
 /// The binary the tests drive: `TASKC_LSP_BIN` if set (the latency measurement runs a release
 /// build this way), else the one cargo built for the test.
 pub fn binary() -> PathBuf {
+    // Absolute: the server runs in the folder of the files it checks.
     std::env::var_os("TASKC_LSP_BIN")
-        .map(PathBuf::from)
+        .map(|p| std::path::absolute(&p).unwrap_or_else(|_| PathBuf::from(p)))
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_taskc")))
 }
