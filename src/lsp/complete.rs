@@ -7,7 +7,7 @@
 //! with the REPL's prompt), the language's tables (`TASK_KEYWORDS`, `vocab`), the file's
 //! declarations (tasks, DMPs), its robot (frames, joints: [`RobotSource`]) and the scene.
 
-use lsp_types::{CompletionItem, CompletionItemKind};
+use lsp_types::{CompletionItem, CompletionItemKind, Documentation, MarkupContent, MarkupKind};
 use taskc_lang::ast::{self, ROBOT_KEYWORDS, RUN_KEYWORDS, TASK_KEYWORDS};
 use taskc_lang::vocab;
 
@@ -65,13 +65,41 @@ pub fn complete(text: &str, at: usize, known: &Known<'_>) -> (usize, Vec<Complet
     let found = items
         .into_iter()
         .filter(|(w, _)| w.starts_with(partial) && w != partial)
-        .map(|(label, kind)| CompletionItem {
-            label,
-            kind: Some(kind),
-            ..Default::default()
+        .map(|(label, kind)| {
+            let (detail, documentation) = describe(&label, kind);
+            CompletionItem {
+                label,
+                kind: Some(kind),
+                detail,
+                documentation: documentation.map(|d| {
+                    Documentation::MarkupContent(MarkupContent {
+                        kind: MarkupKind::Markdown,
+                        value: d,
+                    })
+                }),
+                ..Default::default()
+            }
         })
         .collect();
     (at - line.len() + word_start, found)
+}
+
+/// A completion's detail and documentation: a template's module and comment, a unit's SI value.
+fn describe(label: &str, kind: CompletionItemKind) -> (Option<String>, Option<String>) {
+    match kind {
+        CompletionItemKind::CLASS => match stdlib::template(label) {
+            Some((m, t)) => (
+                Some(format!("template ({})", m.path)),
+                Some(m.doc_above(t.span)),
+            ),
+            None => (Some("task type".to_string()), None),
+        },
+        CompletionItemKind::UNIT => (
+            vocab::unit(label).map(|(factor, si, dim)| format!("{dim}: 1 {label} = {factor} {si}")),
+            None,
+        ),
+        _ => (None, None),
+    }
 }
 
 /// The words that may start after `head` (the line before the word being typed) in `block`.

@@ -81,7 +81,7 @@ fn name(path: &Path, analysis: &Analysis, o: &Occurrence) -> Option<String> {
             Some(format!(
                 "**module `{}`**\n\n{}",
                 m.path,
-                stdlib::doc_above(m.text, m.text.find("\n\n").unwrap_or(0) + 1)
+                stdlib::leading_comment(m.text)
             ))
         }
     }
@@ -126,7 +126,12 @@ fn task(analysis: &Analysis, name: &str) -> String {
         list(&t.gains.k)
     );
     if let Some(k) = t.stiffness {
-        let _ = write!(s, "\n\nstiffness {} N/m, {} N·m/rad", k.force, k.torque);
+        let _ = write!(
+            s,
+            "\n\nstiffness {} N/m, {} N·m/rad",
+            ir_num(k.force),
+            ir_num(k.torque)
+        );
     }
     s.push_str("\n\n");
     s.push_str(&priority_row(program, i));
@@ -259,9 +264,9 @@ fn dmp(path: &Path, analysis: &Analysis, name: &str) -> String {
                 "\n\n{}: {} DoF, τ = {} s, {} kernels (width scale {}); parts: {parts}",
                 p.kind().name(),
                 p.dof(),
-                p.tau(),
+                ir_num(p.tau()),
                 k.len(),
-                k.width_scale()
+                ir_num(k.width_scale())
             );
         }
         None => s.push_str("\n\n_(the file does not load: see the diagnostic)_"),
@@ -294,9 +299,15 @@ fn quantity(text: &str, q: &QuantityAt) -> Option<String> {
     Some(format!("`{written}` = {value} {si} ({dim})"))
 }
 
-/// A number for the reader: shortest round-trip text.
+/// A number for the reader: six significant digits, without trailing zeros (`0.05`,
+/// `1.5708`, `8.202`, `1e-9`).
 fn ir_num(v: f64) -> String {
-    format!("{v}")
+    let rounded: f64 = format!("{v:.5e}").parse().unwrap_or(v);
+    if rounded != 0.0 && !(1e-4..1e9).contains(&rounded.abs()) {
+        format!("{rounded:e}")
+    } else {
+        format!("{rounded}")
+    }
 }
 
 fn list(values: &[f64]) -> String {
@@ -331,6 +342,11 @@ mod tests {
             Some("`50 ms` = 0.05 s (a time)")
         );
         assert_eq!(list(&[80.0, 80.0]), "80");
+        assert_eq!(ir_num(8.20199999999958), "8.202");
+        assert_eq!(ir_num(90.0 * std::f64::consts::PI / 180.0), "1.5708");
+        assert_eq!(ir_num(1e-9), "1e-9");
+        assert_eq!(ir_num(-1e300), "-1e300");
+        assert_eq!(ir_num(f64::INFINITY), "inf");
         assert_eq!(list(&[1.0, 2.0]), "[1, 2]");
     }
 }

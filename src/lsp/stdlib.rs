@@ -108,6 +108,16 @@ pub fn doc_above(text: &str, at: usize) -> String {
     lines.join("\n")
 }
 
+/// The comment lines at the top of `text` (a module's documentation), markers removed.
+pub fn leading_comment(text: &str) -> String {
+    let lines: Vec<&str> = text
+        .lines()
+        .map_while(|l| l.trim_start().strip_prefix("//"))
+        .map(|rest| rest.strip_prefix(' ').unwrap_or(rest))
+        .collect();
+    lines.join("\n")
+}
+
 /// The folder of the cached copies: `taskc-lsp-VERSION` in the OS temporary folder.
 pub fn cache_dir() -> PathBuf {
     std::env::temp_dir().join(format!("taskc-lsp-{}", env!("CARGO_PKG_VERSION")))
@@ -235,5 +245,6 @@ mod tests {
         assert!(urdf_line(tiago::URDF, "link", tiago::EE_LINK).is_some());
         assert_eq!(doc_above("// a\n// b\ntask", 10), "a\nb");
         assert_eq!(doc_above("x\ntask", 2), "");
+        assert_eq!(leading_comment("// a\n//\n// b\nrobot"), "a\n\nb");
     }
 }
