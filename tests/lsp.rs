@@ -5,8 +5,9 @@
 //!   once, with a non-ASCII comment before the error (UTF-16 columns).
 //! - `related_information_points_at_the_declarations`,
 //!   `malformed_requests_get_errors_and_exit_without_shutdown_is_status_1`.
-//! - `mutants_never_kill_the_server`: seeded mutations of the examples (the number, unit and
-//!   line mutations of `run_fuzz.rs`, plus cuts and stray characters) through didChange, with
+//! - `mutants_never_kill_the_server`: the examples and every spec of the other suites (`lang`'s
+//!   golden cases, `tests/cases/`, `tests/check_json/`), then seeded mutations of them (the
+//!   number, unit and line mutations of `run_fuzz.rs`, plus cuts and stray text) through didChange, with
 //!   hover, completion, definition, references at many positions, formatting, symbols and
 //!   inlay hints on each; every request must be answered without an error.
 //! - `latency_from_change_to_diagnostics`: didChange → publishDiagnostics on the largest
@@ -355,6 +356,38 @@ fn malformed_requests_get_errors_and_exit_without_shutdown_is_status_1() {
     assert_eq!(c.wait().code(), Some(1));
 }
 
+/// Every `.task` file under `dir`, recursively.
+fn task_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            task_files(&path, out);
+        } else if path.extension().is_some_and(|x| x == "task") {
+            out.push(path);
+        }
+    }
+}
+
+/// The corpus the mutants come from: the examples, and the specs the other suites check
+/// (`lang`'s golden good and bad cases, the controller cases, `check --format json`'s).
+fn corpus() -> Vec<(String, String)> {
+    let root = common::root();
+    let mut files = Vec::new();
+    for dir in ["examples", "lang/tests", "tests/cases", "tests/check_json"] {
+        task_files(&root.join(dir), &mut files);
+    }
+    files.sort();
+    files
+        .into_iter()
+        .map(|p| {
+            (
+                p.display().to_string(),
+                std::fs::read_to_string(&p).unwrap(),
+            )
+        })
+        .collect()
+}
+
 /// The examples, as (name, text).
 fn examples() -> Vec<(String, String)> {
     let root = common::root().join("examples");
@@ -474,7 +507,7 @@ fn positions(text: &str, rng: &mut ChaCha8Rng, n: usize) -> Vec<Value> {
         .collect()
 }
 
-/// Mutants per `cargo test` (`TASKC_LSP_MUTANTS` for more).
+/// Mutants per `cargo test` (`TASKC_LSP_MUTANTS` for more, `TASKC_LSP_SEED` for others).
 const MUTANTS: usize = 150;
 
 #[test]
@@ -483,11 +516,16 @@ fn mutants_never_kill_the_server() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(MUTANTS);
-    let examples = examples();
+    let examples = corpus();
+    assert!(examples.len() > 100, "{} specs", examples.len());
     let dir = common::root().join("examples");
     let (mut c, _) = Client::start(&binary(), &dir, Value::Null);
     let uri = file_uri(&dir.join("fuzz-mutant.task"));
-    let mut rng = ChaCha8Rng::seed_from_u64(18);
+    let seed = std::env::var("TASKC_LSP_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(18);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     c.open(&uri, "");
     c.diagnostics(&uri, 1);
     let mut texts: Vec<String> = examples.iter().map(|(_, t)| t.clone()).collect();
