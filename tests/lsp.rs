@@ -3,7 +3,8 @@
 //!
 //! - `a_session_checks_hovers_completes_navigates_formats_and_exits_cleanly`: every feature
 //!   once, with a non-ASCII comment before the error (UTF-16 columns).
-//! - `related_information_points_at_the_declarations`,
+//! - `a_handler_that_panics_answers_an_error_and_the_server_goes_on` (the `catch_unwind` belt),
+//!   `related_information_points_at_the_declarations`,
 //!   `malformed_requests_get_errors_and_exit_without_shutdown_is_status_1`.
 //! - `mutants_never_kill_the_server`: the examples and every spec of the other suites (`lang`'s
 //!   golden cases, `tests/cases/`, `tests/check_json/`), then seeded mutations of them (the
@@ -290,6 +291,36 @@ fn a_session_checks_hovers_completes_navigates_formats_and_exits_cleanly() {
 
     let status = c.shutdown();
     assert_eq!(status.code(), Some(0));
+}
+
+#[test]
+fn a_handler_that_panics_answers_an_error_and_the_server_goes_on() {
+    let dir = session_dir("panic");
+    let (mut c, _) = Client::start_with(
+        &binary(),
+        &dir,
+        Value::Null,
+        &[("TASKC_LSP_TEST_PANIC", "1")],
+    );
+    let uri = file_uri(&dir.join("t.task"));
+    c.open(&uri, BROKEN);
+    assert!(!c.diagnostics(&uri, 1).is_empty());
+    let r = c.request_raw("taskc/testPanic", Value::Null);
+    assert_eq!(r["error"]["code"], -32603, "{r}");
+    // The documents are checked again, and every request still answers.
+    let diags = c.diagnostics(&uri, 1);
+    assert!(
+        diags.iter().any(|d| d["code"] == "task::ir::unknown_name"),
+        "{diags:?}"
+    );
+    let hover = c.request("textDocument/hover", at(&uri, pos(BROKEN, "reach:", 1)));
+    assert!(
+        hover["contents"]["value"]
+            .as_str()
+            .unwrap_or("")
+            .contains("reach")
+    );
+    assert_eq!(c.shutdown().code(), Some(0));
 }
 
 #[test]

@@ -137,6 +137,10 @@ pub fn request(server: &mut Server, req: &Request) -> Result<Value, Failure> {
             );
             json(super::symbols::inlay_hints(v.text, v.analysis, range))
         }
+        // The test of the `catch_unwind` belt: a handler that panics, only when asked for.
+        "taskc/testPanic" if std::env::var_os("TASKC_LSP_TEST_PANIC").is_some() => {
+            panic!("taskc/testPanic: a handler panicked on purpose")
+        }
         other => Err((
             ErrorCode::MethodNotFound,
             format!("taskc lsp does not handle `{other}`"),

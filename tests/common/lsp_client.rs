@@ -36,8 +36,19 @@ impl Client {
     /// Starts `binary lsp` in `dir` and completes the handshake with `options` as
     /// `initializationOptions`; returns the client and the `initialize` result.
     pub fn start(binary: &Path, dir: &Path, options: Value) -> (Client, Value) {
+        Client::start_with(binary, dir, options, &[])
+    }
+
+    /// [`Client::start`] with environment variables set for the server.
+    pub fn start_with(
+        binary: &Path,
+        dir: &Path,
+        options: Value,
+        env: &[(&str, &str)],
+    ) -> (Client, Value) {
         let mut child = Command::new(binary)
             .arg("lsp")
+            .envs(env.iter().copied())
             .current_dir(dir)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
