@@ -268,6 +268,7 @@ fn a_session_checks_hovers_completes_navigates_formats_and_exits_cleanly() {
     // Formatting: the edits of `taskc fmt`.
     let messy = fixed.replace("    gains   D 20, K 100", "  gains D 20,K 100");
     c.change(&uri, 3, &messy);
+    assert_eq!(c.diagnostics(&uri, 3), Vec::<Value>::new());
     let edits = c.request(
         "textDocument/formatting",
         json!({"textDocument": {"uri": uri}, "options": {"tabSize": 4, "insertSpaces": true}}),
@@ -278,6 +279,18 @@ fn a_session_checks_hovers_completes_navigates_formats_and_exits_cleanly() {
     assert_eq!(
         edits[0]["range"]["start"],
         json!({"line": 0, "character": 0})
+    );
+
+    // A save checks again: the DMP file it reads is gone now.
+    std::fs::remove_file(dir.join("grasp.dmp.json")).unwrap();
+    c.notify(
+        "textDocument/didSave",
+        json!({"textDocument": {"uri": uri}}),
+    );
+    let diags = c.diagnostics(&uri, 3);
+    assert!(
+        diags.iter().any(|d| d["code"] == "task::ir::dmp_file"),
+        "{diags:?}"
     );
 
     // Closing the document clears its diagnostics.
@@ -300,7 +313,7 @@ fn a_handler_that_panics_answers_an_error_and_the_server_goes_on() {
         &binary(),
         &dir,
         Value::Null,
-        &[("TASKC_LSP_TEST_PANIC", "1")],
+        &[("TASKC_LSP_TEST_PANIC", "1"), ("RUST_BACKTRACE", "0")],
     );
     let uri = file_uri(&dir.join("t.task"));
     c.open(&uri, BROKEN);

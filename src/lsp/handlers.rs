@@ -4,9 +4,10 @@
 use lsp_server::{ErrorCode, Notification, Request};
 use lsp_types::{
     CompletionParams, CompletionResponse, DidChangeTextDocumentParams, DidCloseTextDocumentParams,
-    DidOpenTextDocumentParams, DocumentFormattingParams, DocumentSymbolParams,
-    GotoDefinitionParams, GotoDefinitionResponse, Hover, HoverContents, HoverParams,
-    InlayHintParams, MarkupContent, MarkupKind, Position, ReferenceParams, TextEdit, Uri,
+    DidOpenTextDocumentParams, DidSaveTextDocumentParams, DocumentFormattingParams,
+    DocumentSymbolParams, GotoDefinitionParams, GotoDefinitionResponse, Hover, HoverContents,
+    HoverParams, InlayHintParams, MarkupContent, MarkupKind, Position, ReferenceParams, TextEdit,
+    Uri,
 };
 use serde::de::DeserializeOwned;
 use serde_json::Value;
@@ -191,6 +192,14 @@ pub fn notification(server: &mut Server, n: &Notification) -> Option<Uri> {
                     }
                 }
                 doc.set_text(p.text_document.version, text);
+            }
+        }
+        "textDocument/didSave" => {
+            if let Ok(p) = params::<DidSaveTextDocumentParams>(&n.params)
+                && let Some(doc) = server.docs.get_mut(&p.text_document.uri)
+            {
+                let (version, text) = (doc.version, std::mem::take(&mut doc.text));
+                doc.set_text(version, p.text.unwrap_or(text));
             }
         }
         "textDocument/didClose" => {

@@ -19,7 +19,8 @@
 //! | [`symbols`] | document symbols, inlay hints (priority ranks) |
 //! | [`stdlib`] | the standard library's modules parsed, and their read-only copies on disk |
 //!
-//! Diagnostics: after an edit (full-text sync) the document is re-checked once the queue of
+//! Diagnostics: after an edit (full-text sync) or a save (a DMP or model file the document reads
+//! may have changed) the document is re-checked once the queue of
 //! incoming messages is empty, so a burst of edits is checked once, for its last text; a
 //! request on an edited document checks it first. Formatting is `taskc fmt`'s
 //! ([`taskc_lang::fmt::format`]). Run-time checks are against `initializationOptions`
@@ -33,7 +34,7 @@ use clap::Args;
 use lsp_server::{Connection, ErrorCode, Message, Notification, Request, Response};
 use lsp_types::{
     CompletionOptions, InitializeParams, OneOf, ServerCapabilities, TextDocumentSyncCapability,
-    TextDocumentSyncKind, Uri,
+    TextDocumentSyncKind, TextDocumentSyncOptions, TextDocumentSyncSaveOptions, Uri,
 };
 use serde_json::Value;
 
@@ -78,7 +79,16 @@ pub fn run(_args: &LspArgs) -> Result<bool, String> {
 /// The capabilities the server announces.
 fn capabilities() -> ServerCapabilities {
     ServerCapabilities {
-        text_document_sync: Some(TextDocumentSyncCapability::Kind(TextDocumentSyncKind::FULL)),
+        text_document_sync: Some(TextDocumentSyncCapability::Options(
+            TextDocumentSyncOptions {
+                open_close: Some(true),
+                change: Some(TextDocumentSyncKind::FULL),
+                // On save the file is checked again: a DMP or model file it reads may have
+                // changed.
+                save: Some(TextDocumentSyncSaveOptions::Supported(true)),
+                ..Default::default()
+            },
+        )),
         hover_provider: Some(lsp_types::HoverProviderCapability::Simple(true)),
         completion_provider: Some(CompletionOptions {
             trigger_characters: Some(vec![".".into(), "(".into(), "[".into(), ":".into()]),
