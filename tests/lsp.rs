@@ -219,6 +219,15 @@ fn a_session_checks_hovers_completes_navigates_formats_and_exits_cleanly() {
             .unwrap_or("")
             .contains("<link name=\"ee_link\"")
     );
+    let def = c.request(
+        "textDocument/definition",
+        at(&uri, pos(&fixed, "grasp.dmp.json", 2)),
+    );
+    assert_eq!(
+        def[0]["uri"],
+        file_uri(&dir.join("grasp.dmp.json")).as_str(),
+        "{def}"
+    );
     let refs = c.request(
         "textDocument/references",
         json!({"textDocument": {"uri": uri}, "position": pos(&fixed, "reach:", 1),

@@ -6,7 +6,8 @@
 //! - a quantity (its number or its unit): the value in SI (`50 ms` → `0.05 s`);
 //! - a DMP: its file, and from the file when it loads: kind, DoF, τ, kernels;
 //! - a template: its comment and text in the standard library;
-//! - a frame: its link; a joint: its index in q; a module: what it gives.
+//! - a frame: its link; a joint: its index in q; a module: what it gives; a DMP's path: the
+//!   DMP.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -76,6 +77,21 @@ fn name(path: &Path, analysis: &Analysis, o: &Occurrence) -> Option<String> {
             ))
         }
         SymKind::Object => Some(format!("**scene object `{}`**", o.name)),
+        SymKind::File => {
+            let file = analysis.ast.as_ref()?;
+            // A DMP's file: the DMP's hover; a model: where it is.
+            let dmp_name = file.items.iter().find_map(|i| match i {
+                ast::Item::Dmp(d) if d.path.span == o.span => Some(d.name.name.as_str()),
+                _ => None,
+            });
+            match dmp_name {
+                Some(n) => Some(dmp(path, analysis, n)),
+                None => Some(format!(
+                    "**model** `{}`, relative to this file's folder",
+                    o.name
+                )),
+            }
+        }
         SymKind::Module => {
             let m = stdlib::find_module(&o.name)?;
             Some(format!(

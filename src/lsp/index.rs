@@ -27,6 +27,8 @@ pub enum SymKind {
     Object,
     /// A standard-library module (`use std::tasks`).
     Module,
+    /// A file path literal: a DMP's file, a robot's model (the name is the path as written).
+    File,
 }
 
 /// One name as written.
@@ -108,6 +110,15 @@ impl Index {
         });
     }
 
+    fn file(&mut self, path: &ast::StrLit) {
+        self.names.push(Occurrence {
+            kind: SymKind::File,
+            name: path.value.clone(),
+            span: path.span,
+            def: false,
+        });
+    }
+
     fn item(&mut self, item: &Item) {
         match item {
             Item::Use(u) => self.names.push(Occurrence {
@@ -126,11 +137,15 @@ impl Index {
                             }
                         }
                         RobotPropKind::Home(v) => self.vector(v, None, v.span),
-                        RobotPropKind::Model(_) | RobotPropKind::Base(_) => {}
+                        RobotPropKind::Model(path) => self.file(path),
+                        RobotPropKind::Base(_) => {}
                     }
                 }
             }
-            Item::Dmp(d) => self.name(SymKind::Dmp, &d.name, true),
+            Item::Dmp(d) => {
+                self.name(SymKind::Dmp, &d.name, true);
+                self.file(&d.path);
+            }
             Item::Task(t) => {
                 self.name(SymKind::Task, &t.name, true);
                 if let ast::TaskBase::Template(id) = &t.base {

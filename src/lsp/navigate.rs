@@ -1,6 +1,7 @@
 //! Go to definition and find references.
 //!
 //! - a task or DMP: its declaration in the file; references: every place the file names it;
+//! - a DMP's or a model's path: the file, relative to the document's folder;
 //! - a template (`task rest: posture_damping`) or a module (`use std::tasks`): the
 //!   standard library's text, in the read-only copy [`stdlib::cached_module`] writes;
 //! - a frame or a joint: where the robot declares it (the file's own `robot` item, or the copy
@@ -49,6 +50,17 @@ pub fn definition(
             .collect(),
         SymKind::Frame | SymKind::Joint => robot_definition(o, path, analysis, &here),
         SymKind::Object => Vec::new(),
+        SymKind::File => {
+            // Relative to the document's folder, when the file is there.
+            let base = path.parent().unwrap_or_else(|| Path::new("."));
+            std::path::absolute(base.join(&o.name))
+                .ok()
+                .filter(|f| f.is_file())
+                .and_then(|f| uri::from_path(&f))
+                .map(|u| Location::new(u, Range::default()))
+                .into_iter()
+                .collect()
+        }
     }
 }
 
