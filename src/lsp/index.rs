@@ -78,16 +78,19 @@ impl Index {
 
     /// The name whose span holds byte `at` (its end included, where a cursor after a word is).
     pub fn name_at(&self, at: usize) -> Option<&Occurrence> {
-        self.names
-            .iter()
-            .find(|o| o.span.start as usize <= at && at <= o.span.end as usize)
+        // Sorted by start and never overlapping: the last name starting at or before `at`.
+        let i = self.names.partition_point(|o| o.span.start as usize <= at);
+        let o = self.names.get(i.checked_sub(1)?)?;
+        (at <= o.span.end as usize).then_some(o)
     }
 
     /// The quantity whose span holds byte `at`.
     pub fn quantity_at(&self, at: usize) -> Option<&QuantityAt> {
-        self.quantities
-            .iter()
-            .find(|q| q.span.start as usize <= at && at < q.span.end as usize)
+        let i = self
+            .quantities
+            .partition_point(|q| q.span.start as usize <= at);
+        let q = self.quantities.get(i.checked_sub(1)?)?;
+        (at < q.span.end as usize).then_some(q)
     }
 
     /// Every occurrence of `name` as a `kind`, declarations first.
