@@ -643,21 +643,37 @@ fn many_tasks(n: usize) -> String {
 }
 
 /// The median time from didChange to publishDiagnostics over `rounds` edits of `text` (each
-/// edit appends a comment, so the text differs).
-fn latency(c: &mut Client, uri: &str, text: &str, first_version: i64, rounds: usize) -> Duration {
+/// edit appends a comment, so the text differs), and the number of diagnostics.
+fn latency(
+    c: &mut Client,
+    uri: &str,
+    text: &str,
+    first_version: i64,
+    rounds: usize,
+) -> (Duration, usize) {
     let mut times = Vec::new();
+    let mut count = 0;
     for r in 0..rounds {
         let version = first_version + r as i64;
         let edited = format!("{text}// edit {r}\n");
         let start = Instant::now();
         c.change(uri, version, &edited);
-        let diags = c.diagnostics(uri, version);
+        count = c.diagnostics(uri, version).len();
         times.push(start.elapsed());
-        assert!(
-            diags.iter().all(|d| d["severity"] != 1),
-            "the spec checks clean: {diags:?}"
-        );
     }
+    times.sort();
+    (times[times.len() / 2], count)
+}
+
+/// The median time of `rounds` requests.
+fn request_time(c: &mut Client, method: &str, params: &Value, rounds: usize) -> Duration {
+    let mut times: Vec<Duration> = (0..rounds)
+        .map(|_| {
+            let start = Instant::now();
+            c.request(method, params.clone());
+            start.elapsed()
+        })
+        .collect();
     times.sort();
     times[times.len() / 2]
 }
@@ -671,11 +687,32 @@ fn latency_from_change_to_diagnostics() {
     let uri = file_uri(&dir.join("latency-probe.task"));
     c.open(&uri, "");
     c.diagnostics(&uri, 1);
-    let example = latency(&mut c, &uri, &largest.1, 2, 9);
+    let (example, n) = latency(&mut c, &uri, &largest.1, 2, 9);
+    assert_eq!(n, 0, "{} checks clean", largest.0);
     let big = many_tasks(1000);
-    let thousand = latency(&mut c, &uri, &big, 100, 5);
+    let (thousand, n) = latency(&mut c, &uri, &big, 100, 5);
+    assert_eq!(n, 0, "the 1000 tasks check clean");
+    let hover = request_time(
+        &mut c,
+        "textDocument/hover",
+        &at(&uri, pos(&big, "t500:", 1)),
+        5,
+    );
+    let hints = request_time(
+        &mut c,
+        "textDocument/inlayHint",
+        &json!({"textDocument": {"uri": uri},
+                "range": {"start": {"line": 0, "character": 0}, "end": {"line": 99999, "character": 0}}}),
+        5,
+    );
+    // A negative gain in every task: 1000 errors to publish.
+    let negative = big.replace("D 20, K 100", "D -20, K 100");
+    let (errors, n) = latency(&mut c, &uri, &negative, 200, 5);
+    assert!(n >= 1000, "{n} diagnostics");
     eprintln!(
-        "didChange → publishDiagnostics (median): {} ({} bytes): {example:?}; 1000 tasks ({} bytes): {thousand:?}",
+        "didChange → publishDiagnostics (median): {} ({} bytes): {example:?}; 1000 tasks ({} bytes): \
+         {thousand:?}; 1000 tasks with {n} errors: {errors:?}; on 1000 tasks: hover {hover:?}, \
+         inlay hints {hints:?}",
         largest.0,
         largest.1.len(),
         big.len()
@@ -683,5 +720,6 @@ fn latency_from_change_to_diagnostics() {
     // Generous bounds for a debug build on a loaded machine; the README has release numbers.
     assert!(example < Duration::from_secs(5), "{example:?}");
     assert!(thousand < Duration::from_secs(30), "{thousand:?}");
+    assert!(errors < Duration::from_secs(30), "{errors:?}");
     assert_eq!(c.shutdown().code(), Some(0));
 }
