@@ -302,9 +302,17 @@ fn a_session_checks_hovers_completes_navigates_formats_and_exits_cleanly() {
         "{diags:?}"
     );
 
-    // Closing the document clears its diagnostics.
+    // Broken again: a task's hover is the last version's that checked, and says so.
     c.change(&uri, 4, BROKEN);
     assert!(!c.diagnostics(&uri, 4).is_empty());
+    let stale = c.request("textDocument/hover", at(&uri, pos(BROKEN, "reach:", 1)));
+    let stale = stale["contents"]["value"].as_str().unwrap_or("");
+    assert!(
+        stale.contains("rank 1 of 2") && stale.contains("the last version that checked"),
+        "{stale}"
+    );
+
+    // Closing the document clears its diagnostics.
     c.notify(
         "textDocument/didClose",
         json!({"textDocument": {"uri": uri}}),

@@ -65,6 +65,9 @@ pub struct Document {
     pub path: PathBuf,
     /// The analysis of [`Document::text`]; `None` after an edit until recomputed.
     analysis: Option<Analysis>,
+    /// The IR of the last text that had one, kept while the text has errors (hover tells the
+    /// reader it is that version's).
+    last_program: Option<Program>,
 }
 
 /// What the checks found in one text.
@@ -91,14 +94,18 @@ impl Document {
             text,
             path,
             analysis: None,
+            last_program: None,
         }
     }
 
-    /// Replaces the text (full-text sync); the analysis is recomputed on demand.
+    /// Replaces the text (full-text sync); the analysis is recomputed on demand, the IR of the
+    /// old one kept as the last program.
     pub fn set_text(&mut self, version: i32, text: String) {
         self.version = version;
         self.text = text;
-        self.analysis = None;
+        if let Some(program) = self.analysis.take().and_then(|a| a.program) {
+            self.last_program = Some(program);
+        }
     }
 
     /// Whether the analysis is out of date.
@@ -118,6 +125,7 @@ impl Document {
             path,
             text,
             analysis,
+            last_program: self.last_program.as_ref(),
         }
     }
 }
@@ -134,6 +142,8 @@ pub struct View<'a> {
     pub text: &'a str,
     /// What the checks found in it.
     pub analysis: &'a Analysis,
+    /// The IR of the last text that had one (see [`Document::set_text`]).
+    pub last_program: Option<&'a Program>,
 }
 
 /// Checks `text` (the file at `path`) as `taskc check` does.

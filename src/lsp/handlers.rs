@@ -40,7 +40,7 @@ pub fn request(server: &mut Server, req: &Request) -> Result<Value, Failure> {
             else {
                 return Ok(Value::Null);
             };
-            match super::hover::hover(v.path, v.text, v.analysis, at) {
+            match super::hover::hover(&v, at) {
                 Some((body, span)) => json(Hover {
                     contents: HoverContents::Markup(MarkupContent {
                         kind: MarkupKind::Markdown,

@@ -2,7 +2,7 @@
 //!
 //! - a task: its kind, dimension m, frame, the selection matrix F (Eq. 2.39), the gains in SI
 //!   and its row of the priority matrix A with its rank, from the IR (a file with language
-//!   errors has no IR: then the kind as written);
+//!   errors has none: then the last text's IR, said so, or the kind as written);
 //! - a quantity (its number or its unit): the value in SI (`50 ms` → `0.05 s`);
 //! - a DMP: its file, and from the file when it loads: kind, DoF, τ, kernels;
 //! - a template: its comment and text in the standard library;
@@ -15,7 +15,7 @@ use std::path::Path;
 use taskc_lang::ir::{Axes, Expressed, Program};
 use taskc_lang::{ast, vocab};
 
-use super::document::Analysis;
+use super::document::{Analysis, View};
 use super::index::{Occurrence, QuantityAt, SymKind};
 use super::stdlib::{self, RobotSource};
 
@@ -24,14 +24,13 @@ use super::stdlib::{self, RobotSource};
 const DENSE_ROW_MAX: usize = 12;
 
 /// The hover text at byte `at`, with the span it describes.
-pub fn hover(
-    path: &Path,
-    text: &str,
-    analysis: &Analysis,
-    at: usize,
-) -> Option<(String, taskc_lang::Span)> {
+pub fn hover(view: &View<'_>, at: usize) -> Option<(String, taskc_lang::Span)> {
+    let (path, text, analysis) = (view.path, view.text, view.analysis);
     if let Some(o) = analysis.index.name_at(at) {
-        let body = name(path, analysis, o)?;
+        let body = match o.kind {
+            SymKind::Task => task(analysis, view.last_program, &o.name),
+            _ => name(path, analysis, o)?,
+        };
         return Some((body, o.span));
     }
     let q = analysis.index.quantity_at(at)?;
@@ -40,7 +39,7 @@ pub fn hover(
 
 fn name(path: &Path, analysis: &Analysis, o: &Occurrence) -> Option<String> {
     match o.kind {
-        SymKind::Task => Some(task(analysis, &o.name)),
+        SymKind::Task => Some(task(analysis, None, &o.name)),
         SymKind::Dmp => Some(dmp(path, analysis, &o.name)),
         SymKind::Template => {
             let (m, t) = stdlib::template(&o.name)?;
@@ -103,8 +102,18 @@ fn name(path: &Path, analysis: &Analysis, o: &Occurrence) -> Option<String> {
     }
 }
 
-/// The hover of the task `name`.
-fn task(analysis: &Analysis, name: &str) -> String {
+/// The hover of the task `name`: from the IR, else from the last text's IR (said so), else
+/// from the AST.
+fn task(analysis: &Analysis, last: Option<&Program>, name: &str) -> String {
+    if analysis.program.is_none()
+        && let Some(program) = last
+        && program.tasks.iter().any(|t| t.name == name)
+    {
+        return format!(
+            "{}\n\n_(the file has errors now: this is the last version that checked)_",
+            task_of(program, name)
+        );
+    }
     let Some(program) = &analysis.program else {
         let written = analysis.ast.as_ref().and_then(|f| {
             f.items.iter().find_map(|i| match i {
@@ -120,6 +129,11 @@ fn task(analysis: &Analysis, name: &str) -> String {
             written.unwrap_or_else(|| "not declared".to_string())
         );
     };
+    task_of(program, name)
+}
+
+/// The hover of the task `name` of `program`.
+fn task_of(program: &Program, name: &str) -> String {
     let Some(i) = program.tasks.iter().position(|t| t.name == name) else {
         return format!("**task `{name}`**: not declared");
     };
