@@ -13,7 +13,8 @@
 //!   inlay hints on each; every request must be answered without an error.
 //! - `latency_from_change_to_diagnostics`: didChange → publishDiagnostics on the largest
 //!   example and on a generated 1000-task file (`--nocapture` prints the numbers; with
-//!   `TASKC_LSP_BIN=target/release/taskc` it measures a release build).
+//!   `TASKC_LSP_BIN=target/release/taskc` it measures a release build), and a burst of edits
+//!   checked once.
 
 #![allow(clippy::expect_used, clippy::unwrap_used)]
 
@@ -713,9 +714,28 @@ fn latency_from_change_to_diagnostics() {
                 "range": {"start": {"line": 0, "character": 0}, "end": {"line": 99999, "character": 0}}}),
         5,
     );
+    // A burst of edits is checked once it has arrived: not every version is published, the
+    // last one is.
+    c.pending.clear();
+    let burst = 20;
+    for v in 300..300 + burst {
+        c.change(&uri, v, &format!("{big}// burst {v}\n"));
+    }
+    c.diagnostics(&uri, 300 + burst - 1);
+    let published = c
+        .pending
+        .iter()
+        .filter(|m| m["method"] == "textDocument/publishDiagnostics")
+        .count();
+    eprintln!("a burst of {burst} edits: {} checked", published + 1);
+    assert!(
+        published < burst as usize - 1,
+        "{published} of {burst} edits checked"
+    );
+
     // A negative gain in every task: 1000 errors to publish.
     let negative = big.replace("D 20, K 100", "D -20, K 100");
-    let (errors, n) = latency(&mut c, &uri, &negative, 200, 5);
+    let (errors, n) = latency(&mut c, &uri, &negative, 400, 5);
     assert!(n >= 1000, "{n} diagnostics");
     eprintln!(
         "didChange → publishDiagnostics (median): {} ({} bytes): {example:?}; 1000 tasks ({} bytes): \

@@ -4,7 +4,8 @@
 //! `taskc repl` run (the language's checks, the DMP files, and for a file that checks clean
 //! the run-time pre-flight of [`crate::preflight`]), against the scene and model the client
 //! configured (default: any scene's objects, the bundled model). It is computed lazily: an
-//! edit drops it, the next request or the idle loop recomputes it once.
+//! edit drops it, the next request or the idle loop recomputes it once, and the idle loop
+//! publishes its diagnostics.
 
 use std::path::{Path, PathBuf};
 
@@ -68,6 +69,8 @@ pub struct Document {
     /// The IR of the last text that had one, kept while the text has errors (hover tells the
     /// reader it is that version's).
     last_program: Option<Program>,
+    /// Whether the diagnostics of this text are still to be published.
+    pub unpublished: bool,
 }
 
 /// What the checks found in one text.
@@ -95,6 +98,7 @@ impl Document {
             path,
             analysis: None,
             last_program: None,
+            unpublished: true,
         }
     }
 
@@ -106,11 +110,7 @@ impl Document {
         if let Some(program) = self.analysis.take().and_then(|a| a.program) {
             self.last_program = Some(program);
         }
-    }
-
-    /// Whether the analysis is out of date.
-    pub fn is_stale(&self) -> bool {
-        self.analysis.is_none()
+        self.unpublished = true;
     }
 
     /// The document with the analysis of its current text, computed if stale.

@@ -29,6 +29,7 @@
 
 use std::collections::HashMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::mpsc::TryRecvError;
 
 use clap::Args;
 use lsp_server::{Connection, ErrorCode, Message, Notification, Request, Response};
@@ -120,8 +121,20 @@ pub fn serve(connection: &Connection) -> Result<bool, String> {
         docs: HashMap::new(),
         config: Config::from_options(params.initialization_options.as_ref()),
     };
+    // lsp-server hands over each message through a rendezvous channel: forwarded into a queue,
+    // the loop sees what has arrived and checks an edited document only once nothing waits.
+    let (queue, queued) = std::sync::mpsc::channel();
+    let incoming = connection.receiver.clone();
+    std::thread::spawn(move || {
+        for message in incoming {
+            if queue.send(message).is_err() {
+                break;
+            }
+        }
+    });
     let mut shutting_down = false;
-    while let Ok(message) = connection.receiver.recv() {
+    let mut next = queued.recv().ok();
+    while let Some(message) = next {
         match message {
             Message::Request(req) if shutting_down => {
                 send(
@@ -154,9 +167,14 @@ pub fn serve(connection: &Connection) -> Result<bool, String> {
             }
             Message::Response(_) => {}
         }
-        if connection.receiver.is_empty() {
-            server.publish_stale(connection);
-        }
+        next = match queued.try_recv() {
+            Ok(message) => Some(message),
+            Err(TryRecvError::Empty) => {
+                server.publish_stale(connection);
+                queued.recv().ok()
+            }
+            Err(TryRecvError::Disconnected) => None,
+        };
     }
     // The client went away without `exit`.
     Ok(false)
@@ -201,10 +219,12 @@ impl Server {
         }
     }
 
-    /// Checks every edited document and publishes its diagnostics.
+    /// Checks every edited document (unless a request did already) and publishes its
+    /// diagnostics.
     fn publish_stale(&mut self, connection: &Connection) {
         let config = self.config.clone();
-        for doc in self.docs.values_mut().filter(|d| d.is_stale()) {
+        for doc in self.docs.values_mut().filter(|d| d.unpublished) {
+            doc.unpublished = false;
             let published = catch_unwind(AssertUnwindSafe(|| {
                 let v = doc.analysis(&config);
                 let diagnostics = diagnostics::to_lsp(v.uri, v.text, v.analysis);
