@@ -8,6 +8,7 @@
 //! | module | job |
 //! |---|---|
 //! | `mod.rs` | the loop: initialize, dispatch, publish diagnostics, shutdown; every handler under `catch_unwind` |
+//! | `handlers.rs` | each request and notification: its parameters decoded, its answer encoded (`taskc/testPanic`, only under `TASKC_LSP_TEST_PANIC`, panics for the test of the belt) |
 //! | [`document`] | an open document, its analysis by `check::check_source` (what `taskc check` runs) |
 //! | [`position`] | byte offsets ↔ LSP positions (UTF-16 columns) |
 //! | [`uri`] | `file://` URIs ↔ paths |
@@ -19,10 +20,12 @@
 //! | [`symbols`] | document symbols, inlay hints (priority ranks) |
 //! | [`stdlib`] | the standard library's modules parsed, and their read-only copies on disk |
 //!
-//! Diagnostics: after an edit (full-text sync) or a save (a DMP or model file the document reads
-//! may have changed) the document is re-checked once the queue of
-//! incoming messages is empty, so a burst of edits is checked once, for its last text; a
-//! request on an edited document checks it first. Formatting is `taskc fmt`'s
+//! Diagnostics: after an edit (full-text sync) or a save (a DMP or model file the document
+//! reads may have changed) the document is checked again once the queue of incoming messages
+//! is empty, so a burst of edits is checked once, for its last text; a request on an edited
+//! document checks it first. There is no timer debounce: a check of 1000 tasks takes 25 ms in
+//! a release build (README, "Language server"), less than a keystroke's interval, so a timer
+//! would only delay the answer. Formatting is `taskc fmt`'s
 //! ([`taskc_lang::fmt::format`]). Run-time checks are against `initializationOptions`
 //! `{"scene": …, "model": …}` (as `taskc check --scene --model`; default: any scene, the
 //! bundled model).
