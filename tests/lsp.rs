@@ -197,6 +197,9 @@ fn a_session_checks_hovers_completes_navigates_formats_and_exits_cleanly() {
             .unwrap_or("")
             .starts_with("task posture_damping")
     );
+    // The copy opened in the editor is the library's text, not a program with errors.
+    c.open(target, &copy);
+    assert_eq!(c.diagnostics(target, 1), Vec::<Value>::new());
     let def = c.request("textDocument/definition", at(&uri, pos(&fixed, "ee\n", 1)));
     let urdf = def
         .as_array()

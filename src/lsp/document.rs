@@ -152,7 +152,14 @@ pub fn analyse(path: &Path, text: &str, config: &Config) -> Analysis {
         scene: config.scene,
         model: &config.model,
     };
-    let checked = crate::check::check_source(path, text, Some(&against));
+    let mut checked = crate::check::check_source(path, text, Some(&against));
+    // A standard-library module opened from its read-only copy (go to definition) is not a
+    // program: it names no robot and its tasks are templates. Its text is the library's.
+    if path.starts_with(super::stdlib::cache_dir())
+        && super::stdlib::modules().iter().any(|m| m.text == text)
+    {
+        checked.diagnostics.clear();
+    }
     let (ast, _) = taskc_lang::parse(0, text);
     // A file whose only errors are run-time ones still has an IR to hover.
     let program = match checked.program {
