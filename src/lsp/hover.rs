@@ -175,7 +175,7 @@ fn selection(program: &Program, axes: &Axes) -> String {
     match axes {
         Axes::Cartesian { linear, angular } => {
             let blocks = [(linear, 0usize), (angular, 3usize)];
-            let frames: Vec<&str> = blocks
+            let mut frames: Vec<&str> = blocks
                 .iter()
                 .filter(|(b, _)| b.count() > 0)
                 .map(|(b, _)| match b.expressed {
@@ -183,6 +183,7 @@ fn selection(program: &Program, axes: &Axes) -> String {
                     Expressed::Frame => "task frame",
                 })
                 .collect();
+            frames.dedup();
             let _ = writeln!(
                 s,
                 "F ({}×6, expressed in the {}):\n```text\n      x  y  z rx ry rz",
