@@ -108,6 +108,23 @@ pub struct Checked {
     pub dmps: Vec<Primitive>,
 }
 
+impl Checked {
+    /// Prints the diagnostics on standard error, coloured when `--color` says so
+    /// ([`crate::color`]); `path` is the file's, as given to [`check_file`]. (`rendered` stays
+    /// plain: the REPL replies with it.)
+    pub fn eprint(&self, path: &Path) {
+        if crate::color::stderr() {
+            let name = path.display().to_string();
+            eprint!(
+                "{}",
+                crate::color::render(&self.diagnostics, &name, &self.source)
+            );
+        } else {
+            eprint!("{}", self.rendered);
+        }
+    }
+}
+
 /// Parses and checks one file: the language's checks and the DMP files, and with `against`
 /// the run-time checks of a file that checked clean so far (`taskc check`, `taskc run`).
 pub fn check_file(path: &Path, against: Option<&Against<'_>>) -> Result<Checked, String> {
@@ -170,7 +187,7 @@ pub fn run(args: &CheckArgs) -> Result<bool, String> {
         let file = path.display().to_string();
         match (check_file(path, Some(&against)), args.format) {
             (Ok(checked), Format::Text) => {
-                eprint!("{}", checked.rendered);
+                checked.eprint(path);
                 errors += checked.errors;
                 warnings += checked.warnings;
             }
@@ -182,7 +199,7 @@ pub fn run(args: &CheckArgs) -> Result<bool, String> {
                 warnings += checked.warnings;
             }
             (Err(message), Format::Text) => {
-                eprintln!("error: {message}");
+                eprintln!("{}: {message}", crate::color::error_word());
                 errors += 1;
             }
             (Err(message), Format::Json) => {

@@ -29,7 +29,7 @@ pub struct CompileArgs {
 /// Runs `taskc compile`: the IR on stdout, diagnostics on stderr; an error prints no IR.
 pub fn run(args: &CompileArgs) -> Result<bool, String> {
     let checked = check_file(&args.file, None)?;
-    eprint!("{}", checked.rendered);
+    checked.eprint(&args.file);
     let Some(program) = checked.program else {
         eprintln!(
             "{}: {} error{}; no IR",

@@ -4,8 +4,8 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use crate::color::render;
 use clap::Args;
-use taskc_lang::render;
 
 /// Arguments of `taskc fmt`.
 #[derive(Debug, Args)]

@@ -10,6 +10,7 @@ mod out;
 
 mod calibrate;
 mod check;
+mod color;
 mod compile;
 mod dmp;
 mod files;
@@ -26,6 +27,11 @@ mod teach;
 #[derive(Debug, Parser)]
 #[command(name = "taskc", version, about, long_about = None)]
 struct Cli {
+    /// When to colour diagnostics and errors: `auto` on a terminal unless `NO_COLOR` is set,
+    /// `always` (even into a pipe, over `NO_COLOR`), `never`.
+    #[arg(long, global = true, value_enum, default_value_t, value_name = "WHEN")]
+    color: color::ColorWhen,
+
     #[command(subcommand)]
     command: Command,
 }
@@ -105,12 +111,20 @@ enum SummaryFormat {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    use clap::{CommandFactory as _, FromArgMatches as _};
+    // clap's own help and usage errors are coloured as `--color` says, so it is read first.
+    let when = color::from_args(std::env::args_os()).unwrap_or_default();
+    let matches = Cli::command().color(when.clap()).get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    color::init(cli.color);
     let code = run(cli.command);
     // Standard output that failed (not merely closed by its reader) fails the command.
     match out::failure() {
         Some(e) if code == ExitCode::SUCCESS => {
-            eprintln!("error: cannot write to standard output: {e}");
+            eprintln!(
+                "{}: cannot write to standard output: {e}",
+                color::error_word()
+            );
             ExitCode::FAILURE
         }
         _ => code,
@@ -164,7 +178,7 @@ fn run(command: Command) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
-            eprintln!("error: {message}");
+            eprintln!("{}: {message}", color::error_word());
             ExitCode::FAILURE
         }
     }

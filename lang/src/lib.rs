@@ -10,7 +10,7 @@
 //! | [`Span`] (`span`) | a byte range in one file, carried by every AST node, IR item and diagnostic |
 //! | [`ast`] | the syntax tree, every node with its [`Span`]; what recovery left out (`ast/recovered.rs`) |
 //! | [`diagnostic`] | [`Diagnostic`]: code, message, labelled span, help |
-//! | [`render`] | diagnostics → stable plain text |
+//! | [`render`] | diagnostics → stable plain text ([`render_styled`]: the same with ANSI colours) |
 //! | [`fmt`] (`fmt/`) | the canonical layout of a source (`taskc fmt`): `layout.rs`, comments kept (`comments.rs`) |
 //! | [`check`] (`check/`) | [`ast::File`] → [`ir::Program`]: `use` items and the robot, task templates, every name resolved, units in SI |
 //! | [`expr`] | expressions of time: the IR's [`expr::Expr`], the function table, the one expression printer |
@@ -39,7 +39,7 @@ mod span;
 
 pub use check::limits;
 pub use diagnostic::{Diagnostic, Severity};
-pub use render::{line_col, render};
+pub use render::{Style, line_col, render, render_styled};
 pub use robot::RobotProfile;
 pub use span::Span;
 

@@ -1,5 +1,7 @@
-//! Diagnostics → plain text in a rustc-like layout: no colours, no terminal width probing, the
-//! same bytes on every machine (for golden tests and the `taskc` command).
+//! Diagnostics → text in a rustc-like layout: no terminal width probing, the same bytes on every
+//! machine (for golden tests and the `taskc` command). [`render`] writes plain text;
+//! [`render_styled`] with [`Style::Ansi`] adds ANSI colours around the same characters (the
+//! binary decides when, from `--color` and `NO_COLOR`; messages themselves never hold colour).
 //!
 //! ```text
 //! error[task::syntax::unknown_unit]: unknown unit `furlongs`
@@ -57,19 +59,82 @@ fn display(line: &str) -> (Vec<char>, Vec<usize>) {
     (shown, starts)
 }
 
-/// Renders `diagnostics` about the file `file_name` whose text is `source`.
+/// Whether [`render_styled`] colours its text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Style {
+    /// Plain text, as [`render`].
+    #[default]
+    Plain,
+    /// ANSI SGR colours as rustc uses them: the severity and the carets in red (error), yellow
+    /// (warning) or cyan (advice), the gutter in blue, the headline and `help` bold.
+    Ansi,
+}
+
+/// The SGR sequences of one diagnostic's parts; all empty for [`Style::Plain`].
+struct Paint {
+    /// The severity word and the carets.
+    level: &'static str,
+    /// The headline's message and the word `help`.
+    bold: &'static str,
+    /// The gutter: `-->`, `|`, `=`, line numbers.
+    gutter: &'static str,
+    /// Back to the terminal's default.
+    reset: &'static str,
+}
+
+impl Paint {
+    fn new(style: Style, severity: crate::Severity) -> Paint {
+        match style {
+            Style::Plain => Paint {
+                level: "",
+                bold: "",
+                gutter: "",
+                reset: "",
+            },
+            Style::Ansi => Paint {
+                level: match severity {
+                    crate::Severity::Error => "\x1b[1;31m",
+                    crate::Severity::Warning => "\x1b[1;33m",
+                    crate::Severity::Advice => "\x1b[1;36m",
+                },
+                bold: "\x1b[1m",
+                gutter: "\x1b[1;34m",
+                reset: "\x1b[0m",
+            },
+        }
+    }
+}
+
+/// Renders `diagnostics` about the file `file_name` whose text is `source`, as plain text.
 pub fn render(diagnostics: &[Diagnostic], file_name: &str, source: &str) -> String {
+    render_styled(diagnostics, file_name, source, Style::Plain)
+}
+
+/// [`render`], coloured when `style` is [`Style::Ansi`]: the same text once the escape
+/// sequences are removed.
+pub fn render_styled(
+    diagnostics: &[Diagnostic],
+    file_name: &str,
+    source: &str,
+    style: Style,
+) -> String {
     let mut out = String::new();
     for (i, d) in diagnostics.iter().enumerate() {
         if i > 0 {
             out.push('\n');
         }
-        render_one(&mut out, d, file_name, source);
+        render_one(
+            &mut out,
+            d,
+            file_name,
+            source,
+            &Paint::new(style, d.severity),
+        );
     }
     out
 }
 
-fn render_one(out: &mut String, d: &Diagnostic, file_name: &str, source: &str) {
+fn render_one(out: &mut String, d: &Diagnostic, file_name: &str, source: &str, p: &Paint) {
     let start = floor_boundary(source, d.span.start as usize);
     let end = floor_boundary(source, d.span.end as usize).max(start);
     let (line_no, col) = line_col(source, start as u32);
@@ -113,20 +178,36 @@ fn render_one(out: &mut String, d: &Diagnostic, file_name: &str, source: &str) {
 
     let gutter = line_no.to_string().len();
     let blank = " ".repeat(gutter);
-    let _ = writeln!(out, "{}[{}]: {}", d.severity.as_str(), d.code, d.message);
-    let _ = writeln!(out, "{blank}--> {file_name}:{line_no}:{col}");
-    let _ = writeln!(out, "{blank} |");
-    let _ = writeln!(out, "{line_no} | {lead}{text}{tail}");
+    let Paint {
+        level,
+        bold,
+        gutter: g,
+        reset: r,
+    } = *p;
+    let _ = writeln!(
+        out,
+        "{level}{}[{}]{r}{bold}: {}{r}",
+        d.severity.as_str(),
+        d.code,
+        d.message
+    );
+    let _ = writeln!(out, "{blank}{g}-->{r} {file_name}:{line_no}:{col}");
+    let _ = writeln!(out, "{blank} {g}|{r}");
+    let _ = writeln!(out, "{g}{line_no} |{r} {lead}{text}{tail}");
     let carets = "^".repeat(width.max(1));
     let label = if d.label.is_empty() {
         String::new()
     } else {
         format!(" {}", d.label)
     };
-    let _ = writeln!(out, "{blank} | {}{carets}{label}", " ".repeat(pad));
+    let _ = writeln!(
+        out,
+        "{blank} {g}|{r} {}{level}{carets}{label}{r}",
+        " ".repeat(pad)
+    );
     if !d.help.is_empty() {
-        let _ = writeln!(out, "{blank} |");
-        let _ = writeln!(out, "{blank} = help: {}", d.help);
+        let _ = writeln!(out, "{blank} {g}|{r}");
+        let _ = writeln!(out, "{blank} {g}={r} {bold}help{r}: {}", d.help);
     }
 }
 
@@ -169,6 +250,47 @@ mod tests {
              |\n  \
              = help: fix it\n"
         );
+    }
+
+    /// `text` without its SGR sequences (`ESC [ … m`).
+    fn strip_sgr(text: &str) -> String {
+        let mut out = String::new();
+        let mut chars = text.chars();
+        while let Some(c) = chars.next() {
+            if c == '\x1b' {
+                for c in chars.by_ref() {
+                    if c == 'm' {
+                        break;
+                    }
+                }
+            } else {
+                out.push(c);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn ansi_style_colours_the_same_text() {
+        let src = "use std::tiago\ntask a: joint.position {\n\tsource 5 furlongs\n}\n";
+        let start = src.find("furlongs").unwrap() as u32;
+        let warning = Diagnostic::error("task::test::w", "odd", Span::new(0, 0, 3))
+            .with_severity(crate::Severity::Warning);
+        let diags = [diag(start, start + 8), warning];
+        let plain = render(&diags, "a.task", src);
+        let ansi = render_styled(&diags, "a.task", src, Style::Ansi);
+        assert_ne!(ansi, plain);
+        assert_eq!(strip_sgr(&ansi), plain);
+        assert!(
+            ansi.starts_with("\x1b[1;31merror[task::test::x]\x1b[0m"),
+            "{ansi:?}"
+        );
+        assert!(
+            ansi.contains("\x1b[1;33mwarning[task::test::w]"),
+            "{ansi:?}"
+        );
+        assert!(ansi.contains("\x1b[1;31m^^^^^^^^ here\x1b[0m"), "{ansi:?}");
+        assert_eq!(render_styled(&diags, "a.task", src, Style::Plain), plain);
     }
 
     #[test]

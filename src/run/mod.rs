@@ -33,9 +33,10 @@ use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use crate::color::render;
 use clap::Args;
+use taskc_lang::Diagnostic;
 use taskc_lang::ir::{self, Program};
-use taskc_lang::{Diagnostic, render};
 use taskc_runtime::PhysicalRobot;
 use taskc_runtime::dmp::library::{self, Primitive};
 use taskc_runtime::runner::Runner;
@@ -135,7 +136,7 @@ pub fn run(args: &RunArgs) -> Result<u8, String> {
         model: &args.model,
     };
     let checked = crate::check::check_file(path, Some(&against))?;
-    eprint!("{}", checked.rendered);
+    checked.eprint(path);
     let Some(program) = checked.program else {
         return Ok(1);
     };
@@ -208,7 +209,7 @@ pub fn run(args: &RunArgs) -> Result<u8, String> {
             Some(why) => Err(format!("the run stopped early at {at:.3} s: {why}")),
             None => match sink.held.failure(summary.ticks) {
                 Some(message) => {
-                    eprintln!("error: {message}");
+                    eprintln!("{}: {message}", crate::color::error_word());
                     Ok(outcome::EXIT_HELD)
                 }
                 None => Ok(0),
@@ -388,7 +389,7 @@ fn execute(
         match film.finish(sim, &meta) {
             Ok(lines) => lines.iter().for_each(|l| eprintln!("taskc run: {l}")),
             Err(e) if ended == Ended::Done => ended = Ended::Failed(e),
-            Err(e) => eprintln!("error: {e}"),
+            Err(e) => eprintln!("{}: {e}", crate::color::error_word()),
         }
     }
     let stopped = match &ended {

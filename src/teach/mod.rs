@@ -18,9 +18,10 @@ mod plot;
 
 use std::path::PathBuf;
 
+use crate::color::render;
 use clap::Args;
+use taskc_lang::Diagnostic;
 use taskc_lang::ir::{self, Program, Source};
-use taskc_lang::{Diagnostic, render};
 use taskc_runtime::PhysicalRobot;
 use taskc_runtime::dmp::FitOptions;
 use taskc_runtime::dmp::library::{self, Demonstration, DmpFile, FitRecord, Training};
@@ -125,7 +126,7 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
         model: &args.model,
     };
     let checked = crate::check::check_file(path, Some(&against))?;
-    eprint!("{}", checked.rendered);
+    checked.eprint(path);
     let Some(program) = checked.program else {
         return Ok(1);
     };
