@@ -1,0 +1,77 @@
+-- taskc's language server (`taskc lsp`) for `.task` buffers, on Neovim's built-in LSP client.
+--
+--   require('taskc').setup({ cmd = { 'taskc', 'lsp' } })
+--
+-- Works on Neovim 0.7 (`vim.lsp.start_client` + `vim.lsp.buf_attach_client`, one client per
+-- root folder) and on 0.8 and newer (`vim.lsp.start`, which reuses a running client itself).
+local M = {}
+
+M.config = {
+  -- The server's command line.
+  cmd = { 'taskc', 'lsp' },
+  -- Handlers merged over Neovim's (the headless test records the diagnostics this way).
+  handlers = nil,
+  -- Called with (client, bufnr) when a buffer attaches.
+  on_attach = nil,
+}
+
+-- Client ids by root folder (Neovim 0.7, which has no `vim.lsp.start`).
+local clients = {}
+
+-- The folder of `bufnr`'s file: the nearest parent with a `.git`, else the file's own folder.
+local function root_dir(bufnr)
+  local file = vim.api.nvim_buf_get_name(bufnr)
+  local dir = vim.fn.fnamemodify(file, ':p:h')
+  local git = vim.fn.finddir('.git', dir .. ';')
+  if git ~= '' then
+    return vim.fn.fnamemodify(git, ':p:h:h')
+  end
+  return dir
+end
+
+--- Starts (or reuses) the server for `bufnr` and attaches it.
+function M.attach(bufnr)
+  bufnr = bufnr or vim.api.nvim_get_current_buf()
+  local root = root_dir(bufnr)
+  local config = {
+    name = 'taskc',
+    cmd = M.config.cmd,
+    root_dir = root,
+    handlers = M.config.handlers,
+    on_attach = M.config.on_attach,
+  }
+  if vim.lsp.start then
+    return vim.lsp.start(config, { bufnr = bufnr })
+  end
+  local id = clients[root]
+  if id == nil or vim.lsp.get_client_by_id(id) == nil then
+    id = vim.lsp.start_client(config)
+    if id == nil then
+      vim.notify('taskc: could not start ' .. table.concat(M.config.cmd, ' '), vim.log.levels.ERROR)
+      return nil
+    end
+    clients[root] = id
+  end
+  vim.lsp.buf_attach_client(bufnr, id)
+  return id
+end
+
+--- Sets the options and starts the server for every `task` buffer, now and later.
+function M.setup(opts)
+  M.config = vim.tbl_extend('force', M.config, opts or {})
+  local group = vim.api.nvim_create_augroup('taskc_lsp', { clear = true })
+  vim.api.nvim_create_autocmd('FileType', {
+    group = group,
+    pattern = 'task',
+    callback = function(args)
+      M.attach(args.buf)
+    end,
+  })
+  for _, buf in ipairs(vim.api.nvim_list_bufs()) do
+    if vim.api.nvim_buf_is_loaded(buf) and vim.bo[buf].filetype == 'task' then
+      M.attach(buf)
+    end
+  end
+end
+
+return M
