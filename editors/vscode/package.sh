@@ -5,5 +5,5 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 npm ci --no-audit --no-fund --loglevel=error
-node --check extension.js
+node --test test/
 npx --no-install vsce package --allow-missing-repository --skip-license --out taskc-task.vsix
