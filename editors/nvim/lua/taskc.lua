@@ -11,9 +11,28 @@ M.config = {
   cmd = { 'taskc', 'lsp' },
   -- Handlers merged over Neovim's (the headless test records the diagnostics this way).
   handlers = nil,
-  -- Called with (client, bufnr) when a buffer attaches.
+  -- Called with (client, bufnr) when a buffer attaches, after the key maps.
   on_attach = nil,
+  -- Buffer-local maps set on attach (Neovim before 0.10 maps none itself); `false` for none.
+  keymaps = {
+    K = function() vim.lsp.buf.hover() end,
+    gd = function() vim.lsp.buf.definition() end,
+    gr = function() vim.lsp.buf.references() end,
+    ['<localleader>f'] = function()
+      -- `format` from 0.8, `formatting` before.
+      (vim.lsp.buf.format or vim.lsp.buf.formatting)()
+    end,
+  },
 }
+
+local function on_attach(client, bufnr)
+  for lhs, rhs in pairs(M.config.keymaps or {}) do
+    vim.keymap.set('n', lhs, rhs, { buffer = bufnr, silent = true })
+  end
+  if M.config.on_attach then
+    M.config.on_attach(client, bufnr)
+  end
+end
 
 -- Client ids by root folder (Neovim 0.7, which has no `vim.lsp.start`).
 local clients = {}
@@ -38,7 +57,7 @@ function M.attach(bufnr)
     cmd = M.config.cmd,
     root_dir = root,
     handlers = M.config.handlers,
-    on_attach = M.config.on_attach,
+    on_attach = on_attach,
   }
   if vim.lsp.start then
     return vim.lsp.start(config, { bufnr = bufnr })
