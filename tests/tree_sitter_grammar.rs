@@ -61,7 +61,9 @@ fn cli() -> Option<String> {
     };
     let install = format!("cargo install tree-sitter-cli --locked --version {wanted}");
     if required() {
-        panic!("the tree-sitter CLI is required here (CI=true or TASKC_REQUIRE_TREE_SITTER=1): {why}; `{install}`");
+        panic!(
+            "the tree-sitter CLI is required here (CI=true or TASKC_REQUIRE_TREE_SITTER=1): {why}; `{install}`"
+        );
     }
     eprintln!("skipped: {why}; `{install}` to run these tests");
     None
@@ -158,8 +160,16 @@ fn every_example_and_stdlib_file_parses_without_errors() {
     // And the parser is the one of this grammar: a file with a mistake does have an ERROR.
     let broken = std::env::temp_dir().join(format!("taskc-ts-broken-{}.task", std::process::id()));
     std::fs::write(&broken, "task a: joint.position {\n    frob 3\n}\n").unwrap();
-    let out = run(&ts, &grammar_dir(), &["parse", "--quiet", &broken.to_string_lossy()]);
-    assert!(!out.status.success() && text(&out).contains("ERROR"), "{}", text(&out));
+    let out = run(
+        &ts,
+        &grammar_dir(),
+        &["parse", "--quiet", &broken.to_string_lossy()],
+    );
+    assert!(
+        !out.status.success() && text(&out).contains("ERROR"),
+        "{}",
+        text(&out)
+    );
     let _ = std::fs::remove_file(&broken);
 }
 
