@@ -1,5 +1,6 @@
 //! `--color auto|always|never` and `NO_COLOR`: which runs of taskc put ANSI escape sequences in
-//! what they print. A test's standard error is a pipe, so `auto` (the default) must not colour.
+//! what they print. A test's standard error is a pipe, so `auto` (the default) must not colour
+//! there; on a pseudo-terminal of its own it must, unless `NO_COLOR` is set.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -8,11 +9,11 @@ use std::process::{Command, Output};
 
 const ESC: char = '\x1b';
 
-/// A file with an error (`rset` is not a task).
-fn bad_file() -> PathBuf {
+/// A file with an error (`rset` is not a task), one per `name` (the tests run in parallel).
+fn bad_file(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("taskc-color-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
-    let p = d.join("bad.task");
+    let p = d.join(format!("{name}.task"));
     std::fs::write(
         &p,
         "use std::tiago\n\ntask reach: cartesian.position {\n    axes world.xyz\n    \
@@ -41,7 +42,12 @@ fn stderr(out: &Output) -> String {
 }
 
 fn check(color: Option<&str>, no_color: Option<&str>) -> String {
-    let file = bad_file();
+    let name = format!(
+        "check-{}-{}",
+        color.unwrap_or("default"),
+        no_color.map_or("unset".to_string(), |v| format!("no-color-{v}"))
+    );
+    let file = bad_file(&name);
     let file = file.to_str().unwrap();
     let mut args = vec!["check", file];
     if let Some(c) = color {
@@ -85,7 +91,7 @@ fn never_no_color_and_the_default_in_a_pipe_print_no_escape() {
 #[test]
 fn the_flag_is_global_and_colours_other_commands_errors() {
     // Before the subcommand, on `compile`, and the `error:` of a file that cannot be read.
-    let file = bad_file();
+    let file = bad_file("compile");
     let out = taskc(&["--color=always", "compile", file.to_str().unwrap()], None);
     assert!(
         stderr(&out).contains("\x1b[1;31merror["),
@@ -117,7 +123,7 @@ fn clap_follows_the_flag_and_rejects_a_bad_value() {
 
 #[test]
 fn json_output_is_never_coloured() {
-    let file = bad_file();
+    let file = bad_file("json");
     let out = taskc(
         &[
             "check",
@@ -132,4 +138,39 @@ fn json_output_is_never_coloured() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("task::ir::unknown_name"), "{text}");
     assert!(!text.contains(ESC) && !text.contains("\\u001b"), "{text}");
+}
+
+/// Everything `taskc check` prints on a terminal of its own (a pty), until it exits.
+fn check_on_a_terminal(name: &str, no_color: Option<&str>) -> String {
+    use rexpect::session::{Options, spawn_with_options};
+    let file = bad_file(name);
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_taskc"));
+    cmd.arg("check")
+        .arg(&file)
+        .env_remove("NO_COLOR")
+        .env_remove("CLICOLOR_FORCE")
+        .env("TERM", "xterm");
+    if let Some(v) = no_color {
+        cmd.env("NO_COLOR", v);
+    }
+    let options = Options::new()
+        .timeout_ms(Some(20_000))
+        .strip_ansi_escape_codes(false);
+    let mut session = spawn_with_options(cmd, options).unwrap();
+    session.exp_eof().unwrap()
+}
+
+#[test]
+fn auto_colours_a_terminal_unless_no_color_is_set() {
+    let text = check_on_a_terminal("tty", None);
+    assert!(
+        text.contains("\x1b[1;31merror[task::ir::unknown_name]"),
+        "{text:?}"
+    );
+    // An empty NO_COLOR is as if unset (no-color.org).
+    let text = check_on_a_terminal("tty-empty", Some(""));
+    assert!(text.contains(ESC), "{text:?}");
+    let text = check_on_a_terminal("tty-no-color", Some("1"));
+    assert!(!text.contains(ESC), "{text:?}");
+    assert!(text.contains("error[task::ir::unknown_name]"), "{text:?}");
 }
