@@ -1,7 +1,8 @@
 //! The tree-sitter grammar `editors/tree-sitter-task/`, checked with the tree-sitter CLI: the
 //! committed parser is what `grammar.js` generates, its corpus and highlight tests pass, every
 //! `.task` file of `examples/` (recursively) and `stdlib/` parses without an `ERROR` or `MISSING`
-//! node, and `queries/highlights.scm` is valid on all of them.
+//! node, and `queries/highlights.scm` is valid on all of them; and (without the CLI) every word
+//! of `lang/src/grammar.pest` is a token of `grammar.js`.
 //!
 //! The CLI is `tree-sitter` on `PATH` (or `TASKC_TREE_SITTER=PATH`), the version in
 //! `editors/tree-sitter-task/TREE_SITTER_CLI_VERSION` (`.ci/run` installs it from crates.io).
@@ -181,4 +182,29 @@ fn the_highlight_query_is_valid_on_every_file() {
     args.extend(files.iter().map(String::as_str));
     let out = run(&ts, &grammar_dir(), &args);
     assert!(out.status.success(), "{}", text(&out));
+}
+
+/// Without the CLI too: every word of `lang/src/grammar.pest` is a token of `grammar.js`, so a
+/// keyword added to the language cannot be forgotten here.
+#[test]
+fn every_word_of_the_pest_grammar_is_in_grammar_js() {
+    let pest = std::fs::read_to_string(repo().join("lang/src/grammar.pest")).unwrap();
+    let js = std::fs::read_to_string(grammar_dir().join("grammar.js")).unwrap();
+    let word = regex::Regex::new(r#""([A-Za-z_][A-Za-z_.]*)""#).unwrap();
+    // In grammar.js these are inside regular expressions: the identifier's characters, the
+    // exponent, the axis components.
+    let in_a_regex = ["_", "e", "rx", "ry", "rz", "x", "y", "z"];
+    let mut missing = Vec::new();
+    let mut seen = 0;
+    for line in pest.lines().filter(|l| !l.trim_start().starts_with("//")) {
+        for w in word.captures_iter(line) {
+            let w = &w[1];
+            seen += 1;
+            if !in_a_regex.contains(&w) && !js.contains(&format!("'{w}'")) {
+                missing.push(w.to_string());
+            }
+        }
+    }
+    assert!(seen > 60, "{seen} words found in grammar.pest");
+    assert!(missing.is_empty(), "not in grammar.js: {missing:?}");
 }
