@@ -184,3 +184,33 @@ fn neovim_shows_the_servers_diagnostic_at_the_mistake() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Without Neovim too: every keyword of `lang/src/grammar.pest` (`kw_*`) and every task type is
+/// highlighted by the plugin's `syntax/task.vim`.
+#[test]
+fn the_syntax_file_knows_every_keyword_and_task_type() {
+    let pest = std::fs::read_to_string(repo().join("lang/src/grammar.pest")).unwrap();
+    let vim = std::fs::read_to_string(repo().join("editors/nvim/syntax/task.vim")).unwrap();
+    let words: Vec<&str> = vim
+        .lines()
+        .filter(|l| l.starts_with("syntax keyword"))
+        .flat_map(|l| l.split_whitespace().skip(3))
+        .collect();
+    let keyword = regex::Regex::new(r#"kw_\w+\s*=\s*@\{\s*"(\w+)""#).unwrap();
+    let kws: Vec<&str> = keyword
+        .captures_iter(&pest)
+        .map(|c| c.get(1).unwrap().as_str())
+        .collect();
+    assert!(kws.len() > 25, "{kws:?}");
+    let missing: Vec<&&str> = kws.iter().filter(|k| !words.contains(k)).collect();
+    assert!(missing.is_empty(), "not in syntax/task.vim: {missing:?}");
+    let types = pest.split("task_type = @{").nth(1).unwrap();
+    let types = types.split('}').next().unwrap();
+    for t in regex::Regex::new(r#""([a-z.]+)""#)
+        .unwrap()
+        .captures_iter(types)
+    {
+        let escaped = t[1].replace('.', r"\.");
+        assert!(vim.contains(&escaped), "{} not in syntax/task.vim", &t[1]);
+    }
+}
