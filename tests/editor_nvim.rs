@@ -1,6 +1,6 @@
 //! A real editor on `taskc lsp`: headless Neovim with the plugin of `editors/nvim` opens an
 //! example with a mistake, starts the server, and the diagnostic it shows is the one
-//! `taskc check` reports (code and line).
+//! `taskc check` reports (code and line); the hover on a task names its type.
 //!
 //! The script `editors/nvim/test/diagnostics.lua` drives Neovim and writes what arrived as
 //! JSON. Without `nvim` on `PATH`, or without a `taskc lsp` subcommand, the test says it skipped
@@ -82,7 +82,7 @@ fn checked(file: &Path) -> Vec<(String, u64, u64)> {
 }
 
 /// Runs the headless script on `file`; its JSON result.
-fn nvim(file: &Path, out: &Path) -> Value {
+fn nvim(file: &Path, out: &Path, hover: (u64, u64)) -> Value {
     let script = repo().join("editors/nvim/test/diagnostics.lua");
     let mut child = Command::new("nvim")
         .args(["--headless", "--clean", "-u"])
@@ -91,6 +91,7 @@ fn nvim(file: &Path, out: &Path) -> Value {
         .env("TASKC_NVIM_FILE", file)
         .env("TASKC_NVIM_OUT", out)
         .env("TASKC_NVIM_TIMEOUT_MS", "30000")
+        .env("TASKC_NVIM_HOVER", format!("{}:{}", hover.0, hover.1))
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -120,7 +121,7 @@ fn nvim(file: &Path, out: &Path) -> Value {
 }
 
 #[test]
-fn neovim_shows_the_servers_diagnostic_at_the_mistake() {
+fn neovim_shows_the_servers_diagnostic_at_the_mistake_and_its_hover() {
     if !runs("nvim", &["--version"]) {
         return skip("`nvim` is not installed (apt-get install -y neovim)");
     }
@@ -150,7 +151,14 @@ fn neovim_shows_the_servers_diagnostic_at_the_mistake() {
     let by_check = checked(&file);
     assert!(by_check.contains(&expected), "{by_check:?}");
 
-    let result = nvim(&file, &dir.join("nvim.json"));
+    // The hover on `wipe` in the same line: the task's type.
+    let wipe = text
+        .lines()
+        .nth(line as usize)
+        .unwrap()
+        .find("wipe")
+        .unwrap() as u64;
+    let result = nvim(&file, &dir.join("nvim.json"), (line, wipe));
     assert_eq!(result["errors"], Value::Array(vec![]), "{result}");
     assert_eq!(result["filetype"], "task", "{result}");
     assert_eq!(
@@ -181,6 +189,11 @@ fn neovim_shows_the_servers_diagnostic_at_the_mistake() {
             .iter()
             .any(|d| d["code"] == expected.0.as_str() && d["lnum"] == line && d["severity"] == 1),
         "{result}"
+    );
+    let hover = result["hover"].as_str().unwrap_or_default();
+    assert!(
+        hover.contains("wipe") && hover.contains("cartesian.pose"),
+        "hover on `wipe`: {result}"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

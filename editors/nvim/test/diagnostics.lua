@@ -7,7 +7,8 @@
 -- TASKC_NVIM_TIMEOUT_MS, default 20000) for a `textDocument/publishDiagnostics` with at least one
 -- diagnostic for the file, writes what arrived to TASKC_NVIM_OUT as JSON and quits: `published`
 -- holds each notification as the server sent it, `diagnostics` what Neovim made of them
--- (`vim.diagnostic.get`), `timed_out` whether none came in time.
+-- (`vim.diagnostic.get`), `timed_out` whether none came in time. With TASKC_NVIM_HOVER=LINE:COL
+-- (0-based) it also asks for the hover there: `hover` is its text.
 local here = vim.fn.fnamemodify(debug.getinfo(1, 'S').source:sub(2), ':p:h')
 local plugin = vim.fn.fnamemodify(here, ':h')
 vim.opt.runtimepath:prepend(plugin)
@@ -24,6 +25,7 @@ local result = {
   published = {},
   diagnostics = {},
   timed_out = false,
+  hover = vim.NIL,
   errors = {},
 }
 
@@ -70,6 +72,23 @@ local function run()
         code = d.code,
         source = d.source,
       })
+    end
+    local at = os.getenv('TASKC_NVIM_HOVER')
+    if at then
+      local line, col = at:match('^(%d+):(%d+)$')
+      local params = {
+        textDocument = { uri = uri },
+        position = { line = tonumber(line), character = tonumber(col) },
+      }
+      local replies = vim.lsp.buf_request_sync(0, 'textDocument/hover', params, 10000) or {}
+      for _, reply in pairs(replies) do
+        if reply.result and reply.result.contents then
+          local lines = vim.lsp.util.convert_input_to_markdown_lines(reply.result.contents)
+          result.hover = table.concat(lines, '\n')
+        elseif reply.err then
+          table.insert(result.errors, 'hover: ' .. vim.inspect(reply.err))
+        end
+      end
     end
   end)
   if not ok then
