@@ -1,6 +1,8 @@
 //! A real editor on `taskc lsp`: headless Neovim with the plugin of `editors/nvim` opens an
 //! example with a mistake, starts the server, and the diagnostic it shows is the one
-//! `taskc check` reports (code and line); the hover on a task names its type.
+//! `taskc check` reports (code and line); the hover on a task names its type. And Neovim's own
+//! tree-sitter loads the parser of `editors/tree-sitter-task` (compiled with `cc`) and its
+//! highlight query, and parses every example without an error.
 //!
 //! The script `editors/nvim/test/diagnostics.lua` drives Neovim and writes what arrived as
 //! JSON. Without `nvim` on `PATH`, or without a `taskc lsp` subcommand, the test says it skipped
@@ -83,15 +85,22 @@ fn checked(file: &Path) -> Vec<(String, u64, u64)> {
 
 /// Runs the headless script on `file`; its JSON result.
 fn nvim(file: &Path, out: &Path, hover: (u64, u64)) -> Value {
-    let script = repo().join("editors/nvim/test/diagnostics.lua");
-    let mut child = Command::new("nvim")
+    let mut cmd = Command::new("nvim");
+    cmd.env("TASKC_BIN", server())
+        .env("TASKC_NVIM_FILE", file)
+        .env("TASKC_NVIM_TIMEOUT_MS", "30000")
+        .env("TASKC_NVIM_HOVER", format!("{}:{}", hover.0, hover.1));
+    headless(cmd, "diagnostics.lua", out)
+}
+
+/// Runs `editors/nvim/test/SCRIPT` in headless Neovim with `cmd`'s environment; the JSON it
+/// wrote to `out`.
+fn headless(mut cmd: Command, script: &str, out: &Path) -> Value {
+    let script = repo().join("editors/nvim/test").join(script);
+    let mut child = cmd
         .args(["--headless", "--clean", "-u"])
         .arg(&script)
-        .env("TASKC_BIN", server())
-        .env("TASKC_NVIM_FILE", file)
         .env("TASKC_NVIM_OUT", out)
-        .env("TASKC_NVIM_TIMEOUT_MS", "30000")
-        .env("TASKC_NVIM_HOVER", format!("{}:{}", hover.0, hover.1))
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -195,6 +204,74 @@ fn neovim_shows_the_servers_diagnostic_at_the_mistake_and_its_hover() {
         hover.contains("wipe") && hover.contains("cartesian.pose"),
         "hover on `wipe`: {result}"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn neovims_tree_sitter_loads_the_grammar_and_parses_every_example() {
+    if !runs("nvim", &["--version"]) {
+        return skip("`nvim` is not installed (apt-get install -y neovim)");
+    }
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    if !runs(&cc, &["--version"]) {
+        return skip(&format!("no C compiler `{cc}` to build the parser"));
+    }
+    let dir = std::env::temp_dir().join(format!("taskc-nvim-ts-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let grammar = repo().join("editors/tree-sitter-task");
+    let parser = dir.join("task.so");
+    let out = Command::new(&cc)
+        .args(["-shared", "-fPIC", "-O1", "-I"])
+        .arg(grammar.join("src"))
+        .arg(grammar.join("src/parser.c"))
+        .arg("-o")
+        .arg(&parser)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let mut files = Vec::new();
+    for top in ["examples", "stdlib"] {
+        let mut stack = vec![repo().join(top)];
+        while let Some(d) = stack.pop() {
+            for e in std::fs::read_dir(d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else if p.extension().is_some_and(|x| x == "task") {
+                    files.push(p.to_string_lossy().into_owned());
+                }
+            }
+        }
+    }
+    // A file with a mistake: its tree must have an error, or the check checks nothing.
+    let broken = dir.join("broken.task");
+    std::fs::write(&broken, "task a: joint.position {\n    frob 3\n}\n").unwrap();
+    files.push(broken.to_string_lossy().into_owned());
+    let list = dir.join("files.txt");
+    std::fs::write(&list, files.join("\n")).unwrap();
+
+    let mut cmd = Command::new("nvim");
+    cmd.env("TASKC_TS_PARSER", &parser)
+        .env("TASKC_TS_QUERY", grammar.join("queries/highlights.scm"))
+        .env("TASKC_TS_FILES", &list);
+    let result = headless(cmd, "treesitter.lua", &dir.join("out.json"));
+    assert_eq!(result["errors"], Value::Array(vec![]), "{result}");
+    let parsed = result["files"].as_object().unwrap();
+    assert_eq!(parsed.len(), files.len(), "{result}");
+    for f in &files {
+        let r = &parsed[f.as_str()];
+        let is_broken = f.ends_with("broken.task");
+        assert_eq!(r["error"], is_broken, "{f}: {r}");
+        if !is_broken {
+            assert!(r["captures"].as_u64().unwrap() > 30, "{f}: {r}");
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
