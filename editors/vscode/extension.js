@@ -1,6 +1,6 @@
 // The VS Code client of `taskc lsp`: starts the server over stdio for `.task` files and
-// restarts it when `taskc.path` or `taskc.args` change. Plain JavaScript, so the extension
-// needs no build step; `vscode-languageclient` does the protocol.
+// restarts it when `taskc.path`, `taskc.args`, `taskc.scene` or `taskc.model` change. Plain
+// JavaScript, so the extension needs no build step; `vscode-languageclient` does the protocol.
 'use strict';
 
 const vscode = require('vscode');
@@ -18,6 +18,18 @@ function serverOptions() {
   return { run, debug: run };
 }
 
+/** `initializationOptions`: the scene and model the server's run-time checks assume. */
+function initializationOptions() {
+  const config = vscode.workspace.getConfiguration('taskc');
+  const options = { model: config.get('model') || 'bundled' };
+  const scene = config.get('scene');
+  if (scene) options.scene = scene;
+  return options;
+}
+
+/** Settings whose change restarts the server. */
+const RESTART = ['taskc.path', 'taskc.args', 'taskc.scene', 'taskc.model'];
+
 async function start(context) {
   const output = vscode.window.createOutputChannel('taskc');
   context.subscriptions.push(output);
@@ -27,6 +39,7 @@ async function start(context) {
       { scheme: 'untitled', language: 'task' },
     ],
     outputChannel: output,
+    initializationOptions: initializationOptions(),
     synchronize: {
       // DMP files and `use`d modules change what a `.task` file means.
       fileEvents: vscode.workspace.createFileSystemWatcher('**/*.{task,dmp.json}'),
@@ -63,7 +76,7 @@ async function activate(context) {
       await start(context);
     }),
     vscode.workspace.onDidChangeConfiguration(async (event) => {
-      if (event.affectsConfiguration('taskc.path') || event.affectsConfiguration('taskc.args')) {
+      if (RESTART.some((key) => event.affectsConfiguration(key))) {
         await stop();
         await start(context);
       }

@@ -9,6 +9,11 @@ local M = {}
 M.config = {
   -- The server's command line.
   cmd = { 'taskc', 'lsp' },
+  -- `initializationOptions`: the run-time checks' scene and model, as `taskc check --scene
+  -- --model`, e.g. { scene = 'grasp', model = 'kinematic' } (default: any scene, bundled model).
+  init_options = nil,
+  -- Show the server's inlay hints (each task's priority) where Neovim has them (0.10+).
+  inlay_hints = true,
   -- Handlers merged over Neovim's (the headless test records the diagnostics this way).
   handlers = nil,
   -- Called with (client, bufnr) when a buffer attaches, after the key maps.
@@ -28,6 +33,9 @@ M.config = {
 local function on_attach(client, bufnr)
   for lhs, rhs in pairs(M.config.keymaps or {}) do
     vim.keymap.set('n', lhs, rhs, { buffer = bufnr, silent = true })
+  end
+  if M.config.inlay_hints and vim.lsp.inlay_hint and vim.lsp.inlay_hint.enable then
+    pcall(vim.lsp.inlay_hint.enable, true, { bufnr = bufnr })
   end
   if M.config.on_attach then
     M.config.on_attach(client, bufnr)
@@ -56,6 +64,7 @@ function M.attach(bufnr)
     name = 'taskc',
     cmd = M.config.cmd,
     root_dir = root,
+    init_options = M.config.init_options,
     handlers = M.config.handlers,
     on_attach = on_attach,
   }

@@ -86,6 +86,21 @@ test('starts `taskc.path lsp taskc.args` over stdio for task documents', async (
   );
   assert.ok(c.running);
   assert.deepStrictEqual(log.errors, []);
+  assert.deepStrictEqual(c.client.initializationOptions, { model: 'bundled' });
+});
+
+test('the scene and model reach the server as initializationOptions', async () => {
+  const settings = { scene: 'grasp', model: 'kinematic' };
+  const { extension, log } = load(settings);
+  await extension.activate(context());
+  assert.deepStrictEqual(log.clients[0].client.initializationOptions, {
+    scene: 'grasp',
+    model: 'kinematic',
+  });
+  settings.scene = '';
+  for (const l of log.listeners) await l({ affectsConfiguration: (k) => k === 'taskc.scene' });
+  assert.strictEqual(log.clients.length, 2);
+  assert.deepStrictEqual(log.clients[1].client.initializationOptions, { model: 'kinematic' });
 });
 
 test('defaults to `taskc` on PATH', async () => {
