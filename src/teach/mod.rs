@@ -185,6 +185,7 @@ pub fn run(args: &TeachArgs) -> Result<u8, String> {
     let loaded = physical::load(
         &args.model,
         args.scene,
+        &taskc_sims::SceneParams::default(),
         &program,
         physics,
         &start,
