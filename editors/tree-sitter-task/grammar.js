@@ -154,6 +154,7 @@ module.exports = grammar({
       $.level_prop,
       $.stiffness_prop,
       $.spring_prop,
+      $.feedback_prop,
     ),
 
     frame_prop: $ => seq('frame', $.identifier),
@@ -238,6 +239,10 @@ module.exports = grammar({
 
     stiffness_prop: $ => seq('stiffness', commaSep1($.quantity)),
     spring_prop: $ => seq('spring', commaSep1($.quantity)),
+
+    // `feedback physical`: the task's error from the physical robot; `virtual` is the default.
+    feedback_prop: $ => seq('feedback', $.feedback_kind),
+    feedback_kind: _ => choice('physical', 'virtual'),
 
     priority_decl: $ => seq(
       'priority',

@@ -6,12 +6,13 @@ if exists('b:current_syntax')
 endif
 
 syntax keyword taskItem use robot dmp task priority run from matrix
-syntax keyword taskProperty frame axes source gains bound limits level stiffness spring
+syntax keyword taskProperty frame axes source gains bound limits level stiffness spring feedback
 syntax keyword taskProperty model base joints home
 syntax keyword taskSetting rate duration duration_law phase objective start
 syntax match taskType /\<\%(joint\.position\|cartesian\.position\|cartesian\.orientation\|cartesian\.pose\|force\.indirect\|force\.measured\)\>/
 syntax keyword taskSource zero init ft_sensor dmp_mpc object fn goal
 syntax keyword taskBlock position orientation velocity acceleration linear angular all
+syntax keyword taskBlock physical virtual
 syntax match taskAxes /\<\%(world\|frame\)\.\%(rx\|ry\|rz\|x\|y\|z\)\+\>/
 syntax match taskGain /\<[MDK]\>/
 syntax match taskPath /\<std\%(::\w\+\)\+/

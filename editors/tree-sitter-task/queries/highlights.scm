@@ -16,7 +16,7 @@
 ; (`frame` and `joints` only where they are properties: `axes frame.x`, `axes joints.all` and
 ; `limits joints` are not.)
 [
-  "axes" "source" "gains" "bound" "limits" "level" "stiffness" "spring"
+  "axes" "source" "gains" "bound" "limits" "level" "stiffness" "spring" "feedback"
   "model" "base" "home"
   "rate" "duration" "duration_law" "phase" "objective" "start"
 ] @property
@@ -60,6 +60,7 @@
 (gain_block_name) @variable.member
 (bound_kind) @variable.member
 (limit_kind) @constant.builtin
+(feedback_kind) @constant.builtin
 
 ; `key: value` arguments, laws and objectives.
 (arg key: (identifier) @variable.parameter)
