@@ -1,7 +1,7 @@
 //! The words of the language that completion offers, shared by the REPL's prompt
 //! (`repl/complete.rs`) and the language server (`lsp/complete.rs`): task types, the standard
 //! library's templates (read from its text, so a new template needs no list here), the forms of
-//! a `source`, axis selections, bound kinds, gains. Property keywords and laws come from the
+//! a `source`, axis selections, bound kinds, feedback kinds, gains. Property keywords and laws come from the
 //! language itself (`taskc_lang::ast::TASK_KEYWORDS`, `taskc_lang::vocab`).
 
 use taskc_lang::ast::TaskKind;
@@ -21,6 +21,9 @@ pub const SOURCES: [&str; 9] = [
 
 /// What `bound` bounds.
 pub const BOUND_KINDS: [&str; 3] = ["position", "velocity", "acceleration"];
+
+/// Which robot `feedback` reads a task's error from (`virtual`, the default, first).
+pub const FEEDBACK_KINDS: [&str; 2] = ["virtual", "physical"];
 
 /// The gains of Eq. 2.36.
 pub const GAINS: [&str; 3] = ["M", "D", "K"];

@@ -402,6 +402,63 @@ fn related_information_points_at_the_declarations() {
     assert_eq!(c.shutdown().code(), Some(0));
 }
 
+/// `feedback physical` (a task property): completed with its kinds, shown in the task's hover,
+/// kept by formatting, and a force task with it is the checker's error.
+#[test]
+fn feedback_is_completed_hovered_and_formatted() {
+    let dir = common::root().join("examples");
+    let (mut c, _) = Client::start(&binary(), &dir, Value::Null);
+    let uri = file_uri(&dir.join("wipe_measured.task"));
+    let text = std::fs::read_to_string(dir.join("wipe_measured.task")).unwrap();
+    c.open(&uri, &text);
+    assert_eq!(c.diagnostics(&uri, 1), Vec::<Value>::new());
+    let hover = |c: &mut Client, needle: &str| -> String {
+        let r = c.request("textDocument/hover", at(&uri, pos(&text, needle, 1)));
+        r["contents"]["value"].as_str().unwrap_or("").to_string()
+    };
+    let wipe = hover(&mut c, "wipe > rest");
+    assert!(wipe.contains("feedback `physical`"), "{wipe}");
+    let press = hover(&mut c, "press > wipe");
+    assert!(!press.contains("feedback"), "{press}");
+    let labels = |c: &mut Client, position: Value| -> Vec<String> {
+        let r = c.request("textDocument/completion", at(&uri, position));
+        r.as_array()
+            .cloned()
+            .unwrap_or_default()
+            .iter()
+            .filter_map(|i| i["label"].as_str().map(str::to_string))
+            .collect()
+    };
+    let kinds = labels(&mut c, pos(&text, "physical\n", 0));
+    assert_eq!(kinds, ["virtual", "physical"]);
+    let props = labels(&mut c, pos(&text, "gains   D 80, K 1600", 0));
+    assert!(props.contains(&"feedback".to_string()), "{props:?}");
+    // The example is in `taskc fmt`'s layout: squeezed, formatting gives it back.
+    let format = |c: &mut Client| {
+        c.request(
+            "textDocument/formatting",
+            json!({"textDocument": {"uri": uri}, "options": {"tabSize": 4, "insertSpaces": true}}),
+        )
+    };
+    assert_eq!(format(&mut c), json!([]));
+    let squeezed = text.replace("feedback       physical", "feedback physical");
+    assert_ne!(squeezed, text);
+    c.change(&uri, 2, &squeezed);
+    let edits = format(&mut c);
+    assert_eq!(edits[0]["newText"].as_str(), Some(text.as_str()), "{edits}");
+    // On a force task it does not fit.
+    let wrong = text.replacen("    stiffness", "    feedback physical\n    stiffness", 1);
+    c.change(&uri, 3, &wrong);
+    let diags = c.diagnostics(&uri, 3);
+    assert!(
+        diags
+            .iter()
+            .any(|d| d["code"] == "task::ir::property_does_not_fit"),
+        "{diags:?}"
+    );
+    assert_eq!(c.shutdown().code(), Some(0));
+}
+
 #[test]
 fn malformed_requests_get_errors_and_exit_without_shutdown_is_status_1() {
     let dir = common::temp("lsp", "exit");

@@ -84,7 +84,8 @@ pub fn complete(text: &str, at: usize, known: &Known<'_>) -> (usize, Vec<Complet
     (at - line.len() + word_start, found)
 }
 
-/// A completion's detail and documentation: a template's module and comment, a unit's SI value.
+/// A completion's detail and documentation: a template's module and comment, a unit's SI value,
+/// what a `feedback` kind reads.
 fn describe(label: &str, kind: CompletionItemKind) -> (Option<String>, Option<String>) {
     match kind {
         CompletionItemKind::CLASS => match stdlib::template(label) {
@@ -96,6 +97,14 @@ fn describe(label: &str, kind: CompletionItemKind) -> (Option<String>, Option<St
         },
         CompletionItemKind::UNIT => (
             vocab::unit(label).map(|(factor, si, dim)| format!("{dim}: 1 {label} = {factor} {si}")),
+            None,
+        ),
+        CompletionItemKind::ENUM_MEMBER if label == "physical" => (
+            Some("feedback: the task's error read from the physical robot".to_string()),
+            None,
+        ),
+        CompletionItemKind::ENUM_MEMBER if label == "virtual" => (
+            Some("feedback: the task's error read from the virtual robot (default)".to_string()),
             None,
         ),
         _ => (None, None),
@@ -172,6 +181,7 @@ fn candidates(block: &Block, head: &str, known: &Known<'_>) -> Vec<(String, Comp
                 .collect(),
             "bound" if tokens.len() == 1 => strs(&words::BOUND_KINDS, K::ENUM_MEMBER),
             "limits" => strs(&["joints"], K::ENUM_MEMBER),
+            "feedback" if tokens.len() == 1 => strs(&words::FEEDBACK_KINDS, K::ENUM_MEMBER),
             g if g.starts_with("gains")
                 && (tokens.len() == 1 || head.trim_end().ends_with(',')) =>
             {
@@ -425,6 +435,13 @@ mod tests {
         assert!(labels(&format!("{body}source object(cube|")).contains(&"cube_A".to_string()));
         assert!(labels(&format!("{body}bound velocity 0.5 m/|")).contains(&"m/s".to_string()));
         assert!(labels(&format!("{body}gains D 80, |")).contains(&"K".to_string()));
+        assert!(labels(&format!("{body}fe|")).contains(&"feedback".to_string()));
+        assert_eq!(
+            labels(&format!("{body}feedback |")),
+            ["virtual", "physical"]
+        );
+        assert_eq!(labels(&format!("{body}feedback p|")), ["physical"]);
+        assert!(labels(&format!("{body}feedback physical |")).is_empty());
         assert!(labels(&format!("{body}// so|")).is_empty());
         assert!(
             labels(&format!("{head}run {{\n  phase second_order(al|"))

@@ -1,8 +1,9 @@
 //! Hover: what the name or quantity under the cursor is, in Markdown.
 //!
 //! - a task: its kind, dimension m, frame, the selection matrix F (Eq. 2.39), the gains in SI
-//!   and its row of the priority matrix A with its rank, from the IR (a file with language
-//!   errors has none: then the last text's IR, said so, or the kind as written);
+//!   (and `feedback physical` when written) and its row of the priority matrix A with its rank,
+//!   from the IR (a file with language errors has none: then the last text's IR, said so, or
+//!   the kind as written);
 //! - a quantity (its number or its unit): the value in SI (`50 ms` → `0.05 s`);
 //! - a DMP: its file, and from the file when it loads: kind, DoF, τ, kernels;
 //! - a template: its comment and text in the standard library;
@@ -12,7 +13,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use taskc_lang::ir::{Axes, Expressed, Program};
+use taskc_lang::ir::{Axes, Expressed, Feedback, Program};
 use taskc_lang::{ast, vocab};
 
 use super::document::{Analysis, View};
@@ -162,6 +163,9 @@ fn task_of(program: &Program, name: &str) -> String {
             ir_num(k.force),
             ir_num(k.torque)
         );
+    }
+    if t.feedback == Feedback::Physical {
+        s.push_str("\n\nfeedback `physical`: the error is read from the physical robot");
     }
     s.push_str("\n\n");
     s.push_str(&priority_row(program, i));

@@ -215,7 +215,7 @@ impl Index {
                 self.quantity(&b.low);
                 self.quantity(&b.high);
             }
-            PropKind::Limits(_) => {}
+            PropKind::Limits(_) | PropKind::Feedback(_) => {}
             PropKind::Level(n) => self.number(n),
             PropKind::Stiffness(s) | PropKind::Spring(s) => {
                 for q in &s.values {

@@ -72,6 +72,7 @@ pub fn candidates(line: &str, pos: usize, words: &Words) -> (usize, Vec<String>)
         ["plot"] | ["plot", "--dir", _] => tasks().into_iter().chain(["--dir"]).collect(),
         ["plot", t] if *t != "--dir" => vec!["--dir"],
         ["set", _] => TASK_KEYWORDS.to_vec(),
+        ["set", _, "feedback"] => words::FEEDBACK_KINDS.to_vec(),
         ["set", _, "source", ..] if before.contains("object(") && !before.ends_with(')') => {
             words.objects.iter().map(String::as_str).collect()
         }
@@ -189,6 +190,8 @@ mod tests {
         assert_eq!(complete("set reach ga"), ["gains"]);
         assert_eq!(complete("set reach st"), ["stiffness"]);
         assert_eq!(complete("set reach sp"), ["spring"]);
+        assert_eq!(complete("set reach fe"), ["feedback"]);
+        assert_eq!(complete("set reach feedback p"), ["physical"]);
         assert_eq!(complete("priority reach > al"), ["align"]);
         assert_eq!(complete("set reach source dmp_"), ["dmp_mpc("]);
         assert_eq!(complete("set reach source object(cu"), ["cube_A"]);
