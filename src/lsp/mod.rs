@@ -23,9 +23,9 @@
 //! Diagnostics: after an edit (full-text sync) or a save (a DMP or model file the document
 //! reads may have changed) the document is checked again once the queue of incoming messages
 //! is empty, so a burst of edits is checked once, for its last text; a request on an edited
-//! document checks it first. There is no timer debounce: a check of 1000 tasks takes 25 ms in
-//! a release build (README, "Language server"), less than a keystroke's interval, so a timer
-//! would only delay the answer. Formatting is `taskc fmt`'s
+//! document checks it first. There is no timer debounce: a check of 1000 tasks takes tens of
+//! milliseconds in a release build (README, "Language server"), less than a keystroke's
+//! interval, so a timer would only delay the answer. Formatting is `taskc fmt`'s
 //! ([`taskc_lang::fmt::format`]). Run-time checks are against `initializationOptions`
 //! `{"scene": …, "model": …}` (as `taskc check --scene --model`; default: any scene, the
 //! bundled model).
