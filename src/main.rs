@@ -10,22 +10,30 @@ mod out;
 
 mod calibrate;
 mod check;
+mod color;
 mod compile;
 mod dmp;
 mod files;
 mod fmt;
 mod ft_args;
+mod lsp;
 mod preflight;
 mod repl;
 mod run;
 mod sim;
 mod teach;
+mod words;
 
 /// taskc: program a robot by priorities. A declarative language for task hierarchies, its
 /// compiler, and an interpreter that runs it on the PAL TIAGo simulated in MuJoCo.
 #[derive(Debug, Parser)]
 #[command(name = "taskc", version, about, long_about = None)]
 struct Cli {
+    /// When to colour diagnostics and errors: `auto` on a terminal unless `NO_COLOR` is set,
+    /// `always` (even into a pipe, over `NO_COLOR`), `never`.
+    #[arg(long, global = true, value_enum, default_value_t, value_name = "WHEN")]
+    color: color::ColorWhen,
+
     #[command(subcommand)]
     command: Command,
 }
@@ -85,6 +93,11 @@ enum Command {
     /// the end-effector came to the operator's targets.
     /// Exit status 1 if the spec has errors, or the teaching or the fit failed.
     Teach(teach::TeachArgs),
+    /// Serve the Language Server Protocol on standard input and output for editors: diagnostics
+    /// (those of `taskc check`), hover, completion, go to definition, references, formatting
+    /// (`taskc fmt`'s), document symbols and inlay hints. Exit status 0 after `shutdown` and
+    /// `exit`, 1 on `exit` without `shutdown`.
+    Lsp(lsp::LspArgs),
     /// Print the completion script of a shell for taskc's commands and options, e.g.
     /// `taskc completions bash > ~/.local/share/bash-completion/completions/taskc`.
     Completions {
@@ -105,12 +118,20 @@ enum SummaryFormat {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    use clap::{CommandFactory as _, FromArgMatches as _};
+    // clap's own help and usage errors are coloured as `--color` says, so it is read first.
+    let when = color::from_args(std::env::args_os()).unwrap_or_default();
+    let matches = Cli::command().color(when.clap()).get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    color::init(cli.color);
     let code = run(cli.command);
     // Standard output that failed (not merely closed by its reader) fails the command.
     match out::failure() {
         Some(e) if code == ExitCode::SUCCESS => {
-            eprintln!("error: cannot write to standard output: {e}");
+            eprintln!(
+                "{}: cannot write to standard output: {e}",
+                color::error_word()
+            );
             ExitCode::FAILURE
         }
         _ => code,
@@ -149,6 +170,11 @@ fn run(command: Command) -> ExitCode {
             Ok(code) => return ExitCode::from(code),
             Err(message) => Err(message),
         },
+        Command::Lsp(args) => match lsp::run(&args) {
+            Ok(true) => Ok(()),
+            Ok(false) => return ExitCode::FAILURE,
+            Err(message) => Err(message),
+        },
         Command::Sim(args) => sim::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Dmp(args) => dmp::run(&args),
@@ -164,7 +190,7 @@ fn run(command: Command) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
-            eprintln!("error: {message}");
+            eprintln!("{}: {message}", color::error_word());
             ExitCode::FAILURE
         }
     }
