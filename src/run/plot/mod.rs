@@ -238,6 +238,11 @@ fn pair(b: Option<(f64, f64)>) -> Vec<f64> {
 /// Task `k`'s figure; `priority` is its title's.
 fn task_figure(k: usize, task: &TaskMeta, h: &History, priority: &str) -> Figure {
     let n = task.axes.len();
+    // A force task's figure draws the band the summary judges it on (`summary::contact`).
+    let force = matches!(
+        task.kind,
+        taskc_lang::ir::TaskKind::ForceIndirect | taskc_lang::ir::TaskKind::ForceMeasured
+    );
     let blocks = n.div_ceil(MAX_COLS).max(1);
     let cols = n.div_ceil(blocks).max(1);
     let active = intervals(h, &h.bound_active(k));
@@ -257,8 +262,14 @@ fn task_figure(k: usize, task: &TaskMeta, h: &History, priority: &str) -> Figure
                     // position is not a reference of anything, so it is not drawn.
                     let tracked = !task.velocity_controlled.get(a).copied().unwrap_or(false);
                     let mut series = Vec::with_capacity(3);
+                    let reference = get(0);
+                    let bounds = if force && unit == "N" {
+                        force_band(&reference)
+                    } else {
+                        pair(task.position_bounds.get(a).copied().flatten())
+                    };
                     if tracked {
-                        series.push((Line::Reference, get(0)));
+                        series.push((Line::Reference, reference));
                     }
                     series.push((Line::Physical, get(2)));
                     series.push((Line::Virtual, get(1)));
@@ -266,7 +277,7 @@ fn task_figure(k: usize, task: &TaskMeta, h: &History, priority: &str) -> Figure
                         caption: axis.clone(),
                         y_label: format!("{axis} [{unit}]"),
                         series,
-                        bounds: pair(task.position_bounds.get(a).copied().flatten()),
+                        bounds,
                         active: active.clone(),
                         from_zero: false,
                     }
@@ -300,9 +311,27 @@ fn task_figure(k: usize, task: &TaskMeta, h: &History, priority: &str) -> Figure
         cols,
         panels,
         bound_color: BOUND,
-        bound_label: "bound",
+        bound_label: if force {
+            "reference ± 1 N (the summary's band)"
+        } else {
+            "bound"
+        },
         active_label: "bound active",
         off_word: Some("bounds"),
+    }
+}
+
+/// The summary's band about a constant force reference (none about a varying one).
+fn force_band(reference: &[f64]) -> Vec<f64> {
+    let finite = || reference.iter().copied().filter(|v| v.is_finite());
+    let (lo, hi) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if lo.is_finite() && hi - lo <= 1e-9 * (1.0 + lo.abs()) {
+        let band = super::summary::contact::BAND_N;
+        vec![lo - band, lo + band]
+    } else {
+        Vec::new()
     }
 }
 

@@ -351,3 +351,12 @@ fn velocity_controlled_axes_have_no_position_reference() {
     // The Cartesian task tracks its positions: every panel has its reference.
     assert!(lines(0).iter().all(|p| p.contains(&Line::Reference)));
 }
+
+/// A force task's panel draws the summary's band about a constant reference, and none about a
+/// varying one (the band would not be two lines).
+#[test]
+fn a_constant_force_reference_gets_the_band_and_a_varying_one_none() {
+    assert_eq!(super::force_band(&[-5.0, f64::NAN, -5.0]), vec![-6.0, -4.0]);
+    assert!(super::force_band(&[-5.0, -4.0]).is_empty());
+    assert!(super::force_band(&[f64::NAN]).is_empty());
+}
