@@ -429,9 +429,9 @@ fn feedback_is_completed_hovered_and_formatted() {
             .filter_map(|i| i["label"].as_str().map(str::to_string))
             .collect()
     };
-    let kinds = labels(&mut c, pos(&text, "physical\n", 0));
+    let kinds = labels(&mut c, pos(&text, "feedback       physical", 15));
     assert_eq!(kinds, ["virtual", "physical"]);
-    let props = labels(&mut c, pos(&text, "gains   D 80, K 1600", 0));
+    let props = labels(&mut c, pos(&text, "gains   D 200, K 2500", 0));
     assert!(props.contains(&"feedback".to_string()), "{props:?}");
     // The example is in `taskc fmt`'s layout: squeezed, formatting gives it back.
     let format = |c: &mut Client| {
