@@ -16,12 +16,15 @@ bin="${TASKC_BIN:-$root/target/debug/taskc}"
 out="$1"
 mkdir -p "$out"
 cd "$root"
-for f in examples/*.task examples/priorities/*.task; do
+for f in examples/*.task examples/priorities/*.task benches/peers/peer.task; do
     name="$(basename "$(dirname "$f")")_$(basename "$f" .task)"
-    if "$bin" run --model kinematic "$f" --log "$out/$name.csv" --force >"$out/$name.out" 2>&1; then
+    # A spec without a duration runs 5 s.
+    args=(run --model kinematic "$f" --log "$out/$name.csv" --force)
+    grep -q "^ *duration" "$f" || args+=(--duration 5s)
+    if "$bin" "${args[@]}" >"$out/$name.out" 2>&1; then
         echo "ran     $f"
     else
-        echo "skipped $f (exit $?, see $out/$name.out)"
+        echo "skipped $f (see $out/$name.out)"
         rm -f "$out/$name.csv"
     fi
 done
