@@ -142,14 +142,7 @@ impl Kinematics {
         jacobian: &mut DMatrix<f64>,
     ) -> Result<Isometry3<f64>, KinematicsError> {
         self.check_q(q)?;
-        let n = self.dof();
-        if jacobian.nrows() != 6 || jacobian.ncols() != n {
-            return Err(KinematicsError::WrongShape {
-                rows: jacobian.nrows(),
-                cols: jacobian.ncols(),
-                n,
-            });
-        }
+        self.check_jacobian(jacobian)?;
         // First pass: each column holds the joint's origin (rows 0–2) and world axis (rows 3–5);
         // the frame's position is known only at the end.
         let mut t = Isometry3::identity();
@@ -177,6 +170,99 @@ impl Kinematics {
             }
         }
         Ok(pose)
+    }
+
+    /// Whether `other` moves along the same joints with the same fixed transforms, up to its
+    /// own tip offset: then one [`ChainPass`] serves both ([`Kinematics::chain_pass`],
+    /// [`Kinematics::frame_from_pass`]).
+    pub fn same_chain(&self, other: &Kinematics) -> bool {
+        self.segments == other.segments && self.base == other.base
+    }
+
+    /// The pass over the joints at `q` that every frame of this chain shares: each joint's
+    /// world axis and origin, and the last joint's moving frame. Allocates nothing once `pass`
+    /// has this chain's size ([`ChainPass::new`]).
+    pub fn chain_pass(&self, q: &[f64], pass: &mut ChainPass) -> Result<(), KinematicsError> {
+        self.check_q(q)?;
+        if pass.axes.len() != self.dof() {
+            return Err(KinematicsError::WrongLength {
+                expected: self.dof(),
+                got: pass.axes.len(),
+            });
+        }
+        let mut t = Isometry3::identity();
+        for (i, (segment, &qi)) in self.segments.iter().zip(q).enumerate() {
+            t *= segment.origin;
+            pass.axes[i] = t.rotation * segment.axis.into_inner();
+            pass.origins[i] = t.translation.vector;
+            t *= motion(segment, qi);
+        }
+        pass.end = t;
+        Ok(())
+    }
+
+    /// This frame's pose and Jacobian from a pass over its chain ([`Kinematics::chain_pass`] of
+    /// a kinematics with [`Kinematics::same_chain`]): the same numbers as
+    /// [`Kinematics::pose_and_jacobian`], operation for operation.
+    pub fn frame_from_pass(
+        &self,
+        pass: &ChainPass,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<Isometry3<f64>, KinematicsError> {
+        self.check_jacobian(jacobian)?;
+        if pass.axes.len() != self.dof() {
+            return Err(KinematicsError::WrongLength {
+                expected: self.dof(),
+                got: pass.axes.len(),
+            });
+        }
+        let pose = pass.end * self.tip_offset;
+        let p = pose.translation.vector;
+        for (i, segment) in self.segments.iter().enumerate() {
+            let axis = pass.axes[i];
+            let mut col = jacobian.column_mut(i);
+            if segment.prismatic {
+                col.fixed_rows_mut::<3>(0).copy_from(&axis);
+                col.fixed_rows_mut::<3>(3).fill(0.0);
+            } else {
+                col.fixed_rows_mut::<3>(0)
+                    .copy_from(&axis.cross(&(p - pass.origins[i])));
+                col.fixed_rows_mut::<3>(3).copy_from(&axis);
+            }
+        }
+        Ok(pose)
+    }
+
+    fn check_jacobian(&self, jacobian: &DMatrix<f64>) -> Result<(), KinematicsError> {
+        let n = self.dof();
+        if jacobian.nrows() != 6 || jacobian.ncols() != n {
+            return Err(KinematicsError::WrongShape {
+                rows: jacobian.nrows(),
+                cols: jacobian.ncols(),
+                n,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The per-joint part of forward kinematics that the frames of one chain share
+/// ([`Kinematics::chain_pass`]): sized once for a chain of `n` joints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainPass {
+    axes: Vec<Vector3<f64>>,
+    origins: Vec<Vector3<f64>>,
+    end: Isometry3<f64>,
+}
+
+impl ChainPass {
+    /// A pass for a chain of `n` joints.
+    pub fn new(n: usize) -> Self {
+        ChainPass {
+            axes: vec![Vector3::zeros(); n],
+            origins: vec![Vector3::zeros(); n],
+            end: Isometry3::identity(),
+        }
     }
 }
 
@@ -281,6 +367,33 @@ mod tests {
         assert!(a.rotation.angle_to(&b.rotation) < 1e-14);
         assert_eq!(wrist.tip(), "arm_7_link");
         assert_eq!(ee.joint_names(), tiago::JOINTS.map(String::from).as_slice());
+    }
+
+    #[test]
+    fn frames_from_one_chain_pass_equal_their_own_passes() {
+        let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
+        let ee = Kinematics::from_chain(&model.chain(tiago::BASE_LINK, tiago::EE_LINK).unwrap());
+        let wrist =
+            Kinematics::from_chain(&model.chain(tiago::BASE_LINK, tiago::WRIST_LINK).unwrap());
+        assert!(ee.same_chain(&wrist));
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let limits = model
+            .chain(tiago::BASE_LINK, tiago::EE_LINK)
+            .unwrap()
+            .limits();
+        let mut pass = ChainPass::new(8);
+        let (mut a, mut b) = (DMatrix::zeros(6, 8), DMatrix::zeros(6, 8));
+        for _ in 0..50 {
+            let q = random_q(&mut rng, &limits);
+            ee.chain_pass(&q, &mut pass).unwrap();
+            for kin in [&ee, &wrist] {
+                let pa = kin.pose_and_jacobian(&q, &mut a).unwrap();
+                let pb = kin.frame_from_pass(&pass, &mut b).unwrap();
+                // Operation for operation: the same bits.
+                assert_eq!(pa, pb);
+                assert_eq!(a, b);
+            }
+        }
     }
 
     #[test]

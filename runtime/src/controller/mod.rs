@@ -36,7 +36,7 @@ use nalgebra::{DMatrix, UnitQuaternion};
 use thiserror::Error;
 
 use crate::coupled::{CoupledWorkspace, priority_weights};
-use crate::kinematics::Kinematics;
+use crate::kinematics::{ChainPass, Kinematics};
 use crate::model::JointLimits;
 use crate::projector::{DEFAULT_EPSILON, ProjectorWorkspace};
 use crate::qp::{FailureKind, Qp, QpStatus};
@@ -232,6 +232,11 @@ pub struct Controller {
     /// when the matrix is set (O(n_t²)), not per tick.
     weights: Vec<f64>,
     qd_prev: Vec<f64>,
+    /// One kinematics pass per distinct chain, shared by its frames (`ee` and `wrist_ft` of
+    /// TIAGo move along the same joints): the pass of each chain, and per frame the index of
+    /// its chain's pass.
+    chain_passes: Vec<ChainPass>,
+    frame_chain: Vec<usize>,
     output: TickOutput,
     /// Per task: the task it replaced in a plan swap, fading out ([`Controller::swap_plan_fading`]).
     fades: Vec<Option<Fade>>,
@@ -248,6 +253,26 @@ struct Fade {
     sample: RefSample,
     ticks: u64,
     done: u64,
+}
+
+/// The distinct chains of `frames` (each a [`ChainPass`] sized for `n` joints) and, per frame,
+/// the index of its chain: the first frame of each chain computes the pass.
+fn chain_passes(frames: &[Frame], n: usize) -> (Vec<ChainPass>, Vec<usize>) {
+    let mut leaders: Vec<usize> = Vec::new();
+    let mut frame_chain = Vec::with_capacity(frames.len());
+    for (k, f) in frames.iter().enumerate() {
+        match leaders
+            .iter()
+            .position(|&l| frames[l].kinematics.same_chain(&f.kinematics))
+        {
+            Some(c) => frame_chain.push(c),
+            None => {
+                frame_chain.push(leaders.len());
+                leaders.push(k);
+            }
+        }
+    }
+    (vec![ChainPass::new(n); leaders.len()], frame_chain)
 }
 
 impl Controller {
@@ -443,7 +468,10 @@ impl Controller {
                 t.model.space() == TaskSpace::Cartesian && !t.model.name().starts_with("force")
             })
             .collect();
+        let (chain_passes, frame_chain) = chain_passes(&frames, n);
         Ok(Controller {
+            chain_passes,
+            frame_chain,
             task_rows,
             singular_robust,
             v_robust: vec![0.0; row],

@@ -6,7 +6,7 @@ use super::{Controller, ControllerError, Event, Objective, TickOutput};
 use crate::projector::Weighting;
 use crate::qp::{FailureKind, QpStatus};
 use crate::robot::RobotState;
-use crate::task::Snapshot;
+use crate::task::{FrameState, Snapshot};
 
 impl Controller {
     /// One control tick with the physical robot's state: returns the new virtual position command.
@@ -21,14 +21,43 @@ impl Controller {
         let dt = self.config.dt;
         self.output.events.clear();
 
-        // 1. Frames of the virtual robot (at q_v, moving at the last command) and the physical one.
+        // 1. Frames of the virtual robot (at q_v, moving at the last command) and the physical one:
+        // one pass over the joints per chain and robot, shared by the chain's frames. A physical
+        // robot that is exactly where the virtual one is (a kinematic robot: bit for bit the
+        // command and its rate) has the virtual frames, copied.
         let mut finite = true;
-        for (k, frame) in self.frames.iter().enumerate() {
-            for (state, q, qd) in [
-                (&mut self.virtual_frames[k], &self.output.q, &self.qd_prev),
-                (&mut self.physical_frames[k], &physical.q, &physical.qd),
-            ] {
-                match frame.kinematics.pose_and_jacobian(q, &mut state.jacobian) {
+        let same = same_bits(&physical.q, &self.output.q)
+            && same_bits(&physical.qd, &self.qd_prev)
+            && self
+                .virtual_frames
+                .iter()
+                .zip(&self.physical_frames)
+                .all(|(v, p)| v.orientation0 == p.orientation0);
+        for robot in 0..2 {
+            let (states, q, qd) = if robot == 0 {
+                (&mut self.virtual_frames, &self.output.q, &self.qd_prev)
+            } else if same {
+                for (p, v) in self.physical_frames.iter_mut().zip(&self.virtual_frames) {
+                    copy_frame_state(p, v);
+                }
+                break;
+            } else {
+                (&mut self.physical_frames, &physical.q, &physical.qd)
+            };
+            let mut passes = 0;
+            for ((frame, state), &c) in self
+                .frames
+                .iter()
+                .zip(states.iter_mut())
+                .zip(&self.frame_chain)
+            {
+                let pass = &mut self.chain_passes[c];
+                if c == passes {
+                    // The chain's first frame: the pass itself.
+                    finite &= frame.kinematics.chain_pass(q, pass).is_ok();
+                    passes += 1;
+                }
+                match frame.kinematics.frame_from_pass(pass, &mut state.jacobian) {
                     Ok(pose) => state.pose = pose,
                     Err(_) => finite = false,
                 }
@@ -61,8 +90,15 @@ impl Controller {
             .zip(&mut self.fades)
         {
             task.model.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
-            task.model
-                .state(&physical_snapshot, &mut buf.xi_p, &mut buf.xi_dot_p);
+            if same {
+                // The two snapshots hold the same values, and a task's state is a function of
+                // its snapshot.
+                buf.xi_p.copy_from_slice(&buf.xi);
+                buf.xi_dot_p.copy_from_slice(&buf.xi_dot);
+            } else {
+                task.model
+                    .state(&physical_snapshot, &mut buf.xi_p, &mut buf.xi_dot_p);
+            }
             task.reference.observe(&buf.xi);
             task.reference.sample(snapshot.time, &mut buf.reference);
             task.model.compensation(&snapshot, &mut buf.comp);
@@ -239,6 +275,32 @@ impl Controller {
         }
         Ok(&self.output)
     }
+}
+
+/// Whether two vectors hold the same bits (so that everything computed from them is the same).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+/// `to ← from` without allocating (`clone_from` of a `DMatrix` allocates).
+fn copy_frame_state(to: &mut FrameState, from: &FrameState) {
+    // Every field by name: a new one is a compile error here until it is copied.
+    let FrameState {
+        pose,
+        orientation0,
+        jacobian,
+        twist,
+        eta,
+        eta_rate,
+        log_jacobian,
+    } = from;
+    to.pose = *pose;
+    to.orientation0 = *orientation0;
+    to.jacobian.copy_from(jacobian);
+    to.twist = *twist;
+    to.eta = *eta;
+    to.eta_rate = *eta_rate;
+    to.log_jacobian.copy_from(log_jacobian);
 }
 
 fn row_active(value: f64, lo: f64, hi: f64) -> bool {

@@ -4,7 +4,7 @@
 use nalgebra::UnitQuaternion;
 use taskc_lang::ir::Expr;
 
-use super::expr;
+use super::tape::Tape;
 use super::{RefSample, Reference};
 
 /// A reference of `rows.len()` compact values written into the given rows of the full space;
@@ -147,21 +147,26 @@ impl Reference for PositionGoal {
 /// evaluated with its exact derivatives and scaled to SI.
 #[derive(Debug)]
 pub struct Function {
-    exprs: Vec<Expr>,
+    /// The expressions compiled together (shared subexpressions once, constants folded).
+    tape: Tape,
     scale: f64,
 }
 
 impl Function {
     /// `exprs` has one entry per compact row; `scale` turns the values into SI.
     pub fn new(exprs: Vec<Expr>, scale: f64) -> Self {
-        Function { exprs, scale }
+        Function {
+            tape: Tape::new(&exprs),
+            scale,
+        }
     }
 }
 
 impl Reference for Function {
     fn sample(&mut self, t: f64, out: &mut RefSample) {
-        for (k, e) in self.exprs.iter().enumerate().take(out.value.len()) {
-            let j = expr::eval(e, t);
+        self.tape.eval(t);
+        for k in 0..self.tape.len().min(out.value.len()) {
+            let j = self.tape.output(k);
             out.value[k] = j.v * self.scale;
             out.rate[k] = j.d * self.scale;
             out.accel[k] = j.dd * self.scale;

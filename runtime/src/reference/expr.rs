@@ -3,9 +3,10 @@
 //! differentiation on second-order jets. A reference needs ξ_r, ξ̇_r and ξ̈_r (Eq. 2.36), and
 //! differentiating the tree is exact where finite differences would not be.
 //!
-//! The checker has resolved every name and function (`taskc_lang::ir::Expr`), so a tick walks
-//! the tree with no string comparison; a function's value and derivatives come from the
-//! language's one function table (`taskc_lang::expr::FUNCTIONS`).
+//! The checker has resolved every name and function (`taskc_lang::ir::Expr`), so evaluating
+//! compares no string; a tick runs the same jet operations from a compiled tape (`tape.rs`: shared
+//! subexpressions once, constants folded, bit for bit this interpreter). A function's value and
+//! derivatives come from the language's one function table (`taskc_lang::expr::FUNCTIONS`).
 
 use taskc_lang::ast::BinOp;
 use taskc_lang::ir::Expr;
@@ -41,7 +42,7 @@ impl Jet {
     }
 
     /// The composition g(f) from g, g′, g″ at f's value (chain rule to second order).
-    fn chain(self, g: f64, g1: f64, g2: f64) -> Jet {
+    pub(crate) fn chain(self, g: f64, g1: f64, g2: f64) -> Jet {
         Jet {
             v: g,
             d: g1 * self.d,
@@ -49,7 +50,7 @@ impl Jet {
         }
     }
 
-    fn add(self, o: Jet) -> Jet {
+    pub(crate) fn add(self, o: Jet) -> Jet {
         Jet {
             v: self.v + o.v,
             d: self.d + o.d,
@@ -57,7 +58,7 @@ impl Jet {
         }
     }
 
-    fn sub(self, o: Jet) -> Jet {
+    pub(crate) fn sub(self, o: Jet) -> Jet {
         Jet {
             v: self.v - o.v,
             d: self.d - o.d,
@@ -65,7 +66,7 @@ impl Jet {
         }
     }
 
-    fn mul(self, o: Jet) -> Jet {
+    pub(crate) fn mul(self, o: Jet) -> Jet {
         Jet {
             v: self.v * o.v,
             d: self.d * o.v + self.v * o.d,
@@ -73,7 +74,7 @@ impl Jet {
         }
     }
 
-    fn div(self, o: Jet) -> Jet {
+    pub(crate) fn div(self, o: Jet) -> Jet {
         let q = self.v / o.v;
         let q1 = (self.d - q * o.d) / o.v;
         let q2 = (self.dd - 2.0 * q1 * o.d - q * o.dd) / o.v;
@@ -84,7 +85,7 @@ impl Jet {
         }
     }
 
-    fn pow(self, o: Jet) -> Jet {
+    pub(crate) fn pow(self, o: Jet) -> Jet {
         if o.is_constant() {
             // Power rule: defined for a negative base with an integer exponent too.
             let b = o.v;

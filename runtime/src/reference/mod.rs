@@ -21,6 +21,7 @@ mod basic;
 mod clock;
 mod dmp;
 pub mod expr;
+mod tape;
 
 pub use adapt::{Blocks, Function, PositionGoal, Scatter};
 pub use admittance::{
