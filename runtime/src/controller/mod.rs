@@ -197,6 +197,8 @@ struct TaskBuffers {
     reference: RefSample,
     jacobian: DMatrix<f64>,
     frame_matrix: DMatrix<f64>,
+    /// When F selects one row per axis (world and joint axes), that row per axis.
+    selected: Vec<usize>,
     /// J̃ᵢ·Pᵢ (only with [`Objective::Projected`]).
     projected: DMatrix<f64>,
     bound_row: Option<usize>,
@@ -391,6 +393,7 @@ impl Controller {
                 reference: RefSample::zeros(full),
                 jacobian: DMatrix::zeros(full, n),
                 frame_matrix: DMatrix::zeros(full, m),
+                selected: vec![0; m],
                 projected: DMatrix::zeros(m, n),
                 bound_row,
             });

@@ -8,6 +8,7 @@ use crate::qp::{FailureKind, QpStatus};
 
 impl Controller {
     /// Writes H, f, C, lo, hi for the current tick.
+    #[inline(never)]
     pub(super) fn fill_qp(&mut self) {
         let n = self.n;
         let projected = self.config.objective == Objective::Projected;
@@ -57,6 +58,7 @@ impl Controller {
     /// is a failed status (the command is then hold).
     ///
     /// [`CoupledWorkspace::solve`]: crate::coupled::CoupledWorkspace::solve
+    #[inline(never)]
     pub(super) fn solve_coupled(&mut self) -> Option<QpStatus> {
         let n = self.n;
         damp_singular_directions(

@@ -2,7 +2,9 @@
 
 use nalgebra::UnitQuaternion;
 
-use super::{Controller, ControllerError, Event, Objective, TickOutput};
+use nalgebra::DMatrix;
+
+use super::{Controller, ControllerError, Event, Objective, TaskBuffers, TickOutput};
 use crate::projector::Weighting;
 use crate::qp::{FailureKind, QpStatus};
 use crate::robot::RobotState;
@@ -21,155 +23,8 @@ impl Controller {
         let dt = self.config.dt;
         self.output.events.clear();
 
-        // 1. Frames of the virtual robot (at q_v, moving at the last command) and the physical one:
-        // one pass over the joints per chain and robot, shared by the chain's frames. A physical
-        // robot that is exactly where the virtual one is (a kinematic robot: bit for bit the
-        // command and its rate) has the virtual frames, copied.
-        let mut finite = true;
-        let same = same_bits(&physical.q, &self.output.q)
-            && same_bits(&physical.qd, &self.qd_prev)
-            && self
-                .virtual_frames
-                .iter()
-                .zip(&self.physical_frames)
-                .all(|(v, p)| v.orientation0 == p.orientation0);
-        for robot in 0..2 {
-            let (states, q, qd) = if robot == 0 {
-                (&mut self.virtual_frames, &self.output.q, &self.qd_prev)
-            } else if same {
-                for (p, v) in self.physical_frames.iter_mut().zip(&self.virtual_frames) {
-                    copy_frame_state(p, v);
-                }
-                break;
-            } else {
-                (&mut self.physical_frames, &physical.q, &physical.qd)
-            };
-            let mut passes = 0;
-            for ((frame, state), &c) in self
-                .frames
-                .iter()
-                .zip(states.iter_mut())
-                .zip(&self.frame_chain)
-            {
-                let pass = &mut self.chain_passes[c];
-                if c == passes {
-                    // The chain's first frame: the pass itself.
-                    finite &= frame.kinematics.chain_pass(q, pass).is_ok();
-                    passes += 1;
-                }
-                match frame.kinematics.frame_from_pass(pass, &mut state.jacobian) {
-                    Ok(pose) => state.pose = pose,
-                    Err(_) => finite = false,
-                }
-                state.update_derived(qd);
-            }
-        }
-
-        // 2. Tasks.
-        let snapshot = Snapshot {
-            dt,
-            time: self.output.time,
-            q: &self.output.q,
-            qd: &self.qd_prev,
-            frames: &self.virtual_frames,
-            physical,
-            physical_frames: &self.physical_frames,
-        };
-        // The same tasks seen on the physical robot (for diagnostics and logs).
-        let physical_snapshot = Snapshot {
-            q: &physical.q,
-            qd: &physical.qd,
-            frames: &self.physical_frames,
-            ..snapshot
-        };
-        for (((task, buf), diag), fade) in self
-            .tasks
-            .iter_mut()
-            .zip(&mut self.buffers)
-            .zip(&mut self.output.tasks)
-            .zip(&mut self.fades)
-        {
-            task.model.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
-            if same {
-                // The two snapshots hold the same values, and a task's state is a function of
-                // its snapshot.
-                buf.xi_p.copy_from_slice(&buf.xi);
-                buf.xi_dot_p.copy_from_slice(&buf.xi_dot);
-            } else {
-                task.model
-                    .state(&physical_snapshot, &mut buf.xi_p, &mut buf.xi_dot_p);
-            }
-            task.reference.observe(&buf.xi);
-            task.reference.sample(snapshot.time, &mut buf.reference);
-            task.model.compensation(&snapshot, &mut buf.comp);
-            task.model.jacobian(&snapshot, &mut buf.jacobian);
-            let rotation = task
-                .model
-                .frame()
-                .map_or_else(UnitQuaternion::identity, |f| {
-                    snapshot.frames[f].pose.rotation
-                });
-            task.axes
-                .write_frame_matrix(&rotation, &mut buf.frame_matrix);
-            // A task this one replaced runs on, on the same state, while its command fades.
-            let fading = fade.as_mut().map(|f| {
-                f.old.reference.observe(&buf.xi);
-                f.old.reference.sample(snapshot.time, &mut f.sample);
-                f.done += 1;
-                (f.done as f64 / f.ticks as f64).min(1.0)
-            });
-            // J̃ = Fᵀ·J into the augmented Jacobian. Eq. 2.36 on each selected axis c, with the
-            // axis's gains (F is fixed within the tick, so for equal gains this is Fᵀ·ξ̇*):
-            // v_c = Fᵀξ̇ + (M·Fᵀξ̈_r + D·Fᵀ(ξ̇_r − ξ̇) + K·Fᵀ(ξ_r − ξ))·Δt + Fᵀξ̇_comp.
-            self.j_aug
-                .rows_mut(buf.row, buf.m)
-                .gemm_tr(1.0, &buf.frame_matrix, &buf.jacobian, 0.0);
-            let r = &buf.reference;
-            for c in 0..buf.m {
-                let (mut xi, mut xi_dot, mut rv, mut rd, mut rdd, mut comp) =
-                    (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-                let (mut xp, mut xdp) = (0.0, 0.0);
-                for row in 0..buf.full {
-                    let f = buf.frame_matrix[(row, c)];
-                    xi += f * buf.xi[row];
-                    xi_dot += f * buf.xi_dot[row];
-                    xp += f * buf.xi_p[row];
-                    xdp += f * buf.xi_dot_p[row];
-                    rv += f * r.value[row];
-                    rd += f * r.rate[row];
-                    rdd += f * r.accel[row];
-                    comp += f * buf.comp[row];
-                }
-                let gains = task.axis_gains.get(c).unwrap_or(&task.gains);
-                let mut v = gains.desired_velocity(dt, xi, xi_dot, rv, rd, rdd) + comp;
-                if let (Some(s), Some(f)) = (fading, fade.as_ref()) {
-                    let (mut ov, mut od, mut oa) = (0.0, 0.0, 0.0);
-                    for row in 0..buf.full {
-                        let w = buf.frame_matrix[(row, c)];
-                        ov += w * f.sample.value[row];
-                        od += w * f.sample.rate[row];
-                        oa += w * f.sample.accel[row];
-                    }
-                    let old_gains = f.old.axis_gains.get(c).unwrap_or(&f.old.gains);
-                    let v_old = old_gains.desired_velocity(dt, xi, xi_dot, ov, od, oa) + comp;
-                    v = (1.0 - s) * v_old + s * v;
-                }
-                self.v_aug[buf.row + c] = v;
-                diag.error[c] = rv - xi;
-                diag.reference[c] = rv;
-                diag.reference_rate[c] = rd;
-                diag.state[c] = xi;
-                diag.state_rate[c] = xi_dot;
-                diag.physical_state[c] = xp;
-                diag.physical_rate[c] = xdp;
-                diag.desired_velocity[c] = v;
-            }
-            if fading.is_some_and(|s| s >= 1.0) {
-                *fade = None;
-            }
-        }
-        finite &=
-            self.v_aug.iter().all(|v| v.is_finite()) && self.j_aug.iter().all(|v| v.is_finite());
+        let (mut finite, same) = self.update_frames(physical);
+        finite &= self.task_rows(physical, same);
 
         // 3. Projector.
         let projected = finite
@@ -250,6 +105,210 @@ impl Controller {
         self.qd_prev.copy_from_slice(&self.output.qd);
         self.output.time += dt;
 
+        self.diagnostics(coupled);
+        Ok(&self.output)
+    }
+
+    /// Step 1: the frames of the virtual robot and the physical one; whether every pass
+    /// succeeded, and whether the physical robot is bit for bit the virtual one.
+    #[inline(never)]
+    fn update_frames(&mut self, physical: &RobotState) -> (bool, bool) {
+        // 1. Frames of the virtual robot (at q_v, moving at the last command) and the physical one:
+        // one pass over the joints per chain and robot, shared by the chain's frames. A physical
+        // robot that is exactly where the virtual one is (a kinematic robot: bit for bit the
+        // command and its rate) has the virtual frames, copied.
+        let mut finite = true;
+        let same = same_bits(&physical.q, &self.output.q)
+            && same_bits(&physical.qd, &self.qd_prev)
+            && self
+                .virtual_frames
+                .iter()
+                .zip(&self.physical_frames)
+                .all(|(v, p)| v.orientation0 == p.orientation0);
+        for robot in 0..2 {
+            let (states, q, qd) = if robot == 0 {
+                (&mut self.virtual_frames, &self.output.q, &self.qd_prev)
+            } else if same {
+                for (p, v) in self.physical_frames.iter_mut().zip(&self.virtual_frames) {
+                    copy_frame_state(p, v);
+                }
+                break;
+            } else {
+                (&mut self.physical_frames, &physical.q, &physical.qd)
+            };
+            let mut passes = 0;
+            for ((frame, state), &c) in self
+                .frames
+                .iter()
+                .zip(states.iter_mut())
+                .zip(&self.frame_chain)
+            {
+                let pass = &mut self.chain_passes[c];
+                if c == passes {
+                    // The chain's first frame: the pass itself.
+                    finite &= frame.kinematics.chain_pass(q, pass).is_ok();
+                    passes += 1;
+                }
+                match frame.kinematics.frame_from_pass(pass, &mut state.jacobian) {
+                    Ok(pose) => state.pose = pose,
+                    Err(_) => finite = false,
+                }
+                state.update_derived(qd);
+            }
+        }
+
+        (finite, same)
+    }
+
+    /// Step 2: per task its state, reference, Eq. 2.36 and J̃ into the augmented rows; whether
+    /// every value is finite.
+    #[inline(never)]
+    fn task_rows(&mut self, physical: &RobotState, same: bool) -> bool {
+        let (dt, n) = (self.config.dt, self.n);
+        let mut finite = true;
+        // 2. Tasks.
+        let snapshot = Snapshot {
+            dt,
+            time: self.output.time,
+            q: &self.output.q,
+            qd: &self.qd_prev,
+            frames: &self.virtual_frames,
+            physical,
+            physical_frames: &self.physical_frames,
+        };
+        // The same tasks seen on the physical robot (for diagnostics and logs).
+        let physical_snapshot = Snapshot {
+            q: &physical.q,
+            qd: &physical.qd,
+            frames: &self.physical_frames,
+            ..snapshot
+        };
+        for (((task, buf), diag), fade) in self
+            .tasks
+            .iter_mut()
+            .zip(&mut self.buffers)
+            .zip(&mut self.output.tasks)
+            .zip(&mut self.fades)
+        {
+            task.model.state(&snapshot, &mut buf.xi, &mut buf.xi_dot);
+            if same {
+                // The two snapshots hold the same values, and a task's state is a function of
+                // its snapshot.
+                buf.xi_p.copy_from_slice(&buf.xi);
+                buf.xi_dot_p.copy_from_slice(&buf.xi_dot);
+            } else {
+                task.model
+                    .state(&physical_snapshot, &mut buf.xi_p, &mut buf.xi_dot_p);
+            }
+            task.reference.observe(&buf.xi);
+            task.reference.sample(snapshot.time, &mut buf.reference);
+            task.model.compensation(&snapshot, &mut buf.comp);
+            task.model.jacobian(&snapshot, &mut buf.jacobian);
+            let rotation = task
+                .model
+                .frame()
+                .map_or_else(UnitQuaternion::identity, |f| {
+                    snapshot.frames[f].pose.rotation
+                });
+            task.axes
+                .write_frame_matrix(&rotation, &mut buf.frame_matrix);
+            // A task this one replaced runs on, on the same state, while its command fades.
+            let fading = fade.as_mut().map(|f| {
+                f.old.reference.observe(&buf.xi);
+                f.old.reference.sample(snapshot.time, &mut f.sample);
+                f.done += 1;
+                (f.done as f64 / f.ticks as f64).min(1.0)
+            });
+            // J̃ = Fᵀ·J into the augmented Jacobian. Eq. 2.36 on each selected axis c, with the
+            // axis's gains (F is fixed within the tick, so for equal gains this is Fᵀ·ξ̇*):
+            // v_c = Fᵀξ̇ + (M·Fᵀξ̈_r + D·Fᵀ(ξ̇_r − ξ̇) + K·Fᵀ(ξ_r − ξ))·Δt + Fᵀξ̇_comp.
+            // F of world or joint axes selects one row per axis: then Fᵀ·x is that row of x, the
+            // same number as the sum (the other terms are zeros), when every input is finite (a
+            // zero times a non-finite value would not be zero; that tick takes the sum).
+            let select = selection(&buf.frame_matrix, &mut buf.selected) && inputs_finite(buf);
+            if select {
+                for (c, &row) in buf.selected.iter().enumerate() {
+                    for j in 0..n {
+                        self.j_aug[(buf.row + c, j)] = buf.jacobian[(row, j)];
+                    }
+                }
+            } else {
+                self.j_aug.rows_mut(buf.row, buf.m).gemm_tr(
+                    1.0,
+                    &buf.frame_matrix,
+                    &buf.jacobian,
+                    0.0,
+                );
+            }
+            let r = &buf.reference;
+            for c in 0..buf.m {
+                let (xi, xi_dot, rv, rd, rdd, comp, xp, xdp) = if select {
+                    let row = buf.selected[c];
+                    (
+                        buf.xi[row],
+                        buf.xi_dot[row],
+                        r.value[row],
+                        r.rate[row],
+                        r.accel[row],
+                        buf.comp[row],
+                        buf.xi_p[row],
+                        buf.xi_dot_p[row],
+                    )
+                } else {
+                    let (mut xi, mut xi_dot, mut rv, mut rd, mut rdd, mut comp) =
+                        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+                    let (mut xp, mut xdp) = (0.0, 0.0);
+                    for row in 0..buf.full {
+                        let f = buf.frame_matrix[(row, c)];
+                        xi += f * buf.xi[row];
+                        xi_dot += f * buf.xi_dot[row];
+                        xp += f * buf.xi_p[row];
+                        xdp += f * buf.xi_dot_p[row];
+                        rv += f * r.value[row];
+                        rd += f * r.rate[row];
+                        rdd += f * r.accel[row];
+                        comp += f * buf.comp[row];
+                    }
+                    (xi, xi_dot, rv, rd, rdd, comp, xp, xdp)
+                };
+                let gains = task.axis_gains.get(c).unwrap_or(&task.gains);
+                let mut v = gains.desired_velocity(dt, xi, xi_dot, rv, rd, rdd) + comp;
+                if let (Some(s), Some(f)) = (fading, fade.as_ref()) {
+                    let (mut ov, mut od, mut oa) = (0.0, 0.0, 0.0);
+                    for row in 0..buf.full {
+                        let w = buf.frame_matrix[(row, c)];
+                        ov += w * f.sample.value[row];
+                        od += w * f.sample.rate[row];
+                        oa += w * f.sample.accel[row];
+                    }
+                    let old_gains = f.old.axis_gains.get(c).unwrap_or(&f.old.gains);
+                    let v_old = old_gains.desired_velocity(dt, xi, xi_dot, ov, od, oa) + comp;
+                    v = (1.0 - s) * v_old + s * v;
+                }
+                self.v_aug[buf.row + c] = v;
+                diag.error[c] = rv - xi;
+                diag.reference[c] = rv;
+                diag.reference_rate[c] = rd;
+                diag.state[c] = xi;
+                diag.state_rate[c] = xi_dot;
+                diag.physical_state[c] = xp;
+                diag.physical_rate[c] = xdp;
+                diag.desired_velocity[c] = v;
+            }
+            if fading.is_some_and(|s| s >= 1.0) {
+                *fade = None;
+            }
+        }
+        finite &=
+            self.v_aug.iter().all(|v| v.is_finite()) && self.j_aug.iter().all(|v| v.is_finite());
+
+        finite
+    }
+
+    /// The diagnostics of the tick: achieved task velocities, ranks, active rows.
+    #[inline(never)]
+    fn diagnostics(&mut self, coupled: bool) {
+        let n = self.n;
         // Diagnostics: achieved velocity, ranks, active rows.
         let qp = if coupled { &self.qp_q } else { &self.qp };
         for ((buf, diag), rank) in self
@@ -273,8 +332,45 @@ impl Controller {
         for j in 0..n {
             self.output.joint_limit_active[j] = row_active(qp.cx[j], qp.lo[j], qp.hi[j]);
         }
-        Ok(&self.output)
     }
+}
+
+/// Whether F (full × m) selects one row per column — a single 1 in each column, zeros
+/// elsewhere, as world and joint axes give — with the rows written into `rows` (length m).
+fn selection(f: &DMatrix<f64>, rows: &mut [usize]) -> bool {
+    for (c, row) in rows.iter_mut().enumerate() {
+        let mut one = None;
+        for (r, &v) in f.column(c).iter().enumerate() {
+            if v == 1.0 && one.is_none() {
+                one = Some(r);
+            } else if v != 0.0 {
+                return false;
+            }
+        }
+        match one {
+            Some(r) => *row = r,
+            None => return false,
+        }
+    }
+    true
+}
+
+/// Whether every value a task's row of Eq. 2.36 and J̃ reads is finite.
+fn inputs_finite(buf: &TaskBuffers) -> bool {
+    let r = &buf.reference;
+    [
+        &buf.xi,
+        &buf.xi_dot,
+        &buf.xi_p,
+        &buf.xi_dot_p,
+        &buf.comp,
+        &r.value,
+        &r.rate,
+        &r.accel,
+    ]
+    .iter()
+    .all(|v| v.iter().all(|x| x.is_finite()))
+        && buf.jacobian.iter().all(|x| x.is_finite())
 }
 
 /// Whether two vectors hold the same bits (so that everything computed from them is the same).
