@@ -476,7 +476,7 @@ fn syntax_errors_read_in_the_users_words() {
     assert_eq!(
         render(&diags, "a.task", src),
         "error[task::syntax::unexpected]: expected `}`, `,` or a property (`frame`, `axes`, \
-         `source`, `gains`, `bound`, `limits`, `level`, `stiffness` or `spring`), found the end of the file\n \
+         `source`, `gains`, `bound`, `limits`, `level`, `stiffness`, `spring` or `feedback`), found the end of the file\n \
          --> a.task:2:18\n  \
          |\n\
          2 |   axes joints.all\n  \
