@@ -29,6 +29,7 @@ pub mod dmp;
 pub mod files;
 pub mod ft;
 pub mod hold;
+mod kernels;
 pub mod kinematics;
 pub mod model;
 pub mod phase;

@@ -436,6 +436,17 @@ impl Axes {
         }
     }
 
+    /// Whether F depends on the frame's orientation: a selected axis of a block expressed in the
+    /// frame. World and joint axes give a constant F.
+    pub fn rotates(&self) -> bool {
+        match self {
+            Axes::Cartesian { linear, angular } => [linear, angular]
+                .iter()
+                .any(|b| b.expressed == Expressed::Frame && b.select.contains(&true)),
+            Axes::Joints(_) => false,
+        }
+    }
+
     /// Writes F (full rows × m) for the given frame orientation (used by `Frame` blocks).
     pub fn write_frame_matrix(&self, rotation: &UnitQuaternion<f64>, out: &mut DMatrix<f64>) {
         out.fill(0.0);

@@ -199,6 +199,11 @@ struct TaskBuffers {
     frame_matrix: DMatrix<f64>,
     /// When F selects one row per axis (world and joint axes), that row per axis.
     selected: Vec<usize>,
+    /// F does not depend on the frame's orientation ([`Axes::rotates`](crate::task::Axes::rotates)
+    /// is false): `frame_matrix` and `selected` are written once, when the controller is built.
+    constant_f: bool,
+    /// With `constant_f`: whether F selects one row per axis (`selected` holds them).
+    selects: bool,
     /// J̃ᵢ·Pᵢ (only with [`Objective::Projected`]).
     projected: DMatrix<f64>,
     bound_row: Option<usize>,
@@ -381,6 +386,15 @@ impl Controller {
                 bound_rows += 1;
                 r
             });
+            let constant_f = !task.axes.rotates();
+            let mut frame_matrix = DMatrix::zeros(full, m);
+            let mut selected = vec![0; m];
+            let mut selects = false;
+            if constant_f {
+                task.axes
+                    .write_frame_matrix(&UnitQuaternion::identity(), &mut frame_matrix);
+                selects = tick::selection(&frame_matrix, &mut selected);
+            }
             buffers.push(TaskBuffers {
                 full,
                 m,
@@ -392,8 +406,10 @@ impl Controller {
                 comp: vec![0.0; full],
                 reference: RefSample::zeros(full),
                 jacobian: DMatrix::zeros(full, n),
-                frame_matrix: DMatrix::zeros(full, m),
-                selected: vec![0; m],
+                frame_matrix,
+                selected,
+                constant_f,
+                selects,
                 projected: DMatrix::zeros(m, n),
                 bound_row,
             });

@@ -3,6 +3,7 @@
 
 use super::{Controller, Objective};
 use crate::coupled::{SINGULAR_THRESHOLD, damp_singular_directions};
+use crate::kernels;
 use crate::model::JointLimits;
 use crate::qp::{FailureKind, QpStatus};
 
@@ -28,13 +29,20 @@ impl Controller {
             } else {
                 buf.projected.copy_from(&jt);
             }
-            let jt = &buf.projected;
-            self.qp.h_blocks[t].gemm_tr(2.0, jt, jt, 0.0);
+            // 2·J̃ᵀJ̃ is symmetric: each dot product once, into both triangles (entry (i, j) is
+            // 2·(colᵢ·colⱼ) summed as gemm_tr sums it, and the dot is the same either way round);
+            // the columns of J̃ (m × n, column-major) are slices.
+            let (m, jt) = (buf.m, buf.projected.as_slice());
+            let h = &mut self.qp.h_blocks[t];
             for j in 0..n {
-                let mut s = 0.0;
-                for r in 0..buf.m {
-                    s += jt[(r, j)] * self.v_aug[buf.row + r];
+                let cj = &jt[j * m..(j + 1) * m];
+                for i in 0..=j {
+                    let d = 2.0 * kernels::dot(&jt[i * m..(i + 1) * m], cj);
+                    h[(i, j)] = d;
+                    h[(j, i)] = d;
                 }
+                let v = &self.v_aug[buf.row..buf.row + m];
+                let s = cj.iter().zip(v).fold(0.0, |s, (a, b)| s + a * b);
                 self.qp.f[t * n + j] = -2.0 * s;
             }
         }

@@ -5,6 +5,7 @@ use nalgebra::UnitQuaternion;
 use nalgebra::DMatrix;
 
 use super::{Controller, ControllerError, Event, Objective, TaskBuffers, TickOutput};
+use crate::kernels::all_finite;
 use crate::projector::Weighting;
 use crate::qp::{FailureKind, QpStatus};
 use crate::robot::RobotState;
@@ -204,14 +205,16 @@ impl Controller {
             task.reference.sample(snapshot.time, &mut buf.reference);
             task.model.compensation(&snapshot, &mut buf.comp);
             task.model.jacobian(&snapshot, &mut buf.jacobian);
-            let rotation = task
-                .model
-                .frame()
-                .map_or_else(UnitQuaternion::identity, |f| {
-                    snapshot.frames[f].pose.rotation
-                });
-            task.axes
-                .write_frame_matrix(&rotation, &mut buf.frame_matrix);
+            if !buf.constant_f {
+                let rotation = task
+                    .model
+                    .frame()
+                    .map_or_else(UnitQuaternion::identity, |f| {
+                        snapshot.frames[f].pose.rotation
+                    });
+                task.axes
+                    .write_frame_matrix(&rotation, &mut buf.frame_matrix);
+            }
             // A task this one replaced runs on, on the same state, while its command fades.
             let fading = fade.as_mut().map(|f| {
                 f.old.reference.observe(&buf.xi);
@@ -225,7 +228,12 @@ impl Controller {
             // F of world or joint axes selects one row per axis: then Fᵀ·x is that row of x, the
             // same number as the sum (the other terms are zeros), when every input is finite (a
             // zero times a non-finite value would not be zero; that tick takes the sum).
-            let select = selection(&buf.frame_matrix, &mut buf.selected) && inputs_finite(buf);
+            let selects = if buf.constant_f {
+                buf.selects
+            } else {
+                selection(&buf.frame_matrix, &mut buf.selected)
+            };
+            let select = selects && inputs_finite(buf);
             if select {
                 for (c, &row) in buf.selected.iter().enumerate() {
                     for j in 0..n {
@@ -299,8 +307,7 @@ impl Controller {
                 *fade = None;
             }
         }
-        finite &=
-            self.v_aug.iter().all(|v| v.is_finite()) && self.j_aug.iter().all(|v| v.is_finite());
+        finite &= all_finite(self.v_aug.as_slice()) && all_finite(self.j_aug.as_slice());
 
         finite
     }
@@ -337,7 +344,7 @@ impl Controller {
 
 /// Whether F (full × m) selects one row per column — a single 1 in each column, zeros
 /// elsewhere, as world and joint axes give — with the rows written into `rows` (length m).
-fn selection(f: &DMatrix<f64>, rows: &mut [usize]) -> bool {
+pub(super) fn selection(f: &DMatrix<f64>, rows: &mut [usize]) -> bool {
     for (c, row) in rows.iter_mut().enumerate() {
         let mut one = None;
         for (r, &v) in f.column(c).iter().enumerate() {
@@ -359,7 +366,7 @@ fn selection(f: &DMatrix<f64>, rows: &mut [usize]) -> bool {
 fn inputs_finite(buf: &TaskBuffers) -> bool {
     let r = &buf.reference;
     [
-        &buf.xi,
+        &buf.xi[..],
         &buf.xi_dot,
         &buf.xi_p,
         &buf.xi_dot_p,
@@ -367,10 +374,10 @@ fn inputs_finite(buf: &TaskBuffers) -> bool {
         &r.value,
         &r.rate,
         &r.accel,
+        buf.jacobian.as_slice(),
     ]
     .iter()
-    .all(|v| v.iter().all(|x| x.is_finite()))
-        && buf.jacobian.iter().all(|x| x.is_finite())
+    .all(|v| all_finite(v))
 }
 
 /// Whether two vectors hold the same bits (so that everything computed from them is the same).

@@ -105,6 +105,8 @@
 
 use nalgebra::{DMatrix, DMatrixView, DVector};
 
+use crate::kernels;
+
 mod order;
 
 /// The default Gram–Schmidt threshold `ε`: an **absolute** bound on the residual norm of a
@@ -302,6 +304,11 @@ pub struct ProjectorWorkspace {
     /// The (task, weight) pairs the last projector computed took rows from, in order, up to
     /// where the directions ran out (capacity n_t: never reallocated).
     used: Vec<(usize, f64)>,
+    /// Per entry of the last walk over a task list (this tick), the directions its task's rows
+    /// gave: the first `walked` entries are valid (capacity n_t: never reallocated).
+    spans: Vec<Span>,
+    /// Valid entries of `spans`.
+    walked: usize,
     /// Row i of A as Alg. 1 orders it, for [`ProjectorWorkspace::compute`] (capacity n_t).
     scratch: Vec<(usize, f64)>,
     /// Every row of A in that order, from [`ProjectorWorkspace::set_priority`].
@@ -320,6 +327,16 @@ pub struct ProjectorWorkspace {
     lb: DMatrix<f64>,
     /// `L^{-T}·b_k` for the kept directions.
     lib: DMatrix<f64>,
+}
+
+/// What one task's rows gave in a walk over a task list: directions `from..to` of `b`; `whole`
+/// when every row of the task was walked (the directions did not run out within it).
+#[derive(Debug, Clone, Copy, Default)]
+struct Span {
+    task: usize,
+    from: usize,
+    to: usize,
+    whole: bool,
 }
 
 impl ProjectorWorkspace {
@@ -346,6 +363,8 @@ impl ProjectorWorkspace {
             row_task,
             task_start,
             used: Vec::with_capacity(task_sizes.len()),
+            spans: vec![Span::default(); task_sizes.len()],
+            walked: 0,
             scratch: Vec::with_capacity(task_sizes.len()),
             orders: order::RowOrders::default(),
             x: DMatrix::zeros(n, total),
@@ -467,8 +486,9 @@ impl ProjectorWorkspace {
 
         // X = Lᵀ·Jᵀ, column by column.
         for row in 0..total {
-            for c in 0..n {
-                self.x[(c, row)] = j_aug[(row, c)];
+            let x = &mut self.x.as_mut_slice()[row * n..(row + 1) * n];
+            for (c, xc) in x.iter_mut().enumerate() {
+                *xc = j_aug[(row, c)];
             }
             if weighted {
                 // x ← Lᵀ·x in place: entry c depends only on entries r ≥ c.
@@ -487,6 +507,8 @@ impl ProjectorWorkspace {
         let mut scratch = std::mem::take(&mut self.scratch);
         // Whether the previous task's directions ran out (r = n) within `used`.
         let mut prev_full = false;
+        // The rows changed since the last tick's walks.
+        self.walked = 0;
         for (i, rank) in ranks.iter_mut().enumerate() {
             let list: &[(usize, f64)] = match dense {
                 Some(a) => {
@@ -499,34 +521,59 @@ impl ProjectorWorkspace {
             if prev_full && self.same_prefix(list, i) {
                 // The same rows with the same weights in the same order give the same B, so
                 // P_i = P_{i−1}; task i's own rows come after the directions ran out: rank 0.
-                for c in 0..n {
-                    for k in 0..n {
-                        out[(k, i * n + c)] = out[(k, (i - 1) * n + c)];
-                    }
-                }
+                out.as_mut_slice()
+                    .copy_within((i - 1) * n * n..i * n * n, i * n * n);
                 continue;
             }
-            // Alg. 1–2 over the rows of the tasks in `list`, each task's rows in order.
+            // Alg. 1–2 over the rows of the tasks in `list`, each task's rows in order. The
+            // directions depend on the rows walked and their order alone, not on the weights: a
+            // list that starts with the tasks the last walk (this tick) took whole, in the same
+            // order, has the same first directions, and only their weights are set again.
             self.used.clear();
             let mut r = 0;
-            'tasks: for &(j, a) in list {
+            let mut reuse = true;
+            'tasks: for (p, &(j, a)) in list.iter().enumerate() {
                 if r == n {
                     break;
                 }
                 self.used.push((j, a));
+                if reuse {
+                    let s = self.spans[p];
+                    if p < self.walked && s.task == j && s.whole {
+                        self.kept_a[s.from..s.to].fill(a);
+                        if j == i {
+                            *rank += s.to - s.from;
+                        }
+                        r = s.to;
+                        continue;
+                    }
+                    reuse = false;
+                }
+                let from = r;
                 let start = self.task_start[j];
+                let mut whole = true;
                 for row in start..start + self.task_sizes[j] {
                     if r == n {
-                        break 'tasks;
+                        whole = false;
+                        break;
                     }
                     self.keep(row, a, j == i, eps, &mut r, rank);
+                }
+                self.spans[p] = Span {
+                    task: j,
+                    from,
+                    to: r,
+                    whole,
+                };
+                self.walked = p + 1;
+                if !whole {
+                    break 'tasks;
                 }
             }
             prev_full = r == n;
 
             // P_i = L·(I − Σ a_k b_k b_kᵀ)·L⁻¹ = I − Σ a_k (L b_k)(L^{-T} b_k)ᵀ.
-            let mut block = out.columns_mut(i * n, n);
-            block.fill_with_identity();
+            out.columns_mut(i * n, n).fill_with_identity();
             for k in 0..r {
                 let a = self.kept_a[k];
                 if a == 0.0 {
@@ -534,10 +581,19 @@ impl ProjectorWorkspace {
                 }
                 if weighted {
                     self.weight_direction(k);
-                    block.ger(-a, &self.lb.column(k), &self.lib.column(k), 1.0);
+                    out.columns_mut(i * n, n)
+                        .ger(-a, &self.lb.column(k), &self.lib.column(k), 1.0);
                 } else {
-                    let bk = self.b.column(k);
-                    block.ger(-a, &bk, &bk, 1.0);
+                    // nalgebra's `ger` with its rounding, on the block's columns as slices:
+                    // P[i, j] ← ((−a·b_j)·b_i) + P[i, j].
+                    let bk = &self.b.as_slice()[k * n..(k + 1) * n];
+                    let block = &mut out.as_mut_slice()[i * n * n..(i + 1) * n * n];
+                    for (col, &bj) in block.chunks_exact_mut(n).zip(bk) {
+                        let s = -a * bj;
+                        for (p, &bi) in col.iter_mut().zip(bk) {
+                            *p += s * bi;
+                        }
+                    }
                 }
             }
         }
@@ -557,19 +613,25 @@ impl ProjectorWorkspace {
     /// Alg. 2, one step of modified Gram–Schmidt (with one re-orthogonalization pass): keeps
     /// row `row` of weight `a` as direction `r` when its residual exceeds `eps`.
     fn keep(&mut self, row: usize, a: f64, own: bool, eps: f64, r: &mut usize, rank: &mut usize) {
-        self.v.copy_from(&self.x.column(row));
+        // On slices, with nalgebra's operations and rounding: c = b_k·v (its `dot`),
+        // v ← (−c·b_k) + v (its `axpy`), |v| = √(v·v).
+        let n = self.n;
+        let v = self.v.as_mut_slice();
+        v.copy_from_slice(&self.x.as_slice()[row * n..(row + 1) * n]);
+        let b = self.b.as_mut_slice();
         for _pass in 0..2 {
-            for kept in 0..*r {
-                let bk = self.b.column(kept);
-                let c = bk.dot(&self.v);
-                self.v.axpy(-c, &bk, 1.0);
+            for bk in b[..*r * n].chunks_exact(n) {
+                let c = kernels::dot(bk, v);
+                for (vi, bi) in v.iter_mut().zip(bk) {
+                    *vi += -c * bi;
+                }
             }
         }
-        let norm = self.v.norm();
+        let norm = kernels::dot(v, v).sqrt();
         if norm > eps {
-            let mut col = self.b.column_mut(*r);
-            col.copy_from(&self.v);
-            col.unscale_mut(norm);
+            for (bi, vi) in b[*r * n..(*r + 1) * n].iter_mut().zip(v.iter()) {
+                *bi = vi / norm;
+            }
             self.kept_a[*r] = a;
             *r += 1;
             if own {
@@ -623,6 +685,9 @@ impl ProjectorWorkspace {
         }
         if !(eps.is_finite() && eps > 0.0) {
             return Err(ProjectorError::InvalidEpsilon { value: eps });
+        }
+        if crate::kernels::all_finite(j_aug.as_slice()) {
+            return Ok(());
         }
         for row in 0..total {
             for col in 0..n {

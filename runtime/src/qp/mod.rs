@@ -208,7 +208,7 @@ impl Qp {
         // NaN bounds or a non-finite C: nothing below could check a row (comparisons with NaN
         // are false, so a NaN row would look satisfied).
         if self.lo.iter().chain(&self.hi).any(|v| v.is_nan())
-            || self.c.iter().any(|v| !v.is_finite())
+            || !crate::kernels::all_finite(self.c.as_slice())
         {
             return self.fail(FailureKind::Numerical);
         }

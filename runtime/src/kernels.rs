@@ -1,0 +1,67 @@
+//! Small dense kernels of the tick on slices: a finiteness check without a branch per value,
+//! and the dot product summed in the order nalgebra's `dot` sums it, so that code moved from
+//! nalgebra's views to slices (no stride arithmetic, no shape asserts) gives the same bits.
+
+/// Whether every value is finite: x − x is 0 for a finite x and NaN for an infinite or NaN one,
+/// so the sum is 0 exactly when all are (one subtraction and one addition per value).
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    v.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
+}
+
+/// a·b (equal lengths) summed as nalgebra's `dot`: eight partial sums over the blocks of eight,
+/// combined pairwise (0 + 4, 1 + 5, 2 + 6, 3 + 7), then the remaining products in order.
+#[inline]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    debug_assert_eq!(a.len(), b.len());
+    let blocks = a.len() / 8 * 8;
+    let mut acc = [0.0; 8];
+    for (ca, cb) in a[..blocks].chunks_exact(8).zip(b[..blocks].chunks_exact(8)) {
+        for k in 0..8 {
+            acc[k] += ca[k] * cb[k];
+        }
+    }
+    let mut res = 0.0;
+    res += acc[0] + acc[4];
+    res += acc[1] + acc[5];
+    res += acc[2] + acc[6];
+    res += acc[3] + acc[7];
+    for (x, y) in a[blocks..].iter().zip(&b[blocks..]) {
+        res += x * y;
+    }
+    res
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{all_finite, dot};
+    use nalgebra::DVector;
+
+    #[test]
+    fn one_non_finite_value_anywhere_is_found() {
+        assert!(all_finite(&[]));
+        assert!(all_finite(&[0.0, -0.0, 1e308, -1e308, f64::MIN_POSITIVE]));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for at in 0..4 {
+                let mut v = [1.0, -2.0, 1e300, 3.0];
+                v[at] = bad;
+                assert!(!all_finite(&v), "{bad} at {at}");
+            }
+        }
+    }
+
+    #[test]
+    fn dot_has_nalgebras_bits() {
+        // Values spread over many magnitudes, so that another summation order would round
+        // differently.
+        for len in 0..40 {
+            let a: Vec<f64> = (0..len)
+                .map(|i| (i as f64 * 1.37).sin() * 10f64.powi(i % 9 - 4))
+                .collect();
+            let b: Vec<f64> = (0..len)
+                .map(|i| (i as f64 * 0.71).cos() * 10f64.powi(5 - i % 11))
+                .collect();
+            let expected = DVector::from_column_slice(&a).dot(&DVector::from_column_slice(&b));
+            assert_eq!(dot(&a, &b).to_bits(), expected.to_bits(), "length {len}");
+        }
+    }
+}
