@@ -4,7 +4,7 @@
 //! path to home + (0.10, −0.15, 0.10) m and Rz(30°)·R₀ over 4 s, held 1 s; a posture below; the
 //! URDF's limits; 2 ms, 2500 ticks on the kinematic robot.
 //!
-//! Each measured step is `Runner::step`, as `taskc run --model kinematic` runs it: the
+//! Each measured step is `Runner::step_into` on one record kept from tick to tick, as `Runner::run` (so `taskc run --model kinematic`) runs it: the
 //! controller's tick (forward kinematics and Jacobians, the `fn(t)` references, the projector,
 //! the composition and its QP), the typed `TickRecord`, the position command and the kinematic
 //! robot's step. criterion times whole episodes (divide by 2500); a plain pass then times every
@@ -22,7 +22,7 @@ use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use taskc_runtime::KinematicRobot;
 use taskc_runtime::kinematics::Kinematics;
 use taskc_runtime::model::RobotModel;
-use taskc_runtime::runner::Runner;
+use taskc_runtime::runner::{Runner, TickRecord};
 use taskc_stdlib::tiago;
 
 const TICKS: usize = 2500;
@@ -31,7 +31,9 @@ const YAW: f64 = std::f64::consts::PI / 6.0;
 /// `arm_7_link`'s position at home as `peer.task` writes it.
 const P0: [f64; 3] = [0.1499951003998625, 0.15697762280047367, 0.5733720263778439];
 
-type Loop = Runner<KinematicRobot>;
+/// The loop and the one record it refills every tick, as `Runner::run` (and so `taskc run`)
+/// keeps it.
+type Loop = (Runner<KinematicRobot>, TickRecord);
 
 fn program() -> taskc_lang::ir::Program {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../benches/peers/peer.task");
@@ -58,7 +60,10 @@ fn setup(program: &taskc_lang::ir::Program) -> Loop {
         0.002,
     )
     .expect("robot");
-    Runner::from_synthesized(s, robot).expect("runner")
+    (
+        Runner::from_synthesized(s, robot).expect("runner"),
+        TickRecord::default(),
+    )
 }
 
 fn hand() -> (Kinematics, Vec<taskc_runtime::JointLimits>) {
@@ -67,10 +72,10 @@ fn hand() -> (Kinematics, Vec<taskc_runtime::JointLimits>) {
     (Kinematics::from_chain(&chain), chain.limits())
 }
 
-fn step(runner: &mut Loop) -> Vec<f64> {
-    let record = runner.step().expect("tick");
+fn step((runner, record): &mut Loop) -> &[f64] {
+    runner.step_into(record).expect("tick");
     assert!(runner.stopped().is_none(), "{:?}", runner.stopped());
-    record.q_virtual
+    &record.q_virtual
 }
 
 fn peer(c: &mut Criterion) {
@@ -109,12 +114,12 @@ fn peer(c: &mut Criterion) {
         let mut runner = setup(&program);
         for _ in 0..TICKS {
             let t0 = Instant::now();
-            let q = step(&mut runner);
+            step(&mut runner);
             let dt = t0.elapsed();
             times.push(dt.as_secs_f64() * 1e6);
             if e + 1 == episodes.max(1) {
                 last_ns.push(dt.as_nanos());
-                qs.push(q);
+                qs.push(runner.1.q_virtual.clone());
             }
         }
     }

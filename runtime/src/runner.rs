@@ -32,7 +32,7 @@ use crate::controller::{Controller, ControllerError, Event};
 use crate::ft::{FtError, FtPipeline, FtSettings};
 use crate::reference::SharedWrench;
 use crate::reference::{ClockSettings, SharedClock, lock};
-use crate::robot::{PhysicalRobot, RobotError};
+use crate::robot::{PhysicalRobot, RobotError, RobotState};
 use crate::synth::{Inputs, Running, Synthesized, TaskInputs, synthesize_running};
 use crate::task::FrameState;
 use crate::wrench::MeasuredWrench;
@@ -78,6 +78,8 @@ pub enum RunError {
 pub struct Runner<R> {
     controller: Controller,
     robot: R,
+    /// The robot's state of the tick, copied into buffers kept from tick to tick.
+    state_buf: RobotState,
     /// The phase clock of the plan's DMPs (state: a swap keeps it).
     clock: Option<SharedClock>,
     /// The settings the clock runs under, when the plan came from a program (a swap applies a
@@ -121,6 +123,7 @@ impl<R: PhysicalRobot> Runner<R> {
         Ok(Runner {
             controller,
             robot,
+            state_buf: RobotState::at_rest(&[]),
             clock: None,
             clock_settings: None,
             plan: Vec::new(),
@@ -381,10 +384,35 @@ impl<R: PhysicalRobot> Runner<R> {
     /// value: the robot is held and not commanded; a refused command; an unstable step) is
     /// recorded and returned, and the loop is stopped ([`stopped`](Runner::stopped)).
     pub fn step(&mut self) -> Result<TickRecord, RunError> {
+        let mut record = TickRecord::default();
+        self.step_into(&mut record)?;
+        Ok(record)
+    }
+
+    /// [`step`](Runner::step) into a record the caller keeps from tick to tick: its vectors are
+    /// refilled in place, so a loop that reuses one record allocates nothing per tick for it
+    /// (what [`run`](Runner::run) does). On `Err` the record is left as it was or partly
+    /// refilled, and nothing was recorded.
+    pub fn step_into(&mut self, record: &mut TickRecord) -> Result<(), RunError> {
         if let Some(e) = &self.stopped {
             return Err(e.clone());
         }
-        let mut state = self.robot.state().clone();
+        let mut state = std::mem::replace(&mut self.state_buf, RobotState::at_rest(&[]));
+        let now = self.robot.state();
+        state.time = now.time;
+        state.q.clone_from(&now.q);
+        state.qd.clone_from(&now.qd);
+        state.wrench = now.wrench;
+        self.step_from(state, record)
+    }
+
+    /// The body of [`step_into`](Runner::step_into) on the robot's state, copied (the copy goes
+    /// back into `state_buf` for the next tick).
+    fn step_from(
+        &mut self,
+        mut state: RobotState,
+        record: &mut TickRecord,
+    ) -> Result<(), RunError> {
         // The wrist sensor through its signal path: the controller's `force.measured` tasks see
         // the compensated reading, the `ft_sensor` sources the external wrench.
         let external = match &mut self.ft {
@@ -403,7 +431,7 @@ impl<R: PhysicalRobot> Runner<R> {
         let contact_force = self.robot.hand_contact_force();
         // The record describes the instant the tick starts from: the virtual robot's position
         // before this tick's command, like the frames and task states the tick computes.
-        let q_virtual = self.controller.output().q.clone();
+        record.q_virtual.clone_from(&self.controller.output().q);
         // The phase clock steps to the tick's time here, once, whatever the plan's sources: a
         // plan without DMPs (or with its DMP tasks disabled) does not stop the phase, and the
         // duration law sees every task's error of the last tick, whatever their order.
@@ -420,12 +448,14 @@ impl<R: PhysicalRobot> Runner<R> {
         );
         if let Err(e) = self.advance_blend() {
             self.stopped = Some(e.clone());
+            self.state_buf = state;
             return Err(e);
         }
         let t0 = Instant::now();
         if let Err(e) = self.controller.tick(&state) {
             let e = RunError::from(e);
             self.stopped = Some(e.clone());
+            self.state_buf = state;
             return Err(e);
         }
         let tick_us = t0.elapsed().as_secs_f64() * 1e6;
@@ -434,59 +464,57 @@ impl<R: PhysicalRobot> Runner<R> {
         let wrench = self.wrench.world_wrench(&state, c.physical_frames());
         let dt = c.dt();
         let force_last = &mut self.force_last;
-        let record = TickRecord {
-            time: out.time - dt,
-            tasks: out
-                .tasks
-                .iter()
-                .enumerate()
-                .map(|(i, d)| {
-                    let physical_state = self
-                        .wrench
-                        .of_task(i, wrench.as_ref())
-                        .unwrap_or_else(|| d.physical_state.clone());
-                    let physical_rate = match force_last.get_mut(i) {
-                        Some(Some(last)) => {
-                            let rate = match last.as_ref() {
-                                Some(p) => physical_state
-                                    .iter()
-                                    .zip(p)
-                                    .map(|(v, p)| (v - p) / dt)
-                                    .collect(),
-                                None => vec![0.0; physical_state.len()],
-                            };
-                            *last = Some(physical_state.clone());
-                            rate
-                        }
-                        _ => d.physical_rate.clone(),
+        record.time = out.time - dt;
+        record
+            .tasks
+            .resize_with(out.tasks.len(), TaskRecord::default);
+        for (i, (d, r)) in out.tasks.iter().zip(&mut record.tasks).enumerate() {
+            match self.wrench.of_task(i, wrench.as_ref()) {
+                Some(v) => r.physical_state = v,
+                None => r.physical_state.clone_from(&d.physical_state),
+            }
+            match force_last.get_mut(i) {
+                Some(Some(last)) => {
+                    r.physical_rate = match last.as_ref() {
+                        Some(p) => r
+                            .physical_state
+                            .iter()
+                            .zip(p)
+                            .map(|(v, p)| (v - p) / dt)
+                            .collect(),
+                        None => vec![0.0; r.physical_state.len()],
                     };
-                    TaskRecord {
-                        reference: d.reference.clone(),
-                        virtual_state: d.state.clone(),
-                        physical_state,
-                        reference_rate: d.reference_rate.clone(),
-                        virtual_rate: d.achieved_velocity.clone(),
-                        physical_rate,
-                        bound_active: d.bound_active,
-                        rank: d.rank,
-                    }
-                })
-                .collect(),
-            q_virtual,
-            q_physical: state.q,
-            qd_virtual: out.qd.clone(),
-            qd_physical: state.qd,
-            limit_active: out.joint_limit_active.clone(),
-            qp: out.qp,
-            events: out.events.clone(),
-            tick_us,
-            contacts,
-            virtual_frames: c.virtual_frames().iter().map(pose_of).collect(),
-            physical_frames: c.physical_frames().iter().map(pose_of).collect(),
-            wrench,
-            external,
-            contact_force,
-        };
+                    *last = Some(r.physical_state.clone());
+                }
+                _ => r.physical_rate.clone_from(&d.physical_rate),
+            }
+            r.reference.clone_from(&d.reference);
+            r.virtual_state.clone_from(&d.state);
+            r.reference_rate.clone_from(&d.reference_rate);
+            r.virtual_rate.clone_from(&d.achieved_velocity);
+            r.bound_active = d.bound_active;
+            r.rank = d.rank;
+        }
+        record.q_physical.clone_from(&state.q);
+        record.qd_virtual.clone_from(&out.qd);
+        record.qd_physical.clone_from(&state.qd);
+        record.limit_active.clone_from(&out.joint_limit_active);
+        record.qp = out.qp;
+        record.events.clone_from(&out.events);
+        record.tick_us = tick_us;
+        record.contacts = contacts;
+        record.virtual_frames.clear();
+        record
+            .virtual_frames
+            .extend(c.virtual_frames().iter().map(pose_of));
+        record.physical_frames.clear();
+        record
+            .physical_frames
+            .extend(c.physical_frames().iter().map(pose_of));
+        record.wrench = wrench;
+        record.external = external;
+        record.contact_force = contact_force;
+        self.state_buf = state;
         self.ticks += 1;
         // A non-finite task value: the controller held the robot (its safe command); the loop
         // stops here, after recording this tick, and says which task.
@@ -501,11 +529,11 @@ impl<R: PhysicalRobot> Runner<R> {
             self.stopped = Some(RunError::NonFinite {
                 task: task.map(|d| d.name.clone()),
             });
-            return Ok(record);
+            return Ok(());
         }
         if let Err(e) = self.robot.command_positions(&out.q) {
             self.stopped = Some(e.into());
-            return Ok(record);
+            return Ok(());
         }
         for _ in 0..self.substeps {
             if let Err(e) = self.robot.step() {
@@ -514,7 +542,7 @@ impl<R: PhysicalRobot> Runner<R> {
             }
             self.physics_steps += 1;
         }
-        Ok(record)
+        Ok(())
     }
 
     /// Steps until [`done`](Runner::done), showing every record to `observe`, which may stop
@@ -525,8 +553,11 @@ impl<R: PhysicalRobot> Runner<R> {
         let (ticks0, steps0) = (self.ticks, self.physics_steps);
         // Nothing here grows with the run: the tick times go into a fixed histogram.
         let mut stats = RunStats::default();
+        let mut record = TickRecord::default();
         while !self.done() {
-            let Ok(record) = self.step() else { break };
+            if self.step_into(&mut record).is_err() {
+                break;
+            }
             stats.tick_times.add(record.tick_us);
             stats.fallbacks += u64::from(record.fell_back());
             if observe(&record).is_break() {

@@ -1,6 +1,7 @@
 //! A control tick allocates nothing: counted with a global allocator over 1000 ticks of the
 //! Table 3.4 hierarchy (3 tasks, joint limits, Cartesian bounds), after the controller is built,
-//! and a gravity and motion compensation tick of the wrist F/T path.
+//! a gravity and motion compensation tick of the wrist F/T path, and the runner's loop refilling one
+//! record (`Runner::step_into`).
 //! (The clarabel fallback may allocate inside clarabel; these ticks do not reach it, which the
 //! test checks too.)
 
@@ -248,5 +249,53 @@ fn compensation_ticks_allocate_nothing() {
         ALLOCATIONS.load(Ordering::Relaxed),
         0,
         "allocations in 1000 ticks"
+    );
+}
+
+/// The runner's loop allocates nothing per tick either when it refills one record
+/// (`Runner::step_into`, as `Runner::run` and so `taskc run` do): the peer problem of issue 17
+/// (`benches/peers/peer.task`: a `fn(t)` pose over a posture, two joint limits binding), 2000
+/// ticks on the kinematic robot after the first has sized the record.
+#[test]
+fn the_loop_refilling_one_record_allocates_nothing() {
+    let _alone = ALONE.lock().unwrap_or_else(|e| e.into_inner());
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let text = std::fs::read_to_string(root.join("benches/peers/peer.task")).unwrap();
+    let (program, diags) = taskc_lang::compile(0, &text);
+    assert!(diags.is_empty(), "{diags:?}");
+    let s = taskc_runtime::synth::synthesize(
+        &program.unwrap(),
+        &taskc_runtime::synth::Inputs {
+            urdf: tiago::URDF,
+            dmps: &[],
+            objects: &[],
+            q0: &tiago::HOME,
+        },
+    )
+    .unwrap();
+    let robot = KinematicRobot::new(
+        tiago::JOINTS.map(String::from).to_vec(),
+        &tiago::HOME,
+        0.002,
+    )
+    .unwrap();
+    let mut runner = taskc_runtime::runner::Runner::from_synthesized(s, robot).unwrap();
+    let mut record = taskc_runtime::runner::TickRecord::default();
+    runner.step_into(&mut record).unwrap();
+    ALLOCATIONS.store(0, Ordering::Relaxed);
+    counting(true);
+    for _ in 0..2000 {
+        runner.step_into(&mut record).unwrap();
+    }
+    counting(false);
+    assert_eq!(
+        ALLOCATIONS.load(Ordering::Relaxed),
+        0,
+        "allocations in 2000 steps"
+    );
+    assert!(runner.stopped().is_none());
+    assert!(
+        record.limit_active.iter().any(|&a| a),
+        "a joint limit binds by the end (the active-set path ran)"
     );
 }

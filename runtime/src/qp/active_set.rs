@@ -291,17 +291,27 @@ impl Qp {
         let nx = self.x.len();
         let mut scale = f64::MIN_POSITIVE;
         for t in 0..self.n_tasks {
+            let block = t * n..(t + 1) * n;
+            let (x, x_free, f) = (
+                &self.x[block.clone()],
+                &self.x_free[block.clone()],
+                &self.f[block.clone()],
+            );
+            let (col, term) = (&mut self.col[block.clone()], &mut self.term_size[block]);
             for i in 0..n {
-                let (xi, fi) = (self.x[t * n + i], self.f[t * n + i]);
-                let mut v = self.rho * xi + fi;
-                let mut size = self.rho * (xi.abs() + self.x_free[t * n + i].abs()) + fi.abs();
-                for j in 0..n {
-                    let (h, xj) = (self.h_blocks[t][(i, j)], self.x[t * n + j]);
-                    v += h * xj;
-                    size += h.abs() * (xj.abs() + self.x_free[t * n + j].abs());
+                col[i] = self.rho * x[i] + f[i];
+                term[i] = self.rho * (x[i].abs() + x_free[i].abs()) + f[i].abs();
+            }
+            // Column j of the block adds H[i, j]·x_j to every row i: each row's sum takes its
+            // terms in the order of j, as a row-wise loop would.
+            if n > 0 {
+                for (j, hj) in self.h_blocks[t].as_slice().chunks_exact(n).enumerate() {
+                    let (xj, size_j) = (x[j], x[j].abs() + x_free[j].abs());
+                    for ((v, size), &h) in col.iter_mut().zip(term.iter_mut()).zip(hj) {
+                        *v += h * xj;
+                        *size += h.abs() * size_j;
+                    }
                 }
-                self.col[t * n + i] = v;
-                self.term_size[t * n + i] = size;
             }
         }
         for (a, &r) in self.working.iter().enumerate() {

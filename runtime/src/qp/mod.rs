@@ -282,16 +282,20 @@ impl Qp {
 
     /// C·x (and the size of its terms) of the current x; true when every row holds.
     fn feasible(&mut self) -> bool {
-        let nx = self.x.len();
-        for r in 0..self.n_rows {
-            let (mut s, mut size) = (0.0, 0.0);
-            for c in 0..nx {
-                let v = self.c[(r, c)] * self.x[c];
-                s += v;
-                size += v.abs();
+        // Column by column over C (column-major, contiguous): each row's sums still add their
+        // terms in the order of the columns, from 0, so the bits are those of a row-wise loop.
+        let rows = self.c.nrows();
+        let (cx, size) = (&mut self.cx[..rows], &mut self.row_size[..rows]);
+        cx.fill(0.0);
+        size.fill(0.0);
+        if rows > 0 {
+            for (col, &x) in self.c.as_slice().chunks_exact(rows).zip(&self.x) {
+                for ((s, z), &c) in cx.iter_mut().zip(size.iter_mut()).zip(col) {
+                    let v = c * x;
+                    *s += v;
+                    *z += v.abs();
+                }
             }
-            self.cx[r] = s;
-            self.row_size[r] = size;
         }
         (0..self.n_rows).all(|r| {
             let tol = self.row_tol(r);
