@@ -68,6 +68,8 @@ pub struct CoupledWorkspace {
     rhs: Vec<f64>,
     gram: DMatrix<f64>,
     gram_v: Vec<f64>,
+    /// Pₜ·J̃ₜᵀ (n × m, m < n/2), for the tasks with few rows.
+    pj: DMatrix<f64>,
     perm: Vec<usize>,
     /// The unconstrained command q̇*, after a successful [`solve`](CoupledWorkspace::solve).
     pub target: Vec<f64>,
@@ -91,6 +93,7 @@ impl CoupledWorkspace {
             rhs: vec![0.0; n],
             gram: DMatrix::zeros(n, n),
             gram_v: vec![0.0; n],
+            pj: DMatrix::zeros(n, n / 2),
             perm: vec![0; n],
             target: vec![0.0; n],
             metric: DMatrix::zeros(n, n),
@@ -139,8 +142,35 @@ impl CoupledWorkspace {
                     self.metric[(a, b)] += w * self.gram[(a, b)];
                 }
             }
-            // system += Pₜ·G, rhs += Pₜ·g.
+            // system += Pₜ·G, rhs += Pₜ·g. A task of few rows (2m < n) takes them as
+            // (Pₜ·J̃ₜᵀ)·J̃ₜ and (Pₜ·J̃ₜᵀ)·vₜ: O(n²·m) instead of O(n³).
             let c0 = t * n;
+            if 2 * m < n {
+                for a in 0..n {
+                    for i in 0..m {
+                        let mut s = 0.0;
+                        for k in 0..n {
+                            s += p[(a, c0 + k)] * j_aug[(row + i, k)];
+                        }
+                        self.pj[(a, i)] = s;
+                    }
+                }
+                for a in 0..n {
+                    let mut r = 0.0;
+                    for i in 0..m {
+                        r += self.pj[(a, i)] * v[row + i];
+                    }
+                    self.rhs[a] += r;
+                    for b in 0..n {
+                        let mut s = 0.0;
+                        for i in 0..m {
+                            s += self.pj[(a, i)] * j_aug[(row + i, b)];
+                        }
+                        self.system[(a, b)] += s;
+                    }
+                }
+                continue;
+            }
             for a in 0..n {
                 let mut r = 0.0;
                 for k in 0..n {

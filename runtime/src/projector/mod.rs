@@ -309,6 +309,10 @@ pub struct ProjectorWorkspace {
     spans: Vec<Span>,
     /// Valid entries of `spans`.
     walked: usize,
+    /// The weights of the directions the last projector built (unweighted) took, the first
+    /// `prev_r` entries: a block that starts the same is the last block plus its new terms.
+    prev_a: Vec<f64>,
+    prev_r: usize,
     /// Row i of A as Alg. 1 orders it, for [`ProjectorWorkspace::compute`] (capacity n_t).
     scratch: Vec<(usize, f64)>,
     /// Every row of A in that order, from [`ProjectorWorkspace::set_priority`].
@@ -365,6 +369,8 @@ impl ProjectorWorkspace {
             used: Vec::with_capacity(task_sizes.len()),
             spans: vec![Span::default(); task_sizes.len()],
             walked: 0,
+            prev_a: vec![0.0; n],
+            prev_r: 0,
             scratch: Vec::with_capacity(task_sizes.len()),
             orders: order::RowOrders::default(),
             x: DMatrix::zeros(n, total),
@@ -509,6 +515,8 @@ impl ProjectorWorkspace {
         let mut prev_full = false;
         // The rows changed since the last tick's walks.
         self.walked = 0;
+        // Whether `prev_a` describes the block before the current one.
+        let mut prev_valid = false;
         for (i, rank) in ranks.iter_mut().enumerate() {
             let list: &[(usize, f64)] = match dense {
                 Some(a) => {
@@ -532,6 +540,8 @@ impl ProjectorWorkspace {
             self.used.clear();
             let mut r = 0;
             let mut reuse = true;
+            // How many directions came from the last walk unchanged.
+            let mut reused_r = None;
             'tasks: for (p, &(j, a)) in list.iter().enumerate() {
                 if r == n {
                     break;
@@ -548,6 +558,7 @@ impl ProjectorWorkspace {
                         continue;
                     }
                     reuse = false;
+                    reused_r = Some(r);
                 }
                 let from = r;
                 let start = self.task_start[j];
@@ -572,9 +583,34 @@ impl ProjectorWorkspace {
             }
             prev_full = r == n;
 
-            // P_i = L·(I − Σ a_k b_k b_kᵀ)·L⁻¹ = I − Σ a_k (L b_k)(L^{-T} b_k)ᵀ.
-            out.columns_mut(i * n, n).fill_with_identity();
-            for k in 0..r {
+            // P_i = L·(I − Σ a_k b_k b_kᵀ)·L⁻¹ = I − Σ a_k (L b_k)(L^{-T} b_k)ᵀ, the terms
+            // in the order of k. When the last block (unweighted) took the same first k0
+            // directions with the same weights and nothing after them, P_i is that block and then
+            // its terms from k0: the same operations in the same order, O(n²) for the copy
+            // instead of O(k0·n²) (a chain of one-row tasks on many joints).
+            let reused_r = reused_r.unwrap_or(r);
+            let mut k0 = 0;
+            if !weighted && prev_valid {
+                let same = reused_r.min(self.prev_r);
+                k0 = (0..same)
+                    .find(|&k| self.kept_a[k].to_bits() != self.prev_a[k].to_bits())
+                    .unwrap_or(same);
+                if self.prev_a[k0..self.prev_r].iter().any(|&a| a != 0.0) {
+                    k0 = 0;
+                }
+            }
+            if k0 > 0 {
+                out.as_mut_slice()
+                    .copy_within((i - 1) * n * n..i * n * n, i * n * n);
+            } else {
+                out.columns_mut(i * n, n).fill_with_identity();
+            }
+            if !weighted {
+                self.prev_a[..r].copy_from_slice(&self.kept_a[..r]);
+                self.prev_r = r;
+                prev_valid = true;
+            }
+            for k in k0..r {
                 let a = self.kept_a[k];
                 if a == 0.0 {
                     continue;
