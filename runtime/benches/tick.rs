@@ -4,7 +4,7 @@
 //! goal pushing it outward, so the joint-limit rows are active and clarabel solves).
 //!
 //! Each measured iteration is an episode of 250 ticks (0.5 s at 500 Hz) of a freshly built
-//! controller driving a kinematic robot through the product's loop, `Runner::step` (the tick, its
+//! controller driving a kinematic robot through the product's loop, `Runner::step_into` on one kept record, as `Runner::run` runs it (the tick, its
 //! typed record, the command and the robot's step, as `taskc run` does); criterion reports
 //! per-episode time (divide by 250).
 //! After criterion, a plain pass times every tick of 20 episodes and prints the per-tick median,
@@ -26,7 +26,7 @@ use nalgebra::UnitQuaternion;
 use taskc_runtime::KinematicRobot;
 use taskc_runtime::controller::ControllerConfig;
 use taskc_runtime::qp::QpStatus;
-use taskc_runtime::runner::Runner;
+use taskc_runtime::runner::{Runner, TickRecord};
 use taskc_runtime::specs::{Table, tiago_controller};
 use taskc_stdlib::tiago;
 
@@ -36,7 +36,8 @@ thread_local! {
     static ACTIVE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
-type Loop = Runner<KinematicRobot>;
+/// The loop and the one record it refills every tick, as `Runner::run` (so `taskc run`) keeps it.
+type Loop = (Runner<KinematicRobot>, TickRecord);
 
 fn setup(table: Table, near: bool) -> Loop {
     let mut q0 = tiago::HOME;
@@ -53,12 +54,15 @@ fn setup(table: Table, near: bool) -> Loop {
         .expect("controller");
     let robot =
         KinematicRobot::new(tiago::JOINTS.map(String::from).to_vec(), &q0, 0.002).expect("robot");
-    Runner::new(controller, robot).expect("runner")
+    (
+        Runner::new(controller, robot).expect("runner"),
+        TickRecord::default(),
+    )
 }
 
 /// One tick of the loop; whether clarabel solved its QP.
-fn step(runner: &mut Loop) -> bool {
-    let record = runner.step().expect("tick");
+fn step((runner, record): &mut Loop) -> bool {
+    runner.step_into(record).expect("tick");
     assert!(runner.stopped().is_none(), "{:?}", runner.stopped());
     let solved = matches!(record.qp, QpStatus::Solved { .. });
     if let QpStatus::ActiveSet { .. } = record.qp {
@@ -177,7 +181,10 @@ fn synthesized(
         0.002,
     )
     .expect("robot");
-    Runner::from_synthesized(s, robot).expect("runner")
+    (
+        Runner::from_synthesized(s, robot).expect("runner"),
+        TickRecord::default(),
+    )
 }
 
 fn specs(c: &mut Criterion) {
