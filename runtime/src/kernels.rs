@@ -2,10 +2,10 @@
 //! and the dot product summed in the order nalgebra's `dot` sums it, so that code moved from
 //! nalgebra's views to slices (no stride arithmetic, no shape asserts) gives the same bits.
 
-/// Whether every value is finite: x − x is 0 for a finite x and NaN for an infinite or NaN one,
-/// so the sum is 0 exactly when all are (one subtraction and one addition per value).
+/// Whether every value is finite: x·0 is ±0 for a finite x and NaN for an infinite or NaN one,
+/// so the sum is 0 exactly when all are (one multiplication and one addition per value).
 pub(crate) fn all_finite(v: &[f64]) -> bool {
-    v.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
+    v.iter().fold(0.0, |acc, &x| acc + x * 0.0) == 0.0
 }
 
 /// a·b (equal lengths) summed as nalgebra's `dot`: eight partial sums over the blocks of eight,

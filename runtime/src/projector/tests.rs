@@ -706,3 +706,42 @@ fn long_mostly_strict_hierarchies_match_the_algorithm_as_written() {
         assert_small(&(&p - &want.p), 1e-12, &format!("case {case}, prepared"));
     }
 }
+
+/// The same on many joints with tasks of few rows, where the directions do not run out: each
+/// task's walk reuses the directions of the tasks it shares with the last walk, and its block
+/// starts from the last block when the weights agree (a chain), or from I when they do not (soft
+/// entries, a task's own rows weighted, neighbour lines).
+#[test]
+fn few_row_tasks_on_many_joints_match_the_algorithm_as_written() {
+    let mut rng = ChaCha8Rng::seed_from_u64(30);
+    for case in 0..30 {
+        let n = [12, 20, 30][case % 3];
+        let n_t = 3 + rng.random_range(0..12);
+        let sizes: Vec<usize> = (0..n_t).map(|_| rng.random_range(0..3)).collect();
+        let total: usize = sizes.iter().sum();
+        let j = random_matrix(&mut rng, total, n);
+        let mut a = if case % 4 == 3 {
+            DMatrix::from_fn(n_t, n_t, |r, c| if c + 1 == r { 1.0 } else { 0.0 })
+        } else {
+            strict_chain(n_t)
+        };
+        if case % 2 == 1 {
+            for _ in 0..rng.random_range(1..6) {
+                let (r, c) = (rng.random_range(0..n_t), rng.random_range(0..n_t));
+                a[(r, c)] = [0.0, 0.5, 1.0][rng.random_range(0..3)];
+            }
+        }
+        let want = reference_projector(&j, &sizes, &a);
+        let mut ws = ProjectorWorkspace::new(n, &sizes);
+        let mut p = DMatrix::zeros(n, n_t * n);
+        let mut ranks = vec![0; n_t];
+        ws.set_priority(&a).unwrap();
+        // Twice: the second tick must not see the first's walks.
+        for tick in 0..2 {
+            ws.compute_prepared(&j, Weighting::Identity, DEFAULT_EPSILON, &mut p, &mut ranks)
+                .unwrap();
+            assert_eq!(ranks, want.ranks, "case {case}, tick {tick}");
+            assert_small(&(&p - &want.p), 1e-12, &format!("case {case}, tick {tick}"));
+        }
+    }
+}

@@ -70,8 +70,9 @@ pub struct TickRecord {
     /// `[fx fy fz τx τy τz]`), when the run has one ([`Runner::set_ft`](super::Runner::set_ft)).
     pub external: Option<[f64; 6]>,
     /// The force the scene exerted on the hand at the tick's state, world frame, N, from the
-    /// simulator's contact solver ([`PhysicalRobot::hand_contact_force`]
-    /// (crate::PhysicalRobot::hand_contact_force)): independent of the F/T sensor.
+    /// simulator's contact solver
+    /// ([`PhysicalRobot::hand_contact_force`](crate::PhysicalRobot::hand_contact_force)):
+    /// independent of the F/T sensor.
     pub contact_force: Option<[f64; 3]>,
 }
 
