@@ -36,7 +36,7 @@ use nalgebra::{DMatrix, UnitQuaternion};
 use thiserror::Error;
 
 use crate::coupled::{CoupledWorkspace, priority_weights};
-use crate::kinematics::Kinematics;
+use crate::kinematics::{ChainPass, Kinematics};
 use crate::model::JointLimits;
 use crate::projector::{DEFAULT_EPSILON, ProjectorWorkspace};
 use crate::qp::{FailureKind, Qp, QpStatus};
@@ -197,6 +197,13 @@ struct TaskBuffers {
     reference: RefSample,
     jacobian: DMatrix<f64>,
     frame_matrix: DMatrix<f64>,
+    /// When F selects one row per axis (world and joint axes), that row per axis.
+    selected: Vec<usize>,
+    /// F does not depend on the frame's orientation ([`Axes::rotates`](crate::task::Axes::rotates)
+    /// is false): `frame_matrix` and `selected` are written once, when the controller is built.
+    constant_f: bool,
+    /// With `constant_f`: whether F selects one row per axis (`selected` holds them).
+    selects: bool,
     /// J̃ᵢ·Pᵢ (only with [`Objective::Projected`]).
     projected: DMatrix<f64>,
     bound_row: Option<usize>,
@@ -232,6 +239,11 @@ pub struct Controller {
     /// when the matrix is set (O(n_t²)), not per tick.
     weights: Vec<f64>,
     qd_prev: Vec<f64>,
+    /// One kinematics pass per distinct chain, shared by its frames (`ee` and `wrist_ft` of
+    /// TIAGo move along the same joints): the pass of each chain, and per frame the index of
+    /// its chain's pass.
+    chain_passes: Vec<ChainPass>,
+    frame_chain: Vec<usize>,
     output: TickOutput,
     /// Per task: the task it replaced in a plan swap, fading out ([`Controller::swap_plan_fading`]).
     fades: Vec<Option<Fade>>,
@@ -248,6 +260,26 @@ struct Fade {
     sample: RefSample,
     ticks: u64,
     done: u64,
+}
+
+/// The distinct chains of `frames` (each a [`ChainPass`] sized for `n` joints) and, per frame,
+/// the index of its chain: the first frame of each chain computes the pass.
+fn chain_passes(frames: &[Frame], n: usize) -> (Vec<ChainPass>, Vec<usize>) {
+    let mut leaders: Vec<usize> = Vec::new();
+    let mut frame_chain = Vec::with_capacity(frames.len());
+    for (k, f) in frames.iter().enumerate() {
+        match leaders
+            .iter()
+            .position(|&l| frames[l].kinematics.same_chain(&f.kinematics))
+        {
+            Some(c) => frame_chain.push(c),
+            None => {
+                frame_chain.push(leaders.len());
+                leaders.push(k);
+            }
+        }
+    }
+    (vec![ChainPass::new(n); leaders.len()], frame_chain)
 }
 
 impl Controller {
@@ -354,6 +386,15 @@ impl Controller {
                 bound_rows += 1;
                 r
             });
+            let constant_f = !task.axes.rotates();
+            let mut frame_matrix = DMatrix::zeros(full, m);
+            let mut selected = vec![0; m];
+            let mut selects = false;
+            if constant_f {
+                task.axes
+                    .write_frame_matrix(&UnitQuaternion::identity(), &mut frame_matrix);
+                selects = tick::selection(&frame_matrix, &mut selected);
+            }
             buffers.push(TaskBuffers {
                 full,
                 m,
@@ -365,7 +406,10 @@ impl Controller {
                 comp: vec![0.0; full],
                 reference: RefSample::zeros(full),
                 jacobian: DMatrix::zeros(full, n),
-                frame_matrix: DMatrix::zeros(full, m),
+                frame_matrix,
+                selected,
+                constant_f,
+                selects,
                 projected: DMatrix::zeros(m, n),
                 bound_row,
             });
@@ -443,7 +487,10 @@ impl Controller {
                 t.model.space() == TaskSpace::Cartesian && !t.model.name().starts_with("force")
             })
             .collect();
+        let (chain_passes, frame_chain) = chain_passes(&frames, n);
         Ok(Controller {
+            chain_passes,
+            frame_chain,
             task_rows,
             singular_robust,
             v_robust: vec![0.0; row],
