@@ -476,12 +476,8 @@ fn syntax_errors_read_in_the_users_words() {
     assert_eq!(
         render(&diags, "a.task", src),
         "error[task::syntax::unexpected]: expected `}`, `,` or a property (`frame`, `axes`, \
-<<<<<<< HEAD
          `source`, `gains`, `bound`, `limits`, `level`, `stiffness`, `spring` or `feedback`), found the \
          end of the file\n \
-=======
-         `source`, `gains`, `bound`, `limits`, `level`, `stiffness`, `spring` or `feedback`), found the end of the file\n \
->>>>>>> perf
          --> a.task:2:18\n  \
          |\n\
          2 |   axes joints.all\n  \
