@@ -56,6 +56,8 @@ struct Panel {
     bounds: Vec<f64>,
     /// Time intervals to shade (a bound or a limit is active).
     active: Vec<(f64, f64)>,
+    /// A horizontal band to shade (a force task's ±1 N about its reference), low and high.
+    band: Option<(f64, f64)>,
     /// The y axis starts at 0 (tick time).
     from_zero: bool,
 }
@@ -263,10 +265,10 @@ fn task_figure(k: usize, task: &TaskMeta, h: &History, priority: &str) -> Figure
                     let tracked = !task.velocity_controlled.get(a).copied().unwrap_or(false);
                     let mut series = Vec::with_capacity(3);
                     let reference = get(0);
-                    let bounds = if force && unit == "N" {
+                    let band = if force && unit == "N" {
                         force_band(&reference)
                     } else {
-                        pair(task.position_bounds.get(a).copied().flatten())
+                        None
                     };
                     if tracked {
                         series.push((Line::Reference, reference));
@@ -277,8 +279,9 @@ fn task_figure(k: usize, task: &TaskMeta, h: &History, priority: &str) -> Figure
                         caption: axis.clone(),
                         y_label: format!("{axis} [{unit}]"),
                         series,
-                        bounds,
+                        bounds: pair(task.position_bounds.get(a).copied().flatten()),
                         active: active.clone(),
+                        band,
                         from_zero: false,
                     }
                 } else {
@@ -293,6 +296,7 @@ fn task_figure(k: usize, task: &TaskMeta, h: &History, priority: &str) -> Figure
                         ],
                         bounds: pair(task.velocity_bounds.get(a).copied().flatten()),
                         active: active.clone(),
+                        band: None,
                         from_zero: false,
                     }
                 };
@@ -311,27 +315,23 @@ fn task_figure(k: usize, task: &TaskMeta, h: &History, priority: &str) -> Figure
         cols,
         panels,
         bound_color: BOUND,
-        bound_label: if force {
-            "reference ± 1 N (the summary's band)"
-        } else {
-            "bound"
-        },
+        bound_label: "bound",
         active_label: "bound active",
         off_word: Some("bounds"),
     }
 }
 
 /// The summary's band about a constant force reference (none about a varying one).
-fn force_band(reference: &[f64]) -> Vec<f64> {
+fn force_band(reference: &[f64]) -> Option<(f64, f64)> {
     let finite = || reference.iter().copied().filter(|v| v.is_finite());
     let (lo, hi) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
         (a.min(v), b.max(v))
     });
     if lo.is_finite() && hi - lo <= 1e-9 * (1.0 + lo.abs()) {
         let band = super::summary::contact::BAND_N;
-        vec![lo - band, lo + band]
+        Some((lo - band, lo + band))
     } else {
-        Vec::new()
+        None
     }
 }
 
@@ -365,6 +365,7 @@ fn joint_figure(meta: &RunMeta, h: &History, velocity: bool) -> Figure {
                 series,
                 bounds,
                 active: intervals(h, &h.limit_active(j, meta.tasks.len())),
+                band: None,
                 from_zero: false,
             })
         })
@@ -402,6 +403,7 @@ fn tick_figure(meta: &RunMeta, h: &History) -> Figure {
             series: vec![(Line::TickTime, ys)],
             bounds: vec![period],
             active: Vec::new(),
+            band: None,
             from_zero: true,
         })],
         bound_color: PERIOD,
@@ -525,6 +527,17 @@ fn draw_legend<DB: DrawingBackend>(
         ))?;
         label(&mut x, fig.bound_label)?;
     }
+    if panels().any(|p| p.band.is_some()) {
+        area.draw(&Rectangle::new(
+            [(x + 4, y - 8), (x + 24, y + 8)],
+            band_shade().filled(),
+        ))?;
+        let text = format!(
+            "reference ± {} N (the summary's band)",
+            super::summary::contact::BAND_N
+        );
+        label(&mut x, &text)?;
+    }
     if panels().any(|p| !p.active.is_empty()) {
         area.draw(&Rectangle::new(
             [(x + 4, y - 8), (x + 24, y + 8)],
@@ -552,6 +565,10 @@ fn color(line: Line) -> RGBColor {
 
 fn shade() -> RGBAColor {
     BOUND.mix(0.13)
+}
+
+fn band_shade() -> RGBAColor {
+    RGBColor(44, 160, 44).mix(0.18)
 }
 
 fn draw_panel<DB: DrawingBackend>(
@@ -603,6 +620,12 @@ fn draw_panel<DB: DrawingBackend>(
         .light_line_style(WHITE)
         .bold_line_style(BLACK.mix(0.08))
         .draw()?;
+    if let Some((blo, bhi)) = panel.band {
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(t0, blo.max(lo)), (t1, bhi.min(hi))],
+            band_shade().filled(),
+        )))?;
+    }
     for &(a, b) in &panel.active {
         let (a, b) = (a.max(t0), b.min(t1));
         chart.draw_series(std::iter::once(Rectangle::new(
@@ -753,6 +776,9 @@ fn y_range(panel: &Panel) -> YRange {
         .partition(|b| (reach_lo..=reach_hi).contains(b));
     for &b in &shown {
         (lo, hi) = (lo.min(b), hi.max(b));
+    }
+    if let Some((blo, bhi)) = panel.band {
+        (lo, hi) = (lo.min(blo), hi.max(bhi));
     }
     let span = hi - lo;
     let bottom = if panel.from_zero && lo >= 0.0 {

@@ -183,6 +183,7 @@ fn bounds_near_the_data_widen_the_axis_far_ones_do_not() {
         series: vec![(Line::Virtual, vec![0.50, 0.52])],
         bounds,
         active: Vec::new(),
+        band: None,
         from_zero: false,
     };
     let near = y_range(&panel(vec![0.515, 0.529, f64::NEG_INFINITY]));
@@ -356,7 +357,10 @@ fn velocity_controlled_axes_have_no_position_reference() {
 /// varying one (the band would not be two lines).
 #[test]
 fn a_constant_force_reference_gets_the_band_and_a_varying_one_none() {
-    assert_eq!(super::force_band(&[-5.0, f64::NAN, -5.0]), vec![-6.0, -4.0]);
-    assert!(super::force_band(&[-5.0, -4.0]).is_empty());
-    assert!(super::force_band(&[f64::NAN]).is_empty());
+    assert_eq!(
+        super::force_band(&[-5.0, f64::NAN, -5.0]),
+        Some((-6.0, -4.0))
+    );
+    assert_eq!(super::force_band(&[-5.0, -4.0]), None);
+    assert_eq!(super::force_band(&[f64::NAN]), None);
 }
