@@ -445,6 +445,13 @@ impl Dmp {
         (&self.phi, &self.dphi, &self.ddphi)
     }
 
+    /// φ(x), dφ/dx and d²φ/dx² (N each) at the phase of the last [`Dmp::eval`] or
+    /// [`Dmp::basis`] call, clamped into [0, 1]: the kernels that call evaluated, so a caller that
+    /// needs both the reference and the basis at one phase evaluates the kernels once.
+    pub fn kernel_values(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.phi, &self.dphi, &self.ddphi)
+    }
+
     /// f_p(0) and f_p(1) of a DoF (the affine offsets of the reference).
     pub fn shape_ends(&self, dof: usize) -> (f64, f64) {
         (self.f0[dof], self.f1[dof])

@@ -46,6 +46,8 @@ pub(super) struct DualActiveSet {
     /// basis row · Δw for every (point, order), and ‖basis row‖².
     pub(super) values: Vec<f64>,
     pub(super) basis_norms: Vec<f64>,
+    /// Per (point, order): does a row use that basis row (only those values are computed).
+    pub(super) used: Vec<bool>,
     pub(super) rows: Vec<Row>,
 }
 
@@ -73,6 +75,7 @@ impl DualActiveSet {
         self.u = Vec::with_capacity(n);
         self.values = vec![0.0; 3 * points];
         self.basis_norms = vec![0.0; 3 * points];
+        self.used = vec![false; 3 * points];
     }
 
     /// nᵀx of row i (with `values` current).
@@ -89,18 +92,27 @@ impl DualActiveSet {
     }
 
     /// The next constraint to add: an equality not yet active, else the most violated
-    /// inequality (by distance, violation / ‖n‖), None when all hold.
+    /// inequality (by distance, violation / ‖n‖), None when all hold. Updates `values` of the
+    /// rows it looks at: the chosen equality's alone, else every used one.
     pub(super) fn next_violated(&mut self, basis: &[f64], w: usize) -> Option<usize> {
-        for (kb, v) in self.values.iter_mut().enumerate() {
-            *v = basis[kb * w..(kb + 1) * w]
+        let dot = |x: &[f64], kb: usize| -> f64 {
+            basis[kb * w..(kb + 1) * w]
                 .iter()
-                .zip(&self.x[..w])
+                .zip(&x[..w])
                 .map(|(a, x)| a * x)
-                .sum();
-        }
+                .sum()
+        };
         if let Some(i) = (0..self.rows.len()).find(|&i| self.rows[i].equality && !self.in_active[i])
         {
+            if let Some(kb) = self.rows[i].basis {
+                self.values[kb] = dot(&self.x, kb);
+            }
             return Some(i);
+        }
+        for (kb, v) in self.values.iter_mut().enumerate() {
+            if self.used[kb] {
+                *v = dot(&self.x, kb);
+            }
         }
         let mut best = (0.0, None);
         for i in 0..self.rows.len() {

@@ -231,9 +231,6 @@ pub struct DmpMpc {
     reference: Vec<f64>,
     /// Per constraint row: does it apply at this call.
     active: Vec<bool>,
-    phi: Vec<f64>,
-    dphi: Vec<f64>,
-    ddphi: Vec<f64>,
     sample: Sample,
     gram: Vec<f64>,
     p_values: Vec<f64>,
@@ -420,9 +417,6 @@ impl DmpMpc {
             basis: Vec::new(),
             reference: vec![0.0; points * dof * 3],
             active: Vec::new(),
-            phi: vec![0.0; n_kernels],
-            dphi: vec![0.0; n_kernels],
-            ddphi: vec![0.0; n_kernels],
             sample: Sample::zeros(dof),
             gram: Vec::new(),
             p_values: Vec::new(),
@@ -504,18 +498,18 @@ impl DmpMpc {
     /// plan). Allocates nothing; always finite for finite input.
     pub fn eval(&mut self, x: f64, xd: f64, xdd: f64, out: &mut Sample) {
         let x = x.clamp(0.0, 1.0);
+        // The base's kernels at x (already clamped) are the correction's basis.
         self.base.eval(x, xd, xdd, out);
-        let kernels = self.base.kernels();
-        kernels.eval(x, &mut self.phi, &mut self.dphi, &mut self.ddphi);
-        let range = kernels.support(x);
+        let range = self.base.kernels().support(x);
+        let (phi, dphi, ddphi) = self.base.kernel_values();
         let n = self.n_kernels;
         for d in 0..self.dof {
             let (mut f, mut f1, mut f2) = (0.0, 0.0, 0.0);
             for i in range.clone() {
                 let w = self.correction[d * n + i];
-                f += w * self.phi[i];
-                f1 += w * self.dphi[i];
-                f2 += w * self.ddphi[i];
+                f += w * phi[i];
+                f1 += w * dphi[i];
+                f2 += w * ddphi[i];
             }
             out.y[d] += f;
             out.yd[d] += f1 * xd;
@@ -569,19 +563,18 @@ impl DmpMpc {
         let start = lo.min(self.n_kernels - w);
 
         // Basis rows of the window and the nominal reference at every point.
+        // x_k lies in [0, 1], so the nominal's kernels at x_k are the basis (evaluated once).
         for k in 0..n_points {
             let xk = self.points[k];
-            self.nominal
-                .kernels()
-                .eval(xk, &mut self.phi, &mut self.dphi, &mut self.ddphi);
+            self.nominal.eval(xk, xd, 0.0, &mut self.sample);
+            let (phi, dphi, ddphi) = self.nominal.kernel_values();
             let row = &mut self.basis[k * 3 * w..(k + 1) * 3 * w];
             for j in 0..w {
                 let i = start + j;
-                row[j] = self.phi[i];
-                row[w + j] = self.dphi[i] * xd;
-                row[2 * w + j] = self.ddphi[i] * xd * xd;
+                row[j] = phi[i];
+                row[w + j] = dphi[i] * xd;
+                row[2 * w + j] = ddphi[i] * xd * xd;
             }
-            self.nominal.eval(xk, xd, 0.0, &mut self.sample);
             for d in 0..dof {
                 let r = &mut self.reference[(k * dof + d) * 3..(k * dof + d + 1) * 3];
                 r[0] = self.sample.y[d];

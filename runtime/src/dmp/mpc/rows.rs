@@ -60,6 +60,12 @@ impl DmpMpc {
                 });
             }
         }
+        self.dual.used.fill(false);
+        for row in &rows {
+            if let Some(kb) = row.basis {
+                self.dual.used[kb] = true;
+            }
+        }
         self.dual.rows = rows;
     }
 
