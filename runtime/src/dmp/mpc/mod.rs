@@ -591,7 +591,7 @@ impl DmpMpc {
             return fail(MpcFailure::Numerical);
         }
         self.fill_b(current);
-        self.fill_p();
+        self.fill_gram();
         let mut status = None;
         if self.use_active_set
             && let Ok(steps) = self.solve_active_set()
@@ -623,6 +623,7 @@ impl DmpMpc {
     /// The clarabel path: A and the data updates, the solve, the checks. The solution is in `x`.
     fn solve_with_clarabel(&mut self, current: &Sample) -> Result<u32, MpcFailure> {
         self.clarabel_calls += 1;
+        self.fill_p();
         self.fill_a();
         if self
             .p_values
@@ -672,7 +673,7 @@ impl DmpMpc {
 
     /// The dual active-set path, DoF by DoF (the QP separates: no term couples two DoF). The
     /// solution is written into `x` in clarabel's layout. Uses `b` and `active` from
-    /// [`Self::fill_b`] and the Gram block from [`Self::fill_p`].
+    /// [`Self::fill_b`] and the Gram block from [`Self::fill_gram`].
     fn solve_active_set(&mut self) -> Result<u32, MpcFailure> {
         let (dof, w) = (self.dof, self.window);
         let n_soft = self.soft_orders.len();

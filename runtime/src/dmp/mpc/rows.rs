@@ -212,10 +212,8 @@ impl DmpMpc {
         }
     }
 
-    /// P (upper triangle, column by column): per DoF the same dense W×W block
-    /// 2·Σ_{k≥1}[(1−λ)φφᵀ + λ·φ̇φ̇ᵀ] + 2·ridge·I, then 2·slack_weight per slack. q = 0: the cost
-    /// measures the plan against the nominal, which is the plan at Δw = 0.
-    pub(super) fn fill_p(&mut self) {
+    /// The Gram block Σ_{k≥1}[(1−λ)φφᵀ + λ·φ̇φ̇ᵀ] (lower triangle, row by row), shared by every DoF.
+    pub(super) fn fill_gram(&mut self) {
         let w = self.window;
         let lambda = self.config.lambda;
         self.gram.fill(0.0);
@@ -229,6 +227,14 @@ impl DmpMpc {
                 }
             }
         }
+    }
+
+    /// P (upper triangle, column by column): per DoF the same dense W×W block
+    /// 2·Σ_{k≥1}[(1−λ)φφᵀ + λ·φ̇φ̇ᵀ] + 2·ridge·I, then 2·slack_weight per slack. q = 0: the cost
+    /// measures the plan against the nominal, which is the plan at Δw = 0.
+    /// [`Self::fill_gram`] comes first; only clarabel reads P (the active set reads the Gram block).
+    pub(super) fn fill_p(&mut self) {
+        let w = self.window;
         self.p_values.clear();
         for _ in 0..self.dof {
             for j in 0..w {
