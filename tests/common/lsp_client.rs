@@ -252,6 +252,22 @@ fn read_message(reader: &mut impl BufRead) -> Option<Value> {
     serde_json::from_slice(&body).ok()
 }
 
+/// The position (line, UTF-16 column) of the first `needle` in `text`, plus `shift` columns.
+pub fn pos(text: &str, needle: &str, shift: usize) -> Value {
+    let at = text
+        .find(needle)
+        .unwrap_or_else(|| panic!("{needle} in the text"));
+    let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[..at].matches('\n').count();
+    let column: usize = text[line_start..at].chars().map(char::len_utf16).sum();
+    json!({"line": line, "character": column + shift})
+}
+
+/// The parameters of a request at `position` in the document `uri`.
+pub fn at(uri: &str, position: Value) -> Value {
+    json!({"textDocument": {"uri": uri}, "position": position})
+}
+
 /// The binary the tests drive: `TASKC_LSP_BIN` if set (the latency measurement runs a release
 /// build this way), else the one cargo built for the test.
 pub fn binary() -> PathBuf {

@@ -143,12 +143,13 @@ pub fn eval(e: &Expr, t: f64) -> Jet {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use taskc_lang::ir::{FnBody, Source};
 
-    /// The expressions of a `fn(t)` source written in the language, parsed and checked.
-    fn exprs(body: &str) -> Vec<Expr> {
+    /// The expressions of a `fn(t)` source written in the language, parsed and checked (the
+    /// tape's tests read them too).
+    pub(in crate::reference) fn exprs(body: &str) -> Vec<Expr> {
         let src = format!(
             "use std::tiago\ntask a: joint.position {{ axes joints[arm_1_joint, arm_2_joint, arm_3_joint] source fn(t) {body} rad }}\n"
         );

@@ -228,22 +228,7 @@ impl Builder {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use taskc_lang::ir::{FnBody, Source};
-
-    fn exprs(body: &str) -> Vec<Expr> {
-        let src = format!(
-            "use std::tiago\ntask a: joint.position {{ axes joints[arm_1_joint, arm_2_joint, arm_3_joint] source fn(t) {body} rad }}\n"
-        );
-        let (program, diags) = taskc_lang::compile(0, &src);
-        assert!(diags.is_empty(), "{diags:?}");
-        match &program.unwrap().tasks[0].source {
-            Source::Function { body, .. } => match body {
-                FnBody::Scalar(e) => vec![e.clone()],
-                FnBody::Vector(v) => v.clone(),
-            },
-            other => panic!("not a fn source: {other:?}"),
-        }
-    }
+    use crate::reference::expr::tests::exprs;
 
     #[test]
     fn tape_equals_the_interpreter_bit_for_bit() {
