@@ -31,6 +31,23 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     res
 }
 
+/// Calls `$f::<N>(args…)` with the size `n` as a constant `N` for the joint counts of the
+/// bundled robots and their sub-chains (6, 7 and 8), and `N = 0` (the size read at run time)
+/// otherwise. A kernel written as `let n = if N > 0 { N } else { n };` then has loops of known
+/// length for those sizes: the compiler unrolls and vectorizes them without the remainder and
+/// bounds-check code of a run-time length. The arithmetic is the same for every `N`.
+macro_rules! by_size {
+    ($n:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
+        match $n {
+            8 => $f::<8>($($arg),*),
+            7 => $f::<7>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            _ => $f::<0>($($arg),*),
+        }
+    };
+}
+pub(crate) use by_size;
+
 #[cfg(test)]
 mod tests {
     use super::{all_finite, dot};

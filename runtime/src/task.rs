@@ -149,6 +149,13 @@ pub trait TaskModel: Debug + Send {
     /// Writes the full Jacobian ∂ξ/∂q (rows of the full space × n).
     fn jacobian(&self, s: &Snapshot<'_>, out: &mut DMatrix<f64>);
 
+    /// Whether [`TaskModel::jacobian`] writes the same matrix at every tick, whatever the
+    /// snapshot (the joint tasks' identity). The controller then writes it, its rows of the
+    /// augmented Jacobian and the task's QP block once, not per tick. False by default.
+    fn constant_jacobian(&self) -> bool {
+        false
+    }
+
     /// Writes the task velocity compensation ξ̇_comp (full space); zero by default.
     fn compensation(&self, _s: &Snapshot<'_>, out: &mut [f64]) {
         out.fill(0.0);
@@ -160,6 +167,9 @@ pub trait TaskModel: Debug + Send {
 pub struct JointPosition;
 
 impl TaskModel for JointPosition {
+    fn constant_jacobian(&self) -> bool {
+        true
+    }
     fn name(&self) -> &'static str {
         "joint.position"
     }
@@ -181,6 +191,9 @@ impl TaskModel for JointPosition {
 pub struct PhysicalJointPosition;
 
 impl TaskModel for PhysicalJointPosition {
+    fn constant_jacobian(&self) -> bool {
+        true
+    }
     fn name(&self) -> &'static str {
         "joint.position"
     }

@@ -204,6 +204,17 @@ struct TaskBuffers {
     constant_f: bool,
     /// With `constant_f`: whether F selects one row per axis (`selected` holds them).
     selects: bool,
+    /// The task's Jacobian is the same at every tick and F is constant
+    /// ([`TaskModel::constant_jacobian`](crate::task::TaskModel::constant_jacobian) and
+    /// `constant_f`): J̃ is written into the augmented Jacobian once, and with the thesis's
+    /// objective the task's H block (and its Cholesky factor) is kept from tick to tick.
+    constant_jacobian: bool,
+    /// With `constant_jacobian`: `jacobian` and the task's rows of J̃ are written (false until
+    /// the first tick).
+    jacobian_ready: bool,
+    /// With `constant_jacobian`: the task's H block in the QP is written (false until the first
+    /// tick of this controller: the QP may come from the plan before a swap).
+    h_ready: bool,
     /// J̃ᵢ·Pᵢ (only with [`Objective::Projected`]).
     projected: DMatrix<f64>,
     bound_row: Option<usize>,
@@ -223,6 +234,8 @@ pub struct Controller {
     priority: DMatrix<f64>,
     j_aug: DMatrix<f64>,
     v_aug: Vec<f64>,
+    /// J̃·q̇ of the tick (the achieved task velocities, stacked as `v_aug`).
+    achieved: Vec<f64>,
     projector: ProjectorWorkspace,
     p: DMatrix<f64>,
     ranks: Vec<usize>,
@@ -410,6 +423,9 @@ impl Controller {
                 selected,
                 constant_f,
                 selects,
+                constant_jacobian: constant_f && task.model.constant_jacobian(),
+                jacobian_ready: false,
+                h_ready: false,
                 projected: DMatrix::zeros(m, n),
                 bound_row,
             });
@@ -510,6 +526,7 @@ impl Controller {
             priority,
             j_aug: DMatrix::zeros(row, n),
             v_aug: vec![0.0; row],
+            achieved: vec![0.0; row],
             projector,
             p: DMatrix::zeros(n, nt * n),
             ranks: vec![0; nt],

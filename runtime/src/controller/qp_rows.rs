@@ -3,7 +3,7 @@
 
 use super::{Controller, Objective};
 use crate::coupled::{SINGULAR_THRESHOLD, damp_singular_directions};
-use crate::kernels;
+use crate::kernels::{self, by_size};
 use crate::model::JointLimits;
 use crate::qp::{FailureKind, QpStatus};
 
@@ -26,28 +26,49 @@ impl Controller {
                         buf.projected[(r, c)] = acc;
                     }
                 }
+            } else if buf.h_ready && buf.jacobian_ready {
+                // A constant J̃ (written at an earlier tick, as are J̃ here and the H block
+                // with its factor): only f changes, f = −2·J̃ᵀ·v.
+                let (m, jt) = (buf.m, buf.projected.as_slice());
+                let v = &self.v_aug[buf.row..buf.row + m];
+                for (fj, cj) in self.qp.f[t * n..(t + 1) * n]
+                    .iter_mut()
+                    .zip(jt.chunks_exact(m))
+                {
+                    *fj = -2.0 * cj.iter().zip(v).fold(0.0, |s, (a, b)| s + a * b);
+                }
+                self.qp.h_unchanged[t] = true;
+                continue;
             } else {
-                buf.projected.copy_from(&jt);
+                // Column by column: each is contiguous in both (column-major) matrices.
+                let total = self.j_aug.nrows();
+                let (j_aug, m) = (self.j_aug.as_slice(), buf.m);
+                for (c, to) in buf.projected.as_mut_slice().chunks_exact_mut(m).enumerate() {
+                    to.copy_from_slice(&j_aug[c * total + buf.row..c * total + buf.row + m]);
+                }
             }
             // 2·J̃ᵀJ̃ is symmetric: each dot product once, into both triangles (entry (i, j) is
             // 2·(colᵢ·colⱼ) summed as gemm_tr sums it, and the dot is the same either way round);
             // the columns of J̃ (m × n, column-major) are slices.
             let (m, jt) = (buf.m, buf.projected.as_slice());
-            let h = &mut self.qp.h_blocks[t];
-            for j in 0..n {
-                let cj = &jt[j * m..(j + 1) * m];
-                for i in 0..=j {
-                    let d = 2.0 * kernels::dot(&jt[i * m..(i + 1) * m], cj);
-                    h[(i, j)] = d;
-                    h[(j, i)] = d;
-                }
-                let v = &self.v_aug[buf.row..buf.row + m];
-                let s = cj.iter().zip(v).fold(0.0, |s, (a, b)| s + a * b);
-                self.qp.f[t * n + j] = -2.0 * s;
-            }
+            let h = self.qp.h_blocks[t].as_mut_slice();
+            let v = &self.v_aug[buf.row..buf.row + m];
+            let f = &mut self.qp.f[t * n..(t + 1) * n];
+            by_size!(m, gram_block(m, n, jt, v, h, f));
+            self.qp.h_unchanged[t] = false;
+            buf.h_ready = !projected && buf.jacobian_ready;
         }
         // Eq. 2.52–2.54 on P·x.
-        self.qp.c.rows_mut(0, n).copy_from(&self.p);
+        let rows = self.qp.c.nrows();
+        for (to, from) in self
+            .qp
+            .c
+            .as_mut_slice()
+            .chunks_exact_mut(rows)
+            .zip(self.p.as_slice().chunks_exact(n))
+        {
+            to[..n].copy_from_slice(from);
+        }
         self.fill_limit_bounds(false);
         for (task, buf) in self.tasks.iter().zip(&self.buffers) {
             let (Some(row), Some(frame)) = (buf.bound_row, task.model.frame()) else {
@@ -167,6 +188,31 @@ impl Controller {
                 qp.hi[row + k] = hi;
             }
         }
+    }
+}
+
+/// `H = 2·J̃ᵀJ̃` (`n × n`, both triangles, each dot once, summed as gemm_tr sums it) and
+/// `f = −2·J̃ᵀ·v` for a task's `m × n` column-major `J̃` (its columns are `m`-long slices). `N`
+/// is `m` when known at compile time, else 0 ([`by_size`]).
+fn gram_block<const N: usize>(
+    m: usize,
+    n: usize,
+    jt: &[f64],
+    v: &[f64],
+    h: &mut [f64],
+    f: &mut [f64],
+) {
+    let m = if N > 0 { N } else { m };
+    let v = &v[..m];
+    for j in 0..n {
+        let cj = &jt[j * m..(j + 1) * m];
+        for i in 0..=j {
+            let d = 2.0 * kernels::dot(&jt[i * m..(i + 1) * m], cj);
+            h[j * n + i] = d;
+            h[i * n + j] = d;
+        }
+        let s = cj.iter().zip(v).fold(0.0, |s, (a, b)| s + a * b);
+        f[j] = -2.0 * s;
     }
 }
 

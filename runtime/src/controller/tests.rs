@@ -535,3 +535,108 @@ fn joint_bounds_are_the_tightest_of_position_velocity_and_braking() {
     assert_eq!(hi, 0.0);
     assert!(lo < 0.0);
 }
+
+/// [`JointPosition`] that does not say its Jacobian is constant: the controller then rewrites
+/// its J̃, H block and factor every tick, the reference for the cached path.
+#[derive(Debug)]
+struct Uncached;
+
+impl TaskModel for Uncached {
+    fn name(&self) -> &'static str {
+        JointPosition.name()
+    }
+    fn space(&self) -> crate::task::TaskSpace {
+        JointPosition.space()
+    }
+    fn state(&self, s: &crate::task::Snapshot<'_>, xi: &mut [f64], xi_dot: &mut [f64]) {
+        JointPosition.state(s, xi, xi_dot);
+    }
+    fn jacobian(&self, s: &crate::task::Snapshot<'_>, out: &mut DMatrix<f64>) {
+        JointPosition.jacobian(s, out);
+    }
+}
+
+/// Two joint tasks (the first on `axes` toward arm_6 = 2.5 rad, past its upper limit, and arm_4
+/// = 0.5 rad, the second damping all joints), `objective thesis`; cached or not.
+fn joint_tasks_controller(axes: Vec<usize>, cached: bool) -> Controller {
+    fn tasks<M: TaskModel + 'static>(model: impl Fn() -> M, axes: Vec<usize>) -> Vec<Task> {
+        let mut target = tiago::HOME.to_vec();
+        target[6] = 2.5;
+        target[4] = 0.5;
+        vec![
+            Task::new(
+                "reach",
+                model(),
+                Axes::Joints(axes),
+                Constant(target),
+                Gains::new(0.0, 20.0, 100.0),
+            )
+            .with_joint_limits(),
+            Task::new(
+                "rest",
+                model(),
+                Axes::all_joints(8),
+                Init::default(),
+                JOINT_DAMPING,
+            ),
+        ]
+    }
+    let model = RobotModel::from_urdf_str(tiago::URDF).unwrap();
+    let tasks = if cached {
+        tasks(|| JointPosition, axes)
+    } else {
+        tasks(|| Uncached, axes)
+    };
+    let config = ControllerConfig {
+        objective: Objective::Thesis,
+        ..ControllerConfig::default()
+    };
+    Controller::new(
+        tiago_frames(&model).unwrap(),
+        tiago_limits(),
+        tasks,
+        strict_chain(2),
+        config,
+        &tiago::HOME,
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_constant_jacobian_written_once_gives_the_same_ticks_as_one_written_every_tick() {
+    // The joint tasks' J̃, H blocks and factors are kept from the first tick; a joint limit is
+    // active from ~0.2 s, so the kept factors also serve the active set. Then a swap to a plan
+    // whose first task has other axes (another H block, in the QP the swap keeps): the cached
+    // controller must rewrite the block, not keep the old plan's.
+    let some = vec![4, 6];
+    let (mut cached, mut uncached) = (
+        joint_tasks_controller(some.clone(), true),
+        joint_tasks_controller(some, false),
+    );
+    let mut state = RobotState::at_rest(&tiago::HOME);
+    let mut last = None;
+    for _ in 0..400 {
+        let a = uncached.tick(&state).unwrap().clone();
+        let b = cached.tick(&state).unwrap();
+        assert_eq!(&a, b);
+        last = Some(a.qp);
+        state.q.copy_from_slice(&a.q);
+    }
+    assert!(
+        matches!(last, Some(QpStatus::ActiveSet { .. })),
+        "arm_6 held at its limit by the active set: {last:?}"
+    );
+    let all: Vec<usize> = (0..8).collect();
+    cached
+        .swap_plan(joint_tasks_controller(all.clone(), true), &[None, Some(1)])
+        .unwrap();
+    uncached
+        .swap_plan(joint_tasks_controller(all, false), &[None, Some(1)])
+        .unwrap();
+    for _ in 0..200 {
+        let a = uncached.tick(&state).unwrap().clone();
+        let b = cached.tick(&state).unwrap();
+        assert_eq!(&a, b, "after the swap");
+        state.q.copy_from_slice(&a.q);
+    }
+}

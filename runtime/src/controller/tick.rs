@@ -63,9 +63,9 @@ impl Controller {
                 QpStatus::Unconstrained | QpStatus::ActiveSet { .. } | QpStatus::Solved { .. },
             ) => {
                 qd.fill(0.0);
-                for (c, x) in self.qp.x.iter().enumerate() {
-                    for (r, v) in qd.iter_mut().enumerate() {
-                        *v += self.p[(r, c)] * x;
+                for (pc, x) in self.p.as_slice().chunks_exact(n).zip(&self.qp.x) {
+                    for (v, p) in qd.iter_mut().zip(pc) {
+                        *v += p * x;
                     }
                 }
             }
@@ -204,7 +204,9 @@ impl Controller {
             task.reference.observe(&buf.xi);
             task.reference.sample(snapshot.time, &mut buf.reference);
             task.model.compensation(&snapshot, &mut buf.comp);
-            task.model.jacobian(&snapshot, &mut buf.jacobian);
+            if !buf.jacobian_ready {
+                task.model.jacobian(&snapshot, &mut buf.jacobian);
+            }
             if !buf.constant_f {
                 let rotation = task
                     .model
@@ -234,10 +236,15 @@ impl Controller {
                 selection(&buf.frame_matrix, &mut buf.selected)
             };
             let select = selects && inputs_finite(buf);
-            if select {
+            if select && buf.jacobian_ready {
+                // A constant J̃, written at an earlier tick: the rows hold it.
+            } else if select {
+                let (total, full) = (self.j_aug.nrows(), buf.jacobian.nrows());
+                let (to, from) = (self.j_aug.as_mut_slice(), buf.jacobian.as_slice());
                 for (c, &row) in buf.selected.iter().enumerate() {
-                    for j in 0..n {
-                        self.j_aug[(buf.row + c, j)] = buf.jacobian[(row, j)];
+                    let to = to[buf.row + c..].iter_mut().step_by(total);
+                    for (t, &f) in to.zip(from[row..].iter().step_by(full)).take(n) {
+                        *t = f;
                     }
                 }
             } else {
@@ -248,6 +255,7 @@ impl Controller {
                     0.0,
                 );
             }
+            buf.jacobian_ready = buf.constant_jacobian && select;
             let r = &buf.reference;
             for c in 0..buf.m {
                 let (xi, xi_dot, rv, rd, rdd, comp, xp, xdp) = if select {
@@ -318,19 +326,30 @@ impl Controller {
         let n = self.n;
         // Diagnostics: achieved velocity, ranks, active rows.
         let qp = if coupled { &self.qp_q } else { &self.qp };
+        // J̃·q̇ column by column over J̃'s contiguous columns: each row's sum takes its terms in
+        // the order of the joints, as a row-wise loop would.
+        let total = self.j_aug.nrows();
+        self.achieved.fill(0.0);
+        if total > 0 {
+            for (col, &v) in self
+                .j_aug
+                .as_slice()
+                .chunks_exact(total)
+                .zip(&self.output.qd)
+            {
+                for (a, &j) in self.achieved.iter_mut().zip(col) {
+                    *a += j * v;
+                }
+            }
+        }
         for ((buf, diag), rank) in self
             .buffers
             .iter()
             .zip(&mut self.output.tasks)
             .zip(&self.ranks)
         {
-            for c in 0..buf.m {
-                let mut s = 0.0;
-                for j in 0..n {
-                    s += self.j_aug[(buf.row + c, j)] * self.output.qd[j];
-                }
-                diag.achieved_velocity[c] = s;
-            }
+            diag.achieved_velocity[..buf.m]
+                .copy_from_slice(&self.achieved[buf.row..buf.row + buf.m]);
             diag.rank = *rank;
             diag.bound_active = buf
                 .bound_row
@@ -365,6 +384,12 @@ pub(super) fn selection(f: &DMatrix<f64>, rows: &mut [usize]) -> bool {
 /// Whether every value a task's row of Eq. 2.36 and J̃ reads is finite.
 fn inputs_finite(buf: &TaskBuffers) -> bool {
     let r = &buf.reference;
+    // A constant Jacobian was checked on the tick it was written (and is not written again).
+    let jacobian: &[f64] = if buf.jacobian_ready {
+        &[]
+    } else {
+        buf.jacobian.as_slice()
+    };
     [
         &buf.xi[..],
         &buf.xi_dot,
@@ -374,7 +399,7 @@ fn inputs_finite(buf: &TaskBuffers) -> bool {
         &r.value,
         &r.rate,
         &r.accel,
-        buf.jacobian.as_slice(),
+        jacobian,
     ]
     .iter()
     .all(|v| all_finite(v))
@@ -399,11 +424,15 @@ fn copy_frame_state(to: &mut FrameState, from: &FrameState) {
     } = from;
     to.pose = *pose;
     to.orientation0 = *orientation0;
-    to.jacobian.copy_from(jacobian);
+    to.jacobian
+        .as_mut_slice()
+        .copy_from_slice(jacobian.as_slice());
     to.twist = *twist;
     to.eta = *eta;
     to.eta_rate = *eta_rate;
-    to.log_jacobian.copy_from(log_jacobian);
+    to.log_jacobian
+        .as_mut_slice()
+        .copy_from_slice(log_jacobian.as_slice());
 }
 
 fn row_active(value: f64, lo: f64, hi: f64) -> bool {

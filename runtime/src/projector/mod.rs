@@ -105,7 +105,7 @@
 
 use nalgebra::{DMatrix, DMatrixView, DVector};
 
-use crate::kernels;
+use crate::kernels::{self, by_size};
 
 mod checks;
 mod order;
@@ -257,6 +257,57 @@ pub enum ProjectorError {
 /// (`A_ij = 1` for `j < i`), zeros elsewhere.
 pub fn strict_chain(n_t: usize) -> DMatrix<f64> {
     DMatrix::from_fn(n_t, n_t, |i, j| if j < i { 1.0 } else { 0.0 })
+}
+
+/// One step of modified Gram–Schmidt with one re-orthogonalization pass (Alg. 2), on slices with
+/// nalgebra's operations and rounding: `v ← x`, then twice over the kept directions `b_k`
+/// (`k < r`): `c = b_k·v` (its `dot`), `v ← (−c·b_k) + v` (its `axpy`); when `|v| = √(v·v)`
+/// exceeds `eps`, `b_r ← v/|v|` and true. `N` is `n` when known at compile time, else 0
+/// ([`by_size`]). Not inlined: inlined into `compute_checked` with its callers' loops it
+/// measured ~1.3 k instructions per tick more on the peer problem (callgrind).
+#[inline(never)]
+fn gram_schmidt_step<const N: usize>(
+    n: usize,
+    x: &[f64],
+    v: &mut [f64],
+    b: &mut [f64],
+    r: usize,
+    eps: f64,
+) -> bool {
+    let n = if N > 0 { N } else { n };
+    let v = &mut v[..n];
+    v.copy_from_slice(&x[..n]);
+    for _pass in 0..2 {
+        for bk in b[..r * n].chunks_exact(n) {
+            let c = kernels::dot(bk, v);
+            for (vi, bi) in v.iter_mut().zip(bk) {
+                *vi += -c * bi;
+            }
+        }
+    }
+    let norm = kernels::dot(v, v).sqrt();
+    if norm > eps {
+        for (bi, vi) in b[r * n..(r + 1) * n].iter_mut().zip(v.iter()) {
+            *bi = vi / norm;
+        }
+        true
+    } else {
+        false
+    }
+}
+
+/// `P ← P − a·b·bᵀ` on an `n × n` column-major block, as nalgebra's `ger` rounds it:
+/// `P[i, j] ← ((−a·b_j)·b_i) + P[i, j]`. `N` as in [`gram_schmidt_step`].
+#[inline(never)]
+fn subtract_outer<const N: usize>(n: usize, a: f64, b: &[f64], block: &mut [f64]) {
+    let n = if N > 0 { N } else { n };
+    let b = &b[..n];
+    for (col, &bj) in block[..n * n].chunks_exact_mut(n).zip(b) {
+        let s = -a * bj;
+        for (p, &bi) in col.iter_mut().zip(b) {
+            *p += s * bi;
+        }
+    }
 }
 
 /// The projectors of all tasks, as returned by [`generalized_projector`].
@@ -496,8 +547,9 @@ impl ProjectorWorkspace {
         // X = Lᵀ·Jᵀ, column by column.
         for row in 0..total {
             let x = &mut self.x.as_mut_slice()[row * n..(row + 1) * n];
-            for (c, xc) in x.iter_mut().enumerate() {
-                *xc = j_aug[(row, c)];
+            let j_row = j_aug.as_slice()[row..].iter().step_by(total);
+            for (xc, &j) in x.iter_mut().zip(j_row) {
+                *xc = j;
             }
             if weighted {
                 // x ← Lᵀ·x in place: entry c depends only on entries r ≥ c.
@@ -606,7 +658,11 @@ impl ProjectorWorkspace {
                 out.as_mut_slice()
                     .copy_within((i - 1) * n * n..i * n * n, i * n * n);
             } else {
-                out.columns_mut(i * n, n).fill_with_identity();
+                let block = &mut out.as_mut_slice()[i * n * n..(i + 1) * n * n];
+                block.fill(0.0);
+                for d in 0..n {
+                    block[d * n + d] = 1.0;
+                }
             }
             if !weighted {
                 self.prev_a[..r].copy_from_slice(&self.kept_a[..r]);
@@ -627,12 +683,7 @@ impl ProjectorWorkspace {
                     // P[i, j] ← ((−a·b_j)·b_i) + P[i, j].
                     let bk = &self.b.as_slice()[k * n..(k + 1) * n];
                     let block = &mut out.as_mut_slice()[i * n * n..(i + 1) * n * n];
-                    for (col, &bj) in block.chunks_exact_mut(n).zip(bk) {
-                        let s = -a * bj;
-                        for (p, &bi) in col.iter_mut().zip(bk) {
-                            *p += s * bi;
-                        }
-                    }
+                    by_size!(n, subtract_outer(n, a, bk, block));
                 }
             }
         }
@@ -652,25 +703,10 @@ impl ProjectorWorkspace {
     /// Alg. 2, one step of modified Gram–Schmidt (with one re-orthogonalization pass): keeps
     /// row `row` of weight `a` as direction `r` when its residual exceeds `eps`.
     fn keep(&mut self, row: usize, a: f64, own: bool, eps: f64, r: &mut usize, rank: &mut usize) {
-        // On slices, with nalgebra's operations and rounding: c = b_k·v (its `dot`),
-        // v ← (−c·b_k) + v (its `axpy`), |v| = √(v·v).
         let n = self.n;
-        let v = self.v.as_mut_slice();
-        v.copy_from_slice(&self.x.as_slice()[row * n..(row + 1) * n]);
-        let b = self.b.as_mut_slice();
-        for _pass in 0..2 {
-            for bk in b[..*r * n].chunks_exact(n) {
-                let c = kernels::dot(bk, v);
-                for (vi, bi) in v.iter_mut().zip(bk) {
-                    *vi += -c * bi;
-                }
-            }
-        }
-        let norm = kernels::dot(v, v).sqrt();
-        if norm > eps {
-            for (bi, vi) in b[*r * n..(*r + 1) * n].iter_mut().zip(v.iter()) {
-                *bi = vi / norm;
-            }
+        let x = &self.x.as_slice()[row * n..(row + 1) * n];
+        let (v, b) = (self.v.as_mut_slice(), self.b.as_mut_slice());
+        if by_size!(n, gram_schmidt_step(n, x, v, b, *r, eps)) {
             self.kept_a[*r] = a;
             *r += 1;
             if own {

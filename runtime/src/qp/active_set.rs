@@ -9,7 +9,8 @@
 //! depends on W swaps in for the row the dual ratio test of Goldfarb and Idnani names. So
 //! k ≤ min(rows, variables) and every buffer, sized once in `Qp::new`, suffices.
 
-use super::{Qp, cholesky_solve_in_place};
+use super::{Qp, cholesky_solve_in_place, solve_block};
+use crate::kernels::by_size;
 use nalgebra::DMatrix;
 
 /// A working row whose Cholesky pivot in C_W·H⁻¹·C_Wᵀ falls below this fraction of its diagonal
@@ -26,11 +27,20 @@ impl Qp {
     /// `col` ← H⁻¹·c_rᵀ, block by block with H's Cholesky factors.
     fn h_inv_row(&mut self, r: usize) {
         let n = self.n;
-        for c in 0..self.x.len() {
-            self.col[c] = self.c[(r, c)];
+        let rows = self.c.nrows();
+        for (v, &c) in self
+            .col
+            .iter_mut()
+            .zip(self.c.as_slice()[r..].iter().step_by(rows))
+        {
+            *v = c;
         }
         for t in 0..self.n_tasks {
-            cholesky_solve_in_place(&self.chol[t], &mut self.col[t * n..(t + 1) * n]);
+            solve_block(
+                &self.chol[t],
+                self.chol_diagonal[t],
+                &mut self.col[t * n..(t + 1) * n],
+            );
         }
     }
 
@@ -153,7 +163,7 @@ impl Qp {
         for a in 0..k {
             let mut v = dot_row(&self.c, self.working[a], &self.col);
             for b in 0..a {
-                v -= self.s[(a, b)] * self.dlambda[b];
+                v -= self.s[(b, a)] * self.dlambda[b];
             }
             let l = v / self.s[(a, a)];
             self.dlambda[a] = l;
@@ -168,7 +178,7 @@ impl Qp {
         for a in (0..k).rev() {
             let mut v = self.dlambda[a];
             for b in a + 1..k {
-                v -= self.s[(b, a)] * self.dlambda[b];
+                v -= self.s[(a, b)] * self.dlambda[b];
             }
             self.dlambda[a] = v / self.s[(a, a)];
         }
@@ -221,14 +231,16 @@ impl Qp {
             let mut pivot = diagonal;
             for a in 0..k {
                 let mut v = 0.0;
-                for c in 0..nx {
-                    v += self.c[(r, c)] * self.y[(c, a)];
+                let rows = self.c.nrows();
+                let ya = &self.y.as_slice()[a * nx..(a + 1) * nx];
+                for (&c, &y) in self.c.as_slice()[r..].iter().step_by(rows).zip(ya) {
+                    v += c * y;
                 }
                 for b in 0..a {
-                    v -= self.s[(k, b)] * self.s[(a, b)];
+                    v -= self.s[(b, k)] * self.s[(b, a)];
                 }
                 let l = v / self.s[(a, a)];
-                self.s[(k, a)] = l;
+                self.s[(a, k)] = l;
                 pivot -= l * l;
             }
             if !independent(k, nx, diagonal, pivot) {
@@ -236,9 +248,7 @@ impl Qp {
                 continue;
             }
             self.s[(k, k)] = pivot.sqrt();
-            for c in 0..nx {
-                self.y[(c, k)] = self.col[c];
-            }
+            self.y.as_mut_slice()[k * nx..(k + 1) * nx].copy_from_slice(&self.col);
             self.lambda[k] = dot_row(&self.c, r, &self.x_free) - self.bound(r);
             self.working[k] = r;
             k += 1;
@@ -305,20 +315,17 @@ impl Qp {
             // Column j of the block adds H[i, j]·x_j to every row i: each row's sum takes its
             // terms in the order of j, as a row-wise loop would.
             if n > 0 {
-                for (j, hj) in self.h_blocks[t].as_slice().chunks_exact(n).enumerate() {
-                    let (xj, size_j) = (x[j], x[j].abs() + x_free[j].abs());
-                    for ((v, size), &h) in col.iter_mut().zip(term.iter_mut()).zip(hj) {
-                        *v += h * xj;
-                        *size += h.abs() * size_j;
-                    }
-                }
+                let h = self.h_blocks[t].as_slice();
+                by_size!(n, add_block_terms(n, h, x, x_free, col, term));
             }
         }
         for (a, &r) in self.working.iter().enumerate() {
-            for c in 0..nx {
-                let v = self.c[(r, c)] * self.lambda[a];
-                self.col[c] += v;
-                self.term_size[c] += v.abs();
+            let rows = self.c.nrows();
+            let row = self.c.as_slice()[r..].iter().step_by(rows);
+            for ((col, term), &c) in self.col.iter_mut().zip(&mut self.term_size).zip(row) {
+                let v = c * self.lambda[a];
+                *col += v;
+                *term += v.abs();
             }
         }
         for c in 0..nx {
@@ -348,11 +355,37 @@ impl Qp {
 
 /// Whether a row with this diagonal of C_W·H⁻¹·C_Wᵀ and this Cholesky pivot, after k rows of
 /// nx variables, is linearly independent of them (`DEPENDENT_PIVOT`).
+/// `col += H·x` and `term += |H|·(|x| + |x_free|)` for one n × n column-major block, column by
+/// column (each row's sum in the order of j). `N` is `n` when known at compile time, else 0
+/// ([`by_size`]).
+fn add_block_terms<const N: usize>(
+    n: usize,
+    h: &[f64],
+    x: &[f64],
+    x_free: &[f64],
+    col: &mut [f64],
+    term: &mut [f64],
+) {
+    let n = if N > 0 { N } else { n };
+    let (col, term) = (&mut col[..n], &mut term[..n]);
+    for ((hj, &xj), &fj) in h[..n * n].chunks_exact(n).zip(&x[..n]).zip(&x_free[..n]) {
+        let size_j = xj.abs() + fj.abs();
+        for ((v, size), &h) in col.iter_mut().zip(term.iter_mut()).zip(hj) {
+            *v += h * xj;
+            *size += h.abs() * size_j;
+        }
+    }
+}
+
 fn independent(k: usize, nx: usize, diagonal: f64, pivot: f64) -> bool {
     k < nx && diagonal.is_finite() && diagonal > 0.0 && pivot > DEPENDENT_PIVOT * diagonal
 }
 
 /// Row r of `m` times v.
 fn dot_row(m: &DMatrix<f64>, r: usize, v: &[f64]) -> f64 {
-    v.iter().enumerate().map(|(c, x)| m[(r, c)] * x).sum()
+    let rows = m.nrows();
+    v.iter()
+        .zip(m.as_slice()[r..].iter().step_by(rows))
+        .map(|(x, c)| c * x)
+        .sum()
 }

@@ -44,6 +44,8 @@ use clarabel::solver::{
 };
 use nalgebra::DMatrix;
 
+use crate::kernels::by_size;
+
 /// How a tick's QP was solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum QpStatus {
@@ -86,6 +88,9 @@ pub struct Qp {
     rho: f64,
     /// Diagonal blocks of H (n × n each), written by the caller.
     pub h_blocks: Vec<DMatrix<f64>>,
+    /// Per block: its H is the one of the last solve (the caller says so; a block the caller
+    /// rewrote is false). A factor computed then is kept.
+    pub h_unchanged: Vec<bool>,
     /// f, written by the caller.
     pub f: Vec<f64>,
     /// C (n_rows × n_t·n), written by the caller.
@@ -101,6 +106,11 @@ pub struct Qp {
     /// Σⱼ|C_rj·xⱼ| per row, the scale of the rounding in `cx`.
     row_size: Vec<f64>,
     chol: Vec<DMatrix<f64>>,
+    /// Per block: `chol` holds the factor of the block's H + ρI.
+    chol_valid: Vec<bool>,
+    /// Per block: the factor is diagonal (every entry off the diagonal is exactly zero, as for
+    /// a joint task's 2·I + ρI): its solves are a division per entry.
+    chol_diagonal: Vec<bool>,
     x_free: Vec<f64>,
     /// Per row: 0 inactive, +1 at its upper bound, −1 at its lower bound.
     active: Vec<i8>,
@@ -153,6 +163,7 @@ impl Qp {
             n_rows,
             rho,
             h_blocks: vec![DMatrix::zeros(n, n); n_tasks],
+            h_unchanged: vec![false; n_tasks],
             f: vec![0.0; nx],
             c: DMatrix::zeros(n_rows, nx),
             lo: vec![f64::NEG_INFINITY; n_rows],
@@ -161,6 +172,8 @@ impl Qp {
             cx: vec![0.0; n_rows],
             row_size: vec![0.0; n_rows],
             chol: vec![DMatrix::zeros(n, n); n_tasks],
+            chol_valid: vec![false; n_tasks],
+            chol_diagonal: vec![false; n_tasks],
             x_free: vec![0.0; nx],
             active: vec![0; n_rows],
             working: Vec::with_capacity(n_rows),
@@ -217,7 +230,9 @@ impl Qp {
             return self.fail(FailureKind::Infeasible);
         }
         let free_ok = self.unconstrained_minimizer();
-        if free_ok && self.feasible() {
+        // A row of the last tick's active set that the free minimizer violates (the usual case
+        // while a limit binds) decides it without the pass over every row.
+        if free_ok && !self.violates_a_warm_row() && self.feasible() {
             self.active.fill(0);
             return QpStatus::Unconstrained;
         }
@@ -263,18 +278,23 @@ impl Qp {
         let n = self.n;
         for t in 0..self.n_tasks {
             let chol = &mut self.chol[t];
-            chol.copy_from(&self.h_blocks[t]);
-            for d in 0..n {
-                chol[(d, d)] += self.rho;
-            }
-            if !cholesky_in_place(chol, n) {
-                return false;
+            if !(self.h_unchanged[t] && self.chol_valid[t]) {
+                chol.as_mut_slice()
+                    .copy_from_slice(self.h_blocks[t].as_slice());
+                for d in 0..n {
+                    chol[(d, d)] += self.rho;
+                }
+                self.chol_valid[t] = cholesky_in_place(chol, n);
+                if !self.chol_valid[t] {
+                    return false;
+                }
+                self.chol_diagonal[t] = upper_is_zero(chol, n);
             }
             let x = &mut self.x[t * n..(t + 1) * n];
             for (xi, fi) in x.iter_mut().zip(&self.f[t * n..(t + 1) * n]) {
                 *xi = -fi;
             }
-            cholesky_solve_in_place(chol, x);
+            solve_block(chol, self.chol_diagonal[t], x);
         }
         self.x_free.copy_from_slice(&self.x);
         self.x.iter().all(|v| v.is_finite())
@@ -289,13 +309,7 @@ impl Qp {
         cx.fill(0.0);
         size.fill(0.0);
         if rows > 0 {
-            for (col, &x) in self.c.as_slice().chunks_exact(rows).zip(&self.x) {
-                for ((s, z), &c) in cx.iter_mut().zip(size.iter_mut()).zip(col) {
-                    let v = c * x;
-                    *s += v;
-                    *z += v.abs();
-                }
-            }
+            by_size!(rows, c_times_x(rows, self.c.as_slice(), &self.x, cx, size));
         }
         (0..self.n_rows).all(|r| {
             let tol = self.row_tol(r);
@@ -304,6 +318,22 @@ impl Qp {
     }
 
     /// How far row r may leave [lo, hi] at the x of the last `feasible` call.
+    /// Whether `x` violates one of the rows active at the last solve, each row's `C·x` and its
+    /// tolerance summed as [`Qp::feasible`] sums them (the same numbers, so the same verdict).
+    fn violates_a_warm_row(&self) -> bool {
+        let rows = self.c.nrows();
+        (0..self.n_rows).filter(|&r| self.active[r] != 0).any(|r| {
+            let (mut cx, mut size) = (0.0, 0.0);
+            for (&c, &x) in self.c.as_slice()[r..].iter().step_by(rows).zip(&self.x) {
+                let v = c * x;
+                cx += v;
+                size += v.abs();
+            }
+            let tol = FEASIBILITY_TOL + ROUNDING_TOL * size;
+            cx < self.lo[r] - tol || cx > self.hi[r] + tol
+        })
+    }
+
     fn row_tol(&self, r: usize) -> f64 {
         FEASIBILITY_TOL + ROUNDING_TOL * self.row_size[r]
     }
@@ -468,45 +498,117 @@ impl Qp {
     }
 }
 
-/// In-place Cholesky of the leading k×k block (lower triangle): false when not positive definite.
+/// `cx = C·x` and `size = |C|·|x|` (entry by entry: the sums of the products' magnitudes),
+/// column by column over C's `rows`-long contiguous columns; both start at zero. `N` is `rows`
+/// when it is known at compile time, else 0 ([`by_size`]).
+fn c_times_x<const N: usize>(rows: usize, c: &[f64], x: &[f64], cx: &mut [f64], size: &mut [f64]) {
+    let rows = if N > 0 { N } else { rows };
+    let (cx, size) = (&mut cx[..rows], &mut size[..rows]);
+    for (col, &x) in c.chunks_exact(rows).zip(x) {
+        for ((s, z), &c) in cx.iter_mut().zip(size.iter_mut()).zip(&col[..rows]) {
+            let v = c * x;
+            *s += v;
+            *z += v.abs();
+        }
+    }
+}
+
+/// In-place Cholesky H = L·Lᵀ of the leading n×n block, H read from its upper triangle and L
+/// stored **transposed** there (L[i, k] at (k, i)): row i of L is then column i of the matrix,
+/// contiguous in the column-major storage, so the inner products run over slices. The
+/// arithmetic is the textbook row-by-column order (the same operations whichever way L is
+/// stored). False when not positive definite.
 fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> bool {
+    let ld = a.nrows();
+    debug_assert!(n <= ld && n <= a.ncols());
+    if ld == n {
+        by_size!(n, cholesky_n(n, n, a.as_mut_slice()))
+    } else {
+        cholesky_n::<0>(n, ld, a.as_mut_slice())
+    }
+}
+
+/// [`cholesky_in_place`] on the column-major storage `s` (leading dimension `ld`); `N` is `n`
+/// when it is known at compile time (and then `ld = n`), else 0 ([`by_size`]).
+fn cholesky_n<const N: usize>(n: usize, ld: usize, s: &mut [f64]) -> bool {
+    let (n, ld) = if N > 0 { (N, N) } else { (n, ld) };
     for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
+        let (left, right) = s.split_at_mut((j + 1) * ld);
+        let cj = &mut left[j * ld..j * ld + n];
+        let mut d = cj[j];
+        for &v in &cj[..j] {
+            d -= v * v;
         }
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
         let d = d.sqrt();
-        a[(j, j)] = d;
-        for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
+        cj[j] = d;
+        let lj = &cj[..j];
+        for ci in right.chunks_exact_mut(ld).take(n - j - 1) {
+            let mut t = ci[j];
+            for (&a, &b) in ci[..j].iter().zip(lj) {
+                t -= a * b;
             }
-            a[(i, j)] = s / d;
+            ci[j] = t / d;
         }
     }
     true
 }
 
-/// Solves L·Lᵀ·x = b in place, with L the lower triangle of `l`.
-fn cholesky_solve_in_place(l: &DMatrix<f64>, x: &mut [f64]) {
-    let n = x.len();
-    for i in 0..n {
-        let mut s = x[i];
-        for k in 0..i {
-            s -= l[(i, k)] * x[k];
+/// Whether every entry above the diagonal of the leading n×n block is zero (of either sign).
+fn upper_is_zero(a: &DMatrix<f64>, n: usize) -> bool {
+    let ld = a.nrows();
+    let s = a.as_slice();
+    (1..n).all(|j| s[j * ld..j * ld + j].iter().all(|&v| v == 0.0))
+}
+
+/// [`cholesky_solve_in_place`] for a block's factor; a diagonal one (`diagonal`, from
+/// [`upper_is_zero`]) by the same two divisions per entry, without the zero products (they
+/// would leave each finite entry as it is: x − 0·y = x).
+fn solve_block(l: &DMatrix<f64>, diagonal: bool, x: &mut [f64]) {
+    if diagonal {
+        let ld = l.nrows();
+        let u = l.as_slice();
+        for (i, xi) in x.iter_mut().enumerate() {
+            let d = u[i * ld + i];
+            *xi = *xi / d / d;
         }
-        x[i] = s / l[(i, i)];
+    } else {
+        cholesky_solve_in_place(l, x);
+    }
+}
+
+/// Solves L·Lᵀ·x = b in place, with L as [`cholesky_in_place`] stores it (transposed, in the
+/// upper triangle of `l`); `x.len()` is the factor's size.
+fn cholesky_solve_in_place(l: &DMatrix<f64>, x: &mut [f64]) {
+    let (n, ld) = (x.len(), l.nrows());
+    if ld == n {
+        by_size!(n, cholesky_solve_n(n, n, l.as_slice(), x));
+    } else {
+        cholesky_solve_n::<0>(n, ld, l.as_slice(), x);
+    }
+}
+
+/// [`cholesky_solve_in_place`] on the factor's storage `u` (leading dimension `ld`); `N` as in
+/// [`cholesky_n`].
+fn cholesky_solve_n<const N: usize>(n: usize, ld: usize, u: &[f64], x: &mut [f64]) {
+    let (n, ld) = if N > 0 { (N, N) } else { (n, ld) };
+    let x = &mut x[..n];
+    for i in 0..n {
+        let ci = &u[i * ld..i * ld + i + 1];
+        let mut s = x[i];
+        for (&a, &b) in ci[..i].iter().zip(&x[..i]) {
+            s -= a * b;
+        }
+        x[i] = s / ci[i];
     }
     for i in (0..n).rev() {
         let mut s = x[i];
         for k in i + 1..n {
-            s -= l[(k, i)] * x[k];
+            s -= u[k * ld + i] * x[k];
         }
-        x[i] = s / l[(i, i)];
+        x[i] = s / u[i * ld + i];
     }
 }
 
