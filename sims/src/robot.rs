@@ -229,6 +229,13 @@ impl Simulation {
         self.read_state();
     }
 
+    /// One `mj_step` and nothing else: no stability check, no state read back (so
+    /// [`PhysicalRobot::state`] goes stale). The baseline a run's loop is measured against
+    /// (`sims/examples/step_alone.rs`); a run steps through [`PhysicalRobot::step`].
+    pub fn step_mujoco_only(&mut self) {
+        self.data.step();
+    }
+
     /// Pose of a site, from MuJoCo's kinematics of the current state.
     pub fn site_pose(&self, site: usize) -> Pose {
         Pose {

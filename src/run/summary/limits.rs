@@ -24,11 +24,13 @@ pub struct Worst {
 }
 
 impl Worst {
-    fn offer(&mut self, value: f64, joint: &JointMeta, unit: String, time: f64) {
+    /// Keeps `value` if it is the worst so far; `unit` is only written then (this runs per
+    /// joint and tick: a unit formatted every time was 8 % of Table 3.3's loop).
+    fn offer(&mut self, value: f64, joint: &JointMeta, unit: impl FnOnce() -> String, time: f64) {
         if value > self.value.max(ROUNDING) {
             *self = Worst {
                 value,
-                unit: Some(unit),
+                unit: Some(unit()),
                 joint: Some(joint.name.clone()),
                 time_s: Some(time),
             };
@@ -96,11 +98,11 @@ impl RobotCount {
         for (j, m) in meta.joints.iter().enumerate() {
             if let Some(&x) = q.get(j) {
                 let over = (m.lower - x).max(x - m.upper);
-                out.position_excess.offer(over, m, m.unit.into(), time);
+                out.position_excess.offer(over, m, || m.unit.into(), time);
             }
             let Some(&v) = qd.get(j) else { continue };
             out.velocity_excess
-                .offer(v.abs() - m.velocity, m, rate(m.unit), time);
+                .offer(v.abs() - m.velocity, m, || rate(m.unit), time);
             let Some(&before) = self.previous.as_ref().and_then(|p| p.get(j)) else {
                 continue;
             };
@@ -110,7 +112,7 @@ impl RobotCount {
                 None => out.acceleration_peak.as_mut().map(|w| (w, a)),
             };
             if let Some((w, value)) = worst {
-                w.offer(value, m, accel(m.unit), time);
+                w.offer(value, m, || accel(m.unit), time);
             }
         }
         let p = self.previous.get_or_insert_with(Vec::new);
