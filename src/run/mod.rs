@@ -708,6 +708,8 @@ fn control_loop(
     }
     let mut progress = Progress::new(duration);
     let mut ended = Ended::Done;
+    // Each step of the whole loop is timed from the end of the last one (the first from here).
+    let mut step_start = Instant::now();
     let stats = runner.run(|row| {
         sink.add(meta, row);
         if let Some(c) = csv.as_deref_mut()
@@ -738,6 +740,10 @@ fn control_loop(
             sink.summary.ticks() as f64 * dt,
             film.as_deref().map(video::Film::left),
         );
+        let now = Instant::now();
+        sink.summary
+            .add_step_time((now - step_start).as_secs_f64() * 1e6);
+        step_start = now;
         ControlFlow::Continue(())
     });
     progress.clear();

@@ -111,6 +111,17 @@ pub struct Summary {
     pub tick_median_us: f64,
     /// 99th percentile controller tick, µs.
     pub tick_p99_us: f64,
+    /// Longest controller tick, µs.
+    pub tick_max_us: f64,
+    /// Median wall time of one step of the whole loop, µs: the runner's step (the sensor, the
+    /// controller tick, the record, the command, the physics steps), then the summary, the log,
+    /// the pictures and the progress line. Over the control period, the loop could not keep
+    /// up with a real robot at that tick.
+    pub step_median_us: f64,
+    /// 99th percentile of the loop's step, µs.
+    pub step_p99_us: f64,
+    /// Longest step of the loop, µs.
+    pub step_max_us: f64,
     /// Ticks whose command was the safe hold (QP failed, non-finite data).
     pub qp_fallbacks: u64,
     /// Ticks solved by clarabel (neither the unconstrained shortcut nor the active set).
@@ -211,13 +222,15 @@ pub fn text(s: &Summary) -> String {
     );
     let _ = writeln!(
         out,
-        "  objective {}; physics {} step{} of {:.3} ms per tick; tick median {:.1} us, p99 {:.1} us; QP fallbacks {}, clarabel ticks {}",
+        "  objective {}; physics {} step{} of {:.3} ms per tick; tick median {:.1} us, p99 {:.1} us, max {:.0} us; loop step max {:.0} us; QP fallbacks {}, clarabel ticks {}",
         s.objective,
         s.substeps,
         if s.substeps == 1 { "" } else { "s" },
         s.physics_timestep_s * 1e3,
         s.tick_median_us,
         s.tick_p99_us,
+        s.tick_max_us,
+        s.step_max_us,
         s.qp_fallbacks,
         s.qp_clarabel
     );

@@ -49,6 +49,8 @@ pub struct Summarizer {
     limits: LimitsCount,
     chatter: ChatterCount,
     tick_times: TickTimes,
+    /// The wall time of each step of the whole loop ([`Summarizer::add_step_time`]).
+    step_times: TickTimes,
     qp_fallbacks: u64,
     qp_clarabel: u64,
     contact_ticks: u64,
@@ -103,6 +105,7 @@ impl Summarizer {
             limits: LimitsCount::new(meta),
             chatter: ChatterCount::new(meta),
             tick_times: TickTimes::new(),
+            step_times: TickTimes::new(),
             qp_fallbacks: 0,
             qp_clarabel: 0,
             contact_ticks: 0,
@@ -115,6 +118,12 @@ impl Summarizer {
     /// Ticks summed.
     pub fn ticks(&self) -> u64 {
         self.ticks
+    }
+
+    /// Adds the wall time of one step of the whole loop, µs (the caller measures it: the
+    /// runner's step and what the loop does with its record).
+    pub fn add_step_time(&mut self, us: f64) {
+        self.step_times.add(us);
     }
 
     /// Adds the next tick.
@@ -284,6 +293,10 @@ impl Summarizer {
             },
             tick_median_us: self.tick_times.quantile(0.5),
             tick_p99_us: self.tick_times.quantile(0.99),
+            tick_max_us: self.tick_times.quantile(1.0),
+            step_median_us: self.step_times.quantile(0.5),
+            step_p99_us: self.step_times.quantile(0.99),
+            step_max_us: self.step_times.quantile(1.0),
             qp_fallbacks: self.qp_fallbacks,
             qp_clarabel: self.qp_clarabel,
             max_limit_violation_virtual: joint_limits.virtual_robot.position_excess.value,
