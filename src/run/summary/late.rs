@@ -167,18 +167,18 @@ impl Late {
                 self.blocks.push(std::mem::replace(&mut self.open, empty));
             } else {
                 // Half as many blocks, twice as long; the open one has half a block now.
-                let merged = self
-                    .blocks
-                    .chunks(2)
-                    .map(|pair| {
-                        let mut a = pair[0].clone();
-                        if let Some(b) = pair.get(1) {
-                            a.merge(b);
-                        }
-                        a
-                    })
-                    .collect();
-                self.blocks = merged;
+                // In place: pair k merges into block 2k, which moves to k (the block left
+                // at 2k is spent and ends past the truncation). A copy of the blocks cost one
+                // tick in 1024 over 0.5 ms.
+                let half = self.blocks.len().div_ceil(2);
+                for k in 0..half {
+                    let (left, right) = self.blocks.split_at_mut(2 * k + 1);
+                    if let (Some(a), Some(b)) = (left.last_mut(), right.first()) {
+                        a.merge(b);
+                    }
+                    self.blocks.swap(k, 2 * k);
+                }
+                self.blocks.truncate(half);
                 self.block *= 2;
             }
         }
