@@ -104,30 +104,12 @@ fn main() -> Result<(), String> {
     for _ in 0..repeat.max(1) {
         let mut sim = load()?;
         let t0 = Instant::now();
-        for q in &plan.commands {
-            sim.command_positions(q).map_err(|e| e.to_string())?;
-            for _ in 0..physics.substeps {
-                sim.step_mujoco_only();
-            }
-        }
+        mujoco_pass(&mut sim, &plan, physics.substeps)?;
         alone.push(t0.elapsed().as_secs_f64());
 
         let mut sim = load()?;
-        let mut worst: f64 = 0.0;
         let t0 = Instant::now();
-        for (q, expected) in plan.commands.iter().zip(&plan.expected) {
-            sim.command_positions(q).map_err(|e| e.to_string())?;
-            for _ in 0..physics.substeps {
-                sim.step().map_err(|e| e.to_string())?;
-            }
-            if let Some(e) = expected {
-                let q = &sim.state().q;
-                worst = q
-                    .iter()
-                    .zip(e)
-                    .fold(worst, |w, (a, b)| w.max((a - b).abs()));
-            }
-        }
+        let worst = wrapper_pass(&mut sim, &plan, physics.substeps)?;
         wrapper.push(t0.elapsed().as_secs_f64());
         if replay.is_some() {
             println!("  replay: largest |q - logged q_physical| {worst:.2e}");
@@ -146,6 +128,40 @@ fn main() -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// Per tick the command into `ctrl` and `substeps` bare `mj_step`. Not inlined: callgrind
+/// counts its instructions with `--toggle-collect='*mujoco_pass*'`.
+#[inline(never)]
+fn mujoco_pass(sim: &mut Simulation, plan: &Commands, substeps: usize) -> Result<(), String> {
+    for q in &plan.commands {
+        sim.command_positions(q).map_err(|e| e.to_string())?;
+        for _ in 0..substeps {
+            sim.step_mujoco_only();
+        }
+    }
+    Ok(())
+}
+
+/// Per tick the command and `substeps` steps of the simulated robot, as the runner calls them;
+/// the largest difference from the log's physical joint positions.
+#[inline(never)]
+fn wrapper_pass(sim: &mut Simulation, plan: &Commands, substeps: usize) -> Result<f64, String> {
+    let mut worst: f64 = 0.0;
+    for (q, expected) in plan.commands.iter().zip(&plan.expected) {
+        sim.command_positions(q).map_err(|e| e.to_string())?;
+        for _ in 0..substeps {
+            sim.step().map_err(|e| e.to_string())?;
+        }
+        if let Some(e) = expected {
+            let q = &sim.state().q;
+            worst = q
+                .iter()
+                .zip(e)
+                .fold(worst, |w, (a, b)| w.max((a - b).abs()));
+        }
+    }
+    Ok(worst)
 }
 
 /// The commands of a `taskc run --log`: per row, the next row's `<joint>.q_virtual` (the last
