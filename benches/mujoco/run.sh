@@ -3,6 +3,7 @@
 #
 #   benches/mujoco/run.sh [RUNS]        wall times, RUNS alternating pairs (default 9)
 #   benches/mujoco/run.sh --callgrind   instruction counts (valgrind), and where they go
+#   RT=1 benches/mujoco/run.sh [RUNS]   the wall times under SCHED_FIFO (`chrt -f 10`, as root)
 #
 # SPEC and SCENE in the environment pick another run (default examples/table_3_3.task, grasp).
 set -euo pipefail
@@ -13,6 +14,8 @@ cargo build --release --quiet --bin taskc
 cargo build --release --quiet -p taskc-sims --example step_alone
 taskc=target/release/taskc
 alone=target/release/examples/step_alone
+prefix=()
+if [ "${RT:-0}" = 1 ]; then prefix=(chrt -f 10); fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
@@ -62,9 +65,9 @@ fi
 
 runs=${1:-9}
 for i in $(seq "$runs"); do
-    "$taskc" run "$spec" --scene "$scene" --summary json 2>/dev/null |
+    "${prefix[@]}" "$taskc" run "$spec" --scene "$scene" --summary json 2>/dev/null |
         python3 -c 'import json,sys; print("run", json.load(sys.stdin)["wall_time_s"])' >>"$tmp/times"
-    "$alone" "$spec" --scene "$scene" --replay "$tmp/run.csv" --repeat 1 |
+    "${prefix[@]}" "$alone" "$spec" --scene "$scene" --replay "$tmp/run.csv" --repeat 1 |
         awk '/^  replay/ {print "replay", $NF} /^mujoco/ {print "mujoco", $5} /^wrapper/ {print "wrapper", $5}' >>"$tmp/times"
 done
 python3 - "$tmp/times" <<'EOF'

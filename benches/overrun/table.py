@@ -8,7 +8,6 @@ largest single time of any run. The loop's step is not logged per tick: its "bes
 is the smallest of the runs' maxima (the run least disturbed), "seen" the largest.
 """
 
-import csv
 import json
 import sys
 from collections import OrderedDict
@@ -22,11 +21,10 @@ def nearest_rank(values, p):
 
 
 def tick_times(path):
-    with open(path, newline="") as f:
-        rows = csv.reader(f)
-        header = next(rows)
-        k = header.index("tick_us")
-        return [float(r[k]) for r in rows]
+    # The columns before `tick_us` are numbers and names without commas: a split finds it.
+    with open(path) as f:
+        k = f.readline().rstrip("\n").split(",").index("tick_us")
+        return [float(line.split(",", k + 1)[k]) for line in f]
 
 
 def main(index):
