@@ -333,3 +333,40 @@ fn contact_lost_ticks_and_the_force_band_are_counted_from_the_first_touch() {
     let s = summarize(&meta(), &rows, 1.0, PhysicsRun::default(), None);
     assert!(s.hand_contact.is_none() && s.tasks[0].force_band.is_none());
 }
+
+/// The controller tick's and the loop step's statistics: the maxima exact, the medians within
+/// the histogram's 0.5 %, the text line giving both maxima.
+#[test]
+fn tick_and_loop_step_times_give_median_p99_and_max() {
+    let m = meta();
+    let mut r = rows(101, |_| [0.0; 3], |_| 0.5);
+    for (i, row) in r.iter_mut().enumerate() {
+        row.tick_us = 10.0 + i as f64;
+    }
+    let mut s = stream::Summarizer::new(&m, Some(101));
+    for (i, row) in r.iter().enumerate() {
+        s.add(&m, row);
+        s.add_step_time(if i == 40 { 2500.0 } else { 30.0 + i as f64 });
+    }
+    let s = s.finish(&m, 1.0, PhysicsRun::default(), None);
+    assert_eq!(s.tick_max_us, 110.0);
+    assert!(
+        (s.tick_median_us - 60.0).abs() <= 0.005 * 60.0,
+        "{}",
+        s.tick_median_us
+    );
+    assert_eq!(s.step_max_us, 2500.0);
+    // 30–130 µs but 70 (tick 40 took 2.5 ms): rank 50 is 81, rank 99 is 130.
+    assert!(
+        (s.step_median_us - 81.0).abs() <= 0.005 * 81.0,
+        "{}",
+        s.step_median_us
+    );
+    assert!(
+        (s.step_p99_us - 130.0).abs() <= 0.005 * 130.0,
+        "{}",
+        s.step_p99_us
+    );
+    let text = text(&s);
+    assert!(text.contains("max 110 us; loop step max 2500 us"), "{text}");
+}
