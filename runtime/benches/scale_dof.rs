@@ -17,6 +17,13 @@
 //! (30 against 8 DoF at equal task counts), for `runtime/README.md`.
 //!
 //! `cargo bench -p taskc-runtime --bench scale_dof`
+//!
+//! For profiles and before/after checks, the plain pass reads two variables: `SCALE_DOF_CASE`
+//! (e.g. `chain30/20`) runs only that case, `SCALE_DOF_DUMP=FILE` writes every case's q̇ after
+//! its ticks (one line per case, `{:e}` per joint) to compare builds. With `--bench none`
+//! criterion runs nothing, so
+//! `valgrind --tool=callgrind --toggle-collect='*Runner*step_into*' BENCH --bench none` counts
+//! the plain pass's ticks alone (200, plus the 20 warm-up ticks of `runner`).
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -161,6 +168,12 @@ fn cases() -> [(Robot, &'static [usize]); 2] {
 
 fn scale(c: &mut Criterion) {
     let cases = cases();
+    let only = std::env::var("SCALE_DOF_CASE").ok();
+    let wanted = |robot: &Robot, n: usize| {
+        only.as_deref()
+            .is_none_or(|c| c == format!("{}/{n}", robot.name))
+    };
+    let mut dump = String::new();
     for (robot, sizes) in &cases {
         let mut group = c.benchmark_group(format!("tick/{}", robot.name));
         group.sample_size(10);
@@ -177,7 +190,7 @@ fn scale(c: &mut Criterion) {
     println!("{:>8} {:>6} {:>12}", "robot", "tasks", "tick µs");
     let mut medians = Vec::new();
     for (robot, sizes) in &cases {
-        for &n in *sizes {
+        for &n in sizes.iter().filter(|&&n| wanted(robot, n)) {
             let (mut r, mut record) = runner(robot, n);
             let mut times: Vec<f64> = (0..200)
                 .map(|_| {
@@ -190,7 +203,18 @@ fn scale(c: &mut Criterion) {
             let median = times[times.len() / 2];
             println!("{:>8} {n:>6} {median:>12.1}", robot.name);
             medians.push((robot.name, n, median));
+            let _ = write!(dump, "{}/{n}", robot.name);
+            for v in &record.qd_virtual {
+                let _ = write!(dump, " {v:e}");
+            }
+            dump.push('\n');
         }
+    }
+    if let Ok(path) = std::env::var("SCALE_DOF_DUMP") {
+        std::fs::write(&path, &dump).expect("dump");
+    }
+    if only.is_some() {
+        return;
     }
     let at = |name: &str, n: usize| {
         medians
