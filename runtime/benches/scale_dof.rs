@@ -23,7 +23,7 @@
 //! its ticks (one line per case, `{:e}` per joint) to compare builds. With `--bench none`
 //! criterion runs nothing, so
 //! `valgrind --tool=callgrind --toggle-collect='*Runner*step_into*' BENCH --bench none` counts
-//! the plain pass's ticks alone (200, plus the 20 warm-up ticks of `runner`).
+//! the plain pass's ticks alone (its 200 and the 20 warm-up ticks of each of the two `runner` calls: 240).
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -177,7 +177,7 @@ fn scale(c: &mut Criterion) {
     for (robot, sizes) in &cases {
         let mut group = c.benchmark_group(format!("tick/{}", robot.name));
         group.sample_size(10);
-        for &n in *sizes {
+        for &n in sizes.iter().filter(|&&n| wanted(robot, n)) {
             let (mut r, mut record) = runner(robot, n);
             group.bench_function(BenchmarkId::from_parameter(n), |b| {
                 b.iter(|| r.step_into(&mut record).expect("tick"))
