@@ -66,10 +66,19 @@ pub struct CoupledWorkspace {
     n: usize,
     system: DMatrix<f64>,
     rhs: Vec<f64>,
+    /// J̃ₜᵀJ̃ₜ on the task's columns (a task of many rows).
     gram: DMatrix<f64>,
     gram_v: Vec<f64>,
-    /// Pₜ·J̃ₜᵀ (n × m, m < n/2), for the tasks with few rows.
-    pj: DMatrix<f64>,
+    /// Pₜ·J̃ₜᵀ (n × m, m < n/2), for the tasks with few rows, column-major.
+    pj: Vec<f64>,
+    /// J̃ₜ of a task with few rows, row-major (m × n, m < n/2).
+    jt: Vec<f64>,
+    /// The columns of the task's rows with a non-zero entry, ascending (capacity n).
+    cols: Vec<usize>,
+    /// 0, 1, …, n − 1.
+    iota: Vec<usize>,
+    /// One column being summed (n).
+    column: Vec<f64>,
     perm: Vec<usize>,
     /// The unconstrained command q̇*, after a successful [`solve`](CoupledWorkspace::solve).
     pub target: Vec<f64>,
@@ -93,7 +102,11 @@ impl CoupledWorkspace {
             rhs: vec![0.0; n],
             gram: DMatrix::zeros(n, n),
             gram_v: vec![0.0; n],
-            pj: DMatrix::zeros(n, n / 2),
+            pj: vec![0.0; n * (n / 2)],
+            jt: vec![0.0; n * (n / 2)],
+            cols: Vec::with_capacity(n),
+            iota: (0..n).collect(),
+            column: vec![0.0; n],
             perm: vec![0; n],
             target: vec![0.0; n],
             metric: DMatrix::zeros(n, n),
@@ -105,7 +118,15 @@ impl CoupledWorkspace {
     ///
     /// `j_aug` holds the tasks' J̃ᵢ stacked (task `i` in rows `rows[i].0 .. rows[i].0 +
     /// rows[i].1`), `v` their desired velocities in the same rows, `p = [P₁ … Pₙₜ]` the
-    /// projector (n × n_t·n), `weights` the metric's wᵢ.
+    /// projector (n × n_t·n), `weights` the metric's wᵢ. Every value must be finite (else the
+    /// solve fails or gives a non-finite command).
+    ///
+    /// **Cost.** A task's terms are summed over the columns where its rows are not zero only
+    /// (a one-joint task has one): a product with a zero entry adds an exact zero to every
+    /// sum, so the sums are those over all n columns, in the same order, to the bit (but for
+    /// the sign of a zero). A task of m rows on u such columns costs O(n·u·m) for Pₜ·J̃ₜᵀ and
+    /// the system and the metric when 2m < n (else O(n·u²) with O(u²·m) for J̃ₜᵀJ̃ₜ); the LU
+    /// is O(n³) once.
     pub fn solve(
         &mut self,
         j_aug: &DMatrix<f64>,
@@ -116,74 +137,17 @@ impl CoupledWorkspace {
         rho: f64,
     ) -> Result<(), CoupledError> {
         let n = self.n;
-        self.system.fill(0.0);
-        self.metric.fill(0.0);
+        self.system.as_mut_slice().fill(0.0);
+        self.metric.as_mut_slice().fill(0.0);
         self.rhs.fill(0.0);
         for (t, &(row, m)) in rows.iter().enumerate() {
-            // G = J̃ᵀJ̃ and g = J̃ᵀv, by hand (views' gemm allocates).
-            for a in 0..n {
-                let mut gv = 0.0;
-                for r in row..row + m {
-                    gv += j_aug[(r, a)] * v[r];
-                }
-                self.gram_v[a] = gv;
-                for b in a..n {
-                    let mut s = 0.0;
-                    for r in row..row + m {
-                        s += j_aug[(r, a)] * j_aug[(r, b)];
-                    }
-                    self.gram[(a, b)] = s;
-                    self.gram[(b, a)] = s;
-                }
-            }
-            let w = weights[t];
-            for a in 0..n {
-                for b in 0..n {
-                    self.metric[(a, b)] += w * self.gram[(a, b)];
-                }
-            }
             // system += Pₜ·G, rhs += Pₜ·g. A task of few rows (2m < n) takes them as
             // (Pₜ·J̃ₜᵀ)·J̃ₜ and (Pₜ·J̃ₜᵀ)·vₜ: O(n²·m) instead of O(n³).
-            let c0 = t * n;
+            let block = &p.as_slice()[t * n * n..(t + 1) * n * n];
             if 2 * m < n {
-                for a in 0..n {
-                    for i in 0..m {
-                        let mut s = 0.0;
-                        for k in 0..n {
-                            s += p[(a, c0 + k)] * j_aug[(row + i, k)];
-                        }
-                        self.pj[(a, i)] = s;
-                    }
-                }
-                for a in 0..n {
-                    let mut r = 0.0;
-                    for i in 0..m {
-                        r += self.pj[(a, i)] * v[row + i];
-                    }
-                    self.rhs[a] += r;
-                    for b in 0..n {
-                        let mut s = 0.0;
-                        for i in 0..m {
-                            s += self.pj[(a, i)] * j_aug[(row + i, b)];
-                        }
-                        self.system[(a, b)] += s;
-                    }
-                }
-                continue;
-            }
-            for a in 0..n {
-                let mut r = 0.0;
-                for k in 0..n {
-                    r += p[(a, c0 + k)] * self.gram_v[k];
-                }
-                self.rhs[a] += r;
-                for b in 0..n {
-                    let mut s = 0.0;
-                    for k in 0..n {
-                        s += p[(a, c0 + k)] * self.gram[(k, b)];
-                    }
-                    self.system[(a, b)] += s;
-                }
+                self.add_few_rows(j_aug, row, m, &v[row..row + m], block, weights[t]);
+            } else {
+                self.add_many_rows(j_aug, row, m, v, block, weights[t]);
             }
         }
         for d in 0..n {
@@ -195,6 +159,155 @@ impl CoupledWorkspace {
             return Err(CoupledError::Singular);
         }
         Ok(())
+    }
+
+    /// A task of m rows, 2m < n: metric += w·J̃ₜᵀJ̃ₜ, system += (Pₜ·J̃ₜᵀ)·J̃ₜ and rhs +=
+    /// (Pₜ·J̃ₜᵀ)·vₜ, on the task's columns; `block` is Pₜ, column-major.
+    fn add_few_rows(
+        &mut self,
+        j_aug: &DMatrix<f64>,
+        row: usize,
+        m: usize,
+        v: &[f64],
+        block: &[f64],
+        w: f64,
+    ) {
+        let n = self.n;
+        let stride = j_aug.nrows();
+        let j = j_aug.as_slice();
+        // The rows, row-major, and their non-zero columns.
+        let jt = &mut self.jt[..m * n];
+        self.cols.clear();
+        for c in 0..n {
+            let mut any = false;
+            for (i, &x) in j[c * stride + row..c * stride + row + m].iter().enumerate() {
+                jt[i * n + c] = x;
+                any |= x != 0.0;
+            }
+            if any {
+                self.cols.push(c);
+            }
+        }
+        let (Some(&lo), Some(&hi)) = (self.cols.first(), self.cols.last()) else {
+            return;
+        };
+        let jt = &self.jt[..m * n];
+        // metric column b += w·Σᵢ J̃ᵢᵀ·J̃ᵢ_b on the rows lo..=hi (zero elsewhere).
+        for &b in &self.cols {
+            let column = &mut self.column[lo..=hi];
+            column.fill(0.0);
+            for jr in jt.chunks_exact(n) {
+                let f = jr[b];
+                for (o, &x) in column.iter_mut().zip(&jr[lo..=hi]) {
+                    *o += x * f;
+                }
+            }
+            let out = &mut self.metric.as_mut_slice()[b * n + lo..=b * n + hi];
+            for (o, &c) in out.iter_mut().zip(column.iter()) {
+                *o += w * c;
+            }
+        }
+        // Pₜ·J̃ₜᵀ, column i summed over the task's columns k in order.
+        let pj = &mut self.pj[..n * m];
+        for (i, out) in pj.chunks_exact_mut(n).enumerate() {
+            out.fill(0.0);
+            accumulate(out, block, n, &self.cols, |k| jt[i * n + k]);
+        }
+        let pj = &self.pj[..n * m];
+        let iota = &self.iota[..m];
+        self.column.fill(0.0);
+        accumulate(&mut self.column, pj, n, iota, |i| v[i]);
+        for (r, c) in self.rhs.iter_mut().zip(&self.column) {
+            *r += c;
+        }
+        for &b in &self.cols {
+            self.column.fill(0.0);
+            accumulate(&mut self.column, pj, n, iota, |i| jt[i * n + b]);
+            let out = &mut self.system.as_mut_slice()[b * n..(b + 1) * n];
+            for (o, c) in out.iter_mut().zip(&self.column) {
+                *o += c;
+            }
+        }
+    }
+
+    /// A task of m rows, 2m ≥ n: metric += w·G, system += Pₜ·G and rhs += Pₜ·g with G =
+    /// J̃ₜᵀJ̃ₜ and g = J̃ₜᵀvₜ, on the task's columns.
+    fn add_many_rows(
+        &mut self,
+        j_aug: &DMatrix<f64>,
+        row: usize,
+        m: usize,
+        v: &[f64],
+        block: &[f64],
+        w: f64,
+    ) {
+        let n = self.n;
+        let stride = j_aug.nrows();
+        let j = j_aug.as_slice();
+        self.cols.clear();
+        for c in 0..n {
+            if j[c * stride + row..c * stride + row + m]
+                .iter()
+                .any(|&x| x != 0.0)
+            {
+                self.cols.push(c);
+            }
+        }
+        for (x, &a) in self.cols.iter().enumerate() {
+            let mut gv = 0.0;
+            for r in row..row + m {
+                gv += j[a * stride + r] * v[r];
+            }
+            self.gram_v[a] = gv;
+            for &b in &self.cols[x..] {
+                let mut s = 0.0;
+                for r in row..row + m {
+                    s += j[a * stride + r] * j[b * stride + r];
+                }
+                self.gram[(a, b)] = s;
+                self.gram[(b, a)] = s;
+                self.metric[(a, b)] += w * s;
+                if a != b {
+                    self.metric[(b, a)] += w * s;
+                }
+            }
+        }
+        let cols = &self.cols;
+        let gram_v = &self.gram_v;
+        let gram = &self.gram;
+        self.column.fill(0.0);
+        accumulate(&mut self.column, block, n, cols, |k| gram_v[k]);
+        for (r, c) in self.rhs.iter_mut().zip(&self.column) {
+            *r += c;
+        }
+        for &b in cols {
+            self.column.fill(0.0);
+            accumulate(&mut self.column, block, n, cols, |k| gram[(k, b)]);
+            let out = &mut self.system.as_mut_slice()[b * n..(b + 1) * n];
+            for (o, c) in out.iter_mut().zip(&self.column) {
+                *o += c;
+            }
+        }
+    }
+}
+
+/// out ← out + Σ_k columnₖ(x)·f(k) over the columns `cols` of `x` (each `n` long), added one
+/// column at a time in the order of `cols` (four per pass over `out`, the same sums).
+fn accumulate(out: &mut [f64], x: &[f64], n: usize, cols: &[usize], f: impl Fn(usize) -> f64) {
+    let col = |k: usize| &x[k * n..(k + 1) * n];
+    let mut quads = cols.chunks_exact(4);
+    for q in &mut quads {
+        let (c0, c1, c2, c3) = (col(q[0]), col(q[1]), col(q[2]), col(q[3]));
+        let (f0, f1, f2, f3) = (f(q[0]), f(q[1]), f(q[2]), f(q[3]));
+        for ((((o, &a0), &a1), &a2), &a3) in out.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
+            *o = *o + a0 * f0 + a1 * f1 + a2 * f2 + a3 * f3;
+        }
+    }
+    for &k in quads.remainder() {
+        let fk = f(k);
+        for (o, &a) in out.iter_mut().zip(col(k)) {
+            *o += a * fk;
+        }
     }
 }
 
@@ -245,15 +358,22 @@ fn lu_solve_in_place(a: &mut DMatrix<f64>, perm: &mut [usize], b: &mut [f64]) ->
             b.swap(piv, k);
             perm.swap(piv, k);
         }
+        // The multipliers into column k below the pivot, then the trailing columns, each
+        // entry as a[r][c] − f_r·a[k][c] (column by column: contiguous in memory). A zero
+        // multiplier subtracts an exact zero.
         let d = a[(k, k)];
+        let data = a.as_mut_slice();
         for r in k + 1..n {
-            let f = a[(r, k)] / d;
-            if f != 0.0 {
-                a[(r, k)] = f;
-                for c in k + 1..n {
-                    a[(r, c)] -= f * a[(k, c)];
-                }
-                b[r] -= f * b[k];
+            let f = data[k * n + r] / d;
+            data[k * n + r] = f;
+            b[r] -= f * b[k];
+        }
+        let (left, right) = data.split_at_mut((k + 1) * n);
+        let f = &left[k * n + k + 1..(k + 1) * n];
+        for col in right.chunks_exact_mut(n) {
+            let akc = col[k];
+            for (x, &fr) in col[k + 1..].iter_mut().zip(f) {
+                *x -= fr * akc;
             }
         }
     }

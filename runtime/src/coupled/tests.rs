@@ -306,3 +306,136 @@ fn weak_directions_are_damped_and_strong_ones_untouched() {
         assert!(qd.norm() <= 1.0 / eps + 1e-9, "σ {sigma}: {qd}");
     }
 }
+
+/// The system and right side of the coupled solve as the formula writes them, dense:
+/// Σₜ Pₜ·J̃ₜᵀ·J̃ₜ + ρI and Σₜ Pₜ·J̃ₜᵀ·vₜ, and the metric Σₜ wₜ·J̃ₜᵀ·J̃ₜ.
+fn dense_formula(
+    j: &DMatrix<f64>,
+    sizes: &[usize],
+    v: &[f64],
+    p: &DMatrix<f64>,
+    weights: &[f64],
+    rho: f64,
+) -> (DMatrix<f64>, DVector<f64>, DMatrix<f64>) {
+    let n = j.ncols();
+    let mut system = DMatrix::identity(n, n) * rho;
+    let mut rhs = DVector::zeros(n);
+    let mut metric = DMatrix::zeros(n, n);
+    for (t, &w) in weights.iter().enumerate() {
+        let jt = task_rows(j, sizes, t);
+        let pt = p.columns(t * n, n);
+        system += pt * jt.transpose() * &jt;
+        rhs += pt * jt.transpose() * task_vec(v, sizes, t);
+        metric += jt.transpose() * &jt * w;
+    }
+    (system, rhs, metric)
+}
+
+/// A stacked Jacobian with sparse rows, as a tick's are: a one-joint task's row is a unit
+/// vector, a Cartesian one on a chain is zero on the joints past its frame.
+fn sparse_jacobian(rng: &mut ChaCha8Rng, sizes: &[usize], n: usize) -> DMatrix<f64> {
+    let total: usize = sizes.iter().sum();
+    let mut j = DMatrix::zeros(total, n);
+    let mut r = 0;
+    for &m in sizes {
+        let kind = rng.random_range(0..3);
+        for i in 0..m {
+            match kind {
+                0 => j[(r + i, rng.random_range(0..n))] = 1.0,
+                1 => {
+                    let end = rng.random_range(1..=n);
+                    for c in 0..end {
+                        j[(r + i, c)] = rng.random_range(-1.0..1.0);
+                    }
+                }
+                _ => {
+                    for c in 0..n {
+                        if rng.random_bool(0.5) {
+                            j[(r + i, c)] = rng.random_range(-1.0..1.0);
+                        }
+                    }
+                }
+            }
+        }
+        r += m;
+    }
+    j
+}
+
+/// The solve (summed over each task's non-zero columns, the LU by columns) gives the dense
+/// formula's command and metric, on sparse stacks of tasks of 1–8 rows on 3–30 joints, with
+/// strict chains, random soft matrices and tasks switched off.
+#[test]
+fn the_solve_is_the_dense_formula() {
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    for case in 0..300 {
+        let n = rng.random_range(3..=30);
+        let n_t = rng.random_range(1..=25);
+        let sizes: Vec<usize> = (0..n_t)
+            .map(|_| *[1, 1, 2, 3, 6, 8].get(rng.random_range(0..6)).unwrap_or(&1))
+            .collect();
+        let j = sparse_jacobian(&mut rng, &sizes, n);
+        let total = j.nrows();
+        let v = random_vec(&mut rng, total);
+        let a = match case % 3 {
+            0 => strict_chain(n_t),
+            1 => DMatrix::from_fn(n_t, n_t, |r, c| {
+                if r == c {
+                    0.0
+                } else {
+                    rng.random_range(0.0..1.0)
+                }
+            }),
+            _ => DMatrix::from_fn(n_t, n_t, |r, c| {
+                if r == c {
+                    if rng.random_bool(0.2) { 1.0 } else { 0.0 }
+                } else if c < r {
+                    *[0.0, 0.5, 1.0].get(rng.random_range(0..3)).unwrap_or(&1.0)
+                } else {
+                    0.0
+                }
+            }),
+        };
+        let proj =
+            generalized_projector(&j, &sizes, &a, Weighting::Identity, DEFAULT_EPSILON).unwrap();
+        let weights: Vec<f64> = (0..n_t).map(|_| rng.random_range(0.5..10.0)).collect();
+        let mut rows = Vec::new();
+        let mut r = 0;
+        for &m in &sizes {
+            rows.push((r, m));
+            r += m;
+        }
+        // ρ = 1e-12 leaves a system singular where no task reaches a joint: give those ρ = 1.
+        let reached = (0..n).all(|c| (0..total).any(|r| j[(r, c)] != 0.0));
+        let rho = if reached { RHO } else { 1.0 };
+        let mut ws = CoupledWorkspace::new(n);
+        let solved = ws.solve(&j, &rows, &v, &proj.p, &weights, rho);
+        let (system, rhs, metric) = dense_formula(&j, &sizes, &v, &proj.p, &weights, rho);
+        let metric_err = (&ws.metric - &metric).abs().max();
+        assert!(
+            metric_err <= 1e-12 * (1.0 + metric.abs().max()),
+            "case {case}: {metric_err}"
+        );
+        let svd = system.clone().svd(false, false);
+        let cond = svd.singular_values.max() / svd.singular_values.min();
+        if solved.is_err() {
+            // Singular to working precision (a soft matrix can leave a direction to ρ alone).
+            assert!(cond > 1e12, "case {case}: cond {cond:e}");
+            continue;
+        }
+        // It solves the dense system (backward stable), and where that is well conditioned
+        // it is the dense system's solution.
+        let qd = DVector::from_column_slice(&ws.target);
+        let residual = (&system * &qd - &rhs).abs().max();
+        let size = system.abs().max() * qd.abs().max() + rhs.abs().max();
+        assert!(
+            residual <= 1e-12 * size,
+            "case {case} (n {n}, n_t {n_t}): {residual:e}"
+        );
+        if cond < 1e6 {
+            let exact = system.lu().solve(&rhs).expect("regular");
+            let err = (&qd - &exact).abs().max();
+            assert!(err <= 1e-9 * exact.abs().max(), "case {case}: {err:e}");
+        }
+    }
+}
