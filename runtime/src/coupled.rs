@@ -82,7 +82,8 @@ pub struct CoupledWorkspace {
     perm: Vec<usize>,
     /// The unconstrained command q̇*, after a successful [`solve`](CoupledWorkspace::solve).
     pub target: Vec<f64>,
-    /// The QP's metric H = Σᵢ wᵢ·J̃ᵢᵀ·J̃ᵢ (without ρ).
+    /// The QP's metric H = Σᵢ wᵢ·J̃ᵢᵀ·J̃ᵢ (without ρ), after
+    /// [`build_metric`](CoupledWorkspace::build_metric).
     pub metric: DMatrix<f64>,
 }
 
@@ -113,41 +114,37 @@ impl CoupledWorkspace {
         }
     }
 
-    /// Solves `(Σᵢ Pᵢ·J̃ᵢᵀ·J̃ᵢ + ρI)·q̇ = Σᵢ Pᵢ·J̃ᵢᵀ·vᵢ` into [`target`](Self::target) and builds
-    /// [`metric`](Self::metric).
+    /// Solves `(Σᵢ Pᵢ·J̃ᵢᵀ·J̃ᵢ + ρI)·q̇ = Σᵢ Pᵢ·J̃ᵢᵀ·vᵢ` into [`target`](Self::target).
     ///
     /// `j_aug` holds the tasks' J̃ᵢ stacked (task `i` in rows `rows[i].0 .. rows[i].0 +
     /// rows[i].1`), `v` their desired velocities in the same rows, `p = [P₁ … Pₙₜ]` the
-    /// projector (n × n_t·n), `weights` the metric's wᵢ. Every value must be finite (else the
-    /// solve fails or gives a non-finite command).
+    /// projector (n × n_t·n). Every value must be finite (else the solve fails or gives a
+    /// non-finite command).
     ///
     /// **Cost.** A task's terms are summed over the columns where its rows are not zero only
     /// (a one-joint task has one): a product with a zero entry adds an exact zero to every
     /// sum, so the sums are those over all n columns, in the same order, to the bit (but for
     /// the sign of a zero). A task of m rows on u such columns costs O(n·u·m) for Pₜ·J̃ₜᵀ and
-    /// the system and the metric when 2m < n (else O(n·u²) with O(u²·m) for J̃ₜᵀJ̃ₜ); the LU
-    /// is O(n³) once.
+    /// the system when 2m < n (else O(n·u²) with O(u²·m) for J̃ₜᵀJ̃ₜ); the LU is O(n³) once.
     pub fn solve(
         &mut self,
         j_aug: &DMatrix<f64>,
         rows: &[(usize, usize)],
         v: &[f64],
         p: &DMatrix<f64>,
-        weights: &[f64],
         rho: f64,
     ) -> Result<(), CoupledError> {
         let n = self.n;
         self.system.as_mut_slice().fill(0.0);
-        self.metric.as_mut_slice().fill(0.0);
         self.rhs.fill(0.0);
         for (t, &(row, m)) in rows.iter().enumerate() {
             // system += Pₜ·G, rhs += Pₜ·g. A task of few rows (2m < n) takes them as
             // (Pₜ·J̃ₜᵀ)·J̃ₜ and (Pₜ·J̃ₜᵀ)·vₜ: O(n²·m) instead of O(n³).
             let block = &p.as_slice()[t * n * n..(t + 1) * n * n];
             if 2 * m < n {
-                self.add_few_rows(j_aug, row, m, &v[row..row + m], block, weights[t]);
+                self.add_few_rows(j_aug, row, m, &v[row..row + m], block);
             } else {
-                self.add_many_rows(j_aug, row, m, v, block, weights[t]);
+                self.add_many_rows(j_aug, row, m, v, block);
             }
         }
         for d in 0..n {
@@ -161,8 +158,8 @@ impl CoupledWorkspace {
         Ok(())
     }
 
-    /// A task of m rows, 2m < n: metric += w·J̃ₜᵀJ̃ₜ, system += (Pₜ·J̃ₜᵀ)·J̃ₜ and rhs +=
-    /// (Pₜ·J̃ₜᵀ)·vₜ, on the task's columns; `block` is Pₜ, column-major.
+    /// A task of m rows, 2m < n: system += (Pₜ·J̃ₜᵀ)·J̃ₜ and rhs += (Pₜ·J̃ₜᵀ)·vₜ, on the task's
+    /// columns; `block` is Pₜ, column-major.
     fn add_few_rows(
         &mut self,
         j_aug: &DMatrix<f64>,
@@ -170,7 +167,6 @@ impl CoupledWorkspace {
         m: usize,
         v: &[f64],
         block: &[f64],
-        w: f64,
     ) {
         let n = self.n;
         let stride = j_aug.nrows();
@@ -188,25 +184,7 @@ impl CoupledWorkspace {
                 self.cols.push(c);
             }
         }
-        let (Some(&lo), Some(&hi)) = (self.cols.first(), self.cols.last()) else {
-            return;
-        };
         let jt = &self.jt[..m * n];
-        // metric column b += w·Σᵢ J̃ᵢᵀ·J̃ᵢ_b on the rows lo..=hi (zero elsewhere).
-        for &b in &self.cols {
-            let column = &mut self.column[lo..=hi];
-            column.fill(0.0);
-            for jr in jt.chunks_exact(n) {
-                let f = jr[b];
-                for (o, &x) in column.iter_mut().zip(&jr[lo..=hi]) {
-                    *o += x * f;
-                }
-            }
-            let out = &mut self.metric.as_mut_slice()[b * n + lo..=b * n + hi];
-            for (o, &c) in out.iter_mut().zip(column.iter()) {
-                *o += w * c;
-            }
-        }
         // Pₜ·J̃ₜᵀ, column i summed over the task's columns k in order.
         let pj = &mut self.pj[..n * m];
         for (i, out) in pj.chunks_exact_mut(n).enumerate() {
@@ -230,22 +208,37 @@ impl CoupledWorkspace {
         }
     }
 
-    /// A task of m rows, 2m ≥ n: metric += w·G, system += Pₜ·G and rhs += Pₜ·g with G =
-    /// J̃ₜᵀJ̃ₜ and g = J̃ₜᵀvₜ, on the task's columns.
-    fn add_many_rows(
-        &mut self,
-        j_aug: &DMatrix<f64>,
-        row: usize,
-        m: usize,
-        v: &[f64],
-        block: &[f64],
-        w: f64,
-    ) {
-        let n = self.n;
+    /// Builds [`metric`](Self::metric) `H = Σᵢ wᵢ·J̃ᵢᵀ·J̃ᵢ` for the tasks of
+    /// [`solve`](Self::solve) (`weights` the wᵢ): only the limit QP reads it, so the controller
+    /// builds it when q̇* breaks a limit. Entry (a, b) adds wᵢ·Σᵣ J̃ᵢ[r,a]·J̃ᵢ[r,b] per task in
+    /// order, on the task's non-zero columns (elsewhere the term is an exact zero), O(u²·m).
+    pub fn build_metric(&mut self, j_aug: &DMatrix<f64>, rows: &[(usize, usize)], weights: &[f64]) {
+        let stride = j_aug.nrows();
+        let j = j_aug.as_slice();
+        self.metric.as_mut_slice().fill(0.0);
+        for (&(row, m), &w) in rows.iter().zip(weights) {
+            self.nonzero_columns(j_aug, row, m);
+            for (x, &a) in self.cols.iter().enumerate() {
+                for &b in &self.cols[x..] {
+                    let mut s = 0.0;
+                    for r in row..row + m {
+                        s += j[a * stride + r] * j[b * stride + r];
+                    }
+                    self.metric[(a, b)] += w * s;
+                    if a != b {
+                        self.metric[(b, a)] += w * s;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The columns where rows `row..row + m` of `j_aug` have a non-zero entry, into `cols`.
+    fn nonzero_columns(&mut self, j_aug: &DMatrix<f64>, row: usize, m: usize) {
         let stride = j_aug.nrows();
         let j = j_aug.as_slice();
         self.cols.clear();
-        for c in 0..n {
+        for c in 0..self.n {
             if j[c * stride + row..c * stride + row + m]
                 .iter()
                 .any(|&x| x != 0.0)
@@ -253,6 +246,22 @@ impl CoupledWorkspace {
                 self.cols.push(c);
             }
         }
+    }
+
+    /// A task of m rows, 2m ≥ n: system += Pₜ·G and rhs += Pₜ·g with G = J̃ₜᵀJ̃ₜ and g =
+    /// J̃ₜᵀvₜ, on the task's columns.
+    fn add_many_rows(
+        &mut self,
+        j_aug: &DMatrix<f64>,
+        row: usize,
+        m: usize,
+        v: &[f64],
+        block: &[f64],
+    ) {
+        let n = self.n;
+        let stride = j_aug.nrows();
+        let j = j_aug.as_slice();
+        self.nonzero_columns(j_aug, row, m);
         for (x, &a) in self.cols.iter().enumerate() {
             let mut gv = 0.0;
             for r in row..row + m {
@@ -266,10 +275,6 @@ impl CoupledWorkspace {
                 }
                 self.gram[(a, b)] = s;
                 self.gram[(b, a)] = s;
-                self.metric[(a, b)] += w * s;
-                if a != b {
-                    self.metric[(b, a)] += w * s;
-                }
             }
         }
         let cols = &self.cols;

@@ -4,8 +4,18 @@
 
 /// Whether every value is finite: x·0 is ±0 for a finite x and NaN for an infinite or NaN one,
 /// so the sum is 0 exactly when all are (one multiplication and one addition per value).
+/// Four partial sums, so the additions do not wait on each other (the answer is the same: each
+/// sum is ±0 or NaN).
 pub(crate) fn all_finite(v: &[f64]) -> bool {
-    v.iter().fold(0.0, |acc, &x| acc + x * 0.0) == 0.0
+    let mut acc = [0.0; 4];
+    let mut quads = v.chunks_exact(4);
+    for q in &mut quads {
+        for k in 0..4 {
+            acc[k] += q[k] * 0.0;
+        }
+    }
+    let tail = quads.remainder().iter().fold(0.0, |a, &x| a + x * 0.0);
+    acc[0] + acc[1] + acc[2] + acc[3] + tail == 0.0
 }
 
 /// a·b (equal lengths) summed as nalgebra's `dot`: eight partial sums over the blocks of eight,

@@ -171,7 +171,7 @@ impl TaskModel for JointPosition {
         xi_dot.copy_from_slice(s.qd);
     }
     fn jacobian(&self, _s: &Snapshot<'_>, out: &mut DMatrix<f64>) {
-        out.fill_with_identity();
+        identity(out);
     }
 }
 
@@ -192,7 +192,7 @@ impl TaskModel for PhysicalJointPosition {
         xi_dot.copy_from_slice(s.qd);
     }
     fn jacobian(&self, _s: &Snapshot<'_>, out: &mut DMatrix<f64>) {
-        out.fill_with_identity();
+        identity(out);
     }
 }
 
@@ -603,6 +603,13 @@ impl Task {
             TaskSpace::Joint => n,
         }
     }
+}
+
+/// `out ← I`, the storage zeroed at once (nalgebra's `fill_with_identity` writes entry by entry:
+/// on 30 joints that was a tenth of a tick of one-joint tasks).
+fn identity(out: &mut DMatrix<f64>) {
+    out.as_mut_slice().fill(0.0);
+    out.fill_diagonal(1.0);
 }
 
 #[cfg(test)]

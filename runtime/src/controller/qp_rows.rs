@@ -84,7 +84,6 @@ impl Controller {
                 &self.task_rows,
                 &self.v_robust,
                 &self.p,
-                &self.weights,
                 self.config.rho,
             )
             .is_err()
@@ -121,6 +120,10 @@ impl Controller {
             qp.x.copy_from_slice(target);
             return Some(QpStatus::Unconstrained);
         }
+        // H only when q̇* breaks a row (building it is O(n²) per dense task).
+        self.coupled
+            .build_metric(&self.j_aug, &self.task_rows, &self.weights);
+        let (qp, target) = (&mut self.qp_q, &self.coupled.target);
         qp.h_blocks[0].copy_from(&self.coupled.metric);
         for (a, fa) in qp.f.iter_mut().enumerate() {
             let mut s = 0.0;

@@ -29,8 +29,7 @@ fn command(j: &DMatrix<f64>, sizes: &[usize], v: &[f64], a: &DMatrix<f64>) -> DV
         r += m;
     }
     let mut ws = CoupledWorkspace::new(n);
-    let weights = vec![1.0; sizes.len()];
-    ws.solve(j, &rows, v, &proj.p, &weights, RHO).unwrap();
+    ws.solve(j, &rows, v, &proj.p, RHO).unwrap();
     DVector::from_column_slice(&ws.target)
 }
 
@@ -116,7 +115,7 @@ fn soft_levels_are_a_monotone_weighted_compromise() {
             let proj = generalized_projector(&j, &[1, 1], &a, Weighting::Identity, DEFAULT_EPSILON)
                 .unwrap();
             let mut ws = CoupledWorkspace::new(1);
-            ws.solve(&j, &[(0, 1), (1, 1)], &[v1, v2], &proj.p, &[1.0, 1.0], 1e-9)
+            ws.solve(&j, &[(0, 1), (1, 1)], &[v1, v2], &proj.p, 1e-9)
                 .unwrap();
             let qd = ws.target[0];
             if ai < 10 || bi < 10 {
@@ -232,16 +231,16 @@ fn singular_or_non_finite_systems_are_errors_not_nan() {
     let p = DMatrix::identity(2, 2);
     let mut ws = CoupledWorkspace::new(2);
     assert_eq!(
-        ws.solve(&j, &[(0, 1)], &[1.0], &p, &[1.0], 0.0),
+        ws.solve(&j, &[(0, 1)], &[1.0], &p, 0.0),
         Err(CoupledError::Singular)
     );
     assert!(ws.target.iter().all(|v| *v == 0.0));
     let j = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
     assert_eq!(
-        ws.solve(&j, &[(0, 1)], &[1.0], &p, &[1.0], 0.0),
+        ws.solve(&j, &[(0, 1)], &[1.0], &p, 0.0),
         Err(CoupledError::Singular)
     );
-    ws.solve(&j, &[(0, 1)], &[1.0], &p, &[1.0], 1e-9).unwrap();
+    ws.solve(&j, &[(0, 1)], &[1.0], &p, 1e-9).unwrap();
     assert!((ws.target[0] - 1.0).abs() < 1e-6 && ws.target[1].abs() < 1e-12);
 }
 
@@ -409,7 +408,8 @@ fn the_solve_is_the_dense_formula() {
         let reached = (0..n).all(|c| (0..total).any(|r| j[(r, c)] != 0.0));
         let rho = if reached { RHO } else { 1.0 };
         let mut ws = CoupledWorkspace::new(n);
-        let solved = ws.solve(&j, &rows, &v, &proj.p, &weights, rho);
+        let solved = ws.solve(&j, &rows, &v, &proj.p, rho);
+        ws.build_metric(&j, &rows, &weights);
         let (system, rhs, metric) = dense_formula(&j, &sizes, &v, &proj.p, &weights, rho);
         let metric_err = (&ws.metric - &metric).abs().max();
         assert!(
