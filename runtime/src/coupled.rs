@@ -193,18 +193,10 @@ impl CoupledWorkspace {
         }
         let pj = &self.pj[..n * m];
         let iota = &self.iota[..m];
-        self.column.fill(0.0);
-        accumulate(&mut self.column, pj, n, iota, |i| v[i]);
-        for (r, c) in self.rhs.iter_mut().zip(&self.column) {
-            *r += c;
-        }
+        add_combination(&mut self.rhs, pj, n, iota, |i| v[i], &mut self.column);
         for &b in &self.cols {
-            self.column.fill(0.0);
-            accumulate(&mut self.column, pj, n, iota, |i| jt[i * n + b]);
             let out = &mut self.system.as_mut_slice()[b * n..(b + 1) * n];
-            for (o, c) in out.iter_mut().zip(&self.column) {
-                *o += c;
-            }
+            add_combination(out, pj, n, iota, |i| jt[i * n + b], &mut self.column);
         }
     }
 
@@ -290,6 +282,46 @@ impl CoupledWorkspace {
             accumulate(&mut self.column, block, n, cols, |k| gram[(k, b)]);
             let out = &mut self.system.as_mut_slice()[b * n..(b + 1) * n];
             for (o, c) in out.iter_mut().zip(&self.column) {
+                *o += c;
+            }
+        }
+    }
+}
+
+/// out ← out + (Σᵢ columnᵢ(x)·f(i)), the sum over i = 0, 1, … formed first, in order (from 0),
+/// then added; in one pass for up to three columns, else through `scratch` (n).
+fn add_combination(
+    out: &mut [f64],
+    x: &[f64],
+    n: usize,
+    cols: &[usize],
+    f: impl Fn(usize) -> f64,
+    scratch: &mut [f64],
+) {
+    let col = |i: usize| &x[cols[i] * n..(cols[i] + 1) * n];
+    match cols.len() {
+        1 => {
+            let f0 = f(0);
+            for (o, &a0) in out.iter_mut().zip(col(0)) {
+                *o += 0.0 + a0 * f0;
+            }
+        }
+        2 => {
+            let (f0, f1) = (f(0), f(1));
+            for ((o, &a0), &a1) in out.iter_mut().zip(col(0)).zip(col(1)) {
+                *o += 0.0 + a0 * f0 + a1 * f1;
+            }
+        }
+        3 => {
+            let (f0, f1, f2) = (f(0), f(1), f(2));
+            for (((o, &a0), &a1), &a2) in out.iter_mut().zip(col(0)).zip(col(1)).zip(col(2)) {
+                *o += 0.0 + a0 * f0 + a1 * f1 + a2 * f2;
+            }
+        }
+        _ => {
+            scratch.fill(0.0);
+            accumulate(scratch, x, n, cols, f);
+            for (o, c) in out.iter_mut().zip(scratch.iter()) {
                 *o += c;
             }
         }
