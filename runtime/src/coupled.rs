@@ -202,7 +202,7 @@ impl CoupledWorkspace {
 
     /// Builds [`metric`](Self::metric) `H = Σᵢ wᵢ·J̃ᵢᵀ·J̃ᵢ` for the tasks of
     /// [`solve`](Self::solve) (`weights` the wᵢ): only the limit QP reads it, so the controller
-    /// builds it when q̇* breaks a limit. Entry (a, b) adds wᵢ·Σᵣ J̃ᵢ[r,a]·J̃ᵢ[r,b] per task in
+    /// builds it when q̇* breaks a limit. Entry (a, b) adds `wᵢ·Σᵣ J̃ᵢ[r, a]·J̃ᵢ[r, b]` per task in
     /// order, on the task's non-zero columns (elsewhere the term is an exact zero), O(u²·m).
     pub fn build_metric(&mut self, j_aug: &DMatrix<f64>, rows: &[(usize, usize)], weights: &[f64]) {
         let stride = j_aug.nrows();
