@@ -23,7 +23,8 @@
 //! its ticks (one line per case, `{:e}` per joint) to compare builds. With `--bench none`
 //! criterion runs nothing, so
 //! `valgrind --tool=callgrind --toggle-collect='*Runner*step_into*' BENCH --bench none` counts
-//! the plain pass's ticks alone (its 200 and the 20 warm-up ticks of each of the two `runner` calls: 240).
+//! the case's ticks alone: the plain pass's 200 and the 20 warm-up ticks of each of its two
+//! `runner` calls, 240.
 
 use std::fmt::Write as _;
 use std::time::Instant;
