@@ -23,7 +23,7 @@ pub(super) struct Row {
 /// multiplier reaches zero), so each step stays dual feasible and the first primal feasible
 /// point is the optimum. The active normals in the L-scaled space, M = L⁻¹N, are kept as
 /// M = QR (Gram–Schmidt with reorthogonalization, recomputed after a drop).
-#[derive(Debug, Default)]
+#[derive(Debug, Default, Clone)]
 pub(super) struct DualActiveSet {
     pub(super) n: usize,
     /// L, row-major n×n lower triangle (G before the factorization).

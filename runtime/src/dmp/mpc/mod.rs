@@ -89,8 +89,16 @@
 //! checked limits stay valid. Corrections kept outside the window are relative to the nominal.
 //! τ is an argument of every call; the robot's current ẏ is what it is, whatever the new τ.
 //!
+//! **Parts and plans prepared ahead.** A plan is a fixed sequence of parts (`plan.rs`: the
+//! nominal at 20 points at a time, the rows, the Gram block, the factor, one DoF's active-set
+//! solve each, the check). [`DmpMpc::plan`] runs them all; [`DmpMpc::prepare`] and
+//! [`DmpMpc::prepare_part`] run them one call at a time, on earlier ticks, for predicted inputs,
+//! in buffers of their own, and [`DmpMpc::plan`] uses them only for the same inputs bit for bit
+//! (`ahead.rs`), so the plan is the same either way.
+//!
 //! Nothing is allocated per call on the active-set path; clarabel's solve allocates, and so do a
-//! changed nominal (one copy of it) and a window that grows.
+//! changed nominal (one copy of it), a window that grows, and the first preparation after it
+//! (the prepared plan's buffers).
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -223,25 +231,21 @@ pub struct DmpMpc {
     correction: Vec<f64>,
     /// Window width W (0 before the first call).
     window: usize,
-    /// Phases of the last call: x₀..x_N, then the substeps of the first two steps.
-    points: Vec<f64>,
-    /// Window rows of the basis: ((k·3 + order)·W + j).
-    basis: Vec<f64>,
-    /// Nominal reference at the points: ((k·dof + d)·3 + order).
-    reference: Vec<f64>,
-    /// Per constraint row: does it apply at this call.
-    active: Vec<bool>,
-    sample: Sample,
-    gram: Vec<f64>,
+    /// The buffers of the last plan (points, basis, reference, rows, solution).
+    ws: Scratch,
+    /// A plan computed ahead, part by part ([`DmpMpc::prepare`]), in its own buffers.
+    ahead: Ahead,
+    /// Bumped by every [`DmpMpc::nominal_mut`] (a plan prepared before is stale).
+    nominal_generation: u64,
+    /// Calls of [`DmpMpc::plan`] so far (a plan prepared before the last one is stale).
+    plans: u64,
+    /// Plans that used prepared parts.
+    prepared_used: u64,
     p_values: Vec<f64>,
     q: Vec<f64>,
     a_values: Vec<f64>,
-    b: Vec<f64>,
-    /// The solution, copied out of clarabel.
-    x: Vec<f64>,
     solver: Option<DefaultSolver<f64>>,
     use_active_set: bool,
-    dual: DualActiveSet,
     clarabel_calls: u64,
     solves: u64,
     failures: u64,
@@ -413,20 +417,16 @@ impl DmpMpc {
             hard_orders,
             correction: vec![0.0; dof * n_kernels],
             window: 0,
-            points: vec![0.0; points],
-            basis: Vec::new(),
-            reference: vec![0.0; points * dof * 3],
-            active: Vec::new(),
-            sample: Sample::zeros(dof),
-            gram: Vec::new(),
+            ws: Scratch::new(points, dof),
+            ahead: Ahead::new(points, dof),
+            nominal_generation: 0,
+            plans: 0,
+            prepared_used: 0,
             p_values: Vec::new(),
             q: Vec::new(),
             a_values: Vec::new(),
-            b: Vec::new(),
-            x: Vec::new(),
             solver: None,
             use_active_set: true,
-            dual: DualActiveSet::default(),
             clarabel_calls: 0,
             solves: 0,
             failures: 0,
@@ -449,6 +449,7 @@ impl DmpMpc {
     /// next successful [`DmpMpc::plan`]; until then [`DmpMpc::eval`] gives the current plan.
     pub fn nominal_mut(&mut self) -> &mut Dmp {
         self.nominal_changed = true;
+        self.nominal_generation += 1;
         &mut self.nominal
     }
 
@@ -486,7 +487,7 @@ impl DmpMpc {
 
     /// The phases x₀..x_N of the last [`DmpMpc::plan`] call (x₀ first; zeros before the first).
     pub fn horizon_points(&self) -> &[f64] {
-        &self.points[..=self.config.horizon]
+        &self.ws.points[..=self.config.horizon]
     }
 
     /// The plan's correction Δw of the weights, DoF × kernels, row-major.
@@ -520,103 +521,18 @@ impl DmpMpc {
     /// Re-plans from phase `x` (the robot's current phase) with duration `tau` (s; ẋ = 1/τ) and the
     /// robot's current state `current` (its `y` and `yd`; `ydd` is not used). On success the new
     /// plan replaces the old one; otherwise the old one stays (see [`MpcStatus`]).
+    ///
+    /// If a plan prepared by [`DmpMpc::prepare`] is pending for the same `x`, `tau` and state,
+    /// bit for bit, and nothing changed since (no other plan, no nominal change), its parts are
+    /// used and only the ones left are computed; the result is the same as planning here.
     pub fn plan(&mut self, x: f64, tau: f64, current: &Sample) -> MpcStatus {
-        let status = self.try_plan(x, tau, current);
+        let status = self.plan_or_finish(x, tau, current);
+        self.plans += 1;
         match status {
             MpcStatus::ActiveSet { .. } | MpcStatus::Solved { .. } => self.solves += 1,
             MpcStatus::KeptLastPlan { .. } => self.failures += 1,
         }
         self.last_status = Some(status);
-        status
-    }
-
-    fn try_plan(&mut self, x: f64, tau: f64, current: &Sample) -> MpcStatus {
-        let dof = self.dof;
-        let state_ok = current.y.len() == dof
-            && current.yd.len() == dof
-            && current.y.iter().chain(&current.yd).all(|v| v.is_finite());
-        if !(x.is_finite() && tau.is_finite() && tau > 0.0 && state_ok) {
-            return fail(MpcFailure::InvalidInput);
-        }
-        let x0 = x.clamp(0.0, 1.0);
-        let xd = 1.0 / tau;
-        let dx = self.config.step / tau;
-        let (horizon, substeps) = (self.config.horizon, self.config.substeps);
-        let n_points = self.points.len();
-        for (k, p) in self.points.iter_mut().enumerate() {
-            let t = if k <= horizon {
-                k as f64
-            } else {
-                substep_offset(k - horizon - 1, substeps)
-            };
-            *p = (x0 + t * dx).min(1.0);
-        }
-        // The substeps lie inside [x₀, x₂]: the supports of x₀ and x_N bound the union.
-        let kernels = self.nominal.kernels();
-        let lo = kernels.support(x0).start;
-        let hi = kernels.support(self.points[horizon]).end;
-        if hi - lo > self.window {
-            let width = self.window_for(dx).max(hi - lo);
-            self.resize(width);
-        }
-        let w = self.window;
-        let start = lo.min(self.n_kernels - w);
-
-        // Basis rows of the window and the nominal reference at every point.
-        // x_k lies in [0, 1], so the nominal's kernels at x_k are the basis (evaluated once).
-        for k in 0..n_points {
-            let xk = self.points[k];
-            self.nominal.eval(xk, xd, 0.0, &mut self.sample);
-            let (phi, dphi, ddphi) = self.nominal.kernel_values();
-            let row = &mut self.basis[k * 3 * w..(k + 1) * 3 * w];
-            for j in 0..w {
-                let i = start + j;
-                row[j] = phi[i];
-                row[w + j] = dphi[i] * xd;
-                row[2 * w + j] = ddphi[i] * xd * xd;
-            }
-            for d in 0..dof {
-                let r = &mut self.reference[(k * dof + d) * 3..(k * dof + d + 1) * 3];
-                r[0] = self.sample.y[d];
-                r[1] = self.sample.yd[d];
-                r[2] = self.sample.ydd[d];
-            }
-        }
-        if self
-            .basis
-            .iter()
-            .chain(&self.reference)
-            .any(|v| !v.is_finite())
-        {
-            return fail(MpcFailure::Numerical);
-        }
-        self.fill_b(current);
-        self.fill_gram();
-        let mut status = None;
-        if self.use_active_set
-            && let Ok(steps) = self.solve_active_set()
-            && self.check(&self.x, current)
-        {
-            status = Some(MpcStatus::ActiveSet { steps });
-        }
-        let status = match status {
-            Some(status) => status,
-            None => match self.solve_with_clarabel(current) {
-                Ok(iterations) => MpcStatus::Solved { iterations },
-                Err(reason) => return fail(reason),
-            },
-        };
-        // Commit: the window kernels the points see take the solution, the others keep theirs.
-        let n = self.n_kernels;
-        for d in 0..dof {
-            for i in lo..hi {
-                self.correction[d * n + i] = self.x[d * w + i - start];
-            }
-        }
-        if self.nominal_changed {
-            self.base.clone_from(&self.nominal);
-            self.nominal_changed = false;
-        }
         status
     }
 
@@ -629,7 +545,7 @@ impl DmpMpc {
             .p_values
             .iter()
             .chain(&self.a_values)
-            .chain(&self.b)
+            .chain(&self.ws.b)
             .any(|v| !v.is_finite())
         {
             return Err(MpcFailure::Numerical);
@@ -639,7 +555,7 @@ impl DmpMpc {
             &self.p_values,
             &self.a_values,
             &self.q,
-            &self.b,
+            &self.ws.b,
         );
         if !updated {
             self.solver = self.build_solver();
@@ -658,59 +574,17 @@ impl DmpMpc {
             }
             _ => return Err(MpcFailure::Numerical),
         }
-        if solver.solution.x.len() != self.x.len()
+        if solver.solution.x.len() != self.ws.x.len()
             || solver.solution.x.iter().any(|v| !v.is_finite())
         {
             return Err(MpcFailure::Numerical);
         }
         let iterations = solver.solution.iterations;
-        self.x.copy_from_slice(&solver.solution.x);
-        if !self.check(&self.x, current) {
+        self.ws.x.copy_from_slice(&solver.solution.x);
+        if !self.check(&self.ws.x, current) {
             return Err(MpcFailure::LimitCheck);
         }
         Ok(iterations)
-    }
-
-    /// The dual active-set path, DoF by DoF (the QP separates: no term couples two DoF). The
-    /// solution is written into `x` in clarabel's layout. Uses `b` and `active` from
-    /// [`Self::fill_b`] and the Gram block from [`Self::fill_gram`].
-    fn solve_active_set(&mut self) -> Result<u32, MpcFailure> {
-        let (dof, w) = (self.dof, self.window);
-        let n_soft = self.soft_orders.len();
-        let n = w + n_soft;
-        let gi = &mut self.dual;
-        gi.resize(n, self.points.len());
-        // G = 2·(Gram + ridge·I) for the weights, 2·slack_weight for the slacks.
-        for i in 0..n {
-            for j in 0..=i {
-                gi.chol[i * n + j] = if i < w {
-                    2.0 * (self.gram[i * w + j] + if i == j { self.config.ridge } else { 0.0 })
-                } else if i == j {
-                    2.0 * self.config.slack_weight
-                } else {
-                    0.0
-                };
-            }
-        }
-        if !cholesky(&mut gi.chol, n) {
-            return Err(MpcFailure::Numerical);
-        }
-        for (kb, norm) in gi.basis_norms.iter_mut().enumerate() {
-            let row = &self.basis[kb * w..(kb + 1) * w];
-            *norm = row.iter().map(|a| a * a).sum::<f64>();
-        }
-        let mut steps = 0;
-        for d in 0..dof {
-            self.build_rows(d);
-            steps += self.dual.solve(&self.basis, w)?;
-            for j in 0..w {
-                self.x[d * w + j] = self.dual.x[j];
-            }
-            for s in 0..n_soft {
-                self.x[dof * w + d * n_soft + s] = self.dual.x[w + s];
-            }
-        }
-        Ok(steps)
     }
 }
 
@@ -733,12 +607,18 @@ fn fail(reason: MpcFailure) -> MpcStatus {
     MpcStatus::KeptLastPlan { reason }
 }
 
+mod ahead;
 mod dual;
+mod plan;
 mod rows;
 mod status;
 
+use ahead::Ahead;
 use dual::{DualActiveSet, Row, cholesky};
+use plan::Scratch;
 pub use status::{MpcError, MpcFailure, MpcStatus};
 
+#[cfg(test)]
+mod ahead_tests;
 #[cfg(test)]
 mod tests;

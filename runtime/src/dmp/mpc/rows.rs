@@ -9,14 +9,14 @@ impl DmpMpc {
     pub(super) fn build_rows(&mut self, d: usize) {
         let n_soft = self.soft_orders.len();
         let horizon = self.config.horizon;
-        let mut rows = std::mem::take(&mut self.dual.rows);
+        let mut rows = std::mem::take(&mut self.ws.dual.rows);
         rows.clear();
         for (r, order) in [(2 * d, Order::Position), (2 * d + 1, Order::Velocity)] {
             rows.push(Row {
                 basis: Some(order.index()),
                 sign: 1.0,
                 slack: None,
-                b: self.b[r],
+                b: self.ws.b[r],
                 equality: true,
             });
         }
@@ -29,18 +29,18 @@ impl DmpMpc {
                 equality: false,
             });
         }
-        for k in 0..self.points.len() {
+        for k in 0..self.ws.points.len() {
             let mut r = self.point_row(k) + d * self.rows_per_point(k);
             let soft: &[Order] = if k <= horizon { &self.soft_orders } else { &[] };
             for (i, &order) in soft.iter().chain(&self.hard_orders).enumerate() {
                 let slack = (i < soft.len()).then_some(i);
                 for (side, sign) in [(0, -1.0), (1, 1.0)] {
-                    if self.active[r + side] {
+                    if self.ws.active[r + side] {
                         rows.push(Row {
                             basis: Some(k * 3 + order.index()),
                             sign,
                             slack,
-                            b: -self.b[r + side],
+                            b: -self.ws.b[r + side],
                             equality: false,
                         });
                     }
@@ -50,23 +50,23 @@ impl DmpMpc {
         }
         let r = self.final_row() + 2 * d;
         for (side, sign) in [(0, -1.0), (1, 1.0)] {
-            if self.active[r + side] {
+            if self.ws.active[r + side] {
                 rows.push(Row {
                     basis: Some(horizon * 3),
                     sign,
                     slack: None,
-                    b: -self.b[r + side],
+                    b: -self.ws.b[r + side],
                     equality: false,
                 });
             }
         }
-        self.dual.used.fill(false);
+        self.ws.dual.used.fill(false);
         for row in &rows {
             if let Some(kb) = row.basis {
-                self.dual.used[kb] = true;
+                self.ws.dual.used[kb] = true;
             }
         }
-        self.dual.rows = rows;
+        self.ws.dual.rows = rows;
     }
 
     /// The widest window a horizon of `dx` in phase needs anywhere on [0, 1].
@@ -88,16 +88,17 @@ impl DmpMpc {
 
     /// Sizes the buffers for window width `w`; the solver is rebuilt at the next solve.
     pub(super) fn resize(&mut self, w: usize) {
-        let (dof, n_points) = (self.dof, self.points.len());
+        let (dof, n_points) = (self.dof, self.ws.points.len());
         self.window = w;
-        self.basis = vec![0.0; n_points * 3 * w];
-        self.gram = vec![0.0; w * w];
+        self.ws.window = w;
+        self.ws.basis = vec![0.0; n_points * 3 * w];
+        self.ws.gram = vec![0.0; w * w];
         self.p_values = Vec::with_capacity(dof * (w * (w + 1) / 2 + self.soft_orders.len()));
         self.q = vec![0.0; self.n_vars()];
-        self.x = vec![0.0; self.n_vars()];
+        self.ws.x = vec![0.0; self.n_vars()];
         let m = self.n_rows();
-        self.active = vec![false; m];
-        self.b = vec![0.0; m];
+        self.ws.active = vec![false; m];
+        self.ws.b = vec![0.0; m];
         let per_weight = m - self.point_row(0) + 2;
         let per_slack = 1 + 2 * (self.config.horizon + 1);
         self.a_values =
@@ -135,7 +136,7 @@ impl DmpMpc {
     }
 
     pub(super) fn final_row(&self) -> usize {
-        self.point_row(self.points.len())
+        self.point_row(self.ws.points.len())
     }
 
     pub(super) fn n_rows(&self) -> usize {
@@ -143,12 +144,12 @@ impl DmpMpc {
     }
 
     pub(super) fn final_active(&self) -> bool {
-        self.points[self.config.horizon] >= 1.0 && self.config.final_tolerance.is_finite()
+        self.ws.points[self.config.horizon] >= 1.0 && self.config.final_tolerance.is_finite()
     }
 
     /// The goal band's centre for DoF d: the nominal end clamped into the hard position limits.
     pub(super) fn final_target(&self, d: usize) -> f64 {
-        let end = self.reference[(self.config.horizon * self.dof + d) * 3];
+        let end = self.ws.reference[(self.config.horizon * self.dof + d) * 3];
         match &self.config.hard.position {
             Some((lo, hi)) => end.max(lo[d]).min(hi[d]),
             None => end,
@@ -162,16 +163,16 @@ impl DmpMpc {
     pub(super) fn fill_b(&mut self, current: &Sample) {
         let dof = self.dof;
         for d in 0..dof {
-            self.b[2 * d] = current.y[d] - self.reference[d * 3];
-            self.b[2 * d + 1] = current.yd[d] - self.reference[d * 3 + 1];
-            self.active[2 * d] = true;
-            self.active[2 * d + 1] = true;
+            self.ws.b[2 * d] = current.y[d] - self.ws.reference[d * 3];
+            self.ws.b[2 * d + 1] = current.yd[d] - self.ws.reference[d * 3 + 1];
+            self.ws.active[2 * d] = true;
+            self.ws.active[2 * d + 1] = true;
         }
         for r in 2 * dof..self.point_row(0) {
-            self.b[r] = 0.0;
-            self.active[r] = true;
+            self.ws.b[r] = 0.0;
+            self.ws.active[r] = true;
         }
-        for k in 0..self.points.len() {
+        for k in 0..self.ws.points.len() {
             let mut r = self.point_row(k);
             let with_soft = k <= self.config.horizon;
             for d in 0..dof {
@@ -183,17 +184,17 @@ impl DmpMpc {
                     };
                     for &order in orders {
                         let applies = k > 0 || order == Order::Acceleration;
-                        let nom = self.reference[(k * dof + d) * 3 + order.index()];
+                        let nom = self.ws.reference[(k * dof + d) * 3 + order.index()];
                         let (lo, hi) = match limits.get(order) {
                             Some((lo, hi)) => (lo[d], hi[d]),
                             None => (f64::NEG_INFINITY, f64::INFINITY),
                         };
                         let upper = applies && hi.is_finite();
                         let lower = applies && lo.is_finite();
-                        self.b[r] = if upper { hi - nom } else { 1.0 };
-                        self.b[r + 1] = if lower { nom - lo } else { 1.0 };
-                        self.active[r] = upper;
-                        self.active[r + 1] = lower;
+                        self.ws.b[r] = if upper { hi - nom } else { 1.0 };
+                        self.ws.b[r + 1] = if lower { nom - lo } else { 1.0 };
+                        self.ws.active[r] = upper;
+                        self.ws.active[r + 1] = lower;
                         r += 2;
                     }
                 }
@@ -203,12 +204,12 @@ impl DmpMpc {
         let tol = self.config.final_tolerance;
         let r = self.final_row();
         for d in 0..dof {
-            let nom = self.reference[(self.config.horizon * dof + d) * 3];
+            let nom = self.ws.reference[(self.config.horizon * dof + d) * 3];
             let target = self.final_target(d);
-            self.b[r + 2 * d] = if on { target + tol - nom } else { 1.0 };
-            self.b[r + 2 * d + 1] = if on { nom - target + tol } else { 1.0 };
-            self.active[r + 2 * d] = on;
-            self.active[r + 2 * d + 1] = on;
+            self.ws.b[r + 2 * d] = if on { target + tol - nom } else { 1.0 };
+            self.ws.b[r + 2 * d + 1] = if on { nom - target + tol } else { 1.0 };
+            self.ws.active[r + 2 * d] = on;
+            self.ws.active[r + 2 * d + 1] = on;
         }
     }
 
@@ -216,13 +217,13 @@ impl DmpMpc {
     pub(super) fn fill_gram(&mut self) {
         let w = self.window;
         let lambda = self.config.lambda;
-        self.gram.fill(0.0);
+        self.ws.gram.fill(0.0);
         for k in 1..=self.config.horizon {
-            let row = &self.basis[k * 3 * w..(k + 1) * 3 * w];
+            let row = &self.ws.basis[k * 3 * w..(k + 1) * 3 * w];
             let (pos, vel) = (&row[..w], &row[w..2 * w]);
             for j in 0..w {
                 for i in 0..=j {
-                    self.gram[j * w + i] +=
+                    self.ws.gram[j * w + i] +=
                         (1.0 - lambda) * pos[i] * pos[j] + lambda * vel[i] * vel[j];
                 }
             }
@@ -240,7 +241,7 @@ impl DmpMpc {
             for j in 0..w {
                 for i in 0..=j {
                     let ridge = if i == j { self.config.ridge } else { 0.0 };
-                    self.p_values.push(2.0 * (self.gram[j * w + i] + ridge));
+                    self.p_values.push(2.0 * (self.ws.gram[j * w + i] + ridge));
                 }
             }
         }
@@ -259,22 +260,22 @@ impl DmpMpc {
         self.a_values.clear();
         for d in 0..dof {
             for j in 0..w {
-                self.a_values.push(self.basis[j]);
-                self.a_values.push(self.basis[w + j]);
-                for k in 0..self.points.len() {
-                    let basis = &self.basis[k * 3 * w..(k + 1) * 3 * w];
+                self.a_values.push(self.ws.basis[j]);
+                self.a_values.push(self.ws.basis[w + j]);
+                for k in 0..self.ws.points.len() {
+                    let basis = &self.ws.basis[k * 3 * w..(k + 1) * 3 * w];
                     let mut r = self.point_row(k) + d * self.rows_per_point(k);
                     let soft: &[Order] = if k <= horizon { &self.soft_orders } else { &[] };
                     for &order in soft.iter().chain(&self.hard_orders) {
                         let a = basis[order.index() * w + j];
-                        self.a_values.push(if self.active[r] { a } else { 0.0 });
+                        self.a_values.push(if self.ws.active[r] { a } else { 0.0 });
                         self.a_values
-                            .push(if self.active[r + 1] { -a } else { 0.0 });
+                            .push(if self.ws.active[r + 1] { -a } else { 0.0 });
                         r += 2;
                     }
                 }
                 let a = if final_on {
-                    self.basis[horizon * 3 * w + j]
+                    self.ws.basis[horizon * 3 * w + j]
                 } else {
                     0.0
                 };
@@ -287,9 +288,10 @@ impl DmpMpc {
                 self.a_values.push(-1.0);
                 for k in 0..=horizon {
                     let r = self.point_row(k) + d * self.rows_per_point(k) + 2 * s;
-                    self.a_values.push(if self.active[r] { -1.0 } else { 0.0 });
                     self.a_values
-                        .push(if self.active[r + 1] { -1.0 } else { 0.0 });
+                        .push(if self.ws.active[r] { -1.0 } else { 0.0 });
+                    self.a_values
+                        .push(if self.ws.active[r + 1] { -1.0 } else { 0.0 });
                 }
             }
         }
@@ -324,7 +326,7 @@ impl DmpMpc {
             for _ in 0..w {
                 rowval.push(2 * d);
                 rowval.push(2 * d + 1);
-                for k in 0..self.points.len() {
+                for k in 0..self.ws.points.len() {
                     let per_point = self.rows_per_point(k);
                     let r = self.point_row(k) + d * per_point;
                     rowval.extend(r..r + per_point);
@@ -357,7 +359,7 @@ impl DmpMpc {
             .build()
             .ok()?;
         let cones = [ZeroConeT(2 * dof), NonnegativeConeT(m - 2 * dof)];
-        DefaultSolver::new(&p, &self.q, &a, &self.b, &cones, settings).ok()
+        DefaultSolver::new(&p, &self.q, &a, &self.ws.b, &cones, settings).ok()
     }
 
     /// Checks a solution against the hard limits, the final band and the initial state, by value.
@@ -365,13 +367,14 @@ impl DmpMpc {
         let (dof, w) = (self.dof, self.window);
         let horizon = self.config.horizon;
         let value = |k: usize, d: usize, order: Order| -> f64 {
-            let basis = &self.basis[(k * 3 + order.index()) * w..(k * 3 + order.index() + 1) * w];
+            let basis =
+                &self.ws.basis[(k * 3 + order.index()) * w..(k * 3 + order.index() + 1) * w];
             let delta: f64 = basis
                 .iter()
                 .zip(&solution[d * w..(d + 1) * w])
                 .map(|(a, x)| a * x)
                 .sum();
-            self.reference[(k * dof + d) * 3 + order.index()] + delta
+            self.ws.reference[(k * dof + d) * 3 + order.index()] + delta
         };
         let near = |v: f64, target: f64, tol: f64| {
             (v - target).abs() <= tol + CHECK_TOLERANCE * (1.0 + target.abs())
@@ -387,7 +390,7 @@ impl DmpMpc {
                     continue;
                 };
                 let first = if order == Order::Acceleration { 0 } else { 1 };
-                for k in first..self.points.len() {
+                for k in first..self.ws.points.len() {
                     let v = value(k, d, order);
                     if v > hi[d] + CHECK_TOLERANCE * (1.0 + hi[d].abs())
                         || v < lo[d] - CHECK_TOLERANCE * (1.0 + lo[d].abs())

@@ -8,7 +8,7 @@ const TAU: f64 = 5.0;
 const DT: f64 = 0.002;
 
 /// 3 DoF, 5 s at 500 Hz: a minimum-jerk reach, a reach with a bump, and a there-and-back bump.
-fn demo_dmp() -> Dmp {
+pub(super) fn demo_dmp() -> Dmp {
     let times: Vec<f64> = (0..=2500).map(|k| k as f64 * DT).collect();
     let values: Vec<Vec<f64>> = times
         .iter()
@@ -26,7 +26,7 @@ fn demo_dmp() -> Dmp {
     Dmp::fit(&times, &values, FitOptions::default()).unwrap()
 }
 
-fn limits(pos: [f64; 3], vel: [f64; 3], acc: [f64; 3]) -> Limits {
+pub(super) fn limits(pos: [f64; 3], vel: [f64; 3], acc: [f64; 3]) -> Limits {
     let sym = |v: [f64; 3]| Some((v.iter().map(|a| -a).collect(), v.to_vec()));
     Limits {
         position: sym(pos),
@@ -116,7 +116,7 @@ fn nominal_excess(dmp: &mut Dmp, limits: &Limits) -> [f64; 3] {
 }
 
 /// A far goal for DoF 0 (0.3 → 1.3) and the bump of DoF 2 (peak 0.2) against hard limits.
-fn far_goal_config() -> (Dmp, MpcConfig) {
+pub(super) fn far_goal_config() -> (Dmp, MpcConfig) {
     let mut dmp = demo_dmp();
     dmp.set_goal(&[1.3, 0.1, 0.0]);
     let mut hard = limits([1.0, 1.0, 0.15], [0.25, 0.5, 0.5], [1.0, 1.0, 1.0]);
@@ -515,20 +515,20 @@ fn objective(mpc: &DmpMpc) -> f64 {
     let (w, dof) = (mpc.window, mpc.dof);
     let mut cost = 0.0;
     for d in 0..dof {
-        let z = &mpc.x[d * w..(d + 1) * w];
+        let z = &mpc.ws.x[d * w..(d + 1) * w];
         for i in 0..w {
             for j in 0..w {
                 let g = if i <= j {
-                    mpc.gram[j * w + i]
+                    mpc.ws.gram[j * w + i]
                 } else {
-                    mpc.gram[i * w + j]
+                    mpc.ws.gram[i * w + j]
                 };
                 cost += z[i] * g * z[j];
             }
             cost += mpc.config.ridge * z[i] * z[i];
         }
     }
-    cost + mpc.config.slack_weight * mpc.x[dof * w..].iter().map(|s| s * s).sum::<f64>()
+    cost + mpc.config.slack_weight * mpc.ws.x[dof * w..].iter().map(|s| s * s).sum::<f64>()
 }
 
 /// The active-set optimum is clarabel's, on every plan of a motion with active hard and
