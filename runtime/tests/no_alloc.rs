@@ -299,3 +299,54 @@ fn the_loop_refilling_one_record_allocates_nothing() {
         "a joint limit binds by the end (the active-set path ran)"
     );
 }
+
+/// The spread DMP-MPC replans (a plan predicted and prepared a part per tick, used at the replan
+/// tick) allocate nothing after the first plan and the first preparation: a DMP-MPC source with
+/// a velocity limit the nominal breaks, 1000 ticks, every replan but none from scratch.
+#[test]
+fn spread_replans_allocate_nothing() {
+    use taskc_runtime::dmp::{Dmp, DmpMpc, FitOptions, Limits, MpcConfig};
+    use taskc_runtime::phase::{Canonical, DurationLaw};
+    use taskc_runtime::reference::{DmpMpcSource, RefSample, Reference, shared_clock};
+    let _alone = ALONE.lock().unwrap_or_else(|e| e.into_inner());
+    let times: Vec<f64> = (0..=1000).map(|k| k as f64 * 0.002).collect();
+    let values: Vec<Vec<f64>> = times
+        .iter()
+        .map(|t| {
+            let s = t / 2.0;
+            vec![
+                10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5),
+                0.1 * s,
+            ]
+        })
+        .collect();
+    let dmp = Dmp::fit(&times, &values, FitOptions::default()).unwrap();
+    let config = MpcConfig {
+        hard: Limits {
+            velocity: Some((vec![-0.6, -1.0], vec![0.6, 1.0])),
+            ..Limits::default()
+        },
+        final_tolerance: f64::INFINITY,
+        ..MpcConfig::default()
+    };
+    let clock = shared_clock(Canonical::Forward, 4.0, DurationLaw::Constant);
+    let mut source = DmpMpcSource::new(DmpMpc::new(dmp, config).unwrap(), clock, 0, false);
+    let mut out = RefSample::zeros(2);
+    let mut t = 0.0;
+    // Past the first plan and the first preparation (their buffers are sized on first use).
+    for _ in 0..30 {
+        source.sample(t, &mut out);
+        t += 0.002;
+    }
+    let prepared = source.mpc().prepared_plans();
+    ALLOCATIONS.store(0, Ordering::Relaxed);
+    counting(true);
+    for _ in 0..1000 {
+        source.sample(t, &mut out);
+        t += 0.002;
+    }
+    counting(false);
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 0);
+    assert_eq!(source.mpc().prepared_plans() - prepared, 40);
+    assert_eq!(source.failures(), 0);
+}

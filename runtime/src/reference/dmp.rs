@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use nalgebra::UnitQuaternion;
 
-use super::clock::{SharedClock, lock};
+use super::clock::{PhaseClock, SharedClock, lock};
 use super::{RefSample, Reference};
 use crate::dmp::{Dmp, DmpMpc, MpcStatus, QuatDmp, Sample};
 
@@ -89,6 +89,14 @@ impl Reference for DmpSource {
 /// Replanning starts from the plan's own state at the current phase, so the reference is
 /// continuous across replans. A failed plan keeps the previous one and is counted
 /// ([`DmpMpcSource::failures`]).
+///
+/// **Spread replans.** On the 16 ticks (`PREPARE_TICKS`) before a replan the source predicts the
+/// replan's phase, τ and state (a copy of the clock stepped tick by tick at the last tick's
+/// period, no tracking error reported after this tick; the state is the current plan's there)
+/// and prepares that plan a part per tick ([`DmpMpc::prepare`]). The replan uses the prepared
+/// parts only if its inputs are the predicted ones bit for bit, so the reference is the same as
+/// planning at the replan tick; a wrong prediction (the duration law changed τ, a goal change)
+/// costs the replan tick the whole plan, as without the spread.
 #[derive(Debug)]
 pub struct DmpMpcSource {
     mpc: DmpMpc,
@@ -96,8 +104,43 @@ pub struct DmpMpcSource {
     offset: usize,
     from_state: bool,
     last_plan: Option<f64>,
+    /// The time of the last distinct tick and the period before it.
+    last_t: Option<f64>,
+    period: f64,
     current: Sample,
+    /// The plan's state at the predicted replan.
+    predicted: Sample,
+    spread: bool,
     last_status: Option<MpcStatus>,
+}
+
+/// Ticks before a replan on which its plan is predicted and prepared (a part per tick: 10 parts
+/// for a 3-DoF plan of 59 points, the rest re-checks the prediction and re-prepares if it moved).
+pub(crate) const PREPARE_TICKS: usize = 16;
+
+/// The phase and τ of the next replan if the clock goes on stepping every `period` from `t`
+/// with no tracking error reported after this tick; None if that replan is more than
+/// [`PREPARE_TICKS`] ticks away.
+fn predict_replan(
+    clock: &PhaseClock,
+    t: f64,
+    period: f64,
+    last: f64,
+    step: f64,
+) -> Option<(f64, f64)> {
+    if !(period > 0.0 && period.is_finite()) {
+        return None;
+    }
+    let mut c = clock.clone();
+    let mut tk = t;
+    for _ in 0..PREPARE_TICKS {
+        tk += period;
+        c.advance_to(tk);
+        if tk - last >= step - 1e-9 {
+            return Some((c.phase.x, c.duration.tau));
+        }
+    }
+    None
 }
 
 impl DmpMpcSource {
@@ -110,9 +153,19 @@ impl DmpMpcSource {
             offset,
             from_state,
             last_plan: None,
+            last_t: None,
+            period: 0.0,
             current: Sample::zeros(dof),
+            predicted: Sample::zeros(dof),
+            spread: true,
             last_status: None,
         }
+    }
+
+    /// Turns the spread replans on (default) or off (every plan at its replan tick, for
+    /// comparisons; the reference is the same).
+    pub fn set_spread(&mut self, on: bool) {
+        self.spread = on;
     }
 
     /// Plans that failed and kept the previous plan.
@@ -123,6 +176,11 @@ impl DmpMpcSource {
     /// The status of the last plan.
     pub fn last_status(&self) -> Option<MpcStatus> {
         self.last_status
+    }
+
+    /// The MPC (read only: its counters, [`DmpMpc::prepared_plans`]).
+    pub fn mpc(&self) -> &DmpMpc {
+        &self.mpc
     }
 
     /// The MPC (goal changes go through its nominal DMP).
@@ -142,23 +200,50 @@ impl Reference for DmpMpcSource {
     }
 
     fn sample(&mut self, t: f64, out: &mut RefSample) {
-        let (x, xd, xdd, tau) = {
+        let step = self.mpc.config().step;
+        let (x, xd, xdd, tau, next) = {
             let mut clock = lock(&self.clock);
             clock.advance_to(t);
+            // The period that predicted this tick is kept (measured where the time's grid is
+            // finest, from t = 0, it is the controller's own increment); else it is measured.
+            if let Some(last) = self.last_t.filter(|&last| t > last)
+                && last + self.period != t
+            {
+                self.period = t - last;
+            }
+            let next = match self.last_plan {
+                Some(last) if self.spread && self.last_t != Some(t) => {
+                    predict_replan(&clock, t, self.period, last, step)
+                }
+                _ => None,
+            };
             (
                 clock.phase.x,
                 clock.phase.xd,
                 clock.phase.xdd,
                 clock.duration.tau,
+                next,
             )
         };
-        let step = self.mpc.config().step;
+        self.last_t = Some(t);
         let due = self.last_plan.is_none_or(|last| t - last >= step - 1e-9);
         if due {
             // The plan's own state at x (the nominal before the first plan).
             self.mpc.eval(x, 1.0 / tau, 0.0, &mut self.current);
             self.last_status = Some(self.mpc.plan(x, tau, &self.current));
             self.last_plan = Some(t);
+        } else if let Some((xr, taur)) = next {
+            let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+            let prepared = self
+                .mpc
+                .prepared_for()
+                .is_some_and(|(px, pt)| same(px, xr) && same(pt, taur));
+            if !prepared {
+                // The state the replan will start from: the current plan's at the predicted x.
+                self.mpc.eval(xr, 1.0 / taur, 0.0, &mut self.predicted);
+                self.mpc.prepare(xr, taur, &self.predicted);
+            }
+            self.mpc.prepare_part();
         }
         self.mpc.eval(x, xd, xdd, &mut self.current);
         out.value.fill(0.0);
@@ -371,6 +456,74 @@ mod tests {
         );
         assert!(fastest <= 0.6 + 1e-6, "MPC reference at {fastest} m/s");
         assert_eq!(s.failures(), 0);
+    }
+
+    /// Two DMP-MPC sources on two clocks under `law`, spread replans off and on, ticked with
+    /// the controller's accumulated time; `error(k)` is the tracking error reported on tick k
+    /// (after sampling, as the controller does). Their references must agree bit for bit on
+    /// every tick; returns (replans, replans that used prepared parts).
+    fn spread_against_at_once(law: DurationLaw, error: impl Fn(usize) -> f64) -> (u64, u64) {
+        use crate::dmp::{Limits, MpcConfig};
+        let config = MpcConfig {
+            hard: Limits {
+                velocity: Some((vec![-0.6, -10.0], vec![0.6, 10.0])),
+                ..Limits::default()
+            },
+            final_tolerance: f64::INFINITY,
+            ..MpcConfig::default()
+        };
+        let source = |spread: bool| {
+            let clock = shared_clock(Canonical::Forward, 2.0, law);
+            let mpc = crate::dmp::DmpMpc::new(line_dmp(), config.clone()).unwrap();
+            let mut s = DmpMpcSource::new(mpc, Arc::clone(&clock), 1, false);
+            s.set_spread(spread);
+            (s, clock)
+        };
+        let ((mut a, clock_a), (mut b, clock_b)) = (source(false), source(true));
+        let (mut ra, mut rb) = (RefSample::zeros(3), RefSample::zeros(3));
+        let mut t = 0.0;
+        for k in 0..1500 {
+            a.sample(t, &mut ra);
+            b.sample(t, &mut rb);
+            for (u, v) in [
+                (&ra.value, &rb.value),
+                (&ra.rate, &rb.rate),
+                (&ra.accel, &rb.accel),
+            ] {
+                let bits = |w: &Vec<f64>| w.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(u), bits(v), "tick {k}");
+            }
+            for clock in [&clock_a, &clock_b] {
+                lock(clock).report_error(error(k));
+            }
+            t += 0.002;
+        }
+        assert_eq!(lock(&clock_a).duration, lock(&clock_b).duration);
+        assert_eq!(a.mpc().prepared_plans(), 0);
+        assert_eq!(a.mpc().solves(), b.mpc().solves());
+        (b.mpc().solves() + b.failures(), b.mpc().prepared_plans())
+    }
+
+    #[test]
+    fn spread_replans_give_the_reference_of_replans_at_once() {
+        // Constant τ: every replan but the first is predicted (3 s at 500 Hz, one per 50 ms;
+        // the phase ends at 2 s, and the points past it repeat the goal), also those at the
+        // times where the clock's increments round differently (0.25, 0.5, 1, 2 s).
+        let (replans, prepared) = spread_against_at_once(DurationLaw::Constant, |_| 0.0);
+        assert_eq!((replans, prepared), (60, 59));
+        // A stretching τ: while the error is above the threshold τ moves in a way the
+        // prediction does not foresee and those replans are computed at once; once it relaxes
+        // back the prediction holds again.
+        let law = DurationLaw::Stretch {
+            gain: 5.0,
+            threshold: 0.01,
+            relax: 0.5,
+            max_factor: 4.0,
+        };
+        let lagging = |k: usize| if (200..400).contains(&k) { 0.05 } else { 0.0 };
+        let (replans, prepared) = spread_against_at_once(law, lagging);
+        assert!(prepared < replans - 5, "{prepared} of {replans}");
+        assert!(prepared > replans / 2, "{prepared} of {replans}");
     }
 
     #[test]
