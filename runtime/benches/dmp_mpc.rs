@@ -7,7 +7,9 @@
 //! (x advances by T_s/τ, the "robot" follows the plan exactly), wrapping to the start at the end.
 //! After criterion, a plain pass times every plan of 10 full motions and prints the median, p99
 //! and max, how many calls kept the last plan and how many needed clarabel; a second pass does
-//! one motion with the active-set solver off (clarabel alone) for comparison.
+//! one motion with the active-set solver off (clarabel alone) for comparison. A third pass
+//! prepares each plan ahead ([`DmpMpc::prepare`], as `DmpMpcSource` does on the ticks before a
+//! replan) and times every part ([`DmpMpc::prepare_part`]) and the plan call that uses them.
 //!
 //! `cargo bench -p taskc-runtime --bench dmp_mpc`
 
@@ -114,6 +116,45 @@ fn plain_pass(label: &str, active_set: bool, calls: usize) {
     );
 }
 
+/// Times the parts of `calls` plans prepared ahead, and the plan calls that use them.
+fn prepared_pass(calls: usize) {
+    let mut l = Loop::new(true);
+    let (mut parts, mut plans) = (Vec::new(), Vec::with_capacity(calls));
+    for _ in 0..calls {
+        l.mpc.eval(l.x, 1.0 / TAU, 0.0, &mut l.current);
+        l.mpc.prepare(l.x, TAU, &l.current);
+        loop {
+            let t = Instant::now();
+            let more = l.mpc.prepare_part();
+            if !more {
+                break;
+            }
+            parts.push(t.elapsed().as_secs_f64() * 1e6);
+        }
+        let t = Instant::now();
+        l.step();
+        plans.push(t.elapsed().as_secs_f64() * 1e6);
+    }
+    let stats = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+        format!(
+            "median {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+            at(0.5),
+            at(0.99),
+            at(1.0)
+        )
+    };
+    println!(
+        "prepared ahead: {} parts ({}), {} plans using them ({}, {} used)",
+        parts.len(),
+        stats(&mut parts),
+        calls,
+        stats(&mut plans),
+        l.mpc.prepared_plans()
+    );
+}
+
 fn bench(c: &mut Criterion) {
     let mut l = Loop::new(true);
     c.bench_function("dmp_mpc/plan_3dof_h10_active", |b| {
@@ -121,6 +162,7 @@ fn bench(c: &mut Criterion) {
     });
     plain_pass("plan (active set)", true, 10 * 101);
     plain_pass("plan (clarabel alone)", false, 101);
+    prepared_pass(10 * 101);
 }
 
 criterion_group!(benches, bench);
