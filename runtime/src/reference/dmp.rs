@@ -114,7 +114,7 @@ pub struct DmpMpcSource {
     last_status: Option<MpcStatus>,
 }
 
-/// Ticks before a replan on which its plan is predicted and prepared (a part per tick: 10 parts
+/// Ticks before a replan on which its plan is predicted and prepared (a part per tick: 9 parts
 /// for a 3-DoF plan of 59 points, the rest re-checks the prediction and re-prepares if it moved).
 pub(crate) const PREPARE_TICKS: usize = 16;
 
@@ -128,7 +128,10 @@ fn predict_replan(
     last: f64,
     step: f64,
 ) -> Option<(f64, f64)> {
-    if !(period > 0.0 && period.is_finite()) {
+    // Far from the replan (more than the ticks prepared, with a tick to spare) nothing is stepped.
+    if !(period > 0.0 && period.is_finite())
+        || last + step - t > (PREPARE_TICKS + 1) as f64 * period
+    {
         return None;
     }
     let mut c = clock.clone();

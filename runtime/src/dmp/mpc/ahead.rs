@@ -86,7 +86,7 @@ impl DmpMpc {
 
     /// Computes the next part of the prepared plan; false when there is none to compute (nothing
     /// prepared, or every part done). A part is the nominal at up to 20 points, b and the row
-    /// activity, the Gram block, the factor, one DoF's active-set solve, or the check.
+    /// activity, the Gram block and the factor, one DoF's active-set solve, or the check.
     pub fn prepare_part(&mut self) -> bool {
         let Some(mut plan) = self.ahead.plan else {
             return false;

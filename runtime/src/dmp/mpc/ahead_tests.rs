@@ -76,7 +76,7 @@ fn a_prepared_plan_is_the_plan_at_once_bit_for_bit() {
     let mut used = 0;
     for i in 1..=(1.0 / dx) as usize + 2 {
         let x = (i as f64 * dx).min(1.0);
-        // Every count of parts: none, some, all (10 for 3 DoF and 59 points), more.
+        // Every count of parts: none, some, all (9 for 3 DoF and 59 points), more.
         let parts = i % 11;
         used += usize::from(plan_both(&mut a, &mut b, x, TAU, None, parts));
     }
@@ -182,4 +182,21 @@ fn preparing_needs_no_wider_window_and_a_plain_dmp_works_too() {
     let mut b = DmpMpc::new(demo_dmp(), config).unwrap();
     plan_both(&mut a, &mut b, 0.0, TAU, None, 0);
     assert!(plan_both(&mut a, &mut b, 0.5, TAU, None, 8));
+}
+
+#[test]
+fn the_finiteness_check_finds_every_non_finite_value() {
+    use super::plan::all_finite;
+    let mut v: Vec<f64> = (0..23).map(|i| (i as f64 - 11.0) * 1e300).collect();
+    v.push(-0.0);
+    v.push(f64::MIN_POSITIVE);
+    assert!(all_finite(&v) && all_finite(&[]));
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for i in 0..v.len() {
+            let mut w = v.clone();
+            w[i] = bad;
+            assert!(!all_finite(&w), "{bad} at {i}");
+            assert!(!all_finite(&w[i..=i]));
+        }
+    }
 }

@@ -90,8 +90,8 @@
 //! τ is an argument of every call; the robot's current ẏ is what it is, whatever the new τ.
 //!
 //! **Parts and plans prepared ahead.** A plan is a fixed sequence of parts (`plan.rs`: the
-//! nominal at 20 points at a time, the rows, the Gram block, the factor, one DoF's active-set
-//! solve each, the check). [`DmpMpc::plan`] runs them all; [`DmpMpc::prepare`] and
+//! nominal at 20 points at a time, the rows, the Gram block and the factor, one DoF's
+//! active-set solve each, the check). [`DmpMpc::plan`] runs them all; [`DmpMpc::prepare`] and
 //! [`DmpMpc::prepare_part`] run them one call at a time, on earlier ticks, for predicted inputs,
 //! in buffers of their own, and [`DmpMpc::plan`] uses them only for the same inputs bit for bit
 //! (`ahead.rs`), so the plan is the same either way.

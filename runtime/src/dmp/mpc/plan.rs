@@ -74,10 +74,8 @@ pub(super) enum Stage {
     Points(usize),
     /// Finiteness, b and the row activity.
     Rows,
-    /// The Gram block.
+    /// The Gram block, then for the active set G, its factor and the basis rows' norms.
     Gram,
-    /// G, its factor and the basis rows' norms (active set only).
-    Factor,
     /// The active-set solve of DoF d.
     Solve(usize),
     /// The check of the active set's solution.
@@ -104,6 +102,23 @@ pub(super) enum NotBegun {
     Failed(MpcFailure),
     /// The window would have to grow (only when the caller does not allow it).
     NeedsResize,
+}
+
+/// Whether every value is finite: v·0 is ±0 for a finite v and NaN otherwise, and a NaN stays
+/// in a sum. Four independent sums, so that the loop vectorizes (the check was ~28 k
+/// instructions of a Table 3.3 plan as `iter().all(is_finite)`).
+pub(super) fn all_finite(values: &[f64]) -> bool {
+    let mut lanes = [0.0_f64; 4];
+    let chunks = values.chunks_exact(4);
+    for (lane, v) in lanes.iter_mut().zip(chunks.remainder()) {
+        *lane += v * 0.0;
+    }
+    for c in chunks {
+        for (lane, v) in lanes.iter_mut().zip(c) {
+            *lane += v * 0.0;
+        }
+    }
+    lanes.iter().all(|l| *l == 0.0)
 }
 
 impl Plan {
@@ -189,13 +204,7 @@ impl DmpMpc {
                 }
             }
             Stage::Rows => {
-                let finite = self
-                    .ws
-                    .basis
-                    .iter()
-                    .chain(&self.ws.reference)
-                    .all(|v| v.is_finite());
-                if finite {
+                if all_finite(&self.ws.basis) && all_finite(&self.ws.reference) {
                     self.fill_b(current);
                     Stage::Gram
                 } else {
@@ -205,12 +214,11 @@ impl DmpMpc {
             Stage::Gram => {
                 self.fill_gram();
                 if self.use_active_set {
-                    Stage::Factor
+                    self.factor()
                 } else {
                     Stage::Done(Outcome::Clarabel)
                 }
             }
-            Stage::Factor => self.factor(),
             Stage::Solve(d) => {
                 self.build_rows(d);
                 let ws = &mut self.ws;
