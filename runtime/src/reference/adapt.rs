@@ -149,15 +149,24 @@ impl Reference for PositionGoal {
 pub struct Function {
     /// The expressions compiled together (shared subexpressions once, constants folded).
     tape: Tape,
-    scale: f64,
+    /// Per expression, the factor that turns its values into SI.
+    scales: Vec<f64>,
 }
 
 impl Function {
     /// `exprs` has one entry per compact row; `scale` turns the values into SI.
     pub fn new(exprs: Vec<Expr>, scale: f64) -> Self {
+        let scales = vec![scale; exprs.len()];
+        Function::with_scales(exprs, scales)
+    }
+
+    /// [`Function::new`] with a scale per expression (the blocks of a pose in their units);
+    /// a missing scale is 1.
+    pub fn with_scales(exprs: Vec<Expr>, mut scales: Vec<f64>) -> Self {
+        scales.resize(exprs.len(), 1.0);
         Function {
             tape: Tape::new(&exprs),
-            scale,
+            scales,
         }
     }
 }
@@ -166,10 +175,10 @@ impl Reference for Function {
     fn sample(&mut self, t: f64, out: &mut RefSample) {
         self.tape.eval(t);
         for k in 0..self.tape.len().min(out.value.len()) {
-            let j = self.tape.output(k);
-            out.value[k] = j.v * self.scale;
-            out.rate[k] = j.d * self.scale;
-            out.accel[k] = j.dd * self.scale;
+            let (j, scale) = (self.tape.output(k), self.scales[k]);
+            out.value[k] = j.v * scale;
+            out.rate[k] = j.d * scale;
+            out.accel[k] = j.dd * scale;
         }
     }
 }

@@ -85,6 +85,46 @@ impl Synth<'_> {
             Source::Blocks {
                 position,
                 orientation,
+            } if matches!(**position, Source::Function { .. })
+                && matches!(**orientation, Source::Function { .. })
+                && Self::rows(t, Which::Linear).is_some()
+                && Self::rows(t, Which::Angular).is_some() =>
+            {
+                // Two `fn(t)` blocks: one tape for both, so what they share (a path's s(t)) is
+                // computed once. The same operations on the same inputs give the same values
+                // as two tapes, and one Scatter over both blocks' rows the same sample as
+                // `Blocks` of two.
+                let (mut exprs, mut scales, mut rows) = (Vec::new(), Vec::new(), Vec::new());
+                let mut fits = true;
+                for (block, which) in [(position, Which::Linear), (orientation, Which::Angular)] {
+                    let Source::Function { body, si_scale, .. } = &**block else {
+                        continue;
+                    };
+                    let block_rows = Self::rows(t, which).unwrap_or_default();
+                    let e: Vec<ir::Expr> = match body {
+                        ir::FnBody::Scalar(e) => vec![e.clone(); block_rows.len().max(1)],
+                        ir::FnBody::Vector(v) => v.clone(),
+                    };
+                    fits &= e.len() == block_rows.len();
+                    scales.extend(std::iter::repeat_n(*si_scale, e.len()));
+                    exprs.extend(e);
+                    rows.extend(block_rows);
+                }
+                if !fits {
+                    // A block whose values do not fit its axes: each block's own diagnostic.
+                    let p = self.source(t, position, full, Which::Linear);
+                    let o = self.source(t, orientation, full, Which::Angular);
+                    return Some(Box::new(reference::Blocks::new(p?, o?)));
+                }
+                Some(Box::new(reference::Scatter::new(
+                    Box::new(reference::Function::with_scales(exprs, scales)),
+                    rows,
+                    full,
+                )))
+            }
+            Source::Blocks {
+                position,
+                orientation,
             } => {
                 let p = self.source(t, position, full, Which::Linear);
                 let o = self.source(t, orientation, full, Which::Angular);
