@@ -296,6 +296,23 @@ fn gram_schmidt_step<const N: usize>(
     }
 }
 
+/// Whether rows `start..start + m` of the `(Σm) × n` column-major `j_aug` are the n unit vectors
+/// in order (`m = n`, row k = e_k exactly).
+fn identity_rows(j_aug: &DMatrix<f64>, start: usize, m: usize) -> bool {
+    let (total, n) = (j_aug.nrows(), j_aug.ncols());
+    m == n
+        && j_aug
+            .as_slice()
+            .chunks_exact(total)
+            .enumerate()
+            .all(|(c, col)| {
+                col[start..start + m]
+                    .iter()
+                    .enumerate()
+                    .all(|(k, &v)| v == if k == c { 1.0 } else { 0.0 })
+            })
+}
+
 /// `P ← P − a·b·bᵀ` on an `n × n` column-major block, as nalgebra's `ger` rounds it:
 /// `P[i, j] ← ((−a·b_j)·b_i) + P[i, j]`. `N` as in [`gram_schmidt_step`].
 #[inline(never)]
@@ -617,6 +634,27 @@ impl ProjectorWorkspace {
                 }
                 let from = r;
                 let start = self.task_start[j];
+                if j == i
+                    && a == 0.0
+                    && p + 1 == list.len()
+                    && !weighted
+                    && identity_rows(j_aug, start, self.task_sizes[j])
+                {
+                    // Task i's own rows last, with weight 0 (they leave P_i as it is), and they
+                    // are the n unit vectors (a joint task on every joint): they span the whole
+                    // space, so the walk would keep exactly the n − r directions left (every
+                    // remaining residual is far above eps: their squares sum to n − r). That is
+                    // task i's rank, without the walk; no later walk reuses these directions.
+                    *rank += n - r;
+                    self.spans[p] = Span {
+                        task: j,
+                        from: r,
+                        to: r,
+                        whole: false,
+                    };
+                    self.walked = p + 1;
+                    break 'tasks;
+                }
                 let mut whole = true;
                 for row in start..start + self.task_sizes[j] {
                     if r == n {

@@ -745,3 +745,55 @@ fn few_row_tasks_on_many_joints_match_the_algorithm_as_written() {
         }
     }
 }
+
+#[test]
+fn a_last_task_on_every_joint_has_the_rank_and_projector_of_the_full_walk() {
+    // The walk skips the own rows of a task whose rows are the n unit vectors (a joint task on
+    // every joint), last in its list with weight 0: its rank is n − r. The same rows permuted
+    // are walked row by row; both must give the same ranks and the same projectors, for
+    // higher tasks of full and deficient rank and for 2–3 levels.
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let unit = identity();
+    let mut permuted = DMatrix::zeros(N, N);
+    for k in 0..N {
+        permuted[(k, (k + 3) % N)] = 1.0;
+    }
+    for case in 0..40 {
+        let m0 = 1 + case % 7;
+        let mut top = random_matrix(&mut rng, m0, N);
+        if case % 3 == 0 && m0 > 1 {
+            // A dependent row: the top task has rank m0 − 1.
+            let r0 = top.row(0).into_owned();
+            top.row_mut(m0 - 1).copy_from(&(r0 * 2.0));
+        }
+        let levels = 2 + case % 2;
+        let mut sizes = vec![m0];
+        let mut rows = vec![top];
+        if levels == 3 {
+            sizes.push(2);
+            rows.push(random_matrix(&mut rng, 2, N));
+        }
+        sizes.push(N);
+        let stack = |last: &DMatrix<f64>| {
+            let total: usize = sizes.iter().sum();
+            let mut j = DMatrix::zeros(total, N);
+            let mut at = 0;
+            for r in rows.iter().chain(std::iter::once(last)) {
+                j.rows_mut(at, r.nrows()).copy_from(r);
+                at += r.nrows();
+            }
+            j
+        };
+        let a = strict_chain(levels);
+        let skipped = project(&stack(&unit), &sizes, &a);
+        let walked = project(&stack(&permuted), &sizes, &a);
+        assert_eq!(skipped.ranks, walked.ranks, "case {case}");
+        let last = levels - 1;
+        let above: usize = walked.ranks[..last].iter().sum();
+        assert_eq!(skipped.ranks[last], N - above, "case {case}");
+        assert_eq!(
+            skipped.p, walked.p,
+            "case {case}: the projectors bit for bit"
+        );
+    }
+}
