@@ -300,17 +300,17 @@ fn gram_schmidt_step<const N: usize>(
 /// in order (`m = n`, row k = e_k exactly).
 fn identity_rows(j_aug: &DMatrix<f64>, start: usize, m: usize) -> bool {
     let (total, n) = (j_aug.nrows(), j_aug.ncols());
-    m == n
-        && j_aug
-            .as_slice()
-            .chunks_exact(total)
-            .enumerate()
-            .all(|(c, col)| {
-                col[start..start + m]
-                    .iter()
-                    .enumerate()
-                    .all(|(k, &v)| v == if k == c { 1.0 } else { 0.0 })
-            })
+    if m != n {
+        return false;
+    }
+    let s = j_aug.as_slice();
+    for c in 0..n {
+        let col = &s[c * total + start..c * total + start + m];
+        if col[c] != 1.0 || col[..c].iter().chain(&col[c + 1..]).any(|&v| v != 0.0) {
+            return false;
+        }
+    }
+    true
 }
 
 /// `P ← P − a·b·bᵀ` on an `n × n` column-major block, as nalgebra's `ger` rounds it:
@@ -321,7 +321,14 @@ fn subtract_outer<const N: usize>(n: usize, a: f64, b: &[f64], block: &mut [f64]
     let b = &b[..n];
     for (col, &bj) in block[..n * n].chunks_exact_mut(n).zip(b) {
         let s = -a * bj;
-        for (p, &bi) in col.iter_mut().zip(b) {
+        // In pairs: the compiler then vectorizes down the column (each entry its own sum).
+        let mut pairs = col.chunks_exact_mut(2);
+        let mut bs = b.chunks_exact(2);
+        for (p, bi) in (&mut pairs).zip(&mut bs) {
+            p[0] += s * bi[0];
+            p[1] += s * bi[1];
+        }
+        for (p, &bi) in pairs.into_remainder().iter_mut().zip(bs.remainder()) {
             *p += s * bi;
         }
     }
@@ -561,8 +568,9 @@ impl ProjectorWorkspace {
             }
         };
 
-        // X = Lᵀ·Jᵀ, column by column.
-        for row in 0..total {
+        // X = Lᵀ·Jᵀ, column by column, with a weighting; without one, a row of X is row k of J,
+        // copied when the walk reaches it (`keep`): most rows of a long list are never walked.
+        for row in (0..total).filter(|_| weighted) {
             let x = &mut self.x.as_mut_slice()[row * n..(row + 1) * n];
             let j_row = j_aug.as_slice()[row..].iter().step_by(total);
             for (xc, &j) in x.iter_mut().zip(j_row) {
@@ -661,7 +669,7 @@ impl ProjectorWorkspace {
                         whole = false;
                         break;
                     }
-                    self.keep(row, a, j == i, eps, &mut r, rank);
+                    self.keep(j_aug, weighted, row, a, j == i, eps, &mut r, rank);
                 }
                 self.spans[p] = Span {
                     task: j,
@@ -740,9 +748,30 @@ impl ProjectorWorkspace {
 
     /// Alg. 2, one step of modified Gram–Schmidt (with one re-orthogonalization pass): keeps
     /// row `row` of weight `a` as direction `r` when its residual exceeds `eps`.
-    fn keep(&mut self, row: usize, a: f64, own: bool, eps: f64, r: &mut usize, rank: &mut usize) {
+    #[allow(clippy::too_many_arguments)]
+    fn keep(
+        &mut self,
+        j_aug: &DMatrix<f64>,
+        weighted: bool,
+        row: usize,
+        a: f64,
+        own: bool,
+        eps: f64,
+        r: &mut usize,
+        rank: &mut usize,
+    ) {
         let n = self.n;
-        let x = &self.x.as_slice()[row * n..(row + 1) * n];
+        let x = &mut self.x.as_mut_slice()[row * n..(row + 1) * n];
+        if !weighted {
+            let total = j_aug.nrows();
+            for (xc, &j) in x
+                .iter_mut()
+                .zip(j_aug.as_slice()[row..].iter().step_by(total))
+            {
+                *xc = j;
+            }
+        }
+        let x = &*x;
         let (v, b) = (self.v.as_mut_slice(), self.b.as_mut_slice());
         if by_size!(n, gram_schmidt_step(n, x, v, b, *r, eps)) {
             self.kept_a[*r] = a;
