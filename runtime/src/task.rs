@@ -78,27 +78,27 @@ impl FrameState {
     /// Recomputes twist and the log-space quantities from `pose`, `jacobian` and `qd`, without
     /// allocating.
     pub fn update_derived(&mut self, qd: &[f64]) {
+        // On the 6-row columns as slices (the same sums in the same order).
         self.twist.fill(0.0);
-        for (j, &v) in qd.iter().enumerate() {
-            for r in 0..6 {
-                self.twist[r] += self.jacobian[(r, j)] * v;
+        for (col, &v) in self.jacobian.as_slice().chunks_exact(6).zip(qd) {
+            for (t, &jr) in self.twist.iter_mut().zip(col) {
+                *t += jr * v;
             }
         }
         self.eta = quat::log(&(self.pose.rotation * self.orientation0.inverse()));
         let inv: Matrix3<f64> = quat::eta_rate_from_omega(&self.eta);
         let omega = Vector3::new(self.twist[3], self.twist[4], self.twist[5]);
         self.eta_rate = inv * omega;
-        for j in 0..self.jacobian.ncols() {
-            let w = Vector3::new(
-                self.jacobian[(3, j)],
-                self.jacobian[(4, j)],
-                self.jacobian[(5, j)],
-            );
-            let e = inv * w;
-            for r in 0..3 {
-                self.log_jacobian[(r, j)] = self.jacobian[(r, j)];
-                self.log_jacobian[(r + 3, j)] = e[r];
-            }
+        let columns = self.jacobian.as_slice().chunks_exact(6);
+        for (to, col) in self
+            .log_jacobian
+            .as_mut_slice()
+            .chunks_exact_mut(6)
+            .zip(columns)
+        {
+            let e = inv * Vector3::new(col[3], col[4], col[5]);
+            to[..3].copy_from_slice(&col[..3]);
+            to[3..].copy_from_slice(e.as_slice());
         }
     }
 
@@ -232,7 +232,9 @@ impl TaskModel for CartesianPose {
         xi_dot.copy_from_slice(f.log_pose_rate().as_slice());
     }
     fn jacobian(&self, s: &Snapshot<'_>, out: &mut DMatrix<f64>) {
-        out.copy_from(&s.frames[self.frame].log_jacobian);
+        // As slices (same shape, both column-major): a memcpy, not nalgebra's generic copy.
+        out.as_mut_slice()
+            .copy_from_slice(s.frames[self.frame].log_jacobian.as_slice());
     }
 }
 
@@ -265,7 +267,9 @@ impl TaskModel for PhysicalCartesianPose {
         xi_dot.copy_from_slice(v.log_pose_rate().as_slice());
     }
     fn jacobian(&self, s: &Snapshot<'_>, out: &mut DMatrix<f64>) {
-        out.copy_from(&s.frames[self.frame].log_jacobian);
+        // As slices (same shape, both column-major): a memcpy, not nalgebra's generic copy.
+        out.as_mut_slice()
+            .copy_from_slice(s.frames[self.frame].log_jacobian.as_slice());
     }
 }
 
