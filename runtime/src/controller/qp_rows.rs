@@ -26,7 +26,7 @@ impl Controller {
                         buf.projected[(r, c)] = acc;
                     }
                 }
-            } else if buf.h_ready && buf.jacobian_ready {
+            } else if buf.h_ready && buf.jacobian_ready && buf.m > 0 {
                 // A constant J̃ (written at an earlier tick, as are J̃ here and the H block
                 // with its factor): only f changes, f = −2·J̃ᵀ·v.
                 let (m, jt) = (buf.m, buf.projected.as_slice());
@@ -60,14 +60,16 @@ impl Controller {
         }
         // Eq. 2.52–2.54 on P·x.
         let rows = self.qp.c.nrows();
-        for (to, from) in self
-            .qp
-            .c
-            .as_mut_slice()
-            .chunks_exact_mut(rows)
-            .zip(self.p.as_slice().chunks_exact(n))
-        {
-            to[..n].copy_from_slice(from);
+        if n > 0 {
+            for (to, from) in self
+                .qp
+                .c
+                .as_mut_slice()
+                .chunks_exact_mut(rows)
+                .zip(self.p.as_slice().chunks_exact(n))
+            {
+                to[..n].copy_from_slice(from);
+            }
         }
         self.fill_limit_bounds(false);
         for (task, buf) in self.tasks.iter().zip(&self.buffers) {

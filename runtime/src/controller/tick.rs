@@ -63,7 +63,7 @@ impl Controller {
                 QpStatus::Unconstrained | QpStatus::ActiveSet { .. } | QpStatus::Solved { .. },
             ) => {
                 qd.fill(0.0);
-                for (pc, x) in self.p.as_slice().chunks_exact(n).zip(&self.qp.x) {
+                for (pc, x) in self.p.as_slice().chunks_exact(n.max(1)).zip(&self.qp.x) {
                     for (v, p) in qd.iter_mut().zip(pc) {
                         *v += p * x;
                     }
