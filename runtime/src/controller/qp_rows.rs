@@ -35,7 +35,7 @@ impl Controller {
                     .iter_mut()
                     .zip(jt.chunks_exact(m))
                 {
-                    *fj = -2.0 * cj.iter().zip(v).fold(0.0, |s, (a, b)| s + a * b);
+                    *fj = linear_term(cj, v);
                 }
                 self.qp.h_unchanged[t] = true;
                 continue;
@@ -216,9 +216,13 @@ fn gram_block<const N: usize>(
             h[j * n + i] = d;
             h[i * n + j] = d;
         }
-        let s = cj.iter().zip(v).fold(0.0, |s, (a, b)| s + a * b);
-        f[j] = -2.0 * s;
+        f[j] = linear_term(cj, v);
     }
+}
+
+/// One entry of f = −2·J̃ᵀ·v: −2 times column `cj` of J̃ dotted with v, summed in order.
+fn linear_term(cj: &[f64], v: &[f64]) -> f64 {
+    -2.0 * cj.iter().zip(v).fold(0.0, |s, (a, b)| s + a * b)
 }
 
 /// Eq. 2.52–2.53: the joint velocity interval that respects the position limit within one

@@ -329,13 +329,13 @@ impl Qp {
                 cx += v;
                 size += v.abs();
             }
-            let tol = FEASIBILITY_TOL + ROUNDING_TOL * size;
+            let tol = row_tolerance(size);
             cx < self.lo[r] - tol || cx > self.hi[r] + tol
         })
     }
 
     fn row_tol(&self, r: usize) -> f64 {
-        FEASIBILITY_TOL + ROUNDING_TOL * self.row_size[r]
+        row_tolerance(self.row_size[r])
     }
 
     fn fill_solver_data(&mut self) {
@@ -498,6 +498,12 @@ impl Qp {
     }
 }
 
+/// How far a row whose products sum to `size` in magnitude may leave its bounds: the absolute
+/// tolerance plus the rounding of that many products.
+fn row_tolerance(size: f64) -> f64 {
+    FEASIBILITY_TOL + ROUNDING_TOL * size
+}
+
 /// `cx = C·x` and `size = |C|·|x|` (entry by entry: the sums of the products' magnitudes),
 /// column by column over C's `rows`-long contiguous columns; both start at zero. `N` is `rows`
 /// when it is known at compile time, else 0 ([`by_size`]).
@@ -565,7 +571,7 @@ fn upper_is_zero(a: &DMatrix<f64>, n: usize) -> bool {
 
 /// [`cholesky_solve_in_place`] for a block's factor; a diagonal one (`diagonal`, from
 /// [`upper_is_zero`]) by the same two divisions per entry, without the zero products (they
-/// would leave each finite entry as it is: x − 0·y = x).
+/// would leave each finite entry as it is, x − 0·y = x, up to the sign of a zero).
 fn solve_block(l: &DMatrix<f64>, diagonal: bool, x: &mut [f64]) {
     if diagonal {
         let ld = l.nrows();

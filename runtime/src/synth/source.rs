@@ -51,10 +51,7 @@ impl Synth<'_> {
                     frame_axes(self, "function of time");
                     return None;
                 };
-                let exprs: Vec<ir::Expr> = match body {
-                    ir::FnBody::Scalar(e) => vec![e.clone(); rows.len().max(1)],
-                    ir::FnBody::Vector(v) => v.clone(),
-                };
+                let exprs = fn_exprs(body, rows.len());
                 let rows = self.block_rows(t, rows, exprs.len())?;
                 Some(Box::new(reference::Scatter::new(
                     Box::new(reference::Function::new(exprs, *si_scale)),
@@ -101,10 +98,7 @@ impl Synth<'_> {
                         continue;
                     };
                     let block_rows = Self::rows(t, which).unwrap_or_default();
-                    let e: Vec<ir::Expr> = match body {
-                        ir::FnBody::Scalar(e) => vec![e.clone(); block_rows.len().max(1)],
-                        ir::FnBody::Vector(v) => v.clone(),
-                    };
+                    let e = fn_exprs(body, block_rows.len());
                     fits &= e.len() == block_rows.len();
                     scales.extend(std::iter::repeat_n(*si_scale, e.len()));
                     exprs.extend(e);
@@ -469,5 +463,14 @@ fn admittance_settings(a: &ir::Admittance) -> reference::AdmittanceSettings {
         admittance: a.admittance,
         inertia: a.inertia,
         damping: a.damping,
+    }
+}
+
+/// A `fn(t)` body's expressions for `rows` selected axes: a scalar body once per axis (at least
+/// once, so that a count mismatch is reported), a vector body as written.
+fn fn_exprs(body: &ir::FnBody, rows: usize) -> Vec<ir::Expr> {
+    match body {
+        ir::FnBody::Scalar(e) => vec![e.clone(); rows.max(1)],
+        ir::FnBody::Vector(v) => v.clone(),
     }
 }
