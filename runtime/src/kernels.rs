@@ -41,6 +41,35 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     res
 }
 
+/// `dst ← src` (equal lengths, as `copy_from_slice`), without a call into libc's `memcpy` for
+/// the short slices of a tick (up to 16 values: a joint vector, a task's rows, a column of a
+/// block): for those lengths the copy is a few moves of a known count. The values are the same.
+#[inline]
+pub(crate) fn copy(dst: &mut [f64], src: &[f64]) {
+    assert_eq!(dst.len(), src.len(), "kernels::copy: lengths differ");
+    macro_rules! fixed {
+        ($($k:literal)*) => {
+            match src.len() {
+                $($k => dst[..$k].copy_from_slice(&src[..$k]),)*
+                _ => dst.copy_from_slice(src),
+            }
+        };
+    }
+    fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16);
+}
+
+/// `dst ← src` for a vector kept from tick to tick: [`copy`] when the lengths match (no
+/// allocation, no `memcpy` call for short vectors), else `clone_from`.
+#[inline]
+pub(crate) fn copy_vec(dst: &mut Vec<f64>, src: &[f64]) {
+    if dst.len() == src.len() {
+        copy(dst, src);
+    } else {
+        dst.clear();
+        dst.extend_from_slice(src);
+    }
+}
+
 /// Calls `$f::<N>(args…)` with the size `n` as a constant `N` for the joint counts of the
 /// bundled robots and their sub-chains (6, 7 and 8), and `N = 0` (the size read at run time)
 /// otherwise. A kernel written as `let n = if N > 0 { N } else { n };` then has loops of known
@@ -58,9 +87,31 @@ macro_rules! by_size {
 }
 pub(crate) use by_size;
 
+/// Whether the column-major `n × n` `block` is exactly the identity (zeros of either sign).
+/// Without a branch per entry: the bits of every entry, less its expected value's, are or-ed
+/// together (the sign bit left out off the diagonal), so the loops unroll and vectorize.
+#[inline]
+pub(crate) fn is_identity(n: usize, block: &[f64]) -> bool {
+    by_size!(n, is_identity_n(n, block))
+}
+
+fn is_identity_n<const N: usize>(n: usize, block: &[f64]) -> bool {
+    const ONE: u64 = 0x3ff0_0000_0000_0000;
+    const MAGNITUDE: u64 = !(1 << 63);
+    let n = if N > 0 { N } else { n };
+    let mut acc = 0;
+    for (c, col) in block[..n * n].chunks_exact(n.max(1)).enumerate() {
+        for (r, v) in col.iter().enumerate() {
+            let (expected, mask) = if r == c { (ONE, !0) } else { (0, MAGNITUDE) };
+            acc |= (v.to_bits() ^ expected) & mask;
+        }
+    }
+    acc == 0
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{all_finite, dot};
+    use super::{all_finite, copy, copy_vec, dot, is_identity};
     use nalgebra::DVector;
 
     #[test]
@@ -89,6 +140,58 @@ mod tests {
                 .collect();
             let expected = DVector::from_column_slice(&a).dot(&DVector::from_column_slice(&b));
             assert_eq!(dot(&a, &b).to_bits(), expected.to_bits(), "length {len}");
+        }
+    }
+
+    #[test]
+    fn copy_and_copy_vec_copy_every_length() {
+        for len in 0..40 {
+            let src: Vec<f64> = (0..len).map(|i| i as f64 * 0.5 - 3.0).collect();
+            let mut dst = vec![f64::NAN; len];
+            copy(&mut dst, &src);
+            assert_eq!(dst, src, "length {len}");
+            for start in [0, len / 2, len + 3] {
+                let mut v = vec![7.0; start];
+                copy_vec(&mut v, &src);
+                assert_eq!(v, src, "length {len} from {start}");
+            }
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "lengths differ")]
+    fn copy_rejects_unequal_lengths() {
+        copy(&mut [0.0; 3], &[1.0; 4]);
+    }
+
+    #[test]
+    fn is_identity_is_exact() {
+        for n in 1..10 {
+            let mut block = vec![0.0; n * n];
+            for d in 0..n {
+                block[d * n + d] = 1.0;
+            }
+            assert!(is_identity(n, &block), "n {n}");
+            if n > 1 {
+                block[1] = -0.0;
+                assert!(is_identity(n, &block), "n {n}, a negative zero");
+            }
+            for (k, bad) in [f64::MIN_POSITIVE / 4.0, 0.5, 1.0, f64::NAN, -1.0]
+                .into_iter()
+                .enumerate()
+            {
+                let mut b = block.clone();
+                let i = (k * 7 + 1) % (n * n);
+                b[i] = if i % (n + 1) == 0 {
+                    1.0 - f64::EPSILON
+                } else {
+                    bad
+                };
+                assert!(!is_identity(n, &b), "n {n}, entry {i}");
+            }
+            let mut b = block.clone();
+            b[0] = -1.0;
+            assert!(!is_identity(n, &b), "n {n}, a diagonal -1");
         }
     }
 }

@@ -196,7 +196,7 @@ impl PhysicalRobot for KinematicRobot {
 
     fn command_positions(&mut self, q: &[f64]) -> Result<(), RobotError> {
         check_command(&self.joints, q)?;
-        self.target.copy_from_slice(q);
+        crate::kernels::copy(&mut self.target, q);
         Ok(())
     }
 

@@ -30,6 +30,7 @@ use thiserror::Error;
 
 use crate::controller::{Controller, ControllerError, Event};
 use crate::ft::{FtError, FtPipeline, FtSettings};
+use crate::kernels::copy_vec;
 use crate::reference::SharedWrench;
 use crate::reference::{ClockSettings, SharedClock, lock};
 use crate::robot::{PhysicalRobot, RobotError, RobotState};
@@ -404,8 +405,8 @@ impl<R: PhysicalRobot> Runner<R> {
         let mut state = std::mem::replace(&mut self.state_buf, RobotState::at_rest(&[]));
         let now = self.robot.state();
         state.time = now.time;
-        state.q.clone_from(&now.q);
-        state.qd.clone_from(&now.qd);
+        copy_vec(&mut state.q, &now.q);
+        copy_vec(&mut state.qd, &now.qd);
         state.wrench = now.wrench;
         self.step_from(state, record)
     }
@@ -440,7 +441,7 @@ impl<R: PhysicalRobot> Runner<R> {
             .or_else(|| self.robot.hand_contact_force());
         // The record describes the instant the tick starts from: the virtual robot's position
         // before this tick's command, like the frames and task states the tick computes.
-        record.q_virtual.clone_from(&self.controller.output().q);
+        copy_vec(&mut record.q_virtual, &self.controller.output().q);
         // The phase clock steps to the tick's time here, once, whatever the plan's sources: a
         // plan without DMPs (or with its DMP tasks disabled) does not stop the phase, and the
         // duration law sees every task's error of the last tick, whatever their order.
@@ -480,7 +481,7 @@ impl<R: PhysicalRobot> Runner<R> {
         for (i, (d, r)) in out.tasks.iter().zip(&mut record.tasks).enumerate() {
             match self.wrench.of_task(i, wrench.as_ref()) {
                 Some(v) => r.physical_state = v,
-                None => r.physical_state.clone_from(&d.physical_state),
+                None => copy_vec(&mut r.physical_state, &d.physical_state),
             }
             match force_last.get_mut(i) {
                 Some(Some(last)) => {
@@ -495,18 +496,18 @@ impl<R: PhysicalRobot> Runner<R> {
                     };
                     *last = Some(r.physical_state.clone());
                 }
-                _ => r.physical_rate.clone_from(&d.physical_rate),
+                _ => copy_vec(&mut r.physical_rate, &d.physical_rate),
             }
-            r.reference.clone_from(&d.reference);
-            r.virtual_state.clone_from(&d.state);
-            r.reference_rate.clone_from(&d.reference_rate);
-            r.virtual_rate.clone_from(&d.achieved_velocity);
+            copy_vec(&mut r.reference, &d.reference);
+            copy_vec(&mut r.virtual_state, &d.state);
+            copy_vec(&mut r.reference_rate, &d.reference_rate);
+            copy_vec(&mut r.virtual_rate, &d.achieved_velocity);
             r.bound_active = d.bound_active;
             r.rank = d.rank;
         }
-        record.q_physical.clone_from(&state.q);
-        record.qd_virtual.clone_from(&out.qd);
-        record.qd_physical.clone_from(&state.qd);
+        copy_vec(&mut record.q_physical, &state.q);
+        copy_vec(&mut record.qd_virtual, &out.qd);
+        copy_vec(&mut record.qd_physical, &state.qd);
         record.limit_active.clone_from(&out.joint_limit_active);
         record.qp = out.qp;
         record.events.clone_from(&out.events);

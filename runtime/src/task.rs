@@ -98,7 +98,7 @@ impl FrameState {
         {
             let e = inv * Vector3::new(col[3], col[4], col[5]);
             to[..3].copy_from_slice(&col[..3]);
-            to[3..].copy_from_slice(e.as_slice());
+            crate::kernels::copy(&mut to[3..], e.as_slice());
         }
     }
 
@@ -177,8 +177,8 @@ impl TaskModel for JointPosition {
         TaskSpace::Joint
     }
     fn state(&self, s: &Snapshot<'_>, xi: &mut [f64], xi_dot: &mut [f64]) {
-        xi.copy_from_slice(s.q);
-        xi_dot.copy_from_slice(s.qd);
+        crate::kernels::copy(xi, s.q);
+        crate::kernels::copy(xi_dot, s.qd);
     }
     fn jacobian(&self, _s: &Snapshot<'_>, out: &mut DMatrix<f64>) {
         identity(out);
@@ -201,8 +201,8 @@ impl TaskModel for PhysicalJointPosition {
         TaskSpace::Joint
     }
     fn state(&self, s: &Snapshot<'_>, xi: &mut [f64], xi_dot: &mut [f64]) {
-        xi.copy_from_slice(&s.physical.q);
-        xi_dot.copy_from_slice(s.qd);
+        crate::kernels::copy(xi, &s.physical.q);
+        crate::kernels::copy(xi_dot, s.qd);
     }
     fn jacobian(&self, _s: &Snapshot<'_>, out: &mut DMatrix<f64>) {
         identity(out);

@@ -532,7 +532,12 @@ impl Controller {
             ranks: vec![0; nt],
             qp: Qp::new(n, nt, n_rows, config.rho),
             coupled: CoupledWorkspace::new(n),
-            qp_q: Qp::new(n, 1, n_rows, config.rho),
+            qp_q: {
+                // Its rows 0..n are q̇ itself: `solve_coupled` writes them as I every tick.
+                let mut qp = Qp::new(n, 1, n_rows, config.rho);
+                qp.identity_blocks[0] = true;
+                qp
+            },
             qd_prev: vec![0.0; n],
             output,
             fades: (0..nt).map(|_| None).collect(),

@@ -44,7 +44,7 @@ impl Controller {
                 let total = self.j_aug.nrows();
                 let (j_aug, m) = (self.j_aug.as_slice(), buf.m);
                 for (c, to) in buf.projected.as_mut_slice().chunks_exact_mut(m).enumerate() {
-                    to.copy_from_slice(&j_aug[c * total + buf.row..c * total + buf.row + m]);
+                    kernels::copy(to, &j_aug[c * total + buf.row..c * total + buf.row + m]);
                 }
             }
             // 2·J̃ᵀJ̃ is symmetric: each dot product once, into both triangles (entry (i, j) is
@@ -68,7 +68,7 @@ impl Controller {
                 .chunks_exact_mut(rows)
                 .zip(self.p.as_slice().chunks_exact(n))
             {
-                to[..n].copy_from_slice(from);
+                kernels::copy(&mut to[..n], from);
             }
         }
         self.fill_limit_bounds(false);

@@ -50,6 +50,10 @@ impl Controller {
         } else if self.config.objective == Objective::Coupled {
             self.solve_coupled()
         } else {
+            // A task with nothing above it has P = I (its block as the projector wrote it).
+            for (t, block) in self.p.as_slice().chunks_exact((n * n).max(1)).enumerate() {
+                self.qp.identity_blocks[t] = crate::kernels::is_identity(n, block);
+            }
             self.fill_qp();
             Some(self.qp.solve())
         };
@@ -58,14 +62,28 @@ impl Controller {
         match status {
             Some(
                 QpStatus::Unconstrained | QpStatus::ActiveSet { .. } | QpStatus::Solved { .. },
-            ) if coupled => qd.copy_from_slice(&self.qp_q.x),
+            ) if coupled => crate::kernels::copy(qd, &self.qp_q.x),
             Some(
                 QpStatus::Unconstrained | QpStatus::ActiveSet { .. } | QpStatus::Solved { .. },
             ) => {
+                // q̇ = P·x column by column (each entry's sum in the order of the columns); an
+                // identity block adds its x (the one non-zero term of each entry).
                 qd.fill(0.0);
-                for (pc, x) in self.p.as_slice().chunks_exact(n.max(1)).zip(&self.qp.x) {
-                    for (v, p) in qd.iter_mut().zip(pc) {
-                        *v += p * x;
+                let blocks = self.p.as_slice().chunks_exact((n * n).max(1));
+                for ((block, xb), &identity) in blocks
+                    .zip(self.qp.x.chunks_exact(n.max(1)))
+                    .zip(&self.qp.identity_blocks)
+                {
+                    if identity {
+                        for (v, x) in qd.iter_mut().zip(xb) {
+                            *v += x;
+                        }
+                        continue;
+                    }
+                    for (pc, x) in block.chunks_exact(n.max(1)).zip(xb) {
+                        for (v, p) in qd.iter_mut().zip(pc) {
+                            *v += p * x;
+                        }
                     }
                 }
             }
@@ -103,7 +121,7 @@ impl Controller {
         if clamped {
             self.output.events.push(Event::PositionClamped);
         }
-        self.qd_prev.copy_from_slice(&self.output.qd);
+        crate::kernels::copy(&mut self.qd_prev, &self.output.qd);
         self.output.time += dt;
 
         self.diagnostics(coupled);
@@ -195,8 +213,8 @@ impl Controller {
             if same {
                 // The two snapshots hold the same values, and a task's state is a function of
                 // its snapshot.
-                buf.xi_p.copy_from_slice(&buf.xi);
-                buf.xi_dot_p.copy_from_slice(&buf.xi_dot);
+                crate::kernels::copy(&mut buf.xi_p, &buf.xi);
+                crate::kernels::copy(&mut buf.xi_dot_p, &buf.xi_dot);
             } else {
                 task.model
                     .state(&physical_snapshot, &mut buf.xi_p, &mut buf.xi_dot_p);
@@ -348,8 +366,10 @@ impl Controller {
             .zip(&mut self.output.tasks)
             .zip(&self.ranks)
         {
-            diag.achieved_velocity[..buf.m]
-                .copy_from_slice(&self.achieved[buf.row..buf.row + buf.m]);
+            crate::kernels::copy(
+                &mut diag.achieved_velocity[..buf.m],
+                &self.achieved[buf.row..buf.row + buf.m],
+            );
             diag.rank = *rank;
             diag.bound_active = buf
                 .bound_row

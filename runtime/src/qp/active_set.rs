@@ -11,7 +11,6 @@
 
 use super::{Qp, cholesky_solve_in_place, solve_block};
 use crate::kernels::by_size;
-use nalgebra::DMatrix;
 
 /// A working row whose Cholesky pivot in C_W·H⁻¹·C_Wᵀ falls below this fraction of its diagonal
 /// is taken as linearly dependent on the rows before it. Exactly dependent rows leave ~3e-16
@@ -27,14 +26,10 @@ impl Qp {
     /// `col` ← H⁻¹·c_rᵀ, block by block with H's Cholesky factors.
     fn h_inv_row(&mut self, r: usize) {
         let n = self.n;
-        let rows = self.c.nrows();
-        for (v, &c) in self
-            .col
-            .iter_mut()
-            .zip(self.c.as_slice()[r..].iter().step_by(rows))
-        {
-            *v = c;
-        }
+        let mut col = std::mem::take(&mut self.col);
+        col.fill(0.0);
+        self.row_entries(r, |j, c| col[j] = c);
+        self.col = col;
         for t in 0..self.n_tasks {
             solve_block(
                 &self.chol[t],
@@ -158,10 +153,10 @@ impl Qp {
         let k = self.working.len();
         self.h_inv_row(r);
         // l = L⁻¹·C_W·H⁻¹·c_r in `dlambda`, the pivot r would have in the factor.
-        let diagonal = dot_row(&self.c, r, &self.col);
+        let diagonal = self.dot_row(r, &self.col);
         let mut pivot = diagonal;
         for a in 0..k {
-            let mut v = dot_row(&self.c, self.working[a], &self.col);
+            let mut v = self.dot_row(self.working[a], &self.col);
             for b in 0..a {
                 v -= self.s[(b, a)] * self.dlambda[b];
             }
@@ -221,21 +216,18 @@ impl Qp {
     /// the factor well defined. False when the result is not finite.
     fn equality_solve(&mut self) -> bool {
         let nx = self.x.len();
-        self.x.copy_from_slice(&self.x_free);
+        crate::kernels::copy(&mut self.x, &self.x_free);
         let mut k = 0;
         for w in 0..self.working.len() {
             let r = self.working[w];
             self.h_inv_row(r);
             // Row k of S (c_r·H⁻¹·c_a for the kept rows a), then of its Cholesky factor L.
-            let diagonal = dot_row(&self.c, r, &self.col);
+            let diagonal = self.dot_row(r, &self.col);
             let mut pivot = diagonal;
             for a in 0..k {
                 let mut v = 0.0;
-                let rows = self.c.nrows();
                 let ya = &self.y.as_slice()[a * nx..(a + 1) * nx];
-                for (&c, &y) in self.c.as_slice()[r..].iter().step_by(rows).zip(ya) {
-                    v += c * y;
-                }
+                self.row_entries(r, |j, c| v += c * ya[j]);
                 for b in 0..a {
                     v -= self.s[(b, k)] * self.s[(b, a)];
                 }
@@ -248,8 +240,8 @@ impl Qp {
                 continue;
             }
             self.s[(k, k)] = pivot.sqrt();
-            self.y.as_mut_slice()[k * nx..(k + 1) * nx].copy_from_slice(&self.col);
-            self.lambda[k] = dot_row(&self.c, r, &self.x_free) - self.bound(r);
+            crate::kernels::copy(&mut self.y.as_mut_slice()[k * nx..(k + 1) * nx], &self.col);
+            self.lambda[k] = self.dot_row(r, &self.x_free) - self.bound(r);
             self.working[k] = r;
             k += 1;
         }
@@ -266,7 +258,7 @@ impl Qp {
             let mut worst = 0.0_f64;
             for a in 0..k {
                 let r = self.working[a];
-                let residual = dot_row(&self.c, r, &self.x) - self.bound(r);
+                let residual = self.dot_row(r, &self.x) - self.bound(r);
                 self.dlambda[a] = residual;
                 worst = worst.max(residual.abs());
             }
@@ -314,20 +306,32 @@ impl Qp {
             }
             // Column j of the block adds H[i, j]·x_j to every row i: each row's sum takes its
             // terms in the order of j, as a row-wise loop would.
-            if n > 0 {
-                let h = self.h_blocks[t].as_slice();
+            // A diagonal H (a joint task's): its entries off the diagonal would add only zero
+            // products, so the diagonal alone gives the same sums (up to the sign of a zero).
+            let h = self.h_blocks[t].as_slice();
+            if self.h_diagonal[t] {
+                for (i, (v, size)) in col.iter_mut().zip(term.iter_mut()).enumerate() {
+                    let h = h[i * n + i];
+                    *v += h * x[i];
+                    *size += h.abs() * (x[i].abs() + x_free[i].abs());
+                }
+            } else if n > 0 {
                 by_size!(n, add_block_terms(n, h, x, x_free, col, term));
             }
         }
+        let (mut col, mut term) = (
+            std::mem::take(&mut self.col),
+            std::mem::take(&mut self.term_size),
+        );
         for (a, &r) in self.working.iter().enumerate() {
-            let rows = self.c.nrows();
-            let row = self.c.as_slice()[r..].iter().step_by(rows);
-            for ((col, term), &c) in self.col.iter_mut().zip(&mut self.term_size).zip(row) {
-                let v = c * self.lambda[a];
-                *col += v;
-                *term += v.abs();
-            }
+            let lambda = self.lambda[a];
+            self.row_entries(r, |j, c| {
+                let v = c * lambda;
+                col[j] += v;
+                term[j] += v.abs();
+            });
         }
+        (self.col, self.term_size) = (col, term);
         for c in 0..nx {
             scale = scale.max(self.term_size[c]);
         }
@@ -381,11 +385,11 @@ fn independent(k: usize, nx: usize, diagonal: f64, pivot: f64) -> bool {
     k < nx && diagonal.is_finite() && diagonal > 0.0 && pivot > DEPENDENT_PIVOT * diagonal
 }
 
-/// Row r of `m` times v.
-fn dot_row(m: &DMatrix<f64>, r: usize, v: &[f64]) -> f64 {
-    let rows = m.nrows();
-    v.iter()
-        .zip(m.as_slice()[r..].iter().step_by(rows))
-        .map(|(x, c)| c * x)
-        .sum()
+impl Qp {
+    /// Row r of C times v, summed in the order of the columns (as `Iterator::sum`, from −0).
+    fn dot_row(&self, r: usize, v: &[f64]) -> f64 {
+        let mut s = -0.0;
+        self.row_entries(r, |j, c| s += c * v[j]);
+        s
+    }
 }

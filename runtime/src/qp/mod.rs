@@ -95,6 +95,10 @@ pub struct Qp {
     pub f: Vec<f64>,
     /// C (n_rows × n_t·n), written by the caller.
     pub c: DMatrix<f64>,
+    /// Per block: rows 0..n of C in the block's n columns are exactly the identity (the caller
+    /// says so, as the projector of a task with nothing above it is I; false when unsure). The
+    /// sums over C's rows then skip those zeros: the same values (up to the sign of a zero).
+    pub identity_blocks: Vec<bool>,
     /// Lower bounds of C·x.
     pub lo: Vec<f64>,
     /// Upper bounds of C·x.
@@ -111,6 +115,9 @@ pub struct Qp {
     /// Per block: the factor is diagonal (every entry off the diagonal is exactly zero, as for
     /// a joint task's 2·I + ρI): its solves are a division per entry.
     chol_diagonal: Vec<bool>,
+    /// Per block: every entry of H off the diagonal is exactly zero (of either sign), checked
+    /// when the factor is taken: the stationarity check then takes the diagonal alone.
+    h_diagonal: Vec<bool>,
     x_free: Vec<f64>,
     /// Per row: 0 inactive, +1 at its upper bound, −1 at its lower bound.
     active: Vec<i8>,
@@ -166,6 +173,7 @@ impl Qp {
             h_unchanged: vec![false; n_tasks],
             f: vec![0.0; nx],
             c: DMatrix::zeros(n_rows, nx),
+            identity_blocks: vec![false; n_tasks],
             lo: vec![f64::NEG_INFINITY; n_rows],
             hi: vec![f64::INFINITY; n_rows],
             x: vec![0.0; nx],
@@ -174,6 +182,7 @@ impl Qp {
             chol: vec![DMatrix::zeros(n, n); n_tasks],
             chol_valid: vec![false; n_tasks],
             chol_diagonal: vec![false; n_tasks],
+            h_diagonal: vec![false; n_tasks],
             x_free: vec![0.0; nx],
             active: vec![0; n_rows],
             working: Vec::with_capacity(n_rows),
@@ -256,9 +265,9 @@ impl Qp {
         // tolerance. If the check fails, clarabel's answer stands. It needs H's factors and
         // x_free, which exist only when every block of H was positive definite.
         if free_ok && self.warm_active_set {
-            self.polish_backup.copy_from_slice(&self.x);
+            crate::kernels::copy(&mut self.polish_backup, &self.x);
             if self.active_set().is_none() {
-                self.x.copy_from_slice(&self.polish_backup);
+                crate::kernels::copy(&mut self.x, &self.polish_backup);
                 self.feasible();
             }
         }
@@ -289,6 +298,7 @@ impl Qp {
                     return false;
                 }
                 self.chol_diagonal[t] = upper_is_zero(chol, n);
+                self.h_diagonal[t] = off_diagonal_is_zero(&self.h_blocks[t], n);
             }
             let x = &mut self.x[t * n..(t + 1) * n];
             for (xi, fi) in x.iter_mut().zip(&self.f[t * n..(t + 1) * n]) {
@@ -296,7 +306,7 @@ impl Qp {
             }
             solve_block(chol, self.chol_diagonal[t], x);
         }
-        self.x_free.copy_from_slice(&self.x);
+        crate::kernels::copy(&mut self.x_free, &self.x);
         self.x.iter().all(|v| v.is_finite())
     }
 
@@ -308,8 +318,33 @@ impl Qp {
         let (cx, size) = (&mut self.cx[..rows], &mut self.row_size[..rows]);
         cx.fill(0.0);
         size.fill(0.0);
-        if rows > 0 {
-            by_size!(rows, c_times_x(rows, self.c.as_slice(), &self.x, cx, size));
+        let (n, c) = (self.n, self.c.as_slice());
+        if rows > 0 && n > 0 && self.identity_blocks.iter().any(|&i| i) {
+            // Block by block, in the order of the columns: an identity block adds its x to
+            // rows 0..n (each row's one non-zero term) and its columns to the rows below.
+            for (t, (cb, xb)) in c
+                .chunks_exact(rows * n)
+                .zip(self.x.chunks_exact(n))
+                .enumerate()
+            {
+                if self.identity_blocks[t] && rows >= n {
+                    for ((s, z), &x) in cx.iter_mut().zip(size.iter_mut()).zip(xb) {
+                        *s += x;
+                        *z += x.abs();
+                    }
+                    for (col, &x) in cb.chunks_exact(rows).zip(xb) {
+                        for ((s, z), &c) in cx[n..].iter_mut().zip(&mut size[n..]).zip(&col[n..]) {
+                            let v = c * x;
+                            *s += v;
+                            *z += v.abs();
+                        }
+                    }
+                } else {
+                    by_size!(rows, c_times_x(rows, cb, xb, cx, size));
+                }
+            }
+        } else if rows > 0 {
+            by_size!(rows, c_times_x(rows, c, &self.x, cx, size));
         }
         (0..self.n_rows).all(|r| {
             let tol = self.row_tol(r);
@@ -317,23 +352,41 @@ impl Qp {
         })
     }
 
-    /// How far row r may leave [lo, hi] at the x of the last `feasible` call.
     /// Whether `x` violates one of the rows active at the last solve, each row's `C·x` and its
     /// tolerance summed as [`Qp::feasible`] sums them (the same numbers, so the same verdict).
     fn violates_a_warm_row(&self) -> bool {
-        let rows = self.c.nrows();
         (0..self.n_rows).filter(|&r| self.active[r] != 0).any(|r| {
             let (mut cx, mut size) = (0.0, 0.0);
-            for (&c, &x) in self.c.as_slice()[r..].iter().step_by(rows).zip(&self.x) {
-                let v = c * x;
+            self.row_entries(r, |j, c| {
+                let v = c * self.x[j];
                 cx += v;
                 size += v.abs();
-            }
+            });
             let tol = row_tolerance(size);
             cx < self.lo[r] - tol || cx > self.hi[r] + tol
         })
     }
 
+    /// Calls `f(j, C[r, j])` for the entries of row r in the order of the columns, all of them
+    /// except the zeros of an identity block ([`identity_blocks`](Qp::identity_blocks)), where
+    /// row r < n has its one entry 1 at the block's column r. A sum over the calls is then the
+    /// sum over the whole row (the zeros' products would add only zeros).
+    #[inline]
+    fn row_entries(&self, r: usize, mut f: impl FnMut(usize, f64)) {
+        let (n, rows) = (self.n, self.c.nrows());
+        let c = self.c.as_slice();
+        for t in 0..self.n_tasks {
+            if self.identity_blocks[t] && r < n {
+                f(t * n + r, 1.0);
+            } else {
+                for j in t * n..(t + 1) * n {
+                    f(j, c[j * rows + r]);
+                }
+            }
+        }
+    }
+
+    /// How far row r may leave [lo, hi] at the x of the last `feasible` call.
     fn row_tol(&self, r: usize) -> f64 {
         row_tolerance(self.row_size[r])
     }
@@ -560,6 +613,16 @@ fn cholesky_n<const N: usize>(n: usize, ld: usize, s: &mut [f64]) -> bool {
         }
     }
     true
+}
+
+/// Whether every entry off the diagonal of the leading n×n block is zero (of either sign).
+fn off_diagonal_is_zero(a: &DMatrix<f64>, n: usize) -> bool {
+    let ld = a.nrows();
+    let s = a.as_slice();
+    (0..n).all(|j| {
+        let col = &s[j * ld..j * ld + n];
+        col[..j].iter().chain(&col[j + 1..]).all(|&v| v == 0.0)
+    })
 }
 
 /// Whether every entry above the diagonal of the leading n×n block is zero (of either sign).

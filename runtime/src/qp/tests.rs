@@ -619,3 +619,77 @@ fn qp_matches_an_independent_clarabel_on_hard_random_problems() {
         "{default_to_clarabel}/{default_solves}"
     );
 }
+
+/// A QP told which blocks of C's joint rows are the identity (`identity_blocks`), and with a
+/// diagonal block of H, gives the solution, status and C·x of the same QP told nothing, bit
+/// for bit (up to the sign of a zero), over drifting random problems of the controller's
+/// shape: the first block of the joint rows I (the top task's P), the second a projector-like
+/// dense block, Cartesian rows below, and the second task's H diagonal (a joint task's).
+#[test]
+fn identity_blocks_and_a_diagonal_h_change_no_bit() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+    let (n, nt, rows) = (8, 2, 11);
+    let mut told = Qp::new(n, nt, rows, 1e-6);
+    let mut plain = Qp::new(n, nt, rows, 1e-6);
+    told.identity_blocks[0] = true;
+    let (mut by_active_set, mut unconstrained) = (0, 0);
+    for tick in 0..400 {
+        let j = DMatrix::from_fn(6, n, |_, _| rng.random_range(-1.0..1.0));
+        let h0 = j.transpose() * &j * 2.0;
+        let h1 = DMatrix::from_fn(n, n, |r, c| if r == c { 2.0 } else { 0.0 });
+        for q in [&mut told, &mut plain] {
+            q.h_blocks[0].copy_from(&h0);
+            q.h_blocks[1].copy_from(&h1);
+            q.h_unchanged[1] = tick > 0;
+        }
+        // f as the controller writes it, −2·J̃ᵀ·v: the free minimizer is then finite in size.
+        let v = nalgebra::DVector::from_fn(6, |_, _| rng.random_range(-1.0..1.0));
+        let mut f: Vec<f64> = (j.transpose() * v * -2.0).as_slice().to_vec();
+        f.extend((0..n).map(|_| rng.random_range(-3.0..3.0)));
+        let mut c = DMatrix::from_fn(rows, n * nt, |_, _| rng.random_range(-1.0..1.0));
+        for r in 0..n {
+            for k in 0..n {
+                c[(r, k)] = if r == k { 1.0 } else { 0.0 };
+            }
+        }
+        // Every third tick wide bounds, so that some ticks are unconstrained.
+        let wide = if tick % 3 == 0 { 50.0 } else { 1.0 };
+        let bounds: Vec<(f64, f64)> = (0..rows)
+            .map(|_| {
+                let (lo, hi) = (rng.random_range(0.1..2.0), rng.random_range(0.1..2.0));
+                (-lo * wide, hi * wide)
+            })
+            .collect();
+        for q in [&mut told, &mut plain] {
+            q.f.copy_from_slice(&f);
+            q.c.copy_from(&c);
+            for (r, &(lo, hi)) in bounds.iter().enumerate() {
+                q.lo[r] = lo;
+                q.hi[r] = hi;
+            }
+        }
+        let (a, b) = (told.solve(), plain.solve());
+        assert_eq!(a, b, "tick {tick}");
+        match a {
+            QpStatus::ActiveSet { .. } => by_active_set += 1,
+            QpStatus::Unconstrained => unconstrained += 1,
+            _ => {}
+        }
+        for (u, v) in told
+            .x
+            .iter()
+            .zip(&plain.x)
+            .chain(told.cx.iter().zip(&plain.cx))
+        {
+            assert!(
+                u == v && (u.to_bits() == v.to_bits() || *u == 0.0),
+                "tick {tick}: {u} vs {v}"
+            );
+        }
+    }
+    assert!(
+        by_active_set > 100 && unconstrained > 10,
+        "{by_active_set} / {unconstrained}"
+    );
+}

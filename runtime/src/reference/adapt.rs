@@ -55,7 +55,7 @@ impl Reference for Scatter {
 
     fn sample(&mut self, t: f64, out: &mut RefSample) {
         self.inner.sample(t, &mut self.compact);
-        out.value.copy_from_slice(&self.rest);
+        crate::kernels::copy(&mut out.value, &self.rest);
         out.rate.fill(0.0);
         out.accel.fill(0.0);
         for (c, &r) in self.rows.iter().enumerate() {

@@ -13,7 +13,7 @@ pub struct Constant(pub Vec<f64>);
 
 impl Reference for Constant {
     fn sample(&mut self, _t: f64, out: &mut RefSample) {
-        out.value.copy_from_slice(&self.0);
+        crate::kernels::copy(&mut out.value, &self.0);
         out.rate.fill(0.0);
         out.accel.fill(0.0);
     }
@@ -28,7 +28,7 @@ impl Reference for Init {
         self.0 = xi0.to_vec();
     }
     fn sample(&mut self, _t: f64, out: &mut RefSample) {
-        out.value.copy_from_slice(&self.0);
+        crate::kernels::copy(&mut out.value, &self.0);
         out.rate.fill(0.0);
         out.accel.fill(0.0);
     }
