@@ -43,19 +43,27 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// `dst ← src` (equal lengths, as `copy_from_slice`), without a call into libc's `memcpy` for
 /// the short slices of a tick (up to 16 values: a joint vector, a task's rows, a column of a
-/// block): for those lengths the copy is a few moves of a known count. The values are the same.
+/// block): two copies of a fixed size, overlapping in the middle (the same values written
+/// twice), so one branch on the length range and no jump table. The values are the same.
 #[inline]
 pub(crate) fn copy(dst: &mut [f64], src: &[f64]) {
     assert_eq!(dst.len(), src.len(), "kernels::copy: lengths differ");
-    macro_rules! fixed {
-        ($($k:literal)*) => {
-            match src.len() {
-                $($k => dst[..$k].copy_from_slice(&src[..$k]),)*
-                _ => dst.copy_from_slice(src),
-            }
-        };
+    match src.len() {
+        0 => {}
+        1 => dst[0] = src[0],
+        2..=3 => ends::<2>(dst, src),
+        4..=7 => ends::<4>(dst, src),
+        8..=16 => ends::<8>(dst, src),
+        _ => dst.copy_from_slice(src),
     }
-    fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16);
+}
+
+/// The first and the last `K` values of `src` into `dst` (equal lengths, `K ≤ len ≤ 2K`).
+#[inline(always)]
+fn ends<const K: usize>(dst: &mut [f64], src: &[f64]) {
+    let tail = src.len() - K;
+    dst[..K].copy_from_slice(&src[..K]);
+    dst[tail..][..K].copy_from_slice(&src[tail..][..K]);
 }
 
 /// `dst ← src` for a vector kept from tick to tick: [`copy`] when the lengths match (no

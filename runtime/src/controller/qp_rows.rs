@@ -54,7 +54,11 @@ impl Controller {
             let h = self.qp.h_blocks[t].as_mut_slice();
             let v = &self.v_aug[buf.row..buf.row + m];
             let f = &mut self.qp.f[t * n..(t + 1) * n];
-            by_size!(m, gram_block(m, n, jt, v, h, f));
+            if m < 8 {
+                by_size!(n, gram_block_few(m, n, jt, v, h, f));
+            } else {
+                by_size!(m, gram_block(m, n, jt, v, h, f));
+            }
             self.qp.h_unchanged[t] = false;
             buf.h_ready = !projected && buf.jacobian_ready;
         }
@@ -220,6 +224,46 @@ fn gram_block<const N: usize>(
     }
 }
 
+/// [`gram_block`] for a task of fewer than 8 rows, with the same bits: for m < 8,
+/// `kernels::dot` is the sum from +0 of the m products in order, so H's column j is built as
+/// Σₖ J̃[k, ·]·J̃[k, j] over the rows k in order, from +0, across a row of J̃ at a time (n
+/// entries side by side, which vectorizes; a row-major copy of J̃ makes the rows contiguous).
+/// Both triangles come out of the same products (a·b = b·a exactly). `N` is `n` when known
+/// at compile time; for other sizes [`gram_block`].
+fn gram_block_few<const N: usize>(
+    m: usize,
+    n: usize,
+    jt: &[f64],
+    v: &[f64],
+    h: &mut [f64],
+    f: &mut [f64],
+) {
+    if N == 0 {
+        return by_size!(m, gram_block(m, n, jt, v, h, f));
+    }
+    debug_assert!(m < 8 && n == N);
+    let mut rows = [[0.0; N]; 7];
+    for (i, col) in jt[..N * m].chunks_exact(m.max(1)).enumerate() {
+        for (row, &x) in rows.iter_mut().zip(col) {
+            row[i] = x;
+        }
+    }
+    let v = &v[..m];
+    for (j, hj) in h[..N * N].chunks_exact_mut(N).enumerate() {
+        let cj = &jt[j * m..(j + 1) * m];
+        let mut acc = [0.0; N];
+        for (row, &b) in rows.iter().zip(cj) {
+            for (a, &x) in acc.iter_mut().zip(row) {
+                *a += x * b;
+            }
+        }
+        for (hij, a) in hj.iter_mut().zip(acc) {
+            *hij = 2.0 * a;
+        }
+        f[j] = linear_term(cj, v);
+    }
+}
+
 /// One entry of f = −2·J̃ᵀ·v: −2 times column `cj` of J̃ dotted with v, summed in order.
 fn linear_term(cj: &[f64], v: &[f64]) -> f64 {
     -2.0 * cj.iter().zip(v).fold(0.0, |s, (a, b)| s + a * b)
@@ -241,4 +285,34 @@ pub fn joint_velocity_bounds(l: &JointLimits, q: f64, dt: f64) -> (f64, f64) {
         return (mid, mid);
     }
     (lo, hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{gram_block, gram_block_few};
+
+    /// The row-wise H of a task of few rows has the dot products' bits, for every row count
+    /// below 8 on the bundled joint counts.
+    #[test]
+    fn gram_block_few_has_gram_blocks_bits() {
+        for n in [6, 7, 8] {
+            for m in 0..8 {
+                let jt: Vec<f64> = (0..m * n)
+                    .map(|i| (i as f64 * 1.37).sin() * 10f64.powi(i as i32 % 7 - 3))
+                    .collect();
+                let v: Vec<f64> = (0..m).map(|i| (i as f64 * 0.3).cos() * 5.0).collect();
+                let (mut h0, mut f0) = (vec![f64::NAN; n * n], vec![f64::NAN; n]);
+                let (mut h1, mut f1) = (vec![f64::NAN; n * n], vec![f64::NAN; n]);
+                gram_block::<0>(m, n, &jt, &v, &mut h0, &mut f0);
+                match n {
+                    6 => gram_block_few::<6>(m, n, &jt, &v, &mut h1, &mut f1),
+                    7 => gram_block_few::<7>(m, n, &jt, &v, &mut h1, &mut f1),
+                    _ => gram_block_few::<8>(m, n, &jt, &v, &mut h1, &mut f1),
+                }
+                let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&h0), bits(&h1), "H, n {n}, m {m}");
+                assert_eq!(bits(&f0), bits(&f1), "f, n {n}, m {m}");
+            }
+        }
+    }
 }

@@ -257,12 +257,20 @@ impl Controller {
             if select && buf.jacobian_ready {
                 // A constant J̃, written at an earlier tick: the rows hold it.
             } else if select {
+                // Column by column (contiguous in both column-major matrices): entry k of the
+                // task's rows is the selected row of J.
                 let (total, full) = (self.j_aug.nrows(), buf.jacobian.nrows());
                 let (to, from) = (self.j_aug.as_mut_slice(), buf.jacobian.as_slice());
-                for (c, &row) in buf.selected.iter().enumerate() {
-                    let to = to[buf.row + c..].iter_mut().step_by(total);
-                    for (t, &f) in to.zip(from[row..].iter().step_by(full)).take(n) {
-                        *t = f;
+                let m = buf.selected.len();
+                if total > 0 && full > 0 {
+                    for (to, from) in to
+                        .chunks_exact_mut(total)
+                        .zip(from.chunks_exact(full))
+                        .take(n)
+                    {
+                        for (t, &row) in to[buf.row..buf.row + m].iter_mut().zip(&buf.selected) {
+                            *t = from[row];
+                        }
                     }
                 }
             } else {
