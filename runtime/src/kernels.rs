@@ -41,6 +41,44 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     res
 }
 
+/// [`dot`] without its additions of zero: the first partial sums are the products themselves
+/// and the combination starts from the first pair, not from 0. Adding ±0 changes a sum only
+/// when the sum is itself a zero (0 + (−0) is +0), so the value is `dot`'s up to the sign of a
+/// zero result. Two additions shorter on the chain of dependent operations, which is what a
+/// Gram–Schmidt step waits on.
+#[inline]
+pub(crate) fn dot_unsigned_zero(a: &[f64], b: &[f64]) -> f64 {
+    debug_assert_eq!(a.len(), b.len());
+    if a.len() < 8 {
+        let mut pairs = a.iter().zip(b);
+        let Some((x, y)) = pairs.next() else {
+            return 0.0;
+        };
+        return pairs.fold(x * y, |s, (x, y)| s + x * y);
+    }
+    let blocks = a.len() / 8 * 8;
+    let mut chunks = a[..blocks].chunks_exact(8).zip(b[..blocks].chunks_exact(8));
+    let mut acc = [0.0; 8];
+    if let Some((ca, cb)) = chunks.next() {
+        for k in 0..8 {
+            acc[k] = ca[k] * cb[k];
+        }
+    }
+    for (ca, cb) in chunks {
+        for k in 0..8 {
+            acc[k] += ca[k] * cb[k];
+        }
+    }
+    let mut res = acc[0] + acc[4];
+    res += acc[1] + acc[5];
+    res += acc[2] + acc[6];
+    res += acc[3] + acc[7];
+    for (x, y) in a[blocks..].iter().zip(&b[blocks..]) {
+        res += x * y;
+    }
+    res
+}
+
 /// `dst ← src` (equal lengths, as `copy_from_slice`), without a call into libc's `memcpy` for
 /// the short slices of a tick (up to 16 values: a joint vector, a task's rows, a column of a
 /// block): two copies of a fixed size, overlapping in the middle (the same values written
@@ -119,7 +157,7 @@ fn is_identity_n<const N: usize>(n: usize, block: &[f64]) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::{all_finite, copy, copy_vec, dot, is_identity};
+    use super::{all_finite, copy, copy_vec, dot, dot_unsigned_zero, is_identity};
     use nalgebra::DVector;
 
     #[test]
@@ -200,6 +238,29 @@ mod tests {
             let mut b = block.clone();
             b[0] = -1.0;
             assert!(!is_identity(n, &b), "n {n}, a diagonal -1");
+        }
+    }
+
+    #[test]
+    fn dot_unsigned_zero_is_dot_up_to_the_sign_of_zero() {
+        for len in 0..40 {
+            let a: Vec<f64> = (0..len)
+                .map(|i| (i as f64 * 1.37).sin() * 10f64.powi(i % 9 - 4))
+                .collect();
+            let b: Vec<f64> = (0..len)
+                .map(|i| (i as f64 * 0.71).cos() * 10f64.powi(5 - i % 11))
+                .collect();
+            let (d, e) = (dot(&a, &b), dot_unsigned_zero(&a, &b));
+            assert!(
+                d.to_bits() == e.to_bits() || (d == 0.0 && e == 0.0),
+                "length {len}"
+            );
+            // Negative zeros: the products −0, the sums' signs may differ, not their values.
+            let z: Vec<f64> = (0..len)
+                .map(|i| if i % 2 == 0 { -0.0 } else { 0.0 })
+                .collect();
+            assert_eq!(dot(&z, &a), 0.0);
+            assert_eq!(dot_unsigned_zero(&z, &a), 0.0);
         }
     }
 }

@@ -8,7 +8,9 @@ use crate::kernels;
 
 /// One step of modified Gram–Schmidt with one re-orthogonalization pass (Alg. 2), on slices with
 /// nalgebra's operations and rounding: `v ← x`, then twice over the kept directions `b_k`
-/// (`k < r`): `c = b_k·v` (its `dot`), `v ← (−c·b_k) + v` (its `axpy`); when `|v| = √(v·v)`
+/// (`k < r`): `c = b_k·v` (its `dot`, up to the sign of a zero:
+/// [`dot_unsigned_zero`](crate::kernels::dot_unsigned_zero)), `v ← (−c·b_k) + v` (its
+/// `axpy`); when `|v| = √(v·v)`
 /// exceeds `eps`, `b_r ← v/|v|` and true. `N` is `n` when known at compile time, else 0
 /// ([`by_size`](crate::kernels::by_size)). Not inlined: inlined into `compute_checked` with its callers' loops it
 /// measured ~1.3 k instructions per tick more on the peer problem (callgrind).
@@ -26,13 +28,13 @@ pub(super) fn gram_schmidt_step<const N: usize>(
     v.copy_from_slice(&x[..n]);
     for _pass in 0..2 {
         for bk in b[..r * n].chunks_exact(n) {
-            let c = kernels::dot(bk, v);
+            let c = kernels::dot_unsigned_zero(bk, v);
             for (vi, bi) in v.iter_mut().zip(bk) {
                 *vi += -c * bi;
             }
         }
     }
-    let norm = kernels::dot(v, v).sqrt();
+    let norm = kernels::dot_unsigned_zero(v, v).sqrt();
     if norm > eps {
         for (bi, vi) in b[r * n..(r + 1) * n].iter_mut().zip(v.iter()) {
             *bi = vi / norm;
