@@ -331,6 +331,10 @@ pub struct ProjectorWorkspace {
     kept_a: Vec<f64>,
     /// The Gram–Schmidt residual being built.
     v: DVector<f64>,
+    /// The next row's residual, started during this row's step (see `gram_schmidt_step`).
+    v_next: DVector<f64>,
+    /// The row `v` holds started, with how many first-pass steps it has had.
+    ahead: Option<(usize, usize)>,
     /// Cholesky factor `L` of `W` (lower triangular), valid while a `Matrix` weighting is used.
     l: DMatrix<f64>,
     /// `L·b_k` for the kept directions.
@@ -383,6 +387,8 @@ impl ProjectorWorkspace {
             b: DMatrix::zeros(n, n),
             kept_a: vec![0.0; n],
             v: DVector::zeros(n),
+            v_next: DVector::zeros(n),
+            ahead: None,
             l: DMatrix::zeros(n, n),
             lb: DMatrix::zeros(n, n),
             lib: DMatrix::zeros(n, n),
@@ -592,12 +598,15 @@ impl ProjectorWorkspace {
                     break 'tasks;
                 }
                 let mut whole = true;
-                for row in start..start + self.task_sizes[j] {
+                let end = start + self.task_sizes[j];
+                self.ahead = None;
+                for row in start..end {
                     if r == n {
                         whole = false;
                         break;
                     }
-                    self.keep(j_aug, weighted, row, a, j == i, eps, &mut r, rank);
+                    let next = (row + 1 < end && !weighted).then_some(row + 1);
+                    self.keep(j_aug, weighted, row, next, a, j == i, eps, &mut r, rank);
                 }
                 self.spans[p] = Span {
                     task: j,
@@ -682,6 +691,7 @@ impl ProjectorWorkspace {
         j_aug: &DMatrix<f64>,
         weighted: bool,
         row: usize,
+        next: Option<usize>,
         a: f64,
         own: bool,
         eps: f64,
@@ -689,24 +699,41 @@ impl ProjectorWorkspace {
         rank: &mut usize,
     ) {
         let n = self.n;
-        let x = &mut self.x.as_mut_slice()[row * n..(row + 1) * n];
+        let done = match self.ahead.take() {
+            Some((started, d)) if started == row => Some(d),
+            _ => None,
+        };
         if !weighted {
             let total = j_aug.nrows();
-            for (xc, &j) in x
-                .iter_mut()
-                .zip(j_aug.as_slice()[row..].iter().step_by(total))
-            {
-                *xc = j;
+            // A row started at the last call was copied then.
+            let first = if done.is_some() { row + 1 } else { row };
+            for k in first..next.unwrap_or(row) + 1 {
+                // Rows of X are copied from J when the walk reaches them (or the row before).
+                let x = &mut self.x.as_mut_slice()[k * n..(k + 1) * n];
+                for (xc, &j) in x
+                    .iter_mut()
+                    .zip(j_aug.as_slice()[k..].iter().step_by(total))
+                {
+                    *xc = j;
+                }
             }
         }
-        let x = &*x;
+        let xs = self.x.as_slice();
+        let x = &xs[row * n..(row + 1) * n];
+        let ahead = next.map(|k| (&xs[k * n..(k + 1) * n], self.v_next.as_mut_slice()));
         let (v, b) = (self.v.as_mut_slice(), self.b.as_mut_slice());
-        if by_size!(n, gram_schmidt_step(n, x, v, b, *r, eps)) {
+        let before = *r;
+        if by_size!(n, gram_schmidt_step(n, x, v, done, ahead, b, *r, eps)) {
             self.kept_a[*r] = a;
             *r += 1;
             if own {
                 *rank += 1;
             }
+        }
+        if let Some(k) = next {
+            // The next row, started over the `before` directions this row saw.
+            std::mem::swap(&mut self.v, &mut self.v_next);
+            self.ahead = Some((k, before));
         }
     }
 
