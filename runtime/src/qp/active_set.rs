@@ -9,7 +9,7 @@
 //! depends on W swaps in for the row the dual ratio test of Goldfarb and Idnani names. So
 //! k ≤ min(rows, variables) and every buffer, sized once in `Qp::new`, suffices.
 
-use super::{Qp, cholesky_solve_in_place, solve_block};
+use super::{Qp, cholesky_solve_in_place, solve_block_from};
 use crate::kernels::by_size;
 
 /// A working row whose Cholesky pivot in C_W·H⁻¹·C_Wᵀ falls below this fraction of its diagonal
@@ -31,10 +31,17 @@ impl Qp {
         self.row_entries(r, |j, c| col[j] = c);
         self.col = col;
         for t in 0..self.n_tasks {
-            solve_block(
+            // An identity block's part of c_r is the unit vector e_r.
+            let from = if self.identity_blocks[t] && r < n {
+                r
+            } else {
+                0
+            };
+            solve_block_from(
                 &self.chol[t],
                 self.chol_diagonal[t],
                 &mut self.col[t * n..(t + 1) * n],
+                from,
             );
         }
     }
@@ -249,7 +256,7 @@ impl Qp {
         if k == 0 {
             return true;
         }
-        cholesky_solve_in_place(&self.s, &mut self.lambda[..k]);
+        cholesky_solve_in_place(&self.s, &mut self.lambda[..k], 0);
         self.subtract_y_times(false, k);
         // Iterative refinement: H can be ill-conditioned (ρ is small and a task block may be
         // rank deficient), so the working rows are brought back onto their bounds. The
@@ -265,7 +272,7 @@ impl Qp {
             if worst <= 1e-12 {
                 break;
             }
-            cholesky_solve_in_place(&self.s, &mut self.dlambda[..k]);
+            cholesky_solve_in_place(&self.s, &mut self.dlambda[..k], 0);
             for a in 0..k {
                 self.lambda[a] += self.dlambda[a];
             }

@@ -636,6 +636,13 @@ fn upper_is_zero(a: &DMatrix<f64>, n: usize) -> bool {
 /// [`upper_is_zero`]) by the same two divisions per entry, without the zero products (they
 /// would leave each finite entry as it is, x − 0·y = x, up to the sign of a zero).
 fn solve_block(l: &DMatrix<f64>, diagonal: bool, x: &mut [f64]) {
+    solve_block_from(l, diagonal, x, 0);
+}
+
+/// [`solve_block`] for a right-hand side whose entries before `from` are zeros (a unit row
+/// of an identity block): the forward pass starts at `from`, as the zeros' products would add
+/// only zeros and the entries before it stay zero (the same values, up to the sign of a zero).
+pub(super) fn solve_block_from(l: &DMatrix<f64>, diagonal: bool, x: &mut [f64], from: usize) {
     if diagonal {
         let ld = l.nrows();
         let u = l.as_slice();
@@ -644,30 +651,32 @@ fn solve_block(l: &DMatrix<f64>, diagonal: bool, x: &mut [f64]) {
             *xi = *xi / d / d;
         }
     } else {
-        cholesky_solve_in_place(l, x);
+        cholesky_solve_in_place(l, x, from);
     }
 }
 
 /// Solves L·Lᵀ·x = b in place, with L as [`cholesky_in_place`] stores it (transposed, in the
-/// upper triangle of `l`); `x.len()` is the factor's size.
-fn cholesky_solve_in_place(l: &DMatrix<f64>, x: &mut [f64]) {
+/// upper triangle of `l`); `x.len()` is the factor's size; `b`'s entries before `from` are zeros
+/// ([`solve_block_from`]).
+fn cholesky_solve_in_place(l: &DMatrix<f64>, x: &mut [f64], from: usize) {
     let (n, ld) = (x.len(), l.nrows());
     if ld == n {
-        by_size!(n, cholesky_solve_n(n, n, l.as_slice(), x));
+        by_size!(n, cholesky_solve_n(n, n, l.as_slice(), x, from));
     } else {
-        cholesky_solve_n::<0>(n, ld, l.as_slice(), x);
+        cholesky_solve_n::<0>(n, ld, l.as_slice(), x, from);
     }
 }
 
 /// [`cholesky_solve_in_place`] on the factor's storage `u` (leading dimension `ld`); `N` as in
 /// [`cholesky_n`].
-fn cholesky_solve_n<const N: usize>(n: usize, ld: usize, u: &[f64], x: &mut [f64]) {
+fn cholesky_solve_n<const N: usize>(n: usize, ld: usize, u: &[f64], x: &mut [f64], from: usize) {
     let (n, ld) = if N > 0 { (N, N) } else { (n, ld) };
     let x = &mut x[..n];
-    for i in 0..n {
+    let from = from.min(n);
+    for i in from..n {
         let ci = &u[i * ld..i * ld + i + 1];
         let mut s = x[i];
-        for (&a, &b) in ci[..i].iter().zip(&x[..i]) {
+        for (&a, &b) in ci[from..i].iter().zip(&x[from..i]) {
             s -= a * b;
         }
         x[i] = s / ci[i];

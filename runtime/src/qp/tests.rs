@@ -239,7 +239,7 @@ fn cholesky_solves_a_spd_system() {
     let mut l = a.clone();
     assert!(cholesky_in_place(&mut l, 3));
     let mut x = [1.0, 2.0, 3.0];
-    cholesky_solve_in_place(&l, &mut x);
+    cholesky_solve_in_place(&l, &mut x, 0);
     let r = &a * nalgebra::DVector::from_column_slice(&x);
     assert!((r - nalgebra::DVector::from_column_slice(&[1.0, 2.0, 3.0])).norm() < 1e-12);
     let mut bad = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
