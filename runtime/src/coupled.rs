@@ -71,8 +71,6 @@ pub struct CoupledWorkspace {
     gram_v: Vec<f64>,
     /// Pₜ·J̃ₜᵀ (n × m, m < n/2), for the tasks with few rows, column-major.
     pj: Vec<f64>,
-    /// J̃ₜ of a task with few rows, row-major (m × n, m < n/2).
-    jt: Vec<f64>,
     /// The columns of the task's rows with a non-zero entry, ascending (capacity n).
     cols: Vec<usize>,
     /// 0, 1, …, n − 1.
@@ -104,7 +102,6 @@ impl CoupledWorkspace {
             gram: DMatrix::zeros(n, n),
             gram_v: vec![0.0; n],
             pj: vec![0.0; n * (n / 2)],
-            jt: vec![0.0; n * (n / 2)],
             cols: Vec::with_capacity(n),
             iota: (0..n).collect(),
             column: vec![0.0; n],
@@ -171,32 +168,21 @@ impl CoupledWorkspace {
         let n = self.n;
         let stride = j_aug.nrows();
         let j = j_aug.as_slice();
-        // The rows, row-major, and their non-zero columns.
-        let jt = &mut self.jt[..m * n];
-        self.cols.clear();
-        for c in 0..n {
-            let mut any = false;
-            for (i, &x) in j[c * stride + row..c * stride + row + m].iter().enumerate() {
-                jt[i * n + c] = x;
-                any |= x != 0.0;
-            }
-            if any {
-                self.cols.push(c);
-            }
-        }
-        let jt = &self.jt[..m * n];
+        // The task's non-zero columns; its entries are read from `j_aug` in place.
+        self.nonzero_columns(j_aug, row, m);
+        let entry = |i: usize, k: usize| j[k * stride + row + i];
         // Pₜ·J̃ₜᵀ, column i summed over the task's columns k in order.
         let pj = &mut self.pj[..n * m];
         for (i, out) in pj.chunks_exact_mut(n).enumerate() {
             out.fill(0.0);
-            accumulate(out, block, n, &self.cols, |k| jt[i * n + k]);
+            accumulate(out, block, n, &self.cols, |k| entry(i, k));
         }
         let pj = &self.pj[..n * m];
         let iota = &self.iota[..m];
         add_combination(&mut self.rhs, pj, n, iota, |i| v[i], &mut self.column);
         for &b in &self.cols {
             let out = &mut self.system.as_mut_slice()[b * n..(b + 1) * n];
-            add_combination(out, pj, n, iota, |i| jt[i * n + b], &mut self.column);
+            add_combination(out, pj, n, iota, |i| entry(i, b), &mut self.column);
         }
     }
 
@@ -370,7 +356,7 @@ pub fn priority_weights(priority: &DMatrix<f64>, out: &mut [f64]) {
 /// pivoting. False when a pivot is below 1e-13 of the largest entry, or a value is not finite.
 fn lu_solve_in_place(a: &mut DMatrix<f64>, perm: &mut [usize], b: &mut [f64]) -> bool {
     let n = a.nrows();
-    let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let scale = max_abs(a.as_slice());
     if !(scale.is_finite() && scale > 0.0) || b.iter().any(|v| !v.is_finite()) {
         return false;
     }
@@ -422,6 +408,22 @@ fn lu_solve_in_place(a: &mut DMatrix<f64>, perm: &mut [usize], b: &mut [f64]) ->
         b[k] = s / a[(k, k)];
     }
     b.iter().all(|v| v.is_finite())
+}
+
+/// The largest |v| (0 for none), ignoring NaNs as `f64::max` does: the maximum of a set, so four
+/// running maxima combined give the value of one fold in order, to the bit.
+fn max_abs(v: &[f64]) -> f64 {
+    let mut m = [0.0_f64; 4];
+    let mut quads = v.chunks_exact(4);
+    for q in &mut quads {
+        for k in 0..4 {
+            m[k] = m[k].max(q[k].abs());
+        }
+    }
+    for &x in quads.remainder() {
+        m[0] = m[0].max(x.abs());
+    }
+    m[0].max(m[1]).max(m[2].max(m[3]))
 }
 
 /// Directions of a task whose singular value σ (of J̃ᵢ) is below this are damped, m/rad per rad.
@@ -531,5 +533,7 @@ fn jacobi_eigen(a: &mut [[f64; 6]; 6], v: &mut [[f64; 6]; 6], m: usize) {
     }
 }
 
+#[cfg(test)]
+mod reference;
 #[cfg(test)]
 mod tests;

@@ -439,3 +439,71 @@ fn the_solve_is_the_dense_formula() {
         }
     }
 }
+
+/// The solve, the metric and the damping give the bits of the code before their kernels were
+/// reworked (`reference.rs`), on the sparse stacks of `the_solve_is_the_dense_formula` and on
+/// chains of one-joint and Cartesian tasks as the scaling bench builds them.
+#[test]
+fn the_solve_has_the_bits_of_the_reference() {
+    let mut rng = ChaCha8Rng::seed_from_u64(29);
+    for case in 0..400 {
+        let n = rng.random_range(3..=34);
+        let n_t = rng.random_range(1..=25);
+        let sizes: Vec<usize> = (0..n_t)
+            .map(|_| *[1, 1, 2, 3, 6, 8].get(rng.random_range(0..6)).unwrap_or(&1))
+            .collect();
+        let j = sparse_jacobian(&mut rng, &sizes, n);
+        let total = j.nrows();
+        let v = random_vec(&mut rng, total);
+        let a = if case % 2 == 0 {
+            strict_chain(n_t)
+        } else {
+            DMatrix::from_fn(n_t, n_t, |r, c| {
+                if r == c {
+                    0.0
+                } else {
+                    rng.random_range(0.0..1.0)
+                }
+            })
+        };
+        let proj =
+            generalized_projector(&j, &sizes, &a, Weighting::Identity, DEFAULT_EPSILON).unwrap();
+        let weights: Vec<f64> = (0..n_t).map(|_| rng.random_range(0.5..10.0)).collect();
+        let selected: Vec<bool> = (0..n_t).map(|_| rng.random_bool(0.7)).collect();
+        let mut rows = Vec::new();
+        let mut r = 0;
+        for &m in &sizes {
+            rows.push((r, m));
+            r += m;
+        }
+        // Small singular values, so that the damping acts.
+        let eps = if case % 3 == 0 {
+            10.0
+        } else {
+            SINGULAR_THRESHOLD
+        };
+        let mut damped = vec![0.0; total];
+        let mut damped_ref = vec![0.0; total];
+        damp_singular_directions(&j, &rows, &selected, &v, eps, &mut damped);
+        reference::damp_singular_directions(&j, &rows, &selected, &v, eps, &mut damped_ref);
+        assert_eq!(bits(&damped), bits(&damped_ref), "case {case}: damping");
+        let rho = if case % 4 == 0 { 1.0 } else { RHO };
+        let mut ws = CoupledWorkspace::new(n);
+        let mut old = reference::Workspace::new(n);
+        let solved = ws.solve(&j, &rows, &damped, &proj.p, rho);
+        let solved_ref = old.solve(&j, &rows, &damped, &proj.p, rho);
+        assert_eq!(solved.is_ok(), solved_ref.is_ok(), "case {case}");
+        assert_eq!(bits(&ws.target), bits(&old.target), "case {case}: target");
+        ws.build_metric(&j, &rows, &weights);
+        old.build_metric(&j, &rows, &weights);
+        assert_eq!(
+            bits(ws.metric.as_slice()),
+            bits(old.metric.as_slice()),
+            "case {case}: metric"
+        );
+    }
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
