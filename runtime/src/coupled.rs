@@ -132,7 +132,8 @@ impl CoupledWorkspace {
         rho: f64,
     ) -> Result<(), CoupledError> {
         let n = self.n;
-        self.system.as_mut_slice().fill(0.0);
+        // Column by column (see `fill_columns`).
+        fill_columns(self.system.as_mut_slice(), n);
         self.rhs.fill(0.0);
         for (t, &(row, m)) in rows.iter().enumerate() {
             // system += Pₜ·G, rhs += Pₜ·g. A task of few rows (2m < n) takes them as
@@ -193,7 +194,7 @@ impl CoupledWorkspace {
     pub fn build_metric(&mut self, j_aug: &DMatrix<f64>, rows: &[(usize, usize)], weights: &[f64]) {
         let stride = j_aug.nrows();
         let j = j_aug.as_slice();
-        self.metric.as_mut_slice().fill(0.0);
+        fill_columns(self.metric.as_mut_slice(), self.n);
         for (&(row, m), &w) in rows.iter().zip(weights) {
             self.nonzero_columns(j_aug, row, m);
             for (x, &a) in self.cols.iter().enumerate() {
@@ -271,6 +272,15 @@ impl CoupledWorkspace {
                 *o += c;
             }
         }
+    }
+}
+
+/// Zeros `m`, `n` entries at a time: a `fill` of a whole n×n matrix is one `memset`, which glibc
+/// runs as `rep stosb` above 2 KiB (callgrind counts one instruction per byte, 7.2 k for n = 30);
+/// a column of n ≤ 256 is a few vector stores.
+fn fill_columns(m: &mut [f64], n: usize) {
+    for col in m.chunks_mut(n.max(1)) {
+        col.fill(0.0);
     }
 }
 

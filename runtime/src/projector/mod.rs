@@ -632,10 +632,12 @@ impl ProjectorWorkspace {
                 out.as_mut_slice()
                     .copy_within((i - 1) * n * n..i * n * n, i * n * n);
             } else {
+                // Column by column: one `fill` of the whole block is a `memset` of n²
+                // entries, which glibc runs as `rep stosb` (one instruction per byte).
                 let block = &mut out.as_mut_slice()[i * n * n..(i + 1) * n * n];
-                block.fill(0.0);
-                for d in 0..n {
-                    block[d * n + d] = 1.0;
+                for (d, col) in block.chunks_exact_mut(n).enumerate() {
+                    col.fill(0.0);
+                    col[d] = 1.0;
                 }
             }
             if !weighted {
