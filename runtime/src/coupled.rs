@@ -462,15 +462,20 @@ pub fn damp_singular_directions(
         if !on || m == 0 || m > 6 {
             continue;
         }
+        // gₐᵦ = Σ_c J̃[a, c]·J̃[b, c], each sum over c in order, in one pass over the columns
+        // (a column's m entries are contiguous).
         let mut g = [[0.0; 6]; 6];
+        match m {
+            1 => task_gram::<1>(j_aug, row, &mut g),
+            2 => task_gram::<2>(j_aug, row, &mut g),
+            3 => task_gram::<3>(j_aug, row, &mut g),
+            4 => task_gram::<4>(j_aug, row, &mut g),
+            5 => task_gram::<5>(j_aug, row, &mut g),
+            _ => task_gram::<6>(j_aug, row, &mut g),
+        }
         for a in 0..m {
-            for b in a..m {
-                let mut s = 0.0;
-                for c in 0..j_aug.ncols() {
-                    s += j_aug[(row + a, c)] * j_aug[(row + b, c)];
-                }
-                g[a][b] = s;
-                g[b][a] = s;
+            for b in a + 1..m {
+                g[b][a] = g[a][b];
             }
         }
         let mut u = [[0.0; 6]; 6];
@@ -487,6 +492,20 @@ pub fn damp_singular_directions(
             }
             for a in 0..m {
                 out[row + a] -= shrink * along * u[a][k];
+            }
+        }
+    }
+}
+
+/// The upper triangle of J̃ₜ·J̃ₜᵀ for the M rows from `row` into `g`: entry (a, b) sums
+/// J̃[a, c]·J̃[b, c] over the columns c in order, from 0.
+fn task_gram<const M: usize>(j_aug: &DMatrix<f64>, row: usize, g: &mut [[f64; 6]; 6]) {
+    let stride = j_aug.nrows();
+    for col in j_aug.as_slice().chunks_exact(stride) {
+        let col = &col[row..row + M];
+        for a in 0..M {
+            for b in a..M {
+                g[a][b] += col[a] * col[b];
             }
         }
     }

@@ -117,7 +117,15 @@ impl Controller {
         }
         // Joint rows: q̇ itself; Cartesian bounds: J_p·q̇.
         let c = &mut self.qp_q.c;
-        c.rows_mut(0, n).fill_with_identity();
+        // The identity in rows 0..n, column by column on the slice (a strided view's
+        // `fill_with_identity` walks it entry by entry).
+        let stride = c.nrows();
+        for (k, col) in c.as_mut_slice().chunks_exact_mut(stride.max(1)).enumerate() {
+            col[..n].fill(0.0);
+            if k < n {
+                col[k] = 1.0;
+            }
+        }
         for (task, buf) in self.tasks.iter().zip(&self.buffers) {
             let (Some(row), Some(frame)) = (buf.bound_row, task.model.frame()) else {
                 continue;
@@ -130,10 +138,12 @@ impl Controller {
         let qp = &mut self.qp_q;
         let target = &self.coupled.target;
         let mut feasible = true;
+        let stride = qp.c.nrows();
         for r in 0..qp.n_rows() {
             let mut s = 0.0;
-            for (k, t) in target.iter().enumerate() {
-                s += qp.c[(r, k)] * t;
+            let c_row = qp.c.as_slice()[r..].iter().step_by(stride.max(1));
+            for (c, t) in c_row.zip(target) {
+                s += c * t;
             }
             qp.cx[r] = s;
             feasible &= s >= qp.lo[r] - crate::qp::FEASIBILITY_TOL
