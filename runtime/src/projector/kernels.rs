@@ -12,8 +12,136 @@ use crate::kernels;
 /// exceeds `eps`, `b_r ← v/|v|` and true. `N` is `n` when known at compile time, else 0
 /// ([`by_size`](crate::kernels::by_size)). Not inlined: inlined into `compute_checked` with its callers' loops it
 /// measured ~1.3 k instructions per tick more on the peer problem (callgrind).
+///
+/// Each `axpy` runs in one pass with the `dot` that follows it (the next direction's, or
+/// `v·v` after the last): entry i of v is updated, then its product is added to the dot's
+/// partial sum i mod 8, as [`kernels::dot`] sums it; the same operations in the same order,
+/// with one load and store of v per direction instead of two loads and a store.
 #[inline(never)]
 pub(super) fn gram_schmidt_step<const N: usize>(
+    n: usize,
+    x: &[f64],
+    v: &mut [f64],
+    b: &mut [f64],
+    r: usize,
+    eps: f64,
+) -> bool {
+    let n = if N > 0 { N } else { n };
+    let v = &mut v[..n];
+    v.copy_from_slice(&x[..n]);
+    let b_dirs = &b[..r * n];
+    let dir = |k: usize| &b_dirs[k * n..(k + 1) * n];
+    let norm2 = if r == 0 {
+        kernels::dot(v, v)
+    } else {
+        let mut c = kernels::dot(dir(0), v);
+        let mut k = 0;
+        for _ in 0..2 * r - 1 {
+            let next = if k + 1 == r { 0 } else { k + 1 };
+            c = axpy_then_dot::<N>(dir(k), c, v, Some(dir(next)));
+            k = next;
+        }
+        axpy_then_dot::<N>(dir(r - 1), c, v, None)
+    };
+    let norm = norm2.sqrt();
+    if norm > eps {
+        for (bi, vi) in b[r * n..(r + 1) * n].iter_mut().zip(v.iter()) {
+            *bi = vi / norm;
+        }
+        true
+    } else {
+        false
+    }
+}
+
+/// `v ← (−c·a) + v`, then `next·v` (or `v·v` for `None`) summed as [`kernels::dot`] sums it, in
+/// one pass: eight partial sums over the blocks of eight, combined pairwise, then the remaining
+/// products in order (the last n mod 8 entries, as a constant length: unrolled).
+#[inline(always)]
+fn axpy_then_dot<const N: usize>(a: &[f64], c: f64, v: &mut [f64], next: Option<&[f64]>) -> f64 {
+    let n = if N > 0 { N } else { v.len() };
+    let (a, v) = (&a[..n], &mut v[..n]);
+    let w: &[f64] = match next {
+        Some(w) => &w[..n],
+        None => &[],
+    };
+    let blocks = n / 8 * 8;
+    let mut acc = [0.0; 8];
+    let (v_blocks, v_tail) = v.split_at_mut(blocks);
+    let (a_blocks, a_tail) = a.split_at(blocks);
+    if next.is_some() {
+        let w_blocks = &w[..blocks];
+        for ((vb, ab), wb) in v_blocks
+            .chunks_exact_mut(8)
+            .zip(a_blocks.chunks_exact(8))
+            .zip(w_blocks.chunks_exact(8))
+        {
+            for k in 0..8 {
+                vb[k] += -c * ab[k];
+                acc[k] += wb[k] * vb[k];
+            }
+        }
+    } else {
+        for (vb, ab) in v_blocks.chunks_exact_mut(8).zip(a_blocks.chunks_exact(8)) {
+            for k in 0..8 {
+                vb[k] += -c * ab[k];
+                acc[k] += vb[k] * vb[k];
+            }
+        }
+    }
+    let mut res = 0.0;
+    res += acc[0] + acc[4];
+    res += acc[1] + acc[5];
+    res += acc[2] + acc[6];
+    res += acc[3] + acc[7];
+    let w_tail = if next.is_some() { &w[blocks..] } else { &[] };
+    match n - blocks {
+        0 => res,
+        1 => axpy_dot_tail::<1>(a_tail, c, v_tail, w_tail, res),
+        2 => axpy_dot_tail::<2>(a_tail, c, v_tail, w_tail, res),
+        3 => axpy_dot_tail::<3>(a_tail, c, v_tail, w_tail, res),
+        4 => axpy_dot_tail::<4>(a_tail, c, v_tail, w_tail, res),
+        5 => axpy_dot_tail::<5>(a_tail, c, v_tail, w_tail, res),
+        6 => axpy_dot_tail::<6>(a_tail, c, v_tail, w_tail, res),
+        _ => axpy_dot_tail::<7>(a_tail, c, v_tail, w_tail, res),
+    }
+}
+
+/// The last T entries of [`axpy_then_dot`]: `v ← (−c·a) + v`, then `res + w₀·v₀ + w₁·v₁ + …` in
+/// order (`v·v` when `w` is empty).
+#[inline(always)]
+fn axpy_dot_tail<const T: usize>(a: &[f64], c: f64, v: &mut [f64], w: &[f64], res: f64) -> f64 {
+    let (a, v) = (&a[..T], &mut v[..T]);
+    for k in 0..T {
+        v[k] += -c * a[k];
+    }
+    let mut p = [0.0; T];
+    if w.is_empty() {
+        for k in 0..T {
+            p[k] = v[k] * v[k];
+        }
+    } else {
+        let w = &w[..T];
+        for k in 0..T {
+            p[k] = w[k] * v[k];
+        }
+    }
+    let mut res = res;
+    for pk in p {
+        res += pk;
+    }
+    res
+}
+
+/// [`gram_schmidt_step`] as it was before its `axpy`s and `dot`s were fused, for the tests.
+/// One step of modified Gram–Schmidt with one re-orthogonalization pass (Alg. 2), on slices with
+/// nalgebra's operations and rounding: `v ← x`, then twice over the kept directions `b_k`
+/// (`k < r`): `c = b_k·v` (its `dot`), `v ← (−c·b_k) + v` (its `axpy`); when `|v| = √(v·v)`
+/// exceeds `eps`, `b_r ← v/|v|` and true. `N` is `n` when known at compile time, else 0
+/// ([`by_size`](crate::kernels::by_size)). Not inlined: inlined into `compute_checked` with its callers' loops it
+/// measured ~1.3 k instructions per tick more on the peer problem (callgrind).
+#[cfg(test)]
+pub(super) fn gram_schmidt_step_reference<const N: usize>(
     n: usize,
     x: &[f64],
     v: &mut [f64],

@@ -797,3 +797,44 @@ fn a_last_task_on_every_joint_has_the_rank_and_projector_of_the_full_walk() {
         );
     }
 }
+
+/// The fused Gram–Schmidt step gives the bits of the step as it was (separate `dot` and `axpy`),
+/// for every size the dispatch uses (6, 7, 8 at compile time, any at run time), any number of
+/// kept directions, nearly dependent rows and unit vectors.
+#[test]
+fn the_fused_gram_schmidt_step_has_the_bits_of_the_old_one() {
+    use kernels::{gram_schmidt_step, gram_schmidt_step_reference};
+    let mut rng = ChaCha8Rng::seed_from_u64(30);
+    for case in 0..3000 {
+        let n = rng.random_range(1..=40);
+        let r = rng.random_range(0..=n.min(20));
+        // Orthonormal-ish directions (as Gram–Schmidt keeps them) or arbitrary ones.
+        let mut b: Vec<f64> = (0..(r + 1) * n)
+            .map(|_| rng.random_range(-1.0..1.0) * 10f64.powi(rng.random_range(-3..3)))
+            .collect();
+        let x: Vec<f64> = match case % 3 {
+            0 => {
+                let mut e = vec![0.0; n];
+                e[rng.random_range(0..n)] = 1.0;
+                e
+            }
+            1 if r > 0 => b[..n].iter().map(|v| v * (1.0 + 1e-9)).collect(),
+            _ => (0..n).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        };
+        let eps = if case % 5 == 0 { 1e3 } else { DEFAULT_EPSILON };
+        let mut b_ref = b.clone();
+        let mut v = vec![0.0; n];
+        let mut v_ref = vec![0.0; n];
+        let kept = match n {
+            8 => gram_schmidt_step::<8>(n, &x, &mut v, &mut b, r, eps),
+            7 => gram_schmidt_step::<7>(n, &x, &mut v, &mut b, r, eps),
+            6 => gram_schmidt_step::<6>(n, &x, &mut v, &mut b, r, eps),
+            _ => gram_schmidt_step::<0>(n, &x, &mut v, &mut b, r, eps),
+        };
+        let kept_ref = gram_schmidt_step_reference::<0>(n, &x, &mut v_ref, &mut b_ref, r, eps);
+        assert_eq!(kept, kept_ref, "case {case}");
+        let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&v), bits(&v_ref), "case {case}: residual");
+        assert_eq!(bits(&b), bits(&b_ref), "case {case}: directions");
+    }
+}
