@@ -75,6 +75,8 @@ pub struct CoupledWorkspace {
     cols: Vec<usize>,
     /// 0, 1, …, n − 1.
     iota: Vec<usize>,
+    /// A task's entries on its columns, column by column (M·u ≤ 3n), for `coupled/kernels.rs`.
+    coef: Vec<f64>,
     /// One column being summed (n).
     column: Vec<f64>,
     perm: Vec<usize>,
@@ -104,6 +106,7 @@ impl CoupledWorkspace {
             pj: vec![0.0; n * (n / 2)],
             cols: Vec::with_capacity(n),
             iota: (0..n).collect(),
+            coef: vec![0.0; 3 * n],
             column: vec![0.0; n],
             perm: vec![0; n],
             target: vec![0.0; n],
@@ -171,6 +174,12 @@ impl CoupledWorkspace {
         let j = j_aug.as_slice();
         // The task's non-zero columns; its entries are read from `j_aug` in place.
         self.nonzero_columns(j_aug, row, m);
+        match m {
+            1 => return self.add_rows_of::<1>(j, stride, row, v, block),
+            2 => return self.add_rows_of::<2>(j, stride, row, v, block),
+            3 => return self.add_rows_of::<3>(j, stride, row, v, block),
+            _ => {}
+        }
         let entry = |i: usize, k: usize| j[k * stride + row + i];
         // Pₜ·J̃ₜᵀ, column i summed over the task's columns k in order.
         let pj = &mut self.pj[..n * m];
@@ -185,6 +194,27 @@ impl CoupledWorkspace {
             let out = &mut self.system.as_mut_slice()[b * n..(b + 1) * n];
             add_combination(out, pj, n, iota, |i| entry(i, b), &mut self.column);
         }
+    }
+
+    /// [`add_few_rows`](Self::add_few_rows) for M ≤ 3 rows, `cols` set: the same sums by the
+    /// kernels of `coupled/kernels.rs` (the task's entries gathered once, Pₜ·J̃ₜᵀ summed in
+    /// registers, the system's columns two at a time).
+    fn add_rows_of<const M: usize>(
+        &mut self,
+        j: &[f64],
+        stride: usize,
+        row: usize,
+        v: &[f64],
+        block: &[f64],
+    ) {
+        let n = self.n;
+        let coef = &mut self.coef[..self.cols.len() * M];
+        kernels::gather::<M>(j, stride, row, &self.cols, coef);
+        let pj = &mut self.pj[..n * M];
+        kernels::project::<M>(pj, block, n, &self.cols, coef);
+        let iota = &self.iota[..M];
+        add_combination(&mut self.rhs, pj, n, iota, |i| v[i], &mut self.column);
+        kernels::add_products::<M>(self.system.as_mut_slice(), pj, n, &self.cols, coef);
     }
 
     /// Builds [`metric`](Self::metric) `H = Σᵢ wᵢ·J̃ᵢᵀ·J̃ᵢ` for the tasks of
@@ -562,6 +592,7 @@ fn jacobi_eigen(a: &mut [[f64; 6]; 6], v: &mut [[f64; 6]; 6], m: usize) {
     }
 }
 
+mod kernels;
 #[cfg(test)]
 mod reference;
 #[cfg(test)]
