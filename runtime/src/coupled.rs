@@ -247,6 +247,16 @@ impl CoupledWorkspace {
         let stride = j_aug.nrows();
         let j = j_aug.as_slice();
         self.cols.clear();
+        if m == 1 {
+            // One row: its entries one stride apart.
+            let entries = j[row..].iter().step_by(stride).take(self.n);
+            for (c, &x) in entries.enumerate() {
+                if x != 0.0 {
+                    self.cols.push(c);
+                }
+            }
+            return;
+        }
         for c in 0..self.n {
             if j[c * stride + row..c * stride + row + m]
                 .iter()
@@ -433,7 +443,17 @@ fn lu_solve_in_place(a: &mut DMatrix<f64>, perm: &mut [usize], b: &mut [f64]) ->
         }
         let (left, right) = data.split_at_mut((k + 1) * n);
         let f = &left[k * n + k + 1..(k + 1) * n];
-        for col in right.chunks_exact_mut(n) {
+        // Two columns per pass over the multipliers (each entry its own update).
+        let mut pairs = right.chunks_exact_mut(2 * n);
+        for pair in &mut pairs {
+            let (c0, c1) = pair.split_at_mut(n);
+            let (a0, a1) = (c0[k], c1[k]);
+            for ((x0, x1), &fr) in c0[k + 1..].iter_mut().zip(&mut c1[k + 1..]).zip(f) {
+                *x0 -= fr * a0;
+                *x1 -= fr * a1;
+            }
+        }
+        for col in pairs.into_remainder().chunks_exact_mut(n) {
             let akc = col[k];
             for (x, &fr) in col[k + 1..].iter_mut().zip(f) {
                 *x -= fr * akc;
