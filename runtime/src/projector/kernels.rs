@@ -27,6 +27,30 @@ pub(super) fn gram_schmidt_step<const N: usize>(
     eps: f64,
 ) -> bool {
     let n = if N > 0 { N } else { n };
+    // The last n mod 8 entries as a constant (a constant already when N is).
+    match n % 8 {
+        0 => gram_schmidt_walk::<N, 0>(n, x, v, b, r, eps),
+        1 => gram_schmidt_walk::<N, 1>(n, x, v, b, r, eps),
+        2 => gram_schmidt_walk::<N, 2>(n, x, v, b, r, eps),
+        3 => gram_schmidt_walk::<N, 3>(n, x, v, b, r, eps),
+        4 => gram_schmidt_walk::<N, 4>(n, x, v, b, r, eps),
+        5 => gram_schmidt_walk::<N, 5>(n, x, v, b, r, eps),
+        6 => gram_schmidt_walk::<N, 6>(n, x, v, b, r, eps),
+        _ => gram_schmidt_walk::<N, 7>(n, x, v, b, r, eps),
+    }
+}
+
+/// [`gram_schmidt_step`] with `T = n mod 8`.
+#[inline(always)]
+fn gram_schmidt_walk<const N: usize, const T: usize>(
+    n: usize,
+    x: &[f64],
+    v: &mut [f64],
+    b: &mut [f64],
+    r: usize,
+    eps: f64,
+) -> bool {
+    let n = if N > 0 { N } else { n };
     let v = &mut v[..n];
     v.copy_from_slice(&x[..n]);
     let b_dirs = &b[..r * n];
@@ -38,10 +62,10 @@ pub(super) fn gram_schmidt_step<const N: usize>(
         let mut k = 0;
         for _ in 0..2 * r - 1 {
             let next = if k + 1 == r { 0 } else { k + 1 };
-            c = axpy_then_dot::<N>(dir(k), c, v, Some(dir(next)));
+            c = axpy_then_dot::<T, false>(dir(k), c, v, dir(next));
             k = next;
         }
-        axpy_then_dot::<N>(dir(r - 1), c, v, None)
+        axpy_then_dot::<T, true>(dir(r - 1), c, v, &[])
     };
     let norm = norm2.sqrt();
     if norm > eps {
@@ -54,22 +78,28 @@ pub(super) fn gram_schmidt_step<const N: usize>(
     }
 }
 
-/// `v ← (−c·a) + v`, then `next·v` (or `v·v` for `None`) summed as [`kernels::dot`] sums it, in
-/// one pass: eight partial sums over the blocks of eight, combined pairwise, then the remaining
-/// products in order (the last n mod 8 entries, as a constant length: unrolled).
+/// `v ← (−c·a) + v`, then `w·v` (or `v·v` when `SELF`) summed as [`kernels::dot`] sums it, in
+/// one pass: eight partial sums over the blocks of eight, combined pairwise, then the last
+/// `T = len mod 8` products in order.
 #[inline(always)]
-fn axpy_then_dot<const N: usize>(a: &[f64], c: f64, v: &mut [f64], next: Option<&[f64]>) -> f64 {
-    let n = if N > 0 { N } else { v.len() };
-    let (a, v) = (&a[..n], &mut v[..n]);
-    let w: &[f64] = match next {
-        Some(w) => &w[..n],
-        None => &[],
-    };
-    let blocks = n / 8 * 8;
-    let mut acc = [0.0; 8];
+fn axpy_then_dot<const T: usize, const SELF: bool>(
+    a: &[f64],
+    c: f64,
+    v: &mut [f64],
+    w: &[f64],
+) -> f64 {
+    let blocks = v.len() - T;
     let (v_blocks, v_tail) = v.split_at_mut(blocks);
-    let (a_blocks, a_tail) = a.split_at(blocks);
-    if next.is_some() {
+    let (a_blocks, a_tail) = a[..blocks + T].split_at(blocks);
+    let mut acc = [0.0; 8];
+    if SELF {
+        for (vb, ab) in v_blocks.chunks_exact_mut(8).zip(a_blocks.chunks_exact(8)) {
+            for k in 0..8 {
+                vb[k] += -c * ab[k];
+                acc[k] += vb[k] * vb[k];
+            }
+        }
+    } else {
         let w_blocks = &w[..blocks];
         for ((vb, ab), wb) in v_blocks
             .chunks_exact_mut(8)
@@ -81,52 +111,27 @@ fn axpy_then_dot<const N: usize>(a: &[f64], c: f64, v: &mut [f64], next: Option<
                 acc[k] += wb[k] * vb[k];
             }
         }
-    } else {
-        for (vb, ab) in v_blocks.chunks_exact_mut(8).zip(a_blocks.chunks_exact(8)) {
-            for k in 0..8 {
-                vb[k] += -c * ab[k];
-                acc[k] += vb[k] * vb[k];
-            }
-        }
     }
     let mut res = 0.0;
     res += acc[0] + acc[4];
     res += acc[1] + acc[5];
     res += acc[2] + acc[6];
     res += acc[3] + acc[7];
-    let w_tail = if next.is_some() { &w[blocks..] } else { &[] };
-    match n - blocks {
-        0 => res,
-        1 => axpy_dot_tail::<1>(a_tail, c, v_tail, w_tail, res),
-        2 => axpy_dot_tail::<2>(a_tail, c, v_tail, w_tail, res),
-        3 => axpy_dot_tail::<3>(a_tail, c, v_tail, w_tail, res),
-        4 => axpy_dot_tail::<4>(a_tail, c, v_tail, w_tail, res),
-        5 => axpy_dot_tail::<5>(a_tail, c, v_tail, w_tail, res),
-        6 => axpy_dot_tail::<6>(a_tail, c, v_tail, w_tail, res),
-        _ => axpy_dot_tail::<7>(a_tail, c, v_tail, w_tail, res),
-    }
-}
-
-/// The last T entries of [`axpy_then_dot`]: `v ← (−c·a) + v`, then `res + w₀·v₀ + w₁·v₁ + …` in
-/// order (`v·v` when `w` is empty).
-#[inline(always)]
-fn axpy_dot_tail<const T: usize>(a: &[f64], c: f64, v: &mut [f64], w: &[f64], res: f64) -> f64 {
-    let (a, v) = (&a[..T], &mut v[..T]);
+    let (a_tail, v_tail) = (&a_tail[..T], &mut v_tail[..T]);
     for k in 0..T {
-        v[k] += -c * a[k];
+        v_tail[k] += -c * a_tail[k];
     }
     let mut p = [0.0; T];
-    if w.is_empty() {
+    if SELF {
         for k in 0..T {
-            p[k] = v[k] * v[k];
+            p[k] = v_tail[k] * v_tail[k];
         }
     } else {
-        let w = &w[..T];
+        let w_tail = &w[blocks..blocks + T];
         for k in 0..T {
-            p[k] = w[k] * v[k];
+            p[k] = w_tail[k] * v_tail[k];
         }
     }
-    let mut res = res;
     for pk in p {
         res += pk;
     }
