@@ -194,9 +194,47 @@ pub(super) fn identity_rows(j_aug: &DMatrix<f64>, start: usize, m: usize) -> boo
 }
 
 /// `P ← P − a·b·bᵀ` on an `n × n` column-major block, as nalgebra's `ger` rounds it:
-/// `P[i, j] ← ((−a·b_j)·b_i) + P[i, j]`. `N` as in [`gram_schmidt_step`].
+/// `P[i, j] ← ((−a·b_j)·b_i) + P[i, j]`. `N` as in [`gram_schmidt_step`]. Two columns per pass
+/// over `b` (each entry its own update).
 #[inline(never)]
 pub(super) fn subtract_outer<const N: usize>(n: usize, a: f64, b: &[f64], block: &mut [f64]) {
+    let n = if N > 0 { N } else { n };
+    let b = &b[..n];
+    let block = &mut block[..n * n];
+    let mut col_pairs = block.chunks_exact_mut(2 * n.max(1));
+    let mut b_pairs = b.chunks_exact(2);
+    for (cols, bj) in (&mut col_pairs).zip(&mut b_pairs) {
+        let (c0, c1) = cols.split_at_mut(n);
+        let (s0, s1) = (-a * bj[0], -a * bj[1]);
+        for ((q0, q1), &bi) in c0.iter_mut().zip(c1.iter_mut()).zip(b) {
+            *q0 += s0 * bi;
+            *q1 += s1 * bi;
+        }
+    }
+    if let (&[bj], col) = (b_pairs.remainder(), col_pairs.into_remainder()) {
+        let s = -a * bj;
+        let mut pairs = col.chunks_exact_mut(2);
+        let mut bs = b.chunks_exact(2);
+        for (p, bi) in (&mut pairs).zip(&mut bs) {
+            p[0] += s * bi[0];
+            p[1] += s * bi[1];
+        }
+        for (p, &bi) in pairs.into_remainder().iter_mut().zip(bs.remainder()) {
+            *p += s * bi;
+        }
+    }
+}
+
+/// [`subtract_outer`] as it was (one column per pass), for the tests.
+/// `P ← P − a·b·bᵀ` on an `n × n` column-major block, as nalgebra's `ger` rounds it:
+/// `P[i, j] ← ((−a·b_j)·b_i) + P[i, j]`. `N` as in [`gram_schmidt_step`].
+#[cfg(test)]
+pub(super) fn subtract_outer_reference<const N: usize>(
+    n: usize,
+    a: f64,
+    b: &[f64],
+    block: &mut [f64],
+) {
     let n = if N > 0 { N } else { n };
     let b = &b[..n];
     for (col, &bj) in block[..n * n].chunks_exact_mut(n).zip(b) {

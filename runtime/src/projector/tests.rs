@@ -838,3 +838,28 @@ fn the_fused_gram_schmidt_step_has_the_bits_of_the_old_one() {
         assert_eq!(bits(&b), bits(&b_ref), "case {case}: directions");
     }
 }
+
+/// The rank-one update two columns per pass gives the bits of the one column per pass.
+#[test]
+fn the_paired_rank_one_update_has_the_bits_of_the_old_one() {
+    use kernels::{subtract_outer, subtract_outer_reference};
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    for case in 0..2000 {
+        let n = rng.random_range(1..=40);
+        let a = rng.random_range(-2.0..2.0);
+        let b: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let mut block: Vec<f64> = (0..n * n)
+            .map(|_| rng.random_range(-1.0..1.0) * 10f64.powi(rng.random_range(-4..4)))
+            .collect();
+        let mut block_ref = block.clone();
+        match n {
+            8 => subtract_outer::<8>(n, a, &b, &mut block),
+            7 => subtract_outer::<7>(n, a, &b, &mut block),
+            6 => subtract_outer::<6>(n, a, &b, &mut block),
+            _ => subtract_outer::<0>(n, a, &b, &mut block),
+        }
+        subtract_outer_reference::<0>(n, a, &b, &mut block_ref);
+        let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&block), bits(&block_ref), "case {case} (n {n})");
+    }
+}
