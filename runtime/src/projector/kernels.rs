@@ -225,6 +225,43 @@ pub(super) fn subtract_outer<const N: usize>(n: usize, a: f64, b: &[f64], block:
     }
 }
 
+/// [`subtract_outer`] on a copy: `dst ← src − a·b·bᵀ`, i.e. `dst[i, j] ← ((−a·b_j)·b_i) +
+/// src[i, j]`, the copy of `src` and the update in one pass (the same operations as copying
+/// `src` into `dst`, then [`subtract_outer`]).
+#[inline(never)]
+pub(super) fn subtract_outer_from<const N: usize>(
+    n: usize,
+    a: f64,
+    b: &[f64],
+    src: &[f64],
+    dst: &mut [f64],
+) {
+    let n = if N > 0 { N } else { n };
+    let b = &b[..n];
+    let (src, dst) = (&src[..n * n], &mut dst[..n * n]);
+    let width = 2 * n.max(1);
+    let mut dst_pairs = dst.chunks_exact_mut(width);
+    let mut src_pairs = src.chunks_exact(width);
+    let mut b_pairs = b.chunks_exact(2);
+    for ((d, s), bj) in (&mut dst_pairs).zip(&mut src_pairs).zip(&mut b_pairs) {
+        let (d0, d1) = d.split_at_mut(n);
+        let (p0, p1) = s.split_at(n);
+        let (s0, s1) = (-a * bj[0], -a * bj[1]);
+        for ((((q0, q1), &o0), &o1), &bi) in d0.iter_mut().zip(d1.iter_mut()).zip(p0).zip(p1).zip(b)
+        {
+            *q0 = o0 + s0 * bi;
+            *q1 = o1 + s1 * bi;
+        }
+    }
+    if let &[bj] = b_pairs.remainder() {
+        let s = -a * bj;
+        let (d, p) = (dst_pairs.into_remainder(), src_pairs.remainder());
+        for ((q, &o), &bi) in d.iter_mut().zip(p).zip(b) {
+            *q = o + s * bi;
+        }
+    }
+}
+
 /// [`subtract_outer`] as it was (one column per pass), for the tests.
 /// `P ← P − a·b·bᵀ` on an `n × n` column-major block, as nalgebra's `ger` rounds it:
 /// `P[i, j] ← ((−a·b_j)·b_i) + P[i, j]`. `N` as in [`gram_schmidt_step`].

@@ -111,7 +111,7 @@ mod checks;
 mod kernels;
 mod order;
 
-use kernels::{gram_schmidt_step, identity_rows, subtract_outer};
+use kernels::{gram_schmidt_step, identity_rows, subtract_outer, subtract_outer_from};
 
 pub use checks::check_priority_entries;
 
@@ -628,9 +628,20 @@ impl ProjectorWorkspace {
                     k0 = 0;
                 }
             }
+            let mut k_from = k0;
             if k0 > 0 {
-                out.as_mut_slice()
-                    .copy_within((i - 1) * n * n..i * n * n, i * n * n);
+                // P_{i−1}, then its first term with a ≠ 0 from k0, in one pass (copy and update).
+                let (left, right) = out.as_mut_slice().split_at_mut(i * n * n);
+                let (prev, block) = (&left[(i - 1) * n * n..], &mut right[..n * n]);
+                match (k0..r).find(|&k| self.kept_a[k] != 0.0) {
+                    Some(k) => {
+                        let bk = &self.b.as_slice()[k * n..(k + 1) * n];
+                        let a = self.kept_a[k];
+                        by_size!(n, subtract_outer_from(n, a, bk, prev, block));
+                        k_from = k + 1;
+                    }
+                    None => block.copy_from_slice(prev),
+                }
             } else {
                 // Column by column: one `fill` of the whole block is a `memset` of n²
                 // entries, which glibc runs as `rep stosb` (one instruction per byte).
@@ -645,7 +656,7 @@ impl ProjectorWorkspace {
                 self.prev_r = r;
                 prev_valid = true;
             }
-            for k in k0..r {
+            for k in k_from..r {
                 let a = self.kept_a[k];
                 if a == 0.0 {
                     continue;

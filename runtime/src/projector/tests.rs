@@ -863,3 +863,29 @@ fn the_paired_rank_one_update_has_the_bits_of_the_old_one() {
         assert_eq!(bits(&block), bits(&block_ref), "case {case} (n {n})");
     }
 }
+
+/// The update from a copy gives the bits of the copy, then the update as it was.
+#[test]
+fn the_rank_one_update_from_a_copy_has_the_bits_of_copy_then_update() {
+    use kernels::{subtract_outer_from, subtract_outer_reference};
+    let mut rng = ChaCha8Rng::seed_from_u64(32);
+    for case in 0..2000 {
+        let n = rng.random_range(1..=40);
+        let a = rng.random_range(-2.0..2.0);
+        let b: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let src: Vec<f64> = (0..n * n)
+            .map(|_| rng.random_range(-1.0..1.0) * 10f64.powi(rng.random_range(-4..4)))
+            .collect();
+        let mut block = vec![f64::NAN; n * n];
+        match n {
+            8 => subtract_outer_from::<8>(n, a, &b, &src, &mut block),
+            7 => subtract_outer_from::<7>(n, a, &b, &src, &mut block),
+            6 => subtract_outer_from::<6>(n, a, &b, &src, &mut block),
+            _ => subtract_outer_from::<0>(n, a, &b, &src, &mut block),
+        }
+        let mut block_ref = src.clone();
+        subtract_outer_reference::<0>(n, a, &b, &mut block_ref);
+        let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&block), bits(&block_ref), "case {case} (n {n})");
+    }
+}
