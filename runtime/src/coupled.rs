@@ -77,6 +77,8 @@ pub struct CoupledWorkspace {
     iota: Vec<usize>,
     /// A task's entries on its columns, column by column (M·u ≤ 3n), for `coupled/kernels.rs`.
     coef: Vec<f64>,
+    /// `coef` with each entry twice (the two lanes of a vector).
+    coef_pairs: Vec<[f64; 2]>,
     /// One column being summed (n).
     column: Vec<f64>,
     perm: Vec<usize>,
@@ -107,6 +109,7 @@ impl CoupledWorkspace {
             cols: Vec::with_capacity(n),
             iota: (0..n).collect(),
             coef: vec![0.0; 3 * n],
+            coef_pairs: vec![[0.0; 2]; 3 * n],
             column: vec![0.0; n],
             perm: vec![0; n],
             target: vec![0.0; n],
@@ -211,7 +214,7 @@ impl CoupledWorkspace {
         let coef = &mut self.coef[..self.cols.len() * M];
         kernels::gather::<M>(j, stride, row, &self.cols, coef);
         let pj = &mut self.pj[..n * M];
-        kernels::project::<M>(pj, block, n, &self.cols, coef);
+        kernels::project::<M>(pj, block, n, &self.cols, coef, &mut self.coef_pairs);
         let iota = &self.iota[..M];
         add_combination(&mut self.rhs, pj, n, iota, |i| v[i], &mut self.column);
         kernels::add_products::<M>(self.system.as_mut_slice(), pj, n, &self.cols, coef);

@@ -20,44 +20,64 @@ pub(super) fn gather<const M: usize>(
 
 /// Column i of `out` (n × M, column-major) ← `0.0 + x[:, k₀]·coef[i] + x[:, k₁]·coef[M + i] + …`
 /// over the columns `cols = [k₀, k₁, …]` of `x` (n × n, column-major) in order: `accumulate` from
-/// a zeroed column, each entry's sum formed in registers, W entries at a time.
+/// a zeroed column, each entry's sum formed in registers, a few entries at a time. `pairs`
+/// (capacity M·u) receives each coefficient twice, for the two lanes of a vector.
 pub(super) fn project<const M: usize>(
     out: &mut [f64],
     x: &[f64],
     n: usize,
     cols: &[usize],
     coef: &[f64],
+    pairs: &mut [[f64; 2]],
 ) {
+    let pairs = &mut pairs[..cols.len() * M];
+    for (p, &c) in pairs.iter_mut().zip(coef) {
+        *p = [c, c];
+    }
+    let pairs = &*pairs;
+    // Columns k₀, k₀ + 1, … (a task on a chain): one slice of them, no check per column.
+    let contiguous = match (cols.first(), cols.last()) {
+        (Some(&first), Some(&last)) => last - first + 1 == cols.len(),
+        _ => true,
+    };
+    let first = cols.first().copied().unwrap_or(0);
+    let span = &x[first * n..(first + cols.len()) * n];
     let mut e = 0;
     while e + 6 <= n {
-        project_block::<M, 6>(out, x, n, cols, coef, e);
+        if contiguous {
+            project_block::<M, 6>(out, span.chunks_exact(n), n, pairs, e);
+        } else {
+            let columns = cols.iter().map(|&k| &x[k * n..(k + 1) * n]);
+            project_block::<M, 6>(out, columns, n, pairs, e);
+        }
         e += 6;
     }
     while e + 2 <= n {
-        project_block::<M, 2>(out, x, n, cols, coef, e);
+        let columns = cols.iter().map(|&k| &x[k * n..(k + 1) * n]);
+        project_block::<M, 2>(out, columns, n, pairs, e);
         e += 2;
     }
     if e < n {
-        project_block::<M, 1>(out, x, n, cols, coef, e);
+        let columns = cols.iter().map(|&k| &x[k * n..(k + 1) * n]);
+        project_block::<M, 1>(out, columns, n, pairs, e);
     }
 }
 
-/// Entries `e..e + W` of [`project`].
+/// Entries `e..e + W` of [`project`], over the given columns of x (each n long).
 #[inline(always)]
-fn project_block<const M: usize, const W: usize>(
+fn project_block<'a, const M: usize, const W: usize>(
     out: &mut [f64],
-    x: &[f64],
+    columns: impl Iterator<Item = &'a [f64]>,
     n: usize,
-    cols: &[usize],
-    coef: &[f64],
+    pairs: &[[f64; 2]],
     e: usize,
 ) {
     let mut acc = [[0.0; W]; M];
-    for (c, &k) in coef.chunks_exact(M).zip(cols) {
-        let col = &x[k * n + e..k * n + e + W];
+    for (c, col) in pairs.chunks_exact(M).zip(columns) {
+        let col = &col[e..e + W];
         for i in 0..M {
             for l in 0..W {
-                acc[i][l] += col[l] * c[i];
+                acc[i][l] += col[l] * c[i][l % 2];
             }
         }
     }
