@@ -137,17 +137,20 @@ impl Controller {
         // When q̇* satisfies every row it is the command, exactly.
         let qp = &mut self.qp_q;
         let target = &self.coupled.target;
-        let mut feasible = true;
-        let stride = qp.c.nrows();
-        for r in 0..qp.n_rows() {
-            let mut s = 0.0;
-            let c_row = qp.c.as_slice()[r..].iter().step_by(stride.max(1));
-            for (c, t) in c_row.zip(target) {
-                s += c * t;
+        // C·q̇* column by column: row r's sum still adds C[r, k]·q̇*[k] for k = 0, 1, … in order,
+        // from 0, and the column is contiguous.
+        let rows = qp.n_rows();
+        let cx = &mut qp.cx[..rows];
+        cx.fill(0.0);
+        for (col, &t) in qp.c.as_slice().chunks_exact(rows.max(1)).zip(target) {
+            for (s, &c) in cx.iter_mut().zip(col) {
+                *s += c * t;
             }
-            qp.cx[r] = s;
-            feasible &= s >= qp.lo[r] - crate::qp::FEASIBILITY_TOL
-                && s <= qp.hi[r] + crate::qp::FEASIBILITY_TOL;
+        }
+        let mut feasible = true;
+        for ((&s, &lo), &hi) in cx.iter().zip(&qp.lo).zip(&qp.hi) {
+            feasible &=
+                s >= lo - crate::qp::FEASIBILITY_TOL && s <= hi + crate::qp::FEASIBILITY_TOL;
         }
         if feasible {
             qp.x.copy_from_slice(target);
