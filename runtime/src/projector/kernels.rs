@@ -54,18 +54,22 @@ fn gram_schmidt_walk<const N: usize, const T: usize>(
     let v = &mut v[..n];
     v.copy_from_slice(&x[..n]);
     let b_dirs = &b[..r * n];
-    let dir = |k: usize| &b_dirs[k * n..(k + 1) * n];
-    let norm2 = if r == 0 {
+    let norm2 = if r == 0 || n == 0 {
         kernels::dot(v, v)
     } else {
-        let mut c = kernels::dot(dir(0), v);
-        let mut k = 0;
-        for _ in 0..2 * r - 1 {
-            let next = if k + 1 == r { 0 } else { k + 1 };
-            c = axpy_then_dot::<T, false>(dir(k), c, v, dir(next));
-            k = next;
+        let (first, last) = (&b_dirs[..n], &b_dirs[(r - 1) * n..]);
+        let dirs = || b_dirs.chunks_exact(n);
+        let mut c = kernels::dot(first, v);
+        // The first pass: b_k then b_{k+1}, the last then b_0.
+        for (a, w) in dirs().zip(dirs().skip(1)) {
+            c = axpy_then_dot::<T, false>(a, c, v, w);
         }
-        axpy_then_dot::<T, true>(dir(r - 1), c, v, &[])
+        c = axpy_then_dot::<T, false>(last, c, v, first);
+        // The second: b_k then b_{k+1}, the last then v itself.
+        for (a, w) in dirs().zip(dirs().skip(1)) {
+            c = axpy_then_dot::<T, false>(a, c, v, w);
+        }
+        axpy_then_dot::<T, true>(last, c, v, &[])
     };
     let norm = norm2.sqrt();
     if norm > eps {
