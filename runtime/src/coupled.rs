@@ -451,10 +451,7 @@ fn lu_solve_in_place(a: &mut DMatrix<f64>, perm: &mut [usize], b: &mut [f64]) ->
         for pair in &mut pairs {
             let (c0, c1) = pair.split_at_mut(n);
             let (a0, a1) = (c0[k], c1[k]);
-            for ((x0, x1), &fr) in c0[k + 1..].iter_mut().zip(&mut c1[k + 1..]).zip(f) {
-                *x0 -= fr * a0;
-                *x1 -= fr * a1;
-            }
+            eliminate_pair(&mut c0[k + 1..], &mut c1[k + 1..], f, a0, a1);
         }
         for col in pairs.into_remainder().chunks_exact_mut(n) {
             let akc = col[k];
@@ -487,6 +484,17 @@ fn max_abs(v: &[f64]) -> f64 {
         m[0] = m[0].max(x.abs());
     }
     m[0].max(m[1]).max(m[2].max(m[3]))
+}
+
+/// `x0 ← x0 − f·a0` and `x1 ← x1 − f·a1` entry by entry: two trailing columns of the LU. Not
+/// inlined: as arguments the three slices are known not to overlap, so the loop is vectorized
+/// without run-time alias checks.
+#[inline(never)]
+fn eliminate_pair(x0: &mut [f64], x1: &mut [f64], f: &[f64], a0: f64, a1: f64) {
+    for ((x0, x1), &fr) in x0.iter_mut().zip(x1.iter_mut()).zip(f) {
+        *x0 -= fr * a0;
+        *x1 -= fr * a1;
+    }
 }
 
 /// Directions of a task whose singular value σ (of J̃ᵢ) is below this are damped, m/rad per rad.
