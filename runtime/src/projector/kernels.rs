@@ -26,8 +26,10 @@ pub(super) fn gram_schmidt_step<const N: usize>(
     r: usize,
     eps: f64,
 ) -> bool {
-    let n = if N > 0 { N } else { n };
-    // The last n mod 8 entries as a constant (a constant already when N is).
+    if N > 0 {
+        return gram_schmidt_step_separate::<N>(n, x, v, b, r, eps);
+    }
+    // The last n mod 8 entries as a constant.
     match n % 8 {
         0 => gram_schmidt_walk::<N, 0>(n, x, v, b, r, eps),
         1 => gram_schmidt_walk::<N, 1>(n, x, v, b, r, eps),
@@ -142,15 +144,17 @@ fn axpy_then_dot<const T: usize, const SELF: bool>(
     res
 }
 
-/// [`gram_schmidt_step`] as it was before its `axpy`s and `dot`s were fused, for the tests.
+/// [`gram_schmidt_step`] as it was before its `axpy`s and `dot`s were fused: the path of the
+/// sizes known at compile time (`N > 0`, fully unrolled, where the fused walk measured ~0.3 M
+/// instructions more on the peer bench), and the reference of the tests.
 /// One step of modified Gram–Schmidt with one re-orthogonalization pass (Alg. 2), on slices with
 /// nalgebra's operations and rounding: `v ← x`, then twice over the kept directions `b_k`
 /// (`k < r`): `c = b_k·v` (its `dot`), `v ← (−c·b_k) + v` (its `axpy`); when `|v| = √(v·v)`
 /// exceeds `eps`, `b_r ← v/|v|` and true. `N` is `n` when known at compile time, else 0
 /// ([`by_size`](crate::kernels::by_size)). Not inlined: inlined into `compute_checked` with its callers' loops it
 /// measured ~1.3 k instructions per tick more on the peer problem (callgrind).
-#[cfg(test)]
-pub(super) fn gram_schmidt_step_reference<const N: usize>(
+#[inline(always)]
+pub(super) fn gram_schmidt_step_separate<const N: usize>(
     n: usize,
     x: &[f64],
     v: &mut [f64],
@@ -202,7 +206,9 @@ pub(super) fn identity_rows(j_aug: &DMatrix<f64>, start: usize, m: usize) -> boo
 /// over `b` (each entry its own update).
 #[inline(never)]
 pub(super) fn subtract_outer<const N: usize>(n: usize, a: f64, b: &[f64], block: &mut [f64]) {
-    let n = if N > 0 { N } else { n };
+    if N > 0 {
+        return subtract_outer_columns::<N>(n, a, b, block);
+    }
     let b = &b[..n];
     let block = &mut block[..n * n];
     let mut col_pairs = block.chunks_exact_mut(2 * n.max(1));
@@ -240,7 +246,10 @@ pub(super) fn subtract_outer_from<const N: usize>(
     src: &[f64],
     dst: &mut [f64],
 ) {
-    let n = if N > 0 { N } else { n };
+    if N > 0 {
+        dst[..N * N].copy_from_slice(&src[..N * N]);
+        return subtract_outer_columns::<N>(n, a, b, dst);
+    }
     let b = &b[..n];
     let (src, dst) = (&src[..n * n], &mut dst[..n * n]);
     let width = 2 * n.max(1);
@@ -266,11 +275,12 @@ pub(super) fn subtract_outer_from<const N: usize>(
     }
 }
 
-/// [`subtract_outer`] as it was (one column per pass), for the tests.
+/// [`subtract_outer`] as it was (one column per pass): the path of the sizes known at compile
+/// time, and the reference of the tests.
 /// `P ← P − a·b·bᵀ` on an `n × n` column-major block, as nalgebra's `ger` rounds it:
 /// `P[i, j] ← ((−a·b_j)·b_i) + P[i, j]`. `N` as in [`gram_schmidt_step`].
-#[cfg(test)]
-pub(super) fn subtract_outer_reference<const N: usize>(
+#[inline(always)]
+pub(super) fn subtract_outer_columns<const N: usize>(
     n: usize,
     a: f64,
     b: &[f64],

@@ -643,12 +643,19 @@ impl ProjectorWorkspace {
                     None => block.copy_from_slice(prev),
                 }
             } else {
-                // Column by column: one `fill` of the whole block is a `memset` of n²
-                // entries, which glibc runs as `rep stosb` (one instruction per byte).
                 let block = &mut out.as_mut_slice()[i * n * n..(i + 1) * n * n];
-                for (d, col) in block.chunks_exact_mut(n).enumerate() {
-                    col.fill(0.0);
-                    col[d] = 1.0;
+                if n >= 16 {
+                    // Column by column: a `memset` of 2 KiB or more is glibc's `rep stosb`
+                    // (callgrind counts one instruction per byte).
+                    for (d, col) in block.chunks_exact_mut(n).enumerate() {
+                        col.fill(0.0);
+                        col[d] = 1.0;
+                    }
+                } else {
+                    block.fill(0.0);
+                    for d in 0..n {
+                        block[d * n + d] = 1.0;
+                    }
                 }
             }
             if !weighted {

@@ -803,7 +803,7 @@ fn a_last_task_on_every_joint_has_the_rank_and_projector_of_the_full_walk() {
 /// kept directions, nearly dependent rows and unit vectors.
 #[test]
 fn the_fused_gram_schmidt_step_has_the_bits_of_the_old_one() {
-    use kernels::{gram_schmidt_step, gram_schmidt_step_reference};
+    use kernels::{gram_schmidt_step, gram_schmidt_step_separate};
     let mut rng = ChaCha8Rng::seed_from_u64(30);
     for case in 0..3000 {
         let n = rng.random_range(1..=40);
@@ -825,13 +825,22 @@ fn the_fused_gram_schmidt_step_has_the_bits_of_the_old_one() {
         let mut b_ref = b.clone();
         let mut v = vec![0.0; n];
         let mut v_ref = vec![0.0; n];
-        let kept = match n {
-            8 => gram_schmidt_step::<8>(n, &x, &mut v, &mut b, r, eps),
-            7 => gram_schmidt_step::<7>(n, &x, &mut v, &mut b, r, eps),
-            6 => gram_schmidt_step::<6>(n, &x, &mut v, &mut b, r, eps),
-            _ => gram_schmidt_step::<0>(n, &x, &mut v, &mut b, r, eps),
+        // The fused walk (N = 0) at every size, the dispatch at the constant ones.
+        let (mut b_const, mut v_const) = (b.clone(), v.clone());
+        let kept = gram_schmidt_step::<0>(n, &x, &mut v, &mut b, r, eps);
+        let kept_const = match n {
+            8 => gram_schmidt_step::<8>(n, &x, &mut v_const, &mut b_const, r, eps),
+            7 => gram_schmidt_step::<7>(n, &x, &mut v_const, &mut b_const, r, eps),
+            6 => gram_schmidt_step::<6>(n, &x, &mut v_const, &mut b_const, r, eps),
+            _ => gram_schmidt_step::<0>(n, &x, &mut v_const, &mut b_const, r, eps),
         };
-        let kept_ref = gram_schmidt_step_reference::<0>(n, &x, &mut v_ref, &mut b_ref, r, eps);
+        assert_eq!(kept, kept_const, "case {case}");
+        assert_eq!(
+            b.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            b_const.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            "case {case}"
+        );
+        let kept_ref = gram_schmidt_step_separate::<0>(n, &x, &mut v_ref, &mut b_ref, r, eps);
         assert_eq!(kept, kept_ref, "case {case}");
         let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&v), bits(&v_ref), "case {case}: residual");
@@ -842,7 +851,7 @@ fn the_fused_gram_schmidt_step_has_the_bits_of_the_old_one() {
 /// The rank-one update two columns per pass gives the bits of the one column per pass.
 #[test]
 fn the_paired_rank_one_update_has_the_bits_of_the_old_one() {
-    use kernels::{subtract_outer, subtract_outer_reference};
+    use kernels::{subtract_outer, subtract_outer_columns};
     let mut rng = ChaCha8Rng::seed_from_u64(31);
     for case in 0..2000 {
         let n = rng.random_range(1..=40);
@@ -852,13 +861,8 @@ fn the_paired_rank_one_update_has_the_bits_of_the_old_one() {
             .map(|_| rng.random_range(-1.0..1.0) * 10f64.powi(rng.random_range(-4..4)))
             .collect();
         let mut block_ref = block.clone();
-        match n {
-            8 => subtract_outer::<8>(n, a, &b, &mut block),
-            7 => subtract_outer::<7>(n, a, &b, &mut block),
-            6 => subtract_outer::<6>(n, a, &b, &mut block),
-            _ => subtract_outer::<0>(n, a, &b, &mut block),
-        }
-        subtract_outer_reference::<0>(n, a, &b, &mut block_ref);
+        subtract_outer::<0>(n, a, &b, &mut block);
+        subtract_outer_columns::<0>(n, a, &b, &mut block_ref);
         let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&block), bits(&block_ref), "case {case} (n {n})");
     }
@@ -867,7 +871,7 @@ fn the_paired_rank_one_update_has_the_bits_of_the_old_one() {
 /// The update from a copy gives the bits of the copy, then the update as it was.
 #[test]
 fn the_rank_one_update_from_a_copy_has_the_bits_of_copy_then_update() {
-    use kernels::{subtract_outer_from, subtract_outer_reference};
+    use kernels::{subtract_outer_columns, subtract_outer_from};
     let mut rng = ChaCha8Rng::seed_from_u64(32);
     for case in 0..2000 {
         let n = rng.random_range(1..=40);
@@ -883,8 +887,15 @@ fn the_rank_one_update_from_a_copy_has_the_bits_of_copy_then_update() {
             6 => subtract_outer_from::<6>(n, a, &b, &src, &mut block),
             _ => subtract_outer_from::<0>(n, a, &b, &src, &mut block),
         }
+        let mut block0 = vec![f64::NAN; n * n];
+        subtract_outer_from::<0>(n, a, &b, &src, &mut block0);
+        assert_eq!(
+            block0.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            block.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            "case {case} (n {n})"
+        );
         let mut block_ref = src.clone();
-        subtract_outer_reference::<0>(n, a, &b, &mut block_ref);
+        subtract_outer_columns::<0>(n, a, &b, &mut block_ref);
         let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&block), bits(&block_ref), "case {case} (n {n})");
     }
