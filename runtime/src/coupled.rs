@@ -578,8 +578,17 @@ fn lu_solve_in_place(a: &mut DMatrix<f64>, perm: &mut [usize], b: &mut [f64]) ->
         }
         let (left, right) = data.split_at_mut((k + 1) * n);
         let f = &left[k * n + k + 1..(k + 1) * n];
-        // Two columns per pass over the multipliers (each entry its own update).
-        let mut pairs = right.chunks_exact_mut(2 * n);
+        // Four, then two columns per pass over the multipliers (each entry its own update).
+        let mut quads = right.chunks_exact_mut(4 * n);
+        for quad in &mut quads {
+            let (c01, c23) = quad.split_at_mut(2 * n);
+            let (c0, c1) = c01.split_at_mut(n);
+            let (c2, c3) = c23.split_at_mut(n);
+            let a = [c0[k], c1[k], c2[k], c3[k]];
+            let r = k + 1;
+            eliminate_quad(&mut c0[r..], &mut c1[r..], &mut c2[r..], &mut c3[r..], f, a);
+        }
+        let mut pairs = quads.into_remainder().chunks_exact_mut(2 * n);
         for pair in &mut pairs {
             let (c0, c1) = pair.split_at_mut(n);
             let (a0, a1) = (c0[k], c1[k]);
@@ -626,6 +635,29 @@ fn eliminate_pair(x0: &mut [f64], x1: &mut [f64], f: &[f64], a0: f64, a1: f64) {
     for ((x0, x1), &fr) in x0.iter_mut().zip(x1.iter_mut()).zip(f) {
         *x0 -= fr * a0;
         *x1 -= fr * a1;
+    }
+}
+
+/// [`eliminate_pair`] on four columns: `xⱼ ← xⱼ − f·aⱼ`.
+#[inline(never)]
+fn eliminate_quad(
+    x0: &mut [f64],
+    x1: &mut [f64],
+    x2: &mut [f64],
+    x3: &mut [f64],
+    f: &[f64],
+    a: [f64; 4],
+) {
+    let rows = x0
+        .iter_mut()
+        .zip(x1.iter_mut())
+        .zip(x2.iter_mut())
+        .zip(x3.iter_mut());
+    for ((((x0, x1), x2), x3), &fr) in rows.zip(f) {
+        *x0 -= fr * a[0];
+        *x1 -= fr * a[1];
+        *x2 -= fr * a[2];
+        *x3 -= fr * a[3];
     }
 }
 
