@@ -698,11 +698,6 @@ pub fn damp_singular_directions(
             5 => task_gram::<5>(j_aug, row, &mut g),
             _ => task_gram::<6>(j_aug, row, &mut g),
         }
-        for a in 0..m {
-            for b in a + 1..m {
-                g[b][a] = g[a][b];
-            }
-        }
         let mut u = [[0.0; 6]; 6];
         jacobi_eigen(&mut g, &mut u, m);
         for k in 0..m {
@@ -722,8 +717,9 @@ pub fn damp_singular_directions(
     }
 }
 
-/// The upper triangle of J̃ₜ·J̃ₜᵀ for the M rows from `row` into `g`: entry (a, b) sums
-/// J̃[a, c]·J̃[b, c] over the columns c in order, from 0.
+/// J̃ₜ·J̃ₜᵀ for the M rows from `row` into `g` (zero on entry): entry (a, b), a ≤ b, sums
+/// J̃[a, c]·J̃[b, c] over the columns c in order, from 0; (b, a) is a copy.
+#[allow(clippy::needless_range_loop)] // entries (a, b) and (b, a) of the same array
 fn task_gram<const M: usize>(j_aug: &DMatrix<f64>, row: usize, g: &mut [[f64; 6]; 6]) {
     let stride = j_aug.nrows();
     for col in j_aug.as_slice().chunks_exact(stride) {
@@ -732,6 +728,11 @@ fn task_gram<const M: usize>(j_aug: &DMatrix<f64>, row: usize, g: &mut [[f64; 6]
             for b in a..M {
                 g[a][b] += col[a] * col[b];
             }
+        }
+    }
+    for a in 0..M {
+        for b in a + 1..M {
+            g[b][a] = g[a][b];
         }
     }
 }
