@@ -683,6 +683,8 @@ pub fn damp_singular_directions(
     out: &mut [f64],
 ) {
     out.copy_from_slice(v);
+    // The last decomposition: m, its input, its eigenvalues (diagonal) and eigenvectors.
+    let mut last: Option<(usize, [[f64; 6]; 6], [[f64; 6]; 6], [[f64; 6]; 6])> = None;
     for (&(row, m), &on) in rows.iter().zip(selected) {
         if !on || m == 0 || m > 6 {
             continue;
@@ -698,8 +700,20 @@ pub fn damp_singular_directions(
             5 => task_gram::<5>(j_aug, row, &mut g),
             _ => task_gram::<6>(j_aug, row, &mut g),
         }
-        let mut u = [[0.0; 6]; 6];
-        jacobi_eigen(&mut g, &mut u, m);
+        // Tasks on one frame have the same J̃ₜJ̃ₜᵀ: the eigen-decomposition of the same bits is
+        // the same, taken from the last task's when its matrix had them.
+        let (g, u) = match &last {
+            Some((m_last, input, g_out, u_out)) if *m_last == m && same_bits(input, &g) => {
+                (*g_out, *u_out)
+            }
+            _ => {
+                let input = g;
+                let mut u = [[0.0; 6]; 6];
+                jacobi_eigen(&mut g, &mut u, m);
+                last = Some((m, input, g, u));
+                (g, u)
+            }
+        };
         for k in 0..m {
             let sigma2 = g[k][k].max(0.0);
             if sigma2 >= eps * eps {
@@ -715,6 +729,14 @@ pub fn damp_singular_directions(
             }
         }
     }
+}
+
+/// Whether two 6×6 arrays hold the same bits.
+fn same_bits(a: &[[f64; 6]; 6], b: &[[f64; 6]; 6]) -> bool {
+    a.iter()
+        .flatten()
+        .zip(b.iter().flatten())
+        .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// J̃ₜ·J̃ₜᵀ for the M rows from `row` into `g` (zero on entry): entry (a, b), a ≤ b, sums

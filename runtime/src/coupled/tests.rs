@@ -452,7 +452,22 @@ fn the_solve_has_the_bits_of_the_reference() {
         let sizes: Vec<usize> = (0..n_t)
             .map(|_| *[1, 1, 2, 3, 6, 8].get(rng.random_range(0..6)).unwrap_or(&1))
             .collect();
-        let j = sparse_jacobian(&mut rng, &sizes, n);
+        let mut j = sparse_jacobian(&mut rng, &sizes, n);
+        if case % 5 == 0 {
+            // Tasks on one frame: every task of task 0's size repeats its rows.
+            let mut r = 0;
+            for &m in &sizes {
+                if m == sizes[0] {
+                    for i in 0..m {
+                        for c in 0..n {
+                            j[(r + i, c)] = j[(i, c)];
+                        }
+                    }
+                }
+                r += m;
+            }
+        }
+        let j = j;
         let total = j.nrows();
         let v = random_vec(&mut rng, total);
         let a = if case % 2 == 0 {
