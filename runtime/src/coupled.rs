@@ -684,7 +684,7 @@ pub fn damp_singular_directions(
 ) {
     out.copy_from_slice(v);
     // The last decomposition: m, its input, its eigenvalues (diagonal) and eigenvectors.
-    let mut last: Option<(usize, [[f64; 6]; 6], [[f64; 6]; 6], [[f64; 6]; 6])> = None;
+    let mut last: Option<(usize, Block6, Block6, Block6)> = None;
     for (&(row, m), &on) in rows.iter().zip(selected) {
         if !on || m == 0 || m > 6 {
             continue;
@@ -730,6 +730,9 @@ pub fn damp_singular_directions(
         }
     }
 }
+
+/// A task's m×m matrices of the damping, in the top-left corner (m ≤ 6).
+type Block6 = [[f64; 6]; 6];
 
 /// Whether two 6×6 arrays hold the same bits.
 fn same_bits(a: &[[f64; 6]; 6], b: &[[f64; 6]; 6]) -> bool {
