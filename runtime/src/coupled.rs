@@ -177,9 +177,11 @@ impl CoupledWorkspace {
         let j = j_aug.as_slice();
         // The task's non-zero columns; its entries are read from `j_aug` in place.
         self.nonzero_columns(j_aug, row, m);
+        // A joint task (1 row) and a Cartesian position task (3) through the kernels of a
+        // constant M; other sizes in general (a third instance moved the crate's codegen units:
+        // the peer bench measured 0.9 M instructions more).
         match m {
             1 => return self.add_rows_of::<1>(j, stride, row, v, block),
-            2 => return self.add_rows_of::<2>(j, stride, row, v, block),
             3 => return self.add_rows_of::<3>(j, stride, row, v, block),
             _ => {}
         }
@@ -674,6 +676,7 @@ pub const SINGULAR_THRESHOLD: f64 = 0.05;
 /// as the arm passes the singularity. Directions with σ ≥ ε, and every task away from a
 /// singularity, are untouched, so the composition stays exact there. `out` receives the
 /// filtered velocities in the rows of `v`.
+#[allow(clippy::needless_range_loop)] // entries (a, b) and (b, a) of the same array
 pub fn damp_singular_directions(
     j_aug: &DMatrix<f64>,
     rows: &[(usize, usize)],
@@ -699,6 +702,11 @@ pub fn damp_singular_directions(
             4 => task_gram::<4>(j_aug, row, &mut g),
             5 => task_gram::<5>(j_aug, row, &mut g),
             _ => task_gram::<6>(j_aug, row, &mut g),
+        }
+        for a in 0..m {
+            for b in a + 1..m {
+                g[b][a] = g[a][b];
+            }
         }
         // Tasks on one frame have the same J̃ₜJ̃ₜᵀ: the eigen-decomposition of the same bits is
         // the same, taken from the last task's when its matrix had them.
@@ -742,9 +750,8 @@ fn same_bits(a: &[[f64; 6]; 6], b: &[[f64; 6]; 6]) -> bool {
         .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
-/// J̃ₜ·J̃ₜᵀ for the M rows from `row` into `g` (zero on entry): entry (a, b), a ≤ b, sums
-/// J̃[a, c]·J̃[b, c] over the columns c in order, from 0; (b, a) is a copy.
-#[allow(clippy::needless_range_loop)] // entries (a, b) and (b, a) of the same array
+/// The upper triangle of J̃ₜ·J̃ₜᵀ for the M rows from `row` into `g` (zero on entry): entry
+/// (a, b), a ≤ b, sums J̃[a, c]·J̃[b, c] over the columns c in order, from 0.
 fn task_gram<const M: usize>(j_aug: &DMatrix<f64>, row: usize, g: &mut [[f64; 6]; 6]) {
     let stride = j_aug.nrows();
     for col in j_aug.as_slice().chunks_exact(stride) {
@@ -753,11 +760,6 @@ fn task_gram<const M: usize>(j_aug: &DMatrix<f64>, row: usize, g: &mut [[f64; 6]
             for b in a..M {
                 g[a][b] += col[a] * col[b];
             }
-        }
-    }
-    for a in 0..M {
-        for b in a + 1..M {
-            g[b][a] = g[a][b];
         }
     }
 }
