@@ -71,12 +71,14 @@ pub struct CoupledWorkspace {
     gram_v: Vec<f64>,
     /// Pₜ·J̃ₜᵀ (n × m, m < n/2), for the tasks with few rows, column-major.
     pj: Vec<f64>,
-    /// J̃ₜ of a task with few rows, row-major (m × n, m < n/2).
-    jt: Vec<f64>,
     /// The columns of the task's rows with a non-zero entry, ascending (capacity n).
     cols: Vec<usize>,
     /// 0, 1, …, n − 1.
     iota: Vec<usize>,
+    /// A task's entries on its columns, column by column (M·u ≤ 3n), for `gather`.
+    coef: Vec<f64>,
+    /// `coef` with each entry twice (the two lanes of a vector).
+    coef_pairs: Vec<[f64; 2]>,
     /// One column being summed (n).
     column: Vec<f64>,
     perm: Vec<usize>,
@@ -104,9 +106,10 @@ impl CoupledWorkspace {
             gram: DMatrix::zeros(n, n),
             gram_v: vec![0.0; n],
             pj: vec![0.0; n * (n / 2)],
-            jt: vec![0.0; n * (n / 2)],
             cols: Vec::with_capacity(n),
             iota: (0..n).collect(),
+            coef: vec![0.0; 3 * n],
+            coef_pairs: vec![[0.0; 2]; 3 * n],
             column: vec![0.0; n],
             perm: vec![0; n],
             target: vec![0.0; n],
@@ -135,7 +138,8 @@ impl CoupledWorkspace {
         rho: f64,
     ) -> Result<(), CoupledError> {
         let n = self.n;
-        self.system.as_mut_slice().fill(0.0);
+        // Column by column (see `fill_columns`).
+        fill_columns(self.system.as_mut_slice(), n);
         self.rhs.fill(0.0);
         for (t, &(row, m)) in rows.iter().enumerate() {
             // system += Pₜ·G, rhs += Pₜ·g. A task of few rows (2m < n) takes them as
@@ -171,33 +175,51 @@ impl CoupledWorkspace {
         let n = self.n;
         let stride = j_aug.nrows();
         let j = j_aug.as_slice();
-        // The rows, row-major, and their non-zero columns.
-        let jt = &mut self.jt[..m * n];
-        self.cols.clear();
-        for c in 0..n {
-            let mut any = false;
-            for (i, &x) in j[c * stride + row..c * stride + row + m].iter().enumerate() {
-                jt[i * n + c] = x;
-                any |= x != 0.0;
-            }
-            if any {
-                self.cols.push(c);
-            }
+        // The task's non-zero columns; its entries are read from `j_aug` in place.
+        self.nonzero_columns(j_aug, row, m);
+        // A joint task (1 row) and a Cartesian position task (3) through the kernels of a
+        // constant M; other sizes in general (a third instance moved the crate's codegen units:
+        // the peer bench measured 0.9 M instructions more).
+        match m {
+            1 => return self.add_rows_of::<1>(j, stride, row, v, block),
+            3 => return self.add_rows_of::<3>(j, stride, row, v, block),
+            _ => {}
         }
-        let jt = &self.jt[..m * n];
+        let entry = |i: usize, k: usize| j[k * stride + row + i];
         // Pₜ·J̃ₜᵀ, column i summed over the task's columns k in order.
         let pj = &mut self.pj[..n * m];
         for (i, out) in pj.chunks_exact_mut(n).enumerate() {
             out.fill(0.0);
-            accumulate(out, block, n, &self.cols, |k| jt[i * n + k]);
+            accumulate(out, block, n, &self.cols, |k| entry(i, k));
         }
         let pj = &self.pj[..n * m];
         let iota = &self.iota[..m];
         add_combination(&mut self.rhs, pj, n, iota, |i| v[i], &mut self.column);
         for &b in &self.cols {
             let out = &mut self.system.as_mut_slice()[b * n..(b + 1) * n];
-            add_combination(out, pj, n, iota, |i| jt[i * n + b], &mut self.column);
+            add_combination(out, pj, n, iota, |i| entry(i, b), &mut self.column);
         }
+    }
+
+    /// [`add_few_rows`](Self::add_few_rows) for M ≤ 3 rows, `cols` set: the same sums by the
+    /// kernels below (the task's entries gathered once, Pₜ·J̃ₜᵀ summed in
+    /// registers, the system's columns two at a time).
+    fn add_rows_of<const M: usize>(
+        &mut self,
+        j: &[f64],
+        stride: usize,
+        row: usize,
+        v: &[f64],
+        block: &[f64],
+    ) {
+        let n = self.n;
+        let coef = &mut self.coef[..self.cols.len() * M];
+        gather::<M>(j, stride, row, &self.cols, coef);
+        let pj = &mut self.pj[..n * M];
+        project::<M>(pj, block, n, &self.cols, coef, &mut self.coef_pairs);
+        let iota = &self.iota[..M];
+        add_combination(&mut self.rhs, pj, n, iota, |i| v[i], &mut self.column);
+        add_products::<M>(self.system.as_mut_slice(), pj, n, &self.cols, coef);
     }
 
     /// Builds [`metric`](Self::metric) `H = Σᵢ wᵢ·J̃ᵢᵀ·J̃ᵢ` for the tasks of
@@ -207,7 +229,7 @@ impl CoupledWorkspace {
     pub fn build_metric(&mut self, j_aug: &DMatrix<f64>, rows: &[(usize, usize)], weights: &[f64]) {
         let stride = j_aug.nrows();
         let j = j_aug.as_slice();
-        self.metric.as_mut_slice().fill(0.0);
+        fill_columns(self.metric.as_mut_slice(), self.n);
         for (&(row, m), &w) in rows.iter().zip(weights) {
             self.nonzero_columns(j_aug, row, m);
             for (x, &a) in self.cols.iter().enumerate() {
@@ -230,6 +252,16 @@ impl CoupledWorkspace {
         let stride = j_aug.nrows();
         let j = j_aug.as_slice();
         self.cols.clear();
+        if m == 1 {
+            // One row: its entries one stride apart.
+            let entries = j[row..].iter().step_by(stride).take(self.n);
+            for (c, &x) in entries.enumerate() {
+                if x != 0.0 {
+                    self.cols.push(c);
+                }
+            }
+            return;
+        }
         for c in 0..self.n {
             if j[c * stride + row..c * stride + row + m]
                 .iter()
@@ -285,6 +317,19 @@ impl CoupledWorkspace {
                 *o += c;
             }
         }
+    }
+}
+
+/// Zeros `m`, `n` entries at a time: a `fill` of a whole n×n matrix is one `memset`, which glibc
+/// runs as `rep stosb` from 2 KiB (callgrind counts one instruction per byte, 7.2 k for n = 30);
+/// a column is a few vector stores. Below 16 joints the matrix is under 2 KiB: one `fill`.
+fn fill_columns(m: &mut [f64], n: usize) {
+    if n < 16 {
+        m.fill(0.0);
+        return;
+    }
+    for col in m.chunks_mut(n) {
+        col.fill(0.0);
     }
 }
 
@@ -348,6 +393,134 @@ fn accumulate(out: &mut [f64], x: &[f64], n: usize, cols: &[usize], f: impl Fn(u
     }
 }
 
+// The inner kernels for a task of M ≤ 3 rows (a Cartesian position task is 3, a joint task 1), M
+// a constant: Pₜ·J̃ₜᵀ with its sums kept in registers over the task's columns, and the system's
+// columns two at a time. Each entry is summed with the operations and in the order of the
+// general path (`accumulate`, `add_combination`), so the bits are the same (`coupled/tests.rs`
+// checks them against the code as it was). (In this file rather than a module of their own: a
+// new module moves the crate's codegen units, and the peer bench's kinematics measured 0.3 %
+// more instructions.)
+
+/// `coef[kk·M + i] = J̃[row + i, cols[kk]]` (`j` column-major, `stride` rows): the task's entries
+/// on its columns, in the order of `cols`.
+fn gather<const M: usize>(j: &[f64], stride: usize, row: usize, cols: &[usize], coef: &mut [f64]) {
+    for (c, &k) in coef.chunks_exact_mut(M).zip(cols) {
+        c.copy_from_slice(&j[k * stride + row..k * stride + row + M]);
+    }
+}
+
+/// Column i of `out` (n × M, column-major) ← `0.0 + x[:, k₀]·coef[i] + x[:, k₁]·coef[M + i] + …`
+/// over the columns `cols = [k₀, k₁, …]` of `x` (n × n, column-major) in order: `accumulate` from
+/// a zeroed column, each entry's sum formed in registers, a few entries at a time. `pairs`
+/// (capacity M·u) receives each coefficient twice, for the two lanes of a vector.
+#[inline(never)]
+fn project<const M: usize>(
+    out: &mut [f64],
+    x: &[f64],
+    n: usize,
+    cols: &[usize],
+    coef: &[f64],
+    pairs: &mut [[f64; 2]],
+) {
+    let pairs = &mut pairs[..cols.len() * M];
+    for (p, &c) in pairs.iter_mut().zip(coef) {
+        *p = [c, c];
+    }
+    let pairs = &*pairs;
+    // Columns k₀, k₀ + 1, … (a task on a chain): one slice of them, no check per column.
+    let contiguous = match (cols.first(), cols.last()) {
+        (Some(&first), Some(&last)) => last - first + 1 == cols.len(),
+        _ => true,
+    };
+    let first = cols.first().copied().unwrap_or(0);
+    let span = &x[first * n..(first + cols.len()) * n];
+    let mut e = 0;
+    while e + 6 <= n {
+        if contiguous {
+            project_block::<M, 6>(out, span.chunks_exact(n), n, pairs, e);
+        } else {
+            let columns = cols.iter().map(|&k| &x[k * n..(k + 1) * n]);
+            project_block::<M, 6>(out, columns, n, pairs, e);
+        }
+        e += 6;
+    }
+    while e + 2 <= n {
+        let columns = cols.iter().map(|&k| &x[k * n..(k + 1) * n]);
+        project_block::<M, 2>(out, columns, n, pairs, e);
+        e += 2;
+    }
+    if e < n {
+        let columns = cols.iter().map(|&k| &x[k * n..(k + 1) * n]);
+        project_block::<M, 1>(out, columns, n, pairs, e);
+    }
+}
+
+/// Entries `e..e + W` of [`project`], over the given columns of x (each n long).
+#[inline(always)]
+fn project_block<'a, const M: usize, const W: usize>(
+    out: &mut [f64],
+    columns: impl Iterator<Item = &'a [f64]>,
+    n: usize,
+    pairs: &[[f64; 2]],
+    e: usize,
+) {
+    let mut acc = [[0.0; W]; M];
+    for (c, col) in pairs.chunks_exact(M).zip(columns) {
+        let col = &col[e..e + W];
+        for i in 0..M {
+            for l in 0..W {
+                acc[i][l] += col[l] * c[i][l % 2];
+            }
+        }
+    }
+    for (i, a) in acc.iter().enumerate() {
+        out[i * n + e..i * n + e + W].copy_from_slice(a);
+    }
+}
+
+/// For each column b = `cols[kk]` of `system` (n × n, column-major):
+/// `system[:, b] += 0.0 + pj[:, 0]·coef[kk·M] + pj[:, 1]·coef[kk·M + 1] + …` (`add_combination`'s
+/// sum, formed first, then added), two columns per pass over `pj` (n × M). `cols` ascending.
+#[inline(never)]
+fn add_products<const M: usize>(
+    system: &mut [f64],
+    pj: &[f64],
+    n: usize,
+    cols: &[usize],
+    coef: &[f64],
+) {
+    let pj: [&[f64]; M] = std::array::from_fn(|i| &pj[i * n..(i + 1) * n]);
+    let mut pairs = cols.chunks_exact(2);
+    let mut coefs = coef.chunks_exact(2 * M);
+    for (b, c) in (&mut pairs).zip(&mut coefs) {
+        let (lo, hi) = system.split_at_mut(b[1] * n);
+        let out0 = &mut lo[b[0] * n..b[0] * n + n];
+        let out1 = &mut hi[..n];
+        let (c0, c1) = c.split_at(M);
+        for (e, (o0, o1)) in out0.iter_mut().zip(out1.iter_mut()).enumerate() {
+            let mut s0 = 0.0;
+            let mut s1 = 0.0;
+            for i in 0..M {
+                let a = pj[i][e];
+                s0 += a * c0[i];
+                s1 += a * c1[i];
+            }
+            *o0 += s0;
+            *o1 += s1;
+        }
+    }
+    if let (&[b], c) = (pairs.remainder(), coefs.remainder()) {
+        let out = &mut system[b * n..b * n + n];
+        for (e, o) in out.iter_mut().enumerate() {
+            let mut s = 0.0;
+            for (i, &ci) in c.iter().enumerate().take(M) {
+                s += pj[i][e] * ci;
+            }
+            *o += s;
+        }
+    }
+}
+
 /// The metric weights wᵢ of the limit QP: `wᵢ = 10^min(hᵢ, 3)` with
 /// `hᵢ = Σ_{j≠i} (1 − A_jj)·A_ji`, how many tasks see task `i` above them (soft entries count
 /// in part, and a task `j` counts by its own strength `1 − A_jj`: a task switched off by its
@@ -370,7 +543,7 @@ pub fn priority_weights(priority: &DMatrix<f64>, out: &mut [f64]) {
 /// pivoting. False when a pivot is below 1e-13 of the largest entry, or a value is not finite.
 fn lu_solve_in_place(a: &mut DMatrix<f64>, perm: &mut [usize], b: &mut [f64]) -> bool {
     let n = a.nrows();
-    let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let scale = max_abs(a.as_slice());
     if !(scale.is_finite() && scale > 0.0) || b.iter().any(|v| !v.is_finite()) {
         return false;
     }
@@ -407,7 +580,23 @@ fn lu_solve_in_place(a: &mut DMatrix<f64>, perm: &mut [usize], b: &mut [f64]) ->
         }
         let (left, right) = data.split_at_mut((k + 1) * n);
         let f = &left[k * n + k + 1..(k + 1) * n];
-        for col in right.chunks_exact_mut(n) {
+        // Four, then two columns per pass over the multipliers (each entry its own update).
+        let mut quads = right.chunks_exact_mut(4 * n);
+        for quad in &mut quads {
+            let (c01, c23) = quad.split_at_mut(2 * n);
+            let (c0, c1) = c01.split_at_mut(n);
+            let (c2, c3) = c23.split_at_mut(n);
+            let a = [c0[k], c1[k], c2[k], c3[k]];
+            let r = k + 1;
+            eliminate_quad(&mut c0[r..], &mut c1[r..], &mut c2[r..], &mut c3[r..], f, a);
+        }
+        let mut pairs = quads.into_remainder().chunks_exact_mut(2 * n);
+        for pair in &mut pairs {
+            let (c0, c1) = pair.split_at_mut(n);
+            let (a0, a1) = (c0[k], c1[k]);
+            eliminate_pair(&mut c0[k + 1..], &mut c1[k + 1..], f, a0, a1);
+        }
+        for col in pairs.into_remainder().chunks_exact_mut(n) {
             let akc = col[k];
             for (x, &fr) in col[k + 1..].iter_mut().zip(f) {
                 *x -= fr * akc;
@@ -424,6 +613,56 @@ fn lu_solve_in_place(a: &mut DMatrix<f64>, perm: &mut [usize], b: &mut [f64]) ->
     b.iter().all(|v| v.is_finite())
 }
 
+/// The largest |v| (0 for none), ignoring NaNs as `f64::max` does: the maximum of a set, so four
+/// running maxima combined give the value of one fold in order, to the bit.
+fn max_abs(v: &[f64]) -> f64 {
+    let mut m = [0.0_f64; 4];
+    let mut quads = v.chunks_exact(4);
+    for q in &mut quads {
+        for k in 0..4 {
+            m[k] = m[k].max(q[k].abs());
+        }
+    }
+    for &x in quads.remainder() {
+        m[0] = m[0].max(x.abs());
+    }
+    m[0].max(m[1]).max(m[2].max(m[3]))
+}
+
+/// `x0 ← x0 − f·a0` and `x1 ← x1 − f·a1` entry by entry: two trailing columns of the LU. Not
+/// inlined: as arguments the three slices are known not to overlap, so the loop is vectorized
+/// without run-time alias checks.
+#[inline(never)]
+fn eliminate_pair(x0: &mut [f64], x1: &mut [f64], f: &[f64], a0: f64, a1: f64) {
+    for ((x0, x1), &fr) in x0.iter_mut().zip(x1.iter_mut()).zip(f) {
+        *x0 -= fr * a0;
+        *x1 -= fr * a1;
+    }
+}
+
+/// [`eliminate_pair`] on four columns: `xⱼ ← xⱼ − f·aⱼ`.
+#[inline(never)]
+fn eliminate_quad(
+    x0: &mut [f64],
+    x1: &mut [f64],
+    x2: &mut [f64],
+    x3: &mut [f64],
+    f: &[f64],
+    a: [f64; 4],
+) {
+    let rows = x0
+        .iter_mut()
+        .zip(x1.iter_mut())
+        .zip(x2.iter_mut())
+        .zip(x3.iter_mut());
+    for ((((x0, x1), x2), x3), &fr) in rows.zip(f) {
+        *x0 -= fr * a[0];
+        *x1 -= fr * a[1];
+        *x2 -= fr * a[2];
+        *x3 -= fr * a[3];
+    }
+}
+
 /// Directions of a task whose singular value σ (of J̃ᵢ) is below this are damped, m/rad per rad.
 pub const SINGULAR_THRESHOLD: f64 = 0.05;
 
@@ -437,6 +676,7 @@ pub const SINGULAR_THRESHOLD: f64 = 0.05;
 /// as the arm passes the singularity. Directions with σ ≥ ε, and every task away from a
 /// singularity, are untouched, so the composition stays exact there. `out` receives the
 /// filtered velocities in the rows of `v`.
+#[allow(clippy::needless_range_loop)] // entries (a, b) and (b, a) of the same array
 pub fn damp_singular_directions(
     j_aug: &DMatrix<f64>,
     rows: &[(usize, usize)],
@@ -446,23 +686,42 @@ pub fn damp_singular_directions(
     out: &mut [f64],
 ) {
     out.copy_from_slice(v);
+    // The last decomposition: m, its input, its eigenvalues (diagonal) and eigenvectors.
+    let mut last: Option<(usize, Block6, Block6, Block6)> = None;
     for (&(row, m), &on) in rows.iter().zip(selected) {
         if !on || m == 0 || m > 6 {
             continue;
         }
+        // gₐᵦ = Σ_c J̃[a, c]·J̃[b, c], each sum over c in order, in one pass over the columns
+        // (a column's m entries are contiguous).
         let mut g = [[0.0; 6]; 6];
+        match m {
+            1 => task_gram::<1>(j_aug, row, &mut g),
+            2 => task_gram::<2>(j_aug, row, &mut g),
+            3 => task_gram::<3>(j_aug, row, &mut g),
+            4 => task_gram::<4>(j_aug, row, &mut g),
+            5 => task_gram::<5>(j_aug, row, &mut g),
+            _ => task_gram::<6>(j_aug, row, &mut g),
+        }
         for a in 0..m {
-            for b in a..m {
-                let mut s = 0.0;
-                for c in 0..j_aug.ncols() {
-                    s += j_aug[(row + a, c)] * j_aug[(row + b, c)];
-                }
-                g[a][b] = s;
-                g[b][a] = s;
+            for b in a + 1..m {
+                g[b][a] = g[a][b];
             }
         }
-        let mut u = [[0.0; 6]; 6];
-        jacobi_eigen(&mut g, &mut u, m);
+        // Tasks on one frame have the same J̃ₜJ̃ₜᵀ: the eigen-decomposition of the same bits is
+        // the same, taken from the last task's when its matrix had them.
+        let (g, u) = match &last {
+            Some((m_last, input, g_out, u_out)) if *m_last == m && same_bits(input, &g) => {
+                (*g_out, *u_out)
+            }
+            _ => {
+                let input = g;
+                let mut u = [[0.0; 6]; 6];
+                jacobi_eigen(&mut g, &mut u, m);
+                last = Some((m, input, g, u));
+                (g, u)
+            }
+        };
         for k in 0..m {
             let sigma2 = g[k][k].max(0.0);
             if sigma2 >= eps * eps {
@@ -475,6 +734,31 @@ pub fn damp_singular_directions(
             }
             for a in 0..m {
                 out[row + a] -= shrink * along * u[a][k];
+            }
+        }
+    }
+}
+
+/// A task's m×m matrices of the damping, in the top-left corner (m ≤ 6).
+type Block6 = [[f64; 6]; 6];
+
+/// Whether two 6×6 arrays hold the same bits.
+fn same_bits(a: &[[f64; 6]; 6], b: &[[f64; 6]; 6]) -> bool {
+    a.iter()
+        .flatten()
+        .zip(b.iter().flatten())
+        .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+/// The upper triangle of J̃ₜ·J̃ₜᵀ for the M rows from `row` into `g` (zero on entry): entry
+/// (a, b), a ≤ b, sums J̃[a, c]·J̃[b, c] over the columns c in order, from 0.
+fn task_gram<const M: usize>(j_aug: &DMatrix<f64>, row: usize, g: &mut [[f64; 6]; 6]) {
+    let stride = j_aug.nrows();
+    for col in j_aug.as_slice().chunks_exact(stride) {
+        let col = &col[row..row + M];
+        for a in 0..M {
+            for b in a..M {
+                g[a][b] += col[a] * col[b];
             }
         }
     }
@@ -531,5 +815,7 @@ fn jacobi_eigen(a: &mut [[f64; 6]; 6], v: &mut [[f64; 6]; 6], m: usize) {
     }
 }
 
+#[cfg(test)]
+mod reference;
 #[cfg(test)]
 mod tests;

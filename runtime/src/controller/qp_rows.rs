@@ -121,7 +121,15 @@ impl Controller {
         }
         // Joint rows: q̇ itself; Cartesian bounds: J_p·q̇.
         let c = &mut self.qp_q.c;
-        c.rows_mut(0, n).fill_with_identity();
+        // The identity in rows 0..n, column by column on the slice (a strided view's
+        // `fill_with_identity` walks it entry by entry).
+        let stride = c.nrows();
+        for (k, col) in c.as_mut_slice().chunks_exact_mut(stride.max(1)).enumerate() {
+            col[..n].fill(0.0);
+            if k < n {
+                col[k] = 1.0;
+            }
+        }
         for (task, buf) in self.tasks.iter().zip(&self.buffers) {
             let (Some(row), Some(frame)) = (buf.bound_row, task.model.frame()) else {
                 continue;
@@ -133,15 +141,20 @@ impl Controller {
         // When q̇* satisfies every row it is the command, exactly.
         let qp = &mut self.qp_q;
         let target = &self.coupled.target;
-        let mut feasible = true;
-        for r in 0..qp.n_rows() {
-            let mut s = 0.0;
-            for (k, t) in target.iter().enumerate() {
-                s += qp.c[(r, k)] * t;
+        // C·q̇* column by column: row r's sum still adds C[r, k]·q̇*[k] for k = 0, 1, … in order,
+        // from 0, and the column is contiguous.
+        let rows = qp.n_rows();
+        let cx = &mut qp.cx[..rows];
+        cx.fill(0.0);
+        for (col, &t) in qp.c.as_slice().chunks_exact(rows.max(1)).zip(target) {
+            for (s, &c) in cx.iter_mut().zip(col) {
+                *s += c * t;
             }
-            qp.cx[r] = s;
-            feasible &= s >= qp.lo[r] - crate::qp::FEASIBILITY_TOL
-                && s <= qp.hi[r] + crate::qp::FEASIBILITY_TOL;
+        }
+        let mut feasible = true;
+        for ((&s, &lo), &hi) in cx.iter().zip(&qp.lo).zip(&qp.hi) {
+            feasible &=
+                s >= lo - crate::qp::FEASIBILITY_TOL && s <= hi + crate::qp::FEASIBILITY_TOL;
         }
         if feasible {
             qp.x.copy_from_slice(target);
