@@ -605,7 +605,10 @@ impl ProjectorWorkspace {
                         whole = false;
                         break;
                     }
-                    let next = (row + 1 < end && !weighted).then_some(row + 1);
+                    // The next row is started in this row's step for the sizes known at
+                    // compile time (a run-time size takes the fused walk, row by row).
+                    let ahead = !weighted && matches!(n, 6..=8);
+                    let next = (row + 1 < end && ahead).then_some(row + 1);
                     self.keep(j_aug, weighted, row, next, a, j == i, eps, &mut r, rank);
                 }
                 self.spans[p] = Span {

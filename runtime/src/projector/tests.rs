@@ -827,19 +827,17 @@ fn the_fused_gram_schmidt_step_has_the_bits_of_the_old_one() {
         let mut v_ref = vec![0.0; n];
         // The fused walk (N = 0) at every size, the dispatch at the constant ones.
         let (mut b_const, mut v_const) = (b.clone(), v.clone());
-        let kept = gram_schmidt_step::<0>(n, &x, &mut v, &mut b, r, eps);
+        let kept = gram_schmidt_step::<0>(n, &x, &mut v, None, None, &mut b, r, eps);
         let kept_const = match n {
-            8 => gram_schmidt_step::<8>(n, &x, &mut v_const, &mut b_const, r, eps),
-            7 => gram_schmidt_step::<7>(n, &x, &mut v_const, &mut b_const, r, eps),
-            6 => gram_schmidt_step::<6>(n, &x, &mut v_const, &mut b_const, r, eps),
-            _ => gram_schmidt_step::<0>(n, &x, &mut v_const, &mut b_const, r, eps),
+            8 => gram_schmidt_step::<8>(n, &x, &mut v_const, None, None, &mut b_const, r, eps),
+            7 => gram_schmidt_step::<7>(n, &x, &mut v_const, None, None, &mut b_const, r, eps),
+            6 => gram_schmidt_step::<6>(n, &x, &mut v_const, None, None, &mut b_const, r, eps),
+            _ => gram_schmidt_step::<0>(n, &x, &mut v_const, None, None, &mut b_const, r, eps),
         };
+        // The sizes known at compile time sum without the additions of zero
+        // (`dot_unsigned_zero`): the same values, up to the sign of a zero.
         assert_eq!(kept, kept_const, "case {case}");
-        assert_eq!(
-            b.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-            b_const.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-            "case {case}"
-        );
+        assert_eq!(b, b_const, "case {case}");
         let kept_ref = gram_schmidt_step_separate::<0>(n, &x, &mut v_ref, &mut b_ref, r, eps);
         assert_eq!(kept, kept_ref, "case {case}");
         let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
