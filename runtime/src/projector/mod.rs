@@ -103,17 +103,19 @@
 //! # Ok::<(), taskc_runtime::projector::ProjectorError>(())
 //! ```
 
-use nalgebra::{DMatrix, DMatrixView, DVector};
+use nalgebra::{DMatrix, DVector};
 
 use crate::kernels::by_size;
 
 mod checks;
 mod kernels;
 mod order;
+mod projectors;
 
 use kernels::{gram_schmidt_step, identity_rows, subtract_outer, subtract_outer_from};
 
 pub use checks::check_priority_entries;
+pub use projectors::{Projectors, generalized_projector, strict_chain};
 
 /// The default Gram–Schmidt threshold `ε`: an **absolute** bound on the residual norm of a
 /// (weighted) Jacobian row after the directions kept before it are removed; the row counts as a
@@ -254,45 +256,6 @@ pub enum ProjectorError {
         /// Entries given.
         len: usize,
     },
-}
-
-/// The strict chain `1 > 2 > … > n_t` as a priority matrix: ones strictly below the diagonal
-/// (`A_ij = 1` for `j < i`), zeros elsewhere.
-pub fn strict_chain(n_t: usize) -> DMatrix<f64> {
-    DMatrix::from_fn(n_t, n_t, |i, j| if j < i { 1.0 } else { 0.0 })
-}
-
-/// The projectors of all tasks, as returned by [`generalized_projector`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct Projectors {
-    /// `P = [P_1 … P_nt]`, `n × (n_t·n)`: `P_i` in columns `i·n .. (i+1)·n`.
-    pub p: DMatrix<f64>,
-    /// Per task, the rank the projector gives it (see [`ProjectorWorkspace::compute`]).
-    pub ranks: Vec<usize>,
-}
-
-impl Projectors {
-    /// The number of tasks.
-    pub fn n_tasks(&self) -> usize {
-        self.ranks.len()
-    }
-
-    /// `P_i`, the `n × n` projector of task `i` (0-based), or `None` if there is no task `i`.
-    pub fn get_block(&self, i: usize) -> Option<DMatrixView<'_, f64>> {
-        let n = self.p.nrows();
-        (i < self.ranks.len()).then(|| self.p.columns(i * n, n))
-    }
-
-    /// `P_i`, the `n × n` projector of task `i` (0-based).
-    ///
-    /// # Panics
-    ///
-    /// If `i` is not a task index (`i ≥ n_t`), like slice indexing; [`Projectors::get_block`]
-    /// is the non-panicking form.
-    pub fn block(&self, i: usize) -> DMatrixView<'_, f64> {
-        let n = self.p.nrows();
-        self.p.columns(i * n, n)
-    }
 }
 
 /// Preallocated buffers for computing the projectors of a fixed robot (`n` joints) and a fixed
@@ -781,28 +744,7 @@ impl ProjectorWorkspace {
     }
 }
 
-/// The projectors of all tasks: the stacked Jacobian `j_aug` (`(Σm) × n`, task 0's rows first),
-/// the task sizes `m_i`, the priority matrix `A` (`n_t × n_t`, entries in `[0, 1]`), the
-/// weighting `W` and the absolute Gram–Schmidt threshold `eps` ([`DEFAULT_EPSILON`]) give
-/// `P = [P_1 … P_nt]` and the ranks of [`ProjectorWorkspace::compute`].
-///
-/// Allocates a [`ProjectorWorkspace`] and the result; a control loop should keep a workspace
-/// instead.
-pub fn generalized_projector(
-    j_aug: &DMatrix<f64>,
-    task_sizes: &[usize],
-    priority: &DMatrix<f64>,
-    weighting: Weighting<'_>,
-    eps: f64,
-) -> Result<Projectors, ProjectorError> {
-    let n = j_aug.ncols();
-    let n_t = task_sizes.len();
-    let mut ws = ProjectorWorkspace::new(n, task_sizes);
-    let mut p = DMatrix::zeros(n, n_t * n);
-    let mut ranks = vec![0; n_t];
-    ws.compute(j_aug, priority, weighting, eps, &mut p, &mut ranks)?;
-    Ok(Projectors { p, ranks })
-}
-
+#[cfg(test)]
+mod kernel_tests;
 #[cfg(test)]
 mod tests;
