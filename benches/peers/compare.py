@@ -86,7 +86,7 @@ def main():
     for name in ["placo-weighted", "placo-hard"]:
         r = rows[name]
         print(
-            f"ratio taskc / {name}: median {t['median'] / r['median']:.2f}, "
+            f"ratio taskc / {name}: median {t['median'] / r['median']:.3f}, "
             f"p99 {t['p99'] / r['p99']:.2f}"
         )
     ok = t["e_p"] <= 1e-6 and t["ok_limits"]
