@@ -30,12 +30,19 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
             acc[k] += ca[k] * cb[k];
         }
     }
-    let mut res = 0.0;
-    res += acc[0] + acc[4];
+    // `0.0 + …`: nalgebra's sum starts from zero.
+    combine(0.0 + (acc[0] + acc[4]), &acc, &a[blocks..], &b[blocks..])
+}
+
+/// The rest of [`dot`] after its first pair of partial sums (`first`): the other pairs in
+/// order, then the remaining products in order.
+#[inline(always)]
+fn combine(first: f64, acc: &[f64; 8], a: &[f64], b: &[f64]) -> f64 {
+    let mut res = first;
     res += acc[1] + acc[5];
     res += acc[2] + acc[6];
     res += acc[3] + acc[7];
-    for (x, y) in a[blocks..].iter().zip(&b[blocks..]) {
+    for (x, y) in a.iter().zip(b) {
         res += x * y;
     }
     res
@@ -69,14 +76,7 @@ pub(crate) fn dot_unsigned_zero(a: &[f64], b: &[f64]) -> f64 {
             acc[k] += ca[k] * cb[k];
         }
     }
-    let mut res = acc[0] + acc[4];
-    res += acc[1] + acc[5];
-    res += acc[2] + acc[6];
-    res += acc[3] + acc[7];
-    for (x, y) in a[blocks..].iter().zip(&b[blocks..]) {
-        res += x * y;
-    }
-    res
+    combine(acc[0] + acc[4], &acc, &a[blocks..], &b[blocks..])
 }
 
 /// `dst ← src` (equal lengths, as `copy_from_slice`), without a call into libc's `memcpy` for

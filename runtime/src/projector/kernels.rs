@@ -273,16 +273,7 @@ pub(super) fn subtract_outer<const N: usize>(n: usize, a: f64, b: &[f64], block:
         }
     }
     if let (&[bj], col) = (b_pairs.remainder(), col_pairs.into_remainder()) {
-        let s = -a * bj;
-        let mut pairs = col.chunks_exact_mut(2);
-        let mut bs = b.chunks_exact(2);
-        for (p, bi) in (&mut pairs).zip(&mut bs) {
-            p[0] += s * bi[0];
-            p[1] += s * bi[1];
-        }
-        for (p, &bi) in pairs.into_remainder().iter_mut().zip(bs.remainder()) {
-            *p += s * bi;
-        }
+        subtract_scaled(col, -a * bj, b);
     }
 }
 
@@ -326,10 +317,8 @@ pub(super) fn subtract_outer_from<const N: usize>(
     }
 }
 
-/// [`subtract_outer`] as it was (one column per pass): the path of the sizes known at compile
-/// time, and the reference of the tests.
-/// `P ← P − a·b·bᵀ` on an `n × n` column-major block, as nalgebra's `ger` rounds it:
-/// `P[i, j] ← ((−a·b_j)·b_i) + P[i, j]`. `N` as in [`gram_schmidt_step`].
+/// [`subtract_outer`] one column per pass, as it was before the pairs: the path of the sizes
+/// known at compile time, and the reference of the tests. `N` as in [`gram_schmidt_step`].
 #[inline(always)]
 pub(super) fn subtract_outer_columns<const N: usize>(
     n: usize,
@@ -340,17 +329,22 @@ pub(super) fn subtract_outer_columns<const N: usize>(
     let n = if N > 0 { N } else { n };
     let b = &b[..n];
     for (col, &bj) in block[..n * n].chunks_exact_mut(n).zip(b) {
-        let s = -a * bj;
-        // In pairs: the compiler then vectorizes down the column (each entry its own sum).
-        let mut pairs = col.chunks_exact_mut(2);
-        let mut bs = b.chunks_exact(2);
-        for (p, bi) in (&mut pairs).zip(&mut bs) {
-            p[0] += s * bi[0];
-            p[1] += s * bi[1];
-        }
-        for (p, &bi) in pairs.into_remainder().iter_mut().zip(bs.remainder()) {
-            *p += s * bi;
-        }
+        subtract_scaled(col, -a * bj, b);
+    }
+}
+
+/// `col ← col + s·b` (`P[i, j] ← (s·b_i) + P[i, j]` down one column, `s = −a·b_j`), two entries
+/// per step so that the compiler vectorizes down the column (each entry its own sum).
+#[inline(always)]
+fn subtract_scaled(col: &mut [f64], s: f64, b: &[f64]) {
+    let mut pairs = col.chunks_exact_mut(2);
+    let mut bs = b.chunks_exact(2);
+    for (p, bi) in (&mut pairs).zip(&mut bs) {
+        p[0] += s * bi[0];
+        p[1] += s * bi[1];
+    }
+    for (p, &bi) in pairs.into_remainder().iter_mut().zip(bs.remainder()) {
+        *p += s * bi;
     }
 }
 

@@ -39,7 +39,7 @@ impl Qp {
             };
             solve_block_from(
                 &self.chol[t],
-                self.chol_diagonal[t],
+                self.h_diagonal[t],
                 &mut self.col[t * n..(t + 1) * n],
                 from,
             );

@@ -112,11 +112,9 @@ pub struct Qp {
     chol: Vec<DMatrix<f64>>,
     /// Per block: `chol` holds the factor of the block's H + ρI.
     chol_valid: Vec<bool>,
-    /// Per block: the factor is diagonal (every entry off the diagonal is exactly zero, as for
-    /// a joint task's 2·I + ρI): its solves are a division per entry.
-    chol_diagonal: Vec<bool>,
-    /// Per block: every entry of H off the diagonal is exactly zero (of either sign), checked
-    /// when the factor is taken: the stationarity check then takes the diagonal alone.
+    /// Per block: every entry of H off the diagonal is exactly zero (of either sign, as for a
+    /// joint task's 2·I), checked when the factor is taken. Its factor is then diagonal too, so
+    /// its solves are a division per entry, and the stationarity check takes the diagonal alone.
     h_diagonal: Vec<bool>,
     x_free: Vec<f64>,
     /// Per row: 0 inactive, +1 at its upper bound, −1 at its lower bound.
@@ -181,7 +179,6 @@ impl Qp {
             row_size: vec![0.0; n_rows],
             chol: vec![DMatrix::zeros(n, n); n_tasks],
             chol_valid: vec![false; n_tasks],
-            chol_diagonal: vec![false; n_tasks],
             h_diagonal: vec![false; n_tasks],
             x_free: vec![0.0; nx],
             active: vec![0; n_rows],
@@ -297,14 +294,13 @@ impl Qp {
                 if !self.chol_valid[t] {
                     return false;
                 }
-                self.chol_diagonal[t] = upper_is_zero(chol, n);
                 self.h_diagonal[t] = off_diagonal_is_zero(&self.h_blocks[t], n);
             }
             let x = &mut self.x[t * n..(t + 1) * n];
             for (xi, fi) in x.iter_mut().zip(&self.f[t * n..(t + 1) * n]) {
                 *xi = -fi;
             }
-            solve_block(chol, self.chol_diagonal[t], x);
+            solve_block(chol, self.h_diagonal[t], x);
         }
         crate::kernels::copy(&mut self.x_free, &self.x);
         self.x.iter().all(|v| v.is_finite())
@@ -625,15 +621,8 @@ fn off_diagonal_is_zero(a: &DMatrix<f64>, n: usize) -> bool {
     })
 }
 
-/// Whether every entry above the diagonal of the leading n×n block is zero (of either sign).
-fn upper_is_zero(a: &DMatrix<f64>, n: usize) -> bool {
-    let ld = a.nrows();
-    let s = a.as_slice();
-    (1..n).all(|j| s[j * ld..j * ld + j].iter().all(|&v| v == 0.0))
-}
-
-/// [`cholesky_solve_in_place`] for a block's factor; a diagonal one (`diagonal`, from
-/// [`upper_is_zero`]) by the same two divisions per entry, without the zero products (they
+/// [`cholesky_solve_in_place`] for a block's factor; a diagonal one (`diagonal`: the factor of
+/// a diagonal H, whose entries off the diagonal are then zeros) by the same two divisions per entry, without the zero products (they
 /// would leave each finite entry as it is, x − 0·y = x, up to the sign of a zero).
 fn solve_block(l: &DMatrix<f64>, diagonal: bool, x: &mut [f64]) {
     solve_block_from(l, diagonal, x, 0);
