@@ -79,8 +79,14 @@ pub(super) fn gram_schmidt_step<const N: usize>(
         }
     }
     let norm = kernels::dot_unsigned_zero(v, v).sqrt();
+    keep_direction(v, norm, eps, &mut b[r * n..(r + 1) * n])
+}
+
+/// Alg. 2's test: when the residual's norm exceeds `eps`, `b_r ← v/|v|` and true.
+#[inline(always)]
+fn keep_direction(v: &[f64], norm: f64, eps: f64, b_r: &mut [f64]) -> bool {
     if norm > eps {
-        for (bi, vi) in b[r * n..(r + 1) * n].iter_mut().zip(v.iter()) {
+        for (bi, vi) in b_r.iter_mut().zip(v) {
             *bi = vi / norm;
         }
         true
@@ -130,14 +136,7 @@ fn gram_schmidt_walk<const N: usize, const T: usize>(
         axpy_then_dot::<T, true>(last, c, v, &[])
     };
     let norm = norm2.sqrt();
-    if norm > eps {
-        for (bi, vi) in b[r * n..(r + 1) * n].iter_mut().zip(v.iter()) {
-            *bi = vi / norm;
-        }
-        true
-    } else {
-        false
-    }
+    keep_direction(v, norm, eps, &mut b[r * n..(r + 1) * n])
 }
 
 /// `v ← (−c·a) + v`, then `w·v` (or `v·v` when `SELF`) summed as [`kernels::dot`] sums it, in
@@ -225,14 +224,7 @@ pub(super) fn gram_schmidt_step_separate<const N: usize>(
         }
     }
     let norm = kernels::dot(v, v).sqrt();
-    if norm > eps {
-        for (bi, vi) in b[r * n..(r + 1) * n].iter_mut().zip(v.iter()) {
-            *bi = vi / norm;
-        }
-        true
-    } else {
-        false
-    }
+    keep_direction(v, norm, eps, &mut b[r * n..(r + 1) * n])
 }
 
 /// Whether rows `start..start + m` of the `(Σm) × n` column-major `j_aug` are the n unit vectors
